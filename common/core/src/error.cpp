@@ -1,0 +1,14 @@
+#include "hvt/core/error.hpp"
+
+#include <sstream>
+
+namespace hvt::core {
+
+void DemandFailed(const char* condition, const char* file, int line, const std::string& message) {
+  std::ostringstream os;
+  os << "internal invariant failed: " << condition << " at " << file << ":" << line << ": "
+     << message;
+  throw std::logic_error(os.str());
+}
+
+}  // namespace hvt::core

@@ -1,0 +1,69 @@
+#pragma once
+/// A haptic scene (virtual environment) rendered inside the 1 kHz haptic loop.
+///
+/// Lifecycle (ros2_control style): construct from a SceneConfig/JSON (may allocate, may throw
+/// core::InputError naming the field), Reset() before a trial, then Update() every tick.
+/// Update() is real-time safe: no allocation, no locks, no I/O, never throws.
+///
+/// Causality per state (SPEC §3, VR-independent control): an impedance state outputs a desired
+/// force f_d_W on the tool; an admittance state outputs a desired velocity v_d_W. The haptic
+/// node converts either into the device's desired position (impedance: minimum admittance Y,
+/// admittance: x_d = ∫ v_d dt), so the device's inner loop never changes.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "hvt/core/types.hpp"
+
+namespace hvt::scenes {
+
+enum class Causality : uint8_t { kImpedance = 0, kAdmittance = 1 };
+
+/// Everything a scene may read in one tick.
+struct SceneInput {
+  double t_s = 0.0;                 ///< time since Reset() [s]
+  double dt_s = 1e-3;               ///< haptic period [s]
+  core::ToolState self;             ///< this user's device state (world frame)
+  core::ToolState peer;             ///< the other user's latest state (two-user scenes)
+  bool peer_valid = false;          ///< false until a valid peer sample has arrived
+  core::ContactInfo contact;        ///< latest Contact from vr_server (may be stale)
+  bool contact_valid = false;       ///< false until a Contact has arrived
+};
+
+/// Events a scene raises in a tick (bit flags, OR-ed).
+enum SceneEvent : uint32_t {
+  kEventNone = 0,
+  kEventCollision = 1u << 0,     ///< first contact with the object (T_simstart)
+  kEventDrillStart = 1u << 1,    ///< material removal started (T_drillstart)
+  kEventEndPoint = 1u << 2,      ///< target end point reached inside its window (T_simstop)
+  kEventOvershoot = 1u << 3,     ///< passed the end point window: failed trial
+  kEventTimeLimit = 1u << 4,     ///< trial time limit reached
+  kEventLayerChange = 1u << 5,   ///< push-button layer changed
+};
+
+/// What a scene writes in a tick.
+struct SceneOutput {
+  Causality causality = Causality::kImpedance;
+  Eigen::Vector3d f_d_W = Eigen::Vector3d::Zero();  ///< impedance: force on the tool [N]
+  Eigen::Vector3d v_d_W = Eigen::Vector3d::Zero();  ///< admittance: desired velocity [m/s]
+  bool lock_rotation = false;   ///< velocity fixing (eq. 2.32): rotations blocked
+  uint32_t state = 0;           ///< scene's discrete state (e.g. 0 free, 1 contact, 2 drilling)
+  uint32_t events = kEventNone; ///< SceneEvent flags raised in this tick
+  double stored_energy_J = 0.0; ///< energy stored by the scene (springs), for passivity
+};
+
+/// Interface every scene implements. One instance per user (per-user mutable state).
+class Scene {
+ public:
+  virtual ~Scene() = default;
+  /// Short name as used by `--scene` (e.g. "drilling").
+  virtual const char* Name() const noexcept = 0;
+  /// Back to the initial state. Real-time safe.
+  virtual void Reset() noexcept = 0;
+  /// One haptic tick. Real-time safe: no allocation, lock, I/O or throw.
+  virtual void Update(const SceneInput& in, SceneOutput& out) noexcept = 0;
+};
+
+}  // namespace hvt::scenes
