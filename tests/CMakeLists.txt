@@ -1,0 +1,16 @@
+# Integration tests (multi-process, loopback) and benchmark executables.
+# Unit tests live beside their library in common/<lib>/test/.
+foreach(group integration bench fuzz)
+  file(GLOB dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${group}/*)
+  foreach(dir IN LISTS dirs)
+    if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+      if(group STREQUAL "bench" AND NOT HVT_BUILD_BENCHMARKS)
+        continue()
+      endif()
+      if(group STREQUAL "fuzz" AND NOT HVT_BUILD_FUZZERS)
+        continue()
+      endif()
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endforeach()
