@@ -88,16 +88,16 @@ endfunction()
 
 # Libraries stack: core -> transport -> {device, control, scenes, collision, identification}
 # -> nodes. Each folder adds itself; a folder that does not exist yet is skipped.
-set(HVT_LIBRARIES core rt idl transport device control scenes collision identification
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
+  add_subdirectory(idl)
+endif()
+set(HVT_LIBRARIES core rt transport device control scenes collision identification
     training evaluation)
 foreach(lib IN LISTS HVT_LIBRARIES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/common/${lib}/CMakeLists.txt)
     add_subdirectory(common/${lib})
   endif()
 endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
-  add_subdirectory(idl)
-endif()
 
 file(GLOB HVT_NODE_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)
 foreach(dir IN LISTS HVT_NODE_DIRS)

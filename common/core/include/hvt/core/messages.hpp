@@ -1,0 +1,162 @@
+#pragma once
+/// Plain, fixed-size mirrors of the DDS types in idl/hvt_types.idl. Transport backends copy
+/// between these and the vendor's generated types; nothing else sees generated code.
+/// Every struct is trivially copyable (no heap), so it can cross the real-time boundary
+/// through a latest-value slot. Units SI; frames world unless named otherwise.
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <string_view>
+#include <type_traits>
+
+namespace hvt::core {
+
+inline constexpr std::size_t kNameLength = 16;
+/// NUL-padded fixed-size name, as on the wire (char[16]).
+using Name = std::array<char, kNameLength>;
+
+/// Copies at most kNameLength-1 characters of `s` (longer names are refused by the callers
+/// that take user input: see ValidateUserName).
+Name MakeName(std::string_view s) noexcept;
+std::string_view NameView(const Name& n) noexcept;
+
+/// FNV-1a of a user name: the DDS key of HapticState/Contact.
+uint32_t UserId(std::string_view name) noexcept;
+
+enum class WireRole : uint32_t { kStudent = 0, kTrainer = 1, kModel = 2 };
+enum class WireDeviceMode : uint32_t { kIdle = 0, kImpedance = 1, kAdmittance = 2, kFault = 3 };
+
+using Vec3 = std::array<double, 3>;
+using Quat = std::array<double, 4>;  ///< w, x, y, z
+
+struct HapticStateMsg {
+  uint32_t user_id = 0;
+  Name user_name{};
+  WireRole role = WireRole::kStudent;
+  WireDeviceMode device_mode = WireDeviceMode::kIdle;
+  uint64_t sequence_number = 0;
+  int64_t send_time_ns = 0;
+  Vec3 position{};
+  Quat orientation{1.0, 0.0, 0.0, 0.0};
+  Vec3 linear_velocity{};
+  Vec3 angular_velocity{};
+  Vec3 measured_force{};
+  Vec3 measured_torque{};
+  Vec3 commanded_force{};
+  double passivity_energy = 0.0;
+  uint32_t scene_state = 0;
+  uint64_t peer_sequence = 0;
+  /// Length of the opaque `padding` octet sequence on the wire (benchmark payload sizing).
+  uint16_t padding_bytes = 0;
+};
+
+struct ContactMsg {
+  uint32_t user_id = 0;
+  bool in_contact = false;
+  uint32_t object_id = 0;
+  Vec3 entry_point{};
+  Vec3 normal{0.0, 0.0, 1.0};
+  Vec3 axis{0.0, 0.0, 1.0};
+  double depth = 0.0;
+  uint64_t pose_sequence = 0;
+  int64_t pose_send_time_ns = 0;
+  int64_t send_time_ns = 0;
+};
+
+struct ObjectPoseMsg {
+  uint32_t object_id = 0;
+  Vec3 position{};
+  Quat orientation{1.0, 0.0, 0.0, 0.0};
+};
+
+inline constexpr std::size_t kMaxSceneObjects = 16;
+inline constexpr std::size_t kMaxSceneUsers = 4;
+
+struct SceneStateMsg {
+  uint64_t sequence_number = 0;
+  int64_t send_time_ns = 0;
+  Name scene_name{};
+  uint32_t scene_state = 0;
+  uint32_t object_count = 0;
+  std::array<ObjectPoseMsg, kMaxSceneObjects> objects{};
+  uint32_t user_count = 0;
+  std::array<HapticStateMsg, kMaxSceneUsers> users{};
+};
+
+enum class CommandKind : uint32_t {
+  kConfigure = 0, kStartTrial, kStopTrial, kSetStrategy, kSetParameter, kLoadModel, kShutdown
+};
+
+struct TrainingCommandMsg {
+  uint64_t sequence_number = 0;
+  int64_t send_time_ns = 0;
+  CommandKind kind = CommandKind::kConfigure;
+  Name target_user{};
+  Name scenario{};
+  Name strategy{};
+  std::array<char, 32> parameter{};
+  double value = 0.0;
+  uint32_t trial = 0;
+  std::array<char, 257> text{};  ///< string<256> on the wire, NUL-terminated
+};
+
+enum class CueKind : uint32_t { kNone = 0, kVisual, kAcoustic, kHaptic, kVerbal };
+
+struct CueMsg {
+  uint64_t sequence_number = 0;
+  int64_t send_time_ns = 0;
+  Name target_user{};
+  CueKind kind = CueKind::kNone;
+  uint32_t code = 0;
+  double intensity = 0.0;
+  std::array<char, 129> text{};  ///< string<128> on the wire
+};
+
+enum class TrialEventKind : uint32_t {
+  kTrialStart = 0, kSimStart, kDrillStart, kSimStop, kEndPoint, kOvershoot, kTimeLimit,
+  kTrialStop, kLayerChange
+};
+
+struct TrialEventMsg {
+  uint64_t sequence_number = 0;
+  int64_t send_time_ns = 0;
+  Name user_name{};
+  uint32_t trial = 0;
+  TrialEventKind kind = TrialEventKind::kTrialStart;
+  double trial_time = 0.0;
+  Vec3 position{};
+  double force = 0.0;
+};
+
+struct TrialResultMsg {
+  uint64_t sequence_number = 0;
+  int64_t send_time_ns = 0;
+  Name user_name{};
+  uint32_t trial = 0;
+  bool success = false;
+  double skill_level = 0.0;
+  std::array<double, 7> features{};
+  double distance = 0.0;
+  double t_sim_start = 0.0;
+  double t_drill_start = 0.0;
+  double t_sim_stop = 0.0;
+};
+
+/// Copies a NUL-terminated text into a fixed char array, truncating.
+template <std::size_t N>
+void SetText(std::array<char, N>& dst, std::string_view s) noexcept {
+  const std::size_t n = s.size() < N - 1 ? s.size() : N - 1;
+  std::memcpy(dst.data(), s.data(), n);
+  std::memset(dst.data() + n, 0, N - n);
+}
+template <std::size_t N>
+std::string_view TextView(const std::array<char, N>& a) noexcept {
+  return std::string_view(a.data(), strnlen(a.data(), N));
+}
+
+static_assert(std::is_trivially_copyable_v<HapticStateMsg>);
+static_assert(std::is_trivially_copyable_v<SceneStateMsg>);
+static_assert(std::is_trivially_copyable_v<TrainingCommandMsg>);
+
+}  // namespace hvt::core

@@ -1,0 +1,85 @@
+#pragma once
+/// The transport seam: typed publish/subscribe over a DDS vendor chosen at run time.
+///
+/// A process creates one Participant (CreateParticipant) and from it raw writers and readers
+/// for the topics of topics.hpp. Typed wrappers (typed.hpp) sit on top. Backends:
+///  * "fastdds"    — eProsima Fast DDS 2.9 (UDPv4 only, synchronous publishing)
+///  * "cyclonedds" — Eclipse Cyclone DDS 0.10 (UDP, no iceoryx)
+///  * "inprocess"  — a process-local bus for unit tests
+/// Fast DDS and Cyclone DDS participants interoperate over RTPS (same IDL, @final types).
+///
+/// Threading: RawWriter::Write may be called from a real-time thread (one writer per thread);
+/// reader callbacks run on the backend's receive thread and must not block for long.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hvt/transport/topics.hpp"
+
+namespace hvt::transport {
+
+enum class Vendor : uint8_t { kFastDds, kCycloneDds, kInProcess };
+
+/// Parses "fastdds" | "cyclonedds" | "inprocess"; throws core::InputError naming the
+/// accepted values otherwise.
+Vendor ParseVendor(std::string_view name);
+const char* VendorName(Vendor v) noexcept;
+/// The vendors compiled into this build.
+std::vector<Vendor> AvailableVendors();
+
+struct TransportConfig {
+  Vendor vendor = Vendor::kCycloneDds;
+  int domain_id = 0;
+  /// false (default): discovery and data restricted to loopback (unicast to 127.0.0.1).
+  /// true: the interface `interface_address` (or all) with unicast peers `peers`.
+  bool lan = false;
+  std::string interface_address;      ///< LAN mode: local IPv4 address to use ("" = any)
+  std::vector<std::string> peers;     ///< LAN mode: IPv4 addresses of the other hosts
+  std::string participant_name = "hvt";
+};
+
+/// Sample hand-over: `sample` points to the plain message struct of the topic's type
+/// (core::HapticStateMsg for kHapticState, …), valid only during the call. `arrival_ns` is
+/// CLOCK_MONOTONIC when the backend handed the sample over.
+using SampleCallback = std::function<void(const void* sample, int64_t arrival_ns)>;
+
+class RawWriter {
+ public:
+  virtual ~RawWriter() = default;
+  /// Publishes one sample (plain struct of the topic's type). Best-effort topics never block.
+  /// Real-time safe after the first call (no allocation per sample; see transport tests).
+  /// Returns false if the vendor refused the sample.
+  virtual bool Write(const void* sample) noexcept = 0;
+  /// Number of matched remote/local readers (not real-time safe).
+  virtual int MatchedReaders() const = 0;
+};
+
+class RawReader {
+ public:
+  virtual ~RawReader() = default;
+  /// Number of matched writers (not real-time safe).
+  virtual int MatchedWriters() const = 0;
+  /// Samples the vendor reported lost (best effort gaps), where the vendor reports them.
+  virtual uint64_t LostSamples() const = 0;
+};
+
+class Participant {
+ public:
+  virtual ~Participant() = default;
+  virtual Vendor vendor() const noexcept = 0;
+  /// Creates a writer; throws std::runtime_error naming the topic if the vendor refuses.
+  virtual std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& topic) = 0;
+  /// Creates a reader whose callback receives every sample; throws like CreateWriter.
+  virtual std::unique_ptr<RawReader> CreateReader(const TopicSpec& topic,
+                                                  SampleCallback on_sample) = 0;
+};
+
+/// Creates the participant of this process. Throws core::InputError for a vendor not compiled
+/// in, std::runtime_error when the vendor fails to start (message from the vendor).
+std::unique_ptr<Participant> CreateParticipant(const TransportConfig& config);
+
+}  // namespace hvt::transport

@@ -1,0 +1,312 @@
+// Cyclone DDS 0.10 backend (C API). UDP only, never iceoryx (it loses samples: cyclonedds
+// #1563). Loopback discovery: AllowMulticast=false, Peers 127.0.0.1, ParticipantIndex auto.
+#include <dds/dds.h>
+
+#include <atomic>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "hvt/core/clock.hpp"
+#include "hvt/core/messages.hpp"
+#include "hvt/transport/transport.hpp"
+#include "cyclonedds/hvt_types.h"
+#include "transport_backends_internal.hpp"
+#include "transport_fields_internal.hpp"
+
+namespace hvt::transport {
+namespace {
+
+using internal::CopyField;
+
+std::string DdsError(const char* what, dds_return_t rc) {
+  return std::string("cyclonedds: ") + what + ": " + dds_strretcode(rc);
+}
+
+// ---- plain <-> generated ------------------------------------------------------------------
+// Writing points sequences and strings at memory the converter owns (no per-sample heap);
+// reading copies out of what Cyclone deserialised into the reader's reusable sample.
+struct WireScratch {
+  std::vector<uint8_t> zeros = std::vector<uint8_t>(4096, 0);
+  hvt_msg_ObjectPose objects[core::kMaxSceneObjects];
+  hvt_msg_HapticState users[core::kMaxSceneUsers];
+};
+
+#define HVT_TO(f) CopyField(g.f, p.f);
+#define HVT_FROM(f) CopyField(p.f, g.f);
+
+void ToWire(const core::HapticStateMsg& p, hvt_msg_HapticState& g, WireScratch& s) {
+  HVT_FIELDS_HAPTIC_STATE(HVT_TO)
+  const uint32_t n = std::min<uint32_t>(p.padding_bytes, 4096);
+  g.padding._maximum = n;
+  g.padding._length = n;
+  g.padding._buffer = n ? s.zeros.data() : nullptr;
+  g.padding._release = false;
+}
+void FromWire(const hvt_msg_HapticState& g, core::HapticStateMsg& p) {
+  HVT_FIELDS_HAPTIC_STATE(HVT_FROM)
+  p.padding_bytes = static_cast<uint16_t>(g.padding._length);
+}
+void ToWire(const core::ContactMsg& p, hvt_msg_Contact& g, WireScratch&) {
+  HVT_FIELDS_CONTACT(HVT_TO)
+}
+void FromWire(const hvt_msg_Contact& g, core::ContactMsg& p) { HVT_FIELDS_CONTACT(HVT_FROM) }
+void ToWire(const core::ObjectPoseMsg& p, hvt_msg_ObjectPose& g) {
+  HVT_FIELDS_OBJECT_POSE(HVT_TO)
+}
+void FromWire(const hvt_msg_ObjectPose& g, core::ObjectPoseMsg& p) {
+  HVT_FIELDS_OBJECT_POSE(HVT_FROM)
+}
+void ToWire(const core::SceneStateMsg& p, hvt_msg_SceneState& g, WireScratch& s) {
+  HVT_FIELDS_SCENE_STATE(HVT_TO)
+  const uint32_t no = std::min<uint32_t>(p.object_count, core::kMaxSceneObjects);
+  for (uint32_t i = 0; i < no; ++i) ToWire(p.objects[i], s.objects[i]);
+  g.objects = {no, no, s.objects, false};
+  const uint32_t nu = std::min<uint32_t>(p.user_count, core::kMaxSceneUsers);
+  for (uint32_t i = 0; i < nu; ++i) {
+    ToWire(p.users[i], s.users[i], s);
+    s.users[i].padding = {0, 0, nullptr, false};
+  }
+  g.users = {nu, nu, s.users, false};
+}
+void FromWire(const hvt_msg_SceneState& g, core::SceneStateMsg& p) {
+  HVT_FIELDS_SCENE_STATE(HVT_FROM)
+  p.object_count = std::min<uint32_t>(g.objects._length, core::kMaxSceneObjects);
+  for (uint32_t i = 0; i < p.object_count; ++i) FromWire(g.objects._buffer[i], p.objects[i]);
+  p.user_count = std::min<uint32_t>(g.users._length, core::kMaxSceneUsers);
+  for (uint32_t i = 0; i < p.user_count; ++i) FromWire(g.users._buffer[i], p.users[i]);
+}
+void ToWire(const core::TrainingCommandMsg& p, hvt_msg_TrainingCommand& g, WireScratch&) {
+  HVT_FIELDS_TRAINING_COMMAND(HVT_TO)
+  CopyField(g.text, p.text);  // bounded string: inline char array
+}
+void FromWire(const hvt_msg_TrainingCommand& g, core::TrainingCommandMsg& p) {
+  HVT_FIELDS_TRAINING_COMMAND(HVT_FROM)
+  CopyField(p.text, g.text);
+  p.text.back() = 0;
+}
+void ToWire(const core::CueMsg& p, hvt_msg_Cue& g, WireScratch&) {
+  HVT_FIELDS_CUE(HVT_TO)
+  CopyField(g.text, p.text);
+}
+void FromWire(const hvt_msg_Cue& g, core::CueMsg& p) {
+  HVT_FIELDS_CUE(HVT_FROM)
+  CopyField(p.text, g.text);
+  p.text.back() = 0;
+}
+void ToWire(const core::TrialEventMsg& p, hvt_msg_TrialEvent& g, WireScratch&) {
+  HVT_FIELDS_TRIAL_EVENT(HVT_TO)
+}
+void FromWire(const hvt_msg_TrialEvent& g, core::TrialEventMsg& p) {
+  HVT_FIELDS_TRIAL_EVENT(HVT_FROM)
+}
+void ToWire(const core::TrialResultMsg& p, hvt_msg_TrialResult& g, WireScratch&) {
+  HVT_FIELDS_TRIAL_RESULT(HVT_TO)
+}
+void FromWire(const hvt_msg_TrialResult& g, core::TrialResultMsg& p) {
+  HVT_FIELDS_TRIAL_RESULT(HVT_FROM)
+}
+#undef HVT_TO
+#undef HVT_FROM
+
+// ---- QoS ----------------------------------------------------------------------------------
+dds_qos_t* MakeQos(const QosSettings& s) {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, s.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
+  dds_qset_durability(q, s.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
+                                           : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, s.history_depth);
+  dds_qset_deadline(q, s.deadline_ns > 0 ? s.deadline_ns : DDS_INFINITY);
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC,
+                      s.liveliness_lease_ns > 0 ? s.liveliness_lease_ns : DDS_INFINITY);
+  dds_qset_latency_budget(q, 0);  // non-zero turns on batching
+  return q;
+}
+
+struct QosDeleter {
+  void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
+};
+
+// ---- writer / reader ----------------------------------------------------------------------
+template <class Plain, class Gen>
+class CycloneWriter final : public RawWriter {
+ public:
+  CycloneWriter(dds_entity_t participant, dds_entity_t topic, const QosSettings& s) {
+    std::unique_ptr<dds_qos_t, QosDeleter> q(MakeQos(s));
+    writer_ = dds_create_writer(participant, topic, q.get(), nullptr);
+    if (writer_ < 0) throw std::runtime_error(DdsError("create writer", writer_));
+  }
+  ~CycloneWriter() override { dds_delete(writer_); }
+  bool Write(const void* sample) noexcept override {
+    ToWire(*static_cast<const Plain*>(sample), wire_, scratch_);
+    return dds_write(writer_, &wire_) == DDS_RETCODE_OK;
+  }
+  int MatchedReaders() const override {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(writer_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  dds_entity_t writer_ = 0;
+  Gen wire_{};
+  WireScratch scratch_;
+};
+
+template <class Plain, class Gen>
+class CycloneReader final : public RawReader {
+ public:
+  CycloneReader(dds_entity_t participant, dds_entity_t topic, const QosSettings& s,
+                const dds_topic_descriptor_t* desc, SampleCallback cb)
+      : desc_(desc), cb_(std::move(cb)) {
+    std::unique_ptr<dds_qos_t, QosDeleter> q(MakeQos(s));
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, &CycloneReader::OnData);
+    dds_lset_sample_lost(l, &CycloneReader::OnLost);
+    reader_ = dds_create_reader(participant, topic, q.get(), l);
+    dds_delete_listener(l);
+    if (reader_ < 0) throw std::runtime_error(DdsError("create reader", reader_));
+  }
+  ~CycloneReader() override {
+    dds_delete(reader_);  // waits for a listener call in flight
+    dds_sample_free(&wire_, desc_, DDS_FREE_CONTENTS);
+  }
+  int MatchedWriters() const override {
+    dds_subscription_matched_status_t st{};
+    dds_get_subscription_matched_status(reader_, &st);
+    return static_cast<int>(st.current_count);
+  }
+  uint64_t LostSamples() const override { return lost_.load(std::memory_order_relaxed); }
+
+ private:
+  static void OnData(dds_entity_t rd, void* arg) {
+    auto* self = static_cast<CycloneReader*>(arg);
+    void* samples[1] = {&self->wire_};
+    dds_sample_info_t info[1];
+    while (dds_take(rd, samples, info, 1, 1) > 0) {
+      if (!info[0].valid_data) continue;
+      const int64_t arrival = core::MonotonicNs();
+      FromWire(self->wire_, self->plain_);
+      self->cb_(&self->plain_, arrival);
+    }
+  }
+  static void OnLost(dds_entity_t, const dds_sample_lost_status_t st, void* arg) {
+    static_cast<CycloneReader*>(arg)->lost_.store(st.total_count, std::memory_order_relaxed);
+  }
+
+  const dds_topic_descriptor_t* desc_;
+  SampleCallback cb_;
+  dds_entity_t reader_ = 0;
+  Gen wire_{};
+  Plain plain_;
+  std::atomic<uint64_t> lost_{0};
+};
+
+std::string LoopbackConfig(const TransportConfig& c) {
+  std::ostringstream x;
+  x << "<CycloneDDS><Domain Id=\"any\"><General>";
+  if (!c.lan) {
+    x << "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+         "<AllowMulticast>false</AllowMulticast>";
+  } else if (!c.interface_address.empty()) {
+    x << "<Interfaces><NetworkInterface address=\"" << c.interface_address
+      << "\"/></Interfaces>";
+  }
+  x << "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    << "<MaxAutoParticipantIndex>" << internal::kMaxParticipantsPerHost
+    << "</MaxAutoParticipantIndex><Peers>";
+  if (!c.lan) x << "<Peer address=\"127.0.0.1\"/>";
+  for (const std::string& p : c.peers) x << "<Peer address=\"" << p << "\"/>";
+  x << "</Peers></Discovery>"
+       "<Tracing><Verbosity>severe</Verbosity><OutputFile>stderr</OutputFile></Tracing>"
+       "</Domain></CycloneDDS>";
+  return x.str();
+}
+
+class CycloneParticipant final : public Participant {
+ public:
+  explicit CycloneParticipant(const TransportConfig& c) {
+    static std::mutex domain_mu;
+    static bool domain_created = false;
+    {
+      std::lock_guard<std::mutex> lock(domain_mu);
+      if (!domain_created) {
+        const std::string xml = LoopbackConfig(c);
+        const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(c.domain_id), xml.c_str());
+        if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {
+          throw std::runtime_error(DdsError("create domain", d));
+        }
+        domain_created = true;
+      }
+    }
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(c.domain_id), nullptr, nullptr);
+    if (participant_ < 0) throw std::runtime_error(DdsError("create participant", participant_));
+  }
+  ~CycloneParticipant() override { dds_delete(participant_); }
+  Vendor vendor() const noexcept override { return Vendor::kCycloneDds; }
+
+  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t) override {
+    const QosSettings s = SettingsOf(t.qos);
+    const dds_entity_t topic = GetTopic(t);
+    switch (t.type) {
+      case MessageType::kHapticState: return std::make_unique<CycloneWriter<core::HapticStateMsg, hvt_msg_HapticState>>(participant_, topic, s);
+      case MessageType::kContact: return std::make_unique<CycloneWriter<core::ContactMsg, hvt_msg_Contact>>(participant_, topic, s);
+      case MessageType::kSceneState: return std::make_unique<CycloneWriter<core::SceneStateMsg, hvt_msg_SceneState>>(participant_, topic, s);
+      case MessageType::kTrainingCommand: return std::make_unique<CycloneWriter<core::TrainingCommandMsg, hvt_msg_TrainingCommand>>(participant_, topic, s);
+      case MessageType::kCue: return std::make_unique<CycloneWriter<core::CueMsg, hvt_msg_Cue>>(participant_, topic, s);
+      case MessageType::kTrialEvent: return std::make_unique<CycloneWriter<core::TrialEventMsg, hvt_msg_TrialEvent>>(participant_, topic, s);
+      case MessageType::kTrialResult: return std::make_unique<CycloneWriter<core::TrialResultMsg, hvt_msg_TrialResult>>(participant_, topic, s);
+    }
+    throw std::logic_error("cyclonedds: unknown message type");
+  }
+
+  std::unique_ptr<RawReader> CreateReader(const TopicSpec& t, SampleCallback cb) override {
+    const QosSettings s = SettingsOf(t.qos);
+    const dds_entity_t topic = GetTopic(t);
+    const dds_topic_descriptor_t* d = Descriptor(t.type);
+    switch (t.type) {
+      case MessageType::kHapticState: return std::make_unique<CycloneReader<core::HapticStateMsg, hvt_msg_HapticState>>(participant_, topic, s, d, std::move(cb));
+      case MessageType::kContact: return std::make_unique<CycloneReader<core::ContactMsg, hvt_msg_Contact>>(participant_, topic, s, d, std::move(cb));
+      case MessageType::kSceneState: return std::make_unique<CycloneReader<core::SceneStateMsg, hvt_msg_SceneState>>(participant_, topic, s, d, std::move(cb));
+      case MessageType::kTrainingCommand: return std::make_unique<CycloneReader<core::TrainingCommandMsg, hvt_msg_TrainingCommand>>(participant_, topic, s, d, std::move(cb));
+      case MessageType::kCue: return std::make_unique<CycloneReader<core::CueMsg, hvt_msg_Cue>>(participant_, topic, s, d, std::move(cb));
+      case MessageType::kTrialEvent: return std::make_unique<CycloneReader<core::TrialEventMsg, hvt_msg_TrialEvent>>(participant_, topic, s, d, std::move(cb));
+      case MessageType::kTrialResult: return std::make_unique<CycloneReader<core::TrialResultMsg, hvt_msg_TrialResult>>(participant_, topic, s, d, std::move(cb));
+    }
+    throw std::logic_error("cyclonedds: unknown message type");
+  }
+
+ private:
+  static const dds_topic_descriptor_t* Descriptor(MessageType m) {
+    switch (m) {
+      case MessageType::kHapticState: return &hvt_msg_HapticState_desc;
+      case MessageType::kContact: return &hvt_msg_Contact_desc;
+      case MessageType::kSceneState: return &hvt_msg_SceneState_desc;
+      case MessageType::kTrainingCommand: return &hvt_msg_TrainingCommand_desc;
+      case MessageType::kCue: return &hvt_msg_Cue_desc;
+      case MessageType::kTrialEvent: return &hvt_msg_TrialEvent_desc;
+      case MessageType::kTrialResult: return &hvt_msg_TrialResult_desc;
+    }
+    return nullptr;
+  }
+  dds_entity_t GetTopic(const TopicSpec& t) {
+    // dds_create_topic returns the existing topic for the same name and type.
+    const dds_entity_t topic = dds_create_topic(participant_, Descriptor(t.type), t.name, nullptr, nullptr);
+    if (topic < 0) throw std::runtime_error(DdsError((std::string("create topic ") + t.name).c_str(), topic));
+    return topic;
+  }
+
+  dds_entity_t participant_ = 0;
+};
+
+}  // namespace
+
+namespace internal {
+std::unique_ptr<Participant> CreateCycloneDdsParticipant(const TransportConfig& c) {
+  return std::make_unique<CycloneParticipant>(c);
+}
+}  // namespace internal
+
+}  // namespace hvt::transport

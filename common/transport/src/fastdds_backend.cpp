@@ -1,0 +1,333 @@
+// Fast DDS 2.9 backend. UDPv4 only (no SHM, no data sharing: not faster here, see DESIGN.md),
+// synchronous publishing so Write() sends on the caller's thread, preallocated histories.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include "hvt/core/clock.hpp"
+#include "hvt/core/messages.hpp"
+#include "hvt/transport/transport.hpp"
+#include "fastdds/hvt_typesPubSubTypes.h"
+#include "transport_backends_internal.hpp"
+#include "transport_fields_internal.hpp"
+
+namespace hvt::transport {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+using internal::CopyField;
+
+Duration_t ToDuration(int64_t ns) {
+  if (ns <= 0) return eprosima::fastrtps::c_TimeInfinite;
+  return Duration_t(static_cast<int32_t>(ns / 1'000'000'000), static_cast<uint32_t>(ns % 1'000'000'000));
+}
+
+// ---- plain <-> generated ------------------------------------------------------------------
+#define HVT_TO(f) CopyField(g.f(), p.f);
+#define HVT_FROM(f) CopyField(p.f, g.f());
+
+void ToWire(const core::HapticStateMsg& p, hvt::msg::HapticState& g) {
+  HVT_FIELDS_HAPTIC_STATE(HVT_TO)
+  if (g.padding().size() != p.padding_bytes) g.padding().resize(p.padding_bytes);
+}
+void FromWire(const hvt::msg::HapticState& g, core::HapticStateMsg& p) {
+  HVT_FIELDS_HAPTIC_STATE(HVT_FROM)
+  p.padding_bytes = static_cast<uint16_t>(g.padding().size());
+}
+void ToWire(const core::ContactMsg& p, hvt::msg::Contact& g) { HVT_FIELDS_CONTACT(HVT_TO) }
+void FromWire(const hvt::msg::Contact& g, core::ContactMsg& p) { HVT_FIELDS_CONTACT(HVT_FROM) }
+void ToWire(const core::ObjectPoseMsg& p, hvt::msg::ObjectPose& g) {
+  HVT_FIELDS_OBJECT_POSE(HVT_TO)
+}
+void FromWire(const hvt::msg::ObjectPose& g, core::ObjectPoseMsg& p) {
+  HVT_FIELDS_OBJECT_POSE(HVT_FROM)
+}
+void ToWire(const core::SceneStateMsg& p, hvt::msg::SceneState& g) {
+  HVT_FIELDS_SCENE_STATE(HVT_TO)
+  const std::size_t no = std::min<std::size_t>(p.object_count, core::kMaxSceneObjects);
+  g.objects().resize(no);
+  for (std::size_t i = 0; i < no; ++i) ToWire(p.objects[i], g.objects()[i]);
+  const std::size_t nu = std::min<std::size_t>(p.user_count, core::kMaxSceneUsers);
+  g.users().resize(nu);
+  for (std::size_t i = 0; i < nu; ++i) ToWire(p.users[i], g.users()[i]);
+}
+void FromWire(const hvt::msg::SceneState& g, core::SceneStateMsg& p) {
+  HVT_FIELDS_SCENE_STATE(HVT_FROM)
+  p.object_count = static_cast<uint32_t>(std::min(g.objects().size(), core::kMaxSceneObjects));
+  for (std::size_t i = 0; i < p.object_count; ++i) FromWire(g.objects()[i], p.objects[i]);
+  p.user_count = static_cast<uint32_t>(std::min(g.users().size(), core::kMaxSceneUsers));
+  for (std::size_t i = 0; i < p.user_count; ++i) FromWire(g.users()[i], p.users[i]);
+}
+void ToWire(const core::TrainingCommandMsg& p, hvt::msg::TrainingCommand& g) {
+  HVT_FIELDS_TRAINING_COMMAND(HVT_TO)
+  g.text() = p.text.data();  // bounded string: fixed_string, no heap
+}
+void FromWire(const hvt::msg::TrainingCommand& g, core::TrainingCommandMsg& p) {
+  HVT_FIELDS_TRAINING_COMMAND(HVT_FROM)
+  core::SetText(p.text, std::string_view(g.text().c_str(), g.text().size()));
+}
+void ToWire(const core::CueMsg& p, hvt::msg::Cue& g) {
+  HVT_FIELDS_CUE(HVT_TO)
+  g.text() = p.text.data();  // bounded string: fixed_string, no heap
+}
+void FromWire(const hvt::msg::Cue& g, core::CueMsg& p) {
+  HVT_FIELDS_CUE(HVT_FROM)
+  core::SetText(p.text, std::string_view(g.text().c_str(), g.text().size()));
+}
+void ToWire(const core::TrialEventMsg& p, hvt::msg::TrialEvent& g) {
+  HVT_FIELDS_TRIAL_EVENT(HVT_TO)
+}
+void FromWire(const hvt::msg::TrialEvent& g, core::TrialEventMsg& p) {
+  HVT_FIELDS_TRIAL_EVENT(HVT_FROM)
+}
+void ToWire(const core::TrialResultMsg& p, hvt::msg::TrialResult& g) {
+  HVT_FIELDS_TRIAL_RESULT(HVT_TO)
+}
+void FromWire(const hvt::msg::TrialResult& g, core::TrialResultMsg& p) {
+  HVT_FIELDS_TRIAL_RESULT(HVT_FROM)
+}
+#undef HVT_TO
+#undef HVT_FROM
+
+// ---- QoS ----------------------------------------------------------------------------------
+template <class Qos>
+void ApplyCommon(Qos& q, const QosSettings& s) {
+  q.reliability().kind = s.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind =
+      s.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = s.history_depth;
+  q.deadline().period = ToDuration(s.deadline_ns);
+  q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = ToDuration(s.liveliness_lease_ns);
+  if (s.liveliness_lease_ns > 0) {
+    q.liveliness().announcement_period = ToDuration(s.liveliness_lease_ns / 2);
+  }
+  q.data_sharing().off();
+  q.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+}
+
+// ---- writer / reader ----------------------------------------------------------------------
+template <class Plain, class Gen>
+class FastWriter final : public RawWriter {
+ public:
+  FastWriter(dds::Publisher* pub, dds::Topic* topic, const QosSettings& s) : pub_(pub) {
+    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+    ApplyCommon(q, s);
+    q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+    writer_ = pub_->create_datawriter(topic, q);
+    if (!writer_) throw std::runtime_error(std::string("fastdds: cannot create writer for ") +
+                                           topic->get_name());
+  }
+  ~FastWriter() override { pub_->delete_datawriter(writer_); }
+  bool Write(const void* sample) noexcept override {
+    ToWire(*static_cast<const Plain*>(sample), wire_);
+    return writer_->write(&wire_);
+  }
+  int MatchedReaders() const override {
+    dds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+
+ private:
+  dds::Publisher* pub_;
+  dds::DataWriter* writer_ = nullptr;
+  Gen wire_;
+};
+
+template <class Plain, class Gen>
+class FastReader final : public RawReader, public dds::DataReaderListener {
+ public:
+  FastReader(dds::Subscriber* sub, dds::Topic* topic, const QosSettings& s, SampleCallback cb)
+      : sub_(sub), cb_(std::move(cb)) {
+    dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+    ApplyCommon(q, s);
+    dds::StatusMask mask = dds::StatusMask::data_available() << dds::StatusMask::sample_lost();
+    reader_ = sub_->create_datareader(topic, q, this, mask);
+    if (!reader_) throw std::runtime_error(std::string("fastdds: cannot create reader for ") +
+                                           topic->get_name());
+  }
+  ~FastReader() override {
+    reader_->set_listener(nullptr);
+    std::lock_guard<std::mutex> lock(cb_mu_);  // wait for a callback in flight
+    sub_->delete_datareader(reader_);
+  }
+  void on_data_available(dds::DataReader* r) override {
+    std::lock_guard<std::mutex> lock(cb_mu_);
+    dds::SampleInfo info;
+    while (r->take_next_sample(&wire_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const int64_t arrival = core::MonotonicNs();
+      FromWire(wire_, plain_);
+      cb_(&plain_, arrival);
+    }
+  }
+  void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& st) override {
+    lost_.store(static_cast<uint64_t>(st.total_count), std::memory_order_relaxed);
+  }
+  int MatchedWriters() const override {
+    dds::SubscriptionMatchedStatus st;
+    reader_->get_subscription_matched_status(st);
+    return st.current_count;
+  }
+  uint64_t LostSamples() const override { return lost_.load(std::memory_order_relaxed); }
+
+ private:
+  dds::Subscriber* sub_;
+  SampleCallback cb_;
+  std::mutex cb_mu_;
+  dds::DataReader* reader_ = nullptr;
+  Gen wire_;
+  Plain plain_;
+  std::atomic<uint64_t> lost_{0};
+};
+
+class FastParticipant final : public Participant {
+ public:
+  explicit FastParticipant(const TransportConfig& c) {
+    namespace rtps = eprosima::fastdds::rtps;
+    dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
+    pq.name(c.participant_name);
+    pq.transport().use_builtin_transports = false;
+    auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+    udp->maxInitialPeersRange = internal::kMaxParticipantsPerHost;
+    const std::string local = c.lan ? c.interface_address : "127.0.0.1";
+    if (!local.empty()) udp->interfaceWhiteList.push_back(local);
+    pq.transport().user_transports.push_back(udp);
+    std::vector<std::string> peers = c.peers;
+    if (!c.lan || peers.empty()) peers.insert(peers.begin(), "127.0.0.1");
+    for (const std::string& addr : peers) {
+      eprosima::fastrtps::rtps::Locator_t loc;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, addr);
+      pq.wire_protocol().builtin.initialPeersList.push_back(loc);
+    }
+    if (!c.lan) {
+      // Loopback has no multicast here: discovery is unicast to the initial peers only.
+      pq.wire_protocol().builtin.avoid_builtin_multicast = true;
+      eprosima::fastrtps::rtps::Locator_t meta;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(meta, "127.0.0.1");
+      pq.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(meta);
+      eprosima::fastrtps::rtps::Locator_t user;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(user, "127.0.0.1");
+      pq.wire_protocol().default_unicast_locator_list.push_back(user);
+    }
+    auto* factory = dds::DomainParticipantFactory::get_instance();
+    participant_ = factory->create_participant(c.domain_id, pq);
+    if (!participant_) throw std::runtime_error("fastdds: cannot create participant");
+    publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    if (!publisher_ || !subscriber_) throw std::runtime_error("fastdds: cannot create pub/sub");
+  }
+  ~FastParticipant() override {
+    participant_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  Vendor vendor() const noexcept override { return Vendor::kFastDds; }
+
+  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    dds::Topic* topic = GetTopic(t);
+    const QosSettings s = SettingsOf(t.qos);
+    switch (t.type) {
+      case MessageType::kHapticState:
+        return std::make_unique<FastWriter<core::HapticStateMsg, hvt::msg::HapticState>>(publisher_, topic, s);
+      case MessageType::kContact:
+        return std::make_unique<FastWriter<core::ContactMsg, hvt::msg::Contact>>(publisher_, topic, s);
+      case MessageType::kSceneState:
+        return std::make_unique<FastWriter<core::SceneStateMsg, hvt::msg::SceneState>>(publisher_, topic, s);
+      case MessageType::kTrainingCommand:
+        return std::make_unique<FastWriter<core::TrainingCommandMsg, hvt::msg::TrainingCommand>>(publisher_, topic, s);
+      case MessageType::kCue:
+        return std::make_unique<FastWriter<core::CueMsg, hvt::msg::Cue>>(publisher_, topic, s);
+      case MessageType::kTrialEvent:
+        return std::make_unique<FastWriter<core::TrialEventMsg, hvt::msg::TrialEvent>>(publisher_, topic, s);
+      case MessageType::kTrialResult:
+        return std::make_unique<FastWriter<core::TrialResultMsg, hvt::msg::TrialResult>>(publisher_, topic, s);
+    }
+    throw std::logic_error("fastdds: unknown message type");
+  }
+
+  std::unique_ptr<RawReader> CreateReader(const TopicSpec& t, SampleCallback cb) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    dds::Topic* topic = GetTopic(t);
+    const QosSettings s = SettingsOf(t.qos);
+    switch (t.type) {
+      case MessageType::kHapticState:
+        return std::make_unique<FastReader<core::HapticStateMsg, hvt::msg::HapticState>>(subscriber_, topic, s, std::move(cb));
+      case MessageType::kContact:
+        return std::make_unique<FastReader<core::ContactMsg, hvt::msg::Contact>>(subscriber_, topic, s, std::move(cb));
+      case MessageType::kSceneState:
+        return std::make_unique<FastReader<core::SceneStateMsg, hvt::msg::SceneState>>(subscriber_, topic, s, std::move(cb));
+      case MessageType::kTrainingCommand:
+        return std::make_unique<FastReader<core::TrainingCommandMsg, hvt::msg::TrainingCommand>>(subscriber_, topic, s, std::move(cb));
+      case MessageType::kCue:
+        return std::make_unique<FastReader<core::CueMsg, hvt::msg::Cue>>(subscriber_, topic, s, std::move(cb));
+      case MessageType::kTrialEvent:
+        return std::make_unique<FastReader<core::TrialEventMsg, hvt::msg::TrialEvent>>(subscriber_, topic, s, std::move(cb));
+      case MessageType::kTrialResult:
+        return std::make_unique<FastReader<core::TrialResultMsg, hvt::msg::TrialResult>>(subscriber_, topic, s, std::move(cb));
+    }
+    throw std::logic_error("fastdds: unknown message type");
+  }
+
+ private:
+  dds::TypeSupport MakeType(MessageType m) {
+    switch (m) {
+      case MessageType::kHapticState: return dds::TypeSupport(new hvt::msg::HapticStatePubSubType());
+      case MessageType::kContact: return dds::TypeSupport(new hvt::msg::ContactPubSubType());
+      case MessageType::kSceneState: return dds::TypeSupport(new hvt::msg::SceneStatePubSubType());
+      case MessageType::kTrainingCommand: return dds::TypeSupport(new hvt::msg::TrainingCommandPubSubType());
+      case MessageType::kCue: return dds::TypeSupport(new hvt::msg::CuePubSubType());
+      case MessageType::kTrialEvent: return dds::TypeSupport(new hvt::msg::TrialEventPubSubType());
+      case MessageType::kTrialResult: return dds::TypeSupport(new hvt::msg::TrialResultPubSubType());
+    }
+    throw std::logic_error("fastdds: unknown message type");
+  }
+  dds::Topic* GetTopic(const TopicSpec& t) {
+    auto it = topics_.find(t.name);
+    if (it != topics_.end()) return it->second;
+    dds::TypeSupport ts = MakeType(t.type);
+    if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(std::string("fastdds: cannot register type for ") + t.name);
+    }
+    dds::Topic* topic = participant_->create_topic(t.name, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (!topic) throw std::runtime_error(std::string("fastdds: cannot create topic ") + t.name);
+    topics_.emplace(t.name, topic);
+    return topic;
+  }
+
+  std::mutex mu_;
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, dds::Topic*> topics_;
+};
+
+}  // namespace
+
+namespace internal {
+std::unique_ptr<Participant> CreateFastDdsParticipant(const TransportConfig& c) {
+  return std::make_unique<FastParticipant>(c);
+}
+}  // namespace internal
+
+}  // namespace hvt::transport

@@ -1,0 +1,59 @@
+#include "hvt/transport/transport.hpp"
+
+#include <string>
+
+#include "hvt/core/error.hpp"
+#include "transport_backends_internal.hpp"
+
+namespace hvt::transport {
+
+Vendor ParseVendor(std::string_view name) {
+  if (name == "fastdds") return Vendor::kFastDds;
+  if (name == "cyclonedds") return Vendor::kCycloneDds;
+  if (name == "inprocess") return Vendor::kInProcess;
+  throw core::InputError("unknown DDS vendor '" + std::string(name) +
+                         "' (accepted: fastdds, cyclonedds, inprocess)");
+}
+
+const char* VendorName(Vendor v) noexcept {
+  switch (v) {
+    case Vendor::kFastDds: return "fastdds";
+    case Vendor::kCycloneDds: return "cyclonedds";
+    case Vendor::kInProcess: return "inprocess";
+  }
+  return "?";
+}
+
+std::vector<Vendor> AvailableVendors() {
+  std::vector<Vendor> v;
+#ifdef HVT_HAVE_FASTDDS
+  v.push_back(Vendor::kFastDds);
+#endif
+#ifdef HVT_HAVE_CYCLONEDDS
+  v.push_back(Vendor::kCycloneDds);
+#endif
+  v.push_back(Vendor::kInProcess);
+  return v;
+}
+
+std::unique_ptr<Participant> CreateParticipant(const TransportConfig& config) {
+  switch (config.vendor) {
+    case Vendor::kFastDds:
+#ifdef HVT_HAVE_FASTDDS
+      return internal::CreateFastDdsParticipant(config);
+#else
+      throw core::InputError("this build has no Fast DDS backend (configure with -DHVT_WITH_FASTDDS=ON)");
+#endif
+    case Vendor::kCycloneDds:
+#ifdef HVT_HAVE_CYCLONEDDS
+      return internal::CreateCycloneDdsParticipant(config);
+#else
+      throw core::InputError("this build has no Cyclone DDS backend (configure with -DHVT_WITH_CYCLONEDDS=ON)");
+#endif
+    case Vendor::kInProcess:
+      return internal::CreateInProcessParticipant(config);
+  }
+  throw core::InputError("unknown DDS vendor");
+}
+
+}  // namespace hvt::transport
