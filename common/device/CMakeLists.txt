@@ -1,0 +1,4 @@
+hvt_add_library(device SOURCES src/simulated_display.cpp src/simulated_operator.cpp)
+target_link_libraries(hvt_device PUBLIC hvt::core Eigen3::Eigen)
+hvt_add_test(device_test SOURCES test/simulated_display_test.cpp test/simulated_operator_test.cpp
+  LIBS hvt::device LABELS unit)

@@ -1,0 +1,82 @@
+#include "hvt/rt/realtime.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "hvt/core/clock.hpp"
+
+namespace hvt::rt {
+
+std::string ApplyRealtime(const RealtimeOptions& opt, const char* who) {
+  if (!opt.enable) return "rt: off (use --rt for SCHED_FIFO, mlockall and CPU affinity)";
+  std::string summary = "rt:";
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    summary += " memory locked";
+  } else {
+    std::fprintf(stderr, "%s: mlockall not permitted (%s); continuing without locked memory\n",
+                 who, std::strerror(errno));
+    summary += " memory not locked";
+  }
+  sched_param sp{};
+  sp.sched_priority = opt.priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  if (rc == 0) {
+    summary += ", SCHED_FIFO " + std::to_string(opt.priority);
+  } else {
+    std::fprintf(stderr, "%s: SCHED_FIFO %d not permitted (%s); continuing with SCHED_OTHER\n",
+                 who, opt.priority, std::strerror(rc));
+    summary += ", SCHED_OTHER";
+  }
+  if (opt.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(opt.cpu, &set);
+    const int arc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    if (arc == 0) {
+      summary += ", cpu " + std::to_string(opt.cpu);
+    } else {
+      std::fprintf(stderr, "%s: cannot pin to cpu %d (%s); continuing unpinned\n", who, opt.cpu,
+                   std::strerror(arc));
+      summary += ", unpinned";
+    }
+  }
+  return summary;
+}
+
+namespace {
+void AddNs(timespec& t, int64_t ns) noexcept {
+  t.tv_nsec += ns;
+  while (t.tv_nsec >= 1'000'000'000) {
+    t.tv_nsec -= 1'000'000'000;
+    ++t.tv_sec;
+  }
+}
+int64_t ToNs(const timespec& t) noexcept {
+  return static_cast<int64_t>(t.tv_sec) * 1'000'000'000LL + t.tv_nsec;
+}
+}  // namespace
+
+void PeriodicTimer::Start() noexcept {
+  clock_gettime(CLOCK_MONOTONIC, &next_);
+  AddNs(next_, period_ns_);
+}
+
+int64_t PeriodicTimer::WaitNext() noexcept {
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_, nullptr) == EINTR) {
+  }
+  const int64_t now = core::MonotonicNs();
+  AddNs(next_, period_ns_);
+  // More than a period behind: skip forward instead of bursting to catch up.
+  while (ToNs(next_) < now) {
+    AddNs(next_, period_ns_);
+    ++skipped_;
+  }
+  return now;
+}
+
+}  // namespace hvt::rt
