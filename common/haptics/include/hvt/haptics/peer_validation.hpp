@@ -1,0 +1,31 @@
+#pragma once
+/// Validation of a received HapticState before anything of it reaches the device.
+/// A rejected sample is counted and dropped; it is never rendered.
+
+#include <cstdint>
+
+#include "hvt/core/messages.hpp"
+#include "hvt/device/device.hpp"
+
+namespace hvt::haptics {
+
+enum class Rejection : uint8_t {
+  kAccepted = 0,
+  kNonFinite,           ///< NaN or inf in any number
+  kForceLimit,          ///< a force beyond the device's peak force
+  kVelocityLimit,       ///< a velocity beyond the device's limit (with 2× margin)
+  kWorkspace,           ///< a position outside the workspace
+  kBadQuaternion,       ///< orientation not a unit quaternion (|q| off by > 1e-3)
+  kSequenceBackwards,   ///< sequence number not above the last accepted one
+  kCount
+};
+
+const char* RejectionName(Rejection r) noexcept;
+
+/// Checks one sample against the limits of the receiving device. `last_sequence` is the
+/// sequence number of the last accepted sample from the same sender (0 = none yet).
+/// Real-time safe.
+Rejection ValidateHapticState(const core::HapticStateMsg& m, const device::DeviceLimits& limits,
+                              uint64_t last_sequence) noexcept;
+
+}  // namespace hvt::haptics

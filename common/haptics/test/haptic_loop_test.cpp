@@ -1,0 +1,179 @@
+#include "hvt/haptics/haptic_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "hvt/core/clock.hpp"
+#include "hvt/core/error.hpp"
+#include "hvt/device/simulated_display.hpp"
+#include "hvt/haptics/free_space.hpp"
+#include "hvt/rt/alloc_counter.hpp"
+
+namespace hvt::haptics {
+namespace {
+
+/// Free space that remembers what the loop handed it about the peer.
+class PeerSpy final : public scenes::Scene {
+ public:
+  const char* Name() const noexcept override { return "spy"; }
+  void Reset() noexcept override {}
+  void Update(const scenes::SceneInput& in, scenes::SceneOutput& out) noexcept override {
+    if (in.peer_valid) {
+      last_peer_p = in.peer.p_W;
+      last_peer_f = in.peer.f_meas_W;
+      ++peer_updates;
+    }
+    out = scenes::SceneOutput{};
+  }
+  Eigen::Vector3d last_peer_p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d last_peer_f = Eigen::Vector3d::Zero();
+  int peer_updates = 0;
+};
+
+struct Pair {
+  explicit Pair(int domain) {
+    transport::TransportConfig c;
+    c.vendor = transport::Vendor::kInProcess;
+    c.domain_id = domain;
+    part = transport::CreateParticipant(c);
+    device::SimulatedDisplayConfig dc;
+    dc.human = device::ParseOperator("sine:amplitude=3,frequency=0.5");
+    dev_a = std::make_unique<device::SimulatedDisplay>(dc);
+    dev_b = std::make_unique<device::SimulatedDisplay>(dc);
+    HapticLoopConfig a;
+    a.user = "trainer";
+    a.peer = "student";
+    a.role = core::WireRole::kTrainer;
+    a.warmup_ticks = 10;
+    HapticLoopConfig b = a;
+    b.user = "student";
+    b.peer = "trainer";
+    b.role = core::WireRole::kStudent;
+    loop_a = std::make_unique<HapticLoop>(a, *part, *dev_a, scene_a);
+    loop_b = std::make_unique<HapticLoop>(b, *part, *dev_b, spy_b);
+  }
+  void Run(int ticks) {
+    int64_t t = core::MonotonicNs();
+    for (int i = 0; i < ticks; ++i) {
+      t += 1'000'000;
+      loop_a->Tick(t);
+      loop_b->Tick(t);
+    }
+  }
+  std::unique_ptr<transport::Participant> part;
+  std::unique_ptr<device::SimulatedDisplay> dev_a, dev_b;
+  FreeSpaceScene scene_a;
+  PeerSpy spy_b;
+  std::unique_ptr<HapticLoop> loop_a, loop_b;
+};
+
+TEST(HapticLoop, PeersExchangeStateEveryTick) {
+  Pair p(1);
+  p.Run(500);
+  EXPECT_EQ(p.loop_b->stats().received.load(), 500u);
+  EXPECT_EQ(p.loop_b->stats().fresh, 500u);
+  EXPECT_EQ(p.loop_a->stats().fresh, 499u);  // a ticks first: it sees b's sample one tick late
+  EXPECT_EQ(p.loop_b->stats().lost.load(), 0u);
+  EXPECT_EQ(p.loop_b->stats().TotalRejected(), 0u);
+  EXPECT_GT(p.spy_b.peer_updates, 400);
+}
+
+TEST(HapticLoop, FreeSpaceDeviceFollowsTheOperator) {
+  Pair p(2);
+  p.Run(1000);  // 1 s of a 3 N, 0.5 Hz push through the minimum admittance
+  core::ToolState s;
+  p.dev_a->Read(s);
+  EXPECT_GT(s.p_W.z(), 0.01);
+}
+
+TEST(HapticLoop, LoopBodyNeverAllocatesAfterWarmup) {
+  ASSERT_TRUE(rt::AllocCounter::Available());
+  Pair p(3);
+  p.Run(20);  // warm-up: first writes may size their buffers
+  const uint64_t before = rt::AllocCounter::ArmedAllocations();
+  rt::AllocCounter::ArmThisThread();
+  p.Run(2000);
+  rt::AllocCounter::DisarmThisThread();
+  EXPECT_EQ(rt::AllocCounter::ArmedAllocations() - before, 0u);
+}
+
+TEST(HapticLoop, AllocationGuardWouldCatchAnAllocation) {
+  // The guard is live: an allocation inside the armed region is counted.
+  const uint64_t before = rt::AllocCounter::ArmedAllocations();
+  rt::AllocCounter::ArmThisThread();
+  int* volatile leak = new int(1);
+  rt::AllocCounter::DisarmThisThread();
+  delete leak;
+  EXPECT_EQ(rt::AllocCounter::ArmedAllocations() - before, 1u);
+}
+
+TEST(HapticLoop, InvalidPeerSamplesAreRejectedCountedAndNeverRendered) {
+  Pair p(4);
+  p.Run(10);
+  const Eigen::Vector3d good_p = p.spy_b.last_peer_p;
+  // An impostor publishes as "trainer" with poisoned values and sequence numbers.
+  transport::Writer<core::HapticStateMsg> impostor(*p.part, transport::kHapticStateTopic);
+  core::HapticStateMsg bad;
+  bad.user_id = core::UserId("trainer");
+  bad.user_name = core::MakeName("trainer");
+  bad.sequence_number = 1'000'000;
+  bad.position = {std::numeric_limits<double>::quiet_NaN(), 0, 0};
+  impostor.Write(bad);
+  bad.position = {0, 0, 0};
+  bad.measured_force = {0, 0, 1e4};
+  impostor.Write(bad);
+  bad.measured_force = {0, 0, 0};
+  bad.position = {5, 0, 0};
+  impostor.Write(bad);
+  bad.position = {0, 0, 0};
+  bad.sequence_number = 1;  // backwards
+  impostor.Write(bad);
+  const auto& st = p.loop_b->stats();
+  EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kNonFinite)].load(), 1u);
+  EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kForceLimit)].load(), 1u);
+  EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kWorkspace)].load(), 1u);
+  EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kSequenceBackwards)].load(), 1u);
+  // Tick b alone: no poisoned value reaches its scene or its device.
+  int64_t t = core::MonotonicNs();
+  for (int i = 0; i < 5; ++i) p.loop_b->Tick(t += 1'000'000);
+  EXPECT_TRUE(p.spy_b.last_peer_p.allFinite());
+  EXPECT_LT(p.spy_b.last_peer_f.norm(), 170.0);
+  EXPECT_EQ(p.spy_b.last_peer_p, good_p);
+  core::ToolState s;
+  p.dev_b->Read(s);
+  EXPECT_TRUE(s.p_W.allFinite());
+}
+
+TEST(HapticLoop, RejectsBadNames) {
+  transport::TransportConfig c;
+  c.vendor = transport::Vendor::kInProcess;
+  auto part = transport::CreateParticipant(c);
+  device::SimulatedDisplay dev(device::SimulatedDisplayConfig{});
+  FreeSpaceScene scene;
+  HapticLoopConfig cfg;
+  cfg.user = "a";
+  cfg.peer = "a";
+  EXPECT_THROW(HapticLoop(cfg, *part, dev, scene), core::InputError);
+  cfg.user = "a-name-that-is-far-too-long";
+  cfg.peer = "";
+  EXPECT_THROW(HapticLoop(cfg, *part, dev, scene), core::InputError);
+}
+
+TEST(HapticLoop, StopsAfterDuration) {
+  transport::TransportConfig c;
+  c.vendor = transport::Vendor::kInProcess;
+  auto part = transport::CreateParticipant(c);
+  device::SimulatedDisplay dev(device::SimulatedDisplayConfig{});
+  FreeSpaceScene scene;
+  HapticLoopConfig cfg;
+  cfg.user = "solo";
+  cfg.duration_s = 0.05;
+  HapticLoop loop(cfg, *part, dev, scene);
+  loop.Start();
+  loop.Join();
+  EXPECT_EQ(loop.stats().ticks, 50u);
+}
+
+}  // namespace
+}  // namespace hvt::haptics
