@@ -21,6 +21,14 @@ namespace hvt::scenes {
 
 enum class Causality : uint8_t { kImpedance = 0, kAdmittance = 1 };
 
+/// Visual force indicator (SPEC §4.1 enhancements, thesis §4.1.1): where the applied force
+/// lies relative to the correct band [f_min, f_max]. kOff: indicator disabled or not in contact.
+enum class ForceIndicator : uint8_t { kOff = 0, kTooSmall = 1, kCorrect = 2, kTooLarge = 3 };
+
+/// Acoustic cue state (thesis §2.4.2, Fig. 2.12): which of the three sounds should play.
+/// The scene only sets the state; playback happens outside the loop (see cue_sound.hpp).
+enum class AcousticCue : uint8_t { kNone = 0, kTooSmall = 1, kDrilling = 2, kExcessive = 3 };
+
 /// Everything a scene may read in one tick.
 struct SceneInput {
   double t_s = 0.0;                 ///< time since Reset() [s]
@@ -52,6 +60,19 @@ struct SceneOutput {
   uint32_t state = 0;           ///< scene's discrete state (e.g. 0 free, 1 contact, 2 drilling)
   uint32_t events = kEventNone; ///< SceneEvent flags raised in this tick
   double stored_energy_J = 0.0; ///< energy stored by the scene (springs), for passivity
+
+  // ---- State for viewers, the trainer console and the logger (not rendered haptically) ----
+  /// Task coordinate [m]: drilling depth past the entry point; button travel along the push
+  /// axis; penetration for walls/box/saw. 0 when the scene has none.
+  double progress_m = 0.0;
+  ForceIndicator force_indicator = ForceIndicator::kOff;  ///< visual force indicator
+  double indicator_force_N = 0.0;         ///< force shown on the indicator (thrust) [N]
+  double indicator_velocity_mps = 0.0;    ///< velocity bar: feed velocity along the axis [m/s]
+  double indicator_acceleration_mps2 = 0.0;  ///< acceleration bar [m/s^2]
+  bool end_position_warning = false;      ///< close to (or past) the drilling end point
+  AcousticCue cue = AcousticCue::kNone;   ///< which acoustic cue should be playing
+  /// Deformable tool (saw blade): deflection of the loaded tip node, world frame [m].
+  Eigen::Vector3d deflection_W = Eigen::Vector3d::Zero();
 };
 
 /// Interface every scene implements. One instance per user (per-user mutable state).

@@ -1,0 +1,42 @@
+#pragma once
+/// Scenes by name (plug-ins by name). Construction time only: allocates and throws.
+///
+///   auto json  = hvt::scenes::LoadSceneConfigFile("common/scenes/config/drilling.json");
+///   auto scene = hvt::scenes::MakeScene("drilling", json, hvt::scenes::DeviceLimits{}, path);
+///
+/// Names: drilling, buttons, spring, load, wall, box, saw.
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "hvt/scenes/device_limits.hpp"
+#include "hvt/scenes/scene.hpp"
+
+namespace hvt::scenes {
+
+/// The accepted scene names, in a fixed order.
+const std::vector<std::string>& SceneNames();
+
+/// Builds scene `name` from its JSON config (an object of that scene's `…Config` fields;
+/// missing keys keep their defaults, `null` = all defaults). `source` (a file name, may be
+/// empty) prefixes every error message. Throws core::InputError for an unknown name (listing
+/// the accepted names), unknown keys, out-of-range values, and configurations that fail the
+/// Colgate check on `device`.
+std::unique_ptr<Scene> MakeScene(const std::string& name, const nlohmann::json& config,
+                                 const DeviceLimits& device, const std::string& source = "");
+
+/// Reads and parses a JSON file. Throws core::InputError naming the path when it cannot be
+/// read or is not valid JSON (with the parser's position).
+nlohmann::json LoadSceneConfigFile(const std::string& path);
+
+/// LoadSceneConfigFile + MakeScene with the path in every error message.
+std::unique_ptr<Scene> MakeSceneFromFile(const std::string& name, const std::string& path,
+                                         const DeviceLimits& device);
+
+/// The defaults of scene `name` as JSON (what config/<name>.json contains). Throws
+/// core::InputError for an unknown name.
+nlohmann::json DefaultSceneConfig(const std::string& name);
+
+}  // namespace hvt::scenes
