@@ -26,3 +26,7 @@ hvt_add_test(collision_alloc_test
   SOURCES test/contact_query_alloc_test.cpp
   LIBS hvt::collision
   LABELS unit)
+if(TARGET collision_test)
+  target_compile_definitions(collision_test PRIVATE
+    HVT_COLLISION_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/test/testdata")
+endif()
