@@ -1,4 +1,5 @@
-hvt_add_library(haptics SOURCES src/haptic_loop.cpp src/loop_stats.cpp src/peer_validation.cpp)
+hvt_add_library(haptics SOURCES src/haptic_loop.cpp src/loop_stats.cpp src/peer_validation.cpp
+  src/recorder.cpp)
 # Only the scene interface header is needed here; the scene implementations are chosen by the
 # node, so this library does not link hvt::scenes.
 target_include_directories(hvt_haptics PUBLIC

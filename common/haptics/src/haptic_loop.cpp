@@ -1,5 +1,6 @@
 #include "hvt/haptics/haptic_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "hvt/core/clock.hpp"
@@ -62,8 +63,13 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   out_.padding_bytes = config.payload_bytes;
   in_.dt_s = 1.0 / config.rate_hz;
 
-  state_writer_ =
-      std::make_unique<transport::Writer<core::HapticStateMsg>>(participant, transport::kHapticStateTopic);
+  if (config.publish_inline) {
+    state_writer_ = std::make_unique<transport::Writer<core::HapticStateMsg>>(
+        participant, transport::kHapticStateTopic);
+  } else {
+    state_async_ = std::make_unique<transport::AsyncWriter<core::HapticStateMsg>>(
+        participant, transport::kHapticStateTopic);
+  }
   if (peer_id_ != 0) {
     peer_reader_ = std::make_unique<transport::LatestReader<core::HapticStateMsg>>(
         participant, transport::kHapticStateTopic,
@@ -87,6 +93,7 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
 HapticLoop::~HapticLoop() {
   RequestStop();
   if (thread_.joinable()) thread_.join();
+  if (state_async_) state_async_->Stop();
 }
 
 void HapticLoop::OnPeerSample(const core::HapticStateMsg& m, int64_t arrival_ns) noexcept {
@@ -100,7 +107,20 @@ void HapticLoop::OnPeerSample(const core::HapticStateMsg& m, int64_t arrival_ns)
 
 void HapticLoop::Start() {
   running_.store(true);
+  StartPublisher();
   thread_ = std::thread([this] { Run(); });
+}
+
+void HapticLoop::StartPublisher() {
+  if (state_async_ && !publisher_started_) {
+    publisher_started_ = true;
+    // The publisher gets a real-time priority just below the loop's, unpinned.
+    rt::RealtimeOptions pub = config_.realtime;
+    pub.priority = std::max(1, pub.priority - 1);
+    pub.cpu = -1;
+    const std::string who = config_.user + " publisher";
+    state_async_->Start([pub, who] { rt::ApplyRealtime(pub, who.c_str()); });
+  }
 }
 
 void HapticLoop::Join() {
@@ -159,7 +179,11 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   out_.passivity_energy = passivity_sum_J_ + scene_out_.stored_energy_J;
   out_.scene_state = scene_out_.state;
   out_.send_time_ns = core::MonotonicNs();
-  state_writer_->Write(out_);
+  if (state_async_) {
+    state_async_->Post(out_);
+  } else {
+    state_writer_->Write(out_);
+  }
 
   // 3. Take the peer's latest state straight from DDS.
   bool fresh = false;
@@ -264,6 +288,8 @@ nlohmann::json HapticLoop::StatsJson() const {
   j["payload_bytes"] = config_.payload_bytes;
   j["realtime"] = rt_summary_;
   j["record_dropped"] = record_.dropped();
+  j["publish"] = state_async_ ? "thread" : "inline";
+  if (state_async_) j["publish_coalesced"] = state_async_->coalesced();
   return j;
 }
 

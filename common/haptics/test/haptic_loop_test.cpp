@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <limits>
+#include <thread>
 
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
@@ -32,7 +34,7 @@ class PeerSpy final : public scenes::Scene {
 };
 
 struct Pair {
-  explicit Pair(int domain) {
+  explicit Pair(int domain, bool inline_publish = true) {
     transport::TransportConfig c;
     c.vendor = transport::Vendor::kInProcess;
     c.domain_id = domain;
@@ -46,12 +48,15 @@ struct Pair {
     a.peer = "student";
     a.role = core::WireRole::kTrainer;
     a.warmup_ticks = 10;
+    a.publish_inline = inline_publish;
     HapticLoopConfig b = a;
     b.user = "student";
     b.peer = "trainer";
     b.role = core::WireRole::kStudent;
     loop_a = std::make_unique<HapticLoop>(a, *part, *dev_a, scene_a);
     loop_b = std::make_unique<HapticLoop>(b, *part, *dev_b, spy_b);
+    loop_a->StartPublisher();
+    loop_b->StartPublisher();
   }
   void Run(int ticks) {
     int64_t t = core::MonotonicNs();
@@ -87,9 +92,19 @@ TEST(HapticLoop, FreeSpaceDeviceFollowsTheOperator) {
   EXPECT_GT(s.p_W.z(), 0.01);
 }
 
+TEST(HapticLoop, DefaultPublisherThreadDeliversState) {
+  Pair p(5, /*inline_publish=*/false);
+  for (int i = 0; i < 200 && p.loop_b->stats().received.load() < 50; ++i) {
+    p.Run(1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_GE(p.loop_b->stats().received.load(), 50u);
+  EXPECT_EQ(p.loop_b->stats().TotalRejected(), 0u);
+}
+
 TEST(HapticLoop, LoopBodyNeverAllocatesAfterWarmup) {
   ASSERT_TRUE(rt::AllocCounter::Available());
-  Pair p(3);
+  Pair p(3, /*inline_publish=*/false);
   p.Run(20);  // warm-up: first writes may size their buffers
   const uint64_t before = rt::AllocCounter::ArmedAllocations();
   rt::AllocCounter::ArmThisThread();

@@ -17,8 +17,16 @@ void* __libc_memalign(size_t, size_t);
 namespace {
 __thread bool g_armed __attribute__((tls_model("initial-exec"))) = false;
 std::atomic<uint64_t> g_armed_allocations{0};
+}  // namespace
+/// Called for every counted allocation: a place for a debugger breakpoint
+/// (gdb -ex 'break hvt_counted_allocation') to see who allocates on a real-time thread.
+extern "C" __attribute__((noinline)) void hvt_counted_allocation() { asm volatile(""); }
+namespace {
 inline void Count() noexcept {
-  if (g_armed) g_armed_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_armed) {
+    g_armed_allocations.fetch_add(1, std::memory_order_relaxed);
+    hvt_counted_allocation();
+  }
 }
 }  // namespace
 

@@ -1,1 +1,117 @@
+#include "hvt/scenes/stability.hpp"
+
 #include <gtest/gtest.h>
+
+#include <random>
+
+#include "hvt/core/error.hpp"
+#include "hvt/scenes/drilling.hpp"
+#include "hvt/scenes/wall.hpp"
+
+namespace hvt::scenes {
+namespace {
+
+TEST(Colgate, RefusesAnUnstableSetNamingTheFields) {
+  DeviceLimits d;
+  d.b_md_Nspm = 5.0;
+  const ColgateResult r = EvaluateColgate(50000.0, 0.0, d);  // 50000·1e-3/2 = 25 > 5
+  EXPECT_FALSE(r.stable);
+  EXPECT_DOUBLE_EQ(r.required_Nspm, 25.0);
+  try {
+    CheckColgate(50000.0, "k_s_Npm", 100.0, "b_s_Nspm", d, "wall.json: scene 'wall'");
+    FAIL();
+  } catch (const core::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("wall.json"), std::string::npos);
+    EXPECT_NE(m.find("k_s_Npm"), std::string::npos);
+    EXPECT_NE(m.find("b_s_Nspm"), std::string::npos);
+    EXPECT_NE(m.find("2.20"), std::string::npos);
+  }
+  WallConfig w;
+  EXPECT_THROW(WallScene(w, d), core::InputError);  // 20 000 N/m + 100 Ns/m on b_md = 5
+}
+
+TEST(Colgate, AcceptsAStableSet) {
+  DeviceLimits d;
+  d.b_md_Nspm = 5.0;
+  EXPECT_TRUE(EvaluateColgate(2000.0, 2.0, d).stable);  // 1 + 2 < 5
+  EXPECT_NO_THROW(CheckColgate(2000.0, "k", 2.0, "b", d, "ctx"));
+  WallConfig w;
+  w.k_s_Npm = 2000.0;
+  w.b_s_Nspm = 2.0;
+  EXPECT_NO_THROW(WallScene(w, d));
+  // The defaults are stable on the default (ViSHaRD10) device.
+  EXPECT_NO_THROW(WallScene(WallConfig{}, DeviceLimits{}));
+}
+
+TEST(Colgate, HigherRateAllowsMoreStiffness) {
+  DeviceLimits d;
+  d.b_md_Nspm = 5.0;
+  d.haptic_rate_Hz = 10000.0;
+  EXPECT_TRUE(EvaluateColgate(50000.0, 0.0, d).stable);  // 2.5 < 5
+}
+
+TEST(Passivity, DrillingSumNeverNegativeForRandomForces) {  // eq. 2.26–2.27
+  DrillingScene scene({}, DeviceLimits{});
+  SceneInput in;
+  in.contact_valid = true;
+  in.contact.in_contact = true;
+  in.contact.axis_W = Eigen::Vector3d(0.3, -0.2, 0.9).normalized();
+  std::mt19937 rng(20070101);
+  std::uniform_real_distribution<double> f(-120.0, 120.0);
+  PassivityMonitor monitor(0.0);
+  SceneOutput out;
+  double previous = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    in.self.f_meas_W = Eigen::Vector3d(f(rng), f(rng), f(rng));
+    scene.Update(in, out);
+    monitor.Step(in, out);
+    ASSERT_GE(monitor.margin_J(), 0.0) << "tick " << k;
+    ASSERT_GE(monitor.energy_in_J(), previous);  // every term Λ|f|³ ≥ 0
+    previous = monitor.energy_in_J();
+    in.self.p_W += out.v_d_W * in.dt_s;
+    if (out.state == kDrillFree) break;  // retracted out: stays passive, nothing to sum
+  }
+  EXPECT_TRUE(monitor.passive());
+  EXPECT_EQ(monitor.violations(), 0u);
+  EXPECT_GT(monitor.energy_in_J(), 0.0);
+}
+
+TEST(Passivity, DetectsAnActiveEnvironment) {
+  PassivityMonitor monitor(1e-9);
+  monitor.Reset(0.0);
+  // Force pushing along the motion of the human = energy out of the scene.
+  for (int k = 0; k < 10; ++k) {
+    monitor.Step(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(-5, 0, 0), 1e-3, 0.0);
+  }
+  EXPECT_FALSE(monitor.passive());
+  EXPECT_EQ(monitor.violations(), 10u);
+  EXPECT_NEAR(monitor.energy_in_J(), -5e-3, 1e-12);
+}
+
+TEST(Passivity, StoredEnergyCountsAgainstTheMargin) {
+  PassivityMonitor monitor;
+  monitor.Reset(0.0);
+  // Compressing a 1000 N/m spring from 0 to 1 cm at 0.1 m/s: the work in equals ½kx².
+  const double k = 1000.0, dt = 1e-4;
+  double x = 0.0;
+  for (int i = 0; i < 1000; ++i) {
+    const double f = k * (x + 0.5 * 0.1 * dt);  // midpoint force: exact work
+    x += 0.1 * dt;
+    monitor.Step(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(f, 0, 0), dt, 0.5 * k * x * x);
+  }
+  EXPECT_NEAR(monitor.margin_J(), 0.0, 1e-9);
+  EXPECT_TRUE(monitor.passive());
+}
+
+TEST(VirtualCoupling, SpringDamperBetweenDeviceAndProxy) {
+  VirtualCoupling vc({1000.0, 10.0});
+  const Eigen::Vector3d f = vc.ForceOnDevice(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 1),
+                                             Eigen::Vector3d(0, 0, 0.01), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(f.z(), 10.0 - 10.0, 1e-12);
+  EXPECT_NEAR(vc.StoredEnergy(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0.02, 0)), 0.2, 1e-12);
+  EXPECT_THROW(VirtualCoupling({-1.0, 0.0}), core::InputError);
+}
+
+}  // namespace
+}  // namespace hvt::scenes

@@ -122,6 +122,8 @@ dds_qos_t* MakeQos(const QosSettings& s) {
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC,
                       s.liveliness_lease_ns > 0 ? s.liveliness_lease_ns : DDS_INFINITY);
   dds_qset_latency_budget(q, 0);  // non-zero turns on batching
+  // High-rate state: a process never needs its own samples back (saves a copy per write).
+  if (!s.reliable) dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);
   return q;
 }
 

@@ -21,6 +21,7 @@
 #include "hvt/rt/realtime.hpp"
 #include "hvt/rt/spsc_ring.hpp"
 #include "hvt/scenes/scene.hpp"
+#include "hvt/transport/async_writer.hpp"
 #include "hvt/transport/typed.hpp"
 
 namespace hvt::haptics {
@@ -34,6 +35,10 @@ struct HapticLoopConfig {
   uint16_t payload_bytes = 0;             ///< extra octets per HapticState (benchmarks)
   rt::RealtimeOptions realtime;
   int warmup_ticks = 200;                 ///< ticks before the allocation guard is armed
+  /// false (default): the loop posts its state to a publisher thread (AsyncWriter) and never
+  /// calls into DDS. true: the loop calls the vendor's write() itself — lower latency by one
+  /// thread wake-up, but both vendors allocate and lock inside write() (for benchmarks only).
+  bool publish_inline = false;
   double min_admittance_mass_kg = 2.0;    ///< Y: virtual mass of impedance rendering
   double min_admittance_damping_Nspm = 20.0;  ///< Y: virtual damping
 };
@@ -61,8 +66,10 @@ class HapticLoop {
              device::Device& device, scenes::Scene& scene);
   ~HapticLoop();
 
-  /// Starts the loop thread (RT set-up happens on it). Not real-time.
+  /// Starts the publisher thread (if any) and the loop thread (RT set-up happens on it).
   void Start();
+  /// Starts only the publisher thread, for driving Tick() by hand (tests). Idempotent.
+  void StartPublisher();
   void RequestStop() noexcept { stop_.store(true, std::memory_order_relaxed); }
   /// Waits for the loop to end (duration reached or stop requested).
   void Join();
@@ -96,7 +103,8 @@ class HapticLoop {
   // Receive-thread state of the peer filter.
   uint64_t last_peer_sequence_rx_ = 0;
 
-  std::unique_ptr<transport::Writer<core::HapticStateMsg>> state_writer_;
+  std::unique_ptr<transport::Writer<core::HapticStateMsg>> state_writer_;        // inline
+  std::unique_ptr<transport::AsyncWriter<core::HapticStateMsg>> state_async_;   // default
   std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> peer_reader_;
   std::unique_ptr<transport::LatestReader<core::ContactMsg>> contact_reader_;
 
@@ -118,6 +126,7 @@ class HapticLoop {
   double passivity_sum_J_ = 0.0;
   uint64_t alloc_at_arm_ = 0;
   bool armed_ = false;
+  bool publisher_started_ = false;
 
   std::atomic<bool> stop_{false};
   std::atomic<bool> running_{false};

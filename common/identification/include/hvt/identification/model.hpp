@@ -1,0 +1,130 @@
+#pragma once
+/// The identified trainer model: switching generalized impedances (3.15), one per discrete
+/// state, with switching conditions, the per-sample state sequence and quality figures; and its
+/// JSON file format (hvt.skill_model/1):
+///
+///   { "format": "hvt.skill_model/1", "method": "wkm", "output": "f",
+///     "regressors": ["xd","x","1"],
+///     "states": [ { "theta": {"xd": 61.0, "x": 498.0, "1": -20.0}, "sigma2": 0.04,
+///                   "n_samples": 1500, "stable": true, "passive": true, "note": "...",
+///                   "switch_to": [ {"state": 2, "variable": "position", "threshold": 0.070,
+///                                   "direction": "rising", "velocity": 0.02, "force": 15.1,
+///                                   "count": 1} ] }, ... ],
+///     "initial_state": 0, "initial_position": 0.0,
+///     "transition_matrix": [[...]], "initial_distribution": [...],   (SS-Imp only)
+///     "segments": [ {"start": 0, "end": 1999, "state": 0}, ... ],    (end inclusive)
+///     "mean_abs_error": 0.16, "loglik": -1234.5,
+///     "derivative": {"half_window": 20}, "details": { method specific } }
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "hvt/identification/regression.hpp"
+
+namespace hvt::identification {
+
+/// JSON with keys kept in insertion order (readable model files).
+using Json = nlohmann::ordered_json;
+
+/// Condition to leave a state, read off the boundaries between consecutive segments.
+struct SwitchCondition {
+  int to_state = 0;
+  std::string variable = "position";  ///< "position" (threshold on x) or "none" (no x signal)
+  double threshold = 0.0;  ///< mean position at the boundaries [m]
+  bool rising = true;      ///< x increases across the threshold
+  double velocity = 0.0;   ///< mean velocity at the boundaries [m/s] (information)
+  double force = 0.0;      ///< mean measured force at the boundaries [N] (information)
+  int count = 0;           ///< boundaries averaged
+};
+
+/// One discrete state: f̂ = θᵀ x (3.15).
+struct StateModel {
+  Eigen::VectorXd theta;   ///< one coefficient per Model::regressors entry
+  double sigma2 = 0.0;     ///< residual variance [N²]
+  int n_samples = 0;       ///< samples assigned to the state
+  bool stable = false;     ///< §3.4 / (3.63): 1/(m s² + d s + k) asymptotically stable
+  bool passive = false;    ///< (3.64–3.65): passive w.r.t. (ẋ, f) (offset f0 excluded)
+  std::string note;        ///< why (for reports)
+  std::vector<SwitchCondition> switch_to;
+};
+
+/// A run of equal states, `end` inclusive (0-based sample indices).
+struct Segment {
+  int start = 0;
+  int end = 0;
+  int state = 0;
+};
+
+struct Model {
+  std::string method;                  ///< "wkm", "ssimp" or "kmeans"
+  std::string output = "f";
+  std::vector<std::string> regressors;
+  std::vector<StateModel> states;
+  int initial_state = 0;
+  double initial_position = 0.0;       ///< x at the first sample (0 if the trial had none)
+  bool has_position = false;           ///< switching conditions are position thresholds
+  Eigen::MatrixXd transition;          ///< SS-Imp: a_ij; empty otherwise
+  Eigen::VectorXd initial_distribution;///< SS-Imp: π; empty otherwise
+  std::vector<Segment> segments;
+  double mean_abs_error = 0.0;         ///< (3.22) ē_s [N]
+  double loglik = 0.0;                 ///< SS-Imp: log P(O|λ) (3.44); else Gaussian residual LL
+  DerivativeConfig derivative;         ///< how xd/xdd were derived (reused by simulate)
+  Json details = Json::object();
+
+  int num_states() const { return static_cast<int>(states.size()); }
+  /// ŷ of state i on regressor row x (size = regressors).
+  double Predict(int state, const double* x) const;
+};
+
+/// Stability / passivity verdict of one state from its θ (SPEC §5.5). m = θ["xdd"], d = θ["xd"],
+/// k = θ["x"] (0 when absent). Stable: the characteristic polynomial m s² + d s + k has all
+/// coefficients of its degree positive (and is not identically 0). Passive: m, d, k ≥ 0.
+void JudgeStability(const std::vector<std::string>& regressors, StateModel* state);
+
+/// Run lengths of a label sequence.
+std::vector<Segment> ToSegments(const std::vector<int>& labels);
+/// Per-sample labels from segments (n samples). Throws core::InputError if segments do not tile
+/// 0…n−1 in order.
+std::vector<int> FromSegments(const std::vector<Segment>& segments, int n);
+
+/// Permutation old→new that numbers states in order of first appearance in `labels`; states
+/// that never appear come last in their old order.
+std::vector<int> OrderByFirstAppearance(const std::vector<int>& labels, int s);
+
+/// θ_i by least squares (3.21) on the samples labelled i. Throws core::InputError if a state has
+/// fewer samples than regressors, or SingularDataError naming the state and regressor.
+std::vector<StateModel> FitStates(const Regression& reg, const std::vector<int>& labels, int s);
+
+/// Boundary refinement (project addition, off in the thesis' plain Step 3): alternately fits θ per
+/// state by LS on `labels` and moves every boundary between consecutive segments to the sample
+/// that minimises the squared error of the two adjacent states' models, until no boundary moves
+/// or `max_rounds`. Segments keep at least one sample, so the run-length structure (the states'
+/// order in time) is unchanged. Returns the refined labels and the θ fitted on them in `states`.
+/// Stops early (keeping the last good labels) if a state gets too few samples to fit.
+std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels, int s,
+                                  int max_rounds, std::vector<StateModel>* states);
+
+/// Completes a model: relabels states by first appearance in `segment_labels`, fills segments,
+/// switching conditions, stability, (3.22) ē over `fit_labels`, and the Gaussian log-likelihood
+/// (unless the method set it). States in `states` are in the old numbering; `transition` and
+/// `initial_distribution` (may be empty) are permuted with them.
+Model AssembleModel(const Regression& reg, const std::string& method,
+                    std::vector<StateModel> states, const std::vector<int>& fit_labels,
+                    const std::vector<int>& segment_labels, const RegressionConfig& config,
+                    Eigen::MatrixXd transition = {}, Eigen::VectorXd initial_distribution = {});
+
+/// (3.22) ē = Σ|y − ŷ_{label}| / n.
+double MeanAbsError(const Model& model, const Regression& reg, const std::vector<int>& labels);
+
+Json ToJson(const Model& model);
+/// Throws core::InputError naming `source` and the field for a missing, mistyped or
+/// inconsistent field, or an unknown top-level key.
+Model FromJson(const Json& j, const std::string& source);
+/// Throws core::InputError if the file cannot be written.
+void SaveModel(const Model& model, const std::string& path);
+/// Throws core::InputError if the file cannot be read, is not JSON, or as FromJson.
+Model LoadModel(const std::string& path);
+
+}  // namespace hvt::identification

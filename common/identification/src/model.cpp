@@ -1,0 +1,549 @@
+#include "hvt/identification/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+namespace hvt::identification {
+namespace {
+
+using core::InputError;
+constexpr const char* kFormat = "hvt.skill_model/1";
+
+double Coef(const std::vector<std::string>& names, const Eigen::VectorXd& theta,
+            const char* name, bool* present) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) {
+      *present = true;
+      return theta[static_cast<Eigen::Index>(i)];
+    }
+  }
+  *present = false;
+  return 0.0;
+}
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+double Model::Predict(int state, const double* x) const {
+  const Eigen::VectorXd& th = states[static_cast<std::size_t>(state)].theta;
+  double f = 0.0;
+  for (Eigen::Index i = 0; i < th.size(); ++i) f += th[i] * x[i];
+  return f;
+}
+
+void JudgeStability(const std::vector<std::string>& regressors, StateModel* state) {
+  bool has_m = false, has_d = false, has_k = false;
+  const double m = Coef(regressors, state->theta, kAcceleration, &has_m);
+  const double d = Coef(regressors, state->theta, kVelocity, &has_d);
+  const double k = Coef(regressors, state->theta, kPosition, &has_k);
+  // Highest present power of s decides the degree of m s² + d s + k (3.63).
+  std::string why;
+  if (has_m && m != 0.0) {
+    state->stable = m > 0.0 && d > 0.0 && k > 0.0;
+    why = "G(s) = 1/(" + Num(m) + " s^2 + " + Num(d) + " s + " + Num(k) + ")";
+  } else if (has_d && d != 0.0) {
+    state->stable = d > 0.0 && k > 0.0;
+    why = "G(s) = 1/(" + Num(d) + " s + " + Num(k) + ")";
+  } else if (has_k && k != 0.0) {
+    state->stable = k > 0.0;
+    why = "G(s) = 1/" + Num(k);
+  } else {
+    state->stable = false;
+    why = "no dynamic coefficient (xdd, xd, x) in the model";
+  }
+  state->passive = (has_m || has_d || has_k) && m >= 0.0 && d >= 0.0 && k >= 0.0;
+  state->note = why + (state->stable ? ": stable" : ": not stable") +
+                (state->passive ? ", passive (m, d, k >= 0)" : ", not passive");
+}
+
+std::vector<Segment> ToSegments(const std::vector<int>& labels) {
+  std::vector<Segment> segs;
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    if (segs.empty() || segs.back().state != labels[k]) {
+      segs.push_back({static_cast<int>(k), static_cast<int>(k), labels[k]});
+    } else {
+      segs.back().end = static_cast<int>(k);
+    }
+  }
+  return segs;
+}
+
+std::vector<int> FromSegments(const std::vector<Segment>& segments, int n) {
+  std::vector<int> labels(static_cast<std::size_t>(std::max(n, 0)), 0);
+  int next = 0;
+  for (const Segment& s : segments) {
+    if (s.start != next || s.end < s.start || s.end >= n) {
+      throw InputError("segments: segment [" + std::to_string(s.start) + ", " +
+                       std::to_string(s.end) + "] does not continue at sample " +
+                       std::to_string(next) + " within 0.." + std::to_string(n - 1));
+    }
+    for (int k = s.start; k <= s.end; ++k) labels[static_cast<std::size_t>(k)] = s.state;
+    next = s.end + 1;
+  }
+  if (next != n) throw InputError("segments: cover " + std::to_string(next) + " of " +
+                                  std::to_string(n) + " samples");
+  return labels;
+}
+
+std::vector<int> OrderByFirstAppearance(const std::vector<int>& labels, int s) {
+  std::vector<int> perm(static_cast<std::size_t>(s), -1);
+  int next = 0;
+  for (int l : labels) {
+    if (l >= 0 && l < s && perm[static_cast<std::size_t>(l)] < 0) {
+      perm[static_cast<std::size_t>(l)] = next++;
+    }
+  }
+  for (auto& p : perm) {
+    if (p < 0) p = next++;
+  }
+  return perm;
+}
+
+std::vector<StateModel> FitStates(const Regression& reg, const std::vector<int>& labels, int s) {
+  const Eigen::Index p = reg.cols();
+  std::vector<std::vector<Eigen::Index>> members(static_cast<std::size_t>(s));
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    members[static_cast<std::size_t>(labels[k])].push_back(static_cast<Eigen::Index>(k));
+  }
+  std::vector<StateModel> states(static_cast<std::size_t>(s));
+  for (int i = 0; i < s; ++i) {
+    const auto& idx = members[static_cast<std::size_t>(i)];
+    const auto ni = static_cast<Eigen::Index>(idx.size());
+    if (ni < p) {
+      throw InputError(reg.source + ": cluster " + std::to_string(i) + " has only " +
+                       std::to_string(ni) + " samples for " + std::to_string(p) +
+                       " regressors; use fewer --states");
+    }
+    Eigen::MatrixXd xi(ni, p);
+    Eigen::VectorXd yi(ni);
+    for (Eigen::Index r = 0; r < ni; ++r) {
+      xi.row(r) = reg.X.row(idx[static_cast<std::size_t>(r)]);
+      yi[r] = reg.y[idx[static_cast<std::size_t>(r)]];
+    }
+    StateModel& st = states[static_cast<std::size_t>(i)];
+    st.theta = SolveLeastSquares(xi, yi, reg.names,
+                                 reg.source + ": cluster " + std::to_string(i) + " (first row " +
+                                     std::to_string(idx.front() + 1) + ")");
+    const double sse = (yi - xi * st.theta).squaredNorm();
+    st.sigma2 = sse / static_cast<double>(std::max<Eigen::Index>(1, ni - p));
+    st.n_samples = static_cast<int>(ni);
+  }
+  return states;
+}
+
+std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels, int s,
+                                  int max_rounds, std::vector<StateModel>* states) {
+  const Eigen::Index n = reg.rows();
+  *states = FitStates(reg, labels, s);
+  Eigen::VectorXd ra(n), rb(n);
+  for (int round = 0; round < max_rounds; ++round) {
+    std::vector<Segment> segs = ToSegments(labels);
+    if (segs.size() < 2) break;
+    // Residuals² of every state on every sample.
+    Eigen::MatrixXd r2(n, s);
+    for (int i = 0; i < s; ++i) {
+      r2.col(i) = (reg.y - reg.X * (*states)[static_cast<std::size_t>(i)].theta).array().square();
+    }
+    bool moved = false;
+    for (std::size_t g = 1; g < segs.size(); ++g) {
+      Segment& a = segs[g - 1];
+      Segment& b = segs[g];
+      // Boundary k = first sample of b, k in [a.start + 1, b.end]; cost(k) = Σ_{a.start..k−1}
+      // r_a² + Σ_{k..b.end} r_b². Only the samples a.start..b.end matter.
+      double right = 0.0;
+      for (int k = a.start + 1; k <= b.end; ++k) right += r2(k, b.state);
+      double left = r2(a.start, a.state);
+      int best_k = a.start + 1;
+      double best = left + right;
+      for (int k = a.start + 2; k <= b.end; ++k) {
+        left += r2(k - 1, a.state);
+        right -= r2(k - 1, b.state);
+        const double c = left + right;
+        // Ties go to the boundary closest to the current one.
+        if (c < best - 1e-12 * std::abs(best) ||
+            (std::abs(c - best) <= 1e-12 * std::abs(best) &&
+             std::abs(k - b.start) < std::abs(best_k - b.start))) {
+          best = c;
+          best_k = k;
+        }
+      }
+      if (best_k != b.start) {
+        moved = true;
+        a.end = best_k - 1;
+        b.start = best_k;
+      }
+    }
+    if (!moved) break;
+    std::vector<int> next = FromSegments(segs, static_cast<int>(n));
+    try {
+      *states = FitStates(reg, next, s);
+    } catch (const core::InputError&) {
+      *states = FitStates(reg, labels, s);
+      break;
+    }
+    labels = std::move(next);
+  }
+  return labels;
+}
+
+double MeanAbsError(const Model& model, const Regression& reg, const std::vector<int>& labels) {
+  const Eigen::Index n = reg.rows();
+  if (n == 0) return 0.0;
+  double sum = 0.0;
+  Eigen::VectorXd row(reg.cols());
+  for (Eigen::Index k = 0; k < n; ++k) {
+    row = reg.X.row(k).transpose();
+    sum += std::abs(reg.y[k] - model.Predict(labels[static_cast<std::size_t>(k)], row.data()));
+  }
+  return sum / static_cast<double>(n);
+}
+
+Model AssembleModel(const Regression& reg, const std::string& method,
+                    std::vector<StateModel> states, const std::vector<int>& fit_labels,
+                    const std::vector<int>& segment_labels, const RegressionConfig& config,
+                    Eigen::MatrixXd transition, Eigen::VectorXd initial_distribution) {
+  const int s = static_cast<int>(states.size());
+  const std::vector<int> perm = OrderByFirstAppearance(segment_labels, s);
+  Model m;
+  m.method = method;
+  m.output = config.output_column;
+  m.regressors = reg.names;
+  m.derivative = config.derivative;
+  m.states.resize(static_cast<std::size_t>(s));
+  for (int i = 0; i < s; ++i) {
+    m.states[static_cast<std::size_t>(perm[static_cast<std::size_t>(i)])] =
+        std::move(states[static_cast<std::size_t>(i)]);
+  }
+  std::vector<int> fit(fit_labels.size()), seg(segment_labels.size());
+  for (std::size_t k = 0; k < fit.size(); ++k) fit[k] = perm[static_cast<std::size_t>(fit_labels[k])];
+  for (std::size_t k = 0; k < seg.size(); ++k) {
+    seg[k] = perm[static_cast<std::size_t>(segment_labels[k])];
+  }
+  if (transition.size() > 0) {
+    m.transition.resize(s, s);
+    m.initial_distribution.resize(s);
+    for (int i = 0; i < s; ++i) {
+      m.initial_distribution[perm[static_cast<std::size_t>(i)]] = initial_distribution[i];
+      for (int j = 0; j < s; ++j) {
+        m.transition(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(j)]) =
+            transition(i, j);
+      }
+    }
+  }
+  for (auto& st : m.states) {
+    st.n_samples = 0;
+    st.switch_to.clear();
+    JudgeStability(m.regressors, &st);
+  }
+  for (int l : fit) ++m.states[static_cast<std::size_t>(l)].n_samples;
+  m.segments = ToSegments(seg);
+  m.initial_state = seg.empty() ? 0 : seg.front();
+  m.has_position = reg.position.size() == reg.rows() && reg.rows() > 0;
+  m.initial_position = m.has_position ? reg.position[0] : 0.0;
+
+  // Switching conditions from the boundaries between consecutive segments.
+  for (std::size_t g = 1; g < m.segments.size(); ++g) {
+    const Segment& a = m.segments[g - 1];
+    const Segment& b = m.segments[g];
+    const int k = b.start;
+    SwitchCondition c;
+    c.to_state = b.state;
+    c.count = 1;
+    c.force = 0.5 * (reg.y[k - 1] + reg.y[k]);
+    if (reg.velocity.size() == reg.rows()) c.velocity = 0.5 * (reg.velocity[k - 1] + reg.velocity[k]);
+    if (m.has_position) {
+      c.threshold = 0.5 * (reg.position[k - 1] + reg.position[k]);
+      const double entry = reg.position[a.start];
+      c.rising = c.threshold > entry || (c.threshold == entry && c.velocity >= 0.0);
+    } else {
+      c.variable = "none";
+    }
+    auto& list = m.states[static_cast<std::size_t>(a.state)].switch_to;
+    auto it = std::find_if(list.begin(), list.end(), [&](const SwitchCondition& e) {
+      return e.to_state == c.to_state && e.rising == c.rising;
+    });
+    if (it == list.end()) {
+      list.push_back(c);
+    } else {  // running mean over repeated boundaries
+      const double w = 1.0 / (it->count + 1);
+      it->threshold += w * (c.threshold - it->threshold);
+      it->velocity += w * (c.velocity - it->velocity);
+      it->force += w * (c.force - it->force);
+      ++it->count;
+    }
+  }
+  m.mean_abs_error = MeanAbsError(m, reg, fit);
+  double ll = 0.0;
+  Eigen::VectorXd row(reg.cols());
+  for (Eigen::Index k = 0; k < reg.rows(); ++k) {
+    const int l = fit[static_cast<std::size_t>(k)];
+    row = reg.X.row(k).transpose();
+    const double e = reg.y[k] - m.Predict(l, row.data());
+    const double s2 = std::max(m.states[static_cast<std::size_t>(l)].sigma2, 1e-300);
+    ll += -0.5 * std::log(2.0 * M_PI * s2) - 0.5 * e * e / s2;
+  }
+  m.loglik = ll;
+  return m;
+}
+
+Json ToJson(const Model& m) {
+  Json j;
+  j["format"] = kFormat;
+  j["method"] = m.method;
+  j["output"] = m.output;
+  j["regressors"] = m.regressors;
+  Json states = Json::array();
+  for (const auto& st : m.states) {
+    Json s;
+    Json theta = Json::object();
+    for (std::size_t i = 0; i < m.regressors.size(); ++i) {
+      theta[m.regressors[i]] = st.theta[static_cast<Eigen::Index>(i)];
+    }
+    s["theta"] = theta;
+    s["sigma2"] = st.sigma2;
+    s["n_samples"] = st.n_samples;
+    s["stable"] = st.stable;
+    s["passive"] = st.passive;
+    s["note"] = st.note;
+    Json sw = Json::array();
+    for (const auto& c : st.switch_to) {
+      sw.push_back({{"state", c.to_state},
+                    {"variable", c.variable},
+                    {"threshold", c.threshold},
+                    {"direction", c.rising ? "rising" : "falling"},
+                    {"velocity", c.velocity},
+                    {"force", c.force},
+                    {"count", c.count}});
+    }
+    s["switch_to"] = sw;
+    states.push_back(s);
+  }
+  j["states"] = states;
+  j["initial_state"] = m.initial_state;
+  j["has_position"] = m.has_position;
+  j["initial_position"] = m.initial_position;
+  if (m.transition.size() > 0) {
+    Json a = Json::array();
+    for (Eigen::Index i = 0; i < m.transition.rows(); ++i) {
+      Json row = Json::array();
+      for (Eigen::Index k = 0; k < m.transition.cols(); ++k) row.push_back(m.transition(i, k));
+      a.push_back(row);
+    }
+    j["transition_matrix"] = a;
+    j["initial_distribution"] =
+        std::vector<double>(m.initial_distribution.data(),
+                            m.initial_distribution.data() + m.initial_distribution.size());
+  }
+  Json segs = Json::array();
+  for (const auto& s : m.segments) {
+    segs.push_back({{"start", s.start}, {"end", s.end}, {"state", s.state}});
+  }
+  j["segments"] = segs;
+  j["mean_abs_error"] = m.mean_abs_error;
+  j["loglik"] = m.loglik;
+  j["derivative"] = {{"half_window", m.derivative.half_window}};
+  j["details"] = m.details;
+  return j;
+}
+
+namespace {
+
+const Json& Field(const Json& j, const char* key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw InputError(where + ": missing field '" + key + "'");
+  }
+  return j.at(key);
+}
+double Number(const Json& j, const char* key, const std::string& where) {
+  const Json& v = Field(j, key, where);
+  if (!v.is_number()) throw InputError(where + ": field '" + key + "' must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw InputError(where + ": field '" + key + "' is not finite");
+  return d;
+}
+int Integer(const Json& j, const char* key, const std::string& where) {
+  const Json& v = Field(j, key, where);
+  if (!v.is_number_integer()) throw InputError(where + ": field '" + key + "' must be an integer");
+  return v.get<int>();
+}
+bool Bool(const Json& j, const char* key, const std::string& where) {
+  const Json& v = Field(j, key, where);
+  if (!v.is_boolean()) throw InputError(where + ": field '" + key + "' must be true or false");
+  return v.get<bool>();
+}
+std::string String(const Json& j, const char* key, const std::string& where) {
+  const Json& v = Field(j, key, where);
+  if (!v.is_string()) throw InputError(where + ": field '" + key + "' must be a string");
+  return v.get<std::string>();
+}
+
+}  // namespace
+
+Model FromJson(const Json& j, const std::string& source) {
+  if (!j.is_object()) throw InputError(source + ": a model file must be a JSON object");
+  static const char* kKeys[] = {"format", "method", "output", "regressors", "states",
+                                "initial_state", "has_position", "initial_position",
+                                "transition_matrix", "initial_distribution", "segments",
+                                "mean_abs_error", "loglik", "derivative", "details"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (std::find(std::begin(kKeys), std::end(kKeys), it.key()) == std::end(kKeys)) {
+      throw InputError(source + ": unknown field '" + it.key() + "'");
+    }
+  }
+  if (String(j, "format", source) != kFormat) {
+    throw InputError(source + ": field 'format' must be \"" + std::string(kFormat) + "\"");
+  }
+  Model m;
+  m.method = String(j, "method", source);
+  m.output = String(j, "output", source);
+  const Json& regs = Field(j, "regressors", source);
+  if (!regs.is_array() || regs.empty() || regs.size() > kMaxRegressors) {
+    throw InputError(source + ": field 'regressors' must be an array of 1.." +
+                     std::to_string(kMaxRegressors) + " names");
+  }
+  for (const auto& r : regs) {
+    if (!r.is_string()) throw InputError(source + ": field 'regressors' must hold strings");
+    m.regressors.push_back(r.get<std::string>());
+  }
+  const Json& states = Field(j, "states", source);
+  if (!states.is_array() || states.empty()) {
+    throw InputError(source + ": field 'states' must be a non-empty array");
+  }
+  const int s = static_cast<int>(states.size());
+  for (int i = 0; i < s; ++i) {
+    const std::string where = source + ": states[" + std::to_string(i) + "]";
+    const Json& js = states[static_cast<std::size_t>(i)];
+    StateModel st;
+    const Json& theta = Field(js, "theta", where);
+    if (!theta.is_object()) throw InputError(where + ": field 'theta' must be an object");
+    st.theta.resize(static_cast<Eigen::Index>(m.regressors.size()));
+    for (std::size_t r = 0; r < m.regressors.size(); ++r) {
+      st.theta[static_cast<Eigen::Index>(r)] = Number(theta, m.regressors[r].c_str(), where + ".theta");
+    }
+    if (theta.size() != m.regressors.size()) {
+      throw InputError(where + ": field 'theta' has keys that are not regressors");
+    }
+    st.sigma2 = Number(js, "sigma2", where);
+    st.n_samples = Integer(js, "n_samples", where);
+    st.stable = Bool(js, "stable", where);
+    st.passive = Bool(js, "passive", where);
+    if (js.contains("note") && js["note"].is_string()) st.note = js["note"].get<std::string>();
+    const Json& sw = Field(js, "switch_to", where);
+    if (!sw.is_array()) throw InputError(where + ": field 'switch_to' must be an array");
+    for (std::size_t c = 0; c < sw.size(); ++c) {
+      const std::string w2 = where + ".switch_to[" + std::to_string(c) + "]";
+      SwitchCondition cond;
+      cond.to_state = Integer(sw[c], "state", w2);
+      if (cond.to_state < 0 || cond.to_state >= s) {
+        throw InputError(w2 + ": field 'state' must be in 0.." + std::to_string(s - 1));
+      }
+      cond.variable = String(sw[c], "variable", w2);
+      if (cond.variable != "position" && cond.variable != "none") {
+        throw InputError(w2 + ": field 'variable' must be \"position\" or \"none\"");
+      }
+      cond.threshold = Number(sw[c], "threshold", w2);
+      const std::string dir = String(sw[c], "direction", w2);
+      if (dir != "rising" && dir != "falling") {
+        throw InputError(w2 + ": field 'direction' must be \"rising\" or \"falling\"");
+      }
+      cond.rising = dir == "rising";
+      cond.velocity = Number(sw[c], "velocity", w2);
+      cond.force = Number(sw[c], "force", w2);
+      cond.count = Integer(sw[c], "count", w2);
+      st.switch_to.push_back(cond);
+    }
+    m.states.push_back(st);
+  }
+  m.initial_state = Integer(j, "initial_state", source);
+  if (m.initial_state < 0 || m.initial_state >= s) {
+    throw InputError(source + ": field 'initial_state' must be in 0.." + std::to_string(s - 1));
+  }
+  m.has_position = Bool(j, "has_position", source);
+  m.initial_position = Number(j, "initial_position", source);
+  if (j.contains("transition_matrix")) {
+    const Json& a = j["transition_matrix"];
+    if (!a.is_array() || static_cast<int>(a.size()) != s) {
+      throw InputError(source + ": field 'transition_matrix' must be " + std::to_string(s) + "x" +
+                       std::to_string(s));
+    }
+    m.transition.resize(s, s);
+    for (int r = 0; r < s; ++r) {
+      const Json& row = a[static_cast<std::size_t>(r)];
+      if (!row.is_array() || static_cast<int>(row.size()) != s) {
+        throw InputError(source + ": field 'transition_matrix' row " + std::to_string(r) +
+                         " must have " + std::to_string(s) + " numbers");
+      }
+      for (int c = 0; c < s; ++c) {
+        if (!row[static_cast<std::size_t>(c)].is_number()) {
+          throw InputError(source + ": field 'transition_matrix' must hold numbers");
+        }
+        m.transition(r, c) = row[static_cast<std::size_t>(c)].get<double>();
+      }
+    }
+    const Json& pi = Field(j, "initial_distribution", source);
+    if (!pi.is_array() || static_cast<int>(pi.size()) != s) {
+      throw InputError(source + ": field 'initial_distribution' must have " + std::to_string(s) +
+                       " numbers");
+    }
+    m.initial_distribution.resize(s);
+    for (int r = 0; r < s; ++r) {
+      if (!pi[static_cast<std::size_t>(r)].is_number()) {
+        throw InputError(source + ": field 'initial_distribution' must hold numbers");
+      }
+      m.initial_distribution[r] = pi[static_cast<std::size_t>(r)].get<double>();
+    }
+  }
+  const Json& segs = Field(j, "segments", source);
+  if (!segs.is_array()) throw InputError(source + ": field 'segments' must be an array");
+  for (std::size_t g = 0; g < segs.size(); ++g) {
+    const std::string where = source + ": segments[" + std::to_string(g) + "]";
+    Segment sg{Integer(segs[g], "start", where), Integer(segs[g], "end", where),
+               Integer(segs[g], "state", where)};
+    if (sg.state < 0 || sg.state >= s || sg.end < sg.start ||
+        (g > 0 && sg.start != m.segments.back().end + 1) || (g == 0 && sg.start != 0)) {
+      throw InputError(where + ": must continue the previous segment with a state in 0.." +
+                       std::to_string(s - 1));
+    }
+    m.segments.push_back(sg);
+  }
+  m.mean_abs_error = Number(j, "mean_abs_error", source);
+  m.loglik = Number(j, "loglik", source);
+  if (j.contains("derivative")) {
+    m.derivative.half_window = Integer(j["derivative"], "half_window", source + ": derivative");
+    if (m.derivative.half_window < 1) {
+      throw InputError(source + ": derivative.half_window must be >= 1");
+    }
+  }
+  if (j.contains("details")) m.details = j["details"];
+  return m;
+}
+
+void SaveModel(const Model& model, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot open file for writing");
+  out << ToJson(model).dump(2) << '\n';
+  if (!out) throw InputError(path + ": write failed");
+}
+
+Model LoadModel(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open model file");
+  Json j;
+  try {
+    j = Json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  return FromJson(j, path);
+}
+
+}  // namespace hvt::identification

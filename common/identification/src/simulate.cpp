@@ -1,0 +1,171 @@
+#include "hvt/identification/simulate.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hvt/identification/signals.hpp"
+
+namespace hvt::identification {
+
+using core::InputError;
+
+SimulationResult Simulate(const Model& model, const SimulationInput& in) {
+  const Eigen::Index n = in.t.size();
+  if (n < 1) throw InputError("simulate: empty reference trajectory");
+  if (in.velocity.size() != n) throw InputError("simulate: velocity and time lengths differ");
+  if (in.position.size() != 0 && in.position.size() != n) {
+    throw InputError("simulate: position and time lengths differ");
+  }
+  CheckStrictlyIncreasing(in.t, "simulate", "t");
+  SimulationResult r;
+  r.velocity = in.velocity;
+  if (in.position.size() == n) {
+    r.position = in.position;
+  } else {
+    r.position.resize(n);
+    r.position[0] = model.initial_position;
+    for (Eigen::Index k = 1; k < n; ++k) {
+      r.position[k] = r.position[k - 1] +
+                      0.5 * (in.velocity[k - 1] + in.velocity[k]) * (in.t[k] - in.t[k - 1]);
+    }
+  }
+  const bool needs_acc =
+      std::find(model.regressors.begin(), model.regressors.end(), kAcceleration) !=
+      model.regressors.end();
+  if (in.acceleration.size() == n) {
+    r.acceleration = in.acceleration;
+  } else if (needs_acc && n >= 3) {
+    r.acceleration = DifferentiateLocalQuadratic(in.t, in.velocity, model.derivative,
+                                                 "simulate").velocity;
+  } else {
+    r.acceleration = Eigen::VectorXd::Zero(n);
+  }
+  // Regressor sources, resolved once.
+  const std::size_t p = model.regressors.size();
+  std::vector<const Eigen::VectorXd*> src(p, nullptr);
+  for (std::size_t c = 0; c < p; ++c) {
+    const std::string& name = model.regressors[c];
+    if (name == kAcceleration) {
+      src[c] = &r.acceleration;
+    } else if (name == kVelocity) {
+      src[c] = &r.velocity;
+    } else if (name == kPosition) {
+      src[c] = &r.position;
+    } else if (name != kConstant) {
+      const auto it = in.extra.find(name);
+      if (it == in.extra.end() || it->second.size() != n) {
+        throw InputError("simulate: the model needs regressor '" + name +
+                         "', which the reference trajectory does not provide");
+      }
+      src[c] = &it->second;
+    }
+  }
+  r.force.resize(n);
+  r.state.resize(static_cast<std::size_t>(n));
+  int state = model.initial_state;
+  double x[kMaxRegressors];
+  for (Eigen::Index k = 0; k < n; ++k) {
+    // Switching: follow conditions crossed at this sample (a chain may pass several).
+    for (int hops = 0; hops < model.num_states(); ++hops) {
+      int next = -1;
+      for (const auto& c : model.states[static_cast<std::size_t>(state)].switch_to) {
+        if (c.variable != "position") continue;
+        if ((c.rising && r.position[k] >= c.threshold) ||
+            (!c.rising && r.position[k] <= c.threshold)) {
+          next = c.to_state;
+          break;
+        }
+      }
+      if (next < 0 || next == state) break;
+      state = next;
+    }
+    for (std::size_t c = 0; c < p; ++c) x[c] = src[c] ? (*src[c])[k] : 1.0;
+    r.force[k] = model.Predict(state, x);
+    r.state[static_cast<std::size_t>(k)] = state;
+  }
+  return r;
+}
+
+SimulationInput SimulationInputFromCsv(const CsvTable& table, const Model& model,
+                                       const std::string& time_column,
+                                       const std::string& velocity_column,
+                                       const std::string& position_column) {
+  auto vec = [&](const std::string& name) {
+    const auto& v = table.Column(name);
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(),
+                                                             static_cast<Eigen::Index>(v.size())));
+  };
+  SimulationInput in;
+  in.t = vec(time_column);
+  CheckStrictlyIncreasing(in.t, table.source, time_column);
+  in.velocity = vec(velocity_column);
+  if (table.Find(position_column) >= 0) in.position = vec(position_column);
+  if (table.Find(kAcceleration) >= 0) in.acceleration = vec(kAcceleration);
+  for (const auto& name : model.regressors) {
+    if (name == kAcceleration || name == kVelocity || name == kPosition || name == kConstant) {
+      continue;
+    }
+    in.extra[name] = vec(name);
+  }
+  return in;
+}
+
+Model ReorderStates(const Model& model, const std::vector<int>& order) {
+  const int s = model.num_states();
+  if (static_cast<int>(order.size()) != s) {
+    throw InputError("reorder: order must list all " + std::to_string(s) + " states");
+  }
+  std::vector<bool> seen(static_cast<std::size_t>(s), false);
+  for (int o : order) {
+    if (o < 0 || o >= s || seen[static_cast<std::size_t>(o)]) {
+      throw InputError("reorder: order is not a permutation of 0.." + std::to_string(s - 1));
+    }
+    seen[static_cast<std::size_t>(o)] = true;
+  }
+  int ic = -1, ix = -1;
+  for (std::size_t c = 0; c < model.regressors.size(); ++c) {
+    if (model.regressors[c] == kConstant) ic = static_cast<int>(c);
+    if (model.regressors[c] == kPosition) ix = static_cast<int>(c);
+  }
+  if (ic < 0 || ix < 0) throw InputError("reorder: the model needs regressors 'x' and '1'");
+  // Thresholds of the old chain 0→1→…→s−1.
+  std::vector<SwitchCondition> chain;
+  for (int i = 0; i + 1 < s; ++i) {
+    const auto& sw = model.states[static_cast<std::size_t>(i)].switch_to;
+    const auto it = std::find_if(sw.begin(), sw.end(), [&](const SwitchCondition& c) {
+      return c.to_state == i + 1 && c.variable == "position";
+    });
+    if (it == sw.end()) {
+      throw InputError("reorder: state " + std::to_string(i) +
+                       " has no position condition into state " + std::to_string(i + 1) +
+                       " (the model is not a left-to-right chain)");
+    }
+    chain.push_back(*it);
+  }
+  Model out = model;
+  for (int m = 0; m < s; ++m) {
+    StateModel st = model.states[static_cast<std::size_t>(order[static_cast<std::size_t>(m)])];
+    st.switch_to.clear();
+    if (m > 0) {
+      const double xs = chain[static_cast<std::size_t>(m - 1)].threshold;
+      const StateModel& prev = out.states[static_cast<std::size_t>(m - 1)];
+      const double spring_prev = prev.theta[ix] * xs + prev.theta[ic];
+      st.theta[ic] = spring_prev - st.theta[ix] * xs;
+    }
+    if (m + 1 < s) {
+      SwitchCondition c = chain[static_cast<std::size_t>(m)];
+      c.to_state = m + 1;
+      st.switch_to.push_back(c);
+    }
+    JudgeStability(out.regressors, &st);
+    out.states[static_cast<std::size_t>(m)] = st;
+  }
+  out.initial_state = 0;
+  out.segments.clear();
+  out.transition.resize(0, 0);
+  out.initial_distribution.resize(0);
+  out.details["reordered_from"] = order;
+  return out;
+}
+
+}  // namespace hvt::identification

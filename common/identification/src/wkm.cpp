@@ -1,0 +1,587 @@
+#define EIGEN_DONT_PARALLELIZE  // determinism: parallelism is ours, over samples and restarts
+#include "hvt/identification/wkm.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "hvt/identification/analysis.hpp"
+#include "hvt/identification/internal/random.hpp"
+
+namespace hvt::identification {
+namespace {
+
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+constexpr int kDims = 4;  // neighbour-space points are padded to 4 dimensions
+
+// ---------------------------------------------------------------------------------------------
+// kd-tree over ≤ 4-dimensional points, for k nearest neighbours with large k.
+class KdTree {
+ public:
+  explicit KdTree(const std::vector<double>& pts) : n_(static_cast<int>(pts.size() / kDims)) {
+    order_.resize(static_cast<std::size_t>(n_));
+    for (int i = 0; i < n_; ++i) order_[static_cast<std::size_t>(i)] = i;
+    src_ = &pts;
+    nodes_.reserve(static_cast<std::size_t>(2 * n_ / kLeaf + 4));
+    Build(0, n_);
+    // Points in tree order for cache-friendly leaf scans.
+    pts_.resize(pts.size());
+    for (int i = 0; i < n_; ++i) {
+      for (int d = 0; d < kDims; ++d) {
+        pts_[static_cast<std::size_t>(i * kDims + d)] =
+            pts[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)] * kDims + d)];
+      }
+    }
+  }
+
+  /// The k nearest points of q (including q itself if it is a point), as (dist², index) in a
+  /// max-heap in `heap`.
+  void Knn(const double* q, int k, std::vector<std::pair<double, int>>* heap) const {
+    heap->clear();
+    Visit(0, q, static_cast<std::size_t>(k), heap);
+  }
+
+ private:
+  static constexpr int kLeaf = 24;
+  struct Node {
+    double lo[kDims], hi[kDims];
+    int begin, end, left, right;
+  };
+
+  int Build(int begin, int end) {
+    const int id = static_cast<int>(nodes_.size());
+    nodes_.push_back(Node{});
+    Node node;
+    node.begin = begin;
+    node.end = end;
+    node.left = node.right = -1;
+    for (int d = 0; d < kDims; ++d) {
+      node.lo[d] = std::numeric_limits<double>::infinity();
+      node.hi[d] = -std::numeric_limits<double>::infinity();
+    }
+    for (int i = begin; i < end; ++i) {
+      const double* p = Src(order_[static_cast<std::size_t>(i)]);
+      for (int d = 0; d < kDims; ++d) {
+        node.lo[d] = std::min(node.lo[d], p[d]);
+        node.hi[d] = std::max(node.hi[d], p[d]);
+      }
+    }
+    if (end - begin > kLeaf) {
+      int dim = 0;
+      for (int d = 1; d < kDims; ++d) {
+        if (node.hi[d] - node.lo[d] > node.hi[dim] - node.lo[dim]) dim = d;
+      }
+      if (node.hi[dim] > node.lo[dim]) {
+        const int mid = begin + (end - begin) / 2;
+        std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                         [&](int a, int b) {
+                           const double pa = Src(a)[dim], pb = Src(b)[dim];
+                           return pa < pb || (pa == pb && a < b);
+                         });
+        node.left = Build(begin, mid);
+        node.right = Build(mid, end);
+      }
+    }
+    nodes_[static_cast<std::size_t>(id)] = node;
+    return id;
+  }
+
+  const double* Src(int i) const { return src_->data() + static_cast<std::size_t>(i) * kDims; }
+
+  static double BoxDist2(const Node& nd, const double* q) {
+    double s = 0.0;
+    for (int d = 0; d < kDims; ++d) {
+      const double e = q[d] < nd.lo[d] ? nd.lo[d] - q[d] : (q[d] > nd.hi[d] ? q[d] - nd.hi[d] : 0.0);
+      s += e * e;
+    }
+    return s;
+  }
+
+  void Visit(int id, const double* q, std::size_t k, std::vector<std::pair<double, int>>* heap) const {
+    const Node& nd = nodes_[static_cast<std::size_t>(id)];
+    if (nd.left < 0) {
+      for (int i = nd.begin; i < nd.end; ++i) {
+        const double* p = pts_.data() + static_cast<std::size_t>(i) * kDims;
+        double s = 0.0;
+        for (int d = 0; d < kDims; ++d) {
+          const double e = p[d] - q[d];
+          s += e * e;
+        }
+        const int orig = order_[static_cast<std::size_t>(i)];
+        if (heap->size() < k) {
+          heap->emplace_back(s, orig);
+          std::push_heap(heap->begin(), heap->end());
+        } else if (std::make_pair(s, orig) < heap->front()) {
+          std::pop_heap(heap->begin(), heap->end());
+          heap->back() = {s, orig};
+          std::push_heap(heap->begin(), heap->end());
+        }
+      }
+      return;
+    }
+    const Node& l = nodes_[static_cast<std::size_t>(nd.left)];
+    const Node& r = nodes_[static_cast<std::size_t>(nd.right)];
+    const double dl = BoxDist2(l, q), dr = BoxDist2(r, q);
+    const int first = dl <= dr ? nd.left : nd.right;
+    const int second = dl <= dr ? nd.right : nd.left;
+    const double d2 = std::max(dl, dr);
+    Visit(first, q, k, heap);
+    if (heap->size() < k || d2 <= heap->front().first) Visit(second, q, k, heap);
+  }
+
+  int n_;
+  const std::vector<double>* src_;
+  std::vector<int> order_;
+  std::vector<Node> nodes_;
+  std::vector<double> pts_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Moment rows: per sample [packed upper x xᵀ, x y, x, y²] so that local sufficient statistics are
+// plain sums of rows.
+struct MomentLayout {
+  int p = 0;
+  int xx = 0, xy = 0, x = 0, yy = 0, width = 0;
+  explicit MomentLayout(int p_) : p(p_) {
+    xx = 0;
+    xy = p * (p + 1) / 2;
+    x = xy + p;
+    yy = x + p;
+    width = yy + 1;
+  }
+};
+
+using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRegressors, kMaxRegressors>;
+using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRegressors, 1>;
+
+struct LocalFailure {
+  int row = -1;          // 0-based sample
+  int column = -1;       // regressor index
+  bool scatter = false;  // Q singular (regressor does not vary) rather than XᵀX
+};
+
+// log det and singularity test of a symmetric positive matrix by Jacobi-scaled LDLᵀ.
+bool ScaledLdlt(const Mat& m, double rcond, Eigen::LDLT<Mat>* ldlt, Vec* dinv, double* logdet,
+                int* weakest) {
+  const auto k = m.rows();
+  dinv->resize(k);
+  double ld = 0.0;
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const double d = m(i, i);
+    if (!(d > 0.0) || !std::isfinite(d)) {
+      *weakest = static_cast<int>(i);
+      return false;
+    }
+    (*dinv)[i] = 1.0 / std::sqrt(d);
+    ld += std::log(d);
+  }
+  ldlt->compute(dinv->asDiagonal() * m * dinv->asDiagonal());
+  const auto diag = ldlt->vectorD();
+  Eigen::Index imin = 0;
+  const double dmin = diag.minCoeff(&imin);
+  if (!(dmin > rcond) || ldlt->info() != Eigen::Success) {
+    int idx[kMaxRegressors] = {0, 1, 2, 3};
+    const auto& tr = ldlt->transpositionsP();
+    for (Eigen::Index i = 0; i < k; ++i) std::swap(idx[i], idx[tr.indices()[i]]);
+    *weakest = idx[imin];
+    return false;
+  }
+  for (Eigen::Index i = 0; i < k; ++i) ld += std::log(diag[i]);
+  *logdet = ld;
+  return true;
+}
+
+}  // namespace
+
+LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
+  const int n = static_cast<int>(reg.rows());
+  const int p = static_cast<int>(reg.cols());
+  const int c = config.neighbors;
+  if (c < p + 1 || c > n) {
+    throw core::InputError(reg.source + ": --neighbors " + std::to_string(c) + " must be in " +
+                           std::to_string(p + 1) + ".." + std::to_string(n) +
+                           " (more than the " + std::to_string(p) +
+                           " regressors, at most the number of samples)");
+  }
+  const int c1 = reg.ConstantIndex();
+  std::vector<int> nc;  // non-constant regressor columns
+  for (int j = 0; j < p; ++j) {
+    if (j != c1) nc.push_back(j);
+  }
+  const int q = static_cast<int>(nc.size());
+  HVT_DEMAND(p <= kMaxRegressors, "too many regressors");
+
+  // Internal scaling: columns and y to unit RMS (the clustering is invariant to it).
+  Eigen::VectorXd col_scale(p);
+  for (int j = 0; j < p; ++j) {
+    const double rms = std::sqrt(reg.X.col(j).squaredNorm() / n);
+    col_scale[j] = rms > 0.0 ? 1.0 / rms : 1.0;
+  }
+  const double y_rms = std::sqrt(reg.y.squaredNorm() / n);
+  const double y_scale = y_rms > 0.0 ? 1.0 / y_rms : 1.0;
+
+  const MomentLayout lay(p);
+  RowMat moments(n, lay.width);
+  for (int k = 0; k < n; ++k) {
+    double x[kMaxRegressors];
+    for (int j = 0; j < p; ++j) x[j] = reg.X(k, j) * col_scale[j];
+    const double y = reg.y[k] * y_scale;
+    double* m = moments.row(k).data();
+    int t = 0;
+    for (int i = 0; i < p; ++i) {
+      for (int j = i; j < p; ++j) m[t++] = x[i] * x[j];
+    }
+    for (int i = 0; i < p; ++i) m[lay.xy + i] = x[i] * y;
+    for (int i = 0; i < p; ++i) m[lay.x + i] = x[i];
+    m[lay.yy] = y * y;
+  }
+
+  // Neighbour space: non-constant regressors standardised (mean 0, std 1), padded to 4 dims.
+  std::vector<double> pts;
+  std::unique_ptr<KdTree> tree;
+  RowMat prefix;
+  if (config.neighborhood == Neighborhood::kRegressorSpace) {
+    pts.assign(static_cast<std::size_t>(n) * kDims, 0.0);
+    for (int a = 0; a < q; ++a) {
+      const auto col = reg.X.col(nc[static_cast<std::size_t>(a)]);
+      const double mean = col.mean();
+      const double sd = std::sqrt((col.array() - mean).square().mean());
+      const double inv = sd > 0.0 ? 1.0 / sd : 0.0;
+      for (int k = 0; k < n; ++k) pts[static_cast<std::size_t>(k * kDims + a)] = (col[k] - mean) * inv;
+    }
+    tree = std::make_unique<KdTree>(pts);
+  } else {
+    prefix = RowMat::Zero(n + 1, lay.width);
+    for (int k = 0; k < n; ++k) prefix.row(k + 1) = prefix.row(k) + moments.row(k);
+  }
+
+  LocalModels lm;
+  lm.n = n;
+  lm.p = p;
+  lm.q = q;
+  lm.d = p + q;
+  const int d = lm.d;
+  const int packed = p * (p + 1) / 2 + q * (q + 1) / 2;
+  lm.xi.resize(n, d);
+  lm.z.resize(n, d + packed);
+  lm.a.resize(n);
+  lm.weight.resize(n);
+  lm.sigma2.resize(n);
+  lm.theta.resize(n, p);
+  Eigen::VectorXd logdet(n);
+  // Local W = R⁻¹ blocks kept until the features are centred.
+  RowMat wv(n, p * p), wq(n, std::max(1, q * q));
+  std::vector<LocalFailure> fail(static_cast<std::size_t>(n));
+  const double dof = static_cast<double>(c - p + 1);  // (3.12)
+
+#pragma omp parallel
+  {
+    std::vector<std::pair<double, int>> heap;
+    heap.reserve(static_cast<std::size_t>(c) + 1);
+    Eigen::Matrix<double, 1, Eigen::Dynamic> sum(lay.width);
+    Eigen::LDLT<Mat> ldlt_s(p), ldlt_q(std::max(q, 1));
+    Vec dinv_s, dinv_q;
+#pragma omp for schedule(dynamic, 64)
+    for (int j = 0; j < n; ++j) {
+      if (tree) {
+        tree->Knn(pts.data() + static_cast<std::size_t>(j) * kDims, c, &heap);
+        sum.setZero();
+        for (const auto& h : heap) sum += moments.row(h.second);
+      } else {
+        const int lo = std::clamp(j - (c - 1) / 2, 0, n - c);
+        sum = prefix.row(lo + c) - prefix.row(lo);
+      }
+      Mat s(p, p);
+      Vec b(p);
+      int t = 0;
+      for (int i = 0; i < p; ++i) {
+        for (int k = i; k < p; ++k) s(i, k) = s(k, i) = sum[t++];
+        b[i] = sum[lay.xy + i];
+      }
+      double ld_s = 0.0;
+      int weakest = -1;
+      LocalFailure& f = fail[static_cast<std::size_t>(j)];
+      if (!ScaledLdlt(s, config.rcond, &ldlt_s, &dinv_s, &ld_s, &weakest)) {
+        f.row = j;
+        f.column = weakest;
+        continue;
+      }
+      const Vec theta = dinv_s.asDiagonal() * ldlt_s.solve(dinv_s.asDiagonal() * b);
+      const double yy = sum[lay.yy];
+      double tb = 0.0;  // θᵀXᵀy (a plain loop: GCC 12 misreads Eigen's packet dot here)
+      for (int i = 0; i < p; ++i) tb += theta[i] * b[i];
+      const double sse = std::max(0.0, yy - tb);
+      // A floor keeps V_j invertible for noise-free data (eᵀe = 0).
+      const double s2 = std::max(sse / dof, 1e-14 * yy / c + 1e-300);
+      // x̄_j and the scatter Q_j (3.6, 3.10) of the non-constant regressors.
+      Vec mean(q);
+      Mat qm(q, q);
+      for (int a = 0; a < q; ++a) mean[a] = sum[lay.x + nc[static_cast<std::size_t>(a)]] / c;
+      for (int a = 0; a < q; ++a) {
+        for (int b2 = 0; b2 < q; ++b2) {
+          qm(a, b2) = s(nc[static_cast<std::size_t>(a)], nc[static_cast<std::size_t>(b2)]) -
+                      c * mean[a] * mean[b2];
+        }
+      }
+      double ld_q = 0.0;
+      if (q > 0 && !ScaledLdlt(qm, config.rcond, &ldlt_q, &dinv_q, &ld_q, &weakest)) {
+        f.row = j;
+        f.column = nc[static_cast<std::size_t>(weakest)];
+        f.scatter = true;
+        continue;
+      }
+      // W = R⁻¹: V⁻¹ = XᵀX / σ² needs no inverse; Q⁻¹ from its factorisation.
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> wvj(
+          wv.row(j).data(), p, p);
+      wvj = s / s2;
+      if (q > 0) {
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> wqj(
+            wq.row(j).data(), q, q);
+        const Mat ident = Mat::Identity(q, q);
+        wqj = dinv_q.asDiagonal() * ldlt_q.solve(Mat(dinv_q.asDiagonal() * ident));
+      }
+      logdet[j] = p * std::log(s2) - ld_s + ld_q;  // log det R_j
+      lm.sigma2[j] = s2;
+      for (int i = 0; i < p; ++i) {
+        lm.xi(j, i) = theta[i];
+        lm.theta(j, i) = theta[i] * col_scale[i] / y_scale;
+      }
+      for (int a = 0; a < q; ++a) lm.xi(j, p + a) = mean[a];
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    const LocalFailure& f = fail[static_cast<std::size_t>(j)];
+    if (f.row < 0) continue;
+    const std::string name = reg.names[static_cast<std::size_t>(f.column)];
+    const std::string kind = config.neighborhood == Neighborhood::kRegressorSpace
+                                 ? std::to_string(c) + " nearest neighbours"
+                                 : "time window of " + std::to_string(c) + " samples";
+    throw SingularDataError(
+        reg.source + ": row " + std::to_string(f.row + 1) + ": the local dataset (" + kind +
+        ") is singular: regressor '" + name + "' " +
+        (f.scatter ? "does not vary within it"
+                   : "is (nearly) constant or collinear with the other regressors in it") +
+        "; use more --neighbors, another --neighborhood, or drop the regressor");
+  }
+
+  // Centre the features globally (the cost is shift invariant; this limits cancellation in the
+  // expanded quadratic form), then precompute a_j and z_j.
+  const Eigen::RowVectorXd centre = lm.xi.colwise().mean();
+  lm.xi.rowwise() -= centre;
+  const double ld_min = logdet.minCoeff();
+  for (int j = 0; j < n; ++j) {
+    Eigen::VectorXd xi = lm.xi.row(j).transpose();
+    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(d, d);
+    w.topLeftCorner(p, p) =
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            wv.row(j).data(), p, p);
+    if (q > 0) {
+      w.bottomRightCorner(q, q) =
+          Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+              wq.row(j).data(), q, q);
+    }
+    const Eigen::VectorXd wxi = w * xi;
+    lm.a[j] = xi.dot(wxi);
+    for (int i = 0; i < d; ++i) lm.z(j, i) = wxi[i];
+    int t = d;
+    for (int i = 0; i < p; ++i) {
+      for (int k = i; k < p; ++k) lm.z(j, t++) = w(i, k);
+    }
+    for (int i = 0; i < q; ++i) {
+      for (int k = i; k < q; ++k) lm.z(j, t++) = w(p + i, p + k);
+    }
+    lm.weight[j] = std::exp(-0.5 * (logdet[j] - ld_min));  // ∝ 1/√((2π)^d det R_j)
+  }
+  return lm;
+}
+
+namespace {
+
+// g(μ) such that ‖ξ − μ‖²_W = a + z·g: [−2μ ; packed μμᵀ with doubled off-diagonals].
+void CentreTerms(const RowMat& mu, int p, int q, RowMat* g) {
+  const int d = p + q;
+  for (Eigen::Index i = 0; i < mu.rows(); ++i) {
+    const double* m = mu.row(i).data();
+    double* out = g->row(i).data();
+    for (int k = 0; k < d; ++k) out[k] = -2.0 * m[k];
+    int t = d;
+    for (int a = 0; a < p; ++a) {
+      for (int b = a; b < p; ++b) out[t++] = (a == b ? 1.0 : 2.0) * m[a] * m[b];
+    }
+    for (int a = 0; a < q; ++a) {
+      for (int b = a; b < q; ++b) out[t++] = (a == b ? 1.0 : 2.0) * m[p + a] * m[p + b];
+    }
+  }
+}
+
+struct RestartResult {
+  std::vector<int> labels;
+  double cost = std::numeric_limits<double>::infinity();
+  int iterations = 0;
+};
+
+RestartResult OneRestart(const LocalModels& lm, int s, int max_iter, internal::Rng rng) {
+  const int n = lm.n, d = lm.d;
+  const Eigen::Index width = lm.z.cols();
+  RowMat mu(s, d), g(s, width);
+  RowMat costs(n, s);
+  Eigen::VectorXd best(n);
+  // k-means++ seeding under the Mahalanobis cost.
+  mu.row(0) = lm.xi.row(static_cast<Eigen::Index>(rng.Below(static_cast<uint64_t>(n))));
+  best.setConstant(std::numeric_limits<double>::infinity());
+  for (int c = 1; c < s; ++c) {
+    RowMat g1(1, width);
+    CentreTerms(mu.middleRows(c - 1, 1), lm.p, lm.q, &g1);
+    double total = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double v = std::max(0.0, lm.a[j] + lm.z.row(j).dot(g1.row(0)));
+      best[j] = std::min(best[j], v);
+      total += best[j];
+    }
+    int pick = n - 1;
+    if (total > 0.0 && std::isfinite(total)) {
+      double u = rng.Uniform() * total;
+      for (int j = 0; j < n; ++j) {
+        u -= best[j];
+        if (u < 0.0) {
+          pick = j;
+          break;
+        }
+      }
+    } else {
+      pick = static_cast<int>(rng.Below(static_cast<uint64_t>(n)));
+    }
+    mu.row(c) = lm.xi.row(pick);
+  }
+  RestartResult r;
+  r.labels.assign(static_cast<std::size_t>(n), -1);
+  Eigen::VectorXd wsum(s);
+  for (int it = 0; it < max_iter; ++it) {
+    CentreTerms(mu, lm.p, lm.q, &g);
+    costs.noalias() = lm.z * g.transpose();  // (3.8) for all samples and centres at once
+    bool changed = false;
+    for (int j = 0; j < n; ++j) {
+      int arg = 0;
+      double bc = costs(j, 0);
+      for (int c = 1; c < s; ++c) {
+        if (costs(j, c) < bc) {
+          bc = costs(j, c);
+          arg = c;
+        }
+      }
+      best[j] = lm.a[j] + bc;
+      if (r.labels[static_cast<std::size_t>(j)] != arg) {
+        r.labels[static_cast<std::size_t>(j)] = arg;
+        changed = true;
+      }
+    }
+    r.iterations = it + 1;
+    if (!changed) break;
+    // (3.14): weighted centres; an empty cluster is re-seeded at the worst-fitted feature.
+    mu.setZero();
+    wsum.setZero();
+    for (int j = 0; j < n; ++j) {
+      const int l = r.labels[static_cast<std::size_t>(j)];
+      mu.row(l) += lm.weight[j] * lm.xi.row(j);
+      wsum[l] += lm.weight[j];
+    }
+    for (int c = 0; c < s; ++c) {
+      if (wsum[c] > 0.0) {
+        mu.row(c) /= wsum[c];
+      } else {
+        int members = 0;
+        mu.row(c).setZero();
+        for (int j = 0; j < n; ++j) {
+          if (r.labels[static_cast<std::size_t>(j)] == c) {
+            mu.row(c) += lm.xi.row(j);
+            ++members;
+          }
+        }
+        if (members > 0) {
+          mu.row(c) /= members;  // all weights underflowed: plain mean
+        } else {
+          Eigen::Index far = 0;
+          best.maxCoeff(&far);
+          mu.row(c) = lm.xi.row(far);
+          best[far] = 0.0;
+        }
+      }
+    }
+  }
+  r.cost = best.sum();
+  return r;
+}
+
+}  // namespace
+
+WkmClustering ClusterLocalModels(const LocalModels& lm, int s, const WkmConfig& config,
+                                 const ProgressFn& progress) {
+  if (s < 1 || s > lm.n) {
+    throw core::InputError("wkm: --states " + std::to_string(s) + " must be in 1.." +
+                           std::to_string(lm.n));
+  }
+  if (config.restarts < 1) throw core::InputError("wkm: --restarts must be >= 1");
+  const int restarts = config.restarts;
+  std::vector<RestartResult> runs(static_cast<std::size_t>(restarts));
+  int done = 0;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int r = 0; r < restarts; ++r) {
+    runs[static_cast<std::size_t>(r)] = OneRestart(lm, s, std::max(1, config.max_iterations),
+                                                   internal::Rng::Stream(config.seed, r));
+    if (progress) {
+#pragma omp critical(wkm_progress)
+      progress("wkm clustering", ++done, restarts);
+    }
+  }
+  WkmClustering out;
+  out.restart_costs.resize(static_cast<std::size_t>(restarts));
+  for (int r = 0; r < restarts; ++r) {
+    out.restart_costs[static_cast<std::size_t>(r)] = runs[static_cast<std::size_t>(r)].cost;
+    if (runs[static_cast<std::size_t>(r)].cost < runs[static_cast<std::size_t>(out.best_restart)].cost) {
+      out.best_restart = r;
+    }
+  }
+  const double best = out.restart_costs[static_cast<std::size_t>(out.best_restart)];
+  const double tol = config.cost_tolerance * std::max(std::abs(best), 1e-300);
+  for (double c : out.restart_costs) out.restarts_at_minimum += std::abs(c - best) <= tol;
+  out.cost = best;
+  out.iterations = runs[static_cast<std::size_t>(out.best_restart)].iterations;
+  out.labels = std::move(runs[static_cast<std::size_t>(out.best_restart)].labels);
+  return out;
+}
+
+Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s,
+                  const WkmConfig& config, const ProgressFn& progress) {
+  if (progress) progress("wkm local models", 0, 1);
+  const LocalModels lm = BuildLocalModels(reg, config);
+  if (progress) progress("wkm local models", 1, 1);
+  const WkmClustering cl = ClusterLocalModels(lm, s, config, progress);
+  const int h = config.intensity_window == 0 ? AutoIntensityWindow(lm.n) : config.intensity_window;
+  std::vector<int> seg = IntensityFilter(cl.labels, s, h);
+  std::vector<StateModel> states;
+  std::vector<int> fit = cl.labels;
+  if (config.refine_boundaries) {
+    seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states);
+    fit = seg;
+  } else {
+    states = FitStates(reg, cl.labels, s);
+  }
+  Model m = AssembleModel(reg, "wkm", std::move(states), fit, seg, rc);
+  m.details = {{"cost", cl.cost},
+               {"restarts", config.restarts},
+               {"restarts_at_minimum", cl.restarts_at_minimum},
+               {"best_restart", cl.best_restart},
+               {"iterations", cl.iterations},
+               {"neighbors", config.neighbors},
+               {"neighborhood",
+                config.neighborhood == Neighborhood::kRegressorSpace ? "knn" : "time"},
+               {"intensity_window", h},
+               {"refine_boundaries", config.refine_boundaries},
+               {"seed", config.seed}};
+  return m;
+}
+
+}  // namespace hvt::identification

@@ -1,0 +1,132 @@
+// haptic_node — the 1 kHz haptic loop of one user (trainer or student).
+// Thin main: parse flags, build transport + device + scene, run the loop, print its figures.
+#include <csignal>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "hvt/cli/cli.hpp"
+#include "hvt/device/simulated_display.hpp"
+#include "hvt/haptics/free_space.hpp"
+#include "hvt/haptics/haptic_loop.hpp"
+#include "hvt/haptics/recorder.hpp"
+#include "hvt/transport/transport.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hvt;
+  CLI::App app{
+      "haptic_node: the 1 kHz haptic loop of one user. Each tick it reads the device, publishes\n"
+      "this user's HapticState, takes the peer's latest HapticState directly from DDS, renders\n"
+      "the scene and commands the device. Without hardware the device is a simulated haptic\n"
+      "display driven by a simulated operator (--operator).",
+      "haptic_node"};
+  std::string user, role = "student", peer, dds = "cyclonedds", op = "sine:amplitude=3,frequency=0.5";
+  std::string scene_name = "none", stats_json, record_path, interface_address;
+  std::vector<std::string> dds_peers;
+  double rate = 1000.0, duration = 0.0;
+  int domain = 0, payload = 0, priority = 80, cpu = -1;
+  uint64_t seed = 1;
+  bool realtime = false, lan = false, quiet = false, publish_inline = false;
+  app.add_option("--user", user, "this user's name (1-15 characters)")->required();
+  app.add_option("--role", role, "student | trainer")->required()
+      ->check(CLI::IsMember({"student", "trainer"}));
+  app.add_option("--peer", peer, "the other user's name; its state is taken directly from DDS")
+      ->required();
+  app.add_option("--dds", dds, "DDS vendor of this process: fastdds | cyclonedds")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_flag("--lan", lan, "open discovery to a LAN (default: loopback only)");
+  app.add_option("--interface", interface_address, "with --lan: local IPv4 address to use");
+  app.add_option("--dds-peer", dds_peers, "with --lan: IPv4 address of another host (repeat)");
+  app.add_option("--rate", rate, "loop rate [Hz]")->check(CLI::Range(10.0, 10000.0))->capture_default_str();
+  app.add_option("--duration", duration, "run time [s]; 0 = until SIGINT/SIGTERM")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--payload", payload, "extra bytes per HapticState (benchmarks)")
+      ->check(CLI::Range(0, 4096))->capture_default_str();
+  app.add_option("--operator", op,
+                 "simulated operator: idle | sine[:amplitude=N,frequency=HZ] | "
+                 "force[:force=N,ramp=S] | track[:to=M,speed=MPS,stiffness=NPM]; keys axis=x|y|z, "
+                 "tremor=N, start=S")->capture_default_str();
+  app.add_option("--scene", scene_name, "virtual environment: none (free space)")
+      ->check(CLI::IsMember({"none"}))->capture_default_str();
+  app.add_option("--seed", seed, "seed of the simulated sensor noise")->capture_default_str();
+  app.add_flag("--rt", realtime, "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
+  app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")->check(CLI::Range(1, 99))->capture_default_str();
+  app.add_option("--cpu", cpu, "CPU to pin the loop to with --rt (-1 = any)")->capture_default_str();
+  app.add_flag("--publish-inline", publish_inline,
+               "call the vendor's write() on the loop thread (benchmarks; allocates inside DDS)");
+  app.add_option("--stats-json", stats_json, "write the loop's figures to this JSON file on exit");
+  app.add_option("--record", record_path, "record every tick to this CSV file");
+  app.add_flag("--quiet", quiet, "print nothing but errors");
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+
+  return cli::Guarded("haptic_node", [&]() -> int {
+    transport::TransportConfig tc;
+    tc.vendor = transport::ParseVendor(dds);
+    tc.domain_id = domain;
+    tc.lan = lan;
+    tc.interface_address = interface_address;
+    tc.peers = dds_peers;
+    tc.participant_name = "haptic_node_" + user;
+
+    device::SimulatedDisplayConfig dc;
+    dc.human = device::ParseOperator(op);
+    dc.period_s = 1.0 / rate;
+    dc.seed = seed;
+    device::SimulatedDisplay dev(dc);
+
+    haptics::FreeSpaceScene scene;
+
+    haptics::HapticLoopConfig lc;
+    lc.user = user;
+    lc.peer = peer;
+    lc.role = role == "trainer" ? core::WireRole::kTrainer : core::WireRole::kStudent;
+    lc.rate_hz = rate;
+    lc.duration_s = duration;
+    lc.payload_bytes = static_cast<uint16_t>(payload);
+    lc.realtime.enable = realtime;
+    lc.realtime.priority = priority;
+    lc.realtime.cpu = cpu;
+    lc.publish_inline = publish_inline;
+
+    auto participant = transport::CreateParticipant(tc);
+    auto loop = std::make_unique<haptics::HapticLoop>(lc, *participant, dev, scene);
+    std::unique_ptr<haptics::TrialRecorder> recorder;
+    if (!record_path.empty()) {
+      recorder = std::make_unique<haptics::TrialRecorder>(record_path, loop->record());
+    }
+
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    if (!quiet) {
+      std::fprintf(stderr, "haptic_node: %s (%s) ↔ peer %s over %s, %.0f Hz, %s\n", user.c_str(),
+                   role.c_str(), peer.c_str(), dds.c_str(), rate,
+                   duration > 0 ? (std::to_string(duration) + " s").c_str() : "until SIGINT");
+    }
+    if (recorder) recorder->Start();
+    loop->Start();
+    while (loop->running()) {
+      if (g_stop) loop->RequestStop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    loop->Join();
+    if (recorder) recorder->Stop();
+
+    const nlohmann::json stats = loop->StatsJson();
+    if (!quiet) std::fputs(haptics::FormatSummary(stats).c_str(), stdout);
+    if (!stats_json.empty()) {
+      std::ofstream f(stats_json);
+      if (!f) throw core::InputError("--stats-json: cannot write '" + stats_json + "'");
+      f << stats.dump(2) << "\n";
+    }
+    loop.reset();  // readers and writers go before the participant
+    return 0;
+  });
+}
