@@ -1,5 +1,6 @@
 #include "hvt/scenes/fem.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <sstream>

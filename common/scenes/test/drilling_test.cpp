@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "hvt/core/error.hpp"
+
 namespace hvt::scenes {
 namespace {
 

@@ -126,7 +126,7 @@ TEST(Fem, BandedCholeskyMatchesDenseLdlt) {
     fixed.push_back(2 * RectangleNode(0, iy, ny) + 1);
   }
   FemModel model(MakeRectangleMesh(0.1, 0.02, nx, ny), {200e9, 0.3, 1e-3}, fixed);
-  EXPECT_EQ(model.factor().bandwidth(), 2 * ny + 3);
+  EXPECT_EQ(model.factor().bandwidth(), 2 * ny + 5);  // node index spread ny + 2
   std::mt19937 rng(7);
   std::normal_distribution<double> g;
   Eigen::VectorXd f(model.num_dofs()), u(model.num_dofs()), s(model.num_free_dofs());

@@ -78,14 +78,13 @@ TEST(LoadTransport, LoadRotatesAboutTheGripOfAUserWhoHoldsStill) {
   pair.Tick(Eigen::Vector3d(0, 0, G / 2 + 10), Eigen::Vector3d(0, 0, G / 2));
   EXPECT_NEAR(pair.o2.v_d_W.norm(), 0.0, 1e-12);             // pivot
   EXPECT_NEAR(pair.o1.v_d_W.z(), 2 * 0.005 * 10, 1e-12);     // rigid bar about grip 2
-  // Follow the motion for a while: the load tilts (grip 1 higher: α < 0).
+  // Follow the motion for a while: the load tilts (grip 1 higher, grip 2 lower: α > 0).
   for (int k = 0; k < 200; ++k) {
     pair.in1.self.p_W += pair.o1.v_d_W * 1e-3;
     pair.in2.self.p_W += pair.o2.v_d_W * 1e-3;
-    Eigen::Vector3d r1, r2;
     pair.Tick(Eigen::Vector3d(0, 0, G / 2 + 10), Eigen::Vector3d(0, 0, G / 2));
   }
-  EXPECT_LT(pair.s1->tilt_rad(), -0.01);
+  EXPECT_GT(pair.s1->tilt_rad(), 0.01);
   EXPECT_NEAR(pair.s1->tilt_rad(), pair.s2->tilt_rad(), 1e-12);
 }
 

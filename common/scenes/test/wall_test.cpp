@@ -50,10 +50,12 @@ TEST(Wall, StairsHaveTreadsAndRisers) {
   EXPECT_EQ(out.state, 2u);
   EXPECT_NEAR(out.f_d_W.x(), -20.0, 1e-9);
   EXPECT_NEAR(out.f_d_W.z(), 0.0, 1e-12);
-  // Pushed into the riser past the sphere centre: the normal is kept, no pop-through.
+  // Pushed into the riser past the sphere centre: the normal is kept, no pop-through
+  // (k_s·12 mm = 240 N, clamped at the device's 170 N).
   in.self.p_W.x() = 0.052;
   stairs.Update(in, out);
-  EXPECT_NEAR(out.f_d_W.x(), -20000 * (0.01 + 0.002), 1e-6);
+  EXPECT_NEAR(out.f_d_W.x(), -DeviceLimits{}.max_force_N, 1e-9);
+  EXPECT_NEAR(out.f_d_W.z(), 0.0, 1e-12);
 }
 
 TEST(Wall, EdgeIsRoundedBySphereNotNormalJump) {

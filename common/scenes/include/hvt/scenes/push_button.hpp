@@ -33,7 +33,7 @@ namespace hvt::scenes {
 
 struct PushButtonConfig {
   int button = 1;                         ///< 1, 2 or 3 (Fig. 2.18)
-  Eigen::Vector3d push_dir_W = -Eigen::Vector3d::UnitZ();  ///< push direction (unit)
+  Eigen::Vector3d push_dir_W = Eigen::Vector3d(0.0, 0.0, -1.0);  ///< push direction (unit)
   Eigen::Vector3d origin_W = Eigen::Vector3d::Zero();      ///< where travel x = 0
   double free_travel_m = 0.04;            ///< end of layer 0 (free space)
   double layer1_end_m = 0.07;             ///< end of the first layer (buttons 1, 2)
