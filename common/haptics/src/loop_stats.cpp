@@ -18,6 +18,11 @@ nlohmann::json Percentiles(const rt::Histogram& h, bool full) {
   j["max"] = h.max_us();
   j["mean"] = h.mean_us();
   j["count"] = h.count();
+  // Sparse histogram [[µs, count], ...] plus the exact max, so that runs can be merged.
+  nlohmann::json bins = nlohmann::json::array();
+  h.ForEachBin([&](int64_t us, uint64_t n) { bins.push_back({us, n}); });
+  j["histogram"] = bins;
+  j["max_ns"] = h.max_ns();
   return j;
 }
 }  // namespace

@@ -206,27 +206,6 @@ class CycloneReader final : public RawReader {
   std::atomic<uint64_t> lost_{0};
 };
 
-std::string LoopbackConfig(const TransportConfig& c) {
-  std::ostringstream x;
-  x << "<CycloneDDS><Domain Id=\"any\"><General>";
-  if (!c.lan) {
-    x << "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
-         "<AllowMulticast>false</AllowMulticast>";
-  } else if (!c.interface_address.empty()) {
-    x << "<Interfaces><NetworkInterface address=\"" << c.interface_address
-      << "\"/></Interfaces>";
-  }
-  x << "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    << "<MaxAutoParticipantIndex>" << internal::kMaxParticipantsPerHost
-    << "</MaxAutoParticipantIndex><Peers>";
-  if (!c.lan) x << "<Peer address=\"127.0.0.1\"/>";
-  for (const std::string& p : c.peers) x << "<Peer address=\"" << p << "\"/>";
-  x << "</Peers></Discovery>"
-       "<Tracing><Verbosity>severe</Verbosity><OutputFile>stderr</OutputFile></Tracing>"
-       "</Domain></CycloneDDS>";
-  return x.str();
-}
-
 class CycloneParticipant final : public Participant {
  public:
   explicit CycloneParticipant(const TransportConfig& c) {
@@ -235,7 +214,7 @@ class CycloneParticipant final : public Participant {
     {
       std::lock_guard<std::mutex> lock(domain_mu);
       if (!domain_created) {
-        const std::string xml = LoopbackConfig(c);
+        const std::string xml = CycloneDdsConfigXml(c);
         const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(c.domain_id), xml.c_str());
         if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {
           throw std::runtime_error(DdsError("create domain", d));

@@ -1,5 +1,6 @@
 #include "hvt/transport/transport.hpp"
 
+#include <sstream>
 #include <string>
 
 #include "hvt/core/error.hpp"
@@ -34,6 +35,27 @@ std::vector<Vendor> AvailableVendors() {
 #endif
   v.push_back(Vendor::kInProcess);
   return v;
+}
+
+std::string CycloneDdsConfigXml(const TransportConfig& c) {
+  std::ostringstream x;
+  x << "<CycloneDDS><Domain Id=\"any\"><General>";
+  if (!c.lan) {
+    x << "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+         "<AllowMulticast>false</AllowMulticast>";
+  } else if (!c.interface_address.empty()) {
+    x << "<Interfaces><NetworkInterface address=\"" << c.interface_address
+      << "\"/></Interfaces>";
+  }
+  x << "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    << "<MaxAutoParticipantIndex>" << internal::kMaxParticipantsPerHost
+    << "</MaxAutoParticipantIndex><Peers>";
+  if (!c.lan) x << "<Peer address=\"127.0.0.1\"/>";
+  for (const std::string& p : c.peers) x << "<Peer address=\"" << p << "\"/>";
+  x << "</Peers></Discovery>"
+       "<Tracing><Verbosity>severe</Verbosity><OutputFile>stderr</OutputFile></Tracing>"
+       "</Domain></CycloneDDS>";
+  return x.str();
 }
 
 std::unique_ptr<Participant> CreateParticipant(const TransportConfig& config) {

@@ -78,6 +78,11 @@ class Participant {
                                                   SampleCallback on_sample) = 0;
 };
 
+/// The Cyclone DDS XML configuration this project uses for `config` (loopback: unicast to
+/// 127.0.0.1, no multicast). Also handed to external Cyclone tools (ddsperf) as CYCLONEDDS_URI
+/// so that baselines run under the same discovery settings.
+std::string CycloneDdsConfigXml(const TransportConfig& config);
+
 /// Creates the participant of this process. Throws core::InputError for a vendor not compiled
 /// in, std::runtime_error when the vendor fails to start (message from the vendor).
 std::unique_ptr<Participant> CreateParticipant(const TransportConfig& config);

@@ -1,0 +1,383 @@
+// latency_bench — the two-process peer exchange at 1 kHz, measured on the same-host monotonic
+// clock, per vendor pair, against baselines measured in the same invocation (ddsperf
+// ping/pong, cyclictest). Writes every figure to --json and prints a table.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "hvt/cli/cli.hpp"
+#include "hvt/rt/histogram.hpp"
+#include "hvt/transport/transport.hpp"
+#include "process.hpp"
+
+using nlohmann::json;
+using namespace hvt;
+
+namespace {
+
+constexpr int kStateWireBytes = 256;  // HapticState with empty padding, incl. encapsulation
+
+struct Options {
+  double duration_s = 10;
+  double rate_hz = 1000;
+  int payload = 256;
+  bool baseline = false;
+  bool realtime = true;
+  bool publish_inline = false;
+  std::vector<std::string> pairs;
+  std::string haptic_node;
+  std::string workdir;
+  std::string op_trainer = "sine:amplitude=3,frequency=0.5";
+  std::string op_student = "sine:amplitude=2,frequency=0.7";
+  bool quiet = false;
+};
+
+rt::Histogram FromJson(const json& j) {
+  rt::Histogram h;
+  for (const auto& b : j.at("histogram")) h.RecordMany(b[0].get<int64_t>() * 1000 + 500, b[1].get<uint64_t>());
+  h.NoteMax(j.at("max_ns").get<int64_t>());
+  return h;
+}
+
+json Figures(const rt::Histogram& h, bool full) {
+  json j;
+  j["p50"] = h.PercentileUs(0.5);
+  if (full) j["p90"] = h.PercentileUs(0.9);
+  j["p99"] = h.PercentileUs(0.99);
+  if (full) j["p999"] = h.PercentileUs(0.999);
+  j["max"] = h.max_us();
+  j["count"] = h.count();
+  return j;
+}
+
+void Progress(const Options& o, const std::string& s) {
+  if (!o.quiet) std::fprintf(stderr, "latency_bench: %s\n", s.c_str());
+}
+
+json RunPair(const Options& o, const std::string& a, const std::string& b, int domain) {
+  const std::string tag = o.workdir + "/" + a + "_" + b;
+  const std::string common_duration = std::to_string(o.duration_s);
+  auto node_args = [&](const std::string& user, const std::string& role, const std::string& peer,
+                       const std::string& vendor, const std::string& op, int cpu) {
+    std::vector<std::string> v = {o.haptic_node, "--user", user, "--role", role, "--peer", peer,
+                                  "--dds", vendor, "--domain", std::to_string(domain),
+                                  "--rate", std::to_string(o.rate_hz), "--duration", common_duration,
+                                  "--payload", std::to_string(std::max(0, o.payload - kStateWireBytes)),
+                                  "--operator", op, "--stats-json", tag + "_" + user + ".json",
+                                  "--quiet"};
+    if (o.realtime) {
+      v.insert(v.end(), {"--rt", "--cpu", std::to_string(cpu)});
+    }
+    if (o.publish_inline) v.push_back("--publish-inline");
+    return v;
+  };
+  Progress(o, "pair " + a + " (trainer) <-> " + b + " (student), " + common_duration + " s ...");
+  bench::Child t = bench::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, 1), tag + "_trainer.log");
+  bench::Child s = bench::Spawn(node_args("student", "student", "trainer", b, o.op_student, 0), tag + "_student.log");
+  const double timeout = o.duration_s + 30;
+  const int rt_ = bench::WaitFor(t, timeout);
+  const int rs = bench::WaitFor(s, timeout);
+  if (rt_ != 0 || rs != 0) {
+    throw std::runtime_error("pair " + a + "_" + b + ": haptic_node exited with " +
+                             std::to_string(rt_) + "/" + std::to_string(rs) + "; logs: " + tag +
+                             "_*.log:\n" + bench::ReadFile(tag + "_trainer.log") +
+                             bench::ReadFile(tag + "_student.log"));
+  }
+  const json jt = json::parse(bench::ReadFile(tag + "_trainer.json"));
+  const json js = json::parse(bench::ReadFile(tag + "_student.json"));
+
+  // Both directions merged: trainer's one-way is student→trainer and vice versa.
+  rt::Histogram oneway = FromJson(jt["oneway_us"]);
+  oneway.Merge(FromJson(js["oneway_us"]));
+  rt::Histogram age = FromJson(jt["age_at_use_us"]);
+  age.Merge(FromJson(js["age_at_use_us"]));
+  rt::Histogram jitter = FromJson(jt["period_jitter_us"]);
+  jitter.Merge(FromJson(js["period_jitter_us"]));
+
+  json p;
+  p["trainer_vendor"] = a;
+  p["student_vendor"] = b;
+  p["oneway_us"] = Figures(oneway, true);
+  p["age_at_use_us"] = Figures(age, false);
+  p["period_jitter_us"] = Figures(jitter, false);
+  auto sum = [&](const char* k) { return jt.value(k, uint64_t{0}) + js.value(k, uint64_t{0}); };
+  p["missed_deadlines"] = sum("missed_deadlines");
+  p["lost"] = sum("lost");
+  p["stale"] = sum("stale");
+  p["rejected"] = sum("rejected_total");
+  p["ticks"] = sum("ticks");
+  p["received"] = sum("received");
+  p["loop_allocations"] = jt["loop_allocations"].is_null() || js["loop_allocations"].is_null()
+                              ? json()
+                              : json(sum("loop_allocations"));
+  p["publish"] = jt.value("publish", "");
+  p["realtime"] = jt.value("realtime", "");
+  auto dir = [](const json& j) {
+    json d;
+    for (const char* k : {"oneway_us", "age_at_use_us", "period_jitter_us"}) {
+      d[k] = j[k];
+      d[k].erase("histogram");
+      d[k].erase("max_ns");
+    }
+    for (const char* k : {"missed_deadlines", "lost", "stale", "received", "ticks"}) d[k] = j[k];
+    return d;
+  };
+  p["directions"][b + "_to_" + a] = dir(jt);
+  p["directions"][a + "_to_" + b] = dir(js);
+  return p;
+}
+
+// ddsperf prints, once a second, "50% X 90% Y 99% Z max W" of HALF the round trip.
+json RunDdsperf(const Options& o, int domain) {
+  Progress(o, "baseline: ddsperf ping/pong, " + std::to_string(o.duration_s) + " s ...");
+  transport::TransportConfig tc;
+  const std::string uri = "CYCLONEDDS_URI=" + transport::CycloneDdsConfigXml(tc);
+  const std::string d = std::to_string(static_cast<int>(std::ceil(o.duration_s)) + 1);
+  const std::string rate = std::to_string(static_cast<int>(o.rate_hz)) + "Hz";
+  const std::string log_pong = o.workdir + "/ddsperf_pong.log", log_ping = o.workdir + "/ddsperf_ping.log";
+  bench::Child pong = bench::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "pong"}, log_pong, {uri});
+  usleep(300000);
+  bench::Child ping = bench::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "ping", rate,
+                                    "size", std::to_string(std::max(0, o.payload - 32))},
+                                   log_ping, {uri});
+  bench::WaitFor(ping, o.duration_s + 20);
+  bench::WaitFor(pong, 5);
+  const std::string out = bench::ReadFile(log_ping);
+  const std::regex re(R"(50% ([0-9.]+)us 90% ([0-9.]+)us 99% ([0-9.]+)us max ([0-9.]+)us cnt ([0-9]+))");
+  std::vector<double> p50, p99, mx;
+  uint64_t cnt = 0;
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), re); it != std::sregex_iterator(); ++it) {
+    p50.push_back(std::stod((*it)[1]));
+    p99.push_back(std::stod((*it)[3]));
+    mx.push_back(std::stod((*it)[4]));
+    cnt += std::stoull((*it)[5]);
+  }
+  if (p50.empty()) throw std::runtime_error("ddsperf produced no latency lines; see " + log_ping);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  json j;
+  // RTT = 2 × the printed half round trip; per-second figures summarised by their median.
+  j["p50"] = 2 * median(p50);
+  j["p99"] = 2 * median(p99);
+  j["max"] = 2 * *std::max_element(mx.begin(), mx.end());
+  j["seconds"] = p50.size();
+  j["roundtrips"] = cnt;
+  j["method"] = "ddsperf -u ping " + rate + " size N / pong; RTT = 2 x printed; median of per-second figures";
+  return j;
+}
+
+json RunCyclictest(const Options& o) {
+  Progress(o, "baseline: cyclictest, " + std::to_string(o.duration_s) + " s ...");
+  const std::string log = o.workdir + "/cyclictest.log";
+  const int interval_us = static_cast<int>(std::lround(1e6 / o.rate_hz));
+  bench::Child c = bench::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us),
+                                 "-D", std::to_string(static_cast<int>(std::ceil(o.duration_s))), "-q",
+                                 "-h", "5000"}, log);
+  const int rc = bench::WaitFor(c, o.duration_s + 20);
+  const std::string out = bench::ReadFile(log);
+  rt::Histogram h;
+  std::istringstream in(out);
+  std::string line;
+  uint64_t overflows = 0;
+  int64_t max_us = 0;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    if (line[0] != '#') {
+      long long us = 0, n = 0;
+      if (std::sscanf(line.c_str(), "%lld %lld", &us, &n) == 2 && n > 0) h.RecordMany(us * 1000 + 500, n);
+    } else if (line.rfind("# Histogram Overflows:", 0) == 0) {
+      overflows = std::stoull(line.substr(22));
+    } else if (line.rfind("# Max Latencies:", 0) == 0) {
+      max_us = std::stoll(line.substr(16));
+    }
+  }
+  if (h.count() == 0) {
+    throw std::runtime_error("cyclictest produced no histogram (exit " + std::to_string(rc) + "); see " + log);
+  }
+  h.RecordMany(5000LL * 1000 + 500, overflows);
+  h.NoteMax(max_us * 1000);
+  json j;
+  j["p50"] = h.PercentileUs(0.5);
+  j["p99"] = h.PercentileUs(0.99);
+  j["max"] = static_cast<double>(max_us);
+  j["over_1ms"] = h.CountAbove(1000);
+  j["samples"] = h.count();
+  j["method"] = "cyclictest -m -t1 -p80 -i " + std::to_string(interval_us) + " -D S -q -h 5000";
+  return j;
+}
+
+json Machine() {
+  json m;
+  m["nproc"] = sysconf(_SC_NPROCESSORS_ONLN);
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpu, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      m["cpu"] = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  std::ifstream os("/proc/sys/kernel/osrelease");
+  std::string k;
+  std::getline(os, k);
+  m["kernel"] = k;
+  return m;
+}
+
+void PrintTable(const json& r) {
+  std::printf("\n%-24s %8s %8s %8s %8s %8s | %8s %8s | %8s %8s %8s | %6s %5s %6s %6s\n", "pair (trainer_student)",
+              "1way p50", "p90", "p99", "p99.9", "max", "age p50", "p99", "jit p50", "p99", "max",
+              "missed", "lost", "stale", "allocs");
+  for (const auto& [name, p] : r["pairs"].items()) {
+    const auto& o = p["oneway_us"];
+    std::printf("%-24s %8.1f %8.1f %8.1f %8.1f %8.1f | %8.1f %8.1f | %8.1f %8.1f %8.1f | %6llu %5llu %6llu %6s\n",
+                name.c_str(), o["p50"].get<double>(), o["p90"].get<double>(), o["p99"].get<double>(),
+                o["p999"].get<double>(), o["max"].get<double>(), p["age_at_use_us"]["p50"].get<double>(),
+                p["age_at_use_us"]["p99"].get<double>(), p["period_jitter_us"]["p50"].get<double>(),
+                p["period_jitter_us"]["p99"].get<double>(), p["period_jitter_us"]["max"].get<double>(),
+                static_cast<unsigned long long>(p["missed_deadlines"].get<uint64_t>()),
+                static_cast<unsigned long long>(p["lost"].get<uint64_t>()),
+                static_cast<unsigned long long>(p["stale"].get<uint64_t>()),
+                p["loop_allocations"].is_null() ? "n/a" : std::to_string(p["loop_allocations"].get<uint64_t>()).c_str());
+  }
+  std::printf("(all figures µs; one-way = send → hand-over in the peer process, both directions merged)\n");
+  if (r.contains("baseline")) {
+    const auto& b = r["baseline"];
+    std::printf("baseline: ddsperf RTT p50 %.1f p99 %.1f µs; cyclictest wake-up p50 %.1f p99 %.1f max %.1f µs, %llu of %llu over 1 ms\n",
+                b["ddsperf_rtt_us"]["p50"].get<double>(), b["ddsperf_rtt_us"]["p99"].get<double>(),
+                b["cyclictest_us"]["p50"].get<double>(), b["cyclictest_us"]["p99"].get<double>(),
+                b["cyclictest_us"]["max"].get<double>(),
+                static_cast<unsigned long long>(b["cyclictest_us"]["over_1ms"].get<uint64_t>()),
+                static_cast<unsigned long long>(b["cyclictest_us"]["samples"].get<uint64_t>()));
+  }
+  if (r.contains("targets")) {
+    std::printf("targets:\n");
+    for (const auto& [name, t] : r["targets"].items()) {
+      std::printf("  %-40s %10.3f  limit %10.3f  %s\n", name.c_str(), t["value"].get<double>(),
+                  t["limit"].get<double>(), t["met"].get<bool>() ? "met" : "NOT MET");
+    }
+  }
+}
+
+void AddTarget(json& r, const std::string& name, double value, double limit) {
+  r["targets"][name] = {{"value", value}, {"limit", limit}, {"met", value <= limit}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  std::string json_path, pairs_csv;
+  bool no_rt = false;
+  CLI::App app{
+      "latency_bench: runs a trainer and a student haptic_node as two processes on loopback and\n"
+      "measures the direct peer exchange (one-way latency, age at use, loop jitter, missed\n"
+      "deadlines, lost and stale samples) per DDS vendor pair; --baseline adds ddsperf\n"
+      "ping/pong and cyclictest in the same invocation and reports the target ratios.",
+      "latency_bench"};
+  app.add_option("--duration", o.duration_s, "seconds per pair and per baseline")
+      ->check(CLI::Range(1.0, 3600.0))->capture_default_str();
+  app.add_option("--rate", o.rate_hz, "loop rate [Hz]")->check(CLI::Range(10.0, 10000.0))->capture_default_str();
+  app.add_option("--payload", o.payload, "HapticState size on the wire [bytes], ≥ 256")
+      ->check(CLI::Range(256, 4096 + 256))->capture_default_str();
+  app.add_option("--pairs", pairs_csv,
+                 "comma-separated trainer_student vendor pairs (default: fastdds_fastdds,"
+                 "cyclonedds_cyclonedds,fastdds_cyclonedds)");
+  app.add_flag("--baseline", o.baseline, "also run ddsperf ping/pong and cyclictest");
+  app.add_flag("--no-rt", no_rt, "run the nodes without --rt (SCHED_OTHER, unpinned)");
+  app.add_flag("--publish-inline", o.publish_inline, "nodes call DDS write() on the loop thread");
+  app.add_option("--json", json_path, "write every figure to this JSON file");
+  app.add_option("--haptic-node", o.haptic_node, "path of haptic_node (default: next to this program)");
+  app.add_option("--workdir", o.workdir, "folder for the nodes' logs and JSON (default: a new temp folder)");
+  app.add_flag("--quiet", o.quiet, "no progress lines");
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  o.realtime = !no_rt;
+
+  return cli::Guarded("latency_bench", [&]() -> int {
+    const std::vector<std::string> vendors = {"fastdds", "cyclonedds"};
+    if (pairs_csv.empty()) pairs_csv = "fastdds_fastdds,cyclonedds_cyclonedds,fastdds_cyclonedds";
+    std::stringstream ss(pairs_csv);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      const auto us = item.find('_');
+      const std::string a = item.substr(0, us), b = us == std::string::npos ? "" : item.substr(us + 1);
+      if (std::find(vendors.begin(), vendors.end(), a) == vendors.end() ||
+          std::find(vendors.begin(), vendors.end(), b) == vendors.end()) {
+        throw core::InputError("--pairs: '" + item + "' is not VENDOR_VENDOR with vendors fastdds, cyclonedds");
+      }
+      o.pairs.push_back(item);
+    }
+    if (o.haptic_node.empty()) o.haptic_node = bench::FindSibling("haptic_node");
+    if (o.workdir.empty()) {
+      char tmpl[] = "/tmp/latency_bench.XXXXXX";
+      if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temp folder");
+      o.workdir = tmpl;
+    }
+    json r;
+    r["machine"] = Machine();
+    r["config"] = {{"duration_s", o.duration_s}, {"rate_hz", o.rate_hz}, {"payload_bytes", o.payload},
+                   {"realtime", o.realtime}, {"publish_inline", o.publish_inline},
+                   {"qos", "best effort, keep-last 1, volatile"}};
+    int domain = 60 + static_cast<int>(getpid() % 50);
+    for (const std::string& p : o.pairs) {
+      const auto us = p.find('_');
+      r["pairs"][p] = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++);
+    }
+    if (o.baseline) {
+      r["baseline"]["ddsperf_rtt_us"] = RunDdsperf(o, domain++);
+      r["baseline"]["cyclictest_us"] = RunCyclictest(o);
+      const double half50 = r["baseline"]["ddsperf_rtt_us"]["p50"].get<double>() / 2;
+      const double half99 = r["baseline"]["ddsperf_rtt_us"]["p99"].get<double>() / 2;
+      double worst50 = 0, worst99 = 0, slower_same_p50 = 0;
+      for (const std::string& p : o.pairs) {
+        const auto& f = r["pairs"][p]["oneway_us"];
+        const bool same = p.substr(0, p.find('_')) == p.substr(p.find('_') + 1);
+        if (same) {
+          worst50 = std::max(worst50, f["p50"].get<double>());
+          worst99 = std::max(worst99, f["p99"].get<double>());
+          slower_same_p50 = std::max(slower_same_p50, f["p50"].get<double>());
+        }
+      }
+      if (worst50 > 0) {
+        r["ratio_p50"] = worst50 / half50;
+        r["ratio_p99"] = worst99 / half99;
+        AddTarget(r, "ratio_p50 (<= 1.5)", r["ratio_p50"], 1.5);
+        AddTarget(r, "ratio_p99 (<= 2)", r["ratio_p99"], 2.0);
+        AddTarget(r, "same-vendor one-way p50 us (<= 40)", worst50, 40);
+        AddTarget(r, "same-vendor one-way p99 us (<= 150)", worst99, 150);
+      }
+      const auto& ct = r["baseline"]["cyclictest_us"];
+      for (const std::string& p : o.pairs) {
+        const auto& pr = r["pairs"][p];
+        AddTarget(r, p + " jitter p99 us (<= 100)", pr["period_jitter_us"]["p99"].get<double>(), 100);
+        const double allowed = ct["over_1ms"].get<double>() * pr["ticks"].get<double>() /
+                               std::max(1.0, ct["samples"].get<double>());
+        AddTarget(r, p + " missed deadlines (<= cyclictest)", pr["missed_deadlines"].get<double>(), allowed);
+        const bool same = p.substr(0, p.find('_')) == p.substr(p.find('_') + 1);
+        if (!same && slower_same_p50 > 0) {
+          r["mixed_ratio_p50"] = pr["oneway_us"]["p50"].get<double>() / slower_same_p50;
+          AddTarget(r, p + " p50 / slower same-vendor (<= 1.5)", r["mixed_ratio_p50"], 1.5);
+        }
+        if (!pr["loop_allocations"].is_null()) {
+          AddTarget(r, p + " loop allocations (== 0)", pr["loop_allocations"].get<double>(), 0);
+        }
+      }
+    }
+    r["workdir"] = o.workdir;
+    if (!json_path.empty()) {
+      std::ofstream f(json_path);
+      if (!f) throw core::InputError("--json: cannot write '" + json_path + "'");
+      f << r.dump(2) << "\n";
+    }
+    PrintTable(r);
+    return 0;
+  });
+}
