@@ -44,8 +44,14 @@ class KdTree {
     Visit(0, q, static_cast<std::size_t>(k), heap);
   }
 
+  /// All points within squared distance r2 of q, appended to `out` as (dist², index).
+  void Range(const double* q, double r2, std::vector<std::pair<double, int>>* out) const {
+    out->clear();
+    RangeVisit(0, q, r2, out);
+  }
+
  private:
-  static constexpr int kLeaf = 24;
+  static constexpr int kLeaf = 32;
   struct Node {
     double lo[kDims], hi[kDims];
     int begin, end, left, right;
@@ -130,6 +136,26 @@ class KdTree {
     const double d2 = std::max(dl, dr);
     Visit(first, q, k, heap);
     if (heap->size() < k || d2 <= heap->front().first) Visit(second, q, k, heap);
+  }
+
+  void RangeVisit(int id, const double* q, double r2,
+                  std::vector<std::pair<double, int>>* out) const {
+    const Node& nd = nodes_[static_cast<std::size_t>(id)];
+    if (BoxDist2(nd, q) > r2) return;
+    if (nd.left < 0) {
+      for (int i = nd.begin; i < nd.end; ++i) {
+        const double* p = pts_.data() + static_cast<std::size_t>(i) * kDims;
+        double s = 0.0;
+        for (int d = 0; d < kDims; ++d) {
+          const double e = p[d] - q[d];
+          s += e * e;
+        }
+        if (s <= r2) out->emplace_back(s, order_[static_cast<std::size_t>(i)]);
+      }
+      return;
+    }
+    RangeVisit(nd.left, q, r2, out);
+    RangeVisit(nd.right, q, r2, out);
   }
 
   int n_;
@@ -284,12 +310,57 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
     Eigen::Matrix<double, 1, Eigen::Dynamic> sum(lay.width);
     Eigen::LDLT<Mat> ldlt_s(p), ldlt_q(std::max(q, 1));
     Vec dinv_s, dinv_q;
-#pragma omp for schedule(dynamic, 64)
+    double r_prev = 0.0;
+    // Chunks of kChunk consecutive samples: the first sample of a chunk runs a full k-NN search
+    // and sums its c moment rows; each next one runs a range search of radius
+    // r_prev + |q_j − q_{j−1}| (by the triangle inequality it holds the c nearest neighbours),
+    // selects the c nearest, and updates the sums by the rows that entered and left the set
+    // (consecutive samples share most neighbours). The chunking does not depend on the thread
+    // count, so the sums, and the results, are identical for any number of threads.
+    constexpr int kChunk = 128;
+    std::vector<int> generation(tree ? static_cast<std::size_t>(n) : 0, -1);
+    std::vector<int> previous;
+    previous.reserve(static_cast<std::size_t>(c));
+    int gen = 0;
+#pragma omp for schedule(dynamic, kChunk)
     for (int j = 0; j < n; ++j) {
       if (tree) {
-        tree->Knn(pts.data() + static_cast<std::size_t>(j) * kDims, c, &heap);
-        sum.setZero();
-        for (const auto& h : heap) sum += moments.row(h.second);
+        const double* qj = pts.data() + static_cast<std::size_t>(j) * kDims;
+        bool incremental = false;
+        if (j % kChunk != 0) {
+          const double* qp = qj - kDims;
+          double step = 0.0;
+          for (int a = 0; a < kDims; ++a) step += (qj[a] - qp[a]) * (qj[a] - qp[a]);
+          const double radius = (r_prev + std::sqrt(step)) * (1.0 + 1e-9) + 1e-300;
+          tree->Range(qj, radius * radius, &heap);
+          if (static_cast<int>(heap.size()) >= c) {
+            std::nth_element(heap.begin(), heap.begin() + (c - 1), heap.end());
+            heap.resize(static_cast<std::size_t>(c));
+            r_prev = std::sqrt(heap[static_cast<std::size_t>(c - 1)].first);
+            incremental = true;
+          }
+        }
+        ++gen;
+        if (incremental) {
+          for (const auto& h : heap) {
+            int& g = generation[static_cast<std::size_t>(h.second)];
+            if (g != gen - 1) sum += moments.row(h.second);
+            g = gen;
+          }
+          for (int i : previous) {
+            if (generation[static_cast<std::size_t>(i)] != gen) sum -= moments.row(i);
+          }
+        } else {
+          tree->Knn(qj, c, &heap);
+          r_prev = std::sqrt(heap.front().first);
+          sum.setZero();
+          for (const auto& h : heap) {
+            sum += moments.row(h.second);
+            generation[static_cast<std::size_t>(h.second)] = gen;
+          }
+        }
+        previous.clear();
+        for (const auto& h : heap) previous.push_back(h.second);
       } else {
         const int lo = std::clamp(j - (c - 1) / 2, 0, n - c);
         sum = prefix.row(lo + c) - prefix.row(lo);
