@@ -1,3 +1,3 @@
-hvt_add_executable(latency_bench SOURCES main.cpp process.cpp
-  LIBS hvt::rt hvt::transport hvt::cli nlohmann_json::nlohmann_json)
+hvt_add_executable(latency_bench SOURCES main.cpp
+  LIBS hvt::rt hvt::proc hvt::transport hvt::cli nlohmann_json::nlohmann_json)
 add_dependencies(latency_bench haptic_node)

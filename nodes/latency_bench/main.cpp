@@ -14,7 +14,7 @@
 #include "hvt/cli/cli.hpp"
 #include "hvt/rt/histogram.hpp"
 #include "hvt/transport/transport.hpp"
-#include "process.hpp"
+#include "hvt/proc/process.hpp"
 
 using nlohmann::json;
 using namespace hvt;
@@ -78,19 +78,19 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
     return v;
   };
   Progress(o, "pair " + a + " (trainer) <-> " + b + " (student), " + common_duration + " s ...");
-  bench::Child t = bench::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, 1), tag + "_trainer.log");
-  bench::Child s = bench::Spawn(node_args("student", "student", "trainer", b, o.op_student, 0), tag + "_student.log");
+  proc::Child t = proc::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, 1), tag + "_trainer.log");
+  proc::Child s = proc::Spawn(node_args("student", "student", "trainer", b, o.op_student, 0), tag + "_student.log");
   const double timeout = o.duration_s + 30;
-  const int rt_ = bench::WaitFor(t, timeout);
-  const int rs = bench::WaitFor(s, timeout);
+  const int rt_ = proc::WaitFor(t, timeout);
+  const int rs = proc::WaitFor(s, timeout);
   if (rt_ != 0 || rs != 0) {
     throw std::runtime_error("pair " + a + "_" + b + ": haptic_node exited with " +
                              std::to_string(rt_) + "/" + std::to_string(rs) + "; logs: " + tag +
-                             "_*.log:\n" + bench::ReadFile(tag + "_trainer.log") +
-                             bench::ReadFile(tag + "_student.log"));
+                             "_*.log:\n" + proc::ReadFile(tag + "_trainer.log") +
+                             proc::ReadFile(tag + "_student.log"));
   }
-  const json jt = json::parse(bench::ReadFile(tag + "_trainer.json"));
-  const json js = json::parse(bench::ReadFile(tag + "_student.json"));
+  const json jt = json::parse(proc::ReadFile(tag + "_trainer.json"));
+  const json js = json::parse(proc::ReadFile(tag + "_student.json"));
 
   // Both directions merged: trainer's one-way is student→trainer and vice versa.
   rt::Histogram oneway = FromJson(jt["oneway_us"]);
@@ -141,14 +141,14 @@ json RunDdsperf(const Options& o, int domain) {
   const std::string d = std::to_string(static_cast<int>(std::ceil(o.duration_s)) + 1);
   const std::string rate = std::to_string(static_cast<int>(o.rate_hz)) + "Hz";
   const std::string log_pong = o.workdir + "/ddsperf_pong.log", log_ping = o.workdir + "/ddsperf_ping.log";
-  bench::Child pong = bench::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "pong"}, log_pong, {uri});
+  proc::Child pong = proc::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "pong"}, log_pong, {uri});
   usleep(300000);
-  bench::Child ping = bench::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "ping", rate,
+  proc::Child ping = proc::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "ping", rate,
                                     "size", std::to_string(std::max(0, o.payload - 32))},
                                    log_ping, {uri});
-  bench::WaitFor(ping, o.duration_s + 20);
-  bench::WaitFor(pong, 5);
-  const std::string out = bench::ReadFile(log_ping);
+  proc::WaitFor(ping, o.duration_s + 20);
+  proc::WaitFor(pong, 5);
+  const std::string out = proc::ReadFile(log_ping);
   const std::regex re(R"(50% ([0-9.]+)us 90% ([0-9.]+)us 99% ([0-9.]+)us max ([0-9.]+)us cnt ([0-9]+))");
   std::vector<double> p50, p99, mx;
   uint64_t cnt = 0;
@@ -178,11 +178,11 @@ json RunCyclictest(const Options& o) {
   Progress(o, "baseline: cyclictest, " + std::to_string(o.duration_s) + " s ...");
   const std::string log = o.workdir + "/cyclictest.log";
   const int interval_us = static_cast<int>(std::lround(1e6 / o.rate_hz));
-  bench::Child c = bench::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us),
+  proc::Child c = proc::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us),
                                  "-D", std::to_string(static_cast<int>(std::ceil(o.duration_s))), "-q",
                                  "-h", "5000"}, log);
-  const int rc = bench::WaitFor(c, o.duration_s + 20);
-  const std::string out = bench::ReadFile(log);
+  const int rc = proc::WaitFor(c, o.duration_s + 20);
+  const std::string out = proc::ReadFile(log);
   rt::Histogram h;
   std::istringstream in(out);
   std::string line;
@@ -315,7 +315,7 @@ int main(int argc, char** argv) {
       }
       o.pairs.push_back(item);
     }
-    if (o.haptic_node.empty()) o.haptic_node = bench::FindSibling("haptic_node");
+    if (o.haptic_node.empty()) o.haptic_node = proc::FindSibling("haptic_node");
     if (o.workdir.empty()) {
       char tmpl[] = "/tmp/latency_bench.XXXXXX";
       if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temp folder");

@@ -1,4 +1,4 @@
-#include "process.hpp"
+#include "hvt/proc/process.hpp"
 
 #include <signal.h>
 #include <spawn.h>
@@ -16,7 +16,7 @@
 
 extern char** environ;
 
-namespace hvt::bench {
+namespace hvt::proc {
 
 Child Spawn(const std::vector<std::string>& argv, const std::string& log_path,
             const std::vector<std::string>& extra_env) {
@@ -90,4 +90,4 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-}  // namespace hvt::bench
+}  // namespace hvt::proc

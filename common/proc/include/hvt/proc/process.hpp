@@ -1,11 +1,12 @@
 #pragma once
-// Child processes for the benchmark: spawn with output to a file, wait with a deadline.
+/// Child processes for benchmarks and integration tests: spawn with output to a file, wait
+/// with a deadline. Not for real-time code.
 #include <sys/types.h>
 
 #include <string>
 #include <vector>
 
-namespace hvt::bench {
+namespace hvt::proc {
 
 struct Child {
   pid_t pid = -1;
@@ -26,4 +27,4 @@ std::string FindSibling(const std::string& name);
 
 std::string ReadFile(const std::string& path);
 
-}  // namespace hvt::bench
+}  // namespace hvt::proc

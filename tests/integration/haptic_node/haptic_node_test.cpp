@@ -1,0 +1,145 @@
+// Multi-process integration tests of haptic_node on loopback: the real binary, real DDS,
+// across the vendor matrix, plus its command-line errors and its signal handling.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "hvt/proc/process.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+std::string Node() { return HVT_HAPTIC_NODE; }
+
+std::string TempPath(const std::string& leaf) {
+  static const std::string dir = [] {
+    char tmpl[] = "/tmp/hvt_haptic_node_test.XXXXXX";
+    return std::string(mkdtemp(tmpl));
+  }();
+  return dir + "/" + leaf;
+}
+
+int RunAndCapture(const std::vector<std::string>& args, std::string& output, double timeout = 20) {
+  const std::string log = TempPath("run.log");
+  hvt::proc::Child c = hvt::proc::Spawn(args, log);
+  const int rc = hvt::proc::WaitFor(c, timeout);
+  output = hvt::proc::ReadFile(log);
+  return rc;
+}
+
+struct VendorPair {
+  const char* trainer;
+  const char* student;
+};
+
+void PrintTo(const VendorPair& v, std::ostream* os) { *os << v.trainer << "_" << v.student; }
+
+class HapticPair : public ::testing::TestWithParam<VendorPair> {};
+
+TEST_P(HapticPair, ExchangeStateDirectlyWithoutLossRejectionOrLoopAllocation) {
+  const VendorPair v = GetParam();
+  const int domain = 150 + static_cast<int>(getpid() % 40);
+  const std::string tj = TempPath(std::string("t_") + v.trainer + v.student + ".json");
+  const std::string sj = TempPath(std::string("s_") + v.trainer + v.student + ".json");
+  auto args = [&](const char* user, const char* role, const char* peer, const char* dds,
+                  const std::string& out) {
+    return std::vector<std::string>{Node(), "--user", user, "--role", role, "--peer", peer,
+                                    "--dds", dds, "--duration", "3", "--domain",
+                                    std::to_string(domain), "--stats-json", out, "--quiet"};
+  };
+  hvt::proc::Child t = hvt::proc::Spawn(args("trainer", "trainer", "student", v.trainer, tj),
+                                        TempPath("t.log"));
+  hvt::proc::Child s = hvt::proc::Spawn(args("student", "student", "trainer", v.student, sj),
+                                        TempPath("s.log"));
+  ASSERT_EQ(hvt::proc::WaitFor(t, 30), 0) << hvt::proc::ReadFile(TempPath("t.log"));
+  ASSERT_EQ(hvt::proc::WaitFor(s, 30), 0) << hvt::proc::ReadFile(TempPath("s.log"));
+  for (const std::string& f : {tj, sj}) {
+    const json j = json::parse(hvt::proc::ReadFile(f));
+    SCOPED_TRACE(f);
+    EXPECT_EQ(j["ticks"].get<uint64_t>(), 3000u);
+    // Discovery takes part of the first second; after that every tick carries a sample.
+    EXPECT_GT(j["received"].get<uint64_t>(), 1500u);
+    EXPECT_EQ(j["rejected_total"].get<uint64_t>(), 0u);
+    EXPECT_EQ(j["loop_allocations"].get<uint64_t>(), 0u) << "the 1 kHz thread allocated";
+    EXPECT_GT(j["fresh"].get<uint64_t>(), 1000u);
+    EXPECT_EQ(j["publish"].get<std::string>(), "thread");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(VendorMatrix, HapticPair,
+                         ::testing::Values(VendorPair{"fastdds", "fastdds"},
+                                           VendorPair{"cyclonedds", "cyclonedds"},
+                                           VendorPair{"fastdds", "cyclonedds"},
+                                           VendorPair{"cyclonedds", "fastdds"}),
+                         [](const auto& info) {
+                           return std::string(info.param.trainer) + "_" + info.param.student;
+                         });
+
+struct BadArgs {
+  const char* name;
+  std::vector<std::string> args;
+  const char* must_mention;
+};
+
+void PrintTo(const BadArgs& b, std::ostream* os) { *os << b.name; }
+
+class HapticNodeUsage : public ::testing::TestWithParam<BadArgs> {};
+
+TEST_P(HapticNodeUsage, RejectsWithOneLineAndExitCode2) {
+  std::vector<std::string> a = {Node()};
+  a.insert(a.end(), GetParam().args.begin(), GetParam().args.end());
+  std::string out;
+  EXPECT_EQ(RunAndCapture(a, out), 2) << out;
+  EXPECT_NE(out.find(GetParam().must_mention), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Errors, HapticNodeUsage,
+    ::testing::Values(
+        BadArgs{"UnknownFlag", {"--user", "a", "--role", "student", "--peer", "b", "--bogus"}, "--bogus"},
+        BadArgs{"BadVendor", {"--user", "a", "--role", "student", "--peer", "b", "--dds", "opensplice"}, "fastdds"},
+        BadArgs{"BadRole", {"--user", "a", "--role", "teacher", "--peer", "b"}, "trainer"},
+        BadArgs{"MissingPeer", {"--user", "a", "--role", "student"}, "--peer"},
+        BadArgs{"SamePeer", {"--user", "a", "--role", "student", "--peer", "a"}, "--peer"},
+        BadArgs{"LongName", {"--user", "abcdefghijklmnopq", "--role", "student", "--peer", "b"}, "15"},
+        BadArgs{"BadOperator", {"--user", "a", "--role", "student", "--peer", "b", "--operator", "dance"}, "idle, sine"},
+        BadArgs{"BadRate", {"--user", "a", "--role", "student", "--peer", "b", "--rate", "0"}, "--rate"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(HapticNode, HelpExplainsAndExitsZero) {
+  std::string out;
+  EXPECT_EQ(RunAndCapture({Node(), "--help"}, out), 0);
+  EXPECT_NE(out.find("--operator"), std::string::npos);
+  EXPECT_NE(out.find("--rt"), std::string::npos);
+}
+
+TEST(HapticNode, StopsCleanlyOnSigtermWithStatsAndRecord) {
+  const std::string stats = TempPath("sigterm.json"), rec = TempPath("sigterm.csv");
+  const std::string log = TempPath("sigterm.log");
+  hvt::proc::Child c = hvt::proc::Spawn({Node(), "--user", "solo", "--role", "student", "--peer",
+                                         "nobody", "--domain", "201", "--stats-json", stats,
+                                         "--record", rec},
+                                        log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(c.pid, SIGTERM);
+  ASSERT_EQ(hvt::proc::WaitFor(c, 10), 0) << hvt::proc::ReadFile(log);
+  const json j = json::parse(hvt::proc::ReadFile(stats));
+  EXPECT_GT(j["ticks"].get<uint64_t>(), 500u);
+  EXPECT_NE(hvt::proc::ReadFile(log).find("one-way latency"), std::string::npos);
+  std::ifstream f(rec);
+  std::string header, line;
+  std::getline(f, header);
+  EXPECT_EQ(header.rfind("t_ns,seq,x", 0), 0u);
+  uint64_t rows = 0;
+  while (std::getline(f, line)) ++rows;
+  EXPECT_EQ(rows, j["ticks"].get<uint64_t>());
+}
+
+}  // namespace
