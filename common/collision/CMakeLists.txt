@@ -24,7 +24,7 @@ hvt_add_test(collision_test
 # Own executable: it replaces the global operator new to count allocations.
 hvt_add_test(collision_alloc_test
   SOURCES test/contact_query_alloc_test.cpp
-  LIBS hvt::collision
+  LIBS hvt::collision fcl
   LABELS unit)
 if(TARGET collision_test)
   target_compile_definitions(collision_test PRIVATE

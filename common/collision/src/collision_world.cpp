@@ -94,7 +94,7 @@ bool IsRigid(const Eigen::Isometry3d& X) {
 
 /// The cast segment's sliver in T (see internal::WorldData::axis_sliver_bvh).
 TriangleMesh AxisSliver(const Eigen::Vector3d& p_TTip, double length) {
-  constexpr double kHalfWidth = 5e-5;  // 0.1 mm wide: cheap to traverse, far above round-off
+  constexpr double kHalfWidth = 5e-5;       // 0.1 mm wide: cheap to traverse, far above round-off
   const double ext = 1e-4 + 1e-3 * length;  // past both ends, so the ends are interior
   TriangleMesh m;
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), x = Eigen::Vector3d::UnitX();
@@ -118,8 +118,7 @@ std::shared_ptr<const CollisionWorld> CollisionWorld::Create(std::vector<SceneOb
   if (objects.empty()) throw core::InputError("collision world: no scene object given");
   if (!(std::isfinite(tool.cast_length_m) && tool.cast_length_m > 0.0)) {
     std::ostringstream os;
-    os << "collision world: tool cast_length_m must be finite and > 0, got "
-       << tool.cast_length_m;
+    os << "collision world: tool cast_length_m must be finite and > 0, got " << tool.cast_length_m;
     throw core::InputError(os.str());
   }
   if (!tool.p_TTip_m.allFinite()) {
@@ -131,8 +130,8 @@ std::shared_ptr<const CollisionWorld> CollisionWorld::Create(std::vector<SceneOb
   data->bounding_volume = config.bounding_volume;
   std::set<uint32_t> ids;
   for (auto& obj : objects) {
-    const std::string what = "collision world: object " + std::to_string(obj.id) + " '" +
-                             obj.name + "'";
+    const std::string what =
+        "collision world: object " + std::to_string(obj.id) + " '" + obj.name + "'";
     if (obj.id == 0) throw core::InputError(what + ": id 0 is reserved for 'no object'");
     if (!ids.insert(obj.id).second) throw core::InputError(what + ": id used twice");
     if (!IsRigid(obj.X_WO)) throw core::InputError(what + ": X_WO is not a finite rigid transform");
@@ -186,8 +185,6 @@ const TriangleMesh& CollisionWorld::ObjectMesh(std::size_t index) const {
 const TriangleMesh& CollisionWorld::ToolMesh() const noexcept { return data_->tool_mesh; }
 const Eigen::Vector3d& CollisionWorld::ToolTip_T() const noexcept { return data_->p_TTip; }
 double CollisionWorld::CastLength() const noexcept { return data_->cast_length_m; }
-BoundingVolume CollisionWorld::GetBoundingVolume() const noexcept {
-  return data_->bounding_volume;
-}
+BoundingVolume CollisionWorld::GetBoundingVolume() const noexcept { return data_->bounding_volume; }
 
 }  // namespace hvt::collision

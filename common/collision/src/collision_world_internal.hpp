@@ -1,8 +1,8 @@
 #pragma once
 /// INTERNAL to hvt_collision: the FCL side of CollisionWorld. Never include from outside src/.
 
-#include <fcl/geometry/collision_geometry.h>
 #include <fcl/common/types.h>
+#include <fcl/geometry/collision_geometry.h>
 
 #include <memory>
 #include <vector>
@@ -13,8 +13,8 @@ namespace hvt::collision::internal {
 
 struct ObjectData {
   SceneObjectInfo info;
-  TriangleMesh mesh;                                 ///< in O, for the exact tests
-  std::shared_ptr<fcl::CollisionGeometryd> bvh;      ///< BVHModel<BV> of mesh, in O
+  TriangleMesh mesh;                             ///< in O, for the exact tests
+  std::shared_ptr<fcl::CollisionGeometryd> bvh;  ///< BVHModel<BV> of mesh, in O
   fcl::Transform3d X_WO = fcl::Transform3d::Identity();
   fcl::Transform3d X_OW = fcl::Transform3d::Identity();
 };

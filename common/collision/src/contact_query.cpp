@@ -117,7 +117,8 @@ struct ContactQuery::State {
     const internal::ObjectData& obj = data->objects[best_obj];
     const Eigen::Vector3i& t = obj.mesh.triangles[static_cast<std::size_t>(best_tri)];
     const Eigen::Vector3d& p0 = obj.mesh.vertices_m[t[0]];
-    const Eigen::Vector3d n_O = (obj.mesh.vertices_m[t[1]] - p0).cross(obj.mesh.vertices_m[t[2]] - p0);
+    const Eigen::Vector3d n_O =
+        (obj.mesh.vertices_m[t[1]] - p0).cross(obj.mesh.vertices_m[t[2]] - p0);
     Eigen::Vector3d n_W = (obj.X_WO.linear() * n_O).normalized();
     if (n_W.dot(axis_W_now) > 0.0) n_W = -n_W;  // face the incoming tool
     hit.object_id = obj.info.id;

@@ -46,11 +46,12 @@ double Relief(double theta, double phi) {
 TriangleMesh MakeSkullMesh(const SkullMeshConfig& c) {
   Require(c.segments >= 3 && c.bands >= 2, "SkullMeshConfig needs segments >= 3 and bands >= 2");
   Require(c.strip_borders >= 0 && c.strip_borders <= c.bands - 1,
-             "SkullMeshConfig.strip_borders must be in [0, bands - 1]");
-  Require((c.size_m.array() > 0.0).all() && c.size_m.allFinite(), "SkullMeshConfig.size_m must be > 0");
+          "SkullMeshConfig.strip_borders must be in [0, bands - 1]");
+  Require((c.size_m.array() > 0.0).all() && c.size_m.allFinite(),
+          "SkullMeshConfig.size_m must be > 0");
   Require(std::abs(c.relief) < 0.5, "SkullMeshConfig.relief must be < 0.5");
 
-  const int rings = c.bands - 1;     // interior latitude rings
+  const int rings = c.bands - 1;        // interior latitude rings
   const int per_ring = c.segments + 1;  // + texture seam vertex (same position as the first)
   TriangleMesh mesh;
   mesh.vertices_m.reserve(2 + static_cast<std::size_t>(per_ring) * (rings + c.strip_borders));
@@ -67,9 +68,9 @@ TriangleMesh MakeSkullMesh(const SkullMeshConfig& c) {
     for (int j = 0; j < c.segments; ++j) {
       const double phi = 2.0 * kPi * j / c.segments;
       const double r = 1.0 + c.relief * Relief(theta, phi);
-      ring_pos[static_cast<std::size_t>(j)] = r * Eigen::Vector3d(std::sin(theta) * std::cos(phi),
-                                                                   std::cos(theta),
-                                                                   std::sin(theta) * std::sin(phi));
+      ring_pos[static_cast<std::size_t>(j)] =
+          r * Eigen::Vector3d(std::sin(theta) * std::cos(phi), std::cos(theta),
+                              std::sin(theta) * std::sin(phi));
     }
     ring_pos[static_cast<std::size_t>(c.segments)] = ring_pos[0];  // seam: identical position
     // Ring i is a strip border when floor(i·B/R) steps: exactly B of the R rings, spread evenly.
@@ -114,16 +115,19 @@ TriangleMesh MakeSkullMesh(const SkullMeshConfig& c) {
 
 TriangleMesh MakeDrillMesh(const DrillMeshConfig& c) {
   Require(c.bit_segments >= 3 && c.bit_rings >= 2 && c.handle_segments >= 1,
-             "DrillMeshConfig needs bit_segments >= 3, bit_rings >= 2, handle_segments >= 1");
-  Require(c.size_m.allFinite() && (c.size_m.array() > 0.0).all(), "DrillMeshConfig.size_m must be > 0");
+          "DrillMeshConfig needs bit_segments >= 3, bit_rings >= 2, handle_segments >= 1");
+  Require(c.size_m.allFinite() && (c.size_m.array() > 0.0).all(),
+          "DrillMeshConfig.size_m must be > 0");
   Require(c.bit_exposed_m > 0.0 && c.bit_exposed_m < c.size_m.z(),
-             "DrillMeshConfig.bit_exposed_m must be in (0, size_m.z)");
+          "DrillMeshConfig.bit_exposed_m must be in (0, size_m.z)");
   Require(c.bit_radius_m > 0.0 && 2.0 * c.bit_radius_m < c.size_m.head<2>().minCoeff(),
-             "DrillMeshConfig.bit_radius_m: the bit must be thinner than the handle");
-  Require(c.point_angle_rad > 0.0 && c.point_angle_rad < kPi, "DrillMeshConfig.point_angle_rad must be in (0, pi)");
+          "DrillMeshConfig.bit_radius_m: the bit must be thinner than the handle");
+  Require(c.point_angle_rad > 0.0 && c.point_angle_rad < kPi,
+          "DrillMeshConfig.point_angle_rad must be in (0, pi)");
   const double cone_h = c.bit_radius_m / std::tan(0.5 * c.point_angle_rad);
   const double z_back = -(c.bit_exposed_m + c.bit_inset_m);
-  Require(cone_h < c.bit_exposed_m && z_back > -c.size_m.z(), "DrillMeshConfig: the bit (exposed + inset + point) does not fit in size_m.z");
+  Require(cone_h < c.bit_exposed_m && z_back > -c.size_m.z(),
+          "DrillMeshConfig: the bit (exposed + inset + point) does not fit in size_m.z");
 
   TriangleMesh mesh;
   // Bit: rings from the back cap (k = 0) to the base of the point (k = bit_rings − 1), each

@@ -1,10 +1,10 @@
 #include "hvt/collision/triangle_mesh.hpp"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -43,12 +43,11 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options,
 
   Assimp::Importer importer;
   // Keep only what we need: no normals, UVs, colours, materials, cameras, lights.
-  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,
-                              aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
-                                  aiComponent_COLORS | aiComponent_TEXCOORDS |
-                                  aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
-                                  aiComponent_TEXTURES | aiComponent_LIGHTS |
-                                  aiComponent_CAMERAS | aiComponent_MATERIALS);
+  importer.SetPropertyInteger(
+      AI_CONFIG_PP_RVC_FLAGS,
+      aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS | aiComponent_COLORS |
+          aiComponent_TEXCOORDS | aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
+          aiComponent_TEXTURES | aiComponent_LIGHTS | aiComponent_CAMERAS | aiComponent_MATERIALS);
   // No aiProcess_FindInvalidData / FindDegenerates: they would silently repair what we want to
   // report (NaN vertices) or count ourselves (degenerate triangles).
   const unsigned flags = aiProcess_RemoveComponent | aiProcess_Triangulate |
@@ -100,8 +99,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options,
       const Eigen::Vector3d& c = mesh.vertices_m[static_cast<std::size_t>(tri[2])];
       const Eigen::Vector3d n = (b - a).cross(c - a);
       // Zero area, relative to the edge lengths (scale-free).
-      const double scale2 = std::max({(b - a).squaredNorm(), (c - a).squaredNorm(),
-                                      (c - b).squaredNorm()});
+      const double scale2 =
+          std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()});
       if (!(n.squaredNorm() > 1e-24 * scale2 * scale2)) {
         ++rep.dropped_degenerate;
         continue;

@@ -6,6 +6,8 @@
 // GCC flags free() in a replaced operator delete as mismatched; it pairs with our malloc.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
+#include <fcl/narrowphase/collision_result.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -58,8 +60,8 @@ std::vector<core::ToolState> Path() {
     const Vector3d axis = -dir.normalized();
     // Start 20 cm out from the centre; the skull surface is 10–16 cm from it.
     for (int k = 0; k < 400; ++k) {
-      const Vector3d tip = -0.20 * axis + (0.0004 * k) * axis +
-                           Vector3d(jitter(rng), jitter(rng), jitter(rng));
+      const Vector3d tip =
+          -0.20 * axis + (0.0004 * k) * axis + Vector3d(jitter(rng), jitter(rng), jitter(rng));
       poses.push_back(Pose(tip, axis));
     }
     for (int k = 400; k >= 0; k -= 4) poses.push_back(Pose(-0.20 * axis + 0.0004 * k * axis, axis));
@@ -102,6 +104,17 @@ TEST(ContactQueryAllocations, CounterSeesAllocations) {
   g_armed = false;
   delete v;
   EXPECT_GE(g_allocations.load(), 2);
+}
+
+TEST(ContactQueryAllocations, CounterSeesAllocationsInsideLibfcl) {
+  // CollisionResult<double>::addContact is compiled into libfcl.so (extern template); its vector
+  // growth must be counted, or the zero above would prove nothing about FCL.
+  fcl::CollisionResultd result;
+  g_allocations = 0;
+  g_armed = true;
+  result.addContact(fcl::Contactd());
+  g_armed = false;
+  EXPECT_GE(g_allocations.load(), 1);
 }
 
 }  // namespace

@@ -115,7 +115,8 @@ std::vector<core::ToolState> RandomPosesNearSkull(int n, unsigned seed) {
     }
     const Vector3d& p0 = skull.vertices_m[t[0]];
     const Vector3d s = p0 + m1 * (skull.vertices_m[t[1]] - p0) + m2 * (skull.vertices_m[t[2]] - p0);
-    const Vector3d n = (skull.vertices_m[t[1]] - p0).cross(skull.vertices_m[t[2]] - p0).normalized();
+    const Vector3d n =
+        (skull.vertices_m[t[1]] - p0).cross(skull.vertices_m[t[2]] - p0).normalized();
     const Vector3d perp = n.unitOrthogonal();
     const double tilt = 70.0 * M_PI / 180.0 * u(rng);
     const Eigen::AngleAxisd spin(2.0 * M_PI * u(rng), n);
@@ -146,10 +147,10 @@ TEST(IntersectSegmentTriangle, AppliesEveryCondition) {
   EXPECT_FALSE(IntersectSegmentTriangle({-0.1, 0.3, 1}, {-0.1, 0.3, -1}, p0, p1, p2, h));  // μ1<0
   EXPECT_FALSE(IntersectSegmentTriangle({0.3, -0.1, 1}, {0.3, -0.1, -1}, p0, p1, p2, h));  // μ2<0
   EXPECT_FALSE(IntersectSegmentTriangle({0.6, 0.6, 1}, {0.6, 0.6, -1}, p0, p1, p2, h));  // μ1+μ2>1
-  EXPECT_FALSE(IntersectSegmentTriangle({0.2, 0.2, 2}, {0.2, 0.2, 1}, p0, p1, p2, h));  // ρ<0…
+  EXPECT_FALSE(IntersectSegmentTriangle({0.2, 0.2, 2}, {0.2, 0.2, 1}, p0, p1, p2, h));   // ρ<0…
   EXPECT_FALSE(IntersectSegmentTriangle({0.2, 0.2, -1}, {0.2, 0.2, -2}, p0, p1, p2, h));  // ρ>1
   EXPECT_FALSE(IntersectSegmentTriangle({-1, 0.2, 0}, {2, 0.2, 0}, p0, p1, p2, h));  // l·n = 0
-  EXPECT_FALSE(IntersectSegmentTriangle({0, 0, 1}, {0, 0, -1}, p0, p1, p1, h));  // degenerate
+  EXPECT_FALSE(IntersectSegmentTriangle({0, 0, 1}, {0, 0, -1}, p0, p1, p1, h));      // degenerate
   // Closed bounds: a hit exactly on an edge and exactly at the segment end counts.
   EXPECT_TRUE(IntersectSegmentTriangle({0.5, 0.5, 1}, {0.5, 0.5, 0}, p0, p1, p2, h));
   EXPECT_DOUBLE_EQ(h.rho, 1.0);
@@ -340,10 +341,8 @@ TEST(ContactQuery, DepthGrowsLinearlyWhileDrillingThenReleases) {
   EXPECT_EQ(first_contact, 6);
   EXPECT_TRUE(query.Latched());
   // Retract: still drilling at the entry, released just above it, free further out.
-  EXPECT_EQ(query.Update(Pose(surface.point_W + 1e-6 * axis, axis), out),
-            ContactStatus::kDrilling);
-  EXPECT_EQ(query.Update(Pose(surface.point_W - 1e-4 * axis, axis), out),
-            ContactStatus::kReleased);
+  EXPECT_EQ(query.Update(Pose(surface.point_W + 1e-6 * axis, axis), out), ContactStatus::kDrilling);
+  EXPECT_EQ(query.Update(Pose(surface.point_W - 1e-4 * axis, axis), out), ContactStatus::kReleased);
   EXPECT_FALSE(out.in_contact);
   EXPECT_EQ(out.object_id, 0u);
   EXPECT_EQ(out.depth_m, 0.0);
@@ -394,9 +393,9 @@ TEST(ContactQuery, MalformedPosesAreFlaggedNeverCrash) {
     t.p_W.y() = v;
     bad.push_back(t);
   }
-  for (const Eigen::Vector4d& q : {Eigen::Vector4d(kNaN, 0, 0, 1), Eigen::Vector4d(0, 0, 0, 0),
-                                   Eigen::Vector4d(0, 0, 0, 1.1), Eigen::Vector4d(kInf, 0, 0, 0),
-                                   Eigen::Vector4d(0.5, 0.5, 0.5, 0.4)}) {
+  for (const Eigen::Vector4d& q :
+       {Eigen::Vector4d(kNaN, 0, 0, 1), Eigen::Vector4d(0, 0, 0, 0), Eigen::Vector4d(0, 0, 0, 1.1),
+        Eigen::Vector4d(kInf, 0, 0, 0), Eigen::Vector4d(0.5, 0.5, 0.5, 0.4)}) {
     core::ToolState t = drilling;
     t.q_WT.coeffs() = q;
     bad.push_back(t);
@@ -435,7 +434,8 @@ TEST(ContactQuery, ToolBodyContactWithoutAxisContact) {
   // The drill lies flat above the skull top (z_T = +x_W, x_T = −z_W): the bit passes above the
   // curved top, the 5.74 cm wide handle dips into it.
   const AxisHit top = SurfaceAlong(Vector3d(0.0, 0.0, 0.10), -Vector3d::UnitZ());
-  const core::ToolState lying = Pose(Vector3d(0.185, 0.0, top.point_W.z() + 0.02), Vector3d::UnitX());
+  const core::ToolState lying =
+      Pose(Vector3d(0.185, 0.0, top.point_W.z() + 0.02), Vector3d::UnitX());
   ContactQueryConfig c;
   c.check_tool_body = true;
   ContactQuery query(DefaultWorld(), c);

@@ -9,7 +9,9 @@
 namespace hvt::collision {
 namespace {
 
-std::string Data(const std::string& name) { return std::string(HVT_COLLISION_TESTDATA) + "/" + name; }
+std::string Data(const std::string& name) {
+  return std::string(HVT_COLLISION_TESTDATA) + "/" + name;
+}
 
 /// The InputError message LoadMesh throws for `name`, or "" if it loads.
 std::string LoadError(const std::string& name, const MeshLoadOptions& options = {}) {
@@ -119,8 +121,9 @@ TEST(LoadMesh, TruncatedPlyHasNoTriangles) {
 }
 
 TEST(LoadMesh, RejectsNanVertexInStl) {
-  EXPECT_EQ(LoadError("nan_vertex.stl"),
-            Prefix("nan_vertex.stl") + "triangle 2 of mesh 0 has a non-finite vertex (nan, nan, nan)");
+  EXPECT_EQ(
+      LoadError("nan_vertex.stl"),
+      Prefix("nan_vertex.stl") + "triangle 2 of mesh 0 has a non-finite vertex (nan, nan, nan)");
 }
 
 TEST(LoadMesh, RejectsNanVertexInObj) {

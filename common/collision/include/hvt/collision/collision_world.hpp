@@ -22,9 +22,9 @@ namespace hvt::collision {
 
 /// One rigid scene object (e.g. the skull).
 struct SceneObject {
-  uint32_t id = 0;     ///< reported in core::ContactInfo::object_id; unique, not 0
-  std::string name;    ///< for logs and viewers, e.g. "skull"
-  TriangleMesh mesh;   ///< in the object frame O [m]
+  uint32_t id = 0;    ///< reported in core::ContactInfo::object_id; unique, not 0
+  std::string name;   ///< for logs and viewers, e.g. "skull"
+  TriangleMesh mesh;  ///< in the object frame O [m]
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< pose of O in W
 };
 

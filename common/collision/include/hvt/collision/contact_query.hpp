@@ -69,17 +69,17 @@ const char* ContactStatusName(ContactStatus status) noexcept;
 struct AxisHit {
   uint32_t object_id = 0;
   std::size_t object_index = 0;
-  int triangle = -1;                                        ///< index in the object's mesh
-  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();        ///< [m]
-  Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();      ///< unit, normal_W·axis < 0
+  int triangle = -1;                                    ///< index in the object's mesh
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();    ///< [m]
+  Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();  ///< unit, normal_W·axis < 0
   double distance_from_start_m = 0.0;  ///< from the segment start (tip − L·axis) [m]
 };
 
 /// Details of the last Update / CastAxis, for diagnostics and benchmarks.
 struct QueryDiagnostics {
   ContactStatus status = ContactStatus::kFree;
-  bool axis_cast = false;           ///< the FCL + exact axis query ran
-  std::uint32_t candidates = 0;     ///< candidate triangles tested exactly (all objects)
+  bool axis_cast = false;        ///< the FCL + exact axis query ran
+  std::uint32_t candidates = 0;  ///< candidate triangles tested exactly (all objects)
   bool candidates_truncated = false;
   bool tool_body_checked = false;
   bool tool_body_contact = false;

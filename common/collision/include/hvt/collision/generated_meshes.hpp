@@ -18,10 +18,10 @@ namespace hvt::collision {
 /// 58 strip borders → 40 590 vertices (Table 2.3: 40 561, +0.07 %).
 struct SkullMeshConfig {
   Eigen::Vector3d size_m{0.1921, 0.2420, 0.3225};  ///< bounding box x × y × z [m]
-  int segments = 277;       ///< around the polar (y) axis
-  int bands = 89;           ///< pole to pole (2 polar fans + bands − 2 quad bands)
-  int strip_borders = 58;   ///< latitude rings whose vertices are duplicated (≤ bands − 1)
-  double relief = 0.02;     ///< relief amplitude relative to the radius (0 = ellipsoid)
+  int segments = 277;                              ///< around the polar (y) axis
+  int bands = 89;          ///< pole to pole (2 polar fans + bands − 2 quad bands)
+  int strip_borders = 58;  ///< latitude rings whose vertices are duplicated (≤ bands − 1)
+  double relief = 0.02;    ///< relief amplitude relative to the radius (0 = ellipsoid)
 };
 
 /// Triangles of MakeSkullMesh(config): 2 · segments · (bands − 1).
@@ -34,17 +34,17 @@ TriangleMesh MakeSkullMesh(const SkullMeshConfig& config = {});
 /// cylindrical bit of `bit_radius_m` with a 118° conical point whose apex is the tip (0, 0, 0).
 /// The bit starts `bit_inset_m` inside the handle. Both parts are closed; the bit has a
 /// texture seam (one duplicated vertex per ring).
-/// Defaults: 78 segments × 27 rings and a handle split into 9 segments along z give 4 288 triangles and
-/// 2 175 vertices (Table 2.3: 4 288 / 2 175), bounding box 5.74 × 2.68 × 25.04 cm.
+/// Defaults: 78 segments × 27 rings and a handle split into 9 segments along z give 4 288 triangles
+/// and 2 175 vertices (Table 2.3: 4 288 / 2 175), bounding box 5.74 × 2.68 × 25.04 cm.
 struct DrillMeshConfig {
   Eigen::Vector3d size_m{0.0574, 0.0268, 0.2504};  ///< bounding box x × y × z [m]
-  double bit_exposed_m = 0.12;  ///< from the handle's front face to the tip [m]
-  double bit_inset_m = 0.005;   ///< bit length hidden inside the handle [m]
-  double bit_radius_m = 0.0015; ///< 3 mm bit
-  double point_angle_rad = 2.059488517353309;  ///< 118° drill point
-  int bit_segments = 78;        ///< around the bit
-  int bit_rings = 27;           ///< rings along the bit (back cap … base of the point)
-  int handle_segments = 9;      ///< handle sides split into this many segments along z
+  double bit_exposed_m = 0.12;                     ///< from the handle's front face to the tip [m]
+  double bit_inset_m = 0.005;                      ///< bit length hidden inside the handle [m]
+  double bit_radius_m = 0.0015;                    ///< 3 mm bit
+  double point_angle_rad = 2.059488517353309;      ///< 118° drill point
+  int bit_segments = 78;                           ///< around the bit
+  int bit_rings = 27;       ///< rings along the bit (back cap … base of the point)
+  int handle_segments = 9;  ///< handle sides split into this many segments along z
 };
 
 /// Triangles of MakeDrillMesh(config): 2 · bit_segments · bit_rings + 8 · handle_segments + 4.
