@@ -50,8 +50,7 @@ void FieldReader::Num(const char* key, double& x, double lo, double hi, const ch
   const nlohmann::json* v = Find(key);
   if (v == nullptr) return;
   if (!v->is_number()) {
-    FailField(context_, key, "must be a number in " + Range(lo, hi, unit) + ", got " +
-                                 v->dump());
+    FailField(context_, key, "must be a number in " + Range(lo, hi, unit) + ", got " + v->dump());
   }
   const double value = v->get<double>();
   if (!std::isfinite(value) || value < lo || value > hi) {
@@ -65,13 +64,12 @@ void FieldReader::Int(const char* key, int& x, int lo, int hi) {
   const nlohmann::json* v = Find(key);
   if (v == nullptr) return;
   if (!v->is_number_integer()) {
-    FailField(context_, key,
-              "must be an integer in " + Range(lo, hi, "") + ", got " + v->dump());
+    FailField(context_, key, "must be an integer in " + Range(lo, hi, "") + ", got " + v->dump());
   }
   const auto value = v->get<int64_t>();
   if (value < lo || value > hi) {
-    FailField(context_, key, "= " + std::to_string(value) + " is out of range; accepted " +
-                                 Range(lo, hi, ""));
+    FailField(context_, key,
+              "= " + std::to_string(value) + " is out of range; accepted " + Range(lo, hi, ""));
   }
   x = static_cast<int>(value);
 }
@@ -105,13 +103,12 @@ void FieldReader::Vec3(const char* key, Eigen::Vector3d& x, double lo, double hi
   x = out;
 }
 
-void FieldReader::List(const char* key, std::vector<double>& x, double lo, double hi,
-                       size_t min_n, size_t max_n, const char* unit) {
+void FieldReader::List(const char* key, std::vector<double>& x, double lo, double hi, size_t min_n,
+                       size_t max_n, const char* unit) {
   const nlohmann::json* v = Find(key);
   if (v == nullptr) return;
   const std::string expect = "must be an array of " + std::to_string(min_n) + " to " +
-                             std::to_string(max_n) + " numbers, each in " +
-                             Range(lo, hi, unit);
+                             std::to_string(max_n) + " numbers, each in " + Range(lo, hi, unit);
   if (!v->is_array() || v->size() < min_n || v->size() > max_n) {
     FailField(context_, key, expect + ", got " + v->dump());
   }
@@ -134,8 +131,7 @@ void FieldReader::Finish() const {
     if (known.count(it.key()) == 0) {
       std::string list;
       for (const auto& k : accepted_) list += (list.empty() ? "" : ", ") + k;
-      throw core::InputError(context_ + ": unknown key '" + it.key() + "'; accepted keys: " +
-                             list);
+      throw core::InputError(context_ + ": unknown key '" + it.key() + "'; accepted keys: " + list);
     }
   }
 }

@@ -11,20 +11,28 @@ namespace hvt::scenes {
 
 double CueFrequency(AcousticCue cue, const CueSoundConfig& c) noexcept {
   switch (cue) {
-    case AcousticCue::kTooSmall: return c.too_small_Hz;
-    case AcousticCue::kDrilling: return c.drilling_Hz;
-    case AcousticCue::kExcessive: return c.excessive_Hz;
-    case AcousticCue::kNone: break;
+    case AcousticCue::kTooSmall:
+      return c.too_small_Hz;
+    case AcousticCue::kDrilling:
+      return c.drilling_Hz;
+    case AcousticCue::kExcessive:
+      return c.excessive_Hz;
+    case AcousticCue::kNone:
+      break;
   }
   return 0.0;
 }
 
 const char* CueName(AcousticCue cue) noexcept {
   switch (cue) {
-    case AcousticCue::kTooSmall: return "too_small";
-    case AcousticCue::kDrilling: return "drilling";
-    case AcousticCue::kExcessive: return "excessive";
-    case AcousticCue::kNone: break;
+    case AcousticCue::kTooSmall:
+      return "too_small";
+    case AcousticCue::kDrilling:
+      return "drilling";
+    case AcousticCue::kExcessive:
+      return "excessive";
+    case AcousticCue::kNone:
+      break;
   }
   return "none";
 }
@@ -47,7 +55,8 @@ std::vector<int16_t> SynthesizeCue(AcousticCue cue, const CueSoundConfig& c) {
   for (size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) / c.sample_rate_Hz;
     const double env = std::min({1.0, (i + 1) / fade_n, (n - i) / fade_n});
-    s[i] = static_cast<int16_t>(std::lround(32767.0 * c.amplitude * env * std::sin(2 * M_PI * f * t)));
+    s[i] =
+        static_cast<int16_t>(std::lround(32767.0 * c.amplitude * env * std::sin(2 * M_PI * f * t)));
   }
   return s;
 }
@@ -69,9 +78,9 @@ void WriteWav(std::ostream& os, const std::vector<int16_t>& samples, int rate) {
   os.write("RIFF", 4);
   Put32(os, 36 + data_bytes);
   os.write("WAVEfmt ", 8);
-  Put32(os, 16);                               // PCM fmt chunk size
-  Put16(os, 1);                                // PCM
-  Put16(os, 1);                                // mono
+  Put32(os, 16);  // PCM fmt chunk size
+  Put16(os, 1);   // PCM
+  Put16(os, 1);   // mono
   Put32(os, static_cast<uint32_t>(rate));
   Put32(os, static_cast<uint32_t>(rate) * 2);  // byte rate
   Put16(os, 2);                                // block align

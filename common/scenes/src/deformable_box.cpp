@@ -78,7 +78,8 @@ DeformableBoxScene::DeformableBoxScene(const DeformableBoxConfig& config,
   model_ = BuildModel(config);
   // Symplectic Euler on the stiffest node: ω_max² ≤ (k^u + k_vc + 4·Σ_j k_ij)/m (Gershgorin).
   const double neighbours = config.shear_springs ? 8.0 : 4.0;
-  const double k_node = config.anchor_k_Npm + config.k_vc_Npm + 2.0 * neighbours * config.spring_k_Npm;
+  const double k_node =
+      config.anchor_k_Npm + config.k_vc_Npm + 2.0 * neighbours * config.spring_k_Npm;
   const double h = device.period_s() / config.substeps;
   const double omega_h = std::sqrt(k_node / config.node_mass_kg) * h;
   if (omega_h >= 1.9 || config.node_damping_Nspm * h / config.node_mass_kg >= 1.0) {
@@ -134,7 +135,8 @@ void DeformableBoxScene::Update(const SceneInput& in, SceneOutput& out) noexcept
       const double dist = d.norm();
       Eigen::Vector3d fe = Eigen::Vector3d::Zero();
       if (dist < R) {
-        const Eigen::Vector3d dir = dist > 1e-12 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d(0, 0, -1);
+        const Eigen::Vector3d dir =
+            dist > 1e-12 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d(0, 0, -1);
         fe = config_.k_vc_Npm * (R - dist) * dir;  // f^e = k_vc·x (App. B.2)
         e_coupling += 0.5 * config_.k_vc_Npm * (R - dist) * (R - dist);
         ++touched;

@@ -16,7 +16,7 @@ Eigen::Matrix3d PlaneStressMatrix(double E, double nu) {
 }
 
 Eigen::Vector4d ShapeFunctions(double xi, double eta) {
-  return 0.25 * Eigen::Vector4d((1 - xi) * (1 - eta), (1 + xi) * (1 - eta),  // eq. 2.8–2.9
+  return 0.25 * Eigen::Vector4d((1 - xi) * (1 - eta), (1 + xi) * (1 - eta),   // eq. 2.8–2.9
                                 (1 + xi) * (1 + eta), (1 - xi) * (1 + eta));  // eq. 2.10–2.11
 }
 
@@ -131,9 +131,9 @@ void BandedCholesky::Factor(const Eigen::SparseMatrix<double>& A) {
       for (int k = std::max(0, i - bw_); k < j; ++k) s -= L(i, k) * L(j, k);
       if (i == j) {
         if (!(s > 0.0)) {
-          throw core::InputError(
-              "FEM: stiffness matrix is not positive definite at DOF " + std::to_string(i) +
-              " (missing or insufficient boundary conditions)");
+          throw core::InputError("FEM: stiffness matrix is not positive definite at DOF " +
+                                 std::to_string(i) +
+                                 " (missing or insufficient boundary conditions)");
         }
         L(i, i) = std::sqrt(s);
       } else {
@@ -154,7 +154,8 @@ void BandedCholesky::SolveInPlace(double* x) const noexcept {
   for (int i = n_ - 1; i >= 0; --i) {  // Lᵀ x = y
     double s = x[i];
     const int kmax = std::min(n_ - 1, i + bw_);
-    for (int k = i + 1; k <= kmax; ++k) s -= band_[static_cast<size_t>(k) * w + (i - k + bw_)] * x[k];
+    for (int k = i + 1; k <= kmax; ++k)
+      s -= band_[static_cast<size_t>(k) * w + (i - k + bw_)] * x[k];
     x[i] = s / band_[static_cast<size_t>(i) * w + bw_];
   }
 }
@@ -165,7 +166,8 @@ FemModel::FemModel(QuadMesh mesh, const PlaneStressMaterial& material, std::vect
   const int n = num_dofs();
   std::vector<int> full_to_free(static_cast<size_t>(n), 0);
   for (int d : fixed) {
-    if (d < 0 || d >= n) throw core::InputError("FEM: fixed DOF " + std::to_string(d) + " out of range");
+    if (d < 0 || d >= n)
+      throw core::InputError("FEM: fixed DOF " + std::to_string(d) + " out of range");
     full_to_free[static_cast<size_t>(d)] = -1;
   }
   for (int d = 0; d < n; ++d) {

@@ -32,8 +32,9 @@ SawBladeConfig ParseSawBladeConfig(const nlohmann::json& j, const std::string& s
   const std::string ctx = internal::SceneContext("saw", source);
   SawBladeConfig c = internal::ReadConfig<SawBladeConfig>(j, ctx);
   if (c.tip_node_iy > c.elements_width) {
-    internal::FailField(ctx, "tip_node_iy", "must be <= field 'elements_width' (" +
-                                                std::to_string(c.elements_width) + ")");
+    internal::FailField(
+        ctx, "tip_node_iy",
+        "must be <= field 'elements_width' (" + std::to_string(c.elements_width) + ")");
   }
   if (std::abs(c.length_axis_T.dot(c.width_axis_T)) > 1e-6) {
     internal::FailField(ctx, "width_axis_T", "must be perpendicular to field 'length_axis_T'");
@@ -52,9 +53,8 @@ std::shared_ptr<const SawBladeModel> BuildSawBladeModel(const SawBladeConfig& c)
     fixed.push_back(2 * node);
     fixed.push_back(2 * node + 1);
   }
-  m->fem = std::make_unique<fem::FemModel>(std::move(mesh),
-                                           fem::PlaneStressMaterial{c.E_Pa, c.nu, c.thickness_m},
-                                           std::move(fixed));
+  m->fem = std::make_unique<fem::FemModel>(
+      std::move(mesh), fem::PlaneStressMaterial{c.E_Pa, c.nu, c.thickness_m}, std::move(fixed));
   m->tip_node = fem::RectangleNode(nx, std::min(c.tip_node_iy, ny), ny);
   const int n = m->fem->num_dofs();
   Eigen::VectorXd f = Eigen::VectorXd::Zero(n), u(n), s(m->fem->num_free_dofs());
@@ -128,7 +128,8 @@ void SawBladeScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
   f_[2 * t] = f_T.dot(config_.length_axis_T);
   f_[2 * t + 1] = f_T.dot(config_.width_axis_T);
   model_->fem->Solve(f_, u_, scratch_);
-  const Eigen::Vector3d defl_T = u_[2 * t] * config_.length_axis_T + u_[2 * t + 1] * config_.width_axis_T;
+  const Eigen::Vector3d defl_T =
+      u_[2 * t] * config_.length_axis_T + u_[2 * t + 1] * config_.width_axis_T;
 
   out.causality = Causality::kImpedance;
   out.f_d_W = f_W;  // transmitted through the blade to the handle

@@ -42,8 +42,9 @@ void CheckColgate(double k_max_Npm, const std::string& stiffness_field, double b
   os << context << ": unstable on this device (Colgate, eq. 2.20: b_md > K_max*T/2 + |B_dg|): "
      << "stiffness field '" << stiffness_field << "' gives K_max = " << k_max_Npm
      << " N/m, damping field '" << damping_field << "' gives B_dg = " << b_dg_Nspm
-     << " Ns/m, so K_max*T/2 + |B_dg| = " << r.required_Nspm << " Ns/m, but the device has b_md = "
-     << device.b_md_Nspm << " Ns/m at " << device.haptic_rate_Hz
+     << " Ns/m, so K_max*T/2 + |B_dg| = " << r.required_Nspm
+     << " Ns/m, but the device has b_md = " << device.b_md_Nspm << " Ns/m at "
+     << device.haptic_rate_Hz
      << " Hz; lower the stiffness or the damping, or raise the haptic rate";
   throw core::InputError(os.str());
 }
@@ -57,9 +58,9 @@ void PassivityMonitor::Reset(double initial_stored_energy_J) noexcept {
   ticks_ = 0;
 }
 
-void PassivityMonitor::Step(const Eigen::Vector3d& v_mps, const Eigen::Vector3d& f_N,
-                            double dt_s, double stored_energy_J) noexcept {
-  energy_in_J_ += v_mps.dot(f_N) * dt_s;  // eq. 2.27
+void PassivityMonitor::Step(const Eigen::Vector3d& v_mps, const Eigen::Vector3d& f_N, double dt_s,
+                            double stored_energy_J) noexcept {
+  energy_in_J_ += v_mps.dot(f_N) * dt_s;               // eq. 2.27
   margin_J_ = energy_in_J_ + v0_J_ - stored_energy_J;  // eq. 2.24, discrete
   min_margin_J_ = std::min(min_margin_J_, margin_J_);
   if (margin_J_ < -tolerance_J_) ++violations_;

@@ -78,8 +78,7 @@ void VisitFields(V& v, LoadTransportConfig& c) {
   v.Vec3("workspace_max_m", c.workspace_max_m, 0.0, 5.0, false);
 }
 
-LoadTransportConfig ParseLoadTransportConfig(const nlohmann::json& j,
-                                             const std::string& source) {
+LoadTransportConfig ParseLoadTransportConfig(const nlohmann::json& j, const std::string& source) {
   return internal::ReadConfig<LoadTransportConfig>(j, internal::SceneContext("load", source));
 }
 nlohmann::json ToJson(const LoadTransportConfig& c) { return internal::WriteConfig(c); }

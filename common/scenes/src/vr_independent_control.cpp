@@ -12,8 +12,8 @@ void VisitFields(V& v, VrControlConfig& c) {
 }
 
 VrControlConfig ParseVrControlConfig(const nlohmann::json& j, const std::string& source) {
-  const std::string ctx = source.empty() ? std::string("vr control config")
-                                         : source + ": vr control";
+  const std::string ctx =
+      source.empty() ? std::string("vr control config") : source + ": vr control";
   return internal::ReadConfig<VrControlConfig>(j, ctx);
 }
 nlohmann::json ToJson(const VrControlConfig& c) { return internal::WriteConfig(c); }

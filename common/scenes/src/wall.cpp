@@ -101,7 +101,7 @@ void WallScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
   out.causality = Causality::kImpedance;
   if (pen > 0.0) {
     const Eigen::Vector3d n_W = n_s_ * config_.run_W + n_h_ * config_.up_W;
-    const double v_pen = -in.self.v_W.dot(n_W);  // > 0 while entering
+    const double v_pen = -in.self.v_W.dot(n_W);             // > 0 while entering
     const double b = v_pen > 0.0 ? config_.b_s_Nspm : 0.0;  // b_s = 0 while leaving (B.3)
     const double f = std::min(config_.k_s_Npm * pen + b * v_pen, device_.max_force_N);  // eq. B.1
     out.f_d_W = f * n_W;

@@ -68,12 +68,12 @@ TEST(SceneConfig, RejectsOutOfRangeValuesNamingFieldAndRange) {
 
 TEST(SceneConfig, EveryScenesRangesAreEnforced) {
   const std::pair<const char*, nlohmann::json> bad[] = {
-      {"drilling", {{"lambda", -1.0}}},         {"drilling", {{"end_window_m", 0.5}}},
-      {"buttons", {{"button", 0}}},             {"spring", {{"user", 3}}},
-      {"load", {{"mu_mpsN", -0.1}}},            {"wall", {{"avatar_radius_m", 1.0}}},
-      {"box", {{"nodes_per_side", 1}}},         {"saw", {{"nu", 0.5}}},
-      {"saw", {{"elements_width", 0}}},         {"drilling", {{"acoustic_cue", 1}}},
-      {"wall", {{"up_W", {0, 0}}}},             {"wall", {{"up_W", {0, 0, 0}}}},
+      {"drilling", {{"lambda", -1.0}}}, {"drilling", {{"end_window_m", 0.5}}},
+      {"buttons", {{"button", 0}}},     {"spring", {{"user", 3}}},
+      {"load", {{"mu_mpsN", -0.1}}},    {"wall", {{"avatar_radius_m", 1.0}}},
+      {"box", {{"nodes_per_side", 1}}}, {"saw", {{"nu", 0.5}}},
+      {"saw", {{"elements_width", 0}}}, {"drilling", {{"acoustic_cue", 1}}},
+      {"wall", {{"up_W", {0, 0}}}},     {"wall", {{"up_W", {0, 0, 0}}}},
   };
   for (const auto& [name, json] : bad) {
     const std::string key = json.begin().key();
@@ -84,17 +84,20 @@ TEST(SceneConfig, EveryScenesRangesAreEnforced) {
 }
 
 TEST(SceneConfig, WrongTypesAndNonObjectsAreRejected) {
-  EXPECT_NE(ErrorOf([] { MakeScene("drilling", {{"f_min_N", "37"}}, DeviceLimits{}); })
-                .find("must be a number"),
+  EXPECT_NE(ErrorOf([] {
+              MakeScene("drilling", {{"f_min_N", "37"}}, DeviceLimits{});
+            }).find("must be a number"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { MakeScene("drilling", nlohmann::json::array(), DeviceLimits{}); })
-                .find("JSON object"),
+  EXPECT_NE(ErrorOf([] {
+              MakeScene("drilling", nlohmann::json::array(), DeviceLimits{});
+            }).find("JSON object"),
             std::string::npos);
 }
 
 TEST(SceneConfig, MissingOrBrokenFilesNameThePath) {
-  EXPECT_NE(ErrorOf([] { LoadSceneConfigFile("/nonexistent/scene.json"); })
-                .find("/nonexistent/scene.json"),
+  EXPECT_NE(ErrorOf([] {
+              LoadSceneConfigFile("/nonexistent/scene.json");
+            }).find("/nonexistent/scene.json"),
             std::string::npos);
   const std::string path = WriteTemp("broken.json", "{\"lambda\": ");
   const std::string m = ErrorOf([&] { LoadSceneConfigFile(path); });

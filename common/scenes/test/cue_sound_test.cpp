@@ -41,8 +41,8 @@ TEST(CueSound, WritesAPcmWavFile) {
   EXPECT_EQ(b.substr(0, 4), "RIFF");
   EXPECT_EQ(b.substr(8, 8), "WAVEfmt ");
   EXPECT_EQ(b.substr(36, 4), "data");
-  EXPECT_EQ(static_cast<uint8_t>(b[22]), 1);  // mono
-  EXPECT_EQ(static_cast<uint8_t>(b[34]), 16); // bits per sample
+  EXPECT_EQ(static_cast<uint8_t>(b[22]), 1);   // mono
+  EXPECT_EQ(static_cast<uint8_t>(b[34]), 16);  // bits per sample
 }
 
 TEST(CueSound, UnwritablePathIsNamed) {

@@ -15,10 +15,10 @@ TEST(DeformableBox, PushingDeformsAndPushesBack) {
   in.self.p_W = Eigen::Vector3d(0, 0, 0.010);
   for (int k = 0; k < 500; ++k) box.Update(in, out);
   EXPECT_EQ(out.causality, Causality::kImpedance);
-  EXPECT_GT(out.f_d_W.z(), 0.1);                 // pushes the avatar up, out of the box
-  EXPECT_LT(std::abs(out.f_d_W.x()), 1e-6);      // symmetric
-  EXPECT_GT(out.state, 0u);                      // nodes in contact
-  EXPECT_GT(box.MaxDisplacement(), 1e-3);        // the surface gave way
+  EXPECT_GT(out.f_d_W.z(), 0.1);             // pushes the avatar up, out of the box
+  EXPECT_LT(std::abs(out.f_d_W.x()), 1e-6);  // symmetric
+  EXPECT_GT(out.state, 0u);                  // nodes in contact
+  EXPECT_GT(box.MaxDisplacement(), 1e-3);    // the surface gave way
   EXPECT_GT(out.stored_energy_J, 0.0);
 }
 

@@ -171,7 +171,8 @@ TEST(Drilling, TimeLimitRaisedOnce) {
   c.time_limit_s = 0.5;
   DrillRig rig(c);
   int n = 0;
-  for (int k = 0; k < 1000; ++k) n += (rig.Tick(Eigen::Vector3d(0, 0, 10.0)).events & kEventTimeLimit) ? 1 : 0;
+  for (int k = 0; k < 1000; ++k)
+    n += (rig.Tick(Eigen::Vector3d(0, 0, 10.0)).events & kEventTimeLimit) ? 1 : 0;
   EXPECT_EQ(n, 1);
 }
 

@@ -30,7 +30,8 @@ TEST(Fem, SquareElementJacobianIsHalfTheEdge) {  // eq. 2.13–2.15
 
 TEST(Fem, SquareElementStiffnessMatchesTheClosedForm) {
   // Classic closed form for a square bilinear plane-stress element (any edge length):
-  // K(0,0) = Et/(1−ν²)·(1/2 − ν/6), K(0,1) = Et/(1−ν²)·(1/8 + ν/8), K(0,2) = Et/(1−ν²)(−1/4 − ν/12).
+  // K(0,0) = Et/(1−ν²)·(1/2 − ν/6), K(0,1) = Et/(1−ν²)·(1/8 + ν/8), K(0,2) = Et/(1−ν²)(−1/4 −
+  // ν/12).
   const double E = 200e9, nu = 0.3, t = 0.001;
   Eigen::Matrix<double, 4, 2> xy;
   xy << 0, 0, 0.5, 0, 0.5, 0.5, 0, 0.5;
@@ -87,7 +88,8 @@ TEST(Fem, FourElementExampleTipDeflectionInTension) {
   const double sigma = P / (t * 2 * a);
   const double ux_tip = sigma / E * 2 * a;  // = P/(E t) = 5e-6 m
   const double uy_top = -nu * sigma / E * a;
-  for (int iy = 0; iy <= 2; ++iy) EXPECT_NEAR(u[2 * RectangleNode(2, iy, 2)], ux_tip, 1e-9 * ux_tip);
+  for (int iy = 0; iy <= 2; ++iy)
+    EXPECT_NEAR(u[2 * RectangleNode(2, iy, 2)], ux_tip, 1e-9 * ux_tip);
   EXPECT_NEAR(u[2 * RectangleNode(2, 2, 2) + 1], uy_top, 1e-9 * std::abs(uy_top));
   EXPECT_NEAR(u[2 * RectangleNode(1, 0, 2) + 1], -uy_top, 1e-9 * std::abs(uy_top));
 }

@@ -76,8 +76,8 @@ TEST(LoadTransport, LoadRotatesAboutTheGripOfAUserWhoHoldsStill) {
   const double G = 2.0 * 9.81;
   // User 2 exactly carries his share (no net force), user 1 lifts 10 N more.
   pair.Tick(Eigen::Vector3d(0, 0, G / 2 + 10), Eigen::Vector3d(0, 0, G / 2));
-  EXPECT_NEAR(pair.o2.v_d_W.norm(), 0.0, 1e-12);             // pivot
-  EXPECT_NEAR(pair.o1.v_d_W.z(), 2 * 0.005 * 10, 1e-12);     // rigid bar about grip 2
+  EXPECT_NEAR(pair.o2.v_d_W.norm(), 0.0, 1e-12);          // pivot
+  EXPECT_NEAR(pair.o1.v_d_W.z(), 2 * 0.005 * 10, 1e-12);  // rigid bar about grip 2
   // Follow the motion for a while: the load tilts (grip 1 higher, grip 2 lower: α > 0).
   for (int k = 0; k < 200; ++k) {
     pair.in1.self.p_W += pair.o1.v_d_W * 1e-3;

@@ -79,7 +79,9 @@ TEST(VrIndependentControl, HoldsOrientationWhileRotationIsLocked) {
   c.Step(tool, out, 1e-3, x, v, q);
   tool.q_WT = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()));
   c.Step(tool, out, 1e-3, x, v, q);
-  EXPECT_NEAR(q.angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))), 0.0, 1e-12);
+  EXPECT_NEAR(
+      q.angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))), 0.0,
+      1e-12);
   out.lock_rotation = false;
   c.Step(tool, out, 1e-3, x, v, q);
   EXPECT_NEAR(q.angularDistance(tool.q_WT), 0.0, 1e-12);

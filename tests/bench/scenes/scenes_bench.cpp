@@ -11,11 +11,10 @@
 // model sizes. Benchmarks never assert; compare against the 1 ms haptic period yourself.
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <thread>
@@ -39,8 +38,11 @@ json Stats(std::vector<int64_t> ns) {
   };
   double sum = 0.0;
   for (auto v : ns) sum += static_cast<double>(v);
-  return json{{"n", ns.size()},  {"p50", q(0.50)}, {"p90", q(0.90)},
-              {"p99", q(0.99)},  {"max", 1e-3 * static_cast<double>(ns.back())},
+  return json{{"n", ns.size()},
+              {"p50", q(0.50)},
+              {"p90", q(0.90)},
+              {"p99", q(0.99)},
+              {"max", 1e-3 * static_cast<double>(ns.back())},
               {"mean", 1e-3 * sum / static_cast<double>(ns.size())}};
 }
 
@@ -150,9 +152,8 @@ int Run(const std::string& json_path, size_t iterations, unsigned seed) {
               report["massspring_step_us"]["max"].get<double>());
   for (const auto& name : SceneNames()) {
     const json& j = report["scene_update_us"][name];
-    std::printf("  %-28s p50 %8.2f us  p99 %8.2f us  max %8.2f us\n",
-                ("update " + name).c_str(), j["p50"].get<double>(), j["p99"].get<double>(),
-                j["max"].get<double>());
+    std::printf("  %-28s p50 %8.2f us  p99 %8.2f us  max %8.2f us\n", ("update " + name).c_str(),
+                j["p50"].get<double>(), j["p99"].get<double>(), j["max"].get<double>());
   }
   std::ofstream out(json_path);
   if (!out) throw core::InputError(json_path + ": cannot open for writing");

@@ -17,11 +17,11 @@ namespace hvt::scenes {
 struct CueSoundConfig {
   int sample_rate_Hz = 16000;
   double duration_s = 0.25;
-  double amplitude = 0.3;            ///< of full scale, 0 … 1
-  double too_small_Hz = 220.0;       ///< low
-  double drilling_Hz = 440.0;        ///< middle
-  double excessive_Hz = 880.0;       ///< high
-  double fade_s = 0.01;              ///< linear fade in/out (no clicks)
+  double amplitude = 0.3;       ///< of full scale, 0 … 1
+  double too_small_Hz = 220.0;  ///< low
+  double drilling_Hz = 440.0;   ///< middle
+  double excessive_Hz = 880.0;  ///< high
+  double fade_s = 0.01;         ///< linear fade in/out (no clicks)
 };
 
 /// Tone frequency for a cue [Hz]; 0 for kNone.

@@ -22,17 +22,17 @@
 namespace hvt::scenes {
 
 struct DeformableBoxConfig {
-  double size_m = 0.10;              ///< edge of the (square) top surface
-  int nodes_per_side = 11;           ///< n (n×n nodes; 1 cm spacing by default)
+  double size_m = 0.10;                                ///< edge of the (square) top surface
+  int nodes_per_side = 11;                             ///< n (n×n nodes; 1 cm spacing by default)
   Eigen::Vector3d origin_W = Eigen::Vector3d::Zero();  ///< centre of the top surface at rest
-  double node_mass_kg = 0.01;        ///< m_i
-  double node_damping_Nspm = 0.5;    ///< d_i
-  double anchor_k_Npm = 50.0;        ///< k^u (to the rest position)
-  double spring_k_Npm = 100.0;       ///< neighbour springs
-  bool shear_springs = true;         ///< diagonal neighbours too
-  double avatar_radius_m = 0.015;    ///< sphere avatar
-  double k_vc_Npm = 500.0;           ///< virtual coupling per node, f^e = k_vc·x
-  int substeps = 1;                  ///< Euler steps per haptic tick
+  double node_mass_kg = 0.01;                          ///< m_i
+  double node_damping_Nspm = 0.5;                      ///< d_i
+  double anchor_k_Npm = 50.0;                          ///< k^u (to the rest position)
+  double spring_k_Npm = 100.0;                         ///< neighbour springs
+  bool shear_springs = true;                           ///< diagonal neighbours too
+  double avatar_radius_m = 0.015;                      ///< sphere avatar
+  double k_vc_Npm = 500.0;                             ///< virtual coupling per node, f^e = k_vc·x
+  int substeps = 1;                                    ///< Euler steps per haptic tick
 };
 
 /// Throws core::InputError naming `source` and the field. Also rejects parameter sets whose

@@ -13,11 +13,11 @@ namespace hvt::scenes {
 /// ζ ≈ 0.7: b_md ≈ 2ζ·m·ω = 2·0.7·23·2π·30 ≈ 6.1e3 Ns/m; we use 6000 Ns/m. A backdrivable
 /// impedance-type display (e.g. a Phantom) has b_md of order 1–10 Ns/m; set it accordingly.
 struct DeviceLimits {
-  double b_md_Nspm = 6000.0;      ///< effective device damping b_md [Ns/m]
-  double haptic_rate_Hz = 1000.0; ///< haptic loop rate, T = 1 / rate [Hz]
-  double max_force_N = 170.0;     ///< peak force [N] (ViSHaRD10: 170 N)
-  double max_velocity_mps = 1.0;  ///< translational velocity limit [m/s] (ViSHaRD10: > 1 m/s)
-  double moving_mass_kg = 23.0;   ///< mass of the moving parts [kg] (ViSHaRD10: ≈ 23 kg)
+  double b_md_Nspm = 6000.0;       ///< effective device damping b_md [Ns/m]
+  double haptic_rate_Hz = 1000.0;  ///< haptic loop rate, T = 1 / rate [Hz]
+  double max_force_N = 170.0;      ///< peak force [N] (ViSHaRD10: 170 N)
+  double max_velocity_mps = 1.0;   ///< translational velocity limit [m/s] (ViSHaRD10: > 1 m/s)
+  double moving_mass_kg = 23.0;    ///< mass of the moving parts [kg] (ViSHaRD10: ≈ 23 kg)
 
   /// Haptic period T [s].
   double period_s() const noexcept { return 1.0 / haptic_rate_Hz; }

@@ -30,23 +30,23 @@ enum DrillingState : uint32_t {
 };
 
 struct DrillingConfig {
-  double lambda = 5.67e-6;           ///< Λ [m/(s·N²)], eq. 2.23: 42 N ⇒ 1.0 cm/s
-  double f_min_N = 37.0;             ///< correct thrust band, lower bound [N]
-  double f_max_N = 44.0;             ///< correct thrust band, upper bound [N]
-  double end_depth_m = 0.05;         ///< end point past the entry (project default 5.0 cm)
-  double end_window_m = 0.002;       ///< ± window around the end point (project default 2 mm)
-  double time_limit_s = 60.0;        ///< trial limit (project default 60 s)
+  double lambda = 5.67e-6;              ///< Λ [m/(s·N²)], eq. 2.23: 42 N ⇒ 1.0 cm/s
+  double f_min_N = 37.0;                ///< correct thrust band, lower bound [N]
+  double f_max_N = 44.0;                ///< correct thrust band, upper bound [N]
+  double end_depth_m = 0.05;            ///< end point past the entry (project default 5.0 cm)
+  double end_window_m = 0.002;          ///< ± window around the end point (project default 2 mm)
+  double time_limit_s = 60.0;           ///< trial limit (project default 60 s)
   double drill_start_depth_m = 0.0005;  ///< depth that counts as "drilling started" (T_drillstart)
-  double exit_depth_m = 0.002;       ///< retract this far out of the entry → free space
-  bool stop_at_end_point = false;    ///< true: no feed beyond the end point window's start
+  double exit_depth_m = 0.002;          ///< retract this far out of the entry → free space
+  bool stop_at_end_point = false;       ///< true: no feed beyond the end point window's start
   // Enhancements (thesis §4.1), each switchable.
-  bool visual_force_indicator = true;   ///< SceneOutput::force_indicator
-  bool motion_indicators = true;        ///< velocity and acceleration bars
-  bool end_position_warning = true;     ///< SceneOutput::end_position_warning
+  bool visual_force_indicator = true;     ///< SceneOutput::force_indicator
+  bool motion_indicators = true;          ///< velocity and acceleration bars
+  bool end_position_warning = true;       ///< SceneOutput::end_position_warning
   double end_warning_distance_m = 0.005;  ///< warn this far before the end point
-  bool acoustic_cue = true;             ///< SceneOutput::cue
-  bool haptic_enhancement = false;      ///< eq. 4.1: v_ref = v(f) inside the band, else 0
-  double indicator_filter_Hz = 20.0;    ///< low-pass for the velocity/acceleration bars
+  bool acoustic_cue = true;               ///< SceneOutput::cue
+  bool haptic_enhancement = false;        ///< eq. 4.1: v_ref = v(f) inside the band, else 0
+  double indicator_filter_Hz = 20.0;      ///< low-pass for the velocity/acceleration bars
 };
 
 /// Parses a drilling config. Unknown keys and out-of-range values throw core::InputError
@@ -73,7 +73,7 @@ class DrillingScene final : public Scene {
   DrillingConfig config_;
   DeviceLimits device_;
   uint32_t state_ = kDrillFree;
-  bool armed_ = true;           ///< a new collision may start (false until contact is lost)
+  bool armed_ = true;  ///< a new collision may start (false until contact is lost)
   bool drill_started_ = false;
   bool end_reached_ = false;
   bool overshoot_ = false;

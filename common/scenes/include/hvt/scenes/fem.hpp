@@ -36,8 +36,8 @@ Eigen::Matrix<double, 8, 8> ElementStiffness(const Eigen::Matrix<double, 4, 2>& 
                                              const PlaneStressMaterial& m);
 
 struct QuadMesh {
-  std::vector<Eigen::Vector2d> nodes;           ///< [m]
-  std::vector<std::array<int, 4>> elements;     ///< node indices, counter-clockwise
+  std::vector<Eigen::Vector2d> nodes;        ///< [m]
+  std::vector<std::array<int, 4>> elements;  ///< node indices, counter-clockwise
 };
 
 /// A length × width rectangle from x = 0 to `length`, y = −width/2 … +width/2, nx × ny
@@ -64,9 +64,7 @@ class BandedCholesky {
 
  private:
   double& L(int i, int j) { return band_[static_cast<size_t>(i) * (bw_ + 1) + (j - i + bw_)]; }
-  double L(int i, int j) const {
-    return band_[static_cast<size_t>(i) * (bw_ + 1) + (j - i + bw_)];
-  }
+  double L(int i, int j) const { return band_[static_cast<size_t>(i) * (bw_ + 1) + (j - i + bw_)]; }
   int n_ = 0, bw_ = 0;
   std::vector<double> band_;
 };
@@ -91,8 +89,8 @@ class FemModel {
 
  private:
   QuadMesh mesh_;
-  Eigen::SparseMatrix<double> K_;   ///< full K_g
-  std::vector<int> free_to_full_;   ///< reduced index → full DOF
+  Eigen::SparseMatrix<double> K_;  ///< full K_g
+  std::vector<int> free_to_full_;  ///< reduced index → full DOF
   BandedCholesky chol_;
 };
 

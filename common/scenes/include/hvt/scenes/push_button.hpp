@@ -32,19 +32,19 @@
 namespace hvt::scenes {
 
 struct PushButtonConfig {
-  int button = 1;                         ///< 1, 2 or 3 (Fig. 2.18)
+  int button = 1;                                                ///< 1, 2 or 3 (Fig. 2.18)
   Eigen::Vector3d push_dir_W = Eigen::Vector3d(0.0, 0.0, -1.0);  ///< push direction (unit)
-  Eigen::Vector3d origin_W = Eigen::Vector3d::Zero();      ///< where travel x = 0
-  double free_travel_m = 0.04;            ///< end of layer 0 (free space)
-  double layer1_end_m = 0.07;             ///< end of the first layer (buttons 1, 2)
-  double wall_m = 0.10;                   ///< start of the wall (i = 3)
-  double k_soft_Npm = 500.0;              ///< soft layer stiffness (Table 2.5, i = 1)
+  Eigen::Vector3d origin_W = Eigen::Vector3d::Zero();            ///< where travel x = 0
+  double free_travel_m = 0.04;                                   ///< end of layer 0 (free space)
+  double layer1_end_m = 0.07;  ///< end of the first layer (buttons 1, 2)
+  double wall_m = 0.10;        ///< start of the wall (i = 3)
+  double k_soft_Npm = 500.0;   ///< soft layer stiffness (Table 2.5, i = 1)
   double d_soft_Nspm = 50.0;
-  double k_hard_Npm = 1000.0;             ///< hard layer stiffness (Table 2.5, i = 2)
+  double k_hard_Npm = 1000.0;  ///< hard layer stiffness (Table 2.5, i = 2)
   double d_hard_Nspm = 100.0;
-  double k_single_Npm = 750.0;            ///< button 3 (project default)
+  double k_single_Npm = 750.0;  ///< button 3 (project default)
   double d_single_Nspm = 75.0;
-  double k_wall_Npm = 50000.0;            ///< wall (Table 2.5, i = 3)
+  double k_wall_Npm = 50000.0;  ///< wall (Table 2.5, i = 3)
   double d_wall_Nspm = 5000.0;
 };
 

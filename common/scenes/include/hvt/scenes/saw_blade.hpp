@@ -26,21 +26,21 @@
 namespace hvt::scenes {
 
 struct SawBladeConfig {
-  double length_m = 0.10;        ///< blade length, root (clamped) to tip
-  double width_m = 0.02;         ///< blade width
-  double thickness_m = 0.001;    ///< plate thickness t
-  int elements_length = 40;      ///< elements along the length
-  int elements_width = 5;        ///< elements across the width (default 40 × 5 = 200)
-  double E_Pa = 200e9;           ///< Young's modulus (steel, project default)
-  double nu = 0.3;               ///< Poisson's ratio
-  int tip_node_iy = 5;           ///< loaded node at the free end: 0 … elements_width
+  double length_m = 0.10;      ///< blade length, root (clamped) to tip
+  double width_m = 0.02;       ///< blade width
+  double thickness_m = 0.001;  ///< plate thickness t
+  int elements_length = 40;    ///< elements along the length
+  int elements_width = 5;      ///< elements across the width (default 40 × 5 = 200)
+  double E_Pa = 200e9;         ///< Young's modulus (steel, project default)
+  double nu = 0.3;             ///< Poisson's ratio
+  int tip_node_iy = 5;         ///< loaded node at the free end: 0 … elements_width
   Eigen::Vector3d length_axis_T = Eigen::Vector3d::UnitZ();  ///< root → tip, tool frame
   Eigen::Vector3d width_axis_T = Eigen::Vector3d::UnitX();   ///< across the blade, tool frame
-  double k_c_Npm = 20000.0;      ///< virtual coupling stiffness to the object [N/m]
-  double b_c_Nspm = 50.0;        ///< virtual coupling damping (entering only) [Ns/m]
-  Eigen::Vector3d object_point_W = Eigen::Vector3d::Zero();   ///< a point on the object plane
-  Eigen::Vector3d object_normal_W = Eigen::Vector3d::UnitZ(); ///< outward normal (unit)
-  bool use_contact_info = false; ///< take the plane from SceneInput::contact when in contact
+  double k_c_Npm = 20000.0;  ///< virtual coupling stiffness to the object [N/m]
+  double b_c_Nspm = 50.0;    ///< virtual coupling damping (entering only) [Ns/m]
+  Eigen::Vector3d object_point_W = Eigen::Vector3d::Zero();    ///< a point on the object plane
+  Eigen::Vector3d object_normal_W = Eigen::Vector3d::UnitZ();  ///< outward normal (unit)
+  bool use_contact_info = false;  ///< take the plane from SceneInput::contact when in contact
 };
 
 /// Throws core::InputError naming `source` and the field (axes must be perpendicular;

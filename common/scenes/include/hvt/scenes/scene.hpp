@@ -31,24 +31,24 @@ enum class AcousticCue : uint8_t { kNone = 0, kTooSmall = 1, kDrilling = 2, kExc
 
 /// Everything a scene may read in one tick.
 struct SceneInput {
-  double t_s = 0.0;                 ///< time since Reset() [s]
-  double dt_s = 1e-3;               ///< haptic period [s]
-  core::ToolState self;             ///< this user's device state (world frame)
-  core::ToolState peer;             ///< the other user's latest state (two-user scenes)
-  bool peer_valid = false;          ///< false until a valid peer sample has arrived
-  core::ContactInfo contact;        ///< latest Contact from vr_server (may be stale)
-  bool contact_valid = false;       ///< false until a Contact has arrived
+  double t_s = 0.0;            ///< time since Reset() [s]
+  double dt_s = 1e-3;          ///< haptic period [s]
+  core::ToolState self;        ///< this user's device state (world frame)
+  core::ToolState peer;        ///< the other user's latest state (two-user scenes)
+  bool peer_valid = false;     ///< false until a valid peer sample has arrived
+  core::ContactInfo contact;   ///< latest Contact from vr_server (may be stale)
+  bool contact_valid = false;  ///< false until a Contact has arrived
 };
 
 /// Events a scene raises in a tick (bit flags, OR-ed).
 enum SceneEvent : uint32_t {
   kEventNone = 0,
-  kEventCollision = 1u << 0,     ///< first contact with the object (T_simstart)
-  kEventDrillStart = 1u << 1,    ///< material removal started (T_drillstart)
-  kEventEndPoint = 1u << 2,      ///< target end point reached inside its window (T_simstop)
-  kEventOvershoot = 1u << 3,     ///< passed the end point window: failed trial
-  kEventTimeLimit = 1u << 4,     ///< trial time limit reached
-  kEventLayerChange = 1u << 5,   ///< push-button layer changed
+  kEventCollision = 1u << 0,    ///< first contact with the object (T_simstart)
+  kEventDrillStart = 1u << 1,   ///< material removal started (T_drillstart)
+  kEventEndPoint = 1u << 2,     ///< target end point reached inside its window (T_simstop)
+  kEventOvershoot = 1u << 3,    ///< passed the end point window: failed trial
+  kEventTimeLimit = 1u << 4,    ///< trial time limit reached
+  kEventLayerChange = 1u << 5,  ///< push-button layer changed
 };
 
 /// What a scene writes in a tick.
@@ -56,21 +56,21 @@ struct SceneOutput {
   Causality causality = Causality::kImpedance;
   Eigen::Vector3d f_d_W = Eigen::Vector3d::Zero();  ///< impedance: force on the tool [N]
   Eigen::Vector3d v_d_W = Eigen::Vector3d::Zero();  ///< admittance: desired velocity [m/s]
-  bool lock_rotation = false;   ///< velocity fixing (eq. 2.32): rotations blocked
-  uint32_t state = 0;           ///< scene's discrete state (e.g. 0 free, 1 contact, 2 drilling)
-  uint32_t events = kEventNone; ///< SceneEvent flags raised in this tick
-  double stored_energy_J = 0.0; ///< energy stored by the scene (springs), for passivity
+  bool lock_rotation = false;    ///< velocity fixing (eq. 2.32): rotations blocked
+  uint32_t state = 0;            ///< scene's discrete state (e.g. 0 free, 1 contact, 2 drilling)
+  uint32_t events = kEventNone;  ///< SceneEvent flags raised in this tick
+  double stored_energy_J = 0.0;  ///< energy stored by the scene (springs), for passivity
 
   // ---- State for viewers, the trainer console and the logger (not rendered haptically) ----
   /// Task coordinate [m]: drilling depth past the entry point; button travel along the push
   /// axis; penetration for walls/box/saw. 0 when the scene has none.
   double progress_m = 0.0;
   ForceIndicator force_indicator = ForceIndicator::kOff;  ///< visual force indicator
-  double indicator_force_N = 0.0;         ///< force shown on the indicator (thrust) [N]
-  double indicator_velocity_mps = 0.0;    ///< velocity bar: feed velocity along the axis [m/s]
+  double indicator_force_N = 0.0;            ///< force shown on the indicator (thrust) [N]
+  double indicator_velocity_mps = 0.0;       ///< velocity bar: feed velocity along the axis [m/s]
   double indicator_acceleration_mps2 = 0.0;  ///< acceleration bar [m/s^2]
-  bool end_position_warning = false;      ///< close to (or past) the drilling end point
-  AcousticCue cue = AcousticCue::kNone;   ///< which acoustic cue should be playing
+  bool end_position_warning = false;         ///< close to (or past) the drilling end point
+  AcousticCue cue = AcousticCue::kNone;      ///< which acoustic cue should be playing
   /// Deformable tool (saw blade): deflection of the loaded tip node, world frame [m].
   Eigen::Vector3d deflection_W = Eigen::Vector3d::Zero();
 };

@@ -13,9 +13,9 @@ namespace hvt::scenes {
 
 /// Colgate's condition, eq. 2.20: b_md > K_max·T/2 + |B_dg|.
 struct ColgateResult {
-  double required_Nspm = 0.0;  ///< K_max·T/2 + |B_dg| [Ns/m]
-  double available_Nspm = 0.0; ///< b_md [Ns/m]
-  bool stable = false;         ///< available > required
+  double required_Nspm = 0.0;   ///< K_max·T/2 + |B_dg| [Ns/m]
+  double available_Nspm = 0.0;  ///< b_md [Ns/m]
+  bool stable = false;          ///< available > required
 };
 
 /// Evaluates eq. 2.20 for a maximum rendered stiffness k_max [N/m] and digital damping
@@ -51,9 +51,9 @@ class PassivityMonitor {
   /// Real-time safe.
   void Step(const SceneInput& in, const SceneOutput& out) noexcept;
 
-  double energy_in_J() const noexcept { return energy_in_J_; }  ///< Σ v·f·dt [J]
-  double margin_J() const noexcept { return margin_J_; }        ///< current margin [J]
-  double min_margin_J() const noexcept { return min_margin_J_; } ///< worst margin so far [J]
+  double energy_in_J() const noexcept { return energy_in_J_; }    ///< Σ v·f·dt [J]
+  double margin_J() const noexcept { return margin_J_; }          ///< current margin [J]
+  double min_margin_J() const noexcept { return min_margin_J_; }  ///< worst margin so far [J]
   bool passive() const noexcept { return min_margin_J_ >= -tolerance_J_; }
   uint64_t violations() const noexcept { return violations_; }  ///< ticks with margin < −tol
   uint64_t ticks() const noexcept { return ticks_; }
@@ -71,8 +71,8 @@ class PassivityMonitor {
 /// Virtual coupling (Colgate; thesis Fig. 2.8): a spring–damper between the device
 /// end-effector and the scene's proxy. Stateless apart from its parameters; real-time safe.
 struct VirtualCouplingConfig {
-  double k_Npm = 2000.0;   ///< coupling stiffness [N/m]
-  double b_Nspm = 20.0;    ///< coupling damping [Ns/m]
+  double k_Npm = 2000.0;  ///< coupling stiffness [N/m]
+  double b_Nspm = 20.0;   ///< coupling damping [Ns/m]
 };
 
 class VirtualCoupling {

@@ -20,10 +20,10 @@ namespace hvt::scenes {
 /// f = k(Δx1 − Δx2) (+ d(Δẋ1 − Δẋ2)); user 1 feels −f·axis, user 2 +f·axis, i.e. a stretched
 /// spring pulls both hands towards each other. 1 DoF: no force across the axis. Impedance.
 struct PullSpringConfig {
-  int user = 1;                                        ///< 1 or 2
-  double k_Npm = 200.0;                                ///< spring stiffness k [N/m]
-  double d_Nspm = 0.0;                                 ///< optional damper across the spring
-  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitX();   ///< from hook 1 to hook 2 (unit)
+  int user = 1;                                       ///< 1 or 2
+  double k_Npm = 200.0;                               ///< spring stiffness k [N/m]
+  double d_Nspm = 0.0;                                ///< optional damper across the spring
+  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitX();  ///< from hook 1 to hook 2 (unit)
 };
 PullSpringConfig ParsePullSpringConfig(const nlohmann::json& j, const std::string& source = "");
 nlohmann::json ToJson(const PullSpringConfig& c);
@@ -54,7 +54,8 @@ class PullSpringScene final : public Scene {
 /// z (yaw ψ); rotation about the load's long axis is not modelled (as in the thesis).
 ///  * Tilt α and yaw ψ are taken each tick from the two grip positions (so both instances agree
 ///    and a user who holds his device tight really tilts the load): r = g2 − g1,
-///    α = atan2(−r_z, |r_xy|) (positive α: grip 2 lower, right-handed about +y), ψ = atan2(r_y, r_x).
+///    α = atan2(−r_z, |r_xy|) (positive α: grip 2 lower, right-handed about +y), ψ = atan2(r_y,
+///    r_x).
 ///  * Load reactions at the grips (SPEC §4.3): F_x1 = F_x2 = −¼G sin 2α along the load's
 ///    heading, F_z1 = ½G(1 − sin²α), F_z2 = ½G(1 + sin²α) pressing down on grip 1 resp. 2.
 ///  * Translation: v = μ·F, F = f_u1 + f_u2 + reactions (thesis: v_x = μ F_x, same for y, z).
@@ -68,13 +69,13 @@ class PullSpringScene final : public Scene {
 /// SceneOutput: v_d_W for this user's grip; state 0 moving, 1 at a wall; progress_m = height
 /// change of the load centre; stored_energy_J = G·(height above the lowest workspace bound).
 struct LoadTransportConfig {
-  int user = 1;                   ///< 1 or 2
-  double mu_mpsN = 0.005;         ///< admittance μ [m/(s·N)]: 10 N net ⇒ 5 cm/s
-  double mass_kg = 2.0;           ///< load mass; G = m·g
+  int user = 1;            ///< 1 or 2
+  double mu_mpsN = 0.005;  ///< admittance μ [m/(s·N)]: 10 N net ⇒ 5 cm/s
+  double mass_kg = 2.0;    ///< load mass; G = m·g
   double gravity_mps2 = 9.81;
-  double grip_distance_m = 0.6;   ///< L, distance between the grips
-  bool rotation = true;           ///< rotations about y and z
-  double rotation_gain = 1.0;     ///< μ_rot = gain·4μ/L²
+  double grip_distance_m = 0.6;  ///< L, distance between the grips
+  bool rotation = true;          ///< rotations about y and z
+  double rotation_gain = 1.0;    ///< μ_rot = gain·4μ/L²
   Eigen::Vector3d workspace_min_m = Eigen::Vector3d(-0.3, -0.3, -0.3);  ///< grip displacement
   Eigen::Vector3d workspace_max_m = Eigen::Vector3d(0.3, 0.3, 0.3);
 };
@@ -94,8 +95,7 @@ class LoadTransportScene final : public Scene {
   double tilt_rad() const noexcept { return alpha_; }  ///< α of the last Update
   double yaw_rad() const noexcept { return psi_; }     ///< ψ of the last Update
   /// Load reactions at grip 1 and 2 for a tilt α, yaw ψ (world frame) [N].
-  void Reactions(double alpha, double psi, Eigen::Vector3d& r1,
-                 Eigen::Vector3d& r2) const noexcept;
+  void Reactions(double alpha, double psi, Eigen::Vector3d& r1, Eigen::Vector3d& r2) const noexcept;
 
  private:
   LoadTransportConfig config_;

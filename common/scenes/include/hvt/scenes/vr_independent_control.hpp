@@ -27,8 +27,8 @@ namespace hvt::scenes {
 /// 50 000 N/m and 5 000 Ns/m, damping taken from the measured velocity) keeps
 /// B·dt/m_Y = 1 < 2 and K·dt²/m_Y = 0.01 ≪ 1 for the explicit part of the step.
 struct VrControlConfig {
-  double m_Y_kg = 5.0;       ///< virtual mass of the minimum admittance [kg]
-  double b_Y_Nspm = 15.0;    ///< virtual damping of the minimum admittance [Ns/m]
+  double m_Y_kg = 5.0;     ///< virtual mass of the minimum admittance [kg]
+  double b_Y_Nspm = 15.0;  ///< virtual damping of the minimum admittance [Ns/m]
 };
 /// Throws core::InputError naming `source` and the field (m_Y in [0.1, 100] kg,
 /// b_Y in [0, 1e4] Ns/m; unknown keys rejected).

@@ -22,14 +22,14 @@
 namespace hvt::scenes {
 
 struct WallConfig {
-  double k_s_Npm = 20000.0;   ///< stiffness k_s [N/m]
-  double b_s_Nspm = 100.0;    ///< damping b_s [Ns/m], only while entering
+  double k_s_Npm = 20000.0;  ///< stiffness k_s [N/m]
+  double b_s_Nspm = 100.0;   ///< damping b_s [Ns/m], only while entering
   double avatar_radius_m = 0.01;
   Eigen::Vector3d origin_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();    ///< tread normal (unit)
-  Eigen::Vector3d run_W = Eigen::Vector3d::UnitX();   ///< climbing direction (unit, ⟂ up)
+  Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();         ///< tread normal (unit)
+  Eigen::Vector3d run_W = Eigen::Vector3d::UnitX();        ///< climbing direction (unit, ⟂ up)
   std::vector<double> step_heights_m = {0.0, 0.03, 0.06};  ///< stairs; one value = flat wall
-  double step_depth_m = 0.05;  ///< tread depth w along run_W
+  double step_depth_m = 0.05;                              ///< tread depth w along run_W
 };
 
 /// Throws core::InputError naming `source` and the field (run_W must be ⟂ up_W; at most 32
