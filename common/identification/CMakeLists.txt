@@ -17,3 +17,48 @@ if(OpenMP_CXX_FOUND)
   # Parallel over samples and restarts; results do not depend on the thread count.
   target_link_libraries(hvt_identification PRIVATE OpenMP::OpenMP_CXX)
 endif()
+
+set(IDENT_TESTDATA ${CMAKE_CURRENT_SOURCE_DIR}/test/testdata)
+hvt_add_test(identification_test
+  SOURCES
+    test/analysis_test.cpp
+    test/csv_test.cpp
+    test/kmeans_test.cpp
+    test/model_test.cpp
+    test/pushbutton_test.cpp
+    test/regression_test.cpp
+    test/signals_test.cpp
+    test/simulate_test.cpp
+    test/ssimp_test.cpp
+    test/wkm_test.cpp
+  LIBS hvt::identification
+  LABELS unit)
+
+# The CSV fuzz entry point on a corpus plus deterministic random mutations, with the main
+# compiler (always built, so CI runs it).
+hvt_add_test(identification_csv_fuzz_test
+  SOURCES test/csv_fuzz_test.cpp
+  LIBS hvt::identification
+  LABELS unit)
+target_compile_definitions(identification_csv_fuzz_test PRIVATE
+  HVT_FUZZ_CORPUS_DIR="${IDENT_TESTDATA}/fuzz_corpus")
+
+# The real libFuzzer, built with clang by a ctest script and run for a bounded time; skipped
+# (ctest SKIP) when clang++ or its fuzzer runtime is missing.
+if(HVT_BUILD_TESTS)
+  find_program(HVT_CLANGXX NAMES clang++ clang++-14)
+  get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  get_target_property(_json_inc nlohmann_json::nlohmann_json INTERFACE_INCLUDE_DIRECTORIES)
+  add_test(NAME identification_libfuzzer_csv
+    COMMAND ${CMAKE_COMMAND}
+      -DCLANGXX=${HVT_CLANGXX}
+      -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/libfuzzer
+      -DFUZZ_SOURCE=${PROJECT_SOURCE_DIR}/tests/fuzz/identification/csv_fuzz.cpp
+      "-DLIB_SOURCES=${CMAKE_CURRENT_SOURCE_DIR}/src/csv.cpp\;${CMAKE_CURRENT_SOURCE_DIR}/src/fuzz_entry.cpp\;${CMAKE_CURRENT_SOURCE_DIR}/src/regression.cpp\;${CMAKE_CURRENT_SOURCE_DIR}/src/signals.cpp\;${PROJECT_SOURCE_DIR}/common/core/src/error.cpp"
+      "-DINCLUDES=${CMAKE_CURRENT_SOURCE_DIR}/include\;${PROJECT_SOURCE_DIR}/common/core/include\;${_eigen_inc}\;${_json_inc}"
+      -DCORPUS=${IDENT_TESTDATA}/fuzz_corpus
+      -DSECONDS=20
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/test/run_libfuzzer.cmake)
+  set_tests_properties(identification_libfuzzer_csv PROPERTIES
+    LABELS "unit;fuzz" TIMEOUT 240 SKIP_REGULAR_EXPRESSION "HVT_SKIP:")
+endif()

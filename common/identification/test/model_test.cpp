@@ -1,0 +1,114 @@
+#include "hvt/identification/model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "arx_common.hpp"
+
+namespace hvt::identification {
+namespace {
+
+StateModel State(std::initializer_list<double> theta) {
+  StateModel s;
+  s.theta = Eigen::Map<const Eigen::VectorXd>(theta.begin(), static_cast<Eigen::Index>(theta.size()));
+  return s;
+}
+
+TEST(Stability, PositiveMassDampingStiffnessIsStableAndPassive) {  // (3.63)–(3.65)
+  StateModel s = State({0.5, 108.1, 72.1, 26.1});
+  JudgeStability({"xdd", "xd", "x", "1"}, &s);
+  EXPECT_TRUE(s.stable);
+  EXPECT_TRUE(s.passive);
+}
+
+TEST(Stability, NegativeDampingIsNeitherStableNorPassive) {  // Table 3.4 model 1
+  StateModel s = State({1.9, -259.9, 449.1, -33.5});
+  JudgeStability({"xdd", "xd", "x", "1"}, &s);
+  EXPECT_FALSE(s.stable);
+  EXPECT_FALSE(s.passive);
+}
+
+TEST(Stability, FreeSpaceStateWithoutMassIsJudgedOnDampingAndStiffness) {  // Table 3.6 model 1
+  StateModel s = State({22.0, -32.0, 0.0});
+  JudgeStability({"xd", "x", "1"}, &s);
+  EXPECT_FALSE(s.stable);
+  EXPECT_FALSE(s.passive);
+  StateModel layer = State({61.0, 498.0, -20.0});
+  JudgeStability({"xd", "x", "1"}, &layer);
+  EXPECT_TRUE(layer.stable);
+  EXPECT_TRUE(layer.passive);
+  EXPECT_NE(layer.note.find("stable"), std::string::npos);
+}
+
+TEST(Segments, RunLengthsRoundTrip) {
+  const std::vector<int> labels = {0, 0, 1, 1, 1, 2, 0};
+  const auto segs = ToSegments(labels);
+  ASSERT_EQ(segs.size(), 4u);
+  EXPECT_EQ(segs[1].start, 2);
+  EXPECT_EQ(segs[1].end, 4);
+  EXPECT_EQ(FromSegments(segs, 7), labels);
+  EXPECT_THROW(FromSegments(segs, 8), core::InputError);
+}
+
+Model ArxModel() {
+  const Regression r = testing::ArxRegression(testing::MakeArx(3));
+  RegressionConfig rc;
+  rc.regressors = {"x", "1"};
+  SsImpConfig c;
+  return IdentifySsImp(r, rc, 3, c);
+}
+
+TEST(ModelJson, RoundTripsEveryField) {
+  const Model m = ArxModel();
+  const Json j = ToJson(m);
+  EXPECT_EQ(j["states"][0]["theta"].size(), 2u);
+  EXPECT_TRUE(j["states"][0]["theta"].contains("x"));
+  EXPECT_TRUE(j.contains("transition_matrix"));
+  const Model back = FromJson(j, "m.json");
+  EXPECT_EQ(ToJson(back).dump(), j.dump());
+  const std::string path = ::testing::TempDir() + "/ident_model.json";
+  SaveModel(m, path);
+  EXPECT_EQ(ToJson(LoadModel(path)).dump(), j.dump());
+  std::remove(path.c_str());
+}
+
+std::string LoadError(const Json& j) {
+  try {
+    FromJson(j, "m.json");
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ModelJson, RejectsUnknownMissingAndInconsistentFields) {
+  const Json good = ToJson(ArxModel());
+  Json j = good;
+  j["colour"] = "red";
+  EXPECT_EQ(LoadError(j), "m.json: unknown field 'colour'");
+  j = good;
+  j.erase("states");
+  EXPECT_EQ(LoadError(j), "m.json: missing field 'states'");
+  j = good;
+  j["states"][1]["theta"].erase("x");
+  EXPECT_NE(LoadError(j).find("states[1].theta: missing field 'x'"), std::string::npos);
+  j = good;
+  j["segments"][0]["start"] = 5;
+  EXPECT_NE(LoadError(j).find("segments[0]"), std::string::npos);
+  j = good;
+  j["format"] = "other";
+  EXPECT_NE(LoadError(j).find("field 'format'"), std::string::npos);
+}
+
+TEST(ModelJson, LoadReportsNonJsonFile) {
+  const std::string path = ::testing::TempDir() + "/ident_bad.json";
+  std::ofstream(path) << "{ not json";
+  EXPECT_THROW(LoadModel(path), core::InputError);
+  std::remove(path.c_str());
+  EXPECT_THROW(LoadModel("/nonexistent/m.json"), core::InputError);
+}
+
+}  // namespace
+}  // namespace hvt::identification
