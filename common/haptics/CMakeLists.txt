@@ -1,10 +1,6 @@
 hvt_add_library(haptics SOURCES src/haptic_loop.cpp src/loop_stats.cpp src/peer_validation.cpp
   src/recorder.cpp)
-# Only the scene interface header is needed here; the scene implementations are chosen by the
-# node, so this library does not link hvt::scenes.
-target_include_directories(hvt_haptics PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/scenes/include>)
-target_link_libraries(hvt_haptics PUBLIC hvt::core hvt::rt hvt::device hvt::transport
+target_link_libraries(hvt_haptics PUBLIC hvt::core hvt::rt hvt::device hvt::transport hvt::scenes
   nlohmann_json::nlohmann_json)
 hvt_add_test(haptics_test SOURCES test/peer_validation_test.cpp test/haptic_loop_test.cpp
   LIBS hvt::haptics hvt::alloc_counter LABELS unit)

@@ -12,6 +12,7 @@
 #include "hvt/haptics/free_space.hpp"
 #include "hvt/haptics/haptic_loop.hpp"
 #include "hvt/haptics/recorder.hpp"
+#include "hvt/scenes/factory.hpp"
 #include "hvt/transport/transport.hpp"
 
 namespace {
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
       "display driven by a simulated operator (--operator).",
       "haptic_node"};
   std::string user, role = "student", peer, dds = "cyclonedds", op = "sine:amplitude=3,frequency=0.5";
-  std::string scene_name = "none", stats_json, record_path, interface_address;
+  std::string scene_name = "none", scene_config, stats_json, record_path, interface_address;
   std::vector<std::string> dds_peers;
   double rate = 1000.0, duration = 0.0;
   int domain = 0, payload = 0, priority = 80, cpu = -1;
@@ -54,8 +55,16 @@ int main(int argc, char** argv) {
                  "simulated operator: idle | sine[:amplitude=N,frequency=HZ] | "
                  "force[:force=N,ramp=S] | track[:to=M,speed=MPS,stiffness=NPM]; keys axis=x|y|z, "
                  "tremor=N, start=S")->capture_default_str();
-  app.add_option("--scene", scene_name, "virtual environment: none (free space)")
-      ->check(CLI::IsMember({"none"}))->capture_default_str();
+  std::vector<std::string> scene_names = {"none"};
+  for (const auto& n : scenes::SceneNames()) scene_names.push_back(n);
+  std::string names_joined;
+  for (const auto& n : scene_names) names_joined += (names_joined.empty() ? "" : " | ") + n;
+  app.add_option("--scene", scene_name, "virtual environment: " + names_joined +
+                                            " (none = free space)")
+      ->check(CLI::IsMember(scene_names))->capture_default_str();
+  app.add_option("--scene-config", scene_config,
+                 "JSON file with the scene's parameters (unknown keys are refused; default: the "
+                 "thesis values, see common/scenes/config/)");
   app.add_option("--seed", seed, "seed of the simulated sensor noise")->capture_default_str();
   app.add_flag("--rt", realtime, "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
   app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")->check(CLI::Range(1, 99))->capture_default_str();
@@ -82,7 +91,25 @@ int main(int argc, char** argv) {
     dc.seed = seed;
     device::SimulatedDisplay dev(dc);
 
-    haptics::FreeSpaceScene scene;
+    // The display as a scene sees it: b_md is the inner loop's damping (Colgate, eq. 2.20).
+    scenes::DeviceLimits sd;
+    sd.b_md_Nspm = dc.kd_Ns_per_m;
+    sd.haptic_rate_Hz = rate;
+    sd.max_force_N = dc.limits.max_force_N;
+    sd.max_velocity_mps = dc.limits.max_velocity_mps;
+    sd.moving_mass_kg = dc.mass_kg;
+    std::unique_ptr<scenes::Scene> scene;
+    if (scene_name == "none") {
+      scene = std::make_unique<haptics::FreeSpaceScene>();
+    } else {
+      nlohmann::json cfg = scene_config.empty() ? scenes::DefaultSceneConfig(scene_name)
+                                                : scenes::LoadSceneConfigFile(scene_config);
+      // Two-user scenes: the student is user 1, the trainer user 2 (SPEC §6).
+      if ((scene_name == "spring" || scene_name == "load") && !cfg.contains("user")) {
+        cfg["user"] = role == "trainer" ? 2 : 1;
+      }
+      scene = scenes::MakeScene(scene_name, cfg, sd, scene_config);
+    }
 
     haptics::HapticLoopConfig lc;
     lc.user = user;
@@ -95,9 +122,10 @@ int main(int argc, char** argv) {
     lc.realtime.priority = priority;
     lc.realtime.cpu = cpu;
     lc.publish_inline = publish_inline;
+    lc.scene_device = sd;
 
     auto participant = transport::CreateParticipant(tc);
-    auto loop = std::make_unique<haptics::HapticLoop>(lc, *participant, dev, scene);
+    auto loop = std::make_unique<haptics::HapticLoop>(lc, *participant, dev, *scene);
     std::unique_ptr<haptics::TrialRecorder> recorder;
     if (!record_path.empty()) {
       recorder = std::make_unique<haptics::TrialRecorder>(record_path, loop->record());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
@@ -44,6 +45,7 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
                      ? static_cast<uint64_t>(std::llround(config.duration_s * config.rate_hz))
                      : 0),
       stats_(std::make_unique<LoopStats>()),
+      vr_control_(config.vr_control, config.scene_device),
       record_(1u << 16) {
   if (config.user.empty() || config.user.size() >= core::kNameLength) {
     throw core::InputError("--user must have 1 to 15 characters, got '" + config.user + "'");
@@ -116,7 +118,7 @@ void HapticLoop::StartPublisher() {
     publisher_started_ = true;
     // The publisher gets a real-time priority just below the loop's, unpinned.
     rt::RealtimeOptions pub = config_.realtime;
-    pub.priority = std::max(1, pub.priority - 1);
+    pub.priority = std::max(1, pub.priority + (getenv("HVT_PUB_OFF") ? atoi(getenv("HVT_PUB_OFF")) : -1));
     pub.cpu = -1;
     const std::string who = config_.user + " publisher";
     state_async_->Start([pub, who] { rt::ApplyRealtime(pub, who.c_str()); });
@@ -129,6 +131,13 @@ void HapticLoop::Join() {
 
 void HapticLoop::Run() {
   rt_summary_ = rt::ApplyRealtime(config_.realtime, config_.user.c_str());
+  if (config_.realtime.enable) {
+    // DDS receive threads hand samples over; below the publisher (prio − 1), above load.
+    const int n = rt::RaiseOtherThreads(std::max(1, config_.realtime.priority + (getenv("HVT_DDS_OFF") ? atoi(getenv("HVT_DDS_OFF")) : -10)),
+                                        config_.user.c_str());
+    rt_summary_ += ", " + std::to_string(n) + " DDS threads SCHED_FIFO " +
+                   std::to_string(std::max(1, config_.realtime.priority - 10));
+  }
   stats_->allocations_counted = rt::AllocCounter::Available();
   rt::PeriodicTimer timer(period_ns_);
   start_ns_ = core::MonotonicNs();
@@ -176,7 +185,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   out_.device_mode = scene_out_.causality == scenes::Causality::kAdmittance
                          ? core::WireDeviceMode::kAdmittance
                          : core::WireDeviceMode::kImpedance;
-  out_.passivity_energy = passivity_sum_J_ + scene_out_.stored_energy_J;
+  out_.passivity_energy = passivity_.margin_J();
   out_.scene_state = scene_out_.state;
   out_.send_time_ns = core::MonotonicNs();
   if (state_async_) {
@@ -226,28 +235,8 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   // 5. Scene, then VR-independent control (SPEC §3): the inner loop always gets x_d.
   scene_out_.events = scenes::kEventNone;
   scene_.Update(in_, scene_out_);
-  const double dt = in_.dt_s;
-  if (!x_d_initialised_) {
-    x_d_ = in_.self.p_W;
-    v_d_ = in_.self.v_W;
-    x_d_initialised_ = true;
-  }
-  Eigen::Vector3d v_port;
-  Eigen::Vector3d f_port;
-  if (scene_out_.causality == scenes::Causality::kAdmittance) {
-    v_d_ = scene_out_.v_d_W;      // x_d = ∫ v_d dt
-    v_port = v_d_;
-    f_port = in_.self.f_meas_W;
-  } else {
-    // Minimum admittance Y: m_Y v̇ + b_Y v = f_human + f_d.
-    const double m = config_.min_admittance_mass_kg, b = config_.min_admittance_damping_Nspm;
-    const Eigen::Vector3d f = in_.self.f_meas_W + scene_out_.f_d_W;
-    v_d_ = (m * v_d_ + dt * f) / (m + dt * b);  // semi-implicit: unconditionally stable
-    v_port = in_.self.v_W;
-    f_port = -scene_out_.f_d_W;
-  }
-  x_d_ += dt * v_d_;
-  passivity_sum_J_ += v_port.dot(f_port) * dt;  // eq. 2.27
+  vr_control_.Step(in_.self, scene_out_, in_.dt_s, x_d_, v_d_);
+  passivity_.Step(in_, scene_out_);  // eq. 2.27 plus the scene's stored energy
   cmd_.x_d_W = x_d_;
   cmd_.v_d_W = v_d_;
   cmd_.f_render_W = scene_out_.f_d_W;
@@ -271,7 +260,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   r.peer_fresh = fresh ? 1 : 0;
   r.contact_depth = in_.contact.depth_m;
   r.in_contact = in_.contact.in_contact ? 1 : 0;
-  r.passivity_J = passivity_sum_J_;
+  r.passivity_J = passivity_.margin_J();
   record_.TryPush(r);
 
   ++ticks_;

@@ -2,10 +2,14 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <dirent.h>
 #include <sys/mman.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "hvt/core/clock.hpp"
@@ -46,6 +50,29 @@ std::string ApplyRealtime(const RealtimeOptions& opt, const char* who) {
     }
   }
   return summary;
+}
+
+int RaiseOtherThreads(int priority, const char* who) {
+  DIR* d = opendir("/proc/self/task");
+  if (!d) return 0;
+  int raised = 0;
+  bool warned = false;
+  while (dirent* e = readdir(d)) {
+    if (e->d_name[0] == '.') continue;
+    const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (sched_getscheduler(tid) != SCHED_OTHER) continue;
+    sched_param sp{};
+    sp.sched_priority = priority;
+    if (sched_setscheduler(tid, SCHED_FIFO, &sp) == 0) {
+      ++raised;
+    } else if (!warned) {
+      std::fprintf(stderr, "%s: cannot raise DDS threads to SCHED_FIFO %d (%s); continuing\n", who,
+                   priority, std::strerror(errno));
+      warned = true;
+    }
+  }
+  closedir(d);
+  return raised;
 }
 
 namespace {

@@ -18,8 +18,10 @@ namespace hvt::device {
 struct SimulatedDisplayConfig {
   double mass_kg = 23.0;               ///< ViSHaRD10 moving mass
   double damping_Ns_per_m = 20.0;      ///< physical damping b_md
-  double kp_N_per_m = 3.6e5;           ///< inner loop ≈ 20 Hz bandwidth at 23 kg
-  double kd_Ns_per_m = 4.0e3;          ///< ζ ≈ 0.7
+  /// Inner position loop ≈ 30 Hz bandwidth at 23 kg, ζ ≈ 0.7: Kp = m ω², Kd = 2ζ m ω. Kd is
+  /// the damping b_md that scenes see in Colgate's condition (eq. 2.20).
+  double kp_N_per_m = 8.0e5;
+  double kd_Ns_per_m = 6.0e3;
   double sensor_noise_N = 0.2;         ///< σ of the force sensor
   double period_s = 1e-3;              ///< one Write() advances the physics by this
   int substeps = 10;                   ///< integration steps per period

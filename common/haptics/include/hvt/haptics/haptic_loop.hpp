@@ -20,7 +20,10 @@
 #include "hvt/haptics/peer_validation.hpp"
 #include "hvt/rt/realtime.hpp"
 #include "hvt/rt/spsc_ring.hpp"
+#include "hvt/scenes/device_limits.hpp"
 #include "hvt/scenes/scene.hpp"
+#include "hvt/scenes/stability.hpp"
+#include "hvt/scenes/vr_independent_control.hpp"
 #include "hvt/transport/async_writer.hpp"
 #include "hvt/transport/typed.hpp"
 
@@ -39,8 +42,8 @@ struct HapticLoopConfig {
   /// calls into DDS. true: the loop calls the vendor's write() itself — lower latency by one
   /// thread wake-up, but both vendors allocate and lock inside write() (for benchmarks only).
   bool publish_inline = false;
-  double min_admittance_mass_kg = 2.0;    ///< Y: virtual mass of impedance rendering
-  double min_admittance_damping_Nspm = 20.0;  ///< Y: virtual damping
+  scenes::VrControlConfig vr_control;     ///< minimum admittance Y (SPEC §3)
+  scenes::DeviceLimits scene_device;      ///< the display as the scene sees it
 };
 
 /// One sample of the trial record (drained off the loop by the recorder).
@@ -115,15 +118,15 @@ class HapticLoop {
   scenes::SceneInput in_{};
   scenes::SceneOutput scene_out_{};
   device::DeviceCommand cmd_{};
+  scenes::VrIndependentControl vr_control_;
+  scenes::PassivityMonitor passivity_;
   Eigen::Vector3d x_d_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_d_ = Eigen::Vector3d::Zero();
-  bool x_d_initialised_ = false;
   uint64_t last_peer_version_ = 0;
   uint64_t last_contact_version_ = 0;
   uint64_t ticks_ = 0;
   int64_t prev_tick_ns_ = 0;
   int64_t start_ns_ = 0;
-  double passivity_sum_J_ = 0.0;
   uint64_t alloc_at_arm_ = 0;
   bool armed_ = false;
   bool publisher_started_ = false;
