@@ -1,4 +1,4 @@
-// collision_bench --json FILE [--samples N] [--paced-seconds S] [--seed K]
+// collision_bench --json FILE [--samples N] [--paced-seconds S] [--seed K] [--bv obbrss,rss,obb]
 //
 // Times hvt::collision::ContactQuery::Update on the generated Table 2.3 meshes (skull 48 752
 // triangles, drill 4 288) for tool poses near contact: a scripted approach → drill 5 cm →
@@ -253,6 +253,11 @@ int Run(int argc, char** argv) {
                  "length of the two-user run paced at 1 kHz (0 = skip)")
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--seed", seed, "seed of the pose jitter");
+  std::vector<std::string> bv_names = {"obbrss", "rss", "obb"};
+  app.add_option("--bv", bv_names,
+                 "bounding volumes to compare (obbrss first is the default; rss is ~1000x slower "
+                 "with FCL 0.7 and takes ~3 of the 4 minutes)")
+      ->delimiter(',');
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -263,8 +268,11 @@ int Run(int argc, char** argv) {
   result["machine"]["cpu"] = CpuModel();
   result["samples"] = samples;
   json per_bv;
-  const std::vector<BoundingVolume> bvs = {BoundingVolume::kOBBRSS, BoundingVolume::kRSS,
-                                           BoundingVolume::kOBB};
+  std::vector<BoundingVolume> bvs;
+  for (const auto& name : bv_names) bvs.push_back(ParseBoundingVolume(name));
+  if (std::find(bvs.begin(), bvs.end(), BoundingVolume::kOBBRSS) == bvs.end()) {
+    throw core::InputError("--bv must include obbrss (the default, reported at top level)");
+  }
   for (BoundingVolume bv : bvs) {
     CollisionWorldConfig wc;
     wc.bounding_volume = bv;

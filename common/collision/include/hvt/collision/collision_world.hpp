@@ -38,9 +38,9 @@ struct ToolModel {
   double cast_length_m = 0.12;
 };
 
-/// Bounding volume type of the FCL hierarchies. OBBRSS is the default: it measured faster than
-/// RSS for both the axis query and the tool-body collide on the Table 2.3 meshes (see
-/// common/collision/README.md for the figures).
+/// Bounding volume type of the FCL hierarchies. OBBRSS is the default; OBB measured as fast;
+/// RSS is about 1000x slower with FCL 0.7.0 (correct, but unusable). AABB/kDOP are not offered:
+/// FCL 0.7 copies both models on every mesh-mesh collide for them. Figures: README.md.
 enum class BoundingVolume : uint8_t { kOBBRSS = 0, kRSS = 1, kOBB = 2 };
 
 /// Name as used in configuration and benchmark output: "obbrss", "rss", "obb".

@@ -32,7 +32,8 @@ struct ContactQueryConfig {
   /// Also collide the whole tool mesh with the scene while free (FCL boolean collide, first
   /// contact only) and report it in QueryDiagnostics::tool_body_contact. It does not change
   /// ContactInfo: a handle or bit-side touch has no entry point or depth. Off by default: it
-  /// costs as much as the axis query (see README); the drilling scene does not use it.
+  /// costs more than the axis query (p99 24 µs vs 6 µs, README) and the drilling scene does not
+  /// need it.
   bool check_tool_body = false;
   /// Candidate triangles kept from the FCL collide per object (FCL num_max_contacts). A straight
   /// 12 cm segment crosses a skull-like surface a few times with ~2–8 candidates each; when

@@ -26,6 +26,8 @@ struct SkullMeshConfig {
 
 /// Triangles of MakeSkullMesh(config): 2 · segments · (bands − 1).
 /// Vertices: 2 + (segments + 1) · (bands − 1 + strip_borders).
+/// @throws core::InputError naming the field for segments < 3, bands < 2, strip_borders outside
+///   [0, bands − 1], a non-positive size or |relief| ≥ 0.5.
 TriangleMesh MakeSkullMesh(const SkullMeshConfig& config = {});
 
 /// A surgical drill in the tool frame T: origin at the drill tip, +z_T along the bit from the
@@ -49,6 +51,8 @@ struct DrillMeshConfig {
 
 /// Triangles of MakeDrillMesh(config): 2 · bit_segments · bit_rings + 8 · handle_segments + 4.
 /// Vertices: (bit_segments + 1) · bit_rings + 2 + 4 · (handle_segments + 1).
+/// @throws core::InputError naming the field when a count is too small, a size is not > 0,
+///   the bit is not thinner than the handle or does not fit its length.
 TriangleMesh MakeDrillMesh(const DrillMeshConfig& config = {});
 
 }  // namespace hvt::collision
