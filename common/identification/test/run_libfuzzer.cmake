@@ -6,6 +6,8 @@ if(NOT CLANGXX OR NOT EXISTS "${CLANGXX}")
   message("HVT_SKIP: clang++ not found; install clang and libclang-rt-14-dev to run libFuzzer")
   return()
 endif()
+string(REPLACE "|" ";" LIB_SOURCES "${LIB_SOURCES}")
+string(REPLACE "|" ";" INCLUDES "${INCLUDES}")
 file(MAKE_DIRECTORY "${OUT_DIR}")
 # Probe the fuzzer runtime with an empty target first.
 file(WRITE "${OUT_DIR}/probe.cpp"
@@ -21,6 +23,18 @@ foreach(dir IN LISTS INCLUDES)
   list(APPEND inc_flags "-I${dir}")
 endforeach()
 set(binary "${OUT_DIR}/identification_csv_fuzz")
+# Rebuild only when a source or header is newer than the binary.
+set(stale TRUE)
+if(EXISTS "${binary}")
+  set(stale FALSE)
+  file(GLOB_RECURSE headers "${CMAKE_CURRENT_LIST_DIR}/../include/*.hpp")
+  foreach(src IN LISTS LIB_SOURCES headers FUZZ_SOURCE)
+    if("${src}" IS_NEWER_THAN "${binary}")
+      set(stale TRUE)
+    endif()
+  endforeach()
+endif()
+if(stale)
 execute_process(
   COMMAND "${CLANGXX}" -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined
           -fno-sanitize-recover=undefined ${inc_flags} "${FUZZ_SOURCE}" ${LIB_SOURCES}
@@ -28,6 +42,7 @@ execute_process(
   RESULT_VARIABLE build_rc OUTPUT_VARIABLE build_out ERROR_VARIABLE build_err)
 if(NOT build_rc EQUAL 0)
   message(FATAL_ERROR "building the libFuzzer target failed:\n${build_out}\n${build_err}")
+endif()
 endif()
 # Work on a copy so that new corpus entries never land in the source tree.
 set(work "${OUT_DIR}/corpus")

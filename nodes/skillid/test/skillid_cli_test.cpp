@@ -1,0 +1,205 @@
+// skillid: integration tests that run the real binary (exit codes, one-line errors) and a few
+// in-process calls of RunSkillid.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "skillid_app.hpp"
+
+namespace hvt::skillid {
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A directory per test: ctest runs the tests of this file in parallel.
+std::string Dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string dir = ::testing::TempDir() + "/skillid_" + info->name();
+  std::system(("mkdir -p '" + dir + "'").c_str());
+  return dir;
+}
+
+Result RunBinary(const std::string& args) {
+  const std::string o = Dir() + "/skillid_out.txt", e = Dir() + "/skillid_err.txt";
+  const std::string cmd = std::string(SKILLID_PATH) + " " + args + " >" + o + " 2>" + e;
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(o);
+  r.err = Slurp(e);
+  return r;
+}
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = Dir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The switching ARX example as a CSV (t = sample index, x, f).
+std::string ArxCsv(unsigned seed = 1) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(-4.0, 4.0);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::vector<double> x(50);
+  for (auto& v : x) v = ux(rng);
+  std::sort(x.begin(), x.end());
+  std::ostringstream s;
+  s.precision(17);
+  s << "t,x,f\n";
+  for (int k = 0; k < 50; ++k) {
+    const double xv = x[static_cast<std::size_t>(k)];
+    const double y = xv <= -1 ? 5 * xv + 2 : (xv < 2 ? -2 * xv : xv + 7);
+    s << k << ',' << xv << ',' << y + noise(rng) << '\n';
+  }
+  return s.str();
+}
+
+void ExpectUsageError(const Result& r, const std::string& fragment) {
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << "stderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  EXPECT_EQ(r.err.rfind("skillid: ", 0), 0u) << r.err;
+}
+
+const char* kIdentify = "identify --regressors x,1 --states 3 --window 1 --quiet ";
+
+TEST(SkillidCli, HelpExplainsTheSubcommandsAndExitsZero) {
+  const Result r = RunBinary("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("identify"), std::string::npos);
+  EXPECT_NE(r.out.find("simulate"), std::string::npos);
+  const Result s = RunBinary("identify --help");
+  EXPECT_EQ(s.code, 0);
+  EXPECT_NE(s.out.find("--neighbors"), std::string::npos);
+}
+
+TEST(SkillidCli, NoSubcommandIsAUsageError) { ExpectUsageError(RunBinary(""), "subcommand"); }
+
+TEST(SkillidCli, UnknownMethodNamesTheFlagAndAcceptedValues) {
+  const std::string in = Write("arx.csv", ArxCsv());
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--method foo --input " + in +
+                             " --out " + Dir() + "/m.json"),
+                   "--method");
+}
+
+TEST(SkillidCli, BadStatesValueIsAUsageError) {
+  const std::string in = Write("arx.csv", ArxCsv());
+  ExpectUsageError(RunBinary("identify --states many --input " + in + " --out " + Dir() +
+                             "/m.json"),
+                   "--states: 'many' is not a positive number or 'auto'");
+}
+
+TEST(SkillidCli, MissingFileNamesTheFile) {
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input /nonexistent/trial.csv --out " +
+                             Dir() + "/m.json"),
+                   "/nonexistent/trial.csv: cannot open file");
+}
+
+TEST(SkillidCli, MissingColumnNamesTheColumn) {
+  const std::string in = Write("nof.csv", "t,x\n0,1\n1,2\n");
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() +
+                             "/m.json"),
+                   "missing column 'f' (columns: t,x)");
+}
+
+TEST(SkillidCli, NonNumericCellNamesRowAndColumn) {
+  const std::string in = Write("bad.csv", "t,x,f\n0,1,2\n1,two,3\n");
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() +
+                             "/m.json"),
+                   "row 2 (line 3), column 'x': 'two' is not a number");
+}
+
+TEST(SkillidCli, NanAndInfAreRejected) {
+  const std::string in = Write("nan.csv", "t,x,f\n0,1,2\n1,2,NaN\n");
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() +
+                             "/m.json"),
+                   "column 'f': 'NaN' is not finite");
+  const std::string in2 = Write("inf.csv", "t,x,f\n0,inf,2\n");
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in2 + " --out " + Dir() +
+                             "/m.json"),
+                   "not finite");
+}
+
+TEST(SkillidCli, NonIncreasingTimeNamesTheRow) {
+  const std::string in = Write("time.csv", "t,x,f\n0,1,2\n0.5,2,3\n0.5,3,4\n");
+  ExpectUsageError(RunBinary("identify --regressors xd,x,1 --states 1 --quiet --input " + in +
+                             " --out " + Dir() + "/m.json"),
+                   "row 3, column 't'");
+}
+
+TEST(SkillidCli, TooFewSamplesForRegressorsTimesStates) {
+  const std::string in = Write("few.csv", "t,x,f\n0,1,2\n1,2,3\n2,3,5\n3,4,4\n4,5,6\n");
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() +
+                             "/m.json"),
+                   "5 samples are fewer than 2 regressors x 3 states");
+}
+
+TEST(SkillidCli, SingularLocalDatasetNamesTheRow) {
+  std::ostringstream s;
+  s << "t,x,f\n";
+  for (int k = 0; k < 60; ++k) s << k << ',' << (k < 30 ? 0.05 : 0.05 + 0.001 * (k - 29)) << ',' << 1 + 0.01 * (k % 7) << '\n';
+  const std::string in = Write("still.csv", s.str());
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--method wkm --neighbors 10 --input " +
+                             in + " --out " + Dir() + "/m.json"),
+                   "row 1: the local dataset");
+}
+
+TEST(SkillidCli, BadModelFileIsAUsageError) {
+  const std::string model = Write("bad_model.json", "{\"format\": 1}");
+  const std::string in = Write("arx.csv", ArxCsv());
+  ExpectUsageError(RunBinary("report --model " + model + " --input " + in), "field 'format'");
+}
+
+TEST(SkillidCli, IdentifyReportSimulateEndToEnd) {
+  const std::string in = Write("arx_e2e.csv", ArxCsv(2));
+  const std::string model = Dir() + "/arx_model.json";
+  for (const char* method : {"wkm", "ssimp", "kmeans"}) {
+    const Result r = RunBinary(std::string(kIdentify) + "--method " + method + " --input " + in +
+                               " --out " + model);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(Slurp(model).find("\"segments\""), std::string::npos);
+    const Result rep = RunBinary("report --model " + model + " --input " + in);
+    ASSERT_EQ(rep.code, 0) << rep.err;
+    EXPECT_NE(rep.out.find("theta[x]"), std::string::npos);
+    EXPECT_NE(rep.out.find("best state per sample"), std::string::npos);
+  }
+  // simulate: t and xd; the model integrates x from its initial position.
+  std::ostringstream v;
+  v << "t,xd\n";
+  for (int k = 0; k < 50; ++k) v << k << ",0.16\n";
+  const std::string vel = Write("vel.csv", v.str());
+  const std::string fout = Dir() + "/f.csv";
+  const Result sim = RunBinary("simulate --model " + model + " --velocity " + vel + " --out " + fout);
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const std::string f = Slurp(fout);
+  EXPECT_EQ(f.rfind("t,x,xd,xdd,f,state\n", 0), 0u);
+  EXPECT_EQ(std::count(f.begin(), f.end(), '\n'), 51);
+}
+
+TEST(SkillidCli, InProcessRunReturnsUsageCodeForMissingRequiredFlag) {
+  const char* argv[] = {"skillid", "identify", "--input", "x.csv"};
+  std::ostringstream out, err;
+  EXPECT_EQ(RunSkillid(4, argv, out, err), 2);
+  EXPECT_NE(err.str().find("--out"), std::string::npos) << err.str();
+}
+
+}  // namespace
+}  // namespace hvt::skillid
