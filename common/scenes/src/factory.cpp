@@ -107,6 +107,8 @@ std::unique_ptr<Scene> MakeSceneFromFile(const std::string& name, const std::str
   return MakeScene(name, LoadSceneConfigFile(path), device, path);
 }
 
+bool IsTwoUserScene(const std::string& name) noexcept { return name == "spring" || name == "load"; }
+
 nlohmann::json DefaultSceneConfig(const std::string& name) { return Find(name, "").defaults(); }
 
 }  // namespace hvt::scenes

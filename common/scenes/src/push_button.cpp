@@ -87,15 +87,16 @@ double PushButtonScene::Force(double x, double xdot, uint32_t* layer,
   for (int i = 0; i < n_layers_; ++i) {
     const Layer& L = layers_[i];
     if (x <= L.start_m) break;
+    const double f_max = device_.max_force_N;
     if (x <= L.end_m || i == n_layers_ - 1) {
       const double dx = x - L.start_m;
       f = f_static + L.k * dx + L.d * xdot;
-      energy += 0.5 * L.k * dx * dx + f_static * dx;
+      energy += SaturatedSpringEnergy(L.k, dx, f_max, f_static);
       index = L.index;
       break;
     }
     const double full = L.end_m - L.start_m;  // layer i is through: blocked at full travel
-    energy += 0.5 * L.k * full * full + f_static * full;
+    energy += SaturatedSpringEnergy(L.k, full, f_max, f_static);
     f_static += L.k * full;
   }
   if (layer != nullptr) *layer = index;

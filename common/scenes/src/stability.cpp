@@ -49,6 +49,14 @@ void CheckColgate(double k_max_Npm, const std::string& stiffness_field, double b
   throw core::InputError(os.str());
 }
 
+double SaturatedSpringEnergy(double k, double x, double f_max, double f0) noexcept {
+  if (x <= 0.0) return 0.0;
+  if (f0 >= f_max) return f_max * x;
+  const double x_sat = k > 0.0 ? (f_max - f0) / k : x;  // where the force reaches f_max
+  if (x_sat >= x) return f0 * x + 0.5 * k * x * x;
+  return f0 * x_sat + 0.5 * k * x_sat * x_sat + f_max * (x - x_sat);
+}
+
 void PassivityMonitor::Reset(double initial_stored_energy_J) noexcept {
   v0_J_ = initial_stored_energy_J;
   energy_in_J_ = 0.0;

@@ -58,7 +58,8 @@ void PullSpringScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
   f = std::clamp(f, -device_.max_force_N, device_.max_force_N);
   out.causality = Causality::kImpedance;
   out.f_d_W = (one ? -f : f) * a;
-  out.stored_energy_J = 0.5 * config_.k_Npm * (dx1 - dx2) * (dx1 - dx2);
+  out.stored_energy_J =
+      SaturatedSpringEnergy(config_.k_Npm, std::abs(dx1 - dx2), device_.max_force_N);
   out.progress_m = dx2 - dx1;  // elongation
   out.indicator_force_N = std::abs(f);
   out.state = in.peer_valid ? 1u : 0u;

@@ -106,7 +106,7 @@ void WallScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
     const double f = std::min(config_.k_s_Npm * pen + b * v_pen, device_.max_force_N);  // eq. B.1
     out.f_d_W = f * n_W;
     out.state = 1u + static_cast<uint32_t>(best_i);
-    out.stored_energy_J = 0.5 * config_.k_s_Npm * pen * pen;
+    out.stored_energy_J = SaturatedSpringEnergy(config_.k_s_Npm, pen, device_.max_force_N);
     out.progress_m = pen;
     out.indicator_force_N = f;
     if (!in_contact_) out.events |= kEventCollision;

@@ -34,6 +34,18 @@ TEST(SceneFactory, MakesEveryNamedSceneFromDefaults) {
   }
 }
 
+TEST(SceneFactory, OnlyTwoUserScenesTakeAUser) {
+  for (const auto& name : SceneNames()) {
+    nlohmann::json j = DefaultSceneConfig(name);
+    j["user"] = 2;
+    if (IsTwoUserScene(name)) {
+      EXPECT_NO_THROW(MakeScene(name, j, DeviceLimits{})) << name;
+    } else {
+      EXPECT_THROW(MakeScene(name, j, DeviceLimits{}), core::InputError) << name;
+    }
+  }
+}
+
 TEST(SceneFactory, UnknownNameListsTheAcceptedNames) {
   const std::string m = ErrorOf([] { MakeScene("drill", {}, DeviceLimits{}); });
   EXPECT_NE(m.find("unknown scene 'drill'"), std::string::npos) << m;

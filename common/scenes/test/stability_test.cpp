@@ -6,6 +6,7 @@
 
 #include "hvt/core/error.hpp"
 #include "hvt/scenes/drilling.hpp"
+#include "hvt/scenes/push_button.hpp"
 #include "hvt/scenes/wall.hpp"
 
 namespace hvt::scenes {
@@ -75,6 +76,59 @@ TEST(Passivity, DrillingSumNeverNegativeForRandomForces) {  // eq. 2.26–2.27
   EXPECT_TRUE(monitor.passive());
   EXPECT_EQ(monitor.violations(), 0u);
   EXPECT_GT(monitor.energy_in_J(), 0.0);
+}
+
+// Impedance scenes sampled at 1 kHz: pressing a button through both layers into the wall and
+// releasing it, at a random-walk speed (seed 5). The dampers dissipate far more than the
+// sampling injects, so the discrete margin stays ≥ 0.
+TEST(Passivity, ButtonPressAndReleaseIsPassive) {
+  for (int button = 1; button <= 3; ++button) {
+    PushButtonConfig c;
+    c.button = button;
+    PushButtonScene scene(c, DeviceLimits{});
+    SceneInput in;
+    SceneOutput out;
+    PassivityMonitor monitor;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> jitter(-0.02, 0.02);
+    double x = 0.0;
+    for (int k = 0; k < 6000; ++k) {
+      const double v = (k < 3000 ? 0.04 : -0.04) + jitter(rng);  // in to ≈ 12 cm, then out
+      in.self.p_W = Eigen::Vector3d(0, 0, -x);
+      in.self.v_W = Eigen::Vector3d(0, 0, -v);
+      scene.Update(in, out);
+      monitor.Step(in, out);
+      x += v * in.dt_s;
+    }
+    EXPECT_TRUE(monitor.passive()) << "button " << button << " min " << monitor.min_margin_J();
+    EXPECT_GT(monitor.energy_in_J(), 0.0);
+  }
+}
+
+TEST(Passivity, WallPressAndReleaseIsPassive) {
+  WallConfig c;
+  c.step_heights_m = {0.0};
+  WallScene scene(c, DeviceLimits{});
+  SceneInput in;
+  SceneOutput out;
+  PassivityMonitor monitor;
+  double z = 0.02;
+  for (int k = 0; k < 2000; ++k) {  // 1 cm into the wall (force saturates at 170 N) and out
+    const double v = k < 1000 ? -0.03 : 0.03;
+    in.self.p_W = Eigen::Vector3d(0, 0, z);
+    in.self.v_W = Eigen::Vector3d(0, 0, v);
+    scene.Update(in, out);
+    monitor.Step(in, out);
+    z += v * in.dt_s;
+  }
+  EXPECT_TRUE(monitor.passive()) << monitor.min_margin_J();
+}
+
+TEST(Passivity, SaturatedSpringEnergy) {
+  EXPECT_DOUBLE_EQ(SaturatedSpringEnergy(1000.0, 0.01, 100.0), 0.05);        // ½kx²
+  EXPECT_DOUBLE_EQ(SaturatedSpringEnergy(1000.0, 0.2, 100.0), 5.0 + 10.0);   // sat. at 0.1 m
+  EXPECT_DOUBLE_EQ(SaturatedSpringEnergy(1000.0, 0.01, 100.0, 20.0), 0.25);  // preload
+  EXPECT_DOUBLE_EQ(SaturatedSpringEnergy(1000.0, -0.01, 100.0), 0.0);
 }
 
 TEST(Passivity, DetectsAnActiveEnvironment) {

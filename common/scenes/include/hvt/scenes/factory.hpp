@@ -35,6 +35,10 @@ nlohmann::json LoadSceneConfigFile(const std::string& path);
 std::unique_ptr<Scene> MakeSceneFromFile(const std::string& name, const std::string& path,
                                          const DeviceLimits& device);
 
+/// True for the scenes rendered for two users ("spring", "load"): their config takes
+/// `"user": 1 | 2`, which the node sets from its role; every other scene rejects that key.
+bool IsTwoUserScene(const std::string& name) noexcept;
+
 /// The defaults of scene `name` as JSON (what config/<name>.json contains). Throws
 /// core::InputError for an unknown name.
 nlohmann::json DefaultSceneConfig(const std::string& name);

@@ -65,8 +65,10 @@ class PushButtonScene final : public Scene {
   /// Real-time safe.
   void Update(const SceneInput& in, SceneOutput& out) noexcept override;
 
-  /// Force magnitude [N] against the push at travel x [m] and travel rate xdot [m/s], and
-  /// the layer index; the stored spring energy [J] if `energy_J` is given. Real-time safe.
+  /// Force magnitude [N] against the push at travel x [m] and travel rate xdot [m/s] (not
+  /// clamped to the device), and the layer index; if `energy_J` is given, the stored energy
+  /// [J] of the springs with their force saturated at the device's max_force_N (the force
+  /// Update() renders). Real-time safe.
   double Force(double x_m, double xdot_mps, uint32_t* layer, double* energy_J) const noexcept;
 
  private:

@@ -30,6 +30,12 @@ void CheckColgate(double k_max_Npm, const std::string& stiffness_field, double b
                   const std::string& damping_field, const DeviceLimits& device,
                   const std::string& context);
 
+/// Storage function of a spring whose force is saturated at f_max (the device limit):
+/// V(x) = ∫₀ˣ min(f0 + k·s, f_max) ds for x ≥ 0, with f0 ≥ 0 a preload. Scenes report it as
+/// stored energy so that clamping the force keeps the passivity bookkeeping consistent.
+/// Real-time safe.
+double SaturatedSpringEnergy(double k_Npm, double x_m, double f_max_N, double f0_N = 0.0) noexcept;
+
 /// Discrete passivity monitor for one user's port to the scene (eq. 2.24–2.27):
 ///   margin(n) = Σ_{k≤n} v(k)·f(k)·dt + V(0) − V(n) ≥ 0,
 /// with f the force the human applies to the scene and v the port velocity, V the scene's
