@@ -3,4 +3,6 @@
 
 #include "skillid_app.hpp"
 
-int main(int argc, char** argv) { return hvt::skillid::RunSkillid(argc, argv, std::cout, std::cerr); }
+int main(int argc, char** argv) {
+  return hvt::skillid::RunSkillid(argc, argv, std::cout, std::cerr);
+}

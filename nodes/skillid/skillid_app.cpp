@@ -111,8 +111,9 @@ void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
   Progress progress(err, a.quiet);
   const id::Model m = id::Identify(reg, c, progress.Fn());
   id::SaveModel(m, a.out);
-  out << "skillid: " << m.method << ", " << m.num_states() << " states, mean |e| = "
-      << m.mean_abs_error << " N (3.22), log-likelihood " << m.loglik << " -> " << a.out << '\n';
+  out << "skillid: " << m.method << ", " << m.num_states()
+      << " states, mean |e| = " << m.mean_abs_error << " N (3.22), log-likelihood " << m.loglik
+      << " -> " << a.out << '\n';
 }
 
 void RunSimulate(const std::string& model_path, const std::string& velocity_path,
@@ -172,8 +173,8 @@ void RunReport(const std::string& model_path, const std::string& input_path,
     }
     std::ostringstream s2;
     s2 << std::setprecision(4) << st.sigma2;
-    row << std::setw(11) << s2.str() << std::setw(8) << (st.stable ? "yes" : "no")
-        << std::setw(9) << (st.passive ? "yes" : "no");
+    row << std::setw(11) << s2.str() << std::setw(8) << (st.stable ? "yes" : "no") << std::setw(9)
+        << (st.passive ? "yes" : "no");
     for (const auto& c : st.switch_to) {
       row << "-> " << c.to_state;
       if (c.variable == "position") {
@@ -202,7 +203,8 @@ void RunReport(const std::string& model_path, const std::string& input_path,
   for (Eigen::Index k = 0; k < n; ++k) {
     row = reg.X.row(k).transpose();
     double b = 1e300;
-    for (int i = 0; i < m.num_states(); ++i) b = std::min(b, std::abs(reg.y[k] - m.Predict(i, row.data())));
+    for (int i = 0; i < m.num_states(); ++i)
+      b = std::min(b, std::abs(reg.y[k] - m.Predict(i, row.data())));
     best_sum += b;
     best_max = std::max(best_max, b);
   }
@@ -250,36 +252,45 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
   identify->add_option("--input", ia.input, "trial CSV (header row, e.g. t,x,f)")->required();
   identify->add_option("--output-column", ia.output_column, "measured force column")
       ->capture_default_str();
-  identify->add_option("--regressors", ia.regressors,
-                       "comma list of regressors: xdd, xd, x, 1 or CSV column names (max 4)")
+  identify
+      ->add_option("--regressors", ia.regressors,
+                   "comma list of regressors: xdd, xd, x, 1 or CSV column names (max 4)")
       ->capture_default_str();
-  identify->add_option("--method", ia.method, "kmeans (baseline), wkm (weighted K-means in "
-                                              "parameter space), ssimp (HMM)")
+  identify
+      ->add_option("--method", ia.method,
+                   "kmeans (baseline), wkm (weighted K-means in "
+                   "parameter space), ssimp (HMM)")
       ->check(CLI::IsMember({"kmeans", "wkm", "ssimp"}))
       ->capture_default_str();
-  identify->add_option("--states", ia.states, "number of states N, or auto (error + intensity "
-                                              "analysis over 1..--max-states)")
+  identify
+      ->add_option("--states", ia.states,
+                   "number of states N, or auto (error + intensity "
+                   "analysis over 1..--max-states)")
       ->capture_default_str();
   identify->add_option("--neighbors", ia.neighbors, "WKM local dataset size c (default 10)")
       ->check(CLI::PositiveNumber);
-  identify->add_option("--neighborhood", ia.neighborhood,
-                       "WKM local datasets: knn (nearest in regressor space) or time (window)")
+  identify
+      ->add_option("--neighborhood", ia.neighborhood,
+                   "WKM local datasets: knn (nearest in regressor space) or time (window)")
       ->check(CLI::IsMember({"knn", "time"}))
       ->capture_default_str();
-  identify->add_option("--window", ia.window,
-                       "intensity analysis window h in samples (0: auto n/140, 1: off)")
+  identify
+      ->add_option("--window", ia.window,
+                   "intensity analysis window h in samples (0: auto n/140, 1: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  identify->add_option("--restarts", ia.restarts,
-                       "random restarts (default kmeans 20, wkm 50, ssimp 10)")
+  identify
+      ->add_option("--restarts", ia.restarts,
+                   "random restarts (default kmeans 20, wkm 50, ssimp 10)")
       ->check(CLI::PositiveNumber);
   identify->add_option("--seed", ia.seed, "random seed (results are deterministic)")
       ->capture_default_str();
   identify->add_option("--topology", ia.topology, "SS-Imp topology")
       ->check(CLI::IsMember({"left-right", "ergodic"}))
       ->capture_default_str();
-  identify->add_option("--switching", ia.switching,
-                       "SS-Imp switching: viterbi, or min-error (3.53-3.55, stops at --epsilon)")
+  identify
+      ->add_option("--switching", ia.switching,
+                   "SS-Imp switching: viterbi, or min-error (3.53-3.55, stops at --epsilon)")
       ->check(CLI::IsMember({"viterbi", "min-error"}))
       ->capture_default_str();
   identify->add_option("--iterations", ia.iterations, "SS-Imp Baum-Welch iterations (max)")
@@ -295,8 +306,9 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
   identify->add_option("--time-column", ia.time_column, "time column [s]")->capture_default_str();
   identify->add_option("--position-column", ia.position_column, "position column [m]")
       ->capture_default_str();
-  identify->add_option("--derivative-window", ia.derivative_window,
-                       "half window w of the differentiator [samples]")
+  identify
+      ->add_option("--derivative-window", ia.derivative_window,
+                   "half window w of the differentiator [samples]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   identify->add_flag("--no-refine", ia.no_refine,
@@ -305,7 +317,8 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
   identify->add_option("--out", ia.out, "model JSON to write")->required();
 
   std::string model, velocity, sim_out, input, time_col = "t", vel_col = "xd", pos_col = "x";
-  CLI::App* simulate = app.add_subcommand("simulate", "run a model forward along a velocity profile");
+  CLI::App* simulate =
+      app.add_subcommand("simulate", "run a model forward along a velocity profile");
   simulate->add_option("--model", model, "model JSON")->required();
   simulate->add_option("--velocity", velocity, "CSV with t and xd (and optionally x)")->required();
   simulate->add_option("--out", sim_out, "CSV to write: t,x,xd,xdd,f,state")->required();
@@ -313,7 +326,8 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
   simulate->add_option("--velocity-column", vel_col)->capture_default_str();
   simulate->add_option("--position-column", pos_col)->capture_default_str();
 
-  CLI::App* report = app.add_subcommand("report", "print a model's states and its error on a trial");
+  CLI::App* report =
+      app.add_subcommand("report", "print a model's states and its error on a trial");
   report->add_option("--model", model, "model JSON")->required();
   report->add_option("--input", input, "trial CSV")->required();
   report->add_option("--time-column", time_col)->capture_default_str();

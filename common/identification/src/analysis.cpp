@@ -57,12 +57,10 @@ bool AllClustersFormRuns(const std::vector<int>& filtered, int s, int h, int min
     current = l;
     best_run[static_cast<std::size_t>(l)] = std::max(best_run[static_cast<std::size_t>(l)], run);
   }
-  return std::all_of(best_run.begin(), best_run.end(),
-                     [&](int r) { return r >= min_windows; });
+  return std::all_of(best_run.begin(), best_run.end(), [&](int r) { return r >= min_windows; });
 }
 
-int SelectNumberOfStates(const std::vector<StateCandidate>& c,
-                         const StateSelectionConfig& config) {
+int SelectNumberOfStates(const std::vector<StateCandidate>& c, const StateSelectionConfig& config) {
   HVT_DEMAND(!c.empty(), "no state candidates");
   int s_err = -1;
   for (std::size_t i = 0; i < c.size(); ++i) {

@@ -14,7 +14,8 @@ using core::InputError;
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -105,8 +106,8 @@ CsvTable ParseCsv(std::string_view text, const std::string& source) {
       continue;
     }
     const std::size_t row = table.rows() + 1;  // 1-based data row
-    const std::string where = source + ": row " + std::to_string(row) + " (line " +
-                              std::to_string(line_no) + ")";
+    const std::string where =
+        source + ": row " + std::to_string(row) + " (line " + std::to_string(line_no) + ")";
     if (cells.size() != table.header.size()) {
       throw InputError(where + ": has " + std::to_string(cells.size()) + " cells, the header has " +
                        std::to_string(table.header.size()));

@@ -11,14 +11,10 @@ std::map<std::string, MethodFn>& Registry() {
        [](const Regression& r, const IdentifyConfig& c, int s, const ProgressFn& p) {
          return IdentifyKMeans(r, c.regression, s, c.kmeans, p);
        }},
-      {"wkm",
-       [](const Regression& r, const IdentifyConfig& c, int s, const ProgressFn& p) {
-         return IdentifyWkm(r, c.regression, s, c.wkm, p);
-       }},
-      {"ssimp",
-       [](const Regression& r, const IdentifyConfig& c, int s, const ProgressFn& p) {
-         return IdentifySsImp(r, c.regression, s, c.ssimp, p);
-       }},
+      {"wkm", [](const Regression& r, const IdentifyConfig& c, int s,
+                 const ProgressFn& p) { return IdentifyWkm(r, c.regression, s, c.wkm, p); }},
+      {"ssimp", [](const Regression& r, const IdentifyConfig& c, int s,
+                   const ProgressFn& p) { return IdentifySsImp(r, c.regression, s, c.ssimp, p); }},
   };
   return methods;
 }
@@ -42,8 +38,8 @@ void RegisterMethod(const std::string& name, MethodFn fn) { Registry()[name] = s
 Model Identify(const Regression& reg, const IdentifyConfig& config, const ProgressFn& progress) {
   const auto it = Registry().find(config.method);
   if (it == Registry().end()) {
-    throw core::InputError("--method: unknown method '" + config.method + "' (accepted: " +
-                           Accepted() + ")");
+    throw core::InputError("--method: unknown method '" + config.method +
+                           "' (accepted: " + Accepted() + ")");
   }
   const int n = static_cast<int>(reg.rows());
   const int p = static_cast<int>(reg.cols());
@@ -54,8 +50,8 @@ Model Identify(const Regression& reg, const IdentifyConfig& config, const Progre
   if (config.states > 0) {
     if (n < p * config.states) {
       throw core::InputError(reg.source + ": " + std::to_string(n) + " samples are fewer than " +
-                             std::to_string(p) + " regressors x " +
-                             std::to_string(config.states) + " states");
+                             std::to_string(p) + " regressors x " + std::to_string(config.states) +
+                             " states");
     }
     return it->second(reg, config, config.states, progress);
   }
@@ -76,8 +72,8 @@ Model Identify(const Regression& reg, const IdentifyConfig& config, const Progre
     StateCandidate c;
     c.s = s;
     c.mean_abs_error = m.mean_abs_error;
-    c.forms_runs = AllClustersFormRuns(IntensityFilter(labels, s, h), s, h,
-                                       config.selection.min_run_windows);
+    c.forms_runs =
+        AllClustersFormRuns(IntensityFilter(labels, s, h), s, h, config.selection.min_run_windows);
     candidates.push_back(c);
     models.push_back(std::move(m));
   }
@@ -89,7 +85,8 @@ Model Identify(const Regression& reg, const IdentifyConfig& config, const Progre
   Model m = std::move(models[static_cast<std::size_t>(chosen - 1)]);
   Json table = Json::array();
   for (const auto& c : candidates) {
-    table.push_back({{"s", c.s}, {"mean_abs_error", c.mean_abs_error}, {"forms_runs", c.forms_runs}});
+    table.push_back(
+        {{"s", c.s}, {"mean_abs_error", c.mean_abs_error}, {"forms_runs", c.forms_runs}});
   }
   m.details["state_selection"] = table;
   m.details["epsilon_err"] = config.selection.epsilon_err;

@@ -39,8 +39,9 @@ Run OneStart(const RowMat& f, int s, int max_iter, internal::Rng rng) {
   for (int c = 1; c < s; ++c) {
     double total = 0.0;
     for (Eigen::Index j = 0; j < n; ++j) {
-      d2[static_cast<std::size_t>(j)] = std::min(
-          d2[static_cast<std::size_t>(j)], Dist2(f.row(j).data(), run.centres.row(c - 1).data(), d));
+      d2[static_cast<std::size_t>(j)] =
+          std::min(d2[static_cast<std::size_t>(j)],
+                   Dist2(f.row(j).data(), run.centres.row(c - 1).data(), d));
       total += d2[static_cast<std::size_t>(j)];
     }
     Eigen::Index pick = n - 1;

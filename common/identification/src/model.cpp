@@ -12,8 +12,8 @@ namespace {
 using core::InputError;
 constexpr const char* kFormat = "hvt.skill_model/1";
 
-double Coef(const std::vector<std::string>& names, const Eigen::VectorXd& theta,
-            const char* name, bool* present) {
+double Coef(const std::vector<std::string>& names, const Eigen::VectorXd& theta, const char* name,
+            bool* present) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == name) {
       *present = true;
@@ -89,8 +89,9 @@ std::vector<int> FromSegments(const std::vector<Segment>& segments, int n) {
     for (int k = s.start; k <= s.end; ++k) labels[static_cast<std::size_t>(k)] = s.state;
     next = s.end + 1;
   }
-  if (next != n) throw InputError("segments: cover " + std::to_string(next) + " of " +
-                                  std::to_string(n) + " samples");
+  if (next != n)
+    throw InputError("segments: cover " + std::to_string(next) + " of " + std::to_string(n) +
+                     " samples");
   return labels;
 }
 
@@ -224,7 +225,8 @@ Model AssembleModel(const Regression& reg, const std::string& method,
         std::move(states[static_cast<std::size_t>(i)]);
   }
   std::vector<int> fit(fit_labels.size()), seg(segment_labels.size());
-  for (std::size_t k = 0; k < fit.size(); ++k) fit[k] = perm[static_cast<std::size_t>(fit_labels[k])];
+  for (std::size_t k = 0; k < fit.size(); ++k)
+    fit[k] = perm[static_cast<std::size_t>(fit_labels[k])];
   for (std::size_t k = 0; k < seg.size(); ++k) {
     seg[k] = perm[static_cast<std::size_t>(segment_labels[k])];
   }
@@ -259,7 +261,8 @@ Model AssembleModel(const Regression& reg, const std::string& method,
     c.to_state = b.state;
     c.count = 1;
     c.force = 0.5 * (reg.y[k - 1] + reg.y[k]);
-    if (reg.velocity.size() == reg.rows()) c.velocity = 0.5 * (reg.velocity[k - 1] + reg.velocity[k]);
+    if (reg.velocity.size() == reg.rows())
+      c.velocity = 0.5 * (reg.velocity[k - 1] + reg.velocity[k]);
     if (m.has_position) {
       c.threshold = 0.5 * (reg.position[k - 1] + reg.position[k]);
       const double entry = reg.position[a.start];
@@ -390,10 +393,21 @@ std::string String(const Json& j, const char* key, const std::string& where) {
 
 Model FromJson(const Json& j, const std::string& source) {
   if (!j.is_object()) throw InputError(source + ": a model file must be a JSON object");
-  static const char* kKeys[] = {"format", "method", "output", "regressors", "states",
-                                "initial_state", "has_position", "initial_position",
-                                "transition_matrix", "initial_distribution", "segments",
-                                "mean_abs_error", "loglik", "derivative", "details"};
+  static const char* kKeys[] = {"format",
+                                "method",
+                                "output",
+                                "regressors",
+                                "states",
+                                "initial_state",
+                                "has_position",
+                                "initial_position",
+                                "transition_matrix",
+                                "initial_distribution",
+                                "segments",
+                                "mean_abs_error",
+                                "loglik",
+                                "derivative",
+                                "details"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(std::begin(kKeys), std::end(kKeys), it.key()) == std::end(kKeys)) {
       throw InputError(source + ": unknown field '" + it.key() + "'");
@@ -427,7 +441,8 @@ Model FromJson(const Json& j, const std::string& source) {
     if (!theta.is_object()) throw InputError(where + ": field 'theta' must be an object");
     st.theta.resize(static_cast<Eigen::Index>(m.regressors.size()));
     for (std::size_t r = 0; r < m.regressors.size(); ++r) {
-      st.theta[static_cast<Eigen::Index>(r)] = Number(theta, m.regressors[r].c_str(), where + ".theta");
+      st.theta[static_cast<Eigen::Index>(r)] =
+          Number(theta, m.regressors[r].c_str(), where + ".theta");
     }
     if (theta.size() != m.regressors.size()) {
       throw InputError(where + ": field 'theta' has keys that are not regressors");

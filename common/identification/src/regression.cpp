@@ -35,9 +35,9 @@ Regression BuildRegression(const CsvTable& table, const RegressionConfig& config
     throw InputError(src + ": no regressors given (accepted: xdd, xd, x, 1 or column names)");
   }
   if (static_cast<int>(config.regressors.size()) > kMaxRegressors) {
-    throw InputError(src + ": " + std::to_string(config.regressors.size()) +
-                     " regressors given (" + Join(config.regressors) + "), at most " +
-                     std::to_string(kMaxRegressors) + " are supported");
+    throw InputError(src + ": " + std::to_string(config.regressors.size()) + " regressors given (" +
+                     Join(config.regressors) + "), at most " + std::to_string(kMaxRegressors) +
+                     " are supported");
   }
   for (std::size_t i = 0; i < config.regressors.size(); ++i) {
     if (config.regressors[i].empty()) throw InputError(src + ": empty regressor name");
@@ -82,8 +82,7 @@ Regression BuildRegression(const CsvTable& table, const RegressionConfig& config
     }
     return from_x;
   };
-  const bool wants_velocity =
-      std::find(r.names.begin(), r.names.end(), kVelocity) != r.names.end();
+  const bool wants_velocity = std::find(r.names.begin(), r.names.end(), kVelocity) != r.names.end();
   if (r.velocity.size() == 0 && (wants_velocity || r.position.size() > 0) && r.t.size() >= 3 &&
       r.position.size() > 0) {
     r.velocity = derive_from_x(kVelocity).velocity;
@@ -173,8 +172,7 @@ LsSolution SolveNormalEquations(const NormalEquations& ne, double rcond) noexcep
 }
 
 Eigen::VectorXd SolveLeastSquares(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
-                                  const std::vector<std::string>& names,
-                                  const std::string& what) {
+                                  const std::vector<std::string>& names, const std::string& what) {
   const Eigen::Index p = X.cols();
   if (X.rows() < p) {
     throw SingularDataError(what + ": " + std::to_string(X.rows()) + " samples for " +

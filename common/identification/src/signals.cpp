@@ -18,8 +18,8 @@ void CheckStrictlyIncreasing(const Eigen::VectorXd& t, const std::string& source
     if (k > 0 && !(t[k] > t[k - 1])) {
       throw core::InputError(source + ": row " + std::to_string(k + 1) + ", column '" + column +
                              "': time " + std::to_string(t[k]) +
-                             " is not greater than the previous row's " +
-                             std::to_string(t[k - 1]) + " (time must be strictly increasing)");
+                             " is not greater than the previous row's " + std::to_string(t[k - 1]) +
+                             " (time must be strictly increasing)");
     }
   }
 }

@@ -25,18 +25,17 @@ SimulationResult Simulate(const Model& model, const SimulationInput& in) {
     r.position.resize(n);
     r.position[0] = model.initial_position;
     for (Eigen::Index k = 1; k < n; ++k) {
-      r.position[k] = r.position[k - 1] +
-                      0.5 * (in.velocity[k - 1] + in.velocity[k]) * (in.t[k] - in.t[k - 1]);
+      r.position[k] =
+          r.position[k - 1] + 0.5 * (in.velocity[k - 1] + in.velocity[k]) * (in.t[k] - in.t[k - 1]);
     }
   }
-  const bool needs_acc =
-      std::find(model.regressors.begin(), model.regressors.end(), kAcceleration) !=
-      model.regressors.end();
+  const bool needs_acc = std::find(model.regressors.begin(), model.regressors.end(),
+                                   kAcceleration) != model.regressors.end();
   if (in.acceleration.size() == n) {
     r.acceleration = in.acceleration;
   } else if (needs_acc && n >= 3) {
-    r.acceleration = DifferentiateLocalQuadratic(in.t, in.velocity, model.derivative,
-                                                 "simulate").velocity;
+    r.acceleration =
+        DifferentiateLocalQuadratic(in.t, in.velocity, model.derivative, "simulate").velocity;
   } else {
     r.acceleration = Eigen::VectorXd::Zero(n);
   }
@@ -92,8 +91,8 @@ SimulationInput SimulationInputFromCsv(const CsvTable& table, const Model& model
                                        const std::string& position_column) {
   auto vec = [&](const std::string& name) {
     const auto& v = table.Column(name);
-    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(),
-                                                             static_cast<Eigen::Index>(v.size())));
+    return Eigen::VectorXd(
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
   };
   SimulationInput in;
   in.t = vec(time_column);

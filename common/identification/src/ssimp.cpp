@@ -68,11 +68,17 @@ double SsImpWorkspace::ForwardBackward(const HmmParams& hp) noexcept {
       mx = std::max(mx, lb[i]);
     }
     offset_[k] = mx;
-    for (int i = 0; i < s; ++i) lb[i] = std::exp(lb[i] - mx);
+    for (int i = 0; i < s; ++i) {
+      const double z = lb[i] - mx;
+      lb[i] = z < -700.0 ? 0.0 : std::exp(z);  // e^-700 ≈ 1e-304: skip libm's slow underflow path
+    }
   }
   // Forward (3.37–3.41).
   const double* A = hp.transition.data();  // column-major: a_ij = A[i + j*s]
+  // log P = Σ offset_k − Σ log c_k (3.44). Every c_k ≥ 1 (the scaled α sums to 1 and each
+  // b̃ ≤ 1), so the c_k are multiplied in runs and their log taken once per run.
   double loglik = 0.0;
+  double c_run = 1.0;
   for (int k = 0; k < n; ++k) {
     double* al = alpha_.row(k).data();
     const double* b = emis_.row(k).data();
@@ -95,8 +101,18 @@ double SsImpWorkspace::ForwardBackward(const HmmParams& hp) noexcept {
     const double c = 1.0 / sum;
     scale_[k] = c;
     for (int j = 0; j < s; ++j) al[j] *= c;
-    loglik += offset_[k] - std::log(c);  // (3.44) plus the emission offset
+    loglik += offset_[k];
+    if (c > 1e100) {
+      loglik -= std::log(c);
+    } else {
+      if (c_run > 1e100) {
+        loglik -= std::log(c_run);
+        c_run = 1.0;
+      }
+      c_run *= c;  // stays below 1e200
+    }
   }
+  loglik -= std::log(c_run);
   // Backward with the same scale factors (3.42).
   for (int i = 0; i < s; ++i) beta_(n - 1, i) = scale_[n - 1];
   for (int k = n - 2; k >= 0; --k) {
@@ -202,7 +218,8 @@ std::vector<int> Viterbi(const Regression& reg, const HmmParams& hp) {
   };
   std::vector<double> phi(static_cast<std::size_t>(s)), next(static_cast<std::size_t>(s));
   std::vector<int> psi(static_cast<std::size_t>(n) * static_cast<std::size_t>(s), 0);
-  for (int i = 0; i < s; ++i) phi[static_cast<std::size_t>(i)] = safe_log(hp.initial[i]) + log_b(i, 0);  // (3.47)
+  for (int i = 0; i < s; ++i)
+    phi[static_cast<std::size_t>(i)] = safe_log(hp.initial[i]) + log_b(i, 0);  // (3.47)
   for (int k = 1; k < n; ++k) {
     for (int j = 0; j < s; ++j) {
       double best = ninf;
@@ -215,13 +232,14 @@ std::vector<int> Viterbi(const Regression& reg, const HmmParams& hp) {
         }
       }
       next[static_cast<std::size_t>(j)] = best + log_b(j, k);  // (3.49)
-      psi[static_cast<std::size_t>(k) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j)] = arg;  // (3.50)
+      psi[static_cast<std::size_t>(k) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j)] =
+          arg;  // (3.50)
     }
     phi.swap(next);
   }
   std::vector<int> path(static_cast<std::size_t>(n));
   path.back() = static_cast<int>(std::max_element(phi.begin(), phi.end()) - phi.begin());  // (3.51)
-  for (int k = n - 2; k >= 0; --k) {  // (3.52)
+  for (int k = n - 2; k >= 0; --k) {                                                       // (3.52)
     path[static_cast<std::size_t>(k)] =
         psi[static_cast<std::size_t>(k + 1) * static_cast<std::size_t>(s) +
             static_cast<std::size_t>(path[static_cast<std::size_t>(k + 1)])];
@@ -247,8 +265,7 @@ std::vector<int> MinimumErrorStates(const Regression& reg, const HmmParams& hp) 
 namespace {
 
 // Random initialisation: s random contiguous segments, θ_i and σ_i² by LS on each.
-HmmParams RandomInit(const Regression& reg, int s, Topology topo, double floor,
-                     internal::Rng rng) {
+HmmParams RandomInit(const Regression& reg, int s, Topology topo, double floor, internal::Rng rng) {
   const int n = static_cast<int>(reg.rows());
   const int p = static_cast<int>(reg.cols());
   std::vector<double> len(static_cast<std::size_t>(s));
@@ -306,7 +323,8 @@ SsImpFit FitSsImp(const Regression& reg, int s, const SsImpConfig& config,
                   const ProgressFn& progress) {
   const int n = static_cast<int>(reg.rows());
   const int p = static_cast<int>(reg.cols());
-  if (s < 1 || s > 16) throw core::InputError("ssimp: --states must be in 1..16, got " + std::to_string(s));
+  if (s < 1 || s > 16)
+    throw core::InputError("ssimp: --states must be in 1..16, got " + std::to_string(s));
   if (n < p * s) {
     throw core::InputError(reg.source + ": " + std::to_string(n) + " samples are fewer than " +
                            std::to_string(p) + " regressors x " + std::to_string(s) + " states");

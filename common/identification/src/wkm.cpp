@@ -100,13 +100,15 @@ class KdTree {
   static double BoxDist2(const Node& nd, const double* q) {
     double s = 0.0;
     for (int d = 0; d < kDims; ++d) {
-      const double e = q[d] < nd.lo[d] ? nd.lo[d] - q[d] : (q[d] > nd.hi[d] ? q[d] - nd.hi[d] : 0.0);
+      const double e =
+          q[d] < nd.lo[d] ? nd.lo[d] - q[d] : (q[d] > nd.hi[d] ? q[d] - nd.hi[d] : 0.0);
       s += e * e;
     }
     return s;
   }
 
-  void Visit(int id, const double* q, std::size_t k, std::vector<std::pair<double, int>>* heap) const {
+  void Visit(int id, const double* q, std::size_t k,
+             std::vector<std::pair<double, int>>* heap) const {
     const Node& nd = nodes_[static_cast<std::size_t>(id)];
     if (nd.left < 0) {
       for (int i = nd.begin; i < nd.end; ++i) {
@@ -180,7 +182,8 @@ struct MomentLayout {
   }
 };
 
-using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRegressors, kMaxRegressors>;
+using Mat =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRegressors, kMaxRegressors>;
 using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRegressors, 1>;
 
 struct LocalFailure {
@@ -228,9 +231,8 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
   const int c = config.neighbors;
   if (c < p + 1 || c > n) {
     throw core::InputError(reg.source + ": --neighbors " + std::to_string(c) + " must be in " +
-                           std::to_string(p + 1) + ".." + std::to_string(n) +
-                           " (more than the " + std::to_string(p) +
-                           " regressors, at most the number of samples)");
+                           std::to_string(p + 1) + ".." + std::to_string(n) + " (more than the " +
+                           std::to_string(p) + " regressors, at most the number of samples)");
   }
   const int c1 = reg.ConstantIndex();
   std::vector<int> nc;  // non-constant regressor columns
@@ -276,7 +278,8 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
       const double mean = col.mean();
       const double sd = std::sqrt((col.array() - mean).square().mean());
       const double inv = sd > 0.0 ? 1.0 / sd : 0.0;
-      for (int k = 0; k < n; ++k) pts[static_cast<std::size_t>(k * kDims + a)] = (col[k] - mean) * inv;
+      for (int k = 0; k < n; ++k)
+        pts[static_cast<std::size_t>(k * kDims + a)] = (col[k] - mean) * inv;
     }
     tree = std::make_unique<KdTree>(pts);
   } else {
@@ -611,7 +614,8 @@ WkmClustering ClusterLocalModels(const LocalModels& lm, int s, const WkmConfig& 
   out.restart_costs.resize(static_cast<std::size_t>(restarts));
   for (int r = 0; r < restarts; ++r) {
     out.restart_costs[static_cast<std::size_t>(r)] = runs[static_cast<std::size_t>(r)].cost;
-    if (runs[static_cast<std::size_t>(r)].cost < runs[static_cast<std::size_t>(out.best_restart)].cost) {
+    if (runs[static_cast<std::size_t>(r)].cost <
+        runs[static_cast<std::size_t>(out.best_restart)].cost) {
       out.best_restart = r;
     }
   }
@@ -624,8 +628,8 @@ WkmClustering ClusterLocalModels(const LocalModels& lm, int s, const WkmConfig& 
   return out;
 }
 
-Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s,
-                  const WkmConfig& config, const ProgressFn& progress) {
+Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, const WkmConfig& config,
+                  const ProgressFn& progress) {
   if (progress) progress("wkm local models", 0, 1);
   const LocalModels lm = BuildLocalModels(reg, config);
   if (progress) progress("wkm local models", 1, 1);
@@ -641,17 +645,17 @@ Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s,
     states = FitStates(reg, cl.labels, s);
   }
   Model m = AssembleModel(reg, "wkm", std::move(states), fit, seg, rc);
-  m.details = {{"cost", cl.cost},
-               {"restarts", config.restarts},
-               {"restarts_at_minimum", cl.restarts_at_minimum},
-               {"best_restart", cl.best_restart},
-               {"iterations", cl.iterations},
-               {"neighbors", config.neighbors},
-               {"neighborhood",
-                config.neighborhood == Neighborhood::kRegressorSpace ? "knn" : "time"},
-               {"intensity_window", h},
-               {"refine_boundaries", config.refine_boundaries},
-               {"seed", config.seed}};
+  m.details = {
+      {"cost", cl.cost},
+      {"restarts", config.restarts},
+      {"restarts_at_minimum", cl.restarts_at_minimum},
+      {"best_restart", cl.best_restart},
+      {"iterations", cl.iterations},
+      {"neighbors", config.neighbors},
+      {"neighborhood", config.neighborhood == Neighborhood::kRegressorSpace ? "knn" : "time"},
+      {"intensity_window", h},
+      {"refine_boundaries", config.refine_boundaries},
+      {"seed", config.seed}};
   return m;
 }
 

@@ -7,7 +7,7 @@
 namespace hvt::identification {
 namespace {
 
-TEST(Intensity, RowsSumToOneAndCountClusterShares) {  // (3.24)–(3.25)
+TEST(IdentIntensity, RowsSumToOneAndCountClusterShares) {  // (3.24)–(3.25)
   const std::vector<int> labels = {0, 0, 1, 0, 1, 1, 1, 2, 2};
   const Eigen::MatrixXd I = Intensities(labels, 3, 4);
   ASSERT_EQ(I.rows(), 3);
@@ -18,7 +18,7 @@ TEST(Intensity, RowsSumToOneAndCountClusterShares) {  // (3.24)–(3.25)
   for (Eigen::Index w = 0; w < I.rows(); ++w) EXPECT_DOUBLE_EQ(I.row(w).sum(), 1.0);
 }
 
-TEST(Intensity, FilterGivesEveryWindowItsMostIntenseCluster) {
+TEST(IdentIntensity, FilterGivesEveryWindowItsMostIntenseCluster) {
   const std::vector<int> labels = {0, 0, 1, 0, 1, 1, 0, 1, 2, 2, 2, 1};
   const std::vector<int> f = IntensityFilter(labels, 3, 4);
   const std::vector<int> expected = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2};
@@ -26,13 +26,13 @@ TEST(Intensity, FilterGivesEveryWindowItsMostIntenseCluster) {
   EXPECT_EQ(IntensityFilter(labels, 3, 1), labels);
 }
 
-TEST(Intensity, TiesKeepThePreviousWindowsCluster) {
+TEST(IdentIntensity, TiesKeepThePreviousWindowsCluster) {
   const std::vector<int> labels = {1, 1, 0, 1, 0, 0};
   const std::vector<int> f = IntensityFilter(labels, 2, 2);
   EXPECT_EQ(f, (std::vector<int>{1, 1, 1, 1, 0, 0}));
 }
 
-TEST(Intensity, RunsRequireEveryClusterToWinConsecutiveWindows) {
+TEST(IdentIntensity, RunsRequireEveryClusterToWinConsecutiveWindows) {
   const std::vector<int> runs = {0, 0, 0, 0, 1, 1, 1, 1};
   EXPECT_TRUE(AllClustersFormRuns(runs, 2, 2, 2));
   const std::vector<int> scattered = {0, 0, 1, 1, 0, 0, 1, 1};
@@ -40,7 +40,7 @@ TEST(Intensity, RunsRequireEveryClusterToWinConsecutiveWindows) {
   EXPECT_FALSE(AllClustersFormRuns(runs, 3, 2, 2));  // cluster 2 never appears
 }
 
-TEST(StateSelection, StopsWhereTheErrorNoLongerFallsAndPrefersRuns) {  // (3.22)–(3.23)
+TEST(IdentStateSelection, StopsWhereTheErrorNoLongerFallsAndPrefersRuns) {  // (3.22)–(3.23)
   StateSelectionConfig c;
   c.epsilon_err = 3.5;
   std::vector<StateCandidate> cands = {
@@ -52,7 +52,7 @@ TEST(StateSelection, StopsWhereTheErrorNoLongerFallsAndPrefersRuns) {  // (3.22)
   EXPECT_EQ(SelectNumberOfStates(cands, c), 5);
 }
 
-TEST(StateSelection, AutoFindsThreeModesInTheArxExample) {
+TEST(IdentStateSelection, AutoFindsThreeModesInTheArxExample) {
   const Regression r = testing::ArxRegression(testing::MakeArx(13));
   IdentifyConfig ic;
   ic.method = "wkm";
@@ -67,7 +67,7 @@ TEST(StateSelection, AutoFindsThreeModesInTheArxExample) {
   EXPECT_GE(m.details["state_selection"].size(), 3u);
 }
 
-TEST(AutoWindow, MirrorsTheThesis140Windows) {
+TEST(IdentAutoWindow, MirrorsTheThesis140Windows) {
   EXPECT_EQ(AutoIntensityWindow(14000), 100);
   EXPECT_EQ(AutoIntensityWindow(50), 1);
 }

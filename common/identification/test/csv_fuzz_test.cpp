@@ -31,8 +31,9 @@ int Feed(const std::string& s) {
 }
 
 std::string Mutate(std::string s, std::mt19937_64& rng) {
-  static const char* kTokens[] = {",", "\n", "\r\n", "nan", "inf", "-", "+", "e", "1e308",
-                                  "1e-320", "0", ".", " ", "\"", "xd", "t", "f", "xdd", "\0"};
+  static const char* kTokens[] = {",",  "\n",    "\r\n",   "nan", "inf", "-", "+",
+                                  "e",  "1e308", "1e-320", "0",   ".",   " ", "\"",
+                                  "xd", "t",     "f",      "xdd", "\0"};
   const int edits = 1 + static_cast<int>(rng() % 4);
   for (int e = 0; e < edits; ++e) {
     const std::size_t pos = s.empty() ? 0 : rng() % (s.size() + 1);
@@ -61,7 +62,7 @@ std::string Mutate(std::string s, std::mt19937_64& rng) {
   return s;
 }
 
-TEST(CsvFuzz, CorpusIsHandled) {
+TEST(IdentCsvFuzz, CorpusIsHandled) {
   const auto corpus = Corpus();
   ASSERT_GE(corpus.size(), 5u);
   int accepted = 0;
@@ -69,7 +70,7 @@ TEST(CsvFuzz, CorpusIsHandled) {
   EXPECT_GE(accepted, 2) << "some seeds must be valid trials";
 }
 
-TEST(CsvFuzz, RandomMutationsNeverCrash) {
+TEST(IdentCsvFuzz, RandomMutationsNeverCrash) {
   const auto corpus = Corpus();
   std::mt19937_64 rng(20070101);
   int accepted = 0;
@@ -82,7 +83,7 @@ TEST(CsvFuzz, RandomMutationsNeverCrash) {
   EXPECT_GT(accepted, 0);
 }
 
-TEST(CsvFuzz, EdgeInputsAreRejectedCleanly) {
+TEST(IdentCsvFuzz, EdgeInputsAreRejectedCleanly) {
   EXPECT_EQ(Feed(""), 1);
   EXPECT_EQ(Feed(std::string(1, '\0')), 1);
   EXPECT_EQ(Feed("t,x,f\n"), 1);

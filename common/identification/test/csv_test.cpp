@@ -19,7 +19,7 @@ std::string ErrorOf(const std::string& text) {
   return "";
 }
 
-TEST(Csv, ParsesHeaderAndNumbersWithSpacesAndCrlf) {
+TEST(IdentCsv, ParsesHeaderAndNumbersWithSpacesAndCrlf) {
   const CsvTable t = ParseCsv("t, x ,f\r\n0,1e-3,+2\r\n0.001,-2.5,3\r\n\r\n", "a.csv");
   ASSERT_EQ(t.header.size(), 3u);
   EXPECT_EQ(t.header[1], "x");
@@ -29,21 +29,21 @@ TEST(Csv, ParsesHeaderAndNumbersWithSpacesAndCrlf) {
   EXPECT_DOUBLE_EQ(t.Column("x")[1], -2.5);
 }
 
-TEST(Csv, RejectsNonNumericCellNamingRowAndColumn) {
+TEST(IdentCsv, RejectsNonNumericCellNamingRowAndColumn) {
   const std::string e = ErrorOf("t,x,f\n0,1,2\n1,abc,3\n");
   EXPECT_NE(e.find("trial.csv: row 2 (line 3), column 'x': 'abc' is not a number"),
             std::string::npos)
       << e;
 }
 
-TEST(Csv, RejectsNanAndInf) {
+TEST(IdentCsv, RejectsNanAndInf) {
   EXPECT_NE(ErrorOf("t,x\n0,nan\n").find("row 1 (line 2), column 'x': 'nan' is not finite"),
             std::string::npos);
   EXPECT_NE(ErrorOf("t,x\n0,1\n1,-inf\n").find("row 2"), std::string::npos);
   EXPECT_NE(ErrorOf("t,x\n0,1e999\n").find("out of the range"), std::string::npos);
 }
 
-TEST(Csv, RejectsRaggedRowsEmptyCellsAndBadSigns) {
+TEST(IdentCsv, RejectsRaggedRowsEmptyCellsAndBadSigns) {
   EXPECT_NE(ErrorOf("t,x\n0,1\n1\n").find("row 2 (line 3): has 1 cells, the header has 2"),
             std::string::npos);
   EXPECT_NE(ErrorOf("t,x\n0,\n").find("empty cell"), std::string::npos);
@@ -51,7 +51,7 @@ TEST(Csv, RejectsRaggedRowsEmptyCellsAndBadSigns) {
   EXPECT_NE(ErrorOf("t,x\n0,\"1\"\n").find("not a number"), std::string::npos);
 }
 
-TEST(Csv, RejectsEmptyFileMissingDataAndBadHeader) {
+TEST(IdentCsv, RejectsEmptyFileMissingDataAndBadHeader) {
   EXPECT_NE(ErrorOf("").find("empty file"), std::string::npos);
   EXPECT_NE(ErrorOf("t,x\n").find("no data rows"), std::string::npos);
   EXPECT_NE(ErrorOf("t,,x\n1,2,3\n").find("column 2 has an empty name"), std::string::npos);
@@ -59,7 +59,7 @@ TEST(Csv, RejectsEmptyFileMissingDataAndBadHeader) {
   EXPECT_NE(ErrorOf("t,x\n0,1\n\n1,2\n").find("empty line inside the data"), std::string::npos);
 }
 
-TEST(Csv, MissingColumnNamesTheFileAndTheColumnsPresent) {
+TEST(IdentCsv, MissingColumnNamesTheFileAndTheColumnsPresent) {
   const CsvTable t = ParseCsv("t,x\n0,1\n", "b.csv");
   try {
     t.Column("f");
@@ -69,11 +69,11 @@ TEST(Csv, MissingColumnNamesTheFileAndTheColumnsPresent) {
   }
 }
 
-TEST(Csv, ReadFileReportsUnreadableFile) {
+TEST(IdentCsv, ReadFileReportsUnreadableFile) {
   EXPECT_THROW(ReadCsvFile("/nonexistent/dir/trial.csv"), core::InputError);
 }
 
-TEST(Csv, WriteThenReadRoundTripsExactly) {
+TEST(IdentCsv, WriteThenReadRoundTripsExactly) {
   CsvTable t;
   t.header = {"t", "f"};
   t.columns = {{0.0, 0.1, 1.0 / 3.0}, {1e-300, -2.5, 123456.789}};

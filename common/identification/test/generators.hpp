@@ -14,8 +14,8 @@ namespace hvt::identification::testing {
 
 /// (3.56)–(3.58): n = 50, x uniform in [−4, 4], sorted; mode labels 0, 1, 2.
 struct ArxData {
-  CsvTable table;           // columns t (= sample index), x, f
-  std::vector<int> mode;    // true mode per sample
+  CsvTable table;         // columns t (= sample index), x, f
+  std::vector<int> mode;  // true mode per sample
 };
 
 inline ArxData MakeArx(unsigned seed, int n = 50, double sigma = 0.5) {
@@ -69,7 +69,7 @@ inline Button Button2() { return {1000.0, 100.0, 500.0, 50.0}; }
 /// constant speed (a human's constant speed: ±15 % slow modulation at 0.6–1 Hz), sampled at
 /// 1 kHz, with sensor noise on position (σ_x) and force (σ_f).
 struct Trial {
-  CsvTable table;                // t, x, f (measured)
+  CsvTable table;  // t, x, f (measured)
   Eigen::VectorXd x_true, v_true, f_true;
   double duration_s = 0.0;
 };

@@ -37,7 +37,7 @@ int BorderMisassignments(const Model& m, const testing::ArxData& d) {
   return wrong;
 }
 
-TEST(KMeans, MisassignsPointsNearTheRegionBordersLikeTable31) {
+TEST(IdentKMeans, MisassignsPointsNearTheRegionBordersLikeTable31) {
   int seeds_with_errors = 0, kmeans_total = 0, wkm_total = 0;
   for (int seed = 1; seed <= testing::kArxSeeds; ++seed) {
     const testing::ArxData d = testing::MakeArx(static_cast<unsigned>(seed));
@@ -51,7 +51,7 @@ TEST(KMeans, MisassignsPointsNearTheRegionBordersLikeTable31) {
   EXPECT_GT(kmeans_total, 3 * wkm_total);
 }
 
-TEST(KMeans, SecondModeIsWrongAsInTable31) {
+TEST(IdentKMeans, SecondModeIsWrongAsInTable31) {
   const auto med = testing::MedianOverSeeds(KMeansModel);
   EXPECT_GT(std::abs(med.value[1][0] - kArxTruth[1][0]), 1.0) << "slope of mode 2";
   // The outer modes are still roughly right (Table 3.1: 4.90x+1.77, 1.01x+6.96).
@@ -59,7 +59,7 @@ TEST(KMeans, SecondModeIsWrongAsInTable31) {
   EXPECT_NEAR(med.value[2][1], kArxTruth[2][1], 0.5);
 }
 
-TEST(KMeans, ClustersSeparatedBlobsExactlyAndCountsMinimumRestarts) {
+TEST(IdentKMeans, ClustersSeparatedBlobsExactlyAndCountsMinimumRestarts) {
   Eigen::MatrixXd f(30, 2);
   for (int k = 0; k < 30; ++k) {
     f(k, 0) = (k / 10) * 10.0 + 0.01 * (k % 10);
@@ -68,7 +68,9 @@ TEST(KMeans, ClustersSeparatedBlobsExactlyAndCountsMinimumRestarts) {
   KMeansConfig c;
   c.restarts = 8;
   const KMeansResult r = KMeans(f, 3, c);
-  for (int k = 0; k < 30; ++k) EXPECT_EQ(r.labels[static_cast<std::size_t>(k)], r.labels[static_cast<std::size_t>(k / 10 * 10)]);
+  for (int k = 0; k < 30; ++k)
+    EXPECT_EQ(r.labels[static_cast<std::size_t>(k)],
+              r.labels[static_cast<std::size_t>(k / 10 * 10)]);
   EXPECT_NE(r.labels[0], r.labels[10]);
   EXPECT_NE(r.labels[10], r.labels[20]);
   EXPECT_GE(r.restarts_at_minimum, 1);

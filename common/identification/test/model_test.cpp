@@ -12,25 +12,26 @@ namespace {
 
 StateModel State(std::initializer_list<double> theta) {
   StateModel s;
-  s.theta = Eigen::Map<const Eigen::VectorXd>(theta.begin(), static_cast<Eigen::Index>(theta.size()));
+  s.theta =
+      Eigen::Map<const Eigen::VectorXd>(theta.begin(), static_cast<Eigen::Index>(theta.size()));
   return s;
 }
 
-TEST(Stability, PositiveMassDampingStiffnessIsStableAndPassive) {  // (3.63)–(3.65)
+TEST(IdentStability, PositiveMassDampingStiffnessIsStableAndPassive) {  // (3.63)–(3.65)
   StateModel s = State({0.5, 108.1, 72.1, 26.1});
   JudgeStability({"xdd", "xd", "x", "1"}, &s);
   EXPECT_TRUE(s.stable);
   EXPECT_TRUE(s.passive);
 }
 
-TEST(Stability, NegativeDampingIsNeitherStableNorPassive) {  // Table 3.4 model 1
+TEST(IdentStability, NegativeDampingIsNeitherStableNorPassive) {  // Table 3.4 model 1
   StateModel s = State({1.9, -259.9, 449.1, -33.5});
   JudgeStability({"xdd", "xd", "x", "1"}, &s);
   EXPECT_FALSE(s.stable);
   EXPECT_FALSE(s.passive);
 }
 
-TEST(Stability, FreeSpaceStateWithoutMassIsJudgedOnDampingAndStiffness) {  // Table 3.6 model 1
+TEST(IdentStability, FreeSpaceStateWithoutMassIsJudgedOnDampingAndStiffness) {  // Table 3.6 model 1
   StateModel s = State({22.0, -32.0, 0.0});
   JudgeStability({"xd", "x", "1"}, &s);
   EXPECT_FALSE(s.stable);
@@ -42,7 +43,7 @@ TEST(Stability, FreeSpaceStateWithoutMassIsJudgedOnDampingAndStiffness) {  // Ta
   EXPECT_NE(layer.note.find("stable"), std::string::npos);
 }
 
-TEST(Segments, RunLengthsRoundTrip) {
+TEST(IdentSegments, RunLengthsRoundTrip) {
   const std::vector<int> labels = {0, 0, 1, 1, 1, 2, 0};
   const auto segs = ToSegments(labels);
   ASSERT_EQ(segs.size(), 4u);
@@ -60,7 +61,7 @@ Model ArxModel() {
   return IdentifySsImp(r, rc, 3, c);
 }
 
-TEST(ModelJson, RoundTripsEveryField) {
+TEST(IdentModelJson, RoundTripsEveryField) {
   const Model m = ArxModel();
   const Json j = ToJson(m);
   EXPECT_EQ(j["states"][0]["theta"].size(), 2u);
@@ -83,7 +84,7 @@ std::string LoadError(const Json& j) {
   return "";
 }
 
-TEST(ModelJson, RejectsUnknownMissingAndInconsistentFields) {
+TEST(IdentModelJson, RejectsUnknownMissingAndInconsistentFields) {
   const Json good = ToJson(ArxModel());
   Json j = good;
   j["colour"] = "red";
@@ -102,7 +103,7 @@ TEST(ModelJson, RejectsUnknownMissingAndInconsistentFields) {
   EXPECT_NE(LoadError(j).find("field 'format'"), std::string::npos);
 }
 
-TEST(ModelJson, LoadReportsNonJsonFile) {
+TEST(IdentModelJson, LoadReportsNonJsonFile) {
   const std::string path = ::testing::TempDir() + "/ident_bad.json";
   std::ofstream(path) << "{ not json";
   EXPECT_THROW(LoadModel(path), core::InputError);

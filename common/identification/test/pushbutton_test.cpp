@@ -48,17 +48,17 @@ void ExpectButton1Recovered(const Model& m) {
   EXPECT_LT(m.mean_abs_error, 2.0 * kSigmaF);
 }
 
-class PushButton : public ::testing::TestWithParam<unsigned> {};
+class IdentPushButton : public ::testing::TestWithParam<unsigned> {};
 
-TEST_P(PushButton, WkmRecoversLayerStiffnessAndSwitchPositions) {
+TEST_P(IdentPushButton, WkmRecoversLayerStiffnessAndSwitchPositions) {
   ExpectButton1Recovered(IdentifyButton1("wkm", GetParam()));
 }
 
-TEST_P(PushButton, SsImpRecoversLayerStiffnessAndSwitchPositions) {
+TEST_P(IdentPushButton, SsImpRecoversLayerStiffnessAndSwitchPositions) {
   ExpectButton1Recovered(IdentifyButton1("ssimp", GetParam()));
 }
 
-TEST_P(PushButton, Button1ModelPredictsButton2ForceWithinTheNoise) {
+TEST_P(IdentPushButton, Button1ModelPredictsButton2ForceWithinTheNoise) {
   // Identify on button 1, save and reload the model file, reuse its layers in button 2's order
   // and run it forward along a button-2 expert trajectory.
   const Model m1 = IdentifyButton1("wkm", GetParam());
@@ -78,7 +78,7 @@ TEST_P(PushButton, Button1ModelPredictsButton2ForceWithinTheNoise) {
   EXPECT_LT(std::abs(bias), 0.1);
 }
 
-TEST_P(PushButton, ModelPredictsAnotherButton1TrialAlongItsVelocityProfile) {
+TEST_P(IdentPushButton, ModelPredictsAnotherButton1TrialAlongItsVelocityProfile) {
   // Velocity only: the model integrates its own position from its initial position.
   const Model m = IdentifyButton1("wkm", GetParam());
   const testing::Trial trial = testing::MakeButtonTrial(testing::Button1(), GetParam() + 200);
@@ -91,7 +91,7 @@ TEST_P(PushButton, ModelPredictsAnotherButton1TrialAlongItsVelocityProfile) {
   EXPECT_LT(std::sqrt(e.squaredNorm() / static_cast<double>(e.size())), 1.5 * kSigmaF);
 }
 
-INSTANTIATE_TEST_SUITE_P(ExpertTrials, PushButton, ::testing::Values(1u, 2u, 3u));
+INSTANTIATE_TEST_SUITE_P(ExpertTrials, IdentPushButton, ::testing::Values(1u, 2u, 3u));
 
 }  // namespace
 }  // namespace hvt::identification

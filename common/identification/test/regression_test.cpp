@@ -26,7 +26,7 @@ CsvTable Table(int n, bool with_xd) {
   return t;
 }
 
-TEST(Regression, DerivesMissingVelocityAndAccelerationFromPosition) {
+TEST(IdentRegression, DerivesMissingVelocityAndAccelerationFromPosition) {
   RegressionConfig rc;
   rc.regressors = {"xdd", "xd", "x", "1"};
   const Regression r = BuildRegression(Table(2000, false), rc);
@@ -43,7 +43,7 @@ TEST(Regression, DerivesMissingVelocityAndAccelerationFromPosition) {
   }
 }
 
-TEST(Regression, UsesRecordedColumnsWhenPresent) {
+TEST(IdentRegression, UsesRecordedColumnsWhenPresent) {
   RegressionConfig rc;
   rc.regressors = {"xd", "x", "1"};
   const Regression r = BuildRegression(Table(50, true), rc);
@@ -51,7 +51,7 @@ TEST(Regression, UsesRecordedColumnsWhenPresent) {
   EXPECT_DOUBLE_EQ(r.X(7, 0), 0.03 * std::cos(3.0 * 7e-3));
 }
 
-TEST(Regression, LeastSquaresRecoversImpedanceExactly) {
+TEST(IdentRegression, LeastSquaresRecoversImpedanceExactly) {
   RegressionConfig rc;
   rc.regressors = {"xd", "x", "1"};
   const Regression r = BuildRegression(Table(500, true), rc);
@@ -70,7 +70,7 @@ TEST(Regression, LeastSquaresRecoversImpedanceExactly) {
   EXPECT_NEAR(s.sse, 0.0, 1e-6);
 }
 
-TEST(Regression, SingularDataNamesTheCollinearRegressor) {
+TEST(IdentRegression, SingularDataNamesTheCollinearRegressor) {
   Eigen::MatrixXd X(10, 2);
   X.col(0).setConstant(3.0);  // 'x' constant: collinear with '1'
   X.col(1).setOnes();
@@ -90,7 +90,7 @@ TEST(Regression, SingularDataNamesTheCollinearRegressor) {
   EXPECT_FALSE(SolveNormalEquations(ne).ok);
 }
 
-TEST(Regression, ReportsMissingColumnsAndBadRegressorLists) {
+TEST(IdentRegression, ReportsMissingColumnsAndBadRegressorLists) {
   RegressionConfig rc;
   rc.regressors = {"x", "1"};
   rc.output_column = "force";
@@ -121,7 +121,7 @@ TEST(Regression, ReportsMissingColumnsAndBadRegressorLists) {
   }
 }
 
-TEST(Regression, RejectsNonIncreasingTimeNamingRowAndColumn) {
+TEST(IdentRegression, RejectsNonIncreasingTimeNamingRowAndColumn) {
   CsvTable t = Table(10, false);
   t.columns[0][5] = t.columns[0][4];
   RegressionConfig rc;

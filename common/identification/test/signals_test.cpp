@@ -10,7 +10,7 @@
 namespace hvt::identification {
 namespace {
 
-TEST(Derivatives, ExactForAQuadraticOnNonUniformTime) {
+TEST(IdentDerivatives, ExactForAQuadraticOnNonUniformTime) {
   const int n = 200;
   Eigen::VectorXd t(n), x(n);
   std::mt19937 rng(3);
@@ -25,7 +25,7 @@ TEST(Derivatives, ExactForAQuadraticOnNonUniformTime) {
   }
 }
 
-TEST(Derivatives, LowPassReducesNoiseAsDocumented) {
+TEST(IdentDerivatives, LowPassReducesNoiseAsDocumented) {
   const int n = 4000;
   const double T = 1e-3, sigma = 1e-5;
   const int w = 20;
@@ -46,7 +46,7 @@ TEST(Derivatives, LowPassReducesNoiseAsDocumented) {
   EXPECT_LT(sd, 2.0 * linear);
 }
 
-TEST(Derivatives, RejectsNonIncreasingTimeNamingTheRow) {
+TEST(IdentDerivatives, RejectsNonIncreasingTimeNamingTheRow) {
   Eigen::VectorXd t(4), x = Eigen::VectorXd::Zero(4);
   t << 0.0, 1.0, 1.0, 2.0;
   try {
@@ -58,7 +58,7 @@ TEST(Derivatives, RejectsNonIncreasingTimeNamingTheRow) {
   }
 }
 
-TEST(Derivatives, RejectsTooFewSamplesAndBadWindow) {
+TEST(IdentDerivatives, RejectsTooFewSamplesAndBadWindow) {
   Eigen::VectorXd t(2), x(2);
   t << 0, 1;
   x << 0, 1;

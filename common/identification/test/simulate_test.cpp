@@ -34,32 +34,32 @@ SimulationInput ConstantSpeed(double v, double T) {
   return in;
 }
 
-TEST(Simulate, IntegratesPositionAndSwitchesAtThresholds) {
+TEST(IdentSimulate, IntegratesPositionAndSwitchesAtThresholds) {
   const SimulationResult r = Simulate(TwoLayerModel(), ConstantSpeed(0.02, 5.0));
   EXPECT_NEAR(r.position[r.position.size() - 1], 0.1, 1e-9);
   for (Eigen::Index k = 0; k < r.position.size(); ++k) {
     const double x = r.position[k];
     const int expected = x >= 0.07 ? 2 : (x >= 0.04 ? 1 : 0);
     ASSERT_EQ(r.state[static_cast<std::size_t>(k)], expected) << "x = " << x;
-    const double f = expected == 0 ? 0.0
+    const double f = expected == 0   ? 0.0
                      : expected == 1 ? 500 * x - 20 + 50 * 0.02
                                      : 1000 * x - 55 + 100 * 0.02;
     EXPECT_NEAR(r.force[k], f, 1e-9);
   }
 }
 
-TEST(Simulate, ReorderedLayersKeepTheSpringForceContinuous) {  // button 2: layers reversed
+TEST(IdentSimulate, ReorderedLayersKeepTheSpringForceContinuous) {  // button 2: layers reversed
   const Model m = ReorderStates(TwoLayerModel(), {0, 2, 1});
   EXPECT_NEAR(m.states[1].theta[1], 1000.0, 1e-12);
   EXPECT_NEAR(m.states[1].theta[2], -40.0, 1e-9);  // 1000(x − 0.04)
   EXPECT_NEAR(m.states[2].theta[1], 500.0, 1e-12);
-  EXPECT_NEAR(m.states[2].theta[2], -5.0, 1e-9);   // 30 + 500(x − 0.07)
+  EXPECT_NEAR(m.states[2].theta[2], -5.0, 1e-9);  // 30 + 500(x − 0.07)
   const SimulationResult r = Simulate(m, ConstantSpeed(0.02, 5.0));
   const Eigen::Index end = r.force.size() - 1;
   EXPECT_NEAR(r.force[end], 30.0 + 500 * 0.03 + 50 * 0.02, 1e-6);
 }
 
-TEST(Simulate, RejectsMissingRegressorsAndBadTime) {
+TEST(IdentSimulate, RejectsMissingRegressorsAndBadTime) {
   Model m = TwoLayerModel();
   m.regressors = {"xd", "temperature", "1"};
   EXPECT_THROW(Simulate(m, ConstantSpeed(0.02, 1.0)), core::InputError);
@@ -69,7 +69,7 @@ TEST(Simulate, RejectsMissingRegressorsAndBadTime) {
   EXPECT_THROW(ReorderStates(TwoLayerModel(), {0, 0, 1}), core::InputError);
 }
 
-TEST(Simulate, DerivesAccelerationForMassModels) {
+TEST(IdentSimulate, DerivesAccelerationForMassModels) {
   Model m;
   m.regressors = {"xdd", "1"};
   m.states.resize(1);

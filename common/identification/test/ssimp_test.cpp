@@ -19,7 +19,7 @@ Model SsArx(const Regression& r, Topology topo = Topology::kLeftRight) {
   return IdentifySsImp(r, rc, 3, c);
 }
 
-TEST(SsImp, RecoversSwitchingArxModesOverSeeds) {  // Table 3.3 (SS-ARX)
+TEST(IdentSsImp, RecoversSwitchingArxModesOverSeeds) {  // Table 3.3 (SS-ARX)
   const auto med = testing::MedianOverSeeds([](const Regression& r) { return SsArx(r); });
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(med.value[i][0], kArxTruth[i][0], 0.25) << "slope of mode " << i + 1;
@@ -60,7 +60,7 @@ double LogEmission(const Tiny& t, int i, int k) {
   return -0.5 * std::log(2 * M_PI * t.hp.sigma2[i]) - 0.5 * e * e / t.hp.sigma2[i];
 }
 
-TEST(SsImp, ScaledForwardBackwardMatchesBruteForceLikelihood) {
+TEST(IdentSsImp, ScaledForwardBackwardMatchesBruteForceLikelihood) {
   const Tiny t = MakeTiny();
   const int n = static_cast<int>(t.reg.rows());
   double total = 0.0;
@@ -68,8 +68,8 @@ TEST(SsImp, ScaledForwardBackwardMatchesBruteForceLikelihood) {
     double lp = 0.0;
     for (int k = 0; k < n; ++k) {
       const int s = (path >> k) & 1;
-      lp += k == 0 ? std::log(t.hp.initial[s])
-                   : std::log(t.hp.transition((path >> (k - 1)) & 1, s));
+      lp +=
+          k == 0 ? std::log(t.hp.initial[s]) : std::log(t.hp.transition((path >> (k - 1)) & 1, s));
       lp += LogEmission(t, s, k);
     }
     total += std::exp(lp);
@@ -79,7 +79,7 @@ TEST(SsImp, ScaledForwardBackwardMatchesBruteForceLikelihood) {
   for (int k = 0; k < n; ++k) EXPECT_NEAR(ws.gamma().row(k).sum(), 1.0, 1e-12);
 }
 
-TEST(SsImp, LogViterbiMatchesBruteForceBestPath) {
+TEST(IdentSsImp, LogViterbiMatchesBruteForceBestPath) {
   const Tiny t = MakeTiny();
   const int n = static_cast<int>(t.reg.rows());
   double best = -1e300;
@@ -88,8 +88,8 @@ TEST(SsImp, LogViterbiMatchesBruteForceBestPath) {
     double lp = 0.0;
     for (int k = 0; k < n; ++k) {
       const int s = (path >> k) & 1;
-      lp += k == 0 ? std::log(t.hp.initial[s])
-                   : std::log(t.hp.transition((path >> (k - 1)) & 1, s));
+      lp +=
+          k == 0 ? std::log(t.hp.initial[s]) : std::log(t.hp.transition((path >> (k - 1)) & 1, s));
       lp += LogEmission(t, s, k);
     }
     if (lp > best) {
@@ -101,7 +101,7 @@ TEST(SsImp, LogViterbiMatchesBruteForceBestPath) {
   for (int k = 0; k < n; ++k) EXPECT_EQ(v[static_cast<std::size_t>(k)], (best_path >> k) & 1);
 }
 
-TEST(SsImp, BaumWelchNeverLowersTheLikelihood) {
+TEST(IdentSsImp, BaumWelchNeverLowersTheLikelihood) {
   const Regression r = testing::ArxRegression(testing::MakeArx(2));
   SsImpConfig c;
   c.restarts = 1;
@@ -116,7 +116,7 @@ TEST(SsImp, BaumWelchNeverLowersTheLikelihood) {
   }
 }
 
-TEST(SsImp, LeftRightTopologyKeepsItsStructuralZeros) {
+TEST(IdentSsImp, LeftRightTopologyKeepsItsStructuralZeros) {
   const Regression r = testing::ArxRegression(testing::MakeArx(6));
   SsImpConfig c;
   const SsImpFit f = FitSsImp(r, 3, c);
@@ -131,7 +131,7 @@ TEST(SsImp, LeftRightTopologyKeepsItsStructuralZeros) {
   EXPECT_NEAR(f.params.initial[0], 1.0, 1e-12);
 }
 
-TEST(SsImp, ErgodicTopologyFitsAndReportsTheMatrix) {
+TEST(IdentSsImp, ErgodicTopologyFitsAndReportsTheMatrix) {
   const Regression r = testing::ArxRegression(testing::MakeArx(7));
   const Model m = SsArx(r, Topology::kErgodic);
   ASSERT_EQ(m.transition.rows(), 3);
@@ -141,7 +141,7 @@ TEST(SsImp, ErgodicTopologyFitsAndReportsTheMatrix) {
   EXPECT_LT(m.mean_abs_error, 1.0);
 }
 
-TEST(SsImp, MinimumModelErrorSwitchingMeetsEpsilon) {  // (3.53)–(3.55)
+TEST(IdentSsImp, MinimumModelErrorSwitchingMeetsEpsilon) {  // (3.53)–(3.55)
   const Regression r = testing::ArxRegression(testing::MakeArx(8));
   RegressionConfig rc;
   rc.regressors = {"x", "1"};
@@ -160,7 +160,7 @@ TEST(SsImp, MinimumModelErrorSwitchingMeetsEpsilon) {  // (3.53)–(3.55)
   }
 }
 
-TEST(SsImp, RejectsTooFewSamplesForTheStates) {
+TEST(IdentSsImp, RejectsTooFewSamplesForTheStates) {
   const Regression r = testing::ArxRegression(testing::MakeArx(9, 5));
   SsImpConfig c;
   try {

@@ -23,7 +23,7 @@ Model Wkm(const Regression& r, bool refine = true) {
   return IdentifyWkm(r, rc, 3, c);
 }
 
-TEST(Wkm, RecoversSwitchingArxModesOverSeeds) {  // Table 3.2
+TEST(IdentWkm, RecoversSwitchingArxModesOverSeeds) {  // Table 3.2
   const auto med = testing::MedianOverSeeds([](const Regression& r) { return Wkm(r); });
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(med.value[i][0], kArxTruth[i][0], 0.25) << "slope of mode " << i + 1;
@@ -31,7 +31,7 @@ TEST(Wkm, RecoversSwitchingArxModesOverSeeds) {  // Table 3.2
   }
 }
 
-TEST(Wkm, LocalModelsEqualBruteForceNearestNeighbourFits) {
+TEST(IdentWkm, LocalModelsEqualBruteForceNearestNeighbourFits) {
   const testing::ArxData d = testing::MakeArx(11, 60);
   const Regression r = testing::ArxRegression(d);
   WkmConfig c;
@@ -59,7 +59,7 @@ TEST(Wkm, LocalModelsEqualBruteForceNearestNeighbourFits) {
   }
 }
 
-TEST(Wkm, TimeWindowLocalModelsEqualWindowFits) {
+TEST(IdentWkm, TimeWindowLocalModelsEqualWindowFits) {
   const testing::ArxData d = testing::MakeArx(12, 40);
   const Regression r = testing::ArxRegression(d);
   WkmConfig c;
@@ -75,7 +75,7 @@ TEST(Wkm, TimeWindowLocalModelsEqualWindowFits) {
   }
 }
 
-TEST(Wkm, ReportsHowOftenTheMinimumCostWasReached) {
+TEST(IdentWkm, ReportsHowOftenTheMinimumCostWasReached) {
   const Regression r = testing::ArxRegression(testing::MakeArx(3));
   WkmConfig c;
   c.neighbors = 10;
@@ -88,13 +88,13 @@ TEST(Wkm, ReportsHowOftenTheMinimumCostWasReached) {
   EXPECT_LE(cl.restarts_at_minimum, 40);
 }
 
-TEST(Wkm, SameSeedGivesTheSameModel) {
+TEST(IdentWkm, SameSeedGivesTheSameModel) {
   const Regression r = testing::ArxRegression(testing::MakeArx(4));
   const Model a = Wkm(r), b = Wkm(r);
   EXPECT_EQ(ToJson(a).dump(), ToJson(b).dump());
 }
 
-TEST(Wkm, SingularLocalDatasetNamesRowAndRegressor) {
+TEST(IdentWkm, SingularLocalDatasetNamesRowAndRegressor) {
   // x holds still for 30 samples: every local dataset there has a constant x (collinear with 1).
   CsvTable t;
   t.source = "still.csv";
@@ -119,7 +119,7 @@ TEST(Wkm, SingularLocalDatasetNamesRowAndRegressor) {
   }
 }
 
-TEST(Wkm, RejectsNeighbourCountOutOfRange) {
+TEST(IdentWkm, RejectsNeighbourCountOutOfRange) {
   const Regression r = testing::ArxRegression(testing::MakeArx(5));
   WkmConfig c;
   c.neighbors = 2;  // must exceed the 2 regressors
@@ -134,7 +134,7 @@ TEST(Wkm, RejectsNeighbourCountOutOfRange) {
   }
 }
 
-TEST(Wkm, PlainStepThreeKeepsBorderPointsOfMixedLocalDatasets) {
+TEST(IdentWkm, PlainStepThreeKeepsBorderPointsOfMixedLocalDatasets) {
   // Without boundary refinement (the thesis' Step 3) a mode whose local datasets all straddle a
   // border is fitted worse; refinement recovers it. Seed 1 has only 9 points in mode 3 (< c).
   const Regression r = testing::ArxRegression(testing::MakeArx(1));

@@ -95,16 +95,16 @@ TEST(SkillidCli, NoSubcommandIsAUsageError) { ExpectUsageError(RunBinary(""), "s
 
 TEST(SkillidCli, UnknownMethodNamesTheFlagAndAcceptedValues) {
   const std::string in = Write("arx.csv", ArxCsv());
-  ExpectUsageError(RunBinary(std::string(kIdentify) + "--method foo --input " + in +
-                             " --out " + Dir() + "/m.json"),
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--method foo --input " + in + " --out " +
+                             Dir() + "/m.json"),
                    "--method");
 }
 
 TEST(SkillidCli, BadStatesValueIsAUsageError) {
   const std::string in = Write("arx.csv", ArxCsv());
-  ExpectUsageError(RunBinary("identify --states many --input " + in + " --out " + Dir() +
-                             "/m.json"),
-                   "--states: 'many' is not a positive number or 'auto'");
+  ExpectUsageError(
+      RunBinary("identify --states many --input " + in + " --out " + Dir() + "/m.json"),
+      "--states: 'many' is not a positive number or 'auto'");
 }
 
 TEST(SkillidCli, MissingFileNamesTheFile) {
@@ -115,27 +115,27 @@ TEST(SkillidCli, MissingFileNamesTheFile) {
 
 TEST(SkillidCli, MissingColumnNamesTheColumn) {
   const std::string in = Write("nof.csv", "t,x\n0,1\n1,2\n");
-  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() +
-                             "/m.json"),
-                   "missing column 'f' (columns: t,x)");
+  ExpectUsageError(
+      RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() + "/m.json"),
+      "missing column 'f' (columns: t,x)");
 }
 
 TEST(SkillidCli, NonNumericCellNamesRowAndColumn) {
   const std::string in = Write("bad.csv", "t,x,f\n0,1,2\n1,two,3\n");
-  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() +
-                             "/m.json"),
-                   "row 2 (line 3), column 'x': 'two' is not a number");
+  ExpectUsageError(
+      RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() + "/m.json"),
+      "row 2 (line 3), column 'x': 'two' is not a number");
 }
 
 TEST(SkillidCli, NanAndInfAreRejected) {
   const std::string in = Write("nan.csv", "t,x,f\n0,1,2\n1,2,NaN\n");
-  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() +
-                             "/m.json"),
-                   "column 'f': 'NaN' is not finite");
+  ExpectUsageError(
+      RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() + "/m.json"),
+      "column 'f': 'NaN' is not finite");
   const std::string in2 = Write("inf.csv", "t,x,f\n0,inf,2\n");
-  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in2 + " --out " + Dir() +
-                             "/m.json"),
-                   "not finite");
+  ExpectUsageError(
+      RunBinary(std::string(kIdentify) + "--input " + in2 + " --out " + Dir() + "/m.json"),
+      "not finite");
 }
 
 TEST(SkillidCli, NonIncreasingTimeNamesTheRow) {
@@ -147,18 +147,19 @@ TEST(SkillidCli, NonIncreasingTimeNamesTheRow) {
 
 TEST(SkillidCli, TooFewSamplesForRegressorsTimesStates) {
   const std::string in = Write("few.csv", "t,x,f\n0,1,2\n1,2,3\n2,3,5\n3,4,4\n4,5,6\n");
-  ExpectUsageError(RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() +
-                             "/m.json"),
-                   "5 samples are fewer than 2 regressors x 3 states");
+  ExpectUsageError(
+      RunBinary(std::string(kIdentify) + "--input " + in + " --out " + Dir() + "/m.json"),
+      "5 samples are fewer than 2 regressors x 3 states");
 }
 
 TEST(SkillidCli, SingularLocalDatasetNamesTheRow) {
   std::ostringstream s;
   s << "t,x,f\n";
-  for (int k = 0; k < 60; ++k) s << k << ',' << (k < 30 ? 0.05 : 0.05 + 0.001 * (k - 29)) << ',' << 1 + 0.01 * (k % 7) << '\n';
+  for (int k = 0; k < 60; ++k)
+    s << k << ',' << (k < 30 ? 0.05 : 0.05 + 0.001 * (k - 29)) << ',' << 1 + 0.01 * (k % 7) << '\n';
   const std::string in = Write("still.csv", s.str());
-  ExpectUsageError(RunBinary(std::string(kIdentify) + "--method wkm --neighbors 10 --input " +
-                             in + " --out " + Dir() + "/m.json"),
+  ExpectUsageError(RunBinary(std::string(kIdentify) + "--method wkm --neighbors 10 --input " + in +
+                             " --out " + Dir() + "/m.json"),
                    "row 1: the local dataset");
 }
 
@@ -187,7 +188,8 @@ TEST(SkillidCli, IdentifyReportSimulateEndToEnd) {
   for (int k = 0; k < 50; ++k) v << k << ",0.16\n";
   const std::string vel = Write("vel.csv", v.str());
   const std::string fout = Dir() + "/f.csv";
-  const Result sim = RunBinary("simulate --model " + model + " --velocity " + vel + " --out " + fout);
+  const Result sim =
+      RunBinary("simulate --model " + model + " --velocity " + vel + " --out " + fout);
   ASSERT_EQ(sim.code, 0) << sim.err;
   const std::string f = Slurp(fout);
   EXPECT_EQ(f.rfind("t,x,xd,xdd,f,state\n", 0), 0u);

@@ -11,11 +11,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "hvt/identification/identify.hpp"
 
@@ -150,13 +149,14 @@ int main(int argc, char** argv) {
   threads = omp_get_max_threads();
 #endif
 
-  std::printf("identification benchmark, n = %d, regressors xdd,xd,x,1, s = 4, %d threads, %s\n",
-              n, threads, CpuModel().c_str());
-  std::printf("  wkm   (c = 1000, 50 restarts)      %8.3f s  (local models knn %.3f s, time %.3f s;"
-              " restarts at minimum %d/50)\n",
-              t_wkm, t_local, t_local_time,
-              wkm_model.details.value("restarts_at_minimum", 0));
-  std::printf("  ssimp (100 iterations, 1 start)    %8.3f s  (loglik %.1f)\n", t_ss, ss_model.loglik);
+  std::printf("identification benchmark, n = %d, regressors xdd,xd,x,1, s = 4, %d threads, %s\n", n,
+              threads, CpuModel().c_str());
+  std::printf(
+      "  wkm   (c = 1000, 50 restarts)      %8.3f s  (local models knn %.3f s, time %.3f s;"
+      " restarts at minimum %d/50)\n",
+      t_wkm, t_local, t_local_time, wkm_model.details.value("restarts_at_minimum", 0));
+  std::printf("  ssimp (100 iterations, 1 start)    %8.3f s  (loglik %.1f)\n", t_ss,
+              ss_model.loglik);
   std::printf("  kmeans (20 restarts)               %8.3f s\n", t_km);
   std::printf("  peak RSS                           %8.1f MB\n", rss_mb);
   std::printf("  wkm mean |e| %.3f N, ssimp mean |e| %.3f N\n", wkm_model.mean_abs_error,

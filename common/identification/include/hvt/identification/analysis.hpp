@@ -25,17 +25,17 @@ bool AllClustersFormRuns(const std::vector<int>& filtered, int s, int h, int min
 
 /// Rule for choosing s from candidates 1..s_max (project defaults in brackets).
 struct StateSelectionConfig {
-  int max_states = 6;                 ///< s_max [6]
-  double epsilon_err = 3.5;           ///< ε_ERR [3.5 N, BD-MTS] (3.23)
-  double min_relative_decrease = 0.1; ///< ē "no longer falls" if it drops by less [10 %]
-  int min_run_windows = 2;            ///< intensity run length [2 windows]
+  int max_states = 6;                  ///< s_max [6]
+  double epsilon_err = 3.5;            ///< ε_ERR [3.5 N, BD-MTS] (3.23)
+  double min_relative_decrease = 0.1;  ///< ē "no longer falls" if it drops by less [10 %]
+  int min_run_windows = 2;             ///< intensity run length [2 windows]
 };
 
 /// One evaluated candidate.
 struct StateCandidate {
   int s = 0;
-  double mean_abs_error = 0.0;   ///< ē_s (3.22)
-  bool forms_runs = false;       ///< AllClustersFormRuns on its intensity-filtered labels
+  double mean_abs_error = 0.0;  ///< ē_s (3.22)
+  bool forms_runs = false;      ///< AllClustersFormRuns on its intensity-filtered labels
 };
 
 /// Chooses s (3.22–3.25): s_err = the first s with ē_s < ε_ERR whose successor no longer lowers ē

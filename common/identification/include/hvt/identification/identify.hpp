@@ -26,8 +26,8 @@ struct IdentifyConfig {
 };
 
 /// A method: identify with s states.
-using MethodFn = std::function<Model(const Regression&, const IdentifyConfig&, int s,
-                                     const ProgressFn&)>;
+using MethodFn =
+    std::function<Model(const Regression&, const IdentifyConfig&, int s, const ProgressFn&)>;
 
 /// Registered method names, sorted.
 std::vector<std::string> MethodNames();

@@ -12,11 +12,11 @@
 namespace hvt::identification {
 
 struct KMeansConfig {
-  int restarts = 20;          ///< independent k-means++ starts
-  int max_iterations = 300;   ///< Lloyd iterations per start
+  int restarts = 20;         ///< independent k-means++ starts
+  int max_iterations = 300;  ///< Lloyd iterations per start
   uint64_t seed = 1;
-  bool standardize = false;   ///< scale each feature to unit variance (not in the thesis)
-  int intensity_window = 1;   ///< h for the segments (1: none, 0: auto n/140)
+  bool standardize = false;        ///< scale each feature to unit variance (not in the thesis)
+  int intensity_window = 1;        ///< h for the segments (1: none, 0: auto n/140)
   bool refine_boundaries = false;  ///< RefineBoundaries after clustering (off: the baseline)
   int refine_rounds = 20;
 };
@@ -24,10 +24,10 @@ struct KMeansConfig {
 /// Result of clustering rows of `features` (n × d).
 struct KMeansResult {
   std::vector<int> labels;
-  Eigen::MatrixXd centres;   ///< s × d
-  double cost = 0.0;         ///< (3.1) J_C of the best start
+  Eigen::MatrixXd centres;  ///< s × d
+  double cost = 0.0;        ///< (3.1) J_C of the best start
   int restarts_at_minimum = 0;
-  int iterations = 0;        ///< of the best start
+  int iterations = 0;  ///< of the best start
 };
 
 /// Clusters the rows into s clusters. Deterministic for a fixed seed. Throws core::InputError if

@@ -32,21 +32,21 @@ using Json = nlohmann::ordered_json;
 struct SwitchCondition {
   int to_state = 0;
   std::string variable = "position";  ///< "position" (threshold on x) or "none" (no x signal)
-  double threshold = 0.0;  ///< mean position at the boundaries [m]
-  bool rising = true;      ///< x increases across the threshold
-  double velocity = 0.0;   ///< mean velocity at the boundaries [m/s] (information)
-  double force = 0.0;      ///< mean measured force at the boundaries [N] (information)
-  int count = 0;           ///< boundaries averaged
+  double threshold = 0.0;             ///< mean position at the boundaries [m]
+  bool rising = true;                 ///< x increases across the threshold
+  double velocity = 0.0;              ///< mean velocity at the boundaries [m/s] (information)
+  double force = 0.0;                 ///< mean measured force at the boundaries [N] (information)
+  int count = 0;                      ///< boundaries averaged
 };
 
 /// One discrete state: f̂ = θᵀ x (3.15).
 struct StateModel {
-  Eigen::VectorXd theta;   ///< one coefficient per Model::regressors entry
-  double sigma2 = 0.0;     ///< residual variance [N²]
-  int n_samples = 0;       ///< samples assigned to the state
-  bool stable = false;     ///< §3.4 / (3.63): 1/(m s² + d s + k) asymptotically stable
-  bool passive = false;    ///< (3.64–3.65): passive w.r.t. (ẋ, f) (offset f0 excluded)
-  std::string note;        ///< why (for reports)
+  Eigen::VectorXd theta;  ///< one coefficient per Model::regressors entry
+  double sigma2 = 0.0;    ///< residual variance [N²]
+  int n_samples = 0;      ///< samples assigned to the state
+  bool stable = false;    ///< §3.4 / (3.63): 1/(m s² + d s + k) asymptotically stable
+  bool passive = false;   ///< (3.64–3.65): passive w.r.t. (ẋ, f) (offset f0 excluded)
+  std::string note;       ///< why (for reports)
   std::vector<SwitchCondition> switch_to;
 };
 
@@ -58,19 +58,19 @@ struct Segment {
 };
 
 struct Model {
-  std::string method;                  ///< "wkm", "ssimp" or "kmeans"
+  std::string method;  ///< "wkm", "ssimp" or "kmeans"
   std::string output = "f";
   std::vector<std::string> regressors;
   std::vector<StateModel> states;
   int initial_state = 0;
-  double initial_position = 0.0;       ///< x at the first sample (0 if the trial had none)
-  bool has_position = false;           ///< switching conditions are position thresholds
-  Eigen::MatrixXd transition;          ///< SS-Imp: a_ij; empty otherwise
-  Eigen::VectorXd initial_distribution;///< SS-Imp: π; empty otherwise
+  double initial_position = 0.0;         ///< x at the first sample (0 if the trial had none)
+  bool has_position = false;             ///< switching conditions are position thresholds
+  Eigen::MatrixXd transition;            ///< SS-Imp: a_ij; empty otherwise
+  Eigen::VectorXd initial_distribution;  ///< SS-Imp: π; empty otherwise
   std::vector<Segment> segments;
-  double mean_abs_error = 0.0;         ///< (3.22) ē_s [N]
-  double loglik = 0.0;                 ///< SS-Imp: log P(O|λ) (3.44); else Gaussian residual LL
-  DerivativeConfig derivative;         ///< how xd/xdd were derived (reused by simulate)
+  double mean_abs_error = 0.0;  ///< (3.22) ē_s [N]
+  double loglik = 0.0;          ///< SS-Imp: log P(O|λ) (3.44); else Gaussian residual LL
+  DerivativeConfig derivative;  ///< how xd/xdd were derived (reused by simulate)
   Json details = Json::object();
 
   int num_states() const { return static_cast<int>(states.size()); }

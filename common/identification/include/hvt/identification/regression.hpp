@@ -34,23 +34,23 @@ using ProgressFn = std::function<void(const std::string& stage, int done, int to
 
 /// How a trial becomes a regression problem.
 struct RegressionConfig {
-  std::string output_column = "f";                  ///< y, measured force [N]
+  std::string output_column = "f";  ///< y, measured force [N]
   std::vector<std::string> regressors = {"xdd", "xd", "x", "1"};
-  std::string time_column = "t";                    ///< [s], needed to derive xd / xdd
-  std::string position_column = "x";               ///< [m], source of xd / xdd if missing
-  DerivativeConfig derivative;                      ///< low-pass differentiator
+  std::string time_column = "t";      ///< [s], needed to derive xd / xdd
+  std::string position_column = "x";  ///< [m], source of xd / xdd if missing
+  DerivativeConfig derivative;        ///< low-pass differentiator
 };
 
 /// X, y and the signals switching conditions are read from. Rows are samples in time order.
 struct Regression {
-  std::string source;                 ///< file name for messages
-  std::vector<std::string> names;     ///< regressor names, one per column of X
-  Eigen::MatrixXd X;                  ///< n × p regression matrix
-  Eigen::VectorXd y;                  ///< n measured outputs
-  Eigen::VectorXd t;                  ///< n times [s] (empty if the table has none)
-  Eigen::VectorXd position;           ///< n positions (empty if none)
-  Eigen::VectorXd velocity;           ///< n velocities, recorded or derived (empty if none)
-  std::vector<bool> derived;          ///< per regressor: true if derived, not read
+  std::string source;              ///< file name for messages
+  std::vector<std::string> names;  ///< regressor names, one per column of X
+  Eigen::MatrixXd X;               ///< n × p regression matrix
+  Eigen::VectorXd y;               ///< n measured outputs
+  Eigen::VectorXd t;               ///< n times [s] (empty if the table has none)
+  Eigen::VectorXd position;        ///< n positions (empty if none)
+  Eigen::VectorXd velocity;        ///< n velocities, recorded or derived (empty if none)
+  std::vector<bool> derived;       ///< per regressor: true if derived, not read
 
   Eigen::Index rows() const { return X.rows(); }
   Eigen::Index cols() const { return X.cols(); }
@@ -69,8 +69,8 @@ Regression BuildRegression(const CsvTable& table, const RegressionConfig& config
 /// Sufficient statistics of a (weighted) dataset: XᵀX, Xᵀy, yᵀy and the sample count/weight.
 /// Fixed maximum size: never allocates.
 struct NormalEquations {
-  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRegressors,
-                            kMaxRegressors>;
+  using Mat =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRegressors, kMaxRegressors>;
   using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRegressors, 1>;
   Mat xtx;
   Vec xty;
@@ -84,9 +84,9 @@ struct NormalEquations {
 /// Result of a least-squares solve.
 struct LsSolution {
   NormalEquations::Vec theta;
-  double sse = 0.0;   ///< residual sum of squares eᵀe
-  bool ok = false;    ///< false: rank deficient, `weakest` names the column
-  int weakest = -1;   ///< column most nearly collinear with the others
+  double sse = 0.0;  ///< residual sum of squares eᵀe
+  bool ok = false;   ///< false: rank deficient, `weakest` names the column
+  int weakest = -1;  ///< column most nearly collinear with the others
 };
 
 /// Solves the normal equations by a pivoted LDLᵀ of the Jacobi-scaled XᵀX (3.21 without an
@@ -97,7 +97,6 @@ LsSolution SolveNormalEquations(const NormalEquations& ne, double rcond = 1e-10)
 /// θ = argmin ‖y − Xθ‖ by column-pivoted Householder QR on the column-scaled X. Throws
 /// SingularDataError naming the column (from `names`) and `what` if X is rank deficient.
 Eigen::VectorXd SolveLeastSquares(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
-                                  const std::vector<std::string>& names,
-                                  const std::string& what);
+                                  const std::vector<std::string>& names, const std::string& what);
 
 }  // namespace hvt::identification

@@ -29,11 +29,11 @@ struct SsImpConfig {
   Topology topology = Topology::kLeftRight;
   Switching switching = Switching::kViterbi;
   int max_iterations = 100;
-  double tolerance = 1e-9;          ///< stop when |ΔlogL| ≤ tolerance·|logL| (0: never)
-  bool stop_on_model_error = false; ///< stop once err_k ≤ epsilon for all k (3.55)
-  double epsilon = 3.0;             ///< ε [N] (3 push-button, 4 BD-MTS)
-  int intensity_window = 0;         ///< h for kMinimumError; 0: auto (n/140)
-  int restarts = 10;                ///< random initialisations; the highest logL wins
+  double tolerance = 1e-9;           ///< stop when |ΔlogL| ≤ tolerance·|logL| (0: never)
+  bool stop_on_model_error = false;  ///< stop once err_k ≤ epsilon for all k (3.55)
+  double epsilon = 3.0;              ///< ε [N] (3 push-button, 4 BD-MTS)
+  int intensity_window = 0;          ///< h for kMinimumError; 0: auto (n/140)
+  int restarts = 10;                 ///< random initialisations; the highest logL wins
   uint64_t seed = 1;
   double sigma2_floor_relative = 1e-4;  ///< σ_i² ≥ this · var(y) (avoids collapsing states)
 };
@@ -65,7 +65,7 @@ class SsImpWorkspace {
  private:
   const Regression* reg_;
   int n_, s_, p_, width_;
-  RowMat moments_;                             // n × width: packed x xᵀ, x y, y²
+  RowMat moments_;                              // n × width: packed x xᵀ, x y, y²
   RowMat resid_, emis_, alpha_, beta_, gamma_;  // n × s
   RowMat xi_sum_, stats_;                       // s × s, s × width
   Eigen::VectorXd offset_, scale_;              // n

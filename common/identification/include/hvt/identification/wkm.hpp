@@ -30,14 +30,14 @@ enum class Neighborhood {
 };
 
 struct WkmConfig {
-  int neighbors = 10;           ///< c (thesis: 10 ARX, 250 push-button, 1000 BD-MTS)
+  int neighbors = 10;  ///< c (thesis: 10 ARX, 250 push-button, 1000 BD-MTS)
   Neighborhood neighborhood = Neighborhood::kRegressorSpace;
-  int restarts = 50;            ///< random restarts of the clustering
-  int max_iterations = 100;     ///< per restart
+  int restarts = 50;         ///< random restarts of the clustering
+  int max_iterations = 100;  ///< per restart
   uint64_t seed = 1;
-  int intensity_window = 0;     ///< h of (3.24) for the segments; 0: auto (n/140); 1: none
-  double cost_tolerance = 1e-6; ///< relative: a restart "reached the minimum" within it
-  double rcond = 1e-10;         ///< singularity threshold of a local dataset (scaled pivots)
+  int intensity_window = 0;      ///< h of (3.24) for the segments; 0: auto (n/140); 1: none
+  double cost_tolerance = 1e-6;  ///< relative: a restart "reached the minimum" within it
+  double rcond = 1e-10;          ///< singularity threshold of a local dataset (scaled pivots)
   /// After the intensity filter, refine segment boundaries and refit (RefineBoundaries); false
   /// gives the thesis' plain Step 3 (θ_i by LS on the clusters of the features).
   bool refine_boundaries = true;
@@ -66,11 +66,11 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config);
 
 /// Step 2 result.
 struct WkmClustering {
-  std::vector<int> labels;          ///< cluster of each sample's feature
-  double cost = 0.0;                ///< (3.8) of the best restart
-  int restarts_at_minimum = 0;      ///< restarts within cost_tolerance of the best
+  std::vector<int> labels;      ///< cluster of each sample's feature
+  double cost = 0.0;            ///< (3.8) of the best restart
+  int restarts_at_minimum = 0;  ///< restarts within cost_tolerance of the best
   int best_restart = 0;
-  int iterations = 0;               ///< of the best restart
+  int iterations = 0;  ///< of the best restart
   std::vector<double> restart_costs;
 };
 
@@ -79,9 +79,9 @@ struct WkmClustering {
 WkmClustering ClusterLocalModels(const LocalModels& local, int s, const WkmConfig& config,
                                  const ProgressFn& progress = {});
 
-/// Steps 1–3 and the model (segments from the intensity-filtered labels, refined if configured). Throws as above and
-/// as FitStates.
-Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s,
-                  const WkmConfig& config, const ProgressFn& progress = {});
+/// Steps 1–3 and the model (segments from the intensity-filtered labels, refined if configured).
+/// Throws as above and as FitStates.
+Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, const WkmConfig& config,
+                  const ProgressFn& progress = {});
 
 }  // namespace hvt::identification
