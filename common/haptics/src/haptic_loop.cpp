@@ -89,7 +89,12 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   }
   contact_reader_ = std::make_unique<transport::LatestReader<core::ContactMsg>>(
       participant, transport::kContactTopic,
-      [this](const core::ContactMsg& c, int64_t) { return c.user_id == user_id_; });
+      [this](const core::ContactMsg& c, int64_t arrival_ns) {
+        if (c.user_id != user_id_) return false;
+        stats_->contacts.fetch_add(1, std::memory_order_relaxed);
+        stats_->contact_latency.Record(arrival_ns - c.pose_send_time_ns);
+        return true;
+      });
 }
 
 HapticLoop::~HapticLoop() {

@@ -34,6 +34,8 @@ nlohmann::json LoopStats::ToJson() const {
   j["period_us"] = Percentiles(period, false);
   j["period_jitter_us"] = Percentiles(jitter, false);
   j["tick_work_us"] = Percentiles(tick_work, false);
+  j["contact_latency_us"] = Percentiles(contact_latency, false);
+  j["contacts"] = contacts.load();
   j["ticks"] = ticks;
   j["missed_deadlines"] = missed_deadlines;
   j["received"] = received.load();

@@ -79,6 +79,11 @@ std::string FormatSummary(const nlohmann::json& s) {
     << us(s["age_at_use_us"], "p99") << " " << us(s["age_at_use_us"], "max") << "\n";
   o << "  period jitter    " << us(s["period_jitter_us"], "p50") << " "
     << us(s["period_jitter_us"], "p99") << " " << us(s["period_jitter_us"], "max") << "\n";
+  if (s.value("contacts", 0) > 0) {
+    o << "  contact (vr)     " << us(s["contact_latency_us"], "p50") << " "
+      << us(s["contact_latency_us"], "p99") << " " << us(s["contact_latency_us"], "max")
+      << "   (own pose sent -> its Contact back)\n";
+  }
   o << "  tick work        " << us(s["tick_work_us"], "p50") << " " << us(s["tick_work_us"], "p99")
     << " " << us(s["tick_work_us"], "max") << "\n";
   o << "  peer samples: received " << s.value("received", 0) << ", lost " << s.value("lost", 0)

@@ -17,6 +17,8 @@ struct LoopStats {
   std::atomic<uint64_t> received{0};    ///< peer samples that arrived (accepted or not)
   std::atomic<uint64_t> lost{0};        ///< gaps in the peer's sequence numbers
   std::array<std::atomic<uint64_t>, static_cast<std::size_t>(Rejection::kCount)> rejected{};
+  rt::Histogram contact_latency;        ///< own pose sent → its Contact back from vr_server
+  std::atomic<uint64_t> contacts{0};    ///< Contact samples received for this user
 
   // Written by the loop thread.
   rt::Histogram age_at_use;             ///< send time → the tick that first used the sample

@@ -1,0 +1,131 @@
+// vr_server — the common virtual scene (thesis Computer I): loads or generates the skull and
+// drill meshes, builds FCL hierarchies, answers every user's pose with a Contact, and
+// publishes the SceneState for viewers at 60 Hz.
+#include <csignal>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include "hvt/cli/cli.hpp"
+#include "hvt/collision/generated_meshes.hpp"
+#include "hvt/collision/triangle_mesh.hpp"
+#include "hvt/core/clock.hpp"
+#include "hvt/transport/transport.hpp"
+#include "vr_server_app.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
+// Places the skull so that the tool axis through the world origin (+z, where every simulated
+// display starts) meets its surface `gap_m` ahead of the tip.
+Eigen::Isometry3d PlaceOnAxis(const hvt::collision::TriangleMesh& mesh, double gap_m) {
+  const Eigen::AlignedBox3d box = mesh.Bounds();
+  const Eigen::Vector3d c = box.center();
+  double zmin = box.max().z();
+  double best_r = 1e9;
+  for (const auto& v : mesh.vertices_m) {
+    const double r = std::hypot(v.x() - c.x(), v.y() - c.y());
+    if (r < 0.005 && v.z() < zmin) zmin = v.z();
+    best_r = std::min(best_r, r);
+  }
+  if (zmin == box.max().z()) zmin = box.min().z();  // no vertex near the axis: use the bounds
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(-c.x(), -c.y(), gap_m - zmin);
+  return X;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hvt;
+  CLI::App app{
+      "vr_server: the common virtual scene. For every user's HapticState it casts the drill\n"
+      "axis against the scene (FCL bounding-volume hierarchies + exact segment-triangle test,\n"
+      "never mesh-mesh distance) and publishes that user's Contact; it publishes SceneState\n"
+      "for viewers at 60 Hz. Meshes come from STL/OBJ/PLY files or are generated with the\n"
+      "triangle counts and sizes of the thesis (Table 2.3).",
+      "vr_server"};
+  std::string dds = "cyclonedds", skull_path, drill_path, bv = "obbrss", stats_json, interface_address;
+  std::vector<std::string> dds_peers;
+  std::vector<double> offset;
+  double scale = 1.0, gap = 0.02, duration = 0, scene_rate = 60;
+  int domain = 0;
+  bool lan = false, quiet = false;
+  app.add_option("--dds", dds, "fastdds | cyclonedds")->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_flag("--lan", lan, "open discovery to a LAN (default: loopback only)");
+  app.add_option("--interface", interface_address, "with --lan: local IPv4 address");
+  app.add_option("--dds-peer", dds_peers, "with --lan: IPv4 address of another host (repeat)");
+  app.add_option("--skull", skull_path, "skull mesh (STL, OBJ or PLY); default: generated, Table 2.3");
+  app.add_option("--drill", drill_path, "drill mesh, tip at the origin, axis +z; default: generated");
+  app.add_option("--mesh-scale", scale, "file units to metres (0.001 for mm)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--skull-offset", offset, "skull position X Y Z [m] (default: surface --gap ahead of the tool at the origin)")->expected(3);
+  app.add_option("--gap", gap, "distance from the tool tip at the origin to the skull [m]")->check(CLI::Range(0.0, 0.5))->capture_default_str();
+  app.add_option("--bv", bv, "bounding volume: obbrss | obb | rss")->check(CLI::IsMember({"obbrss", "obb", "rss"}))->capture_default_str();
+  app.add_option("--scene-rate", scene_rate, "SceneState rate [Hz]")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  app.add_option("--duration", duration, "run time [s]; 0 = until SIGINT/SIGTERM")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--stats-json", stats_json, "write per-user figures to this JSON file on exit");
+  app.add_flag("--quiet", quiet, "print nothing but errors");
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+
+  return cli::Guarded("vr_server", [&]() -> int {
+    collision::MeshLoadOptions lo;
+    lo.unit_scale = scale;
+    collision::SceneObject skull;
+    skull.id = 1;
+    skull.name = "skull";
+    skull.mesh = skull_path.empty() ? collision::MakeSkullMesh() : collision::LoadMesh(skull_path, lo);
+    if (offset.size() == 3) {
+      skull.X_WO.translation() = Eigen::Vector3d(offset[0], offset[1], offset[2]);
+    } else {
+      skull.X_WO = PlaceOnAxis(skull.mesh, gap);
+    }
+    collision::ToolModel tool;
+    tool.mesh = drill_path.empty() ? collision::MakeDrillMesh() : collision::LoadMesh(drill_path, lo);
+    collision::CollisionWorldConfig wc;
+    wc.bounding_volume = collision::ParseBoundingVolume(bv);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<collision::SceneObject> objects;
+    objects.push_back(std::move(skull));
+    auto world = collision::CollisionWorld::Create(std::move(objects), std::move(tool), wc);
+    const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+    transport::TransportConfig tc;
+    tc.vendor = transport::ParseVendor(dds);
+    tc.domain_id = domain;
+    tc.lan = lan;
+    tc.interface_address = interface_address;
+    tc.peers = dds_peers;
+    tc.participant_name = "vr_server";
+    auto participant = transport::CreateParticipant(tc);
+    vr::VrServerConfig vc;
+    vc.scene_rate_hz = scene_rate;
+    auto server = std::make_unique<vr::VrServer>(vc, *participant, world);
+    if (!quiet) {
+      const auto& o = world->Object(0);
+      std::fprintf(stderr,
+                   "vr_server: skull %zu triangles / %zu vertices at z = %.4f m, drill %zu "
+                   "triangles, %s BVH built in %.0f ms; over %s\n",
+                   o.num_triangles, o.num_vertices, o.X_WO.translation().z(),
+                   world->ToolMesh().triangles.size(), bv.c_str(), build_ms, dds.c_str());
+    }
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    server->Start();
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
+    while (!g_stop && (duration == 0 || std::chrono::steady_clock::now() < end)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    server->Stop();
+    const nlohmann::json stats = server->StatsJson();
+    if (!quiet) std::printf("vr_server: %s\n", stats.dump().c_str());
+    if (!stats_json.empty()) {
+      std::ofstream f(stats_json);
+      if (!f) throw core::InputError("--stats-json: cannot write '" + stats_json + "'");
+      f << stats.dump(2) << "\n";
+    }
+    server.reset();
+    return 0;
+  });
+}

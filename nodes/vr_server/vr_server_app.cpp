@@ -1,0 +1,134 @@
+#include "vr_server_app.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "hvt/core/clock.hpp"
+
+namespace hvt::vr {
+
+VrServer::VrServer(const VrServerConfig& config, transport::Participant& participant,
+                   std::shared_ptr<const collision::CollisionWorld> world)
+    : config_(config), world_(std::move(world)) {
+  contact_writer_ =
+      std::make_unique<transport::Writer<core::ContactMsg>>(participant, transport::kContactTopic);
+  scene_writer_ = std::make_unique<transport::Writer<core::SceneStateMsg>>(
+      participant, transport::kSceneStateTopic);
+  scene_.scene_name = core::MakeName(config.scene_name);
+  scene_.object_count = static_cast<uint32_t>(std::min(world_->NumObjects(), core::kMaxSceneObjects));
+  for (uint32_t i = 0; i < scene_.object_count; ++i) {
+    const auto& o = world_->Object(i);
+    scene_.objects[i].object_id = o.id;
+    const Eigen::Vector3d t = o.X_WO.translation();
+    const Eigen::Quaterniond q(o.X_WO.rotation());
+    scene_.objects[i].position = {t.x(), t.y(), t.z()};
+    scene_.objects[i].orientation = {q.w(), q.x(), q.y(), q.z()};
+  }
+  transport::CheckTopicType<core::HapticStateMsg>(transport::kHapticStateTopic);
+  pose_reader_ = participant.CreateReader(transport::kHapticStateTopic,
+                                          [this](const void* s, int64_t arrival_ns) {
+                                            OnPose(*static_cast<const core::HapticStateMsg*>(s),
+                                                   arrival_ns);
+                                          });
+}
+
+VrServer::~VrServer() {
+  Stop();
+  pose_reader_.reset();  // no callback after this
+}
+
+void VrServer::Start() {
+  scene_thread_ = std::thread([this] {
+    const auto period = std::chrono::duration<double>(1.0 / config_.scene_rate_hz);
+    auto next = std::chrono::steady_clock::now();
+    while (!stop_.load()) {
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+      std::this_thread::sleep_until(next);
+      PublishScene();
+    }
+  });
+}
+
+void VrServer::Stop() {
+  stop_.store(true);
+  if (scene_thread_.joinable()) scene_thread_.join();
+}
+
+void VrServer::OnPose(const core::HapticStateMsg& m, int64_t arrival_ns) {
+  User* u = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = users_.find(m.user_id);
+    if (it == users_.end()) {
+      if (users_.size() >= config_.max_users) {
+        ++refused_users_;
+        return;
+      }
+      it = users_.emplace(m.user_id, std::make_unique<User>(world_)).first;
+    }
+    u = it->second.get();
+    if (u->last_sequence != 0 && m.sequence_number <= u->last_sequence) {
+      ++u->out_of_order;  // stale or replayed: never answer with an older pose
+      return;
+    }
+    u->last_sequence = m.sequence_number;
+    u->last = m;
+    u->last.padding_bytes = 0;
+    ++u->poses;
+  }
+  // The query itself runs outside the lock: only this receive thread touches u->query.
+  core::ToolState tool;
+  tool.p_W = Eigen::Vector3d(m.position[0], m.position[1], m.position[2]);
+  tool.q_WT = Eigen::Quaterniond(m.orientation[0], m.orientation[1], m.orientation[2],
+                                 m.orientation[3]);
+  core::ContactInfo c;
+  const collision::ContactStatus st = u->query.Update(tool, c);
+  if (st == collision::ContactStatus::kInvalidPose) ++u->invalid;
+  if (st == collision::ContactStatus::kContactStarted) ++u->contacts_started;
+  core::ContactMsg out;
+  out.user_id = m.user_id;
+  out.in_contact = c.in_contact;
+  out.object_id = c.object_id;
+  out.entry_point = {c.entry_point_W.x(), c.entry_point_W.y(), c.entry_point_W.z()};
+  out.normal = {c.normal_W.x(), c.normal_W.y(), c.normal_W.z()};
+  out.axis = {c.axis_W.x(), c.axis_W.y(), c.axis_W.z()};
+  out.depth = c.depth_m;
+  out.pose_sequence = m.sequence_number;
+  out.pose_send_time_ns = m.send_time_ns;
+  out.send_time_ns = core::MonotonicNs();
+  contact_writer_->Write(out);
+  query_time_.Record(out.send_time_ns - arrival_ns);
+}
+
+void VrServer::PublishScene() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    scene_.user_count = 0;
+    for (const auto& [id, u] : users_) {
+      if (scene_.user_count >= core::kMaxSceneUsers) break;
+      scene_.users[scene_.user_count++] = u->last;
+    }
+  }
+  ++scene_.sequence_number;
+  scene_.send_time_ns = core::MonotonicNs();
+  scene_writer_->Write(scene_);
+}
+
+nlohmann::json VrServer::StatsJson() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  nlohmann::json j;
+  j["query_us"] = {{"p50", query_time_.PercentileUs(0.5)}, {"p99", query_time_.PercentileUs(0.99)},
+                   {"max", query_time_.max_us()}, {"count", query_time_.count()}};
+  j["scene_states"] = scene_.sequence_number;
+  j["refused_users"] = refused_users_;
+  nlohmann::json users = nlohmann::json::object();
+  for (const auto& [id, u] : users_) {
+    users[std::string(core::NameView(u->last.user_name))] = {
+        {"poses", u->poses}, {"invalid_poses", u->invalid}, {"out_of_order", u->out_of_order},
+        {"contacts_started", u->contacts_started}};
+  }
+  j["users"] = users;
+  return j;
+}
+
+}  // namespace hvt::vr

@@ -1,0 +1,60 @@
+#pragma once
+// vr_server (thesis Computer I): collision detection per pose for every user, Contact out,
+// SceneState for viewers at 60 Hz.
+#include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "hvt/collision/collision_world.hpp"
+#include "hvt/collision/contact_query.hpp"
+#include "hvt/rt/histogram.hpp"
+#include "hvt/transport/typed.hpp"
+
+namespace hvt::vr {
+
+struct VrServerConfig {
+  std::string scene_name = "drilling";
+  double scene_rate_hz = 60.0;
+  std::size_t max_users = 8;
+};
+
+class VrServer {
+ public:
+  VrServer(const VrServerConfig& config, transport::Participant& participant,
+           std::shared_ptr<const collision::CollisionWorld> world);
+  ~VrServer();
+  void Start();
+  void Stop();
+  nlohmann::json StatsJson() const;
+
+ private:
+  struct User {
+    explicit User(std::shared_ptr<const collision::CollisionWorld> w) : query(std::move(w)) {}
+    collision::ContactQuery query;
+    core::HapticStateMsg last{};
+    uint64_t last_sequence = 0;
+    uint64_t poses = 0, invalid = 0, out_of_order = 0, contacts_started = 0;
+  };
+  // Runs on the transport's receive thread: one contact query per new pose.
+  void OnPose(const core::HapticStateMsg& m, int64_t arrival_ns);
+  void PublishScene();
+
+  VrServerConfig config_;
+  std::shared_ptr<const collision::CollisionWorld> world_;
+  mutable std::mutex mu_;  // users_ (receive thread vs scene thread); never held across DDS writes
+  std::map<uint32_t, std::unique_ptr<User>> users_;
+  uint64_t refused_users_ = 0;
+  rt::Histogram query_time_;     // pose hand-over → Contact written
+  std::unique_ptr<transport::Writer<core::ContactMsg>> contact_writer_;
+  std::unique_ptr<transport::Writer<core::SceneStateMsg>> scene_writer_;
+  std::unique_ptr<transport::RawReader> pose_reader_;
+  core::SceneStateMsg scene_{};
+  std::atomic<bool> stop_{false};
+  std::thread scene_thread_;
+};
+
+}  // namespace hvt::vr
