@@ -38,9 +38,11 @@ struct ToolModel {
   double cast_length_m = 0.12;
 };
 
-/// Bounding volume type of the FCL hierarchies. OBBRSS is the default; OBB measured as fast;
-/// RSS is about 1000x slower with FCL 0.7.0 (correct, but unusable). AABB/kDOP are not offered:
-/// FCL 0.7 copies both models on every mesh-mesh collide for them. Figures: README.md.
+/// Bounding volume type of the FCL hierarchies. OBBRSS is the default; OBB measured as fast.
+/// kRSS is for the benchmark comparison only — do not use it: FCL 0.7 has no oriented
+/// mesh-mesh path for RSS, so every collide copies and transforms both models (≈1000× slower,
+/// allocates, and ASan reports an alloc/dealloc mismatch inside FCL's BVHModel copy). AABB and
+/// kDOP take the same copying path and are not offered. Figures: README.md.
 enum class BoundingVolume : uint8_t { kOBBRSS = 0, kRSS = 1, kOBB = 2 };
 
 /// Name as used in configuration and benchmark output: "obbrss", "rss", "obb".
