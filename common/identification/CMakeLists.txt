@@ -34,14 +34,21 @@ hvt_add_test(identification_test
   LIBS hvt::identification
   LABELS unit)
 
+if(TARGET identification_test AND OpenMP_CXX_FOUND)
+  # Lets the tests vary the thread count (results must not depend on it).
+  target_link_libraries(identification_test PRIVATE OpenMP::OpenMP_CXX)
+endif()
+
 # The CSV fuzz entry point on a corpus plus deterministic random mutations, with the main
 # compiler (always built, so CI runs it).
 hvt_add_test(identification_csv_fuzz_test
   SOURCES test/csv_fuzz_test.cpp
   LIBS hvt::identification
   LABELS unit)
-target_compile_definitions(identification_csv_fuzz_test PRIVATE
-  HVT_FUZZ_CORPUS_DIR="${IDENT_TESTDATA}/fuzz_corpus")
+if(TARGET identification_csv_fuzz_test)
+  target_compile_definitions(identification_csv_fuzz_test PRIVATE
+    HVT_FUZZ_CORPUS_DIR="${IDENT_TESTDATA}/fuzz_corpus")
+endif()
 
 # The real libFuzzer, built with clang by a ctest script and run for a bounded time; skipped
 # (ctest SKIP) when clang++ or its fuzzer runtime is missing.

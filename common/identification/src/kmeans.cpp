@@ -159,6 +159,9 @@ Model IdentifyKMeans(const Regression& reg, const RegressionConfig& rc, int s,
   std::vector<int> seg = IntensityFilter(km.labels, s, h);
   std::vector<StateModel> states;
   std::vector<int> fit = km.labels;
+  if (!EveryStateFittable(seg, s, static_cast<int>(reg.cols()))) {
+    seg = km.labels;  // a state won no intensity window: keep the unfiltered labels
+  }
   if (config.refine_boundaries) {
     seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states);
     fit = seg;

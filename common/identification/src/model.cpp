@@ -141,6 +141,12 @@ std::vector<StateModel> FitStates(const Regression& reg, const std::vector<int>&
   return states;
 }
 
+bool EveryStateFittable(const std::vector<int>& labels, int s, int p) {
+  std::vector<int> count(static_cast<std::size_t>(s), 0);
+  for (int l : labels) ++count[static_cast<std::size_t>(l)];
+  return std::all_of(count.begin(), count.end(), [&](int c) { return c >= p; });
+}
+
 std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels, int s,
                                   int max_rounds, std::vector<StateModel>* states) {
   const Eigen::Index n = reg.rows();

@@ -9,6 +9,78 @@ namespace hvt::identification {
 
 using core::InputError;
 
+void TrainerModelRunner::Configure(const Model& model) {
+  if (model.states.empty()) throw InputError("trainer model: no states");
+  if (model.regressors.size() > static_cast<std::size_t>(kMaxRegressors)) {
+    throw InputError("trainer model: more than " + std::to_string(kMaxRegressors) + " regressors");
+  }
+  for (std::size_t c = 0; c < model.regressors.size(); ++c) {
+    const std::string& r = model.regressors[c];
+    if (r == kConstant) {
+      kind_[c] = 0;
+    } else if (r == kPosition) {
+      kind_[c] = 1;
+    } else if (r == kVelocity) {
+      kind_[c] = 2;
+    } else if (r == kAcceleration) {
+      kind_[c] = 3;
+    } else {
+      throw InputError("trainer model: regressor '" + r +
+                       "' cannot be stepped (accepted: xdd, xd, x, 1)");
+    }
+  }
+  model_ = model;
+  Reset(model.initial_position);
+}
+
+void TrainerModelRunner::Reset(double x0) noexcept {
+  state_ = model_.initial_state;
+  x_ = x0;
+  v_prev_ = 0.0;
+  first_ = true;
+}
+
+void TrainerModelRunner::Switch() noexcept {
+  for (int hops = 0; hops < model_.num_states(); ++hops) {
+    int next = -1;
+    for (const auto& c : model_.states[static_cast<std::size_t>(state_)].switch_to) {
+      if (c.variable != "position") continue;
+      if ((c.rising && x_ >= c.threshold) || (!c.rising && x_ <= c.threshold)) {
+        next = c.to_state;
+        break;
+      }
+    }
+    if (next < 0 || next == state_) return;
+    state_ = next;
+  }
+}
+
+double TrainerModelRunner::Force(double v, double a) const noexcept {
+  const Eigen::VectorXd& th = model_.states[static_cast<std::size_t>(state_)].theta;
+  double f = 0.0;
+  for (Eigen::Index c = 0; c < th.size(); ++c) {
+    const int k = kind_[c];
+    f += th[c] * (k == 0 ? 1.0 : k == 1 ? x_ : k == 2 ? v : a);
+  }
+  return f;
+}
+
+double TrainerModelRunner::Step(double dt, double v, double a) noexcept {
+  if (!first_) x_ += 0.5 * (v_prev_ + v) * dt;
+  first_ = false;
+  v_prev_ = v;
+  Switch();
+  return Force(v, a);
+}
+
+double TrainerModelRunner::StepAt(double x, double v, double a) noexcept {
+  x_ = x;
+  first_ = false;
+  v_prev_ = v;
+  Switch();
+  return Force(v, a);
+}
+
 SimulationResult Simulate(const Model& model, const SimulationInput& in) {
   const Eigen::Index n = in.t.size();
   if (n < 1) throw InputError("simulate: empty reference trajectory");

@@ -638,6 +638,9 @@ Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, cons
   std::vector<int> seg = IntensityFilter(cl.labels, s, h);
   std::vector<StateModel> states;
   std::vector<int> fit = cl.labels;
+  if (!EveryStateFittable(seg, s, static_cast<int>(reg.cols()))) {
+    seg = cl.labels;  // a state won no intensity window: keep the unfiltered labels
+  }
   if (config.refine_boundaries) {
     seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states);
     fit = seg;

@@ -82,5 +82,23 @@ TEST(IdentSimulate, DerivesAccelerationForMassModels) {
   for (int k = 0; k < n; ++k) EXPECT_NEAR(r.force[k], 7.0, 1e-6);
 }
 
+TEST(IdentSimulate, RealTimeRunnerMatchesTheBatchSimulation) {
+  const Model m = TwoLayerModel();
+  const SimulationInput in = ConstantSpeed(0.02, 5.0);
+  const SimulationResult batch = Simulate(m, in);
+  TrainerModelRunner runner;
+  runner.Configure(m);
+  runner.Reset(0.0);
+  for (Eigen::Index k = 0; k < in.t.size(); ++k) {
+    const double dt = k == 0 ? 0.0 : in.t[k] - in.t[k - 1];
+    const double f = runner.Step(dt, in.velocity[k], 0.0);
+    ASSERT_NEAR(f, batch.force[k], 1e-9) << "sample " << k;
+    ASSERT_EQ(runner.state(), batch.state[static_cast<std::size_t>(k)]);
+  }
+  Model bad = m;
+  bad.regressors = {"xd", "temperature", "1"};
+  EXPECT_THROW(runner.Configure(bad), core::InputError);
+}
+
 }  // namespace
 }  // namespace hvt::identification

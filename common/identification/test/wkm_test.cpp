@@ -8,6 +8,10 @@
 
 #include "arx_common.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace hvt::identification {
 namespace {
 
@@ -92,6 +96,28 @@ TEST(IdentWkm, SameSeedGivesTheSameModel) {
   const Regression r = testing::ArxRegression(testing::MakeArx(4));
   const Model a = Wkm(r), b = Wkm(r);
   EXPECT_EQ(ToJson(a).dump(), ToJson(b).dump());
+}
+
+TEST(IdentWkm, ResultsDoNotDependOnTheThreadCount) {
+#ifdef _OPENMP
+  // A trial long enough for several neighbour-search chunks and parallel restarts.
+  const testing::ArxData d = testing::MakeArx(21, 2000);
+  const Regression r = testing::ArxRegression(d);
+  RegressionConfig rc;
+  rc.regressors = {"x", "1"};
+  WkmConfig c;
+  c.neighbors = 60;
+  c.restarts = 8;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const std::string one = ToJson(IdentifyWkm(r, rc, 3, c)).dump();
+  omp_set_num_threads(2);
+  const std::string two = ToJson(IdentifyWkm(r, rc, 3, c)).dump();
+  omp_set_num_threads(saved);
+  EXPECT_EQ(one, two);
+#else
+  GTEST_SKIP() << "built without OpenMP";
+#endif
 }
 
 TEST(IdentWkm, SingularLocalDatasetNamesRowAndRegressor) {

@@ -97,6 +97,9 @@ std::vector<int> OrderByFirstAppearance(const std::vector<int>& labels, int s);
 /// fewer samples than regressors, or SingularDataError naming the state and regressor.
 std::vector<StateModel> FitStates(const Regression& reg, const std::vector<int>& labels, int s);
 
+/// True if every state 0..s−1 labels at least p samples.
+bool EveryStateFittable(const std::vector<int>& labels, int s, int p);
+
 /// Boundary refinement (project addition, off in the thesis' plain Step 3): alternately fits θ per
 /// state by LS on `labels` and moves every boundary between consecutive segments to the sample
 /// that minimises the squared error of the two adjacent states' models, until no boundary moves

@@ -29,6 +29,36 @@ struct SimulationResult {
   std::vector<int> state;
 };
 
+/// A trainer model stepped one sample at a time, e.g. inside the 1 kHz haptic loop (SPEC §6,
+/// thesis §4.3: the model runs along v_t,ref and yields f_t). Lifecycle: Configure() may
+/// allocate and throw; Reset() and Step() are real-time safe (no allocation, no locks, never
+/// throw).
+class TrainerModelRunner {
+ public:
+  /// Copies the model. Throws core::InputError if it has no states, more than kMaxRegressors
+  /// regressors, or a regressor other than xdd, xd, x, 1 (those need a caller-provided signal).
+  void Configure(const Model& model);
+  /// Back to the initial state at position x0 [m]. Real-time safe.
+  void Reset(double x0) noexcept;
+  /// Advances by dt [s] with velocity v [m/s] and acceleration a [m/s²] (trapezoidal position
+  /// integration, from the previous step's velocity), follows a crossed position threshold and
+  /// returns the force f_t [N] of the active state. Real-time safe.
+  double Step(double dt, double v, double a) noexcept;
+  /// Evaluates the force at a measured position x instead of the integrated one. Real-time safe.
+  double StepAt(double x, double v, double a) noexcept;
+  int state() const noexcept { return state_; }
+  double position() const noexcept { return x_; }
+
+ private:
+  void Switch() noexcept;
+  double Force(double v, double a) const noexcept;
+  Model model_;
+  int kind_[kMaxRegressors] = {0, 0, 0, 0};  // 0 const, 1 x, 2 xd, 3 xdd
+  int state_ = 0;
+  double x_ = 0.0, v_prev_ = 0.0;
+  bool first_ = true;
+};
+
 /// Runs the model. Starts in model.initial_state; a state with a position condition is left for
 /// its target when x crosses the threshold in the condition's direction. Throws core::InputError
 /// for mismatched lengths, non-increasing time, or a regressor the input does not provide.
