@@ -85,17 +85,23 @@ int main() {
   RegressionConfig rc;
   rc.regressors = {"xd", "x", "1"};
   rc.derivative.half_window = 50;
-  for (const char* method : {"wkm", "ssimp"}) {
+  for (const char* variant : {"wkm", "ssimp", "ssimp min-error"}) {
+    const std::string method = std::string(variant).substr(0, std::string(variant).find(' '));
     for (unsigned seed = 1; seed <= 3; ++seed) {
       const testing::Trial tr = testing::MakeButtonTrial(testing::Button1(), seed);
       IdentifyConfig c;
       c.method = method;
+      if (std::string(variant) == "ssimp min-error") {  // the thesis' SS-Imp: (3.53)–(3.55)
+        c.ssimp.switching = Switching::kMinimumError;
+        c.ssimp.stop_on_model_error = true;
+        c.ssimp.epsilon = 3.0;
+      }
       c.states = 3;
       c.regression = rc;
       c.wkm.neighbors = 250;
       c.ssimp.restarts = 5;
       const Model m = Identify(BuildRegression(tr.table, rc), c);
-      std::printf("| ours %s, trial %u (T = %.2f s) |", method, seed, tr.duration_s);
+      std::printf("| ours %s, trial %u (T = %.2f s) |", variant, seed, tr.duration_s);
       for (const auto& s : m.states) {
         std::printf(" %.0f, %.0f, %.1f |", s.theta[1], s.theta[0], s.theta[2]);
       }
@@ -106,7 +112,7 @@ int main() {
       }
       std::printf(" %.2f |", m.mean_abs_error);
       double rms = NAN;
-      if (std::string(method) == "wkm") {
+      if (method == "wkm") {
         const Model m2 = ReorderStates(m, {0, 2, 1});
         const testing::Trial t2 = testing::MakeButtonTrial(testing::Button2(), seed + 100);
         const Regression r2 = BuildRegression(t2.table, rc);
