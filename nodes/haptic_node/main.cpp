@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
       "haptic_node"};
   std::string user, role = "student", peer, dds = "cyclonedds", op = "sine:amplitude=3,frequency=0.5";
   std::string scene_name = "none", scene_config, stats_json, record_path, interface_address;
+  std::string sound = "auto";
   std::vector<std::string> dds_peers;
   double rate = 1000.0, duration = 0.0;
   int domain = 0, payload = 0, priority = 80, cpu = -1;
@@ -73,6 +74,10 @@ int main(int argc, char** argv) {
                "call the vendor's write() on the loop thread (benchmarks; allocates inside DDS)");
   app.add_option("--stats-json", stats_json, "write the loop's figures to this JSON file on exit");
   app.add_option("--record", record_path, "record every tick to this CSV file");
+  app.add_option("--sound", sound,
+                 "acoustic cues: auto (audio device if present, else beside --record as "
+                 "FILE.cues.wav), device, off, or a .wav path for the cue stream")
+      ->capture_default_str();
   app.add_flag("--quiet", quiet, "print nothing but errors");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
@@ -126,9 +131,17 @@ int main(int argc, char** argv) {
 
     auto participant = transport::CreateParticipant(tc);
     auto loop = std::make_unique<haptics::HapticLoop>(lc, *participant, dev, *scene);
+    std::unique_ptr<haptics::CueStream> cues;
+    if (sound != "off" && scene_name == "drilling") {
+      const bool device = haptics::CueStream::AudioDeviceAvailable();
+      if (sound != "auto" || device || !record_path.empty()) {
+        cues = std::make_unique<haptics::CueStream>(sound, record_path + ".cues.wav", 1.0 / rate);
+      }
+    }
     std::unique_ptr<haptics::TrialRecorder> recorder;
-    if (!record_path.empty()) {
-      recorder = std::make_unique<haptics::TrialRecorder>(record_path, loop->record());
+    if (!record_path.empty() || cues) {
+      if (cues && !quiet) std::fprintf(stderr, "haptic_node: acoustic cues to %s\n", cues->description().c_str());
+      recorder = std::make_unique<haptics::TrialRecorder>(record_path, loop->record(), std::move(cues));
     }
 
     std::signal(SIGINT, OnSignal);

@@ -3,6 +3,8 @@
 // ping/pong, cyclictest). Writes every figure to --json and prints a table.
 #include <unistd.h>
 
+#include <thread>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -36,6 +38,8 @@ struct Options {
   std::string op_trainer = "sine:amplitude=3,frequency=0.5";
   std::string op_student = "sine:amplitude=2,frequency=0.7";
   bool quiet = false;
+  bool vr_server = false;       // also run vr_server; both users drill (contact latency)
+  std::string vr_server_path;
 };
 
 rt::Histogram FromJson(const json& j) {
@@ -75,14 +79,26 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
       v.insert(v.end(), {"--rt", "--cpu", std::to_string(cpu)});
     }
     if (o.publish_inline) v.push_back("--publish-inline");
+    if (o.vr_server) v.insert(v.end(), {"--scene", "drilling"});
     return v;
   };
+  proc::Child server;
+  if (o.vr_server) {
+    server = proc::Spawn({o.vr_server_path, "--dds", a, "--domain", std::to_string(domain),
+                          "--duration", std::to_string(o.duration_s + 4), "--stats-json",
+                          tag + "_vr_server.json", "--quiet"},
+                         tag + "_vr_server.log");
+    usleep(1'000'000);  // BVH build and discovery before the nodes start
+  }
   Progress(o, "pair " + a + " (trainer) <-> " + b + " (student), " + common_duration + " s ...");
   proc::Child t = proc::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, 1), tag + "_trainer.log");
   proc::Child s = proc::Spawn(node_args("student", "student", "trainer", b, o.op_student, 0), tag + "_student.log");
   const double timeout = o.duration_s + 30;
   const int rt_ = proc::WaitFor(t, timeout);
   const int rs = proc::WaitFor(s, timeout);
+  if (o.vr_server && proc::WaitFor(server, 30) != 0) {
+    throw std::runtime_error("vr_server failed; log: " + proc::ReadFile(tag + "_vr_server.log"));
+  }
   if (rt_ != 0 || rs != 0) {
     throw std::runtime_error("pair " + a + "_" + b + ": haptic_node exited with " +
                              std::to_string(rt_) + "/" + std::to_string(rs) + "; logs: " + tag +
@@ -101,6 +117,13 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   jitter.Merge(FromJson(js["period_jitter_us"]));
 
   json p;
+  if (o.vr_server) {
+    rt::Histogram contact = FromJson(jt["contact_latency_us"]);
+    contact.Merge(FromJson(js["contact_latency_us"]));
+    p["contact_latency_us"] = Figures(contact, false);
+    p["contact_latency_us"]["histogram"] = jt["contact_latency_us"]["histogram"];
+    p["vr_server"] = json::parse(proc::ReadFile(tag + "_vr_server.json"));
+  }
   p["trainer_vendor"] = a;
   p["student_vendor"] = b;
   p["oneway_us"] = Figures(oneway, true);
@@ -249,6 +272,14 @@ void PrintTable(const json& r) {
                 p["loop_allocations"].is_null() ? "n/a" : std::to_string(p["loop_allocations"].get<uint64_t>()).c_str());
   }
   std::printf("(all figures µs; one-way = send → hand-over in the peer process, both directions merged)\n");
+  if (r.contains("contact_latency_us")) {
+    for (const auto& [name, p] : r["pairs"].items()) {
+      std::printf("contact round trip (pose sent → Contact back from vr_server), %s: p50 %.1f p99 %.1f max %.1f µs; vr_server query p50 %.1f p99 %.1f µs\n",
+                  name.c_str(), p["contact_latency_us"]["p50"].get<double>(),
+                  p["contact_latency_us"]["p99"].get<double>(), p["contact_latency_us"]["max"].get<double>(),
+                  p["vr_server"]["query_us"]["p50"].get<double>(), p["vr_server"]["query_us"]["p99"].get<double>());
+    }
+  }
   if (r.contains("baseline")) {
     const auto& b = r["baseline"];
     std::printf("baseline: ddsperf RTT p50 %.1f p99 %.1f µs; cyclictest wake-up p50 %.1f p99 %.1f max %.1f µs, %llu of %llu over 1 ms\n",
@@ -298,6 +329,9 @@ int main(int argc, char** argv) {
   app.add_option("--haptic-node", o.haptic_node, "path of haptic_node (default: next to this program)");
   app.add_option("--workdir", o.workdir, "folder for the nodes' logs and JSON (default: a new temp folder)");
   app.add_flag("--quiet", o.quiet, "no progress lines");
+  app.add_flag("--vr-server", o.vr_server,
+               "also run vr_server (trainer's vendor); both users drill with 40 N, and the pose → "
+               "Contact round trip is reported as contact_latency_us");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   o.realtime = !no_rt;
 
@@ -316,6 +350,11 @@ int main(int argc, char** argv) {
       o.pairs.push_back(item);
     }
     if (o.haptic_node.empty()) o.haptic_node = proc::FindSibling("haptic_node");
+    o.vr_server_path = proc::FindSibling("vr_server");
+    if (o.vr_server) {
+      o.op_trainer = "force:force=40,ramp=1,start=1.5";
+      o.op_student = "force:force=40,ramp=1,start=1.5";
+    }
     if (o.workdir.empty()) {
       char tmpl[] = "/tmp/latency_bench.XXXXXX";
       if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temp folder");
@@ -330,6 +369,20 @@ int main(int argc, char** argv) {
     for (const std::string& p : o.pairs) {
       const auto us = p.find('_');
       r["pairs"][p] = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++);
+    }
+    if (o.vr_server) {
+      // Two users at 1 kHz per pair; the figure of the issue is the worst pair.
+      double worst = -1;
+      for (const std::string& p : o.pairs) {
+        const auto& c = r["pairs"][p]["contact_latency_us"];
+        if (c["p99"].get<double>() > worst) {
+          worst = c["p99"].get<double>();
+          r["contact_latency_us"] = {{"p50", c["p50"]}, {"p99", c["p99"]}, {"max", c["max"]},
+                                     {"pair", p}};
+        }
+        r["pairs"][p]["contact_latency_us"].erase("histogram");
+      }
+      AddTarget(r, "contact latency p99 us, 2 users at 1 kHz (<= 300)", worst, 300);
     }
     if (o.baseline) {
       r["baseline"]["ddsperf_rtt_us"] = RunDdsperf(o, domain++);

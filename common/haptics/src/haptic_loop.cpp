@@ -265,6 +265,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   r.peer_fresh = fresh ? 1 : 0;
   r.contact_depth = in_.contact.depth_m;
   r.in_contact = in_.contact.in_contact ? 1 : 0;
+  r.cue = static_cast<uint8_t>(scene_out_.cue);
   r.passivity_J = passivity_.margin_J();
   record_.TryPush(r);
 

@@ -12,11 +12,13 @@ namespace hvt::haptics {
 const char* TrialRecorder::Header() {
   return "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,fdx,fdy,fdz,vdx,vdy,vdz,peer_x,peer_y,peer_z,"
          "peer_fx,peer_fy,peer_fz,scene_state,events,causality,peer_fresh,in_contact,depth,"
-         "passivity_J";
+         "passivity_J,cue";
 }
 
-TrialRecorder::TrialRecorder(const std::string& path, rt::SpscRing<TickRecord>& ring)
-    : path_(path), ring_(ring) {
+TrialRecorder::TrialRecorder(const std::string& path, rt::SpscRing<TickRecord>& ring,
+                             std::unique_ptr<CueStream> cues)
+    : path_(path), ring_(ring), cues_(std::move(cues)) {
+  if (path.empty()) return;
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) {
     throw core::InputError("--record: cannot write '" + path + "': " + std::strerror(errno));
@@ -30,7 +32,7 @@ void TrialRecorder::Start() {
   thread_ = std::thread([this] {
     while (!stop_.load()) {
       Drain();
-      std::fflush(file_);
+      if (file_) std::fflush(file_);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   });
@@ -39,26 +41,29 @@ void TrialRecorder::Start() {
 void TrialRecorder::Stop() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
+  Drain();
   if (file_) {
-    Drain();
     std::fclose(file_);
     file_ = nullptr;
   }
+  if (cues_) cues_->Close();
 }
 
 void TrialRecorder::Drain() {
   TickRecord r;
   while (ring_.TryPop(r)) {
+    if (cues_) cues_->Push(static_cast<scenes::AcousticCue>(r.cue));
+    rows_.fetch_add(1);
+    if (!file_) continue;
     std::fprintf(file_,
                  "%lld,%llu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.9g,"
-                 "%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%u,%.9g,%.9g\n",
+                 "%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%u,%.9g,%.9g,%u\n",
                  static_cast<long long>(r.t_ns), static_cast<unsigned long long>(r.sequence),
                  r.p[0], r.p[1], r.p[2], r.v[0], r.v[1], r.v[2], r.f_meas[0], r.f_meas[1],
                  r.f_meas[2], r.f_d[0], r.f_d[1], r.f_d[2], r.v_d[0], r.v_d[1], r.v_d[2],
                  r.peer_p[0], r.peer_p[1], r.peer_p[2], r.peer_f[0], r.peer_f[1], r.peer_f[2],
                  r.scene_state, r.events, r.causality, r.peer_fresh, r.in_contact,
-                 r.contact_depth, r.passivity_J);
-    rows_.fetch_add(1);
+                 r.contact_depth, r.passivity_J, static_cast<unsigned>(r.cue));
   }
 }
 

@@ -58,6 +58,7 @@ struct TickRecord {
   uint8_t peer_fresh;
   double contact_depth;
   uint8_t in_contact;
+  uint8_t cue;                 ///< scenes::AcousticCue
   double passivity_J;
 };
 
