@@ -83,7 +83,10 @@ void VrServer::OnPose(const core::HapticStateMsg& m, int64_t arrival_ns) {
                                  m.orientation[3]);
   core::ContactInfo c;
   const collision::ContactStatus st = u->query.Update(tool, c);
-  if (st == collision::ContactStatus::kInvalidPose) ++u->invalid;
+  if (st == collision::ContactStatus::kInvalidPose) {
+    ++u->invalid;  // NaN/inf/out-of-range pose: never answered, the latch is kept
+    return;
+  }
   if (st == collision::ContactStatus::kContactStarted) ++u->contacts_started;
   core::ContactMsg out;
   out.user_id = m.user_id;

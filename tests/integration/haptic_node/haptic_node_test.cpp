@@ -110,7 +110,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{"SamePeer", {"--user", "a", "--role", "student", "--peer", "a"}, "--peer"},
         BadArgs{"LongName", {"--user", "abcdefghijklmnopq", "--role", "student", "--peer", "b"}, "15"},
         BadArgs{"BadOperator", {"--user", "a", "--role", "student", "--peer", "b", "--operator", "dance"}, "idle, sine"},
-        BadArgs{"BadRate", {"--user", "a", "--role", "student", "--peer", "b", "--rate", "0"}, "--rate"}),
+        BadArgs{"BadRate", {"--user", "a", "--role", "student", "--peer", "b", "--rate", "0"}, "--rate"},
+        BadArgs{"UnknownScene", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "ski"}, "drilling"},
+        BadArgs{"SceneUnknownKey", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/drilling_unknown_key.json"}, "'colour'"},
+        BadArgs{"SceneOutOfRange", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/drilling_out_of_range.json"}, "'lambda'"},
+        BadArgs{"SceneMalformed", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/drilling_malformed.json"}, "drilling_malformed.json"},
+        BadArgs{"SceneMissingFile", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", "/nonexistent.json"}, "/nonexistent.json"},
+        BadArgs{"SceneUnstable", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "buttons", "--scene-config", HVT_TESTDATA "/buttons_unstable.json"}, "Colgate"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(HapticNode, HelpExplainsAndExitsZero) {

@@ -1,0 +1,111 @@
+// vr_server as a real process: it answers well-formed poses with Contacts, survives a flood
+// of malformed HapticStates (NaN, inf, huge values, bad quaternions, sequence going
+// backwards) without crashing or answering them, and rejects bad files and flags with exit 2.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "hvt/core/clock.hpp"
+#include "hvt/proc/process.hpp"
+#include "hvt/transport/typed.hpp"
+
+namespace {
+
+using namespace hvt;
+
+std::string Tmp(const std::string& leaf) {
+  static const std::string dir = [] {
+    char t[] = "/tmp/hvt_vr_server_test.XXXXXX";
+    return std::string(mkdtemp(t));
+  }();
+  return dir + "/" + leaf;
+}
+
+TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
+  const int domain = 210 + getpid() % 20;
+  proc::Child server = proc::Spawn({HVT_VR_SERVER, "--domain", std::to_string(domain), "--duration",
+                                    "6", "--stats-json", Tmp("vr.json")},
+                                   Tmp("vr.log"));
+  transport::TransportConfig tc;
+  tc.vendor = transport::Vendor::kCycloneDds;
+  tc.domain_id = domain;
+  auto part = transport::CreateParticipant(tc);
+  transport::Writer<core::HapticStateMsg> w(*part, transport::kHapticStateTopic);
+  std::atomic<uint64_t> contacts{0};
+  transport::LatestReader<core::ContactMsg> r(*part, transport::kContactTopic,
+                                              [&](const core::ContactMsg& c, int64_t) {
+                                                if (c.user_id == core::UserId("fuzz")) ++contacts;
+                                                return true;
+                                              });
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  core::HapticStateMsg m;
+  m.user_id = core::UserId("fuzz");
+  m.user_name = core::MakeName("fuzz");
+  uint64_t seq = 1000;
+  uint64_t valid_sent = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+  for (int i = 0; std::chrono::steady_clock::now() < end; ++i) {
+    m.sequence_number = ++seq;
+    m.send_time_ns = core::MonotonicNs();
+    m.position = {0, 0, 0.01};
+    m.orientation = {1, 0, 0, 0};
+    switch (i % 8) {
+      case 0: m.position = {nan, 0, 0}; break;
+      case 1: m.position = {0, inf, 0}; break;
+      case 2: m.position = {1e300, -1e300, 0}; break;
+      case 3: m.orientation = {0, 0, 0, 0}; break;
+      case 4: m.orientation = {nan, nan, nan, nan}; break;
+      case 5: m.sequence_number = 1; break;  // backwards
+      default: ++valid_sent; break;           // a valid pose
+    }
+    w.Write(m);
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  ASSERT_EQ(proc::WaitFor(server, 20), 0) << proc::ReadFile(Tmp("vr.log"));
+  const auto j = nlohmann::json::parse(proc::ReadFile(Tmp("vr.json")));
+  const auto& u = j["users"]["fuzz"];
+  EXPECT_GT(u["invalid_poses"].get<uint64_t>(), 1000u);
+  EXPECT_GT(u["out_of_order"].get<uint64_t>(), 100u);
+  // Only valid poses are answered (after discovery some of the first samples are missed).
+  EXPECT_GT(contacts.load(), valid_sent / 2);
+  EXPECT_LE(contacts.load(), valid_sent);
+}
+
+struct Bad {
+  const char* name;
+  std::vector<std::string> args;
+  const char* mention;
+};
+void PrintTo(const Bad& b, std::ostream* os) { *os << b.name; }
+class VrServerUsage : public ::testing::TestWithParam<Bad> {};
+
+TEST_P(VrServerUsage, OneLineAndExitCode2) {
+  std::vector<std::string> a = {HVT_VR_SERVER};
+  a.insert(a.end(), GetParam().args.begin(), GetParam().args.end());
+  proc::Child c = proc::Spawn(a, Tmp("usage.log"));
+  EXPECT_EQ(proc::WaitFor(c, 30), 2);
+  const std::string out = proc::ReadFile(Tmp("usage.log"));
+  EXPECT_NE(out.find(GetParam().mention), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Errors, VrServerUsage,
+    ::testing::Values(
+        Bad{"MissingMesh", {"--skull", "/nonexistent/skull.stl"}, "/nonexistent/skull.stl"},
+        Bad{"MalformedMesh", {"--skull", HVT_TESTDATA "/garbage.stl"}, "garbage.stl"},
+        Bad{"NoTriangles", {"--drill", HVT_TESTDATA "/no_triangles.obj"}, "no triangles"},
+        Bad{"NaNVertex", {"--skull", HVT_TESTDATA "/nan_vertex.obj"}, "non-finite"},
+        Bad{"BadBv", {"--bv", "aabb"}, "obbrss"},
+        Bad{"UnknownFlag", {"--frobnicate"}, "--frobnicate"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+}  // namespace
