@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
@@ -123,7 +122,7 @@ void HapticLoop::StartPublisher() {
     publisher_started_ = true;
     // The publisher gets a real-time priority just below the loop's, unpinned.
     rt::RealtimeOptions pub = config_.realtime;
-    pub.priority = std::max(1, pub.priority + (getenv("HVT_PUB_OFF") ? atoi(getenv("HVT_PUB_OFF")) : -1));
+    pub.priority = std::max(1, pub.priority - 1);
     pub.cpu = -1;
     const std::string who = config_.user + " publisher";
     state_async_->Start([pub, who] { rt::ApplyRealtime(pub, who.c_str()); });
@@ -138,7 +137,7 @@ void HapticLoop::Run() {
   rt_summary_ = rt::ApplyRealtime(config_.realtime, config_.user.c_str());
   if (config_.realtime.enable) {
     // DDS receive threads hand samples over; below the publisher (prio − 1), above load.
-    const int n = rt::RaiseOtherThreads(std::max(1, config_.realtime.priority + (getenv("HVT_DDS_OFF") ? atoi(getenv("HVT_DDS_OFF")) : -10)),
+    const int n = rt::RaiseOtherThreads(std::max(1, config_.realtime.priority - 10),
                                         config_.user.c_str());
     rt_summary_ += ", " + std::to_string(n) + " DDS threads SCHED_FIFO " +
                    std::to_string(std::max(1, config_.realtime.priority - 10));

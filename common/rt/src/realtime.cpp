@@ -19,11 +19,11 @@ namespace hvt::rt {
 std::string ApplyRealtime(const RealtimeOptions& opt, const char* who) {
   if (!opt.enable) return "rt: off (use --rt for SCHED_FIFO, mlockall and CPU affinity)";
   std::string summary = "rt:";
+  std::string refused;  // everything not permitted, reported in one line
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     summary += " memory locked";
   } else {
-    std::fprintf(stderr, "%s: mlockall not permitted (%s); continuing without locked memory\n",
-                 who, std::strerror(errno));
+    refused += std::string(refused.empty() ? "" : "; ") + "mlockall (" + std::strerror(errno) + ")";
     summary += " memory not locked";
   }
   sched_param sp{};
@@ -32,8 +32,8 @@ std::string ApplyRealtime(const RealtimeOptions& opt, const char* who) {
   if (rc == 0) {
     summary += ", SCHED_FIFO " + std::to_string(opt.priority);
   } else {
-    std::fprintf(stderr, "%s: SCHED_FIFO %d not permitted (%s); continuing with SCHED_OTHER\n",
-                 who, opt.priority, std::strerror(rc));
+    refused += std::string(refused.empty() ? "" : "; ") + "SCHED_FIFO " +
+               std::to_string(opt.priority) + " (" + std::strerror(rc) + ")";
     summary += ", SCHED_OTHER";
   }
   if (opt.cpu >= 0) {
@@ -44,10 +44,14 @@ std::string ApplyRealtime(const RealtimeOptions& opt, const char* who) {
     if (arc == 0) {
       summary += ", cpu " + std::to_string(opt.cpu);
     } else {
-      std::fprintf(stderr, "%s: cannot pin to cpu %d (%s); continuing unpinned\n", who, opt.cpu,
-                   std::strerror(arc));
+      refused += std::string(refused.empty() ? "" : "; ") + "pinning to cpu " +
+                 std::to_string(opt.cpu) + " (" + std::strerror(arc) + ")";
       summary += ", unpinned";
     }
+  }
+  if (!refused.empty()) {
+    std::fprintf(stderr, "%s: --rt: not permitted: %s; continuing without them\n", who,
+                 refused.c_str());
   }
   return summary;
 }
