@@ -120,10 +120,12 @@ void HapticLoop::Start() {
 void HapticLoop::StartPublisher() {
   if (state_async_ && !publisher_started_) {
     publisher_started_ = true;
-    // The publisher gets a real-time priority just below the loop's, unpinned.
+    // The publisher runs on the loop's CPU one priority above it: a post preempts the loop
+    // right away on the same CPU (like an interrupt handler), instead of waking a thread on
+    // the other CPU, which costs a VM inter-processor wake-up (measured: README, "The 1 kHz
+    // thread"). The loop itself still never enters DDS.
     rt::RealtimeOptions pub = config_.realtime;
-    pub.priority = std::max(1, pub.priority - 1);
-    pub.cpu = -1;
+    pub.priority = std::min(99, pub.priority + 1);
     const std::string who = config_.user + " publisher";
     state_async_->Start([pub, who] { rt::ApplyRealtime(pub, who.c_str()); });
   }
