@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "hvt/cli/cli.hpp"
+#include "hvt/cli/transport_options.hpp"
 #include "hvt/device/simulated_display.hpp"
 #include "hvt/haptics/free_space.hpp"
 #include "hvt/haptics/haptic_loop.hpp"
@@ -28,25 +29,20 @@ int main(int argc, char** argv) {
       "the scene and commands the device. Without hardware the device is a simulated haptic\n"
       "display driven by a simulated operator (--operator).",
       "haptic_node"};
-  std::string user, role = "student", peer, dds = "cyclonedds", op = "sine:amplitude=3,frequency=0.5";
-  std::string scene_name = "none", scene_config, stats_json, record_path, interface_address;
+  std::string user, role = "student", peer, op = "sine:amplitude=3,frequency=0.5";
+  std::string scene_name = "none", scene_config, stats_json, record_path;
   std::string sound = "auto";
-  std::vector<std::string> dds_peers;
   double rate = 1000.0, duration = 0.0;
-  int domain = 0, payload = 0, priority = 80, cpu = -1;
+  int payload = 0, priority = 80, cpu = -1;
   uint64_t seed = 1;
-  bool realtime = false, lan = false, quiet = false, publish_inline = false;
+  bool realtime = false, quiet = false, publish_inline = false;
+  cli::TransportOptions net;
   app.add_option("--user", user, "this user's name (1-15 characters)")->required();
   app.add_option("--role", role, "student | trainer")->required()
       ->check(CLI::IsMember({"student", "trainer"}));
   app.add_option("--peer", peer, "the other user's name; its state is taken directly from DDS")
       ->required();
-  app.add_option("--dds", dds, "DDS vendor of this process: fastdds | cyclonedds")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
-  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
-  app.add_flag("--lan", lan, "open discovery to a LAN (default: loopback only)");
-  app.add_option("--interface", interface_address, "with --lan: local IPv4 address to use");
-  app.add_option("--dds-peer", dds_peers, "with --lan: IPv4 address of another host (repeat)");
+  net.AddTo(app);
   app.add_option("--rate", rate, "loop rate [Hz]")->check(CLI::Range(10.0, 10000.0))->capture_default_str();
   app.add_option("--duration", duration, "run time [s]; 0 = until SIGINT/SIGTERM")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
@@ -82,13 +78,7 @@ int main(int argc, char** argv) {
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
   return cli::Guarded("haptic_node", [&]() -> int {
-    transport::TransportConfig tc;
-    tc.vendor = transport::ParseVendor(dds);
-    tc.domain_id = domain;
-    tc.lan = lan;
-    tc.interface_address = interface_address;
-    tc.peers = dds_peers;
-    tc.participant_name = "haptic_node_" + user;
+    const transport::TransportConfig tc = net.ToConfig("haptic_node_" + user);
 
     device::SimulatedDisplayConfig dc;
     dc.human = device::ParseOperator(op);
@@ -148,7 +138,7 @@ int main(int argc, char** argv) {
     std::signal(SIGTERM, OnSignal);
     if (!quiet) {
       std::fprintf(stderr, "haptic_node: %s (%s) ↔ peer %s over %s, %.0f Hz, %s\n", user.c_str(),
-                   role.c_str(), peer.c_str(), dds.c_str(), rate,
+                   role.c_str(), peer.c_str(), net.dds.c_str(), rate,
                    duration > 0 ? (std::to_string(duration) + " s").c_str() : "until SIGINT");
     }
     if (recorder) recorder->Start();
@@ -167,7 +157,8 @@ int main(int argc, char** argv) {
       if (!f) throw core::InputError("--stats-json: cannot write '" + stats_json + "'");
       f << stats.dump(2) << "\n";
     }
-    loop.reset();  // readers and writers go before the participant
+    recorder.reset();  // before the loop: it drains the loop's ring
+    loop.reset();      // readers and writers go before the participant
     return 0;
   });
 }

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "hvt/cli/cli.hpp"
+#include "hvt/cli/transport_options.hpp"
 #include "hvt/collision/generated_meshes.hpp"
 #include "hvt/collision/triangle_mesh.hpp"
 #include "hvt/core/clock.hpp"
@@ -46,17 +47,12 @@ int main(int argc, char** argv) {
       "for viewers at 60 Hz. Meshes come from STL/OBJ/PLY files or are generated with the\n"
       "triangle counts and sizes of the thesis (Table 2.3).",
       "vr_server"};
-  std::string dds = "cyclonedds", skull_path, drill_path, bv = "obbrss", stats_json, interface_address;
-  std::vector<std::string> dds_peers;
+  std::string skull_path, drill_path, bv = "obbrss", stats_json;
   std::vector<double> offset;
   double scale = 1.0, gap = 0.02, duration = 0, scene_rate = 60;
-  int domain = 0;
-  bool lan = false, quiet = false;
-  app.add_option("--dds", dds, "fastdds | cyclonedds")->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
-  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
-  app.add_flag("--lan", lan, "open discovery to a LAN (default: loopback only)");
-  app.add_option("--interface", interface_address, "with --lan: local IPv4 address");
-  app.add_option("--dds-peer", dds_peers, "with --lan: IPv4 address of another host (repeat)");
+  bool quiet = false;
+  cli::TransportOptions net;
+  net.AddTo(app);
   app.add_option("--skull", skull_path, "skull mesh (STL, OBJ or PLY); default: generated, Table 2.3");
   app.add_option("--drill", drill_path, "drill mesh, tip at the origin, axis +z; default: generated");
   app.add_option("--mesh-scale", scale, "file units to metres (0.001 for mm)")->check(CLI::PositiveNumber)->capture_default_str();
@@ -91,13 +87,7 @@ int main(int argc, char** argv) {
     auto world = collision::CollisionWorld::Create(std::move(objects), std::move(tool), wc);
     const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
-    transport::TransportConfig tc;
-    tc.vendor = transport::ParseVendor(dds);
-    tc.domain_id = domain;
-    tc.lan = lan;
-    tc.interface_address = interface_address;
-    tc.peers = dds_peers;
-    tc.participant_name = "vr_server";
+    const transport::TransportConfig tc = net.ToConfig("vr_server");
     auto participant = transport::CreateParticipant(tc);
     vr::VrServerConfig vc;
     vc.scene_rate_hz = scene_rate;
@@ -108,7 +98,7 @@ int main(int argc, char** argv) {
                    "vr_server: skull %zu triangles / %zu vertices at z = %.4f m, drill %zu "
                    "triangles, %s BVH built in %.0f ms; over %s\n",
                    o.num_triangles, o.num_vertices, o.X_WO.translation().z(),
-                   world->ToolMesh().triangles.size(), bv.c_str(), build_ms, dds.c_str());
+                   world->ToolMesh().triangles.size(), bv.c_str(), build_ms, net.dds.c_str());
     }
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);

@@ -39,6 +39,8 @@ void TrialRecorder::Start() {
 }
 
 void TrialRecorder::Stop() {
+  if (stopped_) return;  // idempotent: the ring may be gone after the first Stop()
+  stopped_ = true;
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
   Drain();

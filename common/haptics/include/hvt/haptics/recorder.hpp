@@ -23,7 +23,8 @@ class TrialRecorder {
                 std::unique_ptr<CueStream> cues = nullptr);
   ~TrialRecorder();
   void Start();
-  /// Drains what is left and closes the file.
+  /// Drains what is left and closes the file. Idempotent; call it before the ring's owner
+  /// (the HapticLoop) goes away.
   void Stop();
   uint64_t rows() const noexcept { return rows_.load(); }
   static const char* Header();
@@ -35,6 +36,7 @@ class TrialRecorder {
   std::FILE* file_ = nullptr;
   std::unique_ptr<CueStream> cues_;
   std::atomic<bool> stop_{false};
+  bool stopped_ = false;
   std::atomic<uint64_t> rows_{0};
   std::thread thread_;
 };
