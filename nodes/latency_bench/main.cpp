@@ -23,12 +23,12 @@ using namespace hvt;
 
 namespace {
 
-constexpr int kStateWireBytes = 256;  // HapticState with empty padding, incl. encapsulation
+constexpr int kStateWireBytes = 324;  // HapticState with empty padding, incl. encapsulation
 
 struct Options {
   double duration_s = 10;
   double rate_hz = 1000;
-  int payload = 256;
+  int payload = kStateWireBytes;
   bool baseline = false;
   bool realtime = true;
   bool publish_inline = false;
@@ -317,8 +317,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "seconds per pair and per baseline")
       ->check(CLI::Range(1.0, 3600.0))->capture_default_str();
   app.add_option("--rate", o.rate_hz, "loop rate [Hz]")->check(CLI::Range(10.0, 10000.0))->capture_default_str();
-  app.add_option("--payload", o.payload, "HapticState size on the wire [bytes], ≥ 256")
-      ->check(CLI::Range(256, 4096 + 256))->capture_default_str();
+  app.add_option("--payload", o.payload, "HapticState size on the wire [bytes], ≥ 324 (the state itself)")
+      ->check(CLI::Range(kStateWireBytes, 4096 + kStateWireBytes))->capture_default_str();
   app.add_option("--pairs", pairs_csv,
                  "comma-separated trainer_student vendor pairs (default: fastdds_fastdds,"
                  "cyclonedds_cyclonedds,fastdds_cyclonedds)");

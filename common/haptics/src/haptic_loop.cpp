@@ -193,6 +193,15 @@ bool HapticLoop::Tick(int64_t now) noexcept {
                          : core::WireDeviceMode::kImpedance;
   out_.passivity_energy = passivity_.margin_J();
   out_.scene_state = scene_out_.state;
+  out_.progress = scene_out_.progress_m;
+  out_.indicator_force = scene_out_.indicator_force_N;
+  out_.indicator_velocity = scene_out_.indicator_velocity_mps;
+  out_.indicator_acceleration = scene_out_.indicator_acceleration_mps2;
+  out_.force_indicator = static_cast<uint8_t>(scene_out_.force_indicator);
+  out_.acoustic_cue = static_cast<uint8_t>(scene_out_.cue);
+  out_.end_position_warning = scene_out_.end_position_warning;
+  out_.scene_events = scene_out_.events;  // the previous tick's (the scene runs after publishing)
+  Put(out_.deflection, scene_out_.deflection_W);
   out_.send_time_ns = core::MonotonicNs();
   if (state_async_) {
     state_async_->Post(out_);

@@ -34,7 +34,10 @@ Rejection ValidateHapticState(const core::HapticStateMsg& m, const device::Devic
                               uint64_t last_sequence) noexcept {
   if (!Finite(m.position) || !Finite(m.orientation) || !Finite(m.linear_velocity) ||
       !Finite(m.angular_velocity) || !Finite(m.measured_force) || !Finite(m.measured_torque) ||
-      !Finite(m.commanded_force) || !std::isfinite(m.passivity_energy)) {
+      !Finite(m.commanded_force) || !std::isfinite(m.passivity_energy) ||
+      !std::isfinite(m.progress) || !std::isfinite(m.indicator_force) ||
+      !std::isfinite(m.indicator_velocity) || !std::isfinite(m.indicator_acceleration) ||
+      !Finite(m.deflection)) {
     return Rejection::kNonFinite;
   }
   if (Norm(m.measured_force) > lim.max_force_N || Norm(m.commanded_force) > lim.max_force_N) {

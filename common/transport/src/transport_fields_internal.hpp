@@ -10,7 +10,9 @@
 #define HVT_FIELDS_HAPTIC_STATE(X)                                                           \
   X(user_id) X(user_name) X(role) X(device_mode) X(sequence_number) X(send_time_ns)          \
   X(position) X(orientation) X(linear_velocity) X(angular_velocity) X(measured_force)        \
-  X(measured_torque) X(commanded_force) X(passivity_energy) X(scene_state) X(peer_sequence)
+  X(measured_torque) X(commanded_force) X(passivity_energy) X(scene_state) X(peer_sequence)      \
+  X(progress) X(indicator_force) X(indicator_velocity) X(indicator_acceleration)             \
+  X(force_indicator) X(acoustic_cue) X(end_position_warning) X(scene_events) X(deflection)
 
 #define HVT_FIELDS_CONTACT(X)                                                                 \
   X(user_id) X(in_contact) X(object_id) X(entry_point) X(normal) X(axis) X(depth)            \

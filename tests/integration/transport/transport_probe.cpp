@@ -39,6 +39,13 @@ HapticStateMsg MakeState(std::string_view name, bool done) {
   m.scene_state = done ? 1 : 0;
   m.peer_sequence = 7;
   m.padding_bytes = 100;
+  m.progress = 0.0125;
+  m.indicator_force = 41.5;
+  m.force_indicator = 2;
+  m.acoustic_cue = 3;
+  m.end_position_warning = true;
+  m.scene_events = 5;
+  m.deflection = {1e-4, -2e-4, 3e-4};
   return m;
 }
 bool CheckState(const HapticStateMsg& m, std::string_view peer) {
@@ -48,7 +55,9 @@ bool CheckState(const HapticStateMsg& m, std::string_view peer) {
          m.orientation == e.orientation && m.linear_velocity == e.linear_velocity &&
          m.measured_force == e.measured_force && m.commanded_force == e.commanded_force &&
          m.passivity_energy == e.passivity_energy && m.peer_sequence == 7 &&
-         m.padding_bytes == 100;
+         m.padding_bytes == 100 && m.progress == 0.0125 && m.indicator_force == 41.5 &&
+         m.force_indicator == 2 && m.acoustic_cue == 3 && m.end_position_warning &&
+         m.scene_events == 5 && m.deflection == e.deflection;
 }
 ContactMsg MakeContact(std::string_view name) {
   ContactMsg c;

@@ -49,6 +49,16 @@ struct HapticStateMsg {
   uint64_t peer_sequence = 0;
   /// Length of the opaque `padding` octet sequence on the wire (benchmark payload sizing).
   uint16_t padding_bytes = 0;
+  // Scene state for viewers and the trainer console.
+  double progress = 0.0;                ///< [m] depth past entry / button travel
+  double indicator_force = 0.0;         ///< [N]
+  double indicator_velocity = 0.0;      ///< [m/s]
+  double indicator_acceleration = 0.0;  ///< [m/s^2]
+  uint8_t force_indicator = 0;          ///< 0 off, 1 too small, 2 correct, 3 too large
+  uint8_t acoustic_cue = 0;             ///< 0 none, 1 too small, 2 drilling, 3 excessive
+  bool end_position_warning = false;
+  uint32_t scene_events = 0;            ///< SceneEvent bits of this tick
+  Vec3 deflection{};                    ///< [m]
 };
 
 struct ContactMsg {
