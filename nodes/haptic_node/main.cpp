@@ -139,7 +139,8 @@ int main(int argc, char** argv) {
     if (!quiet) {
       std::fprintf(stderr, "haptic_node: %s (%s) ↔ peer %s over %s, %.0f Hz, %s\n", user.c_str(),
                    role.c_str(), peer.c_str(), net.dds.c_str(), rate,
-                   duration > 0 ? (std::to_string(duration) + " s").c_str() : "until SIGINT");
+                   duration > 0 ? (std::to_string(static_cast<long>(duration * 1000)) + " ms").c_str()
+                                : "until SIGINT");
     }
     if (recorder) recorder->Start();
     loop->Start();

@@ -60,6 +60,12 @@ json Figures(const rt::Histogram& h, bool full) {
   return j;
 }
 
+std::string Seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", s);
+  return buf;
+}
+
 void Progress(const Options& o, const std::string& s) {
   if (!o.quiet) std::fprintf(stderr, "latency_bench: %s\n", s.c_str());
 }
@@ -90,7 +96,7 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
                          tag + "_vr_server.log");
     usleep(1'000'000);  // BVH build and discovery before the nodes start
   }
-  Progress(o, "pair " + a + " (trainer) <-> " + b + " (student), " + common_duration + " s ...");
+  Progress(o, "pair " + a + " (trainer) <-> " + b + " (student), " + Seconds(o.duration_s) + " ...");
   proc::Child t = proc::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, 1), tag + "_trainer.log");
   proc::Child s = proc::Spawn(node_args("student", "student", "trainer", b, o.op_student, 0), tag + "_student.log");
   const double timeout = o.duration_s + 30;
@@ -158,7 +164,7 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
 
 // ddsperf prints, once a second, "50% X 90% Y 99% Z max W" of HALF the round trip.
 json RunDdsperf(const Options& o, int domain) {
-  Progress(o, "baseline: ddsperf ping/pong, " + std::to_string(o.duration_s) + " s ...");
+  Progress(o, "baseline: ddsperf ping/pong, " + Seconds(o.duration_s) + " ...");
   transport::TransportConfig tc;
   const std::string uri = "CYCLONEDDS_URI=" + transport::CycloneDdsConfigXml(tc);
   const std::string d = std::to_string(static_cast<int>(std::ceil(o.duration_s)) + 1);
@@ -198,7 +204,7 @@ json RunDdsperf(const Options& o, int domain) {
 }
 
 json RunCyclictest(const Options& o) {
-  Progress(o, "baseline: cyclictest, " + std::to_string(o.duration_s) + " s ...");
+  Progress(o, "baseline: cyclictest, " + Seconds(o.duration_s) + " ...");
   const std::string log = o.workdir + "/cyclictest.log";
   const int interval_us = static_cast<int>(std::lround(1e6 / o.rate_hz));
   proc::Child c = proc::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us),
