@@ -3,5 +3,5 @@ hvt_add_library(haptics SOURCES src/haptic_loop.cpp src/loop_stats.cpp src/peer_
 target_link_libraries(hvt_haptics PUBLIC hvt::core hvt::rt hvt::device hvt::transport hvt::scenes
   nlohmann_json::nlohmann_json)
 hvt_add_test(haptics_test SOURCES test/peer_validation_test.cpp test/haptic_loop_test.cpp
-  test/cue_stream_test.cpp
+  test/cue_stream_test.cpp test/recorder_test.cpp
   LIBS hvt::haptics hvt::alloc_counter LABELS unit)
