@@ -9,11 +9,6 @@
 
 namespace hvt::core {
 
-enum class Role : uint8_t { kStudent = 0, kTrainer = 1 };
-
-/// How the device is currently driven (mirrors idl DeviceMode).
-enum class DeviceMode : uint8_t { kIdle = 0, kImpedance = 1, kAdmittance = 2, kFault = 3 };
-
 /// State of one user's haptic display end-effector, as measured in one 1 kHz tick.
 struct ToolState {
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();                ///< position [m]

@@ -18,36 +18,22 @@
 
 namespace hvt::transport {
 
+/// Maps each plain message struct to its MessageType.
 template <class T>
 struct MessageTraits;
-template <>
-struct MessageTraits<core::HapticStateMsg> {
-  static constexpr MessageType kType = MessageType::kHapticState;
-};
-template <>
-struct MessageTraits<core::ContactMsg> {
-  static constexpr MessageType kType = MessageType::kContact;
-};
-template <>
-struct MessageTraits<core::SceneStateMsg> {
-  static constexpr MessageType kType = MessageType::kSceneState;
-};
-template <>
-struct MessageTraits<core::TrainingCommandMsg> {
-  static constexpr MessageType kType = MessageType::kTrainingCommand;
-};
-template <>
-struct MessageTraits<core::CueMsg> {
-  static constexpr MessageType kType = MessageType::kCue;
-};
-template <>
-struct MessageTraits<core::TrialEventMsg> {
-  static constexpr MessageType kType = MessageType::kTrialEvent;
-};
-template <>
-struct MessageTraits<core::TrialResultMsg> {
-  static constexpr MessageType kType = MessageType::kTrialResult;
-};
+#define HVT_MESSAGE_TRAITS(Plain, Type)              \
+  template <>                                        \
+  struct MessageTraits<core::Plain> {                \
+    static constexpr MessageType kType = MessageType::Type; \
+  };
+HVT_MESSAGE_TRAITS(HapticStateMsg, kHapticState)
+HVT_MESSAGE_TRAITS(ContactMsg, kContact)
+HVT_MESSAGE_TRAITS(SceneStateMsg, kSceneState)
+HVT_MESSAGE_TRAITS(TrainingCommandMsg, kTrainingCommand)
+HVT_MESSAGE_TRAITS(CueMsg, kCue)
+HVT_MESSAGE_TRAITS(TrialEventMsg, kTrialEvent)
+HVT_MESSAGE_TRAITS(TrialResultMsg, kTrialResult)
+#undef HVT_MESSAGE_TRAITS
 
 template <class T>
 void CheckTopicType(const TopicSpec& topic) {
