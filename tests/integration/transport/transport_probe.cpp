@@ -46,6 +46,9 @@ HapticStateMsg MakeState(std::string_view name, bool done) {
   m.end_position_warning = true;
   m.scene_events = 5;
   m.deflection = {1e-4, -2e-4, 3e-4};
+  m.incarnation = 0x8badf00ddeadbeefull;
+  m.coupling_energy_in = 1.25;
+  m.coupling_energy_out = 0.75;
   return m;
 }
 bool CheckState(const HapticStateMsg& m, std::string_view peer) {
@@ -57,7 +60,9 @@ bool CheckState(const HapticStateMsg& m, std::string_view peer) {
          m.passivity_energy == e.passivity_energy && m.peer_sequence == 7 &&
          m.padding_bytes == 100 && m.progress == 0.0125 && m.indicator_force == 41.5 &&
          m.force_indicator == 2 && m.acoustic_cue == 3 && m.end_position_warning &&
-         m.scene_events == 5 && m.deflection == e.deflection;
+         m.scene_events == 5 && m.deflection == e.deflection &&
+         m.incarnation == e.incarnation && m.coupling_energy_in == 1.25 &&
+         m.coupling_energy_out == 0.75;
 }
 ContactMsg MakeContact(std::string_view name) {
   ContactMsg c;

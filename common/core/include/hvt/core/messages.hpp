@@ -59,6 +59,10 @@ struct HapticStateMsg {
   bool end_position_warning = false;
   uint32_t scene_events = 0;            ///< SceneEvent bits of this tick
   Vec3 deflection{};                    ///< [m]
+  // Fault handling.
+  uint64_t incarnation = 0;            ///< random per process start; 0 = not set
+  double coupling_energy_in = 0.0;     ///< [J] cumulative, into the user-user coupling (TDPA)
+  double coupling_energy_out = 0.0;    ///< [J] cumulative, out of the coupling (TDPA)
 };
 
 struct ContactMsg {
@@ -125,7 +129,9 @@ struct CueMsg {
 
 enum class TrialEventKind : uint32_t {
   kTrialStart = 0, kSimStart, kDrillStart, kSimStop, kEndPoint, kOvershoot, kTimeLimit,
-  kTrialStop, kLayerChange
+  kTrialStop, kLayerChange,
+  kPeerLost, kPeerBack, kContactLost, kContactBack, kDuplicateUser,
+  kStrategySwitch, kModelPause, kModelPlay
 };
 
 struct TrialEventMsg {
