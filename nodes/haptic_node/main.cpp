@@ -1,7 +1,8 @@
 // haptic_node — the 1 kHz haptic loop of one user (trainer or student).
 // Thin main: parse flags, build transport + device + scene, run the loop, print its figures.
-#include <csignal>
 #include <chrono>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include "hvt/cli/cli.hpp"
 #include "hvt/cli/transport_options.hpp"
 #include "hvt/device/simulated_display.hpp"
+#include "hvt/haptics/event_reporter.hpp"
 #include "hvt/haptics/free_space.hpp"
 #include "hvt/haptics/haptic_loop.hpp"
 #include "hvt/haptics/recorder.hpp"
@@ -38,34 +40,56 @@ int main(int argc, char** argv) {
   bool realtime = false, quiet = false, publish_inline = false;
   cli::TransportOptions net;
   app.add_option("--user", user, "this user's name (1-15 characters)")->required();
-  app.add_option("--role", role, "student | trainer")->required()
+  app.add_option("--role", role, "student | trainer")
+      ->required()
       ->check(CLI::IsMember({"student", "trainer"}));
   app.add_option("--peer", peer, "the other user's name; its state is taken directly from DDS")
       ->required();
   net.AddTo(app);
-  app.add_option("--rate", rate, "loop rate [Hz]")->check(CLI::Range(10.0, 10000.0))->capture_default_str();
+  app.add_option("--rate", rate, "loop rate [Hz]")
+      ->check(cli::FiniteRange(10.0, 10000.0, "Hz"))
+      ->capture_default_str();
   app.add_option("--duration", duration, "run time [s]; 0 = until SIGINT/SIGTERM")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(cli::DurationSeconds(0.01))
+      ->capture_default_str();
+  haptics::HapticLoopConfig lc;
+  app.add_option("--peer-timeout", lc.peer_timeout_ms,
+                 "the peer is lost after this long without a fresh valid sample [ms]; its "
+                 "forces then ramp to zero within 50 ms, and back in when it returns")
+      ->check(cli::FiniteRange(1.0, 1000.0, "ms"))
+      ->capture_default_str();
+  app.add_option("--contact-timeout", lc.contact_timeout_ms,
+                 "a Contact older than this is stale: vr_server is lost [ms]")
+      ->check(cli::FiniteRange(1.0, 10000.0, "ms"))
+      ->capture_default_str();
   app.add_option("--payload", payload, "extra bytes per HapticState (benchmarks)")
-      ->check(CLI::Range(0, 4096))->capture_default_str();
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
   app.add_option("--operator", op,
                  "simulated operator: idle | sine[:amplitude=N,frequency=HZ] | "
                  "force[:force=N,ramp=S] | track[:to=M,speed=MPS,stiffness=NPM]; keys axis=x|y|z, "
-                 "tremor=N, start=S")->capture_default_str();
+                 "tremor=N, start=S")
+      ->capture_default_str();
   std::vector<std::string> scene_names = {"none"};
   for (const auto& n : scenes::SceneNames()) scene_names.push_back(n);
   std::string names_joined;
   for (const auto& n : scene_names) names_joined += (names_joined.empty() ? "" : " | ") + n;
-  app.add_option("--scene", scene_name, "virtual environment: " + names_joined +
-                                            " (none = free space)")
-      ->check(CLI::IsMember(scene_names))->capture_default_str();
+  app.add_option("--scene", scene_name,
+                 "virtual environment: " + names_joined + " (none = free space)")
+      ->check(CLI::IsMember(scene_names))
+      ->capture_default_str();
   app.add_option("--scene-config", scene_config,
                  "JSON file with the scene's parameters (unknown keys are refused; default: the "
                  "thesis values, see common/scenes/config/)");
   app.add_option("--seed", seed, "seed of the simulated sensor noise")->capture_default_str();
-  app.add_flag("--rt", realtime, "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
-  app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")->check(CLI::Range(1, 99))->capture_default_str();
-  app.add_option("--cpu", cpu, "CPU to pin the loop to with --rt (-1 = any)")->capture_default_str();
+  app.add_flag("--rt", realtime,
+               "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
+  app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
+  app.add_option("--cpu", cpu, "CPU to pin the loop to with --rt (-1 = any)")
+      ->check(cli::CpuIndex())
+      ->capture_default_str();
   app.add_flag("--publish-inline", publish_inline,
                "call the vendor's write() on the loop thread (benchmarks; allocates inside DDS)");
   app.add_option("--stats-json", stats_json, "write the loop's figures to this JSON file on exit");
@@ -79,6 +103,8 @@ int main(int argc, char** argv) {
 
   return cli::Guarded("haptic_node", [&]() -> int {
     const transport::TransportConfig tc = net.ToConfig("haptic_node_" + user);
+    // Output paths fail now, not after the run.
+    cli::CheckWritable(stats_json, "--stats-json");
 
     device::SimulatedDisplayConfig dc;
     dc.human = device::ParseOperator(op);
@@ -106,7 +132,6 @@ int main(int argc, char** argv) {
       scene = scenes::MakeScene(scene_name, cfg, sd, scene_config);
     }
 
-    haptics::HapticLoopConfig lc;
     lc.user = user;
     lc.peer = peer;
     lc.role = role == "trainer" ? core::WireRole::kTrainer : core::WireRole::kStudent;
@@ -118,6 +143,7 @@ int main(int argc, char** argv) {
     lc.realtime.cpu = cpu;
     lc.publish_inline = publish_inline;
     lc.scene_device = sd;
+    lc.expects_contact = scene_name == "drilling" || scene_name == "saw";
 
     auto participant = transport::CreateParticipant(tc);
     auto loop = std::make_unique<haptics::HapticLoop>(lc, *participant, dev, *scene);
@@ -130,8 +156,10 @@ int main(int argc, char** argv) {
     }
     std::unique_ptr<haptics::TrialRecorder> recorder;
     if (!record_path.empty() || cues) {
-      if (cues && !quiet) std::fprintf(stderr, "haptic_node: acoustic cues to %s\n", cues->description().c_str());
-      recorder = std::make_unique<haptics::TrialRecorder>(record_path, loop->record(), std::move(cues));
+      if (cues && !quiet)
+        std::fprintf(stderr, "haptic_node: acoustic cues to %s\n", cues->description().c_str());
+      recorder =
+          std::make_unique<haptics::TrialRecorder>(record_path, loop->record(), std::move(cues));
     }
 
     std::signal(SIGINT, OnSignal);
@@ -139,9 +167,11 @@ int main(int argc, char** argv) {
     if (!quiet) {
       std::fprintf(stderr, "haptic_node: %s (%s) ↔ peer %s over %s, %.0f Hz, %s\n", user.c_str(),
                    role.c_str(), peer.c_str(), net.dds.c_str(), rate,
-                   duration > 0 ? (std::to_string(static_cast<long>(duration * 1000)) + " ms").c_str()
+                   duration > 0 ? (std::to_string(std::llround(duration * 1000)) + " ms").c_str()
                                 : "until SIGINT");
     }
+    haptics::EventReporter reporter(*loop, participant.get(), quiet ? nullptr : stderr);
+    reporter.Start();
     if (recorder) recorder->Start();
     loop->Start();
     while (loop->running()) {
@@ -150,6 +180,7 @@ int main(int argc, char** argv) {
     }
     loop->Join();
     if (recorder) recorder->Stop();
+    reporter.Stop();
 
     const nlohmann::json stats = loop->StatsJson();
     if (!quiet) std::fputs(haptics::FormatSummary(stats).c_str(), stdout);

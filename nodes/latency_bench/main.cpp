@@ -321,8 +321,8 @@ int main(int argc, char** argv) {
       "ping/pong and cyclictest in the same invocation and reports the target ratios.",
       "latency_bench"};
   app.add_option("--duration", o.duration_s, "seconds per pair and per baseline")
-      ->check(CLI::Range(1.0, 3600.0))->capture_default_str();
-  app.add_option("--rate", o.rate_hz, "loop rate [Hz]")->check(CLI::Range(10.0, 10000.0))->capture_default_str();
+      ->check(cli::FiniteRange(1.0, 3600.0, "s"))->capture_default_str();
+  app.add_option("--rate", o.rate_hz, "loop rate [Hz]")->check(cli::FiniteRange(10.0, 10000.0, "Hz"))->capture_default_str();
   app.add_option("--payload", o.payload, "HapticState size on the wire [bytes], ≥ 324 (the state itself)")
       ->check(CLI::Range(kStateWireBytes, 4096 + kStateWireBytes))->capture_default_str();
   app.add_option("--pairs", pairs_csv,
@@ -342,6 +342,7 @@ int main(int argc, char** argv) {
   o.realtime = !no_rt;
 
   return cli::Guarded("latency_bench", [&]() -> int {
+    cli::CheckWritable(json_path, "--json");  // fail now, not after minutes of measuring
     const std::vector<std::string> vendors = {"fastdds", "cyclonedds"};
     if (pairs_csv.empty()) pairs_csv = "fastdds_fastdds,cyclonedds_cyclonedds,fastdds_cyclonedds";
     std::stringstream ss(pairs_csv);

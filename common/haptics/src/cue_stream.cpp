@@ -55,9 +55,11 @@ CueStream::CueStream(const std::string& target, const std::string& fallback_wav,
   const bool device = target == "device" || (target == "auto" && AudioDeviceAvailable());
   if (device) {
     if (!AudioDeviceAvailable()) {
-      throw core::InputError("--sound device: no ALSA playback device (/dev/snd/pcm*p) or no aplay");
+      throw core::InputError(
+          "--sound device: no ALSA playback device (/dev/snd/pcm*p) or no aplay");
     }
-    const std::string cmd = "aplay -q -t raw -f S16_LE -c 1 -r " + std::to_string(sound.sample_rate_Hz);
+    const std::string cmd =
+        "aplay -q -t raw -f S16_LE -c 1 -r " + std::to_string(sound.sample_rate_Hz);
     out_ = popen(cmd.c_str(), "w");
     if (!out_) throw core::InputError("--sound: cannot start aplay");
     is_pipe_ = true;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
@@ -10,9 +11,7 @@
 namespace hvt::haptics {
 namespace {
 
-void Put(core::Vec3& dst, const Eigen::Vector3d& v) noexcept {
-  dst = {v.x(), v.y(), v.z()};
-}
+void Put(core::Vec3& dst, const Eigen::Vector3d& v) noexcept { dst = {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d Get(const core::Vec3& a) noexcept { return {a[0], a[1], a[2]}; }
 void Put(double (&dst)[3], const Eigen::Vector3d& v) noexcept {
   dst[0] = v.x();
@@ -20,12 +19,19 @@ void Put(double (&dst)[3], const Eigen::Vector3d& v) noexcept {
   dst[2] = v.z();
 }
 
+uint64_t RandomIncarnation() {
+  std::random_device rd;
+  uint64_t v = 0;
+  while (v == 0) v = (static_cast<uint64_t>(rd()) << 32) ^ rd() ^ core::MonotonicNs();
+  return v;
+}
+
 }  // namespace
 
 void ToToolState(const core::HapticStateMsg& m, core::ToolState& out) noexcept {
   out.p_W = Get(m.position);
-  out.q_WT = Eigen::Quaterniond(m.orientation[0], m.orientation[1], m.orientation[2],
-                                m.orientation[3]);
+  out.q_WT =
+      Eigen::Quaterniond(m.orientation[0], m.orientation[1], m.orientation[2], m.orientation[3]);
   out.v_W = Get(m.linear_velocity);
   out.w_W = Get(m.angular_velocity);
   out.f_meas_W = Get(m.measured_force);
@@ -44,8 +50,10 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
                      ? static_cast<uint64_t>(std::llround(config.duration_s * config.rate_hz))
                      : 0),
       stats_(std::make_unique<LoopStats>()),
-      vr_control_(config.vr_control, config.scene_device),
-      record_(1u << 16) {
+      record_(1u << 16),
+      events_(256),
+      incarnation_(config.incarnation != 0 ? config.incarnation : RandomIncarnation()),
+      vr_control_(config.vr_control, config.scene_device) {
   if (config.user.empty() || config.user.size() >= core::kNameLength) {
     throw core::InputError("--user must have 1 to 15 characters, got '" + config.user + "'");
   }
@@ -58,10 +66,36 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   if (!(config.rate_hz >= 10.0 && config.rate_hz <= 10000.0)) {
     throw core::InputError("--rate must be in [10, 10000] Hz");
   }
+  auto in_range = [](double v, double lo, double hi, const char* flag, const char* unit) {
+    if (!(v >= lo && v <= hi)) {  // also refuses NaN
+      throw core::InputError(std::string(flag) + " must be in [" + core::FormatNumber(lo) + ", " +
+                             core::FormatNumber(hi) + "] " + unit + ", got " +
+                             core::FormatNumber(v));
+    }
+  };
+  in_range(config.peer_timeout_ms, 1.0, 1000.0, "--peer-timeout", "ms");
+  in_range(config.peer_ramp_down_ms, 1.0, 50.0, "--peer-ramp-down", "ms");
+  in_range(config.peer_ramp_up_ms, 1.0, 5000.0, "--peer-ramp-up", "ms");
+  in_range(config.contact_timeout_ms, 1.0, 10000.0, "--contact-timeout", "ms");
+  in_range(config.contact_ramp_down_ms, 1.0, 1000.0, "contact ramp down", "ms");
+  in_range(config.contact_ramp_up_ms, 1.0, 5000.0, "contact ramp up", "ms");
+  in_range(config.absent_warning_s, 0.1, 3600.0, "absent warning", "s");
+  peer_timeout_ns_ = static_cast<int64_t>(config.peer_timeout_ms * 1e6);
+  contact_timeout_ns_ = static_cast<int64_t>(config.contact_timeout_ms * 1e6);
+  absent_warning_ns_ = static_cast<int64_t>(config.absent_warning_s * 1e9);
+  // Ramps are in loop time (per elapsed ns, not per tick), so a late tick never stretches them.
+  peer_up_per_ns_ = 1e-6 / config.peer_ramp_up_ms;
+  peer_down_per_ns_ = 1e-6 / config.peer_ramp_down_ms;
+  contact_up_per_ns_ = 1e-6 / config.contact_ramp_up_ms;
+  contact_down_per_ns_ = 1e-6 / config.contact_ramp_down_ms;
+  in_.peer_gain = 0.0;
+  in_.contact_gain = 0.0;
+  in_.contact_fresh = false;
   out_.user_id = user_id_;
   out_.user_name = core::MakeName(config.user);
   out_.role = config.role;
   out_.padding_bytes = config.payload_bytes;
+  out_.incarnation = incarnation_;
   in_.dt_s = 1.0 / config.rate_hz;
 
   if (config.publish_inline) {
@@ -75,20 +109,27 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
     peer_reader_ = std::make_unique<transport::LatestReader<core::HapticStateMsg>>(
         participant, transport::kHapticStateTopic,
         [this](const core::HapticStateMsg& m, int64_t arrival_ns) {
-          if (m.user_id != peer_id_) return false;  // own samples and third users
+          if (m.user_id == user_id_) {
+            // Our own samples come back on some vendors; another incarnation is a second node
+            // started under this node's name.
+            if (m.incarnation != incarnation_) {
+              name_clashes_.fetch_add(1, std::memory_order_relaxed);
+            }
+            return false;
+          }
+          if (m.user_id != peer_id_) return false;  // third users
           OnPeerSample(m, arrival_ns);
-          const Rejection r = ValidateHapticState(m, device_.limits(), last_peer_sequence_rx_);
+          const Rejection r = tracker_.Check(m, device_.limits(), arrival_ns);
+          stats_->lost.store(tracker_.lost(), std::memory_order_relaxed);
           if (r != Rejection::kAccepted) {
             stats_->rejected[static_cast<std::size_t>(r)].fetch_add(1, std::memory_order_relaxed);
             return false;
           }
-          last_peer_sequence_rx_ = m.sequence_number;
           return true;
         });
   }
   contact_reader_ = std::make_unique<transport::LatestReader<core::ContactMsg>>(
-      participant, transport::kContactTopic,
-      [this](const core::ContactMsg& c, int64_t arrival_ns) {
+      participant, transport::kContactTopic, [this](const core::ContactMsg& c, int64_t arrival_ns) {
         if (c.user_id != user_id_) return false;
         stats_->contacts.fetch_add(1, std::memory_order_relaxed);
         stats_->contact_latency.Record(arrival_ns - c.pose_send_time_ns);
@@ -105,10 +146,109 @@ HapticLoop::~HapticLoop() {
 void HapticLoop::OnPeerSample(const core::HapticStateMsg& m, int64_t arrival_ns) noexcept {
   stats_->received.fetch_add(1, std::memory_order_relaxed);
   stats_->oneway.Record(arrival_ns - m.send_time_ns);
-  if (last_peer_sequence_rx_ != 0 && m.sequence_number > last_peer_sequence_rx_ + 1) {
-    stats_->lost.fetch_add(m.sequence_number - last_peer_sequence_rx_ - 1,
-                           std::memory_order_relaxed);
+}
+
+double HapticLoop::Ramp(double gain, bool up, double up_rate, double down_rate,
+                        int64_t elapsed_ns) noexcept {
+  const double dt = static_cast<double>(std::max<int64_t>(elapsed_ns, 0));
+  return up ? std::min(1.0, gain + up_rate * dt) : std::max(0.0, gain - down_rate * dt);
+}
+
+void HapticLoop::Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept {
+  LoopEvent e;
+  e.kind = kind;
+  e.t_ns = now;
+  e.t_s = in_.t_s;
+  e.detail = detail;
+  Put(e.position, in_.self.p_W);
+  e.force_N = in_.self.f_meas_W.norm();
+  events_.TryPush(e);  // a full ring drops and counts (never blocks the loop)
+}
+
+void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
+  if (fresh) last_peer_fresh_ns_ = now;
+  const bool alive = last_peer_fresh_ns_ != 0 && now - last_peer_fresh_ns_ < peer_timeout_ns_;
+  if (alive != peer_alive_) {
+    if (alive) {
+      Emit(LoopEventKind::kPeerBack, now, peer_losses_);  // 0: the first appearance
+    } else {
+      ++peer_losses_;
+      Emit(LoopEventKind::kPeerLost, now, peer_losses_);
+    }
+    peer_alive_ = alive;
   }
+  if (!warned_no_peer_ && last_peer_fresh_ns_ == 0 && now - start_ns_ >= absent_warning_ns_) {
+    warned_no_peer_ = true;
+    Emit(LoopEventKind::kPeerNeverSeen, now, stats_->received.load(std::memory_order_relaxed));
+  }
+  if (const uint64_t n = tracker_.restarts(); n != seen_restarts_) {
+    seen_restarts_ = n;
+    Emit(LoopEventKind::kPeerRestarted, now, tracker_.current());
+  }
+  if (const uint64_t n = tracker_.duplicates_detected(); n != seen_duplicates_) {
+    seen_duplicates_ = n;
+    Emit(LoopEventKind::kPeerDuplicate, now, n);
+  }
+  if (const uint64_t n = name_clashes_.load(std::memory_order_relaxed);
+      n != 0 && seen_clashes_ == 0) {
+    seen_clashes_ = n;  // reported once
+    Emit(LoopEventKind::kNameClash, now, n);
+  }
+  peer_gain_ = Ramp(peer_gain_, alive, peer_up_per_ns_, peer_down_per_ns_,
+                    last_peer_watch_ns_ == 0 ? 0 : now - last_peer_watch_ns_);
+  last_peer_watch_ns_ = now;
+  in_.peer_gain = peer_gain_;
+}
+
+void HapticLoop::WatchContact(int64_t now, bool fresh) noexcept {
+  if (fresh) last_contact_fresh_ns_ = now;
+  const bool alive =
+      last_contact_fresh_ns_ != 0 && now - last_contact_fresh_ns_ < contact_timeout_ns_;
+  if (alive != contact_alive_) {
+    if (alive) {
+      Emit(LoopEventKind::kContactBack, now, contact_losses_);
+    } else {
+      ++contact_losses_;
+      Emit(LoopEventKind::kContactLost, now, contact_losses_);
+    }
+    contact_alive_ = alive;
+  }
+  if (config_.expects_contact && !warned_no_contact_ && last_contact_fresh_ns_ == 0 &&
+      now - start_ns_ >= absent_warning_ns_) {
+    warned_no_contact_ = true;
+    Emit(LoopEventKind::kContactNeverSeen, now, 0);
+  }
+  contact_gain_ = Ramp(contact_gain_, alive, contact_up_per_ns_, contact_down_per_ns_,
+                       last_contact_watch_ns_ == 0 ? 0 : now - last_contact_watch_ns_);
+  last_contact_watch_ns_ = now;
+  in_.contact_fresh = alive;
+  in_.contact_gain = contact_gain_;
+}
+
+const char* LoopEventName(LoopEventKind k) noexcept {
+  switch (k) {
+    case LoopEventKind::kPeerLost:
+      return "peer_lost";
+    case LoopEventKind::kPeerBack:
+      return "peer_back";
+    case LoopEventKind::kPeerNeverSeen:
+      return "peer_never_seen";
+    case LoopEventKind::kPeerRestarted:
+      return "peer_restarted";
+    case LoopEventKind::kPeerDuplicate:
+      return "peer_duplicate";
+    case LoopEventKind::kNameClash:
+      return "name_clash";
+    case LoopEventKind::kContactLost:
+      return "contact_lost";
+    case LoopEventKind::kContactBack:
+      return "contact_back";
+    case LoopEventKind::kContactNeverSeen:
+      return "contact_never_seen";
+    case LoopEventKind::kSceneEvent:
+      return "scene_event";
+  }
+  return "?";
 }
 
 void HapticLoop::Start() {
@@ -139,8 +279,8 @@ void HapticLoop::Run() {
   rt_summary_ = rt::ApplyRealtime(config_.realtime, config_.user.c_str());
   if (config_.realtime.enable) {
     // DDS receive threads hand samples over; below the publisher (prio − 1), above load.
-    const int n = rt::RaiseOtherThreads(std::max(1, config_.realtime.priority - 10),
-                                        config_.user.c_str());
+    const int n =
+        rt::RaiseOtherThreads(std::max(1, config_.realtime.priority - 10), config_.user.c_str());
     rt_summary_ += ", " + std::to_string(n) + " DDS threads SCHED_FIFO " +
                    std::to_string(std::max(1, config_.realtime.priority - 10));
   }
@@ -222,18 +362,23 @@ bool HapticLoop::Tick(int64_t now) noexcept {
         s.age_at_use.Record(core::MonotonicNs() - peer_msg_.send_time_ns);
         ToToolState(peer_msg_, in_.peer);
         in_.peer_valid = true;
+        in_.peer_incarnation = peer_msg_.incarnation;
         out_.peer_sequence = peer_msg_.sequence_number;
       } else {
         ++s.stale;
       }
     }
+    WatchPeer(now, fresh);
   }
 
   // 4. Latest contact from vr_server.
   {
     int64_t arrival = 0;
     uint64_t version = 0;
-    if (contact_reader_->TryTake(contact_msg_, arrival, version) && version != last_contact_version_) {
+    bool contact_fresh = false;
+    if (contact_reader_->TryTake(contact_msg_, arrival, version) &&
+        version != last_contact_version_) {
+      contact_fresh = true;
       last_contact_version_ = version;
       in_.contact_valid = true;
       in_.contact.in_contact = contact_msg_.in_contact;
@@ -245,6 +390,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
       in_.contact.pose_sequence = contact_msg_.pose_sequence;
       in_.contact.pose_send_time_ns = contact_msg_.pose_send_time_ns;
     }
+    WatchContact(now, contact_fresh);
   }
 
   // 5. Scene, then VR-independent control (SPEC §3): the inner loop always gets x_d.
@@ -252,6 +398,11 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   scene_.Update(in_, scene_out_);
   vr_control_.Step(in_.self, scene_out_, in_.dt_s, x_d_, v_d_);
   passivity_.Step(in_, scene_out_);  // eq. 2.27 plus the scene's stored energy
+  if (scene_out_.events != scenes::kEventNone) {
+    for (uint32_t bit = 1; bit != 0 && bit <= scene_out_.events; bit <<= 1) {
+      if (scene_out_.events & bit) Emit(LoopEventKind::kSceneEvent, now, bit);
+    }
+  }
   cmd_.x_d_W = x_d_;
   cmd_.v_d_W = v_d_;
   cmd_.f_render_W = scene_out_.f_d_W;
@@ -277,6 +428,10 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   r.in_contact = in_.contact.in_contact ? 1 : 0;
   r.cue = static_cast<uint8_t>(scene_out_.cue);
   r.passivity_J = passivity_.margin_J();
+  r.peer_valid = peer_alive_ ? 1 : 0;
+  r.peer_gain = peer_gain_;
+  Put(r.f_peer, scene_out_.f_peer_W);
+  r.contact_fresh = contact_alive_ ? 1 : 0;
   record_.TryPush(r);
 
   ++ticks_;
@@ -293,6 +448,13 @@ nlohmann::json HapticLoop::StatsJson() const {
   j["payload_bytes"] = config_.payload_bytes;
   j["realtime"] = rt_summary_;
   j["record_dropped"] = record_.dropped();
+  j["events_dropped"] = events_.dropped();
+  j["incarnation"] = incarnation_;
+  j["peer_losses"] = peer_losses_;
+  j["peer_restarts"] = tracker_.restarts();
+  j["peer_duplicates"] = tracker_.duplicates_detected();
+  j["name_clashes"] = name_clashes_.load();
+  j["contact_losses"] = contact_losses_;
   j["publish"] = state_async_ ? "thread" : "inline";
   if (state_async_) j["publish_coalesced"] = state_async_->coalesced();
   return j;

@@ -12,20 +12,32 @@ bool Finite(const std::array<double, N>& a) noexcept {
   }
   return true;
 }
-double Norm(const core::Vec3& v) noexcept { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+double Norm(const core::Vec3& v) noexcept {
+  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
 
 }  // namespace
 
 const char* RejectionName(Rejection r) noexcept {
   switch (r) {
-    case Rejection::kAccepted: return "accepted";
-    case Rejection::kNonFinite: return "non_finite";
-    case Rejection::kForceLimit: return "force_limit";
-    case Rejection::kVelocityLimit: return "velocity_limit";
-    case Rejection::kWorkspace: return "workspace";
-    case Rejection::kBadQuaternion: return "bad_quaternion";
-    case Rejection::kSequenceBackwards: return "sequence_backwards";
-    case Rejection::kCount: break;
+    case Rejection::kAccepted:
+      return "accepted";
+    case Rejection::kNonFinite:
+      return "non_finite";
+    case Rejection::kForceLimit:
+      return "force_limit";
+    case Rejection::kVelocityLimit:
+      return "velocity_limit";
+    case Rejection::kWorkspace:
+      return "workspace";
+    case Rejection::kBadQuaternion:
+      return "bad_quaternion";
+    case Rejection::kSequenceBackwards:
+      return "sequence_backwards";
+    case Rejection::kDuplicateUser:
+      return "duplicate_user";
+    case Rejection::kCount:
+      break;
   }
   return "?";
 }

@@ -12,7 +12,7 @@ namespace hvt::haptics {
 const char* TrialRecorder::Header() {
   return "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,fdx,fdy,fdz,vdx,vdy,vdz,peer_x,peer_y,peer_z,"
          "peer_fx,peer_fy,peer_fz,scene_state,events,causality,peer_fresh,in_contact,depth,"
-         "passivity_J,cue";
+         "passivity_J,cue,peer_valid,peer_gain,f_peer_x,f_peer_y,f_peer_z,contact_fresh";
 }
 
 TrialRecorder::TrialRecorder(const std::string& path, rt::SpscRing<TickRecord>& ring,
@@ -64,8 +64,10 @@ void TrialRecorder::Drain() {
                  r.p[0], r.p[1], r.p[2], r.v[0], r.v[1], r.v[2], r.f_meas[0], r.f_meas[1],
                  r.f_meas[2], r.f_d[0], r.f_d[1], r.f_d[2], r.v_d[0], r.v_d[1], r.v_d[2],
                  r.peer_p[0], r.peer_p[1], r.peer_p[2], r.peer_f[0], r.peer_f[1], r.peer_f[2],
-                 r.scene_state, r.events, r.causality, r.peer_fresh, r.in_contact,
-                 r.contact_depth, r.passivity_J, static_cast<unsigned>(r.cue));
+                 r.scene_state, r.events, r.causality, r.peer_fresh, r.in_contact, r.contact_depth,
+                 r.passivity_J, static_cast<unsigned>(r.cue), static_cast<unsigned>(r.peer_valid),
+                 r.peer_gain, r.f_peer[0], r.f_peer[1], r.f_peer[2],
+                 static_cast<unsigned>(r.contact_fresh));
   }
 }
 
@@ -76,12 +78,12 @@ std::string FormatSummary(const nlohmann::json& s) {
     std::snprintf(buf, sizeof buf, "%8.1f", j.value(k, 0.0));
     return std::string(buf);
   };
-  o << "haptic loop '" << s.value("user", "") << "' ↔ '" << s.value("peer", "") << "': "
-    << s.value("ticks", 0) << " ticks at " << s.value("rate_hz", 0.0) << " Hz, "
+  o << "haptic loop '" << s.value("user", "") << "' ↔ '" << s.value("peer", "")
+    << "': " << s.value("ticks", 0) << " ticks at " << s.value("rate_hz", 0.0) << " Hz, "
     << s.value("realtime", "") << "\n";
   o << "                      p50      p99      max   [µs]\n";
-  o << "  one-way latency  " << us(s["oneway_us"], "p50") << " " << us(s["oneway_us"], "p99")
-    << " " << us(s["oneway_us"], "max") << "\n";
+  o << "  one-way latency  " << us(s["oneway_us"], "p50") << " " << us(s["oneway_us"], "p99") << " "
+    << us(s["oneway_us"], "max") << "\n";
   o << "  age at use       " << us(s["age_at_use_us"], "p50") << " "
     << us(s["age_at_use_us"], "p99") << " " << us(s["age_at_use_us"], "max") << "\n";
   o << "  period jitter    " << us(s["period_jitter_us"], "p50") << " "
@@ -100,6 +102,13 @@ std::string FormatSummary(const nlohmann::json& s) {
     << (s["loop_allocations"].is_null() ? std::string("not counted")
                                         : std::to_string(s["loop_allocations"].get<uint64_t>()))
     << "\n";
+  if (s.value("peer_losses", 0) + s.value("peer_restarts", 0) + s.value("peer_duplicates", 0) +
+          s.value("contact_losses", 0) >
+      0) {
+    o << "  faults: peer lost " << s.value("peer_losses", 0) << "×, restarted "
+      << s.value("peer_restarts", 0) << "×, duplicate user " << s.value("peer_duplicates", 0)
+      << "×; vr_server lost " << s.value("contact_losses", 0) << "×\n";
+  }
   return o.str();
 }
 

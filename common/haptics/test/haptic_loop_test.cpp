@@ -132,6 +132,7 @@ TEST(HapticLoop, InvalidPeerSamplesAreRejectedCountedAndNeverRendered) {
   core::HapticStateMsg bad;
   bad.user_id = core::UserId("trainer");
   bad.user_name = core::MakeName("trainer");
+  bad.incarnation = p.loop_a->incarnation();  // corrupted samples of the real peer
   bad.sequence_number = 1'000'000;
   bad.position = {std::numeric_limits<double>::quiet_NaN(), 0, 0};
   impostor.Write(bad);
@@ -149,6 +150,11 @@ TEST(HapticLoop, InvalidPeerSamplesAreRejectedCountedAndNeverRendered) {
   EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kForceLimit)].load(), 1u);
   EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kWorkspace)].load(), 1u);
   EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kSequenceBackwards)].load(), 1u);
+  // A second node under the trainer's name (another incarnation) is a duplicate user.
+  bad.incarnation = p.loop_a->incarnation() + 1;
+  bad.sequence_number = 2'000'000;
+  impostor.Write(bad);
+  EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kDuplicateUser)].load(), 1u);
   // Tick b alone: no poisoned value reaches its scene or its device.
   int64_t t = core::MonotonicNs();
   for (int i = 0; i < 5; ++i) p.loop_b->Tick(t += 1'000'000);

@@ -71,10 +71,11 @@ void DrillingScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
   const double dt = in.dt_s > 0.0 ? in.dt_s : device_.period_s();
   out = SceneOutput{};
 
-  if (in.contact_valid && !in.contact.in_contact) armed_ = true;
+  if (in.contact_valid && in.contact_fresh && !in.contact.in_contact) armed_ = true;
 
   // Collision: latch the entry frame (axis, device position, depth) once.
-  if (state_ == kDrillFree && armed_ && in.contact_valid && in.contact.in_contact) {
+  if (state_ == kDrillFree && armed_ && in.contact_valid && in.contact_fresh &&
+      in.contact.in_contact) {
     const double n = in.contact.axis_W.norm();
     axis_W_ = n > 1e-9 ? Eigen::Vector3d(in.contact.axis_W / n)
                        : Eigen::Vector3d(in.self.q_WT * Eigen::Vector3d::UnitZ());

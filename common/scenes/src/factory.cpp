@@ -95,11 +95,19 @@ std::unique_ptr<Scene> MakeScene(const std::string& name, const nlohmann::json& 
 nlohmann::json LoadSceneConfigFile(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw core::InputError(path + ": cannot open scene config file");
+  nlohmann::json j;
   try {
-    return nlohmann::json::parse(f, nullptr, true, /*ignore_comments=*/false);
+    j = nlohmann::json::parse(f, nullptr, true, /*ignore_comments=*/false);
   } catch (const nlohmann::json::parse_error& e) {
     throw core::InputError(path + ": not valid JSON: " + e.what());
   }
+  if (!j.is_object()) {
+    throw core::InputError(path +
+                           ": a scene config must be a JSON object {\"field\": value, …}, "
+                           "got " +
+                           std::string(j.type_name()));
+  }
+  return j;
 }
 
 std::unique_ptr<Scene> MakeSceneFromFile(const std::string& name, const std::string& path,

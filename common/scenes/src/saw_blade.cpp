@@ -119,6 +119,8 @@ void SawBladeScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
     const double b = v_pen > 0.0 ? config_.b_c_Nspm : 0.0;
     f_n = std::max(0.0, (config_.k_c_Npm * x0 + b * v_pen) / (1.0 + config_.k_c_Npm * c_nn));
     f_n = std::min(f_n, device_.max_force_N);
+    // A contact from vr_server fades while vr_server is lost (the fixed object does not).
+    if (config_.use_contact_info) f_n *= std::clamp(in.contact_gain, 0.0, 1.0);
   }
   const Eigen::Vector3d f_W = f_n * n;  // object on the tip, outward
 

@@ -42,9 +42,10 @@ void PullSpringScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
     self_origin_W_ = in.self.p_W;
     self_origin_set_ = true;
   }
-  if (in.peer_valid && !peer_origin_set_) {
-    peer_origin_W_ = in.peer.p_W;
+  if (in.peer_valid && (!peer_origin_set_ || in.peer_incarnation != peer_incarnation_)) {
+    peer_origin_W_ = in.peer.p_W;  // a restarted peer starts from where it is now
     peer_origin_set_ = true;
+    peer_incarnation_ = in.peer_incarnation;
   }
   const Eigen::Vector3d& a = config_.axis_W;
   const double dx_self = (in.self.p_W - self_origin_W_).dot(a);
@@ -56,8 +57,12 @@ void PullSpringScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
   const double v1 = one ? v_self : v_peer, v2 = one ? v_peer : v_self;
   double f = config_.k_Npm * (dx1 - dx2) + config_.d_Nspm * (v1 - v2);  // App. B.4.1
   f = std::clamp(f, -device_.max_force_N, device_.max_force_N);
+  // The whole spring force depends on the peer's end: it fades with the peer (safety).
+  const double gain = in.peer_valid ? std::clamp(in.peer_gain, 0.0, 1.0) : 0.0;
+  f *= gain;
   out.causality = Causality::kImpedance;
   out.f_d_W = (one ? -f : f) * a;
+  out.f_peer_W = out.f_d_W;
   out.stored_energy_J =
       SaturatedSpringEnergy(config_.k_Npm, std::abs(dx1 - dx2), device_.max_force_N);
   out.progress_m = dx2 - dx1;  // elongation
@@ -119,16 +124,22 @@ void LoadTransportScene::Update(const SceneInput& in, SceneOutput& out) noexcept
     self_origin_W_ = in.self.p_W;
     self_origin_set_ = true;
   }
-  if (in.peer_valid && !peer_origin_set_) {
-    peer_origin_W_ = in.peer.p_W;
+  if (in.peer_valid && (!peer_origin_set_ || in.peer_incarnation != peer_incarnation_)) {
+    peer_origin_W_ = in.peer.p_W;  // a restarted peer starts from where it is now
     peer_origin_set_ = true;
+    peer_incarnation_ = in.peer_incarnation;
   }
+  // Peer-dependent terms (the peer's grip, its force and the load it shares) fade with the
+  // peer: with gain 0 this user moves freely (v = μ·f_self), the load is put down.
+  const double gain = in.peer_valid ? std::clamp(in.peer_gain, 0.0, 1.0) : 0.0;
   const bool one = config_.user == 1;
   const Eigen::Vector3d d_self = in.self.p_W - self_origin_W_;
-  const Eigen::Vector3d d_peer =
-      in.peer_valid ? Eigen::Vector3d(in.peer.p_W - peer_origin_W_) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d d_peer = in.peer_valid
+                                     ? Eigen::Vector3d(gain * (in.peer.p_W - peer_origin_W_))
+                                     : Eigen::Vector3d::Zero();
   const Eigen::Vector3d f_self = in.self.f_meas_W;
-  const Eigen::Vector3d f_peer = in.peer_valid ? in.peer.f_meas_W : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d f_peer =
+      in.peer_valid ? Eigen::Vector3d(gain * in.peer.f_meas_W) : Eigen::Vector3d::Zero();
   const Eigen::Vector3d& d1 = one ? d_self : d_peer;
   const Eigen::Vector3d& d2 = one ? d_peer : d_self;
   const Eigen::Vector3d& fu1 = one ? f_self : f_peer;
@@ -142,6 +153,8 @@ void LoadTransportScene::Update(const SceneInput& in, SceneOutput& out) noexcept
   psi_ = std::atan2(r.y(), r.x());
   Eigen::Vector3d r1, r2;
   Reactions(alpha_, psi_, r1, r2);
+  r1 *= gain;
+  r2 *= gain;
   const Eigen::Vector3d F1 = fu1 + r1;
   const Eigen::Vector3d F2 = fu2 + r2;
   const Eigen::Vector3d v = config_.mu_mpsN * (F1 + F2);  // v = μ·F (App. B.4.2)
@@ -165,6 +178,7 @@ void LoadTransportScene::Update(const SceneInput& in, SceneOutput& out) noexcept
 
   out.causality = Causality::kAdmittance;
   out.v_d_W = v_self;
+  out.f_peer_W = f_peer + r1 + r2;  // everything but this user's own hand
   out.state = at_wall ? 1u : 0u;
   const double dz_c = 0.5 * (d1.z() + d2.z());
   out.progress_m = dz_c;

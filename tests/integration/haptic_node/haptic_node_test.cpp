@@ -116,7 +116,20 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{"SceneOutOfRange", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/drilling_out_of_range.json"}, "'lambda'"},
         BadArgs{"SceneMalformed", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/drilling_malformed.json"}, "drilling_malformed.json"},
         BadArgs{"SceneMissingFile", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", "/nonexistent.json"}, "/nonexistent.json"},
-        BadArgs{"SceneUnstable", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "buttons", "--scene-config", HVT_TESTDATA "/buttons_unstable.json"}, "Colgate"}),
+        BadArgs{"SceneUnstable", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "buttons", "--scene-config", HVT_TESTDATA "/buttons_unstable.json"}, "Colgate"},
+        BadArgs{"SceneConfigArray", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "spring", "--scene-config", HVT_TESTDATA "/scene_array.json"}, "JSON object"},
+        BadArgs{"SceneConfigString", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/scene_string.json"}, "JSON object"},
+        BadArgs{"DurationNaN", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "nan"}, "--duration"},
+        BadArgs{"DurationInf", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "inf"}, "--duration"},
+        BadArgs{"DurationOverflow", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "1e300"}, "--duration"},
+        BadArgs{"DurationTiny", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "0.0001"}, "--duration"},
+        BadArgs{"DurationNegative", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "-1"}, "--duration"},
+        BadArgs{"RateNaN", {"--user", "a", "--role", "student", "--peer", "b", "--rate", "nan"}, "--rate"},
+        BadArgs{"PeerTimeoutNaN", {"--user", "a", "--role", "student", "--peer", "b", "--peer-timeout", "nan"}, "--peer-timeout"},
+        BadArgs{"ContactTimeoutZero", {"--user", "a", "--role", "student", "--peer", "b", "--contact-timeout", "0"}, "--contact-timeout"},
+        BadArgs{"CpuBeyondMachine", {"--user", "a", "--role", "student", "--peer", "b", "--rt", "--cpu", "4096"}, "does not exist"},
+        BadArgs{"StatsUnwritable", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "5", "--stats-json", "/nonexistent-dir/s.json"}, "--stats-json"},
+        BadArgs{"RecordUnwritable", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "5", "--record", "/nonexistent-dir/r.csv"}, "--record"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(HapticNode, HelpExplainsAndExitsZero) {

@@ -3,8 +3,14 @@
 /// stderr line and exit code 2, and a guard that maps core::InputError to exit code 2 and any
 /// other exception to exit code 1 — never a crash, never a stack trace.
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <functional>
 #include <string>
@@ -12,6 +18,71 @@
 #include "hvt/core/error.hpp"
 
 namespace hvt::cli {
+
+/// A number in [lo, hi] — and finite: CLI::Range lets NaN through (every comparison with NaN
+/// is false), so every floating-point flag uses this one. `unit` is shown in the message.
+inline CLI::Validator FiniteRange(double lo, double hi, const std::string& unit = "") {
+  const std::string range = "[" + core::FormatNumber(lo) + ", " + core::FormatNumber(hi) + "]" +
+                            (unit.empty() ? "" : " " + unit);
+  return CLI::Validator(
+      [lo, hi, range](std::string& in) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(in.c_str(), &end);
+        if (end == in.c_str() || *end != '\0') return "'" + in + "' is not a number";
+        if (!std::isfinite(v)) return "'" + in + "' is not finite; accepted: " + range;
+        if (v < lo || v > hi) return in + " is outside " + range;
+        return "";
+      },
+      range);
+}
+
+/// A run time in seconds: 0 (= until SIGINT/SIGTERM) or a finite value in
+/// [min_s, max_s] — so that nan, inf, 1e300 and 0.0001 are refused with one line.
+inline CLI::Validator DurationSeconds(double min_s, double max_s = 30.0 * 86400.0) {
+  const std::string range = "0 (until SIGINT) or [" + core::FormatNumber(min_s) + ", " +
+                            core::FormatNumber(max_s) + "] s";
+  return CLI::Validator(
+      [min_s, max_s, range](std::string& in) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(in.c_str(), &end);
+        if (end == in.c_str() || *end != '\0') return "'" + in + "' is not a number";
+        if (v == 0.0) return "";
+        if (!std::isfinite(v) || v < min_s || v > max_s) {
+          return "'" + in + "' is not a usable duration; accepted: " + range;
+        }
+        return "";
+      },
+      range);
+}
+
+/// A CPU index this machine has (for --cpu); -1 = any.
+inline CLI::Validator CpuIndex() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        char* end = nullptr;
+        const long v = std::strtol(in.c_str(), &end, 10);
+        if (end == in.c_str() || *end != '\0') return "'" + in + "' is not an integer";
+        const long n = sysconf(_SC_NPROCESSORS_ONLN);
+        if (v == -1) return "";
+        if (v < 0 || v >= n) {
+          return "CPU " + in + " does not exist: this machine has CPUs 0-" + std::to_string(n - 1) +
+                 " (or -1 = any)";
+        }
+        return "";
+      },
+      "CPU index or -1");
+}
+
+/// Checks before the run that `path` can be written (creates or truncates it), so that a bad
+/// output path fails at start-up, not after a long run. Throws core::InputError naming `flag`.
+inline void CheckWritable(const std::string& path, const std::string& flag) {
+  if (path.empty()) return;
+  std::FILE* f = std::fopen(path.c_str(), "a");
+  if (!f) {
+    throw core::InputError(flag + ": cannot write '" + path + "': " + std::strerror(errno));
+  }
+  std::fclose(f);
+}
 
 /// Parses argv. Returns -1 to continue; otherwise the exit code to return from main
 /// (0 after --help, kExitUsage after a usage error, printed as "<prog>: <message>").

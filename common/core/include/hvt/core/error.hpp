@@ -16,13 +16,16 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A number for an error message: shortest form, "nan"/"inf" spelled out.
+std::string FormatNumber(double v);
+
 [[noreturn]] void DemandFailed(const char* condition, const char* file, int line,
                                const std::string& message);
 
 }  // namespace hvt::core
 
 /// Always-on invariant check (also in release builds). Not for real-time code.
-#define HVT_DEMAND(cond, msg)                                            \
-  do {                                                                   \
+#define HVT_DEMAND(cond, msg)                                                 \
+  do {                                                                        \
     if (!(cond)) ::hvt::core::DemandFailed(#cond, __FILE__, __LINE__, (msg)); \
   } while (0)

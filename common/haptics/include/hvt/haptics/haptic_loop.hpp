@@ -17,6 +17,7 @@
 #include "hvt/core/messages.hpp"
 #include "hvt/device/device.hpp"
 #include "hvt/haptics/loop_stats.hpp"
+#include "hvt/haptics/peer_tracker.hpp"
 #include "hvt/haptics/peer_validation.hpp"
 #include "hvt/rt/realtime.hpp"
 #include "hvt/rt/spsc_ring.hpp"
@@ -30,20 +31,63 @@
 namespace hvt::haptics {
 
 struct HapticLoopConfig {
-  std::string user;                       ///< this user's name (≤ 15 characters)
-  std::string peer;                       ///< the peer's name ("" = single user)
+  std::string user;  ///< this user's name (≤ 15 characters)
+  std::string peer;  ///< the peer's name ("" = single user)
   core::WireRole role = core::WireRole::kStudent;
   double rate_hz = 1000.0;
-  double duration_s = 0.0;                ///< 0 = until RequestStop()
-  uint16_t payload_bytes = 0;             ///< extra octets per HapticState (benchmarks)
+  double duration_s = 0.0;     ///< 0 = until RequestStop()
+  uint16_t payload_bytes = 0;  ///< extra octets per HapticState (benchmarks)
   rt::RealtimeOptions realtime;
-  int warmup_ticks = 200;                 ///< ticks before the allocation guard is armed
+  int warmup_ticks = 200;  ///< ticks before the allocation guard is armed
   /// false (default): the loop posts its state to a publisher thread (AsyncWriter) and never
   /// calls into DDS. true: the loop calls the vendor's write() itself — lower latency by one
   /// thread wake-up, but both vendors allocate and lock inside write() (for benchmarks only).
   bool publish_inline = false;
-  scenes::VrControlConfig vr_control;     ///< minimum admittance Y (SPEC §3)
-  scenes::DeviceLimits scene_device;      ///< the display as the scene sees it
+  scenes::VrControlConfig vr_control;  ///< minimum admittance Y (SPEC §3)
+  scenes::DeviceLimits scene_device;   ///< the display as the scene sees it
+
+  // ---- Faults (safety issue) ----
+  /// No fresh valid peer sample for this long ⇒ the peer is lost [ms].
+  double peer_timeout_ms = 20.0;
+  /// Peer-dependent forces ramp from full to zero in this time after a loss [ms] (≤ 50).
+  double peer_ramp_down_ms = 30.0;
+  /// …and back in over this time when the peer returns (no step) [ms].
+  double peer_ramp_up_ms = 250.0;
+  /// A Contact older than this is not fresh (vr_server lost) [ms].
+  double contact_timeout_ms = 50.0;
+  /// Contact-dependent forces fade out / back in over these times [ms].
+  double contact_ramp_down_ms = 30.0;
+  double contact_ramp_up_ms = 100.0;
+  /// Report a peer (and, with expects_contact, a vr_server) that never appears after [s].
+  double absent_warning_s = 3.0;
+  /// The scene needs Contacts from vr_server (drilling, saw on vr_server geometry).
+  bool expects_contact = false;
+  /// This process's incarnation id; 0 = draw a random one (the normal case).
+  uint64_t incarnation = 0;
+};
+
+/// What the loop reports to the non-real-time side (printed, published as TrialEvent).
+enum class LoopEventKind : uint8_t {
+  kPeerLost,          ///< no fresh valid peer sample for peer_timeout
+  kPeerBack,          ///< fresh valid samples again; coupling ramps back in
+  kPeerNeverSeen,     ///< no valid peer sample absent_warning_s after start
+  kPeerRestarted,     ///< a new incarnation of the peer was accepted
+  kPeerDuplicate,     ///< two live incarnations under the peer's name: neither is rendered
+  kNameClash,         ///< another node publishes under this node's own user name
+  kContactLost,       ///< the latest Contact is older than contact_timeout (vr_server lost)
+  kContactBack,       ///< fresh Contacts again (vr_server back or restarted)
+  kContactNeverSeen,  ///< expects_contact and no Contact absent_warning_s after start
+  kSceneEvent,        ///< a scene event (detail = the scenes::SceneEvent bit)
+};
+const char* LoopEventName(LoopEventKind k) noexcept;
+
+struct LoopEvent {
+  LoopEventKind kind = LoopEventKind::kPeerLost;
+  int64_t t_ns = 0;     ///< tick time
+  double t_s = 0.0;     ///< since the loop started
+  uint64_t detail = 0;  ///< scene event bit / peer incarnation / samples received
+  double position[3] = {0, 0, 0};
+  double force_N = 0.0;  ///< thrust / force magnitude at the event
 };
 
 /// One sample of the trial record (drained off the loop by the recorder).
@@ -58,8 +102,12 @@ struct TickRecord {
   uint8_t peer_fresh;
   double contact_depth;
   uint8_t in_contact;
-  uint8_t cue;                 ///< scenes::AcousticCue
+  uint8_t cue;  ///< scenes::AcousticCue
   double passivity_J;
+  uint8_t peer_valid;     ///< a fresh valid peer sample within peer_timeout
+  double peer_gain;       ///< weight of peer-dependent forces [0, 1]
+  double f_peer[3];       ///< the peer-dependent force the scene applied [N]
+  uint8_t contact_fresh;  ///< the latest Contact is within contact_timeout
 };
 
 class HapticLoop {
@@ -86,8 +134,12 @@ class HapticLoop {
   std::string realtime_summary() const { return rt_summary_; }
   /// Samples of the trial record; pop on a non-real-time thread.
   rt::SpscRing<TickRecord>& record() noexcept { return record_; }
+  /// Fault and scene events for the non-real-time side; pop on one non-real-time thread.
+  rt::SpscRing<LoopEvent>& events() noexcept { return events_; }
   /// Every figure of the run as JSON (see LoopStats::ToJson).
   nlohmann::json StatsJson() const;
+  uint64_t incarnation() const noexcept { return incarnation_; }
+  const HapticLoopConfig& config() const noexcept { return config_; }
 
  private:
   void Run();
@@ -103,12 +155,15 @@ class HapticLoop {
 
   std::unique_ptr<LoopStats> stats_;
   rt::SpscRing<TickRecord> record_;
+  rt::SpscRing<LoopEvent> events_;
+  uint64_t incarnation_;
 
   // Receive-thread state of the peer filter.
-  uint64_t last_peer_sequence_rx_ = 0;
+  PeerTracker tracker_;
+  std::atomic<uint64_t> name_clashes_{0};
 
-  std::unique_ptr<transport::Writer<core::HapticStateMsg>> state_writer_;        // inline
-  std::unique_ptr<transport::AsyncWriter<core::HapticStateMsg>> state_async_;   // default
+  std::unique_ptr<transport::Writer<core::HapticStateMsg>> state_writer_;      // inline
+  std::unique_ptr<transport::AsyncWriter<core::HapticStateMsg>> state_async_;  // default
   std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> peer_reader_;
   std::unique_ptr<transport::LatestReader<core::ContactMsg>> contact_reader_;
 
@@ -131,6 +186,22 @@ class HapticLoop {
   uint64_t alloc_at_arm_ = 0;
   bool armed_ = false;
   bool publisher_started_ = false;
+  void Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept;
+  void WatchPeer(int64_t now, bool fresh) noexcept;
+  void WatchContact(int64_t now, bool fresh) noexcept;
+  static double Ramp(double gain, bool up, double up_rate, double down_rate,
+                     int64_t elapsed_ns) noexcept;
+  // Watchdogs (loop thread). Times are tick times, so a virtual clock works as well.
+  int64_t peer_timeout_ns_, contact_timeout_ns_, absent_warning_ns_;
+  double peer_up_per_ns_, peer_down_per_ns_, contact_up_per_ns_, contact_down_per_ns_;
+  int64_t last_peer_watch_ns_ = 0, last_contact_watch_ns_ = 0;
+  int64_t last_peer_fresh_ns_ = 0;     ///< tick of the last fresh valid peer sample (0 = never)
+  int64_t last_contact_fresh_ns_ = 0;  ///< tick of the last fresh Contact (0 = never)
+  bool peer_alive_ = false, contact_alive_ = false;
+  bool warned_no_peer_ = false, warned_no_contact_ = false;
+  double peer_gain_ = 0.0, contact_gain_ = 0.0;
+  uint64_t seen_restarts_ = 0, seen_duplicates_ = 0, seen_clashes_ = 0;
+  uint64_t peer_losses_ = 0, contact_losses_ = 0;
 
   std::atomic<bool> stop_{false};
   std::atomic<bool> running_{false};

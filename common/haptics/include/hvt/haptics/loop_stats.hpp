@@ -13,24 +13,24 @@ namespace hvt::haptics {
 
 struct LoopStats {
   // Written by the receive thread (peer filter).
-  rt::Histogram oneway;                 ///< send time → hand-over in this process
-  std::atomic<uint64_t> received{0};    ///< peer samples that arrived (accepted or not)
-  std::atomic<uint64_t> lost{0};        ///< gaps in the peer's sequence numbers
+  rt::Histogram oneway;               ///< send time → hand-over in this process
+  std::atomic<uint64_t> received{0};  ///< peer samples that arrived (accepted or not)
+  std::atomic<uint64_t> lost{0};      ///< gaps in the peer's sequence numbers
   std::array<std::atomic<uint64_t>, static_cast<std::size_t>(Rejection::kCount)> rejected{};
-  rt::Histogram contact_latency;        ///< own pose sent → its Contact back from vr_server
-  std::atomic<uint64_t> contacts{0};    ///< Contact samples received for this user
+  rt::Histogram contact_latency;      ///< own pose sent → its Contact back from vr_server
+  std::atomic<uint64_t> contacts{0};  ///< Contact samples received for this user
 
   // Written by the loop thread.
-  rt::Histogram age_at_use;             ///< send time → the tick that first used the sample
-  rt::Histogram period;                 ///< tick-to-tick period
-  rt::Histogram jitter;                 ///< |period − nominal|
-  rt::Histogram tick_work;              ///< compute time of one tick
+  rt::Histogram age_at_use;  ///< send time → the tick that first used the sample
+  rt::Histogram period;      ///< tick-to-tick period
+  rt::Histogram jitter;      ///< |period − nominal|
+  rt::Histogram tick_work;   ///< compute time of one tick
   uint64_t ticks = 0;
-  uint64_t missed_deadlines = 0;        ///< periods over 2× nominal
-  uint64_t stale = 0;                   ///< ticks with no new peer sample since the last tick
-  uint64_t fresh = 0;                   ///< ticks that used a new peer sample
-  uint64_t loop_allocations = 0;        ///< heap allocations on the loop thread after warm-up
-  bool allocations_counted = false;     ///< the counting allocator was linked in
+  uint64_t missed_deadlines = 0;     ///< periods over 2× nominal
+  uint64_t stale = 0;                ///< ticks with no new peer sample since the last tick
+  uint64_t fresh = 0;                ///< ticks that used a new peer sample
+  uint64_t loop_allocations = 0;     ///< heap allocations on the loop thread after warm-up
+  bool allocations_counted = false;  ///< the counting allocator was linked in
 
   uint64_t TotalRejected() const noexcept;
   /// Every figure as JSON (µs): oneway_us.{p50,p90,p99,p999,max}, age_at_use_us, ...

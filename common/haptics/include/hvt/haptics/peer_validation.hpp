@@ -11,12 +11,13 @@ namespace hvt::haptics {
 
 enum class Rejection : uint8_t {
   kAccepted = 0,
-  kNonFinite,           ///< NaN or inf in any number
-  kForceLimit,          ///< a force beyond the device's peak force
-  kVelocityLimit,       ///< a velocity beyond the device's limit (with 2× margin)
-  kWorkspace,           ///< a position outside the workspace
-  kBadQuaternion,       ///< orientation not a unit quaternion (|q| off by > 1e-3)
-  kSequenceBackwards,   ///< sequence number not above the last accepted one
+  kNonFinite,          ///< NaN or inf in any number
+  kForceLimit,         ///< a force beyond the device's peak force
+  kVelocityLimit,      ///< a velocity beyond the device's limit (with 2× margin)
+  kWorkspace,          ///< a position outside the workspace
+  kBadQuaternion,      ///< orientation not a unit quaternion (|q| off by > 1e-3)
+  kSequenceBackwards,  ///< sequence number not above the last accepted one (same incarnation)
+  kDuplicateUser,      ///< two live incarnations under the peer's name (PeerTracker)
   kCount
 };
 

@@ -5,10 +5,9 @@
 
 #include <atomic>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <thread>
-
-#include <memory>
 
 #include "hvt/haptics/cue_stream.hpp"
 #include "hvt/haptics/haptic_loop.hpp"

@@ -31,13 +31,26 @@ enum class AcousticCue : uint8_t { kNone = 0, kTooSmall = 1, kDrilling = 2, kExc
 
 /// Everything a scene may read in one tick.
 struct SceneInput {
-  double t_s = 0.0;            ///< time since Reset() [s]
-  double dt_s = 1e-3;          ///< haptic period [s]
-  core::ToolState self;        ///< this user's device state (world frame)
-  core::ToolState peer;        ///< the other user's latest state (two-user scenes)
-  bool peer_valid = false;     ///< false until a valid peer sample has arrived
-  core::ContactInfo contact;   ///< latest Contact from vr_server (may be stale)
+  double t_s = 0.0;         ///< time since Reset() [s]
+  double dt_s = 1e-3;       ///< haptic period [s]
+  core::ToolState self;     ///< this user's device state (world frame)
+  core::ToolState peer;     ///< the other user's latest state (two-user scenes)
+  bool peer_valid = false;  ///< false until a valid peer sample has arrived
+  /// Weight of every peer-dependent force in [0, 1]. The loop ramps it to 0 within 50 ms when
+  /// the peer is lost (no fresh valid sample for --peer-timeout) and back to 1 when it returns,
+  /// so a dead peer's last force never stays on this user's hand. Two-user scenes multiply
+  /// every term that depends on the peer by it.
+  double peer_gain = 1.0;
+  /// Changes when the peer restarted (new incarnation): scenes re-take the peer's origin.
+  uint64_t peer_incarnation = 0;
+  core::ContactInfo contact;   ///< latest Contact from vr_server
   bool contact_valid = false;  ///< false until a Contact has arrived
+  /// false while the latest Contact is older than --contact-timeout (vr_server lost): a stale
+  /// contact never starts anything (drilling does not arm or enter on it).
+  bool contact_fresh = true;
+  /// Weight of contact-dependent forces in [0, 1]: ramps to 0 while vr_server is lost, so
+  /// impedance contact scenes fade their contact force instead of dropping it in one step.
+  double contact_gain = 1.0;
 };
 
 /// Events a scene raises in a tick (bit flags, OR-ed).
@@ -60,6 +73,10 @@ struct SceneOutput {
   uint32_t state = 0;            ///< scene's discrete state (e.g. 0 free, 1 contact, 2 drilling)
   uint32_t events = kEventNone;  ///< SceneEvent flags raised in this tick
   double stored_energy_J = 0.0;  ///< energy stored by the scene (springs), for passivity
+  /// The part of the force acting on this user that depends on the peer [N] (two-user scenes:
+  /// the coupling force; for admittance scenes the force-equivalent that drives v_d). Zero in
+  /// single-user scenes. Recorded, so a fault test can see the coupling fade.
+  Eigen::Vector3d f_peer_W = Eigen::Vector3d::Zero();
 
   // ---- State for viewers, the trainer console and the logger (not rendered haptically) ----
   /// Task coordinate [m]: drilling depth past the entry point; button travel along the push

@@ -44,6 +44,7 @@ class PullSpringScene final : public Scene {
   bool self_origin_set_ = false, peer_origin_set_ = false;
   Eigen::Vector3d self_origin_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d peer_origin_W_ = Eigen::Vector3d::Zero();
+  uint64_t peer_incarnation_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -105,6 +106,7 @@ class LoadTransportScene final : public Scene {
   bool self_origin_set_ = false, peer_origin_set_ = false;
   Eigen::Vector3d self_origin_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d peer_origin_W_ = Eigen::Vector3d::Zero();
+  uint64_t peer_incarnation_ = 0;
   double alpha_ = 0.0, psi_ = 0.0;
 };
 

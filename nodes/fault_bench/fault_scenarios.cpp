@@ -1,0 +1,414 @@
+#include "fault_scenarios.hpp"
+
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "hvt/core/clock.hpp"
+#include "hvt/proc/process.hpp"
+
+namespace hvt::faultbench {
+namespace {
+
+using nlohmann::json;
+
+void Sleep(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+struct Run {
+  const Options& o;
+  std::string name;
+  std::string Path(const std::string& leaf) const { return o.workdir + "/" + name + "_" + leaf; }
+
+  std::vector<std::string> Node(const std::string& user, const std::string& role,
+                                const std::string& peer, const std::string& dds,
+                                const std::string& scene, const std::string& op, double duration,
+                                const std::string& leaf) const {
+    std::vector<std::string> a = {proc::FindSibling("haptic_node"),
+                                  "--user",
+                                  user,
+                                  "--role",
+                                  role,
+                                  "--peer",
+                                  peer,
+                                  "--dds",
+                                  dds,
+                                  "--domain",
+                                  std::to_string(o.domain),
+                                  "--operator",
+                                  op,
+                                  "--duration",
+                                  std::to_string(duration),
+                                  "--record",
+                                  Path(leaf + ".csv"),
+                                  "--stats-json",
+                                  Path(leaf + ".json"),
+                                  "--sound",
+                                  "off"};
+    if (!scene.empty()) a.insert(a.end(), {"--scene", scene});
+    return a;
+  }
+  proc::Child Spawn(const std::vector<std::string>& args, const std::string& leaf) const {
+    return proc::Spawn(args, Path(leaf + ".log"));
+  }
+  std::vector<std::string> VrServer(double duration) const {
+    return {proc::FindSibling("vr_server"), "--dds",      o.trainer_dds,           "--domain",
+            std::to_string(o.domain),       "--duration", std::to_string(duration)};
+  }
+  void Finish(proc::Child& c, const std::string& leaf, double timeout = 60) const {
+    const int rc = proc::WaitFor(c, timeout);
+    if (rc != 0) {
+      throw std::runtime_error(name + ": " + leaf + " exited with " + std::to_string(rc) + ": " +
+                               proc::ReadFile(Path(leaf + ".log")));
+    }
+  }
+  static void Kill9(proc::Child& c) {
+    kill(c.pid, SIGKILL);
+    proc::WaitFor(c, 5);
+  }
+  std::size_t CountLines(const std::string& leaf, const std::string& needle) const {
+    std::istringstream in(proc::ReadFile(Path(leaf + ".log")));
+    std::size_t n = 0;
+    for (std::string l; std::getline(in, l);) {
+      if (l.find(needle) != std::string::npos) ++n;
+    }
+    return n;
+  }
+};
+
+double Ms(double dt_ns) { return dt_ns * 1e-6; }
+
+double Norm3(const std::vector<double>& r, std::size_t i) {
+  return std::sqrt(r[i] * r[i] + r[i + 1] * r[i + 1] + r[i + 2] * r[i + 2]);
+}
+
+/// Loss, force fade and excursion around the last fresh peer sample before a kill.
+json PeerLossFigures(const Record& rec, std::size_t axis_col) {
+  const std::size_t t = rec.Col("t_ns"), fresh = rec.Col("peer_fresh"),
+                    valid = rec.Col("peer_valid"), fp = rec.Col("f_peer_x");
+  std::size_t last = rec.rows.size();
+  for (std::size_t i = rec.rows.size(); i-- > 0;) {
+    if (rec.rows[i][fresh] == 1) {
+      last = i;
+      break;
+    }
+  }
+  if (last == rec.rows.size()) throw std::runtime_error("the peer never coupled");
+  std::size_t detect = rec.rows.size(), zero = rec.rows.size();
+  double excursion = 0.0, max_after = 0.0;
+  for (std::size_t i = last + 1; i < rec.rows.size(); ++i) {
+    const auto& r = rec.rows[i];
+    if (detect == rec.rows.size() && r[valid] == 0) detect = i;
+    if (detect != rec.rows.size() && zero == rec.rows.size() && Norm3(r, fp) == 0.0) zero = i;
+    if (zero != rec.rows.size()) max_after = std::max(max_after, Norm3(r, fp));
+    excursion = std::max(excursion, std::abs(r[axis_col] - rec.rows[last][axis_col]));
+  }
+  if (detect == rec.rows.size() || zero == rec.rows.size()) {
+    throw std::runtime_error("the loss was not detected or the force never reached zero");
+  }
+  double gap = 0.0;  // the loop's largest tick interval from the last sample to the zero force
+  for (std::size_t i = last + 1; i <= zero; ++i) {
+    gap = std::max(gap, rec.rows[i][t] - rec.rows[i - 1][t]);
+  }
+  json j;
+  j["max_tick_gap_ms"] = Ms(gap);
+  j["force_before_N"] = Norm3(rec.rows[last], fp);
+  j["peer_loss_detect_ms"] = Ms(rec.rows[detect][t] - rec.rows[last][t]);
+  j["peer_force_zero_ms"] = Ms(rec.rows[zero][t] - rec.rows[detect][t]);
+  j["force_zero_after_last_sample_ms"] = Ms(rec.rows[zero][t] - rec.rows[last][t]);
+  j["max_force_after_zero_N"] = max_after;
+  j["position_excursion_m"] = excursion;
+  j["rows_after_fault"] = rec.rows.size() - last - 1;
+  return j;
+}
+
+json PeerKill(const Run& r, const std::string& scene, const std::string& trainer_op,
+              const std::string& student_op, const std::string& axis) {
+  proc::Child s = r.Spawn(
+      r.Node("student", "student", "trainer", r.o.student_dds, scene, student_op, 5.0, "student"),
+      "student");
+  proc::Child t = r.Spawn(
+      r.Node("trainer", "trainer", "student", r.o.trainer_dds, scene, trainer_op, 20.0, "trainer"),
+      "trainer");
+  Sleep(3.0);
+  Run::Kill9(t);
+  r.Finish(s, "student");
+  const Record rec = ReadRecord(r.Path("student.csv"));
+  json j = PeerLossFigures(rec, rec.Col(axis));
+  j["warning_lines"] = r.CountLines("student", "peer 'trainer' lost");
+  return j;
+}
+
+json Restart(const Run& r) {
+  const std::string op = "track:to=0.05,speed=0.05,axis=x";
+  proc::Child s = r.Spawn(
+      r.Node("student", "student", "trainer", r.o.student_dds, "spring", "idle", 6.5, "student"),
+      "student");
+  proc::Child t1 = r.Spawn(
+      r.Node("trainer", "trainer", "student", r.o.trainer_dds, "spring", op, 20.0, "trainer1"),
+      "trainer1");
+  Sleep(2.5);
+  Run::Kill9(t1);
+  Sleep(0.5);
+  proc::Child t2 = r.Spawn(
+      r.Node("trainer", "trainer", "student", r.o.trainer_dds, "spring", op, 3.0, "trainer2"),
+      "trainer2");
+  r.Finish(t2, "trainer2");
+  r.Finish(s, "student");
+  const Record rec = ReadRecord(r.Path("student.csv"));
+  const Record rec2 = ReadRecord(r.Path("trainer2.csv"));
+  const std::size_t t = rec.Col("t_ns"), fresh = rec.Col("peer_fresh"),
+                    valid = rec.Col("peer_valid"), gain = rec.Col("peer_gain");
+  // The loss, then the first sample of the new incarnation.
+  std::size_t lost = rec.rows.size(), back = rec.rows.size(), full = rec.rows.size(),
+              coupled = rec.rows.size();
+  bool was_valid = false;
+  for (std::size_t i = 0; i < rec.rows.size(); ++i) {
+    const auto& row = rec.rows[i];
+    if (row[valid] == 1) was_valid = true;
+    if (lost == rec.rows.size()) {
+      if (was_valid && row[valid] == 0) lost = i;
+      continue;
+    }
+    if (back == rec.rows.size() && row[fresh] == 1) back = i;
+    if (back != rec.rows.size() && coupled == rec.rows.size() && row[valid] == 1 && row[gain] > 0.0)
+      coupled = i;
+    if (coupled != rec.rows.size() && row[gain] >= 1.0) {
+      full = i;
+      break;
+    }
+  }
+  if (lost == rec.rows.size() || back == rec.rows.size() || coupled == rec.rows.size()) {
+    throw std::runtime_error("restart: the new trainer was never coupled");
+  }
+  const json stats = json::parse(proc::ReadFile(r.Path("student.json")));
+  json j;
+  j["peer_resume_ms"] = Ms(rec.rows[coupled][t] - rec.rows[back][t]);
+  j["discovery_ms"] = Ms(rec.rows[back][t] - rec2.rows.front()[rec2.Col("t_ns")]);
+  j["ramp_in_ms"] = full < rec.rows.size() ? Ms(rec.rows[full][t] - rec.rows[coupled][t]) : -1.0;
+  j["peer_restarts"] = stats["peer_restarts"];
+  j["sequence_backwards"] = stats["rejected"]["sequence_backwards"];
+  j["restart_lines"] = r.CountLines("student", "restarted");
+  return j;
+}
+
+json VrServerKill(const Run& r) {
+  proc::Child vr = r.Spawn(r.VrServer(30.0), "vr1");
+  Sleep(1.0);  // BVH build
+  proc::Child s = r.Spawn(r.Node("student", "student", "trainer", r.o.student_dds, "drilling",
+                                 "force:force=42,ramp=1,start=1.5", 9.0, "student"),
+                          "student");
+  Sleep(5.0);  // drilling has started (collision ≈ 2.5 s after start)
+  const int64_t t_kill = core::MonotonicNs();
+  Run::Kill9(vr);
+  Sleep(1.0);
+  const int64_t t_restart = core::MonotonicNs();
+  proc::Child vr2 = r.Spawn(r.VrServer(6.0), "vr2");
+  r.Finish(s, "student");
+  r.Finish(vr2, "vr2");
+  const Record rec = ReadRecord(r.Path("student.csv"));
+  const std::size_t t = rec.Col("t_ns"), cf = rec.Col("contact_fresh"), z = rec.Col("z"),
+                    st = rec.Col("scene_state");
+  std::size_t lost = rec.rows.size(), back = rec.rows.size();
+  for (std::size_t i = 0; i < rec.rows.size(); ++i) {
+    if (rec.rows[i][t] < t_kill) continue;
+    if (lost == rec.rows.size() && rec.rows[i][cf] == 0) lost = i;
+    if (lost != rec.rows.size() && rec.rows[i][cf] == 1) {
+      back = i;
+      break;
+    }
+  }
+  if (lost == rec.rows.size()) throw std::runtime_error("vr_server loss was not detected");
+  json j;
+  j["contact_loss_detect_ms"] = Ms(rec.rows[lost][t] - t_kill);
+  j["scene_state_at_loss"] = rec.rows[lost][st];
+  const std::size_t until = back < rec.rows.size() ? back : rec.rows.size() - 1;
+  j["drilled_while_lost_m"] = rec.rows[until][z] - rec.rows[lost][z];
+  j["lost_for_ms"] = Ms(rec.rows[until][t] - rec.rows[lost][t]);
+  j["restart_pickup_ms"] = back < rec.rows.size() ? Ms(rec.rows[back][t] - t_restart) : -1.0;
+  j["lost_lines"] = r.CountLines("student", "vr_server lost");
+  j["back_lines"] = r.CountLines("student", "vr_server back");
+  return j;
+}
+
+json Duplicate(const Run& r) {
+  proc::Child s = r.Spawn(
+      r.Node("student", "student", "trainer", r.o.student_dds, "spring", "idle", 4.0, "student"),
+      "student");
+  proc::Child a = r.Spawn(r.Node("trainer", "trainer", "student", r.o.trainer_dds, "spring",
+                                 "track:to=0.05,speed=0.05,axis=x", 4.0, "trainer_a"),
+                          "trainer_a");
+  proc::Child b = r.Spawn(
+      r.Node("trainer", "trainer", "student", r.o.student_dds, "spring", "idle", 4.0, "trainer_b"),
+      "trainer_b");
+  r.Finish(a, "trainer_a");
+  r.Finish(b, "trainer_b");
+  r.Finish(s, "student");
+  const Record rec = ReadRecord(r.Path("student.csv"));
+  const std::size_t valid = rec.Col("peer_valid"), fp = rec.Col("f_peer_x");
+  std::size_t rendered = 0;
+  for (std::size_t i = 2000; i < rec.rows.size(); ++i) {
+    if (rec.rows[i][valid] == 1 || Norm3(rec.rows[i], fp) > 0.0) ++rendered;
+  }
+  const json stats = json::parse(proc::ReadFile(r.Path("student.json")));
+  json j;
+  j["peer_duplicates"] = stats["peer_duplicates"];
+  j["rejected_duplicate"] = stats["rejected"]["duplicate_user"];
+  j["ticks_rendered_after_2s"] = rendered;
+  j["duplicate_lines"] = r.CountLines("student", "two nodes are live");
+  return j;
+}
+
+json Never(const Run& r) {
+  proc::Child s =
+      r.Spawn(r.Node("student", "student", "nobody", r.o.student_dds, "", "idle", 4.0, "student"),
+              "student");
+  r.Finish(s, "student");
+  json j;
+  j["warning_lines"] = r.CountLines("student", "no valid sample from peer 'nobody'");
+  return j;
+}
+
+long RssKb(pid_t pid) {
+  std::istringstream in(proc::ReadFile("/proc/" + std::to_string(pid) + "/status"));
+  for (std::string l; std::getline(in, l);) {
+    if (l.rfind("VmRSS:", 0) == 0) return std::strtol(l.c_str() + 6, nullptr, 10);
+  }
+  return -1;
+}
+
+}  // namespace
+
+json RunSoak(const Options& o, double seconds, bool realtime) {
+  const Run r{o, "soak"};
+  auto node = [&](const std::string& user, const std::string& peer, const std::string& dds,
+                  const std::string& op, int cpu) {
+    std::vector<std::string> a = r.Node(user, user, peer, dds, "spring", op, seconds, user);
+    if (realtime) a.insert(a.end(), {"--rt", "--cpu", std::to_string(cpu)});
+    return a;
+  };
+  proc::Child vr = r.Spawn(r.VrServer(seconds + 8.0), "vr");
+  Sleep(1.0);
+  proc::Child t =
+      r.Spawn(node("trainer", "student", o.trainer_dds, "sine:amplitude=3,frequency=0.5,axis=x", 1),
+              "trainer");
+  proc::Child s =
+      r.Spawn(node("student", "trainer", o.student_dds, "sine:amplitude=2,frequency=0.3,axis=x", 0),
+              "student");
+  // A CPU hog beside the session, and cyclictest for the machine's own wake-up tail.
+  proc::Child hog = proc::Spawn({"sh", "-c", "exec sha256sum /dev/zero"}, r.Path("hog.log"));
+  proc::Child cyc = proc::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i1000", "-q", "-h", "1000",
+                                 "-D", std::to_string(static_cast<long>(seconds))},
+                                r.Path("cyclictest.log"));
+  const double warm = std::min(10.0, seconds / 4.0);
+  Sleep(warm);
+  json rss;
+  for (auto* c : {&vr, &t, &s})
+    rss[c == &vr ? "vr_server" : c == &t ? "trainer" : "student"]["start_kb"] = RssKb(c->pid);
+  const int64_t t0 = core::MonotonicNs();
+  while (core::MonotonicNs() - t0 < static_cast<int64_t>((seconds - warm - 2.0) * 1e9)) {
+    Sleep(5.0);
+    if (!o.quiet) {
+      std::fprintf(stderr, "  soak: %.0f of %.0f s\n", warm + (core::MonotonicNs() - t0) * 1e-9,
+                   seconds);
+    }
+  }
+  for (auto* c : {&vr, &t, &s})
+    rss[c == &vr ? "vr_server" : c == &t ? "trainer" : "student"]["end_kb"] = RssKb(c->pid);
+  r.Finish(t, "trainer", seconds + 30);
+  r.Finish(s, "student", seconds + 30);
+  r.Finish(vr, "vr", 60);
+  proc::WaitFor(cyc, 30);
+  kill(hog.pid, SIGKILL);
+  proc::WaitFor(hog, 5);
+  json j;
+  j["seconds"] = seconds;
+  j["realtime"] = realtime;
+  double max_growth = 0.0;
+  for (auto& [k, v] : rss.items()) {
+    v["growth_kb"] = v["end_kb"].get<long>() - v["start_kb"].get<long>();
+    max_growth = std::max(max_growth, v["growth_kb"].get<double>());
+  }
+  j["rss"] = rss;
+  j["rss_growth_kb_max"] = max_growth;
+  uint64_t ticks = 0, missed = 0, allocations = 0;
+  for (const char* who : {"trainer", "student"}) {
+    const json st = json::parse(proc::ReadFile(r.Path(std::string(who) + ".json")));
+    j[who]["ticks"] = st["ticks"];
+    j[who]["missed_deadlines"] = st["missed_deadlines"];
+    j[who]["loop_allocations"] = st["loop_allocations"];
+    j[who]["peer_losses"] = st["peer_losses"];
+    j[who]["period_jitter_us"] = st["period_jitter_us"];
+    ticks += st["ticks"].get<uint64_t>();
+    missed += st["missed_deadlines"].get<uint64_t>();
+    allocations += st["loop_allocations"].is_null() ? 0 : st["loop_allocations"].get<uint64_t>();
+  }
+  j["loop_allocations"] = allocations;
+  j["missed_deadlines"] = missed;
+  // cyclictest: -h 1000 puts every wake-up later than 1 ms into the overflow count.
+  long over = -1, samples = 0;
+  std::istringstream in(proc::ReadFile(r.Path("cyclictest.log")));
+  for (std::string l; std::getline(in, l);) {
+    if (l.rfind("# Histogram Overflows:", 0) == 0) over = std::strtol(l.c_str() + 22, nullptr, 10);
+    if (l.rfind("# Total:", 0) == 0) samples = std::strtol(l.c_str() + 8, nullptr, 10);
+  }
+  j["cyclictest_over_1ms"] = over;
+  j["cyclictest_samples"] = samples;
+  j["cyclictest_over_1ms_scaled_to_ticks"] =
+      samples > 0 ? static_cast<double>(over) * static_cast<double>(ticks) / samples : -1.0;
+  return j;
+}
+
+const std::vector<std::string>& ScenarioNames() {
+  static const std::vector<std::string> n = {"spring_kill",    "load_kill", "restart",
+                                             "vr_server_kill", "duplicate", "never"};
+  return n;
+}
+
+json RunScenario(const std::string& name, const Options& o) {
+  const Run r{o, name};
+  // The student holds his grip (a hand of 800 N/m at 0); the trainer pulls or pushes.
+  if (name == "spring_kill") {
+    return PeerKill(r, "spring", "track:to=0.05,speed=0.05,axis=x", "track:to=0,speed=0.01,axis=x",
+                    "x");
+  }
+  if (name == "load_kill") {
+    return PeerKill(r, "load", "force:force=20,ramp=0.2,axis=y", "idle", "y");
+  }
+  if (name == "restart") return Restart(r);
+  if (name == "vr_server_kill") return VrServerKill(r);
+  if (name == "duplicate") return Duplicate(r);
+  if (name == "never") return Never(r);
+  throw std::invalid_argument("unknown scenario " + name);
+}
+
+std::size_t Record::Col(const std::string& name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i] == name) return i;
+  }
+  throw std::runtime_error("record has no column '" + name + "'");
+}
+
+Record ReadRecord(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot read record " + path);
+  Record r;
+  std::string line;
+  std::getline(f, line);
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) r.columns.push_back(c);
+  while (std::getline(f, line)) {
+    std::vector<double> v;
+    v.reserve(r.columns.size());
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
+    if (v.size() == r.columns.size()) r.rows.push_back(std::move(v));
+  }
+  return r;
+}
+
+}  // namespace hvt::faultbench

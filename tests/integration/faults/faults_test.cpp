@@ -1,0 +1,73 @@
+// A fault must never leave a force on a person's hand: fault_bench runs the processes, this
+// test checks the figures against what the watchdogs guarantee in the loop's own time
+// (timeout and ramp, plus at most one late tick of the loop), never against wall-clock luck.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "hvt/proc/process.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+json RunBench(const std::string& trainer, const std::string& student, int domain) {
+  char tmpl[] = "/tmp/hvt_faults_test.XXXXXX";
+  const std::string dir = mkdtemp(tmpl);
+  hvt::proc::Child c = hvt::proc::Spawn(
+      {HVT_FAULT_BENCH, "--trainer-dds", trainer, "--student-dds", student, "--domain",
+       std::to_string(domain), "--workdir", dir, "--json", dir + "/faults.json", "--quiet"},
+      dir + "/bench.log");
+  const int rc = hvt::proc::WaitFor(c, 240);
+  EXPECT_EQ(rc, 0) << hvt::proc::ReadFile(dir + "/bench.log");
+  if (rc != 0) return json();
+  return json::parse(hvt::proc::ReadFile(dir + "/faults.json"));
+}
+
+void CheckPeerLoss(const json& s, const char* what) {
+  SCOPED_TRACE(what);
+  const double gap = s["max_tick_gap_ms"].get<double>();
+  EXPECT_GT(s["force_before_N"].get<double>(), 0.5) << "no coupling force before the fault";
+  // Loss: first tick at or after 20 ms without a fresh valid sample.
+  EXPECT_LE(s["peer_loss_detect_ms"].get<double>(), 20.0 + gap);
+  // Ramp: 30 ms of loop time from full to zero.
+  EXPECT_LE(s["peer_force_zero_ms"].get<double>(), 30.0 + gap);
+  EXPECT_EQ(s["max_force_after_zero_N"].get<double>(), 0.0);
+  EXPECT_LT(s["position_excursion_m"].get<double>(), 0.05) << "the device ran away";
+  EXPECT_EQ(s["warning_lines"].get<int>(), 1) << "one warning line per loss";
+}
+
+void CheckAll(const json& j) {
+  ASSERT_TRUE(j.contains("scenarios"));
+  const json& sc = j["scenarios"];
+  CheckPeerLoss(sc["spring_kill"], "spring");
+  CheckPeerLoss(sc["load_kill"], "load");
+
+  const json& r = sc["restart"];
+  EXPECT_LE(r["peer_resume_ms"].get<double>(), 100.0);
+  EXPECT_EQ(r["peer_restarts"].get<int>(), 1);
+  EXPECT_EQ(r["sequence_backwards"].get<int>(), 0);
+  EXPECT_GE(r["restart_lines"].get<int>(), 1);
+  EXPECT_GT(r["ramp_in_ms"].get<double>(), 100.0) << "coupling must ramp back in, not step";
+
+  const json& v = sc["vr_server_kill"];
+  EXPECT_EQ(v["scene_state_at_loss"].get<double>(), 2.0) << "the loss must hit while drilling";
+  EXPECT_GT(v["drilled_while_lost_m"].get<double>(), 0.001)
+      << "drilling continues on its own depth integration while vr_server is lost";
+  EXPECT_GE(v["restart_pickup_ms"].get<double>(), 0.0) << "a restarted vr_server is picked up";
+  EXPECT_EQ(v["lost_lines"].get<int>(), 1);
+  EXPECT_EQ(v["back_lines"].get<int>(), 1);
+
+  const json& d = sc["duplicate"];
+  EXPECT_GE(d["peer_duplicates"].get<int>(), 1);
+  EXPECT_EQ(d["ticks_rendered_after_2s"].get<int>(), 0) << "a duplicate must never be rendered";
+  EXPECT_GE(d["duplicate_lines"].get<int>(), 1);
+
+  EXPECT_EQ(sc["never"]["warning_lines"].get<int>(), 1);
+}
+
+TEST(Faults, CycloneDdsPair) { CheckAll(RunBench("cyclonedds", "cyclonedds", 91)); }
+TEST(Faults, MixedVendors) { CheckAll(RunBench("fastdds", "cyclonedds", 92)); }
+
+}  // namespace
