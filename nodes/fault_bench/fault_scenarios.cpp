@@ -192,7 +192,7 @@ json Restart(const Run& r) {
   j["ramp_in_ms"] = full < rec.rows.size() ? Ms(rec.rows[full][t] - rec.rows[coupled][t]) : -1.0;
   j["peer_restarts"] = stats["peer_restarts"];
   j["sequence_backwards"] = stats["rejected"]["sequence_backwards"];
-  j["restart_lines"] = r.CountLines("student", "restarted");
+  j["restart_lines"] = r.CountLines("student", "restarted (incarnation");
   return j;
 }
 
@@ -230,8 +230,8 @@ json VrServerKill(const Run& r) {
   j["drilled_while_lost_m"] = rec.rows[until][z] - rec.rows[lost][z];
   j["lost_for_ms"] = Ms(rec.rows[until][t] - rec.rows[lost][t]);
   j["restart_pickup_ms"] = back < rec.rows.size() ? Ms(rec.rows[back][t] - t_restart) : -1.0;
-  j["lost_lines"] = r.CountLines("student", "vr_server lost");
-  j["back_lines"] = r.CountLines("student", "vr_server back");
+  j["lost_lines"] = r.CountLines("student", "vr_server lost (no Contact");
+  j["back_lines"] = r.CountLines("student", "vr_server back:");
   return j;
 }
 

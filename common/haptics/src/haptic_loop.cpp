@@ -80,6 +80,14 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   in_range(config.contact_ramp_down_ms, 1.0, 1000.0, "contact ramp down", "ms");
   in_range(config.contact_ramp_up_ms, 1.0, 5000.0, "contact ramp up", "ms");
   in_range(config.absent_warning_s, 0.1, 3600.0, "absent warning", "s");
+  const double period_ms = 1e3 / config.rate_hz;
+  if (config.peer_timeout_ms < 2.0 * period_ms || config.contact_timeout_ms < 2.0 * period_ms) {
+    throw core::InputError(
+        "--peer-timeout and --contact-timeout must be at least two loop "
+        "periods (" +
+        core::FormatNumber(2.0 * period_ms) + " ms at --rate " +
+        core::FormatNumber(config.rate_hz) + ")");
+  }
   peer_timeout_ns_ = static_cast<int64_t>(config.peer_timeout_ms * 1e6);
   contact_timeout_ns_ = static_cast<int64_t>(config.contact_timeout_ms * 1e6);
   absent_warning_ns_ = static_cast<int64_t>(config.absent_warning_s * 1e9);
@@ -167,7 +175,10 @@ void HapticLoop::Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept
 
 void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
   if (fresh) last_peer_fresh_ns_ = now;
-  const bool alive = last_peer_fresh_ns_ != 0 && now - last_peer_fresh_ns_ < peer_timeout_ns_;
+  // Lost at the first tick that finds no fresh sample within the last peer_timeout (the tick
+  // one period earlier still had one within reach): detection ≤ peer_timeout.
+  const bool alive =
+      last_peer_fresh_ns_ != 0 && now - last_peer_fresh_ns_ <= peer_timeout_ns_ - period_ns_;
   if (alive != peer_alive_) {
     if (alive) {
       Emit(LoopEventKind::kPeerBack, now, peer_losses_);  // 0: the first appearance
@@ -202,8 +213,8 @@ void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
 
 void HapticLoop::WatchContact(int64_t now, bool fresh) noexcept {
   if (fresh) last_contact_fresh_ns_ = now;
-  const bool alive =
-      last_contact_fresh_ns_ != 0 && now - last_contact_fresh_ns_ < contact_timeout_ns_;
+  const bool alive = last_contact_fresh_ns_ != 0 &&
+                     now - last_contact_fresh_ns_ <= contact_timeout_ns_ - period_ns_;
   if (alive != contact_alive_) {
     if (alive) {
       Emit(LoopEventKind::kContactBack, now, contact_losses_);

@@ -59,7 +59,8 @@ void TrialRecorder::Drain() {
     if (!file_) continue;
     std::fprintf(file_,
                  "%lld,%llu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.9g,"
-                 "%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%u,%.9g,%.9g,%u\n",
+                 "%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%u,%.9g,%.9g,%u,%u,%.6g,"
+                 "%.9g,%.9g,%.9g,%u\n",
                  static_cast<long long>(r.t_ns), static_cast<unsigned long long>(r.sequence),
                  r.p[0], r.p[1], r.p[2], r.v[0], r.v[1], r.v[2], r.f_meas[0], r.f_meas[1],
                  r.f_meas[2], r.f_d[0], r.f_d[1], r.f_d[2], r.v_d[0], r.v_d[1], r.v_d[2],
