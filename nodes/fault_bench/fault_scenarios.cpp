@@ -342,7 +342,9 @@ json RunSoak(const Options& o, double seconds, bool realtime) {
     j[who]["missed_deadlines"] = st["missed_deadlines"];
     j[who]["loop_allocations"] = st["loop_allocations"];
     j[who]["peer_losses"] = st["peer_losses"];
-    j[who]["period_jitter_us"] = st["period_jitter_us"];
+    for (const char* q : {"p50", "p99", "max"}) {
+      j[who]["period_jitter_us"][q] = st["period_jitter_us"].value(q, -1.0);
+    }
     ticks += st["ticks"].get<uint64_t>();
     missed += st["missed_deadlines"].get<uint64_t>();
     allocations += st["loop_allocations"].is_null() ? 0 : st["loop_allocations"].get<uint64_t>();
