@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
   return cli::Guarded("haptic_node", [&]() -> int {
-    const transport::TransportConfig tc = net.ToConfig("haptic_node_" + user);
+    const transport::TransportConfig tc = net.ToConfig("haptic_node_" + user, user);
 
     device::SimulatedDisplayConfig dc;
     dc.human = device::ParseOperator(op);

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
   return cli::Guarded("vr_server", [&]() -> int {
+    const transport::TransportConfig tc = net.ToConfig("vr_server");  // --secure checked here
     collision::MeshLoadOptions lo;
     lo.unit_scale = scale;
     collision::SceneObject skull;
@@ -87,7 +88,6 @@ int main(int argc, char** argv) {
     auto world = collision::CollisionWorld::Create(std::move(objects), std::move(tool), wc);
     const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
-    const transport::TransportConfig tc = net.ToConfig("vr_server");
     auto participant = transport::CreateParticipant(tc);
     vr::VrServerConfig vc;
     vc.scene_rate_hz = scene_rate;

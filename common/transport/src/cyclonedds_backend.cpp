@@ -1,6 +1,9 @@
 // Cyclone DDS 0.10 backend (C API). UDP only, never iceoryx (it loses samples: cyclonedds
 // #1563). Loopback discovery: AllowMulticast=false, Peers 127.0.0.1, ParticipantIndex auto.
 #include <dds/dds.h>
+#include <dds/security/dds_security_api_defs.h>
+#include <dlfcn.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <mutex>
@@ -8,10 +11,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cyclonedds/hvt_types.h"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/messages.hpp"
 #include "hvt/transport/transport.hpp"
-#include "cyclonedds/hvt_types.h"
 #include "transport_backends_internal.hpp"
 #include "transport_fields_internal.hpp"
 
@@ -206,26 +209,83 @@ class CycloneReader final : public RawReader {
   std::atomic<uint64_t> lost_{0};
 };
 
+// ---- DDS Security ---------------------------------------------------------------------------
+// The plug-in libraries: by name (found on the loader's path), except where the Debian
+// package keeps them in a private folder beside libddsc (…/libddsc0debian/), found at run time.
+std::string SecurityLibrary(const char* name) {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&dds_create_participant), &info) && info.dli_fname) {
+    std::string dir(info.dli_fname);
+    dir = dir.substr(0, dir.rfind('/') + 1);
+    const std::string debian = dir + "libddsc0debian/lib" + name + ".so";
+    if (access(debian.c_str(), R_OK) == 0) return debian;
+  }
+  return name;
+}
+
+// The builtin plugins (dds_security_auth/ac/crypto) set by participant QoS properties.
+void AddSecurityProperties(dds_qos_t* q, const SecurityFiles& f) {
+  const std::string uri = "file:";
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_LIBRARY_PATH, SecurityLibrary("dds_security_auth").c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_LIBRARY_INIT, "init_authentication");
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_LIBRARY_FINALIZE, "finalize_authentication");
+  dds_qset_prop(q, DDS_SEC_PROP_CRYPTO_LIBRARY_PATH,
+                SecurityLibrary("dds_security_crypto").c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_CRYPTO_LIBRARY_INIT, "init_crypto");
+  dds_qset_prop(q, DDS_SEC_PROP_CRYPTO_LIBRARY_FINALIZE, "finalize_crypto");
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_LIBRARY_PATH, SecurityLibrary("dds_security_ac").c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_LIBRARY_INIT, "init_access_control");
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_LIBRARY_FINALIZE, "finalize_access_control");
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_IDENTITY_CA, (uri + f.identity_ca).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_IDENTITY_CERT, (uri + f.identity_certificate).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_PRIV_KEY, (uri + f.private_key).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, (uri + f.permissions_ca).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_GOVERNANCE, (uri + f.governance).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_PERMISSIONS, (uri + f.permissions).c_str());
+}
+
 class CycloneParticipant final : public Participant {
  public:
   explicit CycloneParticipant(const TransportConfig& c) {
-    static std::mutex domain_mu;
-    static bool domain_created = false;
-    {
-      std::lock_guard<std::mutex> lock(domain_mu);
-      if (!domain_created) {
-        const std::string xml = CycloneDdsConfigXml(c);
-        const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(c.domain_id), xml.c_str());
-        if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {
-          throw std::runtime_error(DdsError("create domain", d));
-        }
-        domain_created = true;
+    Domain& dom = TheDomain();
+    std::lock_guard<std::mutex> lock(dom.mu);
+    if (!dom.created) {
+      const std::string xml = CycloneDdsConfigXml(c);
+      const dds_entity_t d =
+          dds_create_domain(static_cast<dds_domainid_t>(c.domain_id), xml.c_str());
+      if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {
+        throw std::runtime_error(DdsError("create domain", d));
       }
+      dom.created = true;
+      dom.handle = d > 0 ? d : 0;
     }
-    participant_ = dds_create_participant(static_cast<dds_domainid_t>(c.domain_id), nullptr, nullptr);
-    if (participant_ < 0) throw std::runtime_error(DdsError("create participant", participant_));
+    std::unique_ptr<dds_qos_t, QosDeleter> pq(dds_create_qos());
+    if (!c.security_dir.empty()) AddSecurityProperties(pq.get(), ResolveSecurityFiles(c));
+    participant_ =
+        dds_create_participant(static_cast<dds_domainid_t>(c.domain_id), pq.get(), nullptr);
+    if (participant_ < 0) {
+      std::string what = "create participant";
+      if (!c.security_dir.empty()) {
+        what += " (the security plugins refused the documents of " + c.security_dir +
+                " for identity '" + c.security_identity + "')";
+      }
+      throw std::runtime_error(DdsError(what.c_str(), participant_));
+    }
+    ++dom.participants;
   }
-  ~CycloneParticipant() override { dds_delete(participant_); }
+  ~CycloneParticipant() override {
+    dds_delete(participant_);
+    // The last participant also stops the domain's threads: left running past main(), a
+    // receive thread decrypting a peer's packet races OpenSSL's exit-time cleanup (SIGSEGV in
+    // EVP_CipherInit_ex seen with --secure).
+    Domain& dom = TheDomain();
+    std::lock_guard<std::mutex> lock(dom.mu);
+    if (--dom.participants == 0 && dom.handle > 0) {
+      dds_delete(dom.handle);
+      dom.handle = 0;
+      dom.created = false;
+    }
+  }
   Vendor vendor() const noexcept override { return Vendor::kCycloneDds; }
 
   std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t) override {
@@ -260,6 +320,17 @@ class CycloneParticipant final : public Participant {
   }
 
  private:
+  // One Cyclone domain per process, created with this project's XML by the first participant.
+  struct Domain {
+    std::mutex mu;
+    bool created = false;
+    dds_entity_t handle = 0;
+    int participants = 0;
+  };
+  static Domain& TheDomain() {
+    static Domain d;
+    return d;
+  }
   static const dds_topic_descriptor_t* Descriptor(MessageType m) {
     switch (m) {
       case MessageType::kHapticState: return &hvt_msg_HapticState_desc;

@@ -201,6 +201,24 @@ class FastReader final : public RawReader, public dds::DataReaderListener {
   std::atomic<uint64_t> lost_{0};
 };
 
+// ---- DDS Security ---------------------------------------------------------------------------
+// The builtin plugins (PKI-DH, Access-Permissions, AES-GCM-GMAC) configured by participant
+// properties. Fast DDS accepts only file:// URIs for the documents (DESIGN.md "Transport").
+void AddSecurityProperties(dds::DomainParticipantQos& pq, const SecurityFiles& f) {
+  auto& props = pq.properties().properties();
+  auto add = [&](const char* name, const std::string& value) { props.emplace_back(name, value); };
+  const std::string uri = "file://";
+  add("dds.sec.auth.plugin", "builtin.PKI-DH");
+  add("dds.sec.auth.builtin.PKI-DH.identity_ca", uri + f.identity_ca);
+  add("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri + f.identity_certificate);
+  add("dds.sec.auth.builtin.PKI-DH.private_key", uri + f.private_key);
+  add("dds.sec.access.plugin", "builtin.Access-Permissions");
+  add("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri + f.permissions_ca);
+  add("dds.sec.access.builtin.Access-Permissions.governance", uri + f.governance);
+  add("dds.sec.access.builtin.Access-Permissions.permissions", uri + f.permissions);
+  add("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 class FastParticipant final : public Participant {
  public:
   explicit FastParticipant(const TransportConfig& c) {
@@ -230,9 +248,17 @@ class FastParticipant final : public Participant {
       eprosima::fastrtps::rtps::IPLocator::setIPv4(user, "127.0.0.1");
       pq.wire_protocol().default_unicast_locator_list.push_back(user);
     }
+    if (!c.security_dir.empty()) AddSecurityProperties(pq, ResolveSecurityFiles(c));
     auto* factory = dds::DomainParticipantFactory::get_instance();
     participant_ = factory->create_participant(c.domain_id, pq);
-    if (!participant_) throw std::runtime_error("fastdds: cannot create participant");
+    if (!participant_) {
+      throw std::runtime_error(c.security_dir.empty()
+                                   ? "fastdds: cannot create participant"
+                                   : "fastdds: cannot create participant: the security plugins "
+                                     "refused the documents of " +
+                                         c.security_dir + " for identity '" + c.security_identity +
+                                         "'");
+    }
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     if (!publisher_ || !subscriber_) throw std::runtime_error("fastdds: cannot create pub/sub");

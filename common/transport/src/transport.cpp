@@ -1,5 +1,9 @@
 #include "hvt/transport/transport.hpp"
 
+#include <unistd.h>
+
+#include <climits>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 
@@ -58,7 +62,46 @@ std::string CycloneDdsConfigXml(const TransportConfig& c) {
   return x.str();
 }
 
+SecurityFiles ResolveSecurityFiles(const TransportConfig& c) {
+  const std::string hint =
+      " (make it with: launch-scripts/security-setup DIR " +
+      (c.security_identity.empty() ? std::string("NAME") : c.security_identity) + ")";
+  char buf[PATH_MAX];
+  if (c.security_dir.empty() || !realpath(c.security_dir.c_str(), buf)) {
+    throw core::InputError("--secure: security folder '" + c.security_dir + "' does not exist" +
+                           hint);
+  }
+  const std::string dir(buf);
+  if (c.security_identity.empty()) {
+    throw core::InputError("--secure: no identity name for this participant (--secure-identity)");
+  }
+  if (c.security_identity.find('/') != std::string::npos || c.security_identity[0] == '.') {
+    throw core::InputError("--secure-identity: '" + c.security_identity + "' is not a name");
+  }
+  auto need = [&](const std::string& rel) {
+    const std::string path = dir + "/" + rel;
+    if (access(path.c_str(), R_OK) != 0) {
+      throw core::InputError("--secure: " + path + " is missing or unreadable" + hint);
+    }
+    return path;
+  };
+  SecurityFiles f;
+  f.identity_ca = need("ca/identity_ca.pem");
+  f.permissions_ca = need("ca/permissions_ca.pem");
+  f.governance = need("governance.p7s");
+  f.permissions = need("permissions.p7s");
+  f.identity_certificate = need("identities/" + c.security_identity + "/cert.pem");
+  f.private_key = need("identities/" + c.security_identity + "/key.pem");
+  return f;
+}
+
 std::unique_ptr<Participant> CreateParticipant(const TransportConfig& config) {
+  if (!config.security_dir.empty()) {
+    if (config.vendor == Vendor::kInProcess) {
+      throw core::InputError("--secure: DDS Security needs --dds fastdds or cyclonedds");
+    }
+    ResolveSecurityFiles(config);  // a bad folder fails here, before any DDS traffic
+  }
   switch (config.vendor) {
     case Vendor::kFastDds:
 #ifdef HVT_HAVE_FASTDDS

@@ -40,7 +40,29 @@ struct TransportConfig {
   std::string interface_address;      ///< LAN mode: local IPv4 address to use ("" = any)
   std::vector<std::string> peers;     ///< LAN mode: IPv4 addresses of the other hosts
   std::string participant_name = "hvt";
+  /// DDS Security (DESIGN.md "Transport"): "" = off; otherwise the folder that
+  /// launch-scripts/security-setup made. The participant authenticates as
+  /// `security_identity` (DIR/identities/<identity>/{cert,key}.pem), uses the shared CAs and
+  /// signed governance/permissions of DIR, and then meets only authenticated participants.
+  std::string security_dir;
+  std::string security_identity;
 };
+
+/// The absolute paths of one participant's DDS Security documents (PEM and S/MIME files).
+struct SecurityFiles {
+  std::string identity_ca;           ///< DIR/ca/identity_ca.pem
+  std::string identity_certificate;  ///< DIR/identities/<identity>/cert.pem
+  std::string private_key;           ///< DIR/identities/<identity>/key.pem
+  std::string permissions_ca;        ///< DIR/ca/permissions_ca.pem
+  std::string governance;            ///< DIR/governance.p7s (signed by the permissions CA)
+  std::string permissions;           ///< DIR/permissions.p7s (signed by the permissions CA)
+};
+
+/// Resolves `config.security_dir` for `config.security_identity`. Throws core::InputError
+/// (one line, naming the folder or the first missing/unreadable file and how to make it) when
+/// the folder does not exist, the identity is empty or has no certificate/key there, or a
+/// shared document is missing. Touches no network.
+SecurityFiles ResolveSecurityFiles(const TransportConfig& config);
 
 /// Sample hand-over: `sample` points to the plain message struct of the topic's type
 /// (core::HapticStateMsg for kHapticState, …), valid only during the call. `arrival_ns` is
@@ -84,7 +106,8 @@ class Participant {
 std::string CycloneDdsConfigXml(const TransportConfig& config);
 
 /// Creates the participant of this process. Throws core::InputError for a vendor not compiled
-/// in, std::runtime_error when the vendor fails to start (message from the vendor).
+/// in or a bad `security_dir` (checked before any DDS traffic, see ResolveSecurityFiles),
+/// std::runtime_error when the vendor fails to start (message from the vendor).
 std::unique_ptr<Participant> CreateParticipant(const TransportConfig& config);
 
 }  // namespace hvt::transport

@@ -1,0 +1,20 @@
+# DDS Security: secure pairs per vendor, an unauthenticated participant shut out, mixed vendors
+# pinned, bad --secure folders refused. Keys are generated per run in a temp folder.
+hvt_add_executable(secure_probe SOURCES secure_probe.cpp LIBS hvt::transport hvt::cli)
+if(NOT HVT_BUILD_TESTS)
+  return()
+endif()
+add_executable(security_test security_test.cpp)
+target_compile_options(security_test PRIVATE ${HVT_WARNINGS})
+target_compile_definitions(security_test PRIVATE
+  HVT_SECURE_PROBE="$<TARGET_FILE:secure_probe>"
+  HVT_HAPTIC_NODE="$<TARGET_FILE:haptic_node>"
+  HVT_SECURITY_SETUP="${PROJECT_SOURCE_DIR}/launch-scripts/security-setup"
+  HVT_HAVE_FASTDDS_TESTS=$<BOOL:${HVT_WITH_FASTDDS}>
+  HVT_HAVE_CYCLONEDDS_TESTS=$<BOOL:${HVT_WITH_CYCLONEDDS}>)
+target_link_libraries(security_test PRIVATE hvt::proc nlohmann_json::nlohmann_json GTest::gtest
+  GTest::gtest_main)
+add_dependencies(security_test secure_probe haptic_node)
+gtest_discover_tests(security_test
+  PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback
+  DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,72 @@
+// Integration probe for DDS Security: publishes this process's HapticState (user name =
+// --name) at 200 Hz on hvt_haptic_state and counts the HapticState samples it receives per
+// sender name. The transport flags are the nodes' own (cli::TransportOptions), so
+// `--secure DIR` takes the same path as in haptic_node; the identity is --name.
+//   secure_probe --name alice --dds fastdds --domain 210 [--secure DIR] [--duration 4]
+// Prints one JSON line {"name":…,"vendor":…,"secure":…,"matched_readers":…,"received":{…}}
+// and exits 0; 2 for bad input (one stderr line), 1 when the vendor fails.
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "hvt/cli/cli.hpp"
+#include "hvt/cli/transport_options.hpp"
+#include "hvt/core/clock.hpp"
+#include "hvt/core/messages.hpp"
+#include "hvt/transport/typed.hpp"
+
+int main(int argc, char** argv) {
+  using namespace hvt;
+  CLI::App app{"secure_probe: publish HapticState, count received samples per sender",
+               "secure_probe"};
+  std::string name;
+  double duration_s = 4;
+  cli::TransportOptions net;
+  app.add_option("--name", name, "this probe's user name (and security identity)")->required();
+  app.add_option("--duration", duration_s, "seconds")->check(CLI::Range(0.1, 120.0));
+  net.AddTo(app);
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+
+  return cli::Guarded("secure_probe", [&]() -> int {
+    const transport::TransportConfig tc = net.ToConfig("probe_" + name, name);
+    auto part = transport::CreateParticipant(tc);
+    std::mutex mu;
+    std::map<std::string, uint64_t> received;
+    auto reader = part->CreateReader(transport::kHapticStateTopic, [&](const void* s, int64_t) {
+      const auto& m = *static_cast<const core::HapticStateMsg*>(s);
+      std::lock_guard<std::mutex> lock(mu);
+      ++received[std::string(core::NameView(m.user_name))];
+    });
+    transport::Writer<core::HapticStateMsg> writer(*part, transport::kHapticStateTopic);
+    core::HapticStateMsg m;
+    m.user_id = core::UserId(name);
+    m.user_name = core::MakeName(name);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
+    int matched = 0;
+    while (std::chrono::steady_clock::now() < end) {
+      ++m.sequence_number;
+      m.send_time_ns = core::MonotonicNs();
+      writer.Write(m);
+      matched = std::max(matched, writer.MatchedReaders());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::string out = "{\"name\":\"" + name + "\",\"vendor\":\"" + net.dds +
+                      "\",\"secure\":" + (net.secure_dir.empty() ? "false" : "true") +
+                      ",\"matched_readers\":" + std::to_string(matched) + ",\"received\":{";
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      bool first = true;
+      for (const auto& [sender, n] : received) {
+        if (sender == name) continue;  // own samples (Fast DDS delivers them locally)
+        out += (first ? "\"" : ",\"") + sender + "\":" + std::to_string(n);
+        first = false;
+      }
+    }
+    out += "}}";
+    std::printf("%s\n", out.c_str());
+    return 0;
+  });
+}

@@ -1,0 +1,263 @@
+// Multi-process integration tests of DDS Security on loopback (DESIGN.md "Transport"): keys
+// from launch-scripts/security-setup in a temp folder, real processes (secure_probe, which
+// takes the nodes' own --secure path, and haptic_node), counted per sender name so that other
+// DDS traffic on the host cannot change the verdict. Domain ids 205-229 are this file's.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "hvt/proc/process.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+std::string TempDir() {
+  static const std::string dir = [] {
+    char tmpl[] = "/tmp/hvt_security_test.XXXXXX";
+    return std::string(mkdtemp(tmpl));
+  }();
+  return dir;
+}
+
+bool HaveOpenssl() { return std::system("command -v openssl >/dev/null 2>&1") == 0; }
+
+// Runs the launch script once per folder; returns its output on failure ("" on success).
+std::string RunSetup(const std::string& dir, const std::vector<std::string>& names) {
+  std::vector<std::string> argv = {HVT_SECURITY_SETUP, dir};
+  argv.insert(argv.end(), names.begin(), names.end());
+  const std::string log = dir + ".setup.log";
+  hvt::proc::Child c = hvt::proc::Spawn(argv, log);
+  const int rc = hvt::proc::WaitFor(c, 60);
+  return rc == 0 ? ""
+                 : "security-setup exit " + std::to_string(rc) + ": " + hvt::proc::ReadFile(log);
+}
+
+// The shared keys: one CA pair, identities alice and bob (the secure pair).
+const std::string& Keys() {
+  static const std::string dir = TempDir() + "/keys";
+  static const std::string error = RunSetup(dir, {"alice", "bob"});
+  if (!error.empty()) ADD_FAILURE() << error;
+  return dir;
+}
+
+// A second, unrelated set of CAs: "rogue" is authenticated by a CA nobody else trusts.
+const std::string& RogueKeys() {
+  static const std::string dir = TempDir() + "/rogue";
+  static const std::string error = RunSetup(dir, {"rogue"});
+  if (!error.empty()) ADD_FAILURE() << error;
+  return dir;
+}
+
+int Domain(int offset) { return 205 + static_cast<int>((getpid() + offset) % 25); }
+
+struct Probe {
+  std::string name;
+  hvt::proc::Child child;
+  std::string log;
+};
+
+Probe Start(const std::string& name, const std::string& vendor, int domain,
+            const std::string& secure_dir, double duration_s = 5) {
+  std::vector<std::string> argv = {HVT_SECURE_PROBE,
+                                   "--name",
+                                   name,
+                                   "--dds",
+                                   vendor,
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--duration",
+                                   std::to_string(duration_s)};
+  if (!secure_dir.empty()) argv.insert(argv.end(), {"--secure", secure_dir});
+  Probe p{name, {}, TempDir() + "/" + name + "_" + std::to_string(domain) + ".log"};
+  p.child = hvt::proc::Spawn(argv, p.log);
+  return p;
+}
+
+// Waits for the probe and returns its "received" map (sender name → samples).
+std::map<std::string, uint64_t> Finish(Probe& p) {
+  const int rc = hvt::proc::WaitFor(p.child, 60);
+  const std::string out = hvt::proc::ReadFile(p.log);
+  EXPECT_EQ(rc, 0) << p.name << ": " << out;
+  std::map<std::string, uint64_t> received;
+  const auto brace = out.rfind("{\"name\"");
+  if (brace == std::string::npos) {
+    ADD_FAILURE() << p.name << " printed no result: " << out;
+    return received;
+  }
+  const json j = json::parse(out.substr(brace, out.find('\n', brace) - brace));
+  for (const auto& [sender, n] : j.at("received").items()) received[sender] = n.get<uint64_t>();
+  return received;
+}
+
+uint64_t From(const std::map<std::string, uint64_t>& r, const std::string& sender) {
+  const auto it = r.find(sender);
+  return it == r.end() ? 0 : it->second;
+}
+
+class Security : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!HaveOpenssl()) GTEST_SKIP() << "openssl is not installed (launch-scripts/setup)";
+  }
+};
+
+struct Vendors {
+  const char* pair;      // vendor of the secure pair alice/bob
+  const char* intruder;  // vendor of the participants without valid credentials
+};
+void PrintTo(const Vendors& v, std::ostream* os) { *os << v.pair << "_" << v.intruder; }
+
+class SecurePair : public Security, public ::testing::WithParamInterface<const char*> {};
+
+// ~5 s at 200 Hz each way; the handshake takes part of the first second.
+TEST_P(SecurePair, SameVendorPairExchangesHapticState) {
+  const int domain = Domain(0);
+  Probe a = Start("alice", GetParam(), domain, Keys());
+  Probe b = Start("bob", GetParam(), domain, Keys());
+  const auto ra = Finish(a), rb = Finish(b);
+  EXPECT_GT(From(ra, "bob"), 100u) << hvt::proc::ReadFile(a.log);
+  EXPECT_GT(From(rb, "alice"), 100u) << hvt::proc::ReadFile(b.log);
+}
+
+std::vector<const char*> SameVendors() {
+  std::vector<const char*> v;
+  if (HVT_HAVE_FASTDDS_TESTS) v.push_back("fastdds");
+  if (HVT_HAVE_CYCLONEDDS_TESTS) v.push_back("cyclonedds");
+  return v;
+}
+INSTANTIATE_TEST_SUITE_P(Vendor, SecurePair, ::testing::ValuesIn(SameVendors()),
+                         [](const auto& info) { return std::string(info.param); });
+
+class Intruders : public Security, public ::testing::WithParamInterface<Vendors> {};
+
+// eve and mallory run without --secure (they see each other, so they do work on the domain);
+// rogue is authenticated by a foreign CA. None of them receives a sample of the secure pair,
+// and the pair accepts none of theirs, while alice and bob exchange state throughout.
+TEST_P(Intruders, CanNeitherReadNorWriteTheSecurePairsState) {
+  const Vendors v = GetParam();
+  const int domain = Domain(1);
+  const std::string rogue_keys = RogueKeys();
+  Probe a = Start("alice", v.pair, domain, Keys());
+  Probe b = Start("bob", v.pair, domain, Keys());
+  Probe e = Start("eve", v.intruder, domain, "");
+  Probe m = Start("mallory", v.intruder, domain, "");
+  Probe r = Start("rogue", v.intruder, domain, rogue_keys);
+  const auto ra = Finish(a), rb = Finish(b), re = Finish(e), rm = Finish(m), rr = Finish(r);
+  EXPECT_GT(From(ra, "bob"), 100u);
+  EXPECT_GT(From(rb, "alice"), 100u);
+  EXPECT_GT(From(re, "mallory"), 100u) << "the unauthenticated probes do not even see each other";
+  for (const auto* got : {&re, &rm, &rr}) {
+    EXPECT_EQ(From(*got, "alice"), 0u);
+    EXPECT_EQ(From(*got, "bob"), 0u);
+  }
+  for (const auto* got : {&ra, &rb}) {
+    EXPECT_EQ(From(*got, "eve"), 0u);
+    EXPECT_EQ(From(*got, "mallory"), 0u);
+    EXPECT_EQ(From(*got, "rogue"), 0u);
+  }
+}
+
+std::vector<Vendors> IntruderMatrix() {
+  std::vector<Vendors> v;
+  for (const char* p : SameVendors()) {
+    for (const char* i : SameVendors()) v.push_back({p, i});
+  }
+  return v;
+}
+INSTANTIATE_TEST_SUITE_P(VendorMatrix, Intruders, ::testing::ValuesIn(IntruderMatrix()),
+                         [](const auto& info) {
+                           return std::string(info.param.pair) + "_pair_" + info.param.intruder +
+                                  "_intruders";
+                         });
+
+// Pins today's behaviour (README "Security"): Fast DDS 2.9.1 starts the PKI-DH handshake with
+// DH+MODP-2048-256 and sends its public key as plain big-endian bytes; Cyclone DDS 0.10.2
+// expects an ASN.1 INTEGER there and fails the handshake (cyclonedds #701, #1547; Fast-DDS
+// #3802), in both directions. If this test fails because samples do cross, the vendors
+// fixed it: update the README and turn this into a SecurePair case.
+TEST_F(Security, MixedVendorSecurePairFailsHandshakeCyclonedds701) {
+  if (!HVT_HAVE_FASTDDS_TESTS || !HVT_HAVE_CYCLONEDDS_TESTS) GTEST_SKIP() << "needs both vendors";
+  const int domain = Domain(3);
+  Probe a = Start("alice", "fastdds", domain, Keys(), 4);
+  Probe b = Start("bob", "cyclonedds", domain, Keys(), 4);
+  const auto ra = Finish(a), rb = Finish(b);
+  EXPECT_EQ(From(ra, "bob"), 0u);
+  EXPECT_EQ(From(rb, "alice"), 0u);
+  EXPECT_NE(hvt::proc::ReadFile(b.log).find("Failed to convert octet sequence to ASN1 integer"),
+            std::string::npos)
+      << "Cyclone DDS failed the handshake for another reason: " << hvt::proc::ReadFile(b.log);
+}
+
+struct BadSecure {
+  const char* name;
+  std::vector<std::string> args;  // after haptic_node --role student --peer b
+  const char* must_mention;
+};
+void PrintTo(const BadSecure& b, std::ostream* os) { *os << b.name; }
+
+class HapticNodeSecureUsage : public Security, public ::testing::WithParamInterface<BadSecure> {};
+
+TEST_P(HapticNodeSecureUsage, RejectsWithOneLineAndExitCode2BeforeDds) {
+  std::vector<std::string> argv = {
+      HVT_HAPTIC_NODE,           "--role",     "student", "--peer", "b", "--domain",
+      std::to_string(Domain(2)), "--duration", "5"};
+  for (std::string a : GetParam().args) {
+    if (a == "KEYS") a = Keys();
+    argv.push_back(a);
+  }
+  const std::string log = TempDir() + "/usage.log";
+  hvt::proc::Child c = hvt::proc::Spawn(argv, log);
+  const int rc = hvt::proc::WaitFor(c, 20);
+  const std::string out = hvt::proc::ReadFile(log);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find(GetParam().must_mention), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Errors, HapticNodeSecureUsage,
+    ::testing::Values(
+        BadSecure{"MissingFolder",
+                  {"--user", "alice", "--secure", "/nonexistent/keys"},
+                  "/nonexistent/keys"},
+        BadSecure{
+            "UnknownIdentity", {"--user", "zed", "--secure", "KEYS"}, "identities/zed/cert.pem"},
+        BadSecure{"ExplicitUnknownIdentity",
+                  {"--user", "alice", "--secure", "KEYS", "--secure-identity", "zed"},
+                  "identities/zed/cert.pem"},
+        BadSecure{
+            "IdentityWithoutSecure", {"--user", "alice", "--secure-identity", "alice"}, "--secure"},
+        BadSecure{"CycloneMissingFolder",
+                  {"--user", "alice", "--dds", "cyclonedds", "--secure", "/nonexistent/keys"},
+                  "security-setup"},
+        BadSecure{"FastMissingFolder",
+                  {"--user", "alice", "--dds", "fastdds", "--secure", "/nonexistent/keys"},
+                  "security-setup"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST_F(Security, SetupIsIdempotentAndAddsNames) {
+  const std::string dir = TempDir() + "/idem";
+  ASSERT_EQ(RunSetup(dir, {"alice"}), "");
+  const std::string ca = hvt::proc::ReadFile(dir + "/ca/identity_ca.pem");
+  const std::string cert = hvt::proc::ReadFile(dir + "/identities/alice/cert.pem");
+  const std::string perms = hvt::proc::ReadFile(dir + "/permissions.p7s");
+  ASSERT_EQ(RunSetup(dir, {"alice"}), "");
+  EXPECT_EQ(hvt::proc::ReadFile(dir + "/ca/identity_ca.pem"), ca);
+  EXPECT_EQ(hvt::proc::ReadFile(dir + "/identities/alice/cert.pem"), cert);
+  EXPECT_EQ(hvt::proc::ReadFile(dir + "/permissions.p7s"), perms) << "re-signed without a change";
+  ASSERT_EQ(RunSetup(dir, {"bob"}), "");
+  EXPECT_EQ(hvt::proc::ReadFile(dir + "/ca/identity_ca.pem"), ca);
+  const std::string xml = hvt::proc::ReadFile(dir + "/permissions.xml");
+  EXPECT_NE(xml.find("<subject_name>CN=alice</subject_name>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<subject_name>CN=bob</subject_name>"), std::string::npos) << xml;
+  EXPECT_NE(hvt::proc::ReadFile(dir + "/permissions.p7s"), perms);
+  EXPECT_NE(RunSetup(dir, {"no/slash"}), "");
+}
+
+}  // namespace
