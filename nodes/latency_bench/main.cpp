@@ -40,6 +40,7 @@ struct Options {
   bool quiet = false;
   bool vr_server = false;       // also run vr_server; both users drill (contact latency)
   std::string vr_server_path;
+  std::string secure_dir;  // --secure: also run the same-vendor pairs with DDS Security
 };
 
 rt::Histogram FromJson(const json& j) {
@@ -70,8 +71,9 @@ void Progress(const Options& o, const std::string& s) {
   if (!o.quiet) std::fprintf(stderr, "latency_bench: %s\n", s.c_str());
 }
 
-json RunPair(const Options& o, const std::string& a, const std::string& b, int domain) {
-  const std::string tag = o.workdir + "/" + a + "_" + b;
+json RunPair(const Options& o, const std::string& a, const std::string& b, int domain,
+             const std::string& secure_dir = "") {
+  const std::string tag = o.workdir + "/" + (secure_dir.empty() ? "" : "secure_") + a + "_" + b;
   const std::string common_duration = std::to_string(o.duration_s);
   auto node_args = [&](const std::string& user, const std::string& role, const std::string& peer,
                        const std::string& vendor, const std::string& op, int cpu) {
@@ -86,17 +88,27 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
     }
     if (o.publish_inline) v.push_back("--publish-inline");
     if (o.vr_server) v.insert(v.end(), {"--scene", "drilling"});
+    if (!secure_dir.empty()) v.insert(v.end(), {"--secure", secure_dir});  // identity = user
     return v;
   };
   proc::Child server;
   if (o.vr_server) {
-    server = proc::Spawn({o.vr_server_path, "--dds", a, "--domain", std::to_string(domain),
-                          "--duration", std::to_string(o.duration_s + 4), "--stats-json",
-                          tag + "_vr_server.json", "--quiet"},
-                         tag + "_vr_server.log");
+    std::vector<std::string> sv = {o.vr_server_path,
+                                   "--dds",
+                                   a,
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--duration",
+                                   std::to_string(o.duration_s + 4),
+                                   "--stats-json",
+                                   tag + "_vr_server.json",
+                                   "--quiet"};
+    if (!secure_dir.empty()) sv.insert(sv.end(), {"--secure", secure_dir});
+    server = proc::Spawn(sv, tag + "_vr_server.log");
     usleep(1'000'000);  // BVH build and discovery before the nodes start
   }
-  Progress(o, "pair " + a + " (trainer) <-> " + b + " (student), " + Seconds(o.duration_s) + " ...");
+  Progress(o, std::string(secure_dir.empty() ? "" : "secure ") + "pair " + a + " (trainer) <-> " +
+                  b + " (student), " + Seconds(o.duration_s) + " ...");
   proc::Child t = proc::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, 1), tag + "_trainer.log");
   proc::Child s = proc::Spawn(node_args("student", "student", "trainer", b, o.op_student, 0), tag + "_student.log");
   const double timeout = o.duration_s + 30;
@@ -286,6 +298,24 @@ void PrintTable(const json& r) {
                   p["vr_server"]["query_us"]["p50"].get<double>(), p["vr_server"]["query_us"]["p99"].get<double>());
     }
   }
+  if (r.contains("security")) {
+    for (const auto& [vendor, s] : r["security"].items()) {
+      if (!s.is_object() || !s.contains("oneway_us")) continue;
+      std::printf(
+          "security (%s), %s: one-way p50 %.1f p99 %.1f µs (plain %.1f / %.1f), "
+          "missed %llu lost %llu\n",
+          r["security"].value("protection", "").c_str(), vendor.c_str(),
+          s["oneway_us"]["p50"].get<double>(), s["oneway_us"]["p99"].get<double>(),
+          s["plain_oneway_us"]["p50"].get<double>(), s["plain_oneway_us"]["p99"].get<double>(),
+          static_cast<unsigned long long>(s["missed_deadlines"].get<uint64_t>()),
+          static_cast<unsigned long long>(s["lost"].get<uint64_t>()));
+    }
+    if (r["security"].contains("skipped")) {
+      for (const auto& [pair, why] : r["security"]["skipped"].items()) {
+        std::printf("security, %s: not run: %s\n", pair.c_str(), why.get<std::string>().c_str());
+      }
+    }
+  }
   if (r.contains("baseline")) {
     const auto& b = r["baseline"];
     std::printf("baseline: ddsperf RTT p50 %.1f p99 %.1f µs; cyclictest wake-up p50 %.1f p99 %.1f max %.1f µs, %llu of %llu over 1 ms\n",
@@ -338,6 +368,10 @@ int main(int argc, char** argv) {
   app.add_flag("--vr-server", o.vr_server,
                "also run vr_server (trainer's vendor); both users drill with 40 N, and the pose → "
                "Contact round trip is reported as contact_latency_us");
+  app.add_option("--secure", o.secure_dir,
+                 "DDS Security folder (launch-scripts/security-setup DIR, identities trainer, "
+                 "student[, vr_server]): also run every same-vendor pair secured and report "
+                 "security.<vendor>.oneway_us next to the plain figures of this invocation");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   o.realtime = !no_rt;
 
@@ -361,6 +395,16 @@ int main(int argc, char** argv) {
       o.op_trainer = "force:force=40,ramp=1,start=1.5";
       o.op_student = "force:force=40,ramp=1,start=1.5";
     }
+    if (!o.secure_dir.empty()) {  // a bad folder: one line and exit 2, before any pair runs
+      std::vector<std::string> ids = {"trainer", "student"};
+      if (o.vr_server) ids.push_back("vr_server");
+      for (const std::string& id : ids) {
+        transport::TransportConfig tc;
+        tc.security_dir = o.secure_dir;
+        tc.security_identity = id;
+        transport::ResolveSecurityFiles(tc);
+      }
+    }
     if (o.workdir.empty()) {
       char tmpl[] = "/tmp/latency_bench.XXXXXX";
       if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temp folder");
@@ -375,6 +419,43 @@ int main(int argc, char** argv) {
     for (const std::string& p : o.pairs) {
       const auto us = p.find('_');
       r["pairs"][p] = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++);
+    }
+    if (!o.secure_dir.empty()) {
+      // Same vendor only: secure Fast DDS <-> Cyclone DDS handshakes fail (cyclonedds #701).
+      for (const std::string& p : o.pairs) {
+        const std::string a = p.substr(0, p.find('_')), b = p.substr(p.find('_') + 1);
+        if (a != b) {
+          r["security"]["skipped"][p] = "mixed-vendor secure handshake fails (cyclonedds #701)";
+          continue;
+        }
+        json sp = RunPair(o, a, b, domain++, o.secure_dir);
+        const json& plain = r["pairs"][p];
+        json& sec = r["security"][a];
+        sec["oneway_us"] = {{"p50", sp["oneway_us"]["p50"]},
+                            {"p99", sp["oneway_us"]["p99"]},
+                            {"max", sp["oneway_us"]["max"]},
+                            {"count", sp["oneway_us"]["count"]}};
+        sec["plain_oneway_us"] = {{"p50", plain["oneway_us"]["p50"]},
+                                  {"p99", plain["oneway_us"]["p99"]}};
+        sec["overhead_us"] = {
+            {"p50", sp["oneway_us"]["p50"].get<double>() - plain["oneway_us"]["p50"].get<double>()},
+            {"p99",
+             sp["oneway_us"]["p99"].get<double>() - plain["oneway_us"]["p99"].get<double>()}};
+        for (const char* k : {"period_jitter_us", "age_at_use_us"}) sec[k] = sp[k];
+        for (const char* k :
+             {"missed_deadlines", "lost", "stale", "received", "loop_allocations"}) {
+          sec[k] = sp[k];
+        }
+        if (sp.contains("contact_latency_us")) {
+          sec["contact_latency_us"] = sp["contact_latency_us"];
+          sec["contact_latency_us"].erase("histogram");
+        }
+      }
+      std::ifstream gov(o.secure_dir + "/governance.xml");
+      const std::string g((std::istreambuf_iterator<char>(gov)), std::istreambuf_iterator<char>());
+      const auto k = g.find("<data_protection_kind>");
+      r["security"]["protection"] =
+          k == std::string::npos ? "" : g.substr(k + 22, g.find('<', k + 22) - k - 22);
     }
     if (o.vr_server) {
       // Two users at 1 kHz per pair; the figure of the issue is the worst pair.

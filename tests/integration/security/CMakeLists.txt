@@ -18,3 +18,23 @@ add_dependencies(security_test secure_probe haptic_node)
 gtest_discover_tests(security_test
   PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback
   DISCOVERY_TIMEOUT 60)
+# latency_bench --secure writes security.<vendor>.oneway_us.{p50,p99} (keys made per run).
+if(TARGET latency_bench)
+  foreach(vendor fastdds cyclonedds)
+    if(vendor STREQUAL "fastdds" AND NOT HVT_WITH_FASTDDS)
+      continue()
+    endif()
+    if(vendor STREQUAL "cyclonedds" AND NOT HVT_WITH_CYCLONEDDS)
+      continue()
+    endif()
+    add_test(NAME integration.latency_bench.secure_${vendor}
+      COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:latency_bench> -DVENDOR=${vendor}
+              -DSETUP=${PROJECT_SOURCE_DIR}/launch-scripts/security-setup
+              -DKEYS=${CMAKE_CURRENT_BINARY_DIR}/bench_keys_${vendor}
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/secure_${vendor}.json
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_keys.cmake)
+    set_tests_properties(integration.latency_bench.secure_${vendor} PROPERTIES
+      LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback
+      SKIP_REGULAR_EXPRESSION "SKIPPED: openssl")
+  endforeach()
+endif()

@@ -1,0 +1,36 @@
+# Makes keys in a fresh folder, runs latency_bench --secure briefly, checks the security keys.
+# Without openssl it prints "SKIPPED: openssl is not installed" (ctest SKIP_REGULAR_EXPRESSION).
+find_program(OPENSSL openssl)
+if(NOT OPENSSL)
+  message("SKIPPED: openssl is not installed (launch-scripts/setup)")
+  return()
+endif()
+file(REMOVE_RECURSE ${KEYS})
+execute_process(COMMAND ${SETUP} ${KEYS} trainer student RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "security-setup failed (${rc}): ${err}")
+endif()
+execute_process(COMMAND ${BENCH} --duration 2 --pairs ${VENDOR}_${VENDOR} --no-rt --quiet
+                        --secure ${KEYS} --json ${OUT}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "latency_bench --secure failed (${rc}): ${out} ${err}")
+endif()
+file(READ ${OUT} j)
+foreach(path "security;${VENDOR};oneway_us;p50" "security;${VENDOR};oneway_us;p99"
+             "security;${VENDOR};plain_oneway_us;p50" "pairs;${VENDOR}_${VENDOR};oneway_us;p50"
+             "security;${VENDOR};loop_allocations" "security;protection")
+  string(JSON v ERROR_VARIABLE e GET "${j}" ${path})
+  if(e)
+    message(FATAL_ERROR "missing key ${path}: ${e}")
+  endif()
+endforeach()
+string(JSON n GET "${j}" security ${VENDOR} oneway_us count)
+if(n LESS 100)
+  message(FATAL_ERROR "secure pair exchanged only ${n} samples")
+endif()
+string(JSON allocs GET "${j}" security ${VENDOR} loop_allocations)
+if(NOT allocs EQUAL 0)
+  message(FATAL_ERROR "loop allocations with --secure: ${allocs}")
+endif()
+message(STATUS "latency_bench --secure: security.${VENDOR}.oneway_us present, ${n} samples")
