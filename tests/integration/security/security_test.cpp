@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -17,12 +18,24 @@ namespace {
 
 using nlohmann::json;
 
-std::string TempDir() {
-  static const std::string dir = [] {
+// Keys, certificates and logs of this test process; removed at exit unless a test failed.
+struct TempFolder {
+  std::string path;
+  TempFolder() {
     char tmpl[] = "/tmp/hvt_security_test.XXXXXX";
-    return std::string(mkdtemp(tmpl));
-  }();
-  return dir;
+    path = mkdtemp(tmpl);
+  }
+  ~TempFolder() {
+    if (::testing::UnitTest::GetInstance()->Passed()) {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  }
+};
+
+std::string TempDir() {
+  static const TempFolder dir;
+  return dir.path;
 }
 
 bool HaveOpenssl() { return std::system("command -v openssl >/dev/null 2>&1") == 0; }
