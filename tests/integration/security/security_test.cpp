@@ -273,4 +273,17 @@ TEST_F(Security, SetupIsIdempotentAndAddsNames) {
   EXPECT_NE(RunSetup(dir, {"no/slash"}), "");
 }
 
+// Runs without openssl on PATH, whatever this machine has: one line naming the fix, exit 2.
+TEST(SecuritySetup, WithoutOpensslSaysSoAndExits2) {
+  const std::string log = TempDir() + "/no_openssl.log";
+  hvt::proc::Child c = hvt::proc::Spawn({"/usr/bin/env", "-i", "PATH=/nonexistent", "/bin/bash",
+                                         HVT_SECURITY_SETUP, TempDir() + "/never"},
+                                        log);
+  const int rc = hvt::proc::WaitFor(c, 20);
+  const std::string out = hvt::proc::ReadFile(log);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("openssl not found"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
 }  // namespace
