@@ -13,6 +13,7 @@
 
 #include "cyclonedds/hvt_types.h"
 #include "hvt/core/clock.hpp"
+#include "hvt/core/error.hpp"
 #include "hvt/core/messages.hpp"
 #include "hvt/transport/transport.hpp"
 #include "transport_backends_internal.hpp"
@@ -264,12 +265,13 @@ class CycloneParticipant final : public Participant {
     participant_ =
         dds_create_participant(static_cast<dds_domainid_t>(c.domain_id), pq.get(), nullptr);
     if (participant_ < 0) {
-      std::string what = "create participant";
-      if (!c.security_dir.empty()) {
-        what += " (the security plugins refused the documents of " + c.security_dir +
-                " for identity '" + c.security_identity + "')";
+      if (!c.security_dir.empty()) {  // the user's documents: invalid, expired, badly signed
+        throw core::InputError("--secure: cyclonedds refused the documents of " + c.security_dir +
+                               " for identity '" + c.security_identity + "' (" +
+                               dds_strretcode(participant_) +
+                               "; the vendor's log line above says why)");
       }
-      throw std::runtime_error(DdsError(what.c_str(), participant_));
+      throw std::runtime_error(DdsError("create participant", participant_));
     }
     ++dom.participants;
   }

@@ -1,5 +1,9 @@
 // Fast DDS 2.9 backend. UDPv4 only (no SHM, no data sharing: not faster here, see DESIGN.md),
 // synchronous publishing so Write() sends on the caller's thread, preallocated histories.
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <atomic>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -12,18 +16,15 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
-
-#include <atomic>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 
+#include "fastdds/hvt_typesPubSubTypes.h"
 #include "hvt/core/clock.hpp"
+#include "hvt/core/error.hpp"
 #include "hvt/core/messages.hpp"
 #include "hvt/transport/transport.hpp"
-#include "fastdds/hvt_typesPubSubTypes.h"
 #include "transport_backends_internal.hpp"
 #include "transport_fields_internal.hpp"
 
@@ -251,14 +252,12 @@ class FastParticipant final : public Participant {
     if (!c.security_dir.empty()) AddSecurityProperties(pq, ResolveSecurityFiles(c));
     auto* factory = dds::DomainParticipantFactory::get_instance();
     participant_ = factory->create_participant(c.domain_id, pq);
-    if (!participant_) {
-      throw std::runtime_error(c.security_dir.empty()
-                                   ? "fastdds: cannot create participant"
-                                   : "fastdds: cannot create participant: the security plugins "
-                                     "refused the documents of " +
-                                         c.security_dir + " for identity '" + c.security_identity +
-                                         "'");
+    if (!participant_ && !c.security_dir.empty()) {  // the user's documents were refused
+      throw core::InputError("--secure: fastdds refused the documents of " + c.security_dir +
+                             " for identity '" + c.security_identity +
+                             "' (the vendor's log line above says why)");
     }
+    if (!participant_) throw std::runtime_error("fastdds: cannot create participant");
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     if (!publisher_ || !subscriber_) throw std::runtime_error("fastdds: cannot create pub/sub");

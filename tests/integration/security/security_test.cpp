@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -272,6 +273,32 @@ TEST_F(Security, SetupIsIdempotentAndAddsNames) {
   EXPECT_NE(hvt::proc::ReadFile(dir + "/permissions.p7s"), perms);
   EXPECT_NE(RunSetup(dir, {"no/slash"}), "");
 }
+
+// A governance document changed after signing (ENCRYPT → NONE) is refused by the vendor's
+// access control at participant creation: exit 2 and a line naming the folder.
+class TamperedDocuments : public Security, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(TamperedDocuments, AreRefusedWithExitCode2) {
+  const std::string dir = TempDir() + "/tampered_" + GetParam();
+  std::filesystem::copy(Keys(), dir, std::filesystem::copy_options::recursive);
+  std::string gov = hvt::proc::ReadFile(dir + "/governance.p7s");
+  const auto at = gov.find("<data_protection_kind>ENCRYPT");
+  ASSERT_NE(at, std::string::npos);
+  gov.replace(at, std::string("<data_protection_kind>ENCRYPT").size(),
+              "<data_protection_kind>NONE");
+  std::ofstream(dir + "/governance.p7s", std::ios::trunc) << gov;
+  const std::string log = dir + ".log";
+  hvt::proc::Child c = hvt::proc::Spawn(
+      {HVT_HAPTIC_NODE, "--user", "alice", "--role", "student", "--peer", "bob", "--dds",
+       GetParam(), "--domain", std::to_string(Domain(4)), "--duration", "3", "--secure", dir},
+      log);
+  const int rc = hvt::proc::WaitFor(c, 20);
+  const std::string out = hvt::proc::ReadFile(log);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("refused the documents of " + dir), std::string::npos) << out;
+}
+INSTANTIATE_TEST_SUITE_P(Vendor, TamperedDocuments, ::testing::ValuesIn(SameVendors()),
+                         [](const auto& info) { return std::string(info.param); });
 
 // Runs without openssl on PATH, whatever this machine has: one line naming the fix, exit 2.
 TEST(SecuritySetup, WithoutOpensslSaysSoAndExits2) {

@@ -106,7 +106,9 @@ class Participant {
 std::string CycloneDdsConfigXml(const TransportConfig& config);
 
 /// Creates the participant of this process. Throws core::InputError for a vendor not compiled
-/// in or a bad `security_dir` (checked before any DDS traffic, see ResolveSecurityFiles),
+/// in or a bad `security_dir` (missing files are checked before any DDS call, see
+/// ResolveSecurityFiles; documents the vendor's security plug-ins refuse — bad signature,
+/// expired, unparsable — fail participant creation, before the participant sends anything),
 /// std::runtime_error when the vendor fails to start (message from the vendor).
 std::unique_ptr<Participant> CreateParticipant(const TransportConfig& config);
 
