@@ -11,11 +11,11 @@
 #include <stdexcept>
 #include <vector>
 
-#include "cyclonedds/hvt_types.h"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
 #include "hvt/core/messages.hpp"
 #include "hvt/transport/transport.hpp"
+#include "cyclonedds/hvt_types.h"
 #include "transport_backends_internal.hpp"
 #include "transport_fields_internal.hpp"
 

@@ -1,9 +1,5 @@
 // Fast DDS 2.9 backend. UDPv4 only (no SHM, no data sharing: not faster here, see DESIGN.md),
 // synchronous publishing so Write() sends on the caller's thread, preallocated histories.
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
-
-#include <atomic>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -16,15 +12,19 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <atomic>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 
-#include "fastdds/hvt_typesPubSubTypes.h"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
 #include "hvt/core/messages.hpp"
 #include "hvt/transport/transport.hpp"
+#include "fastdds/hvt_typesPubSubTypes.h"
 #include "transport_backends_internal.hpp"
 #include "transport_fields_internal.hpp"
 
