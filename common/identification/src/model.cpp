@@ -555,16 +555,22 @@ void SaveModel(const Model& model, const std::string& path) {
   if (!out) throw InputError(path + ": write failed");
 }
 
-Model LoadModel(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open model file");
+Model ParseModelText(std::string_view text, const std::string& source) {
   Json j;
   try {
-    j = Json::parse(in);
+    j = Json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+    throw InputError(source + ": not valid JSON (" + std::string(e.what()) + ")");
   }
-  return FromJson(j, path);
+  return FromJson(j, source);
+}
+
+Model LoadModel(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open model file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseModelText(text.str(), path);
 }
 
 }  // namespace hvt::identification

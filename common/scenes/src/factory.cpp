@@ -92,14 +92,22 @@ std::unique_ptr<Scene> MakeScene(const std::string& name, const nlohmann::json& 
   return Find(name, source).make(config, device, source);
 }
 
-nlohmann::json LoadSceneConfigFile(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw core::InputError(path + ": cannot open scene config file");
+nlohmann::json ParseSceneConfigText(std::string_view text, const std::string& source) {
   try {
-    return nlohmann::json::parse(f, nullptr, true, /*ignore_comments=*/false);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw core::InputError(path + ": not valid JSON: " + e.what());
+    return nlohmann::json::parse(text.begin(), text.end(), nullptr, true,
+                                 /*ignore_comments=*/false);
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number that overflows a double (1e400).
+    throw core::InputError(source + ": not valid JSON: " + e.what());
   }
+}
+
+nlohmann::json LoadSceneConfigFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw core::InputError(path + ": cannot open scene config file");
+  std::ostringstream text;
+  text << f.rdbuf();
+  return ParseSceneConfigText(text.str(), path);
 }
 
 std::unique_ptr<Scene> MakeSceneFromFile(const std::string& name, const std::string& path,

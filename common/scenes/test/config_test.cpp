@@ -117,6 +117,17 @@ TEST(SceneConfig, MissingOrBrokenFilesNameThePath) {
   EXPECT_NE(m.find("not valid JSON"), std::string::npos);
 }
 
+// Found by the scene-config fuzzer: a number that overflows a double escaped as
+// nlohmann::json::out_of_range (exit 1 with a library message) instead of an InputError.
+TEST(SceneConfig, NumberOverflowIsAnInputErrorNamingThePath) {
+  const std::string path = WriteTemp("overflow.json", "{\"lambda\": 1e400}");
+  const std::string m = ErrorOf([&] { LoadSceneConfigFile(path); });
+  EXPECT_NE(m.find(path), std::string::npos) << m;
+  EXPECT_NE(m.find("not valid JSON"), std::string::npos) << m;
+  EXPECT_NE(ErrorOf([] { ParseSceneConfigText("[-1e999]", "s.json"); }).find("s.json"),
+            std::string::npos);
+}
+
 TEST(SceneConfig, ParsedValuesOverrideDefaults) {
   const DrillingConfig c = ParseDrillingConfig({{"f_min_N", 40.0}, {"haptic_enhancement", true}});
   EXPECT_EQ(c.f_min_N, 40.0);

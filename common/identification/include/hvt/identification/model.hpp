@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hvt/identification/regression.hpp"
@@ -127,6 +128,9 @@ Json ToJson(const Model& model);
 Model FromJson(const Json& j, const std::string& source);
 /// Throws core::InputError if the file cannot be written.
 void SaveModel(const Model& model, const std::string& path);
+/// Parses the text of a model file. Throws core::InputError prefixed with `source` if it is
+/// not JSON, or as FromJson.
+Model ParseModelText(std::string_view text, const std::string& source);
 /// Throws core::InputError if the file cannot be read, is not JSON, or as FromJson.
 Model LoadModel(const std::string& path);
 

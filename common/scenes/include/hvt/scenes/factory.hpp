@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hvt/scenes/device_limits.hpp"
@@ -26,6 +27,11 @@ const std::vector<std::string>& SceneNames();
 /// Colgate check on `device`.
 std::unique_ptr<Scene> MakeScene(const std::string& name, const nlohmann::json& config,
                                  const DeviceLimits& device, const std::string& source = "");
+
+/// Parses the text of a scene config (what LoadSceneConfigFile does after reading the file).
+/// Throws core::InputError prefixed with `source` when it is not valid JSON (with the parser's
+/// position) or holds a number that overflows a double.
+nlohmann::json ParseSceneConfigText(std::string_view text, const std::string& source);
 
 /// Reads and parses a JSON file. Throws core::InputError naming the path when it cannot be
 /// read or is not valid JSON (with the parser's position).
