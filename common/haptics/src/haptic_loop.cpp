@@ -92,6 +92,10 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
         if (c.user_id != user_id_) return false;
         stats_->contacts.fetch_add(1, std::memory_order_relaxed);
         stats_->contact_latency.Record(arrival_ns - c.pose_send_time_ns);
+        if (!IsValidContact(c)) {  // NaN or garbage never reaches the scene
+          stats_->contacts_rejected.fetch_add(1, std::memory_order_relaxed);
+          return false;
+        }
         return true;
       });
 }

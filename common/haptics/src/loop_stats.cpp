@@ -36,6 +36,7 @@ nlohmann::json LoopStats::ToJson() const {
   j["tick_work_us"] = Percentiles(tick_work, false);
   j["contact_latency_us"] = Percentiles(contact_latency, false);
   j["contacts"] = contacts.load();
+  j["contacts_rejected"] = contacts_rejected.load();
   j["ticks"] = ticks;
   j["missed_deadlines"] = missed_deadlines;
   j["received"] = received.load();

@@ -56,4 +56,16 @@ Rejection ValidateHapticState(const core::HapticStateMsg& m, const device::Devic
   return Rejection::kAccepted;
 }
 
+bool IsValidContact(const core::ContactMsg& c) noexcept {
+  if (!Finite(c.entry_point) || !Finite(c.normal) || !Finite(c.axis) || !std::isfinite(c.depth)) {
+    return false;
+  }
+  if (std::abs(Norm(c.normal) - 1.0) > 1e-3 || std::abs(Norm(c.axis) - 1.0) > 1e-3) return false;
+  if (!(c.depth >= 0.0 && c.depth <= 1.0)) return false;
+  for (double p : c.entry_point) {
+    if (std::abs(p) > 100.0) return false;
+  }
+  return c.in_contact == (c.object_id != 0);
+}
+
 }  // namespace hvt::haptics

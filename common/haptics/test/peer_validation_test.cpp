@@ -58,5 +58,51 @@ TEST(ValidateHapticState, RejectsNonUnitQuaternionAndExcessiveVelocity) {
   EXPECT_EQ(ValidateHapticState(m, {}, 0), Rejection::kVelocityLimit);
 }
 
+// Found by the DDS-sample fuzzer: a Contact with NaN depth (or any garbage) reached the
+// drilling scene unchecked and made its published state non-finite.
+core::ContactMsg GoodContact() {
+  core::ContactMsg c;
+  c.in_contact = true;
+  c.object_id = 1;
+  c.entry_point = {0.0, 0.0, 0.02};
+  c.normal = {0.0, 0.0, -1.0};
+  c.axis = {0.0, 0.0, 1.0};
+  c.depth = 0.01;
+  return c;
+}
+
+TEST(IsValidContact, AcceptsWhatVrServerSends) {
+  EXPECT_TRUE(IsValidContact(GoodContact()));
+  EXPECT_TRUE(IsValidContact(core::ContactMsg{}));  // free: object 0, +z normal and axis
+}
+
+TEST(IsValidContact, RejectsNonFiniteNonUnitAndInconsistentContacts) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto c = GoodContact();
+  c.depth = nan;
+  EXPECT_FALSE(IsValidContact(c));
+  c = GoodContact();
+  c.entry_point[0] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(IsValidContact(c));
+  c = GoodContact();
+  c.axis = {0.0, 0.0, 2.0};
+  EXPECT_FALSE(IsValidContact(c));
+  c = GoodContact();
+  c.normal = {0.0, 0.0, 0.0};
+  EXPECT_FALSE(IsValidContact(c));
+  c = GoodContact();
+  c.depth = -0.001;
+  EXPECT_FALSE(IsValidContact(c));
+  c = GoodContact();
+  c.depth = 1e300;
+  EXPECT_FALSE(IsValidContact(c));
+  c = GoodContact();
+  c.entry_point = {1e6, 0.0, 0.0};
+  EXPECT_FALSE(IsValidContact(c));
+  c = GoodContact();
+  c.object_id = 0;
+  EXPECT_FALSE(IsValidContact(c));
+}
+
 }  // namespace
 }  // namespace hvt::haptics

@@ -19,6 +19,7 @@ struct LoopStats {
   std::array<std::atomic<uint64_t>, static_cast<std::size_t>(Rejection::kCount)> rejected{};
   rt::Histogram contact_latency;        ///< own pose sent → its Contact back from vr_server
   std::atomic<uint64_t> contacts{0};    ///< Contact samples received for this user
+  std::atomic<uint64_t> contacts_rejected{0};  ///< of those, dropped by IsValidContact
 
   // Written by the loop thread.
   rt::Histogram age_at_use;             ///< send time → the tick that first used the sample

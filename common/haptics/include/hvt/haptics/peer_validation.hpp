@@ -28,4 +28,10 @@ const char* RejectionName(Rejection r) noexcept;
 Rejection ValidateHapticState(const core::HapticStateMsg& m, const device::DeviceLimits& limits,
                               uint64_t last_sequence) noexcept;
 
+/// Checks a received Contact before the scene sees it: every number finite, normal and axis
+/// unit vectors (|‖v‖ − 1| ≤ 1e-3, as vr_server sends them), depth in [0, 1] m, entry point
+/// within ±100 m (vr_server's pose limit) and in_contact set exactly when object_id is not 0.
+/// A rejected Contact is counted and dropped: the scene keeps the previous one. Real-time safe.
+bool IsValidContact(const core::ContactMsg& c) noexcept;
+
 }  // namespace hvt::haptics
