@@ -49,10 +49,11 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options,
           aiComponent_TEXCOORDS | aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
           aiComponent_TEXTURES | aiComponent_LIGHTS | aiComponent_CAMERAS | aiComponent_MATERIALS);
   // No aiProcess_FindInvalidData / FindDegenerates: they would silently repair what we want to
-  // report (NaN vertices) or count ourselves (degenerate triangles).
-  const unsigned flags = aiProcess_RemoveComponent | aiProcess_Triangulate |
-                         aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
-                         aiProcess_ValidateDataStructure;
+  // report (NaN vertices) or count ourselves (degenerate triangles). No aiProcess_Triangulate:
+  // on some malformed files (a binary PLY with a bad face list, found by the mesh fuzzer) its
+  // internal assertion aborts the process; polygons are split into fans below instead.
+  const unsigned flags = aiProcess_RemoveComponent | aiProcess_JoinIdenticalVertices |
+                         aiProcess_PreTransformVertices | aiProcess_ValidateDataStructure;
   const aiScene* scene = importer.ReadFile(path, flags);
   if (scene == nullptr) {
     std::string err = importer.GetErrorString();
@@ -77,35 +78,42 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options,
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
-      if (face.mNumIndices != 3) {
-        ++rep.ignored_non_triangles;
+      if (face.mNumIndices < 3 || face.mIndices == nullptr) {
+        ++rep.ignored_non_triangles;  // points and lines
         continue;
       }
-      ++total_triangles;
-      const Eigen::Vector3i tri(base + static_cast<int>(face.mIndices[0]),
-                                base + static_cast<int>(face.mIndices[1]),
-                                base + static_cast<int>(face.mIndices[2]));
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d& v = mesh.vertices_m[static_cast<std::size_t>(tri[k])];
-        if (!v.allFinite()) {
-          std::ostringstream os;
-          os << "triangle " << f << " of mesh " << m << " has a non-finite vertex (" << v.x()
-             << ", " << v.y() << ", " << v.z() << ")";
-          Fail(path, os.str());
+      // A polygon becomes a fan around its first vertex (exact for convex faces, e.g. quads).
+      for (unsigned k = 2; k < face.mNumIndices; ++k) {
+        ++total_triangles;
+        const unsigned idx[3] = {face.mIndices[0], face.mIndices[k - 1], face.mIndices[k]};
+        Eigen::Vector3i tri;
+        for (int c = 0; c < 3; ++c) {
+          if (idx[c] >= am->mNumVertices) {
+            Fail(path, "face " + std::to_string(f) + " of mesh " + std::to_string(m) +
+                           " has a vertex index out of range");
+          }
+          tri[c] = base + static_cast<int>(idx[c]);
+          const Eigen::Vector3d& v = mesh.vertices_m[static_cast<std::size_t>(tri[c])];
+          if (!v.allFinite()) {
+            std::ostringstream os;
+            os << "triangle " << f << " of mesh " << m << " has a non-finite vertex (" << v.x()
+               << ", " << v.y() << ", " << v.z() << ")";
+            Fail(path, os.str());
+          }
         }
+        const Eigen::Vector3d& a = mesh.vertices_m[static_cast<std::size_t>(tri[0])];
+        const Eigen::Vector3d& b = mesh.vertices_m[static_cast<std::size_t>(tri[1])];
+        const Eigen::Vector3d& c = mesh.vertices_m[static_cast<std::size_t>(tri[2])];
+        const Eigen::Vector3d n = (b - a).cross(c - a);
+        // Zero area, relative to the edge lengths (scale-free).
+        const double scale2 =
+            std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()});
+        if (!(n.squaredNorm() > 1e-24 * scale2 * scale2)) {
+          ++rep.dropped_degenerate;
+          continue;
+        }
+        mesh.triangles.push_back(tri);
       }
-      const Eigen::Vector3d& a = mesh.vertices_m[static_cast<std::size_t>(tri[0])];
-      const Eigen::Vector3d& b = mesh.vertices_m[static_cast<std::size_t>(tri[1])];
-      const Eigen::Vector3d& c = mesh.vertices_m[static_cast<std::size_t>(tri[2])];
-      const Eigen::Vector3d n = (b - a).cross(c - a);
-      // Zero area, relative to the edge lengths (scale-free).
-      const double scale2 =
-          std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()});
-      if (!(n.squaredNorm() > 1e-24 * scale2 * scale2)) {
-        ++rep.dropped_degenerate;
-        continue;
-      }
-      mesh.triangles.push_back(tri);
     }
   }
   if (total_triangles == 0) Fail(path, "contains no triangles");

@@ -136,5 +136,16 @@ TEST(LoadMesh, RejectsDegenerateOnlyMesh) {
             Prefix("degenerate_only.stl") + "all 2 triangles are degenerate (zero area)");
 }
 
+TEST(LoadMesh, MalformedPlyFaceListIsLoadedOrRejectedNeverAborts) {
+  // Found by the mesh fuzzer: a binary PLY whose face list runs past the data made assimp's
+  // triangulation step fail an internal assertion and abort the process (vr_server --skull).
+  try {
+    const TriangleMesh m = LoadMesh(Data("bad_face_list.ply"));
+    EXPECT_FALSE(m.triangles.empty());
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_face_list.ply"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace hvt::collision

@@ -37,7 +37,8 @@ struct MeshLoadReport {
 };
 
 /// Loads an STL (ASCII or binary), OBJ or PLY file with assimp, merges every mesh of the file
-/// (node transforms applied), joins identical vertices, scales by `options.unit_scale` and
+/// (node transforms applied), joins identical vertices, splits polygons into triangle fans
+/// around their first vertex (exact for convex faces), scales by `options.unit_scale` and
 /// drops zero-area triangles. Not real-time: allocates and reads the file.
 ///
 /// @throws core::InputError naming the file and the problem when
