@@ -1,5 +1,11 @@
+# The pose path (pose → contact query → Contact) as its own library, for tests and fuzzers.
+add_library(vr_server_pose STATIC pose_contact.cpp)
+target_include_directories(vr_server_pose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(vr_server_pose PRIVATE ${HVT_WARNINGS})
+target_link_libraries(vr_server_pose PUBLIC hvt::collision hvt::core)
+
 hvt_add_executable(vr_server SOURCES main.cpp vr_server_app.cpp
-  LIBS hvt::collision hvt::transport hvt::rt hvt::cli nlohmann_json::nlohmann_json)
+  LIBS vr_server_pose hvt::collision hvt::transport hvt::rt hvt::cli nlohmann_json::nlohmann_json)
 if(TARGET latency_bench)
   add_dependencies(latency_bench vr_server)  # latency_bench --vr-server runs it
 endif()

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hvt/core/clock.hpp"
+#include "pose_contact.hpp"
 
 namespace hvt::vr {
 
@@ -15,7 +16,8 @@ VrServer::VrServer(const VrServerConfig& config, transport::Participant& partici
   scene_writer_ = std::make_unique<transport::Writer<core::SceneStateMsg>>(
       participant, transport::kSceneStateTopic);
   scene_.scene_name = core::MakeName(config.scene_name);
-  scene_.object_count = static_cast<uint32_t>(std::min(world_->NumObjects(), core::kMaxSceneObjects));
+  scene_.object_count =
+      static_cast<uint32_t>(std::min(world_->NumObjects(), core::kMaxSceneObjects));
   for (uint32_t i = 0; i < scene_.object_count; ++i) {
     const auto& o = world_->Object(i);
     scene_.objects[i].object_id = o.id;
@@ -25,11 +27,10 @@ VrServer::VrServer(const VrServerConfig& config, transport::Participant& partici
     scene_.objects[i].orientation = {q.w(), q.x(), q.y(), q.z()};
   }
   transport::CheckTopicType<core::HapticStateMsg>(transport::kHapticStateTopic);
-  pose_reader_ = participant.CreateReader(transport::kHapticStateTopic,
-                                          [this](const void* s, int64_t arrival_ns) {
-                                            OnPose(*static_cast<const core::HapticStateMsg*>(s),
-                                                   arrival_ns);
-                                          });
+  pose_reader_ = participant.CreateReader(
+      transport::kHapticStateTopic, [this](const void* s, int64_t arrival_ns) {
+        OnPose(*static_cast<const core::HapticStateMsg*>(s), arrival_ns);
+      });
 }
 
 VrServer::~VrServer() {
@@ -77,28 +78,13 @@ void VrServer::OnPose(const core::HapticStateMsg& m, int64_t arrival_ns) {
     ++u->poses;
   }
   // The query itself runs outside the lock: only this receive thread touches u->query.
-  core::ToolState tool;
-  tool.p_W = Eigen::Vector3d(m.position[0], m.position[1], m.position[2]);
-  tool.q_WT = Eigen::Quaterniond(m.orientation[0], m.orientation[1], m.orientation[2],
-                                 m.orientation[3]);
-  core::ContactInfo c;
-  const collision::ContactStatus st = u->query.Update(tool, c);
+  core::ContactMsg out;
+  const collision::ContactStatus st = AnswerPose(u->query, m, out);
   if (st == collision::ContactStatus::kInvalidPose) {
     ++u->invalid;  // NaN/inf/out-of-range pose: never answered, the latch is kept
     return;
   }
   if (st == collision::ContactStatus::kContactStarted) ++u->contacts_started;
-  core::ContactMsg out;
-  out.user_id = m.user_id;
-  out.in_contact = c.in_contact;
-  out.object_id = c.object_id;
-  out.entry_point = {c.entry_point_W.x(), c.entry_point_W.y(), c.entry_point_W.z()};
-  out.normal = {c.normal_W.x(), c.normal_W.y(), c.normal_W.z()};
-  out.axis = {c.axis_W.x(), c.axis_W.y(), c.axis_W.z()};
-  out.depth = c.depth_m;
-  out.pose_sequence = m.sequence_number;
-  out.pose_send_time_ns = m.send_time_ns;
-  out.send_time_ns = core::MonotonicNs();
   contact_writer_->Write(out);
   query_time_.Record(out.send_time_ns - arrival_ns);
 }
@@ -120,14 +106,18 @@ void VrServer::PublishScene() {
 nlohmann::json VrServer::StatsJson() const {
   std::lock_guard<std::mutex> lock(mu_);
   nlohmann::json j;
-  j["query_us"] = {{"p50", query_time_.PercentileUs(0.5)}, {"p99", query_time_.PercentileUs(0.99)},
-                   {"max", query_time_.max_us()}, {"count", query_time_.count()}};
+  j["query_us"] = {{"p50", query_time_.PercentileUs(0.5)},
+                   {"p99", query_time_.PercentileUs(0.99)},
+                   {"max", query_time_.max_us()},
+                   {"count", query_time_.count()}};
   j["scene_states"] = scene_.sequence_number;
   j["refused_users"] = refused_users_;
   nlohmann::json users = nlohmann::json::object();
   for (const auto& [id, u] : users_) {
     users[std::string(core::NameView(u->last.user_name))] = {
-        {"poses", u->poses}, {"invalid_poses", u->invalid}, {"out_of_order", u->out_of_order},
+        {"poses", u->poses},
+        {"invalid_poses", u->invalid},
+        {"out_of_order", u->out_of_order},
         {"contacts_started", u->contacts_started}};
   }
   j["users"] = users;
