@@ -1,6 +1,6 @@
 # Integration tests (multi-process, loopback) and benchmark executables.
 # Unit tests live beside their library in common/<lib>/test/.
-foreach(group integration bench fuzz)
+foreach(group integration bench)
   file(GLOB dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${group}/*)
   foreach(dir IN LISTS dirs)
     get_filename_component(leaf ${dir} NAME)
@@ -11,10 +11,9 @@ foreach(group integration bench fuzz)
       if(group STREQUAL "bench" AND NOT HVT_BUILD_BENCHMARKS)
         continue()
       endif()
-      if(group STREQUAL "fuzz" AND NOT HVT_BUILD_FUZZERS)
-        continue()
-      endif()
       add_subdirectory(${dir})
     endif()
   endforeach()
 endforeach()
+# Fuzz targets and their corpus-and-mutation tests (always; libFuzzer targets with clang).
+add_subdirectory(fuzz)

@@ -40,7 +40,7 @@ if(TARGET identification_test AND OpenMP_CXX_FOUND)
 endif()
 
 # The CSV fuzz entry point on a corpus plus deterministic random mutations, with the main
-# compiler (always built, so CI runs it).
+# compiler (always built, so CI runs it). The libFuzzer target csv_fuzz: tests/fuzz.
 hvt_add_test(identification_csv_fuzz_test
   SOURCES test/csv_fuzz_test.cpp
   LIBS hvt::identification
@@ -48,30 +48,4 @@ hvt_add_test(identification_csv_fuzz_test
 if(TARGET identification_csv_fuzz_test)
   target_compile_definitions(identification_csv_fuzz_test PRIVATE
     HVT_FUZZ_CORPUS_DIR="${IDENT_TESTDATA}/fuzz_corpus")
-endif()
-
-# The real libFuzzer, built with clang by a ctest script and run for a bounded time; skipped
-# (ctest SKIP) when clang++ or its fuzzer runtime is missing.
-if(HVT_BUILD_TESTS)
-  find_program(HVT_CLANGXX NAMES clang++ clang++-14)
-  get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
-  get_target_property(_json_inc nlohmann_json::nlohmann_json INTERFACE_INCLUDE_DIRECTORIES)
-  # '|'-separated lists (a ';' would split the -D argument).
-  set(_src ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  set(_fuzz_sources
-    "${_src}/csv.cpp|${_src}/fuzz_entry.cpp|${_src}/regression.cpp|${_src}/signals.cpp|${PROJECT_SOURCE_DIR}/common/core/src/error.cpp")
-  string(REPLACE ";" "|" _fuzz_includes
-    "${CMAKE_CURRENT_SOURCE_DIR}/include;${PROJECT_SOURCE_DIR}/common/core/include;${_eigen_inc};${_json_inc}")
-  add_test(NAME identification_libfuzzer_csv
-    COMMAND ${CMAKE_COMMAND}
-      -DCLANGXX=${HVT_CLANGXX}
-      -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/libfuzzer
-      -DFUZZ_SOURCE=${PROJECT_SOURCE_DIR}/tests/fuzz/identification/csv_fuzz.cpp
-      "-DLIB_SOURCES=${_fuzz_sources}"
-      "-DINCLUDES=${_fuzz_includes}"
-      -DCORPUS=${IDENT_TESTDATA}/fuzz_corpus
-      -DSECONDS=15
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/test/run_libfuzzer.cmake)
-  set_tests_properties(identification_libfuzzer_csv PROPERTIES
-    LABELS "unit;fuzz" TIMEOUT 240 SKIP_REGULAR_EXPRESSION "HVT_SKIP:")
 endif()
