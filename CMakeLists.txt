@@ -35,6 +35,17 @@ if(HVT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(HVT_BUILD_FUZZERS)
+  # Every library carries libFuzzer's coverage instrumentation and the sanitizers; only the
+  # fuzz targets (tests/fuzz) link the libFuzzer driver.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "HVT_BUILD_FUZZERS=ON needs clang (CMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(HVT_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
 # hvt_add_library(<name> SOURCES <src...>) -> target hvt_<name>, alias hvt::<name>,
