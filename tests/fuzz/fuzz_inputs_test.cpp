@@ -106,9 +106,9 @@ TEST(MeshFuzz, MutatedMeshesLoadOrThrowInputError) {
                                            std::string("\0\0\0\0", 4),
                                            "solid ",
                                            "endsolid"};
-  const MutationStats st = RunCorpusAndMutations(FuzzMeshFile, corpus, tokens, 300, 20073);
+  const MutationStats st = RunCorpusAndMutations(FuzzMeshFile, corpus, tokens, 1000, 20073);
   EXPECT_GE(st.seeds_accepted, 4);
-  EXPECT_GT(st.accepted, 20);
+  EXPECT_GT(st.accepted, 10);
 }
 
 TEST(DdsSampleFuzz, GarbageSamplesAreRejectedOrRenderedSafely) {

@@ -7,8 +7,10 @@
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "hvt/core/error.hpp"
 
@@ -26,6 +28,74 @@ namespace {
   throw core::InputError("mesh file '" + path + "': " + problem);
 }
 
+// Bytes of a PLY scalar type, 0 for an unknown name.
+std::size_t PlyTypeSize(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" ||
+      t == "float32") {
+    return 4;
+  }
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+// assimp 5.2's PLY reader loops forever on some malformed headers and reads past short data
+// (found by the mesh fuzzer), so a PLY header is checked here first: known line kinds and
+// types only, and element counts that the rest of the file can hold.
+void CheckPlyHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not PLY: assimp decides
+  bool binary = false;
+  std::size_t min_bytes = 0;  // binary: smallest data size the header implies
+  std::size_t values = 0;     // ascii: number of values the header implies
+  std::size_t element_count = 0;
+  bool ended = false;
+  for (int n = 0; n < 10000 && std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::vector<std::string> tok;
+    for (std::string t; ls >> t;) tok.push_back(t);
+    if (tok.empty() || tok[0] == "comment" || tok[0] == "obj_info") continue;
+    if (tok[0] == "end_header" && tok.size() == 1) {
+      ended = true;
+      break;
+    }
+    if (tok[0] == "format" && tok.size() == 3) {
+      binary = tok[1] != "ascii";
+      if (tok[1] != "ascii" && tok[1] != "binary_little_endian" && tok[1] != "binary_big_endian") {
+        Fail(path, "malformed PLY header: unknown format '" + tok[1] + "'");
+      }
+      continue;
+    }
+    if (tok[0] == "element" && tok.size() == 3 &&
+        tok[2].find_first_not_of("0123456789") == std::string::npos && tok[2].size() <= 9) {
+      element_count = std::stoul(tok[2]);
+      continue;
+    }
+    if (tok[0] == "property" && tok.size() == 3 && PlyTypeSize(tok[1]) > 0) {
+      min_bytes += element_count * PlyTypeSize(tok[1]);
+      values += element_count;
+      continue;
+    }
+    if (tok[0] == "property" && tok.size() == 5 && tok[1] == "list" && PlyTypeSize(tok[2]) > 0 &&
+        PlyTypeSize(tok[3]) > 0) {
+      min_bytes += element_count * PlyTypeSize(tok[2]);
+      values += element_count;
+      continue;
+    }
+    Fail(path, "malformed PLY header line '" + line.substr(0, 60) + "'");
+  }
+  if (!ended) Fail(path, "malformed PLY header: no end_header");
+  const auto here = in.tellg();
+  in.seekg(0, std::ios::end);
+  const auto rest = static_cast<std::size_t>(in.tellg() - here);
+  if ((binary && min_bytes > rest) || (!binary && values > rest)) {
+    Fail(path, "PLY data is shorter than its header says");
+  }
+}
+
 }  // namespace
 
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options,
@@ -40,6 +110,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options,
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) Fail(path, "file not found");
   if (!std::filesystem::is_regular_file(status)) Fail(path, "not a regular file");
+
+  CheckPlyHeader(path);
 
   Assimp::Importer importer;
   // Keep only what we need: no normals, UVs, colours, materials, cameras, lights.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
 #include "hvt/core/error.hpp"
@@ -115,9 +116,25 @@ TEST(LoadMesh, RejectsFileWithoutTriangles) {
   EXPECT_EQ(LoadError("no_triangles.obj"), Prefix("no_triangles.obj") + "contains no triangles");
 }
 
-TEST(LoadMesh, TruncatedPlyHasNoTriangles) {
-  // assimp 5.2 accepts a PLY whose data ends early and returns no faces.
-  EXPECT_EQ(LoadError("truncated.ply"), Prefix("truncated.ply") + "contains no triangles");
+TEST(LoadMesh, RejectsTruncatedPly) {
+  // assimp 5.2 accepts a PLY whose data ends early (and returns no faces); the header check
+  // in LoadMesh names the problem first.
+  EXPECT_EQ(LoadError("truncated.ply"),
+            Prefix("truncated.ply") + "PLY data is shorter than its header says");
+}
+
+TEST(LoadMesh, RejectsMalformedPlyHeader) {
+  // Found by the mesh fuzzer: assimp's PLY reader looped forever on a broken property line.
+  const std::string path = testing::TempDir() + "broken_header.ply";
+  std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x y\n"
+                         "end_header\n0 0 0\n";
+  std::string error;
+  try {
+    LoadMesh(path);
+  } catch (const core::InputError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("malformed PLY header line 'property float x y'"), std::string::npos);
 }
 
 TEST(LoadMesh, RejectsNanVertexInStl) {
