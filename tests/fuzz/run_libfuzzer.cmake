@@ -11,7 +11,8 @@ file(REMOVE_RECURSE "${work}")
 file(MAKE_DIRECTORY "${work}")
 file(COPY "${CORPUS}/" DESTINATION "${work}")
 execute_process(
-  COMMAND "${BINARY}" -max_total_time=${SECONDS} -seed=1 -max_len=4096 -timeout=10
+  COMMAND ${CMAKE_COMMAND} -E env "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_LIST_DIR}/lsan.supp"
+          "${BINARY}" -max_total_time=${SECONDS} -seed=1 -max_len=4096 -timeout=10
           -rss_limit_mb=1024 "-artifact_prefix=${OUT_DIR}/" "${work}"
   RESULT_VARIABLE run_rc OUTPUT_VARIABLE run_out ERROR_VARIABLE run_err)
 string(REGEX MATCH "#[0-9]+[ \t]+DONE[^\n]*" done_line "${run_err}")

@@ -57,8 +57,10 @@ int FuzzMeshFile(const uint8_t* data, std::size_t size) {
   object.name = "fuzz";
   object.mesh = std::move(mesh);
   collision::ToolModel tool;
-  static const collision::TriangleMesh kDrill = collision::MakeDrillMesh();
-  tool.mesh = kDrill;
+  // A one-triangle tool: the BVH of the object under test is what matters, and the drill's
+  // would dominate the time per input.
+  tool.mesh.vertices_m = {{0.0, 0.0, 0.0}, {0.001, 0.0, 0.0}, {0.0, 0.001, 0.0}};
+  tool.mesh.triangles = {{0, 1, 2}};
   std::vector<collision::SceneObject> objects;
   objects.push_back(std::move(object));
   try {

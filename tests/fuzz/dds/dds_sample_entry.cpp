@@ -172,7 +172,7 @@ bool Finite(const core::Vec3& v) {
 double Norm(const core::Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 // Built once per process: every scene with its default config (two-user scenes as user 1 and
-// as user 2), and vr_server's default world (generated skull in front of the origin).
+// as user 2), and a vr_server world (generated skull in front of the origin).
 struct Fixtures {
   scenes::DeviceLimits scene_device;
   device::DeviceLimits device;
@@ -190,7 +190,13 @@ struct Fixtures {
     collision::SceneObject skull;
     skull.id = 1;
     skull.name = "skull";
-    skull.mesh = collision::MakeSkullMesh();
+    // vr_server's generated skull, coarser (about 2 k instead of 49 k triangles) so that the
+    // fixture builds in well under a second with the sanitizers; the pose path is the same.
+    collision::SkullMeshConfig coarse;
+    coarse.segments = 40;
+    coarse.bands = 24;
+    coarse.strip_borders = 8;
+    skull.mesh = collision::MakeSkullMesh(coarse);
     // As vr_server places it by default: the surface a few cm in front of the tip along +z.
     skull.X_WO.translation() = Eigen::Vector3d(0.0, 0.0, 0.02 - skull.mesh.Bounds().min().z());
     collision::ToolModel tool;
