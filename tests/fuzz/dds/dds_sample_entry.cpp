@@ -291,7 +291,10 @@ int FuzzDdsSample(const uint8_t* data, std::size_t size) {
   }
   for (auto& scene : fx.scenes) {
     SceneRunInputs in;
-    in.ticks = 20;
+    // The FEM scenes (saw, box) do not read the peer and cost most per tick under the
+    // sanitizers: two ticks each still take the contact and keep the target fast.
+    const std::string name = scene->Name();
+    in.ticks = name == "saw" || name == "box" ? 2 : 20;
     in.peer = accepted ? &peer : nullptr;
     in.contact = contact_ok ? &contact : nullptr;
     RunSceneAndCheck(*scene, fx.scene_device, in);
