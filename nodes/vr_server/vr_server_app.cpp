@@ -68,6 +68,11 @@ void VrServer::OnPose(const core::HapticStateMsg& m, int64_t arrival_ns) {
       it = users_.emplace(m.user_id, std::make_unique<User>(world_)).first;
     }
     u = it->second.get();
+    if (m.incarnation != u->incarnation) {  // a restarted node counts from 1 again
+      if (u->poses != 0) ++u->restarts;
+      u->incarnation = m.incarnation;
+      u->last_sequence = 0;
+    }
     if (u->last_sequence != 0 && m.sequence_number <= u->last_sequence) {
       ++u->out_of_order;  // stale or replayed: never answer with an older pose
       return;
@@ -118,6 +123,7 @@ nlohmann::json VrServer::StatsJson() const {
         {"poses", u->poses},
         {"invalid_poses", u->invalid},
         {"out_of_order", u->out_of_order},
+        {"restarts", u->restarts},
         {"contacts_started", u->contacts_started}};
   }
   j["users"] = users;

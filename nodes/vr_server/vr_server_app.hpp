@@ -36,7 +36,9 @@ class VrServer {
     explicit User(std::shared_ptr<const collision::CollisionWorld> w) : query(std::move(w)) {}
     collision::ContactQuery query;
     core::HapticStateMsg last{};
-    uint64_t last_sequence = 0;
+    uint64_t last_sequence = 0;  ///< of the current incarnation
+    uint64_t incarnation = 0;
+    uint64_t restarts = 0;       ///< new incarnations after the first
     uint64_t poses = 0, invalid = 0, out_of_order = 0, contacts_started = 0;
   };
   // Runs on the transport's receive thread: one contact query per new pose.
