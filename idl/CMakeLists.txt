@@ -30,6 +30,18 @@ endif()
 
 if(HVT_WITH_CYCLONEDDS)
   find_package(CycloneDDS REQUIRED)
+  # The real-time state writer (common/transport, cyclonedds_backend.cpp) refills serdata of
+  # the default sertype in place: 0.10 internals, tested on this version only. Any other
+  # version builds the allocating dds_write path and the haptic loop falls back to its
+  # hand-off thread (saying so in one line).
+  set(HVT_CYCLONE_RT_VERSION 0.10.2)
+  if(CycloneDDS_VERSION VERSION_EQUAL HVT_CYCLONE_RT_VERSION)
+    set(HVT_CYCLONE_RT_PATH ON CACHE INTERNAL "")
+  else()
+    set(HVT_CYCLONE_RT_PATH OFF CACHE INTERNAL "")
+    message(WARNING "Cyclone DDS ${CycloneDDS_VERSION}: the real-time state writer needs "
+                    "${HVT_CYCLONE_RT_VERSION}; the haptic loop will publish through a thread")
+  endif()
   find_program(HVT_IDLC idlc REQUIRED)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/gen/cyclonedds)
   set(srcs)

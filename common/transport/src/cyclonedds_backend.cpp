@@ -1,19 +1,41 @@
 // Cyclone DDS 0.10 backend (C API). UDP only, never iceoryx (it loses samples: cyclonedds
 // #1563). Loopback discovery: AllowMulticast=false, Peers 127.0.0.1, ParticipantIndex auto.
 #include <dds/dds.h>
+#include <dds/version.h>
+#include <unistd.h>
 
+#include <array>
 #include <atomic>
+#include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
+#include "cyclonedds/hvt_types.h"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/messages.hpp"
 #include "hvt/transport/transport.hpp"
-#include "cyclonedds/hvt_types.h"
 #include "transport_backends_internal.hpp"
 #include "transport_fields_internal.hpp"
+
+// The real-time state writer refills serdata of Cyclone's default sertype in place. That uses
+// 0.10 internals (ddsi_cdrstream.h, ddsi_serdata_default.h): CMake enables it only for the
+// pinned version (HVT_CYCLONE_RT_PATH), and the version macros are checked again here.
+#if defined(HVT_CYCLONE_RT_PATH) && DDS_VERSION_MAJOR == 0 && DDS_VERSION_MINOR == 10 && \
+    DDS_VERSION_PATCH == 2
+#define HVT_CYCLONE_RT 1
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include <dds/ddsi/ddsi_cdrstream.h>
+#include <dds/ddsi/ddsi_serdata.h>
+#include <dds/ddsi/ddsi_serdata_default.h>
+#include <dds/ddsi/ddsi_sertype.h>
+#pragma GCC diagnostic pop
+#else
+#define HVT_CYCLONE_RT 0
+#endif
 
 namespace hvt::transport {
 namespace {
@@ -131,19 +153,162 @@ struct QosDeleter {
   void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
 };
 
+// Partitions are publisher/subscriber QoS: an endpoint with partitions gets its own
+// publisher or subscriber (deleting it deletes the endpoint).
+dds_entity_t MakeScope(dds_entity_t participant, const std::vector<std::string>& partitions,
+                       bool publisher) {
+  if (partitions.empty()) return participant;
+  std::vector<const char*> names;
+  for (const std::string& n : partitions) names.push_back(n.c_str());
+  std::unique_ptr<dds_qos_t, QosDeleter> q(dds_create_qos());
+  dds_qset_partition(q.get(), static_cast<uint32_t>(names.size()), names.data());
+  const dds_entity_t e = publisher ? dds_create_publisher(participant, q.get(), nullptr)
+                                   : dds_create_subscriber(participant, q.get(), nullptr);
+  if (e < 0) throw std::runtime_error(DdsError("create publisher/subscriber", e));
+  return e;
+}
+
 // ---- writer / reader ----------------------------------------------------------------------
 template <class Plain, class Gen>
 class CycloneWriter final : public RawWriter {
  public:
-  CycloneWriter(dds_entity_t participant, dds_entity_t topic, const QosSettings& s) {
+  CycloneWriter(dds_entity_t participant, dds_entity_t topic, const QosSettings& s,
+                const EndpointOptions& o, std::string note)
+      : note_(std::move(note)) {
+    scope_ = MakeScope(participant, o.partitions, true);
     std::unique_ptr<dds_qos_t, QosDeleter> q(MakeQos(s));
-    writer_ = dds_create_writer(participant, topic, q.get(), nullptr);
-    if (writer_ < 0) throw std::runtime_error(DdsError("create writer", writer_));
+    writer_ = dds_create_writer(scope_, topic, q.get(), nullptr);
+    if (writer_ < 0) {
+      if (scope_ != participant) dds_delete(scope_);
+      throw std::runtime_error(DdsError("create writer", writer_));
+    }
+    if (scope_ == participant) scope_ = writer_;
+    if (o.realtime_key_sample != nullptr) {
+      // A registered instance is not created and collected again on every write.
+      ToWire(*static_cast<const Plain*>(o.realtime_key_sample), wire_, scratch_);
+      dds_instance_handle_t ih = 0;
+      dds_register_instance(writer_, &ih, &wire_);
+    }
   }
-  ~CycloneWriter() override { dds_delete(writer_); }
+  ~CycloneWriter() override { dds_delete(scope_); }
   bool Write(const void* sample) noexcept override {
     ToWire(*static_cast<const Plain*>(sample), wire_, scratch_);
     return dds_write(writer_, &wire_) == DDS_RETCODE_OK;
+  }
+  std::string RealtimeNote() const override { return note_; }
+  int MatchedReaders() const override {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(writer_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  std::string note_;
+  dds_entity_t scope_ = 0;
+  dds_entity_t writer_ = 0;
+  Gen wire_{};
+  WireScratch scratch_;
+};
+
+#if HVT_CYCLONE_RT
+// The topic's sertype, which 0.10 does not expose: write one sample through a probe writer in
+// a partition of its own to a probe reader of the same topic and take it as serdata
+// (start-up only). Returns a new reference or nullptr.
+const ddsi_sertype* ProbeSertype(dds_entity_t participant, dds_entity_t topic) {
+  static std::atomic<int> probes{0};
+  const std::vector<std::string> part = {"hvt.probe." + std::to_string(getpid()) + "." +
+                                         std::to_string(probes.fetch_add(1))};
+  const dds_entity_t pub = MakeScope(participant, part, true);
+  const dds_entity_t sub = MakeScope(participant, part, false);
+  const ddsi_sertype* type = nullptr;
+  const dds_entity_t rd = dds_create_reader(sub, topic, nullptr, nullptr);
+  const dds_entity_t wr = dds_create_writer(pub, topic, nullptr, nullptr);
+  if (rd > 0 && wr > 0) {
+    hvt_msg_HapticState zero{};
+    if (dds_write(wr, &zero) == DDS_RETCODE_OK) {  // local delivery is synchronous
+      ddsi_serdata* sd = nullptr;
+      dds_sample_info_t info;
+      if (dds_takecdr(rd, &sd, 1, &info, DDS_ANY_STATE) == 1 && sd != nullptr) {
+        type = ddsi_sertype_ref(sd->type);
+        ddsi_serdata_unref(sd);
+      }
+    }
+  }
+  dds_delete(pub);
+  dds_delete(sub);
+  return type;
+}
+
+// The loop's own HapticState writer without allocation: a small ring of serdata built at
+// start-up from a sample with full padding (so its buffer fits every sample) and this writer's
+// key, refilled in place and handed to dds_writecdr with an extra reference. A serdata is
+// reused only when Cyclone has dropped every reference to it (refcount back to 1); when none
+// is, the sample is dropped and counted (best effort), never allocated.
+class CycloneStateRtWriter final : public RawWriter {
+ public:
+  static constexpr std::size_t kRing = 8;
+
+  CycloneStateRtWriter(dds_entity_t participant, dds_entity_t topic, const QosSettings& s,
+                       const EndpointOptions& o)
+      : key_(static_cast<const core::HapticStateMsg*>(o.realtime_key_sample)->user_id) {
+    type_ = ProbeSertype(participant, topic);
+    if (type_ == nullptr) throw std::runtime_error("cyclonedds: cannot find the state sertype");
+    scope_ = MakeScope(participant, o.partitions, true);
+    std::unique_ptr<dds_qos_t, QosDeleter> q(MakeQos(s));
+    writer_ = dds_create_writer(scope_, topic, q.get(), nullptr);
+    if (writer_ < 0) {
+      ddsi_sertype_unref(const_cast<ddsi_sertype*>(type_));
+      if (scope_ != participant) dds_delete(scope_);
+      throw std::runtime_error(DdsError("create writer", writer_));
+    }
+    if (scope_ == participant) scope_ = writer_;
+    core::HapticStateMsg full = *static_cast<const core::HapticStateMsg*>(o.realtime_key_sample);
+    dds_instance_handle_t ih = 0;
+    ToWire(full, wire_, scratch_);
+    dds_register_instance(writer_, &ih, &wire_);
+    full.padding_bytes = 4096;
+    ToWire(full, wire_, scratch_);
+    for (ddsi_serdata*& d : ring_) {
+      d = ddsi_serdata_from_sample(type_, SDK_DATA, &wire_);
+      if (d == nullptr) throw std::runtime_error("cyclonedds: cannot build the serdata ring");
+    }
+  }
+  ~CycloneStateRtWriter() override {
+    dds_delete(scope_);  // first: drops the writer's references to the ring
+    for (ddsi_serdata* d : ring_) {
+      if (d != nullptr) ddsi_serdata_unref(d);
+    }
+    ddsi_sertype_unref(const_cast<ddsi_sertype*>(type_));
+  }
+  bool Write(const void* sample) noexcept override {
+    const auto& p = *static_cast<const core::HapticStateMsg*>(sample);
+    ToWire(p, wire_, scratch_);
+    if (p.user_id != key_) {  // not the instance the ring was built for: the allocating path
+      foreign_key_.fetch_add(1, std::memory_order_relaxed);
+      return dds_write(writer_, &wire_) == DDS_RETCODE_OK;
+    }
+    for (std::size_t k = 0; k < kRing; ++k) {
+      const std::size_t i = (next_ + k) % kRing;
+      if (ddsrt_atomic_ld32(&ring_[i]->refc) != 1) continue;
+      next_ = (i + 1) % kRing;
+      auto* d = reinterpret_cast<ddsi_serdata_default*>(ring_[i]);
+      d->pos = 0;
+      dds_ostream_t os;
+      dds_ostream_from_serdata_default(&os, d);
+      const bool ok = dds_stream_write_sample(&os, &wire_,
+                                              reinterpret_cast<const ddsi_sertype_default*>(type_));
+      dds_ostream_add_to_serdata_default(&os, &d);  // d moves only if the buffer had grown
+      ring_[i] = &d->c;
+      if (!ok) return false;
+      return dds_writecdr(writer_, ddsi_serdata_ref(ring_[i])) >= 0;  // consumes the new ref
+    }
+    misses_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  bool RealtimeSafe() const noexcept override { return true; }
+  std::string RealtimeNote() const override {
+    return "cyclonedds: preallocated serdata ring (" + std::to_string(misses_.load()) +
+           " ring misses, " + std::to_string(foreign_key_.load()) + " foreign-key writes)";
   }
   int MatchedReaders() const override {
     dds_publication_matched_status_t st{};
@@ -152,27 +317,40 @@ class CycloneWriter final : public RawWriter {
   }
 
  private:
+  uint32_t key_;
+  const ddsi_sertype* type_ = nullptr;
+  dds_entity_t scope_ = 0;
   dds_entity_t writer_ = 0;
-  Gen wire_{};
+  std::array<ddsi_serdata*, kRing> ring_{};
+  std::size_t next_ = 0;
+  std::atomic<uint64_t> misses_{0};
+  std::atomic<uint64_t> foreign_key_{0};
+  hvt_msg_HapticState wire_{};
   WireScratch scratch_;
 };
+#endif  // HVT_CYCLONE_RT
 
 template <class Plain, class Gen>
 class CycloneReader final : public RawReader {
  public:
   CycloneReader(dds_entity_t participant, dds_entity_t topic, const QosSettings& s,
-                const dds_topic_descriptor_t* desc, SampleCallback cb)
+                const dds_topic_descriptor_t* desc, SampleCallback cb, const EndpointOptions& o)
       : desc_(desc), cb_(std::move(cb)) {
+    scope_ = MakeScope(participant, o.partitions, false);
     std::unique_ptr<dds_qos_t, QosDeleter> q(MakeQos(s));
     dds_listener_t* l = dds_create_listener(this);
     dds_lset_data_available(l, &CycloneReader::OnData);
     dds_lset_sample_lost(l, &CycloneReader::OnLost);
-    reader_ = dds_create_reader(participant, topic, q.get(), l);
+    reader_ = dds_create_reader(scope_, topic, q.get(), l);
     dds_delete_listener(l);
-    if (reader_ < 0) throw std::runtime_error(DdsError("create reader", reader_));
+    if (reader_ < 0) {
+      if (scope_ != participant) dds_delete(scope_);
+      throw std::runtime_error(DdsError("create reader", reader_));
+    }
+    if (scope_ == participant) scope_ = reader_;
   }
   ~CycloneReader() override {
-    dds_delete(reader_);  // waits for a listener call in flight
+    dds_delete(scope_);  // waits for a listener call in flight
     dds_sample_free(&wire_, desc_, DDS_FREE_CONTENTS);
   }
   int MatchedWriters() const override {
@@ -200,6 +378,7 @@ class CycloneReader final : public RawReader {
 
   const dds_topic_descriptor_t* desc_;
   SampleCallback cb_;
+  dds_entity_t scope_ = 0;
   dds_entity_t reader_ = 0;
   Gen wire_{};
   Plain plain_;
@@ -228,33 +407,78 @@ class CycloneParticipant final : public Participant {
   ~CycloneParticipant() override { dds_delete(participant_); }
   Vendor vendor() const noexcept override { return Vendor::kCycloneDds; }
 
-  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t) override {
-    const QosSettings s = SettingsOf(t.qos);
+  using Participant::CreateReader;
+  using Participant::CreateWriter;
+
+  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t, const EndpointOptions& o) override {
+    const QosSettings s = EffectiveSettings(t.qos);
     const dds_entity_t topic = GetTopic(t);
+    std::string note = "cyclonedds: dds_write allocates a serdata per sample";
+    if (t.type == MessageType::kHapticState && o.realtime_key_sample != nullptr) {
+#if HVT_CYCLONE_RT
+      const char* env = std::getenv("HVT_CYCLONE_RT");
+      if (env == nullptr || std::strcmp(env, "off") != 0) {
+        return std::make_unique<CycloneStateRtWriter>(participant_, topic, s, o);
+      }
+      note = "cyclonedds: real-time write path switched off (HVT_CYCLONE_RT=off)";
+#else
+      note = "cyclonedds: built against Cyclone DDS " DDS_VERSION
+             ", the preallocated write path is pinned to 0.10.2";
+#endif
+    }
     switch (t.type) {
-      case MessageType::kHapticState: return std::make_unique<CycloneWriter<core::HapticStateMsg, hvt_msg_HapticState>>(participant_, topic, s);
-      case MessageType::kContact: return std::make_unique<CycloneWriter<core::ContactMsg, hvt_msg_Contact>>(participant_, topic, s);
-      case MessageType::kSceneState: return std::make_unique<CycloneWriter<core::SceneStateMsg, hvt_msg_SceneState>>(participant_, topic, s);
-      case MessageType::kTrainingCommand: return std::make_unique<CycloneWriter<core::TrainingCommandMsg, hvt_msg_TrainingCommand>>(participant_, topic, s);
-      case MessageType::kCue: return std::make_unique<CycloneWriter<core::CueMsg, hvt_msg_Cue>>(participant_, topic, s);
-      case MessageType::kTrialEvent: return std::make_unique<CycloneWriter<core::TrialEventMsg, hvt_msg_TrialEvent>>(participant_, topic, s);
-      case MessageType::kTrialResult: return std::make_unique<CycloneWriter<core::TrialResultMsg, hvt_msg_TrialResult>>(participant_, topic, s);
+      case MessageType::kHapticState:
+        return std::make_unique<CycloneWriter<core::HapticStateMsg, hvt_msg_HapticState>>(
+            participant_, topic, s, o, note);
+      case MessageType::kContact:
+        return std::make_unique<CycloneWriter<core::ContactMsg, hvt_msg_Contact>>(
+            participant_, topic, s, o, note);
+      case MessageType::kSceneState:
+        return std::make_unique<CycloneWriter<core::SceneStateMsg, hvt_msg_SceneState>>(
+            participant_, topic, s, o, note);
+      case MessageType::kTrainingCommand:
+        return std::make_unique<CycloneWriter<core::TrainingCommandMsg, hvt_msg_TrainingCommand>>(
+            participant_, topic, s, o, note);
+      case MessageType::kCue:
+        return std::make_unique<CycloneWriter<core::CueMsg, hvt_msg_Cue>>(participant_, topic, s, o,
+                                                                          note);
+      case MessageType::kTrialEvent:
+        return std::make_unique<CycloneWriter<core::TrialEventMsg, hvt_msg_TrialEvent>>(
+            participant_, topic, s, o, note);
+      case MessageType::kTrialResult:
+        return std::make_unique<CycloneWriter<core::TrialResultMsg, hvt_msg_TrialResult>>(
+            participant_, topic, s, o, note);
     }
     throw std::logic_error("cyclonedds: unknown message type");
   }
 
-  std::unique_ptr<RawReader> CreateReader(const TopicSpec& t, SampleCallback cb) override {
-    const QosSettings s = SettingsOf(t.qos);
+  std::unique_ptr<RawReader> CreateReader(const TopicSpec& t, SampleCallback cb,
+                                          const EndpointOptions& o) override {
+    const QosSettings s = EffectiveSettings(t.qos);
     const dds_entity_t topic = GetTopic(t);
     const dds_topic_descriptor_t* d = Descriptor(t.type);
     switch (t.type) {
-      case MessageType::kHapticState: return std::make_unique<CycloneReader<core::HapticStateMsg, hvt_msg_HapticState>>(participant_, topic, s, d, std::move(cb));
-      case MessageType::kContact: return std::make_unique<CycloneReader<core::ContactMsg, hvt_msg_Contact>>(participant_, topic, s, d, std::move(cb));
-      case MessageType::kSceneState: return std::make_unique<CycloneReader<core::SceneStateMsg, hvt_msg_SceneState>>(participant_, topic, s, d, std::move(cb));
-      case MessageType::kTrainingCommand: return std::make_unique<CycloneReader<core::TrainingCommandMsg, hvt_msg_TrainingCommand>>(participant_, topic, s, d, std::move(cb));
-      case MessageType::kCue: return std::make_unique<CycloneReader<core::CueMsg, hvt_msg_Cue>>(participant_, topic, s, d, std::move(cb));
-      case MessageType::kTrialEvent: return std::make_unique<CycloneReader<core::TrialEventMsg, hvt_msg_TrialEvent>>(participant_, topic, s, d, std::move(cb));
-      case MessageType::kTrialResult: return std::make_unique<CycloneReader<core::TrialResultMsg, hvt_msg_TrialResult>>(participant_, topic, s, d, std::move(cb));
+      case MessageType::kHapticState:
+        return std::make_unique<CycloneReader<core::HapticStateMsg, hvt_msg_HapticState>>(
+            participant_, topic, s, d, std::move(cb), o);
+      case MessageType::kContact:
+        return std::make_unique<CycloneReader<core::ContactMsg, hvt_msg_Contact>>(
+            participant_, topic, s, d, std::move(cb), o);
+      case MessageType::kSceneState:
+        return std::make_unique<CycloneReader<core::SceneStateMsg, hvt_msg_SceneState>>(
+            participant_, topic, s, d, std::move(cb), o);
+      case MessageType::kTrainingCommand:
+        return std::make_unique<CycloneReader<core::TrainingCommandMsg, hvt_msg_TrainingCommand>>(
+            participant_, topic, s, d, std::move(cb), o);
+      case MessageType::kCue:
+        return std::make_unique<CycloneReader<core::CueMsg, hvt_msg_Cue>>(participant_, topic, s, d,
+                                                                          std::move(cb), o);
+      case MessageType::kTrialEvent:
+        return std::make_unique<CycloneReader<core::TrialEventMsg, hvt_msg_TrialEvent>>(
+            participant_, topic, s, d, std::move(cb), o);
+      case MessageType::kTrialResult:
+        return std::make_unique<CycloneReader<core::TrialResultMsg, hvt_msg_TrialResult>>(
+            participant_, topic, s, d, std::move(cb), o);
     }
     throw std::logic_error("cyclonedds: unknown message type");
   }

@@ -1,8 +1,18 @@
 // Fast DDS 2.9 backend. UDPv4 only (no SHM, no data sharing: not faster here, see DESIGN.md),
 // synchronous publishing so Write() sends on the caller's thread, preallocated histories.
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/utils/md5.h>
+
+#include <array>
+#include <atomic>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -12,18 +22,14 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
-
-#include <atomic>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 
+#include "fastdds/hvt_typesPubSubTypes.h"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/messages.hpp"
 #include "hvt/transport/transport.hpp"
-#include "fastdds/hvt_typesPubSubTypes.h"
 #include "transport_backends_internal.hpp"
 #include "transport_fields_internal.hpp"
 
@@ -106,6 +112,45 @@ void FromWire(const hvt::msg::TrialResult& g, core::TrialResultMsg& p) {
 #undef HVT_TO
 #undef HVT_FROM
 
+// ---- keys ---------------------------------------------------------------------------------
+// The generated getKey serialises into a key buffer and an MD5 object that are members of the
+// type object, which the participant shares between every writer and reader of the type. The
+// loop's write() computes its key on the loop thread while the receive thread computes the key
+// of every sample from a Cyclone writer (Cyclone sends no key hash): a data race in mixed pairs
+// that can hand out a wrong instance handle. This override keeps both on the caller's stack.
+template <class Generated>
+class RaceFreeKeyType final : public Generated {
+ public:
+  static constexpr std::size_t kMaxKey = 64;
+  RaceFreeKeyType() {
+    using Msg = typename Generated::type;
+    if (Msg::getKeyMaxCdrSerializedSize() > kMaxKey) {
+      throw std::logic_error(std::string("fastdds: key of ") + this->getName() + " too large");
+    }
+  }
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle,
+              bool force_md5 = false) override {
+    using Msg = typename Generated::type;
+    if (!this->m_isGetKeyDefined) return false;
+    std::array<char, kMaxKey> buf{};
+    eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
+    eprosima::fastcdr::Cdr ser(fb, eprosima::fastcdr::Cdr::BIG_ENDIANNESS);
+    static_cast<Msg*>(data)->serializeKey(ser);
+    const std::size_t max = Msg::getKeyMaxCdrSerializedSize();
+    if (force_md5 || max > 16) {
+      MD5 md5;
+      md5.init();
+      md5.update(reinterpret_cast<unsigned char*>(buf.data()),
+                 static_cast<unsigned int>(ser.getSerializedDataLength()));
+      md5.finalize();
+      std::memcpy(handle->value, md5.digest, 16);
+    } else {
+      std::memcpy(handle->value, buf.data(), 16);  // the key, zero-padded (RTPS key hash)
+    }
+    return true;
+  }
+};
+
 // ---- QoS ----------------------------------------------------------------------------------
 template <class Qos>
 void ApplyCommon(Qos& q, const QosSettings& s) {
@@ -126,21 +171,47 @@ void ApplyCommon(Qos& q, const QosSettings& s) {
 }
 
 // ---- writer / reader ----------------------------------------------------------------------
+// Real-time safe (measured: 0 allocations per write) when SYNCHRONOUS, UDPv4 only,
+// PREALLOCATED_WITH_REALLOC history (all set below for every writer) and no reader of this
+// process is matched: a local reader gets every sample by intra-process delivery inside
+// write(), which inserts into its history (an allocation per write). The writer therefore
+// needs a partition of its own (the state topic: topics.hpp) and counts local matches.
 template <class Plain, class Gen>
-class FastWriter final : public RawWriter {
+class FastWriter final : public RawWriter, public dds::DataWriterListener {
  public:
-  FastWriter(dds::Publisher* pub, dds::Topic* topic, const QosSettings& s) : pub_(pub) {
+  FastWriter(dds::Publisher* pub, dds::Topic* topic, const QosSettings& s,
+             const eprosima::fastrtps::rtps::GuidPrefix_t& own, bool own_partition)
+      : pub_(pub), own_(own), own_partition_(own_partition) {
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     ApplyCommon(q, s);
     q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
-    writer_ = pub_->create_datawriter(topic, q);
+    writer_ = pub_->create_datawriter(topic, q, this, dds::StatusMask::publication_matched());
     if (!writer_) throw std::runtime_error(std::string("fastdds: cannot create writer for ") +
                                            topic->get_name());
   }
-  ~FastWriter() override { pub_->delete_datawriter(writer_); }
+  ~FastWriter() override {
+    writer_->set_listener(nullptr);
+    pub_->delete_datawriter(writer_);
+  }
   bool Write(const void* sample) noexcept override {
     ToWire(*static_cast<const Plain*>(sample), wire_);
     return writer_->write(&wire_);
+  }
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& st) override {
+    eprosima::fastrtps::rtps::GUID_t g;
+    eprosima::fastrtps::rtps::iHandle2GUID(g, st.last_subscription_handle);
+    if (g.guidPrefix == own_ && st.current_count_change != 0) {
+      local_matches_.fetch_add(st.current_count_change > 0 ? 1 : -1);
+    }
+  }
+  bool RealtimeSafe() const noexcept override {
+    return own_partition_ && local_matches_.load() == 0;
+  }
+  std::string RealtimeNote() const override {
+    if (!own_partition_) return "fastdds: writer not in a partition of its own";
+    if (local_matches_.load() == 0) return "fastdds: own partition, no reader of this process";
+    return "fastdds: " + std::to_string(local_matches_.load()) +
+           " reader(s) of this process matched (intra-process delivery allocates)";
   }
   int MatchedReaders() const override {
     dds::PublicationMatchedStatus st;
@@ -150,6 +221,9 @@ class FastWriter final : public RawWriter {
 
  private:
   dds::Publisher* pub_;
+  eprosima::fastrtps::rtps::GuidPrefix_t own_;
+  bool own_partition_;
+  std::atomic<int> local_matches_{0};
   dds::DataWriter* writer_ = nullptr;
   Gen wire_;
 };
@@ -243,48 +317,73 @@ class FastParticipant final : public Participant {
   }
   Vendor vendor() const noexcept override { return Vendor::kFastDds; }
 
-  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t) override {
+  using Participant::CreateReader;
+  using Participant::CreateWriter;
+
+  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t, const EndpointOptions& o) override {
     std::lock_guard<std::mutex> lock(mu_);
     dds::Topic* topic = GetTopic(t);
-    const QosSettings s = SettingsOf(t.qos);
+    const QosSettings s = EffectiveSettings(t.qos);
+    dds::Publisher* pub = Publisher(o.partitions);
+    const auto& own = participant_->guid().guidPrefix;
+    bool own_partition = !o.partitions.empty();
+    for (const std::string& n : o.partitions) {
+      if (n.find_first_of("*?[") != std::string::npos) own_partition = false;
+    }
     switch (t.type) {
       case MessageType::kHapticState:
-        return std::make_unique<FastWriter<core::HapticStateMsg, hvt::msg::HapticState>>(publisher_, topic, s);
+        return std::make_unique<FastWriter<core::HapticStateMsg, hvt::msg::HapticState>>(
+            pub, topic, s, own, own_partition);
       case MessageType::kContact:
-        return std::make_unique<FastWriter<core::ContactMsg, hvt::msg::Contact>>(publisher_, topic, s);
+        return std::make_unique<FastWriter<core::ContactMsg, hvt::msg::Contact>>(pub, topic, s, own,
+                                                                                 own_partition);
       case MessageType::kSceneState:
-        return std::make_unique<FastWriter<core::SceneStateMsg, hvt::msg::SceneState>>(publisher_, topic, s);
+        return std::make_unique<FastWriter<core::SceneStateMsg, hvt::msg::SceneState>>(
+            pub, topic, s, own, own_partition);
       case MessageType::kTrainingCommand:
-        return std::make_unique<FastWriter<core::TrainingCommandMsg, hvt::msg::TrainingCommand>>(publisher_, topic, s);
+        return std::make_unique<FastWriter<core::TrainingCommandMsg, hvt::msg::TrainingCommand>>(
+            pub, topic, s, own, own_partition);
       case MessageType::kCue:
-        return std::make_unique<FastWriter<core::CueMsg, hvt::msg::Cue>>(publisher_, topic, s);
+        return std::make_unique<FastWriter<core::CueMsg, hvt::msg::Cue>>(pub, topic, s, own,
+                                                                         own_partition);
       case MessageType::kTrialEvent:
-        return std::make_unique<FastWriter<core::TrialEventMsg, hvt::msg::TrialEvent>>(publisher_, topic, s);
+        return std::make_unique<FastWriter<core::TrialEventMsg, hvt::msg::TrialEvent>>(
+            pub, topic, s, own, own_partition);
       case MessageType::kTrialResult:
-        return std::make_unique<FastWriter<core::TrialResultMsg, hvt::msg::TrialResult>>(publisher_, topic, s);
+        return std::make_unique<FastWriter<core::TrialResultMsg, hvt::msg::TrialResult>>(
+            pub, topic, s, own, own_partition);
     }
     throw std::logic_error("fastdds: unknown message type");
   }
 
-  std::unique_ptr<RawReader> CreateReader(const TopicSpec& t, SampleCallback cb) override {
+  std::unique_ptr<RawReader> CreateReader(const TopicSpec& t, SampleCallback cb,
+                                          const EndpointOptions& o) override {
     std::lock_guard<std::mutex> lock(mu_);
     dds::Topic* topic = GetTopic(t);
-    const QosSettings s = SettingsOf(t.qos);
+    const QosSettings s = EffectiveSettings(t.qos);
+    dds::Subscriber* sub = Subscriber(o.partitions);
     switch (t.type) {
       case MessageType::kHapticState:
-        return std::make_unique<FastReader<core::HapticStateMsg, hvt::msg::HapticState>>(subscriber_, topic, s, std::move(cb));
+        return std::make_unique<FastReader<core::HapticStateMsg, hvt::msg::HapticState>>(
+            sub, topic, s, std::move(cb));
       case MessageType::kContact:
-        return std::make_unique<FastReader<core::ContactMsg, hvt::msg::Contact>>(subscriber_, topic, s, std::move(cb));
+        return std::make_unique<FastReader<core::ContactMsg, hvt::msg::Contact>>(sub, topic, s,
+                                                                                 std::move(cb));
       case MessageType::kSceneState:
-        return std::make_unique<FastReader<core::SceneStateMsg, hvt::msg::SceneState>>(subscriber_, topic, s, std::move(cb));
+        return std::make_unique<FastReader<core::SceneStateMsg, hvt::msg::SceneState>>(
+            sub, topic, s, std::move(cb));
       case MessageType::kTrainingCommand:
-        return std::make_unique<FastReader<core::TrainingCommandMsg, hvt::msg::TrainingCommand>>(subscriber_, topic, s, std::move(cb));
+        return std::make_unique<FastReader<core::TrainingCommandMsg, hvt::msg::TrainingCommand>>(
+            sub, topic, s, std::move(cb));
       case MessageType::kCue:
-        return std::make_unique<FastReader<core::CueMsg, hvt::msg::Cue>>(subscriber_, topic, s, std::move(cb));
+        return std::make_unique<FastReader<core::CueMsg, hvt::msg::Cue>>(sub, topic, s,
+                                                                         std::move(cb));
       case MessageType::kTrialEvent:
-        return std::make_unique<FastReader<core::TrialEventMsg, hvt::msg::TrialEvent>>(subscriber_, topic, s, std::move(cb));
+        return std::make_unique<FastReader<core::TrialEventMsg, hvt::msg::TrialEvent>>(
+            sub, topic, s, std::move(cb));
       case MessageType::kTrialResult:
-        return std::make_unique<FastReader<core::TrialResultMsg, hvt::msg::TrialResult>>(subscriber_, topic, s, std::move(cb));
+        return std::make_unique<FastReader<core::TrialResultMsg, hvt::msg::TrialResult>>(
+            sub, topic, s, std::move(cb));
     }
     throw std::logic_error("fastdds: unknown message type");
   }
@@ -292,15 +391,50 @@ class FastParticipant final : public Participant {
  private:
   dds::TypeSupport MakeType(MessageType m) {
     switch (m) {
-      case MessageType::kHapticState: return dds::TypeSupport(new hvt::msg::HapticStatePubSubType());
-      case MessageType::kContact: return dds::TypeSupport(new hvt::msg::ContactPubSubType());
-      case MessageType::kSceneState: return dds::TypeSupport(new hvt::msg::SceneStatePubSubType());
-      case MessageType::kTrainingCommand: return dds::TypeSupport(new hvt::msg::TrainingCommandPubSubType());
-      case MessageType::kCue: return dds::TypeSupport(new hvt::msg::CuePubSubType());
-      case MessageType::kTrialEvent: return dds::TypeSupport(new hvt::msg::TrialEventPubSubType());
-      case MessageType::kTrialResult: return dds::TypeSupport(new hvt::msg::TrialResultPubSubType());
+      case MessageType::kHapticState:
+        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::HapticStatePubSubType>());
+      case MessageType::kContact:
+        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::ContactPubSubType>());
+      case MessageType::kSceneState:
+        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::SceneStatePubSubType>());
+      case MessageType::kTrainingCommand:
+        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::TrainingCommandPubSubType>());
+      case MessageType::kCue:
+        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::CuePubSubType>());
+      case MessageType::kTrialEvent:
+        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::TrialEventPubSubType>());
+      case MessageType::kTrialResult:
+        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::TrialResultPubSubType>());
     }
     throw std::logic_error("fastdds: unknown message type");
+  }
+  // One publisher/subscriber per partition set (partitions are their QoS).
+  static std::string Join(const std::vector<std::string>& parts) {
+    std::string k;
+    for (const std::string& p : parts) k += p + '\n';
+    return k;
+  }
+  dds::Publisher* Publisher(const std::vector<std::string>& parts) {
+    if (parts.empty()) return publisher_;
+    auto& pub = publishers_[Join(parts)];
+    if (pub == nullptr) {
+      dds::PublisherQos q = dds::PUBLISHER_QOS_DEFAULT;
+      for (const std::string& p : parts) q.partition().push_back(p.c_str());
+      pub = participant_->create_publisher(q);
+      if (pub == nullptr) throw std::runtime_error("fastdds: cannot create publisher");
+    }
+    return pub;
+  }
+  dds::Subscriber* Subscriber(const std::vector<std::string>& parts) {
+    if (parts.empty()) return subscriber_;
+    auto& sub = subscribers_[Join(parts)];
+    if (sub == nullptr) {
+      dds::SubscriberQos q = dds::SUBSCRIBER_QOS_DEFAULT;
+      for (const std::string& p : parts) q.partition().push_back(p.c_str());
+      sub = participant_->create_subscriber(q);
+      if (sub == nullptr) throw std::runtime_error("fastdds: cannot create subscriber");
+    }
+    return sub;
   }
   dds::Topic* GetTopic(const TopicSpec& t) {
     auto it = topics_.find(t.name);
@@ -320,6 +454,8 @@ class FastParticipant final : public Participant {
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, dds::Topic*> topics_;
+  std::map<std::string, dds::Publisher*> publishers_;
+  std::map<std::string, dds::Subscriber*> subscribers_;
 };
 
 }  // namespace

@@ -62,6 +62,9 @@ class InProcWriter final : public RawWriter {
     return true;
   }
   int MatchedReaders() const override { return Bus::Instance().Count(domain_, topic_); }
+  std::string RealtimeNote() const override {
+    return "inprocess: readers run on the writer's thread";
+  }
 
  private:
   int domain_;
@@ -85,10 +88,15 @@ class InProcParticipant final : public Participant {
  public:
   explicit InProcParticipant(const TransportConfig& c) : domain_(c.domain_id) {}
   Vendor vendor() const noexcept override { return Vendor::kInProcess; }
-  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t) override {
+  using Participant::CreateReader;
+  using Participant::CreateWriter;
+  // Partitions are ignored: every reader of a topic gets every sample (the filters of the
+  // readers still apply).
+  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& t, const EndpointOptions&) override {
     return std::make_unique<InProcWriter>(domain_, t);
   }
-  std::unique_ptr<RawReader> CreateReader(const TopicSpec& t, SampleCallback cb) override {
+  std::unique_ptr<RawReader> CreateReader(const TopicSpec& t, SampleCallback cb,
+                                          const EndpointOptions&) override {
     return std::make_unique<InProcReader>(domain_, t, std::move(cb));
   }
 

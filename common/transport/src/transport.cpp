@@ -1,5 +1,6 @@
 #include "hvt/transport/transport.hpp"
 
+#include <cstdlib>
 #include <sstream>
 #include <string>
 
@@ -23,6 +24,20 @@ const char* VendorName(Vendor v) noexcept {
     case Vendor::kInProcess: return "inprocess";
   }
   return "?";
+}
+
+QosSettings EffectiveSettings(QosProfile p) {
+  QosSettings s = SettingsOf(p);
+  if (p == QosProfile::kState) {
+    if (const char* ms = std::getenv("HVT_STATE_DEADLINE_MS"); ms != nullptr && *ms != 0) {
+      const long n = std::strtol(ms, nullptr, 10);
+      if (n > 0) {
+        s.deadline_ns = n * 1'000'000;
+        s.liveliness_lease_ns = 20 * s.deadline_ns;
+      }
+    }
+  }
+  return s;
 }
 
 std::vector<Vendor> AvailableVendors() {

@@ -20,3 +20,15 @@ foreach(pair IN LISTS pairs)
   set_tests_properties(integration.transport.every_type.${a}_${b} PROPERTIES
     LABELS "integration" TIMEOUT 60 RESOURCE_LOCK dds_loopback)
 endforeach()
+
+# The real-time state writer of each vendor (own-user partition, Cyclone serdata ring): a sink
+# process of the same or the other vendor decodes every sample; zero allocations per write.
+if(HVT_BUILD_TESTS)
+  add_executable(realtime_writer_test realtime_writer_test.cpp)
+  target_compile_options(realtime_writer_test PRIVATE ${HVT_WARNINGS})
+  target_link_libraries(realtime_writer_test PRIVATE hvt::transport hvt::proc hvt::rt
+    hvt::alloc_counter GTest::gtest)
+  gtest_discover_tests(realtime_writer_test
+    PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback
+    DISCOVERY_TIMEOUT 60)
+endif()

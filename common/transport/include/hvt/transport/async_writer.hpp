@@ -5,9 +5,10 @@
 /// real-time thread posts twice before the publisher runs, only the newer sample is sent —
 /// right for best-effort state, never used for commands or events.
 ///
-/// Why: both vendors allocate inside write() (Cyclone: one serdata per sample; Fast DDS:
-/// intra-process delivery into local reader histories), and write() takes the vendor's
-/// internal locks. Measured and explained in README "The 1 kHz thread".
+/// The fallback of the haptic loop when its writer is not RealtimeSafe() (a Cyclone version
+/// the preallocated path was not built for, a Fast DDS writer that could match a reader of its
+/// own process): write() then allocates, so it must not run on the loop. README "The 1 kHz
+/// thread".
 
 #include <semaphore.h>
 
@@ -21,9 +22,12 @@ namespace hvt::transport {
 template <class T>
 class AsyncWriter {
  public:
-  AsyncWriter(Participant& p, const TopicSpec& topic) : writer_(p, topic) {
+  AsyncWriter(Participant& p, const TopicSpec& topic, const EndpointOptions& options = {})
+      : writer_(p, topic, options) {
     sem_init(&sem_, 0, 0);
   }
+  /// Takes over an existing writer (e.g. one that turned out not to be real-time safe).
+  explicit AsyncWriter(Writer<T>&& writer) : writer_(std::move(writer)) { sem_init(&sem_, 0, 0); }
   ~AsyncWriter() { Stop(); sem_destroy(&sem_); }
 
   /// Starts the publisher thread. `on_start` runs first on that thread (e.g. to give it a

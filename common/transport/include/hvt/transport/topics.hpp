@@ -2,6 +2,8 @@
 /// Every topic name and QoS profile of the system, in one place (DESIGN.md "Transport").
 
 #include <cstdint>
+#include <string>
+#include <string_view>
 
 namespace hvt::transport {
 
@@ -12,8 +14,9 @@ enum class MessageType : uint8_t {
 
 /// Named QoS profiles. The numbers are the same on both vendors.
 enum class QosProfile : uint8_t {
-  /// High-rate state: best effort, keep-last 1, volatile, reader deadline 5 ms,
-  /// automatic liveliness 100 ms, latency budget 0, synchronous publishing.
+  /// High-rate state: best effort, keep-last 1, volatile, latency budget 0, synchronous
+  /// publishing; no DDS deadline and infinite liveliness (measured: README "The 1 kHz thread";
+  /// the loop's own staleness watchdog guards the user).
   kState,
   /// Commands, configuration, cues and trial events/results: reliable, transient-local,
   /// keep-last 64, so a late joiner gets the current configuration.
@@ -33,7 +36,7 @@ struct QosSettings {
 constexpr QosSettings SettingsOf(QosProfile p) {
   switch (p) {
     case QosProfile::kState:
-      return {false, false, 1, 5'000'000, 100'000'000};
+      return {false, false, 1, 0, 0};
     case QosProfile::kCommand:
       return {true, true, 64, 0, 0};
     case QosProfile::kScene:
@@ -41,6 +44,12 @@ constexpr QosSettings SettingsOf(QosProfile p) {
   }
   return {false, false, 1, 0, 0};
 }
+
+/// The settings the backends apply (both vendors call this, so mixed pairs stay
+/// requested/offered compatible): SettingsOf(p), except that for kState the environment
+/// variable HVT_STATE_DEADLINE_MS=N (benchmarks only, latency_bench --compare-deadline) sets
+/// the former DDS deadline of N ms and an automatic liveliness lease of 20·N ms.
+QosSettings EffectiveSettings(QosProfile p);
 
 struct TopicSpec {
   const char* name;
@@ -62,5 +71,15 @@ inline constexpr TopicSpec kTrialEventTopic{"hvt_trial_event", MessageType::kTri
                                             QosProfile::kCommand};
 inline constexpr TopicSpec kTrialResultTopic{"hvt_trial_result", MessageType::kTrialResult,
                                              QosProfile::kCommand};
+
+/// State-topic partitions. Each user's HapticState writer publishes in StatePartition(user);
+/// a user's peer reader subscribes to StatePartition(peer), so no process ever matches its own
+/// state writer (Fast DDS would deliver to such a reader inside write(), allocating). Readers
+/// of every user (vr_server, loggers) subscribe to kAllStatePartitions. Partitions are
+/// standard QoS: Fast DDS and Cyclone DDS match them, wildcards included, across vendors.
+inline constexpr const char* kAllStatePartitions = "hvt.user.*";
+inline std::string StatePartition(std::string_view user) {
+  return std::string("hvt.user.") + std::string(user);
+}
 
 }  // namespace hvt::transport

@@ -47,13 +47,33 @@ struct TransportConfig {
 /// CLOCK_MONOTONIC when the backend handed the sample over.
 using SampleCallback = std::function<void(const void* sample, int64_t arrival_ns)>;
 
+/// Per-endpoint settings beyond the topic's QoS profile (topics.hpp).
+struct EndpointOptions {
+  /// DDS partitions; empty = the default partition. Readers may use the wildcards `*` and `?`
+  /// (both vendors match them). The state topic's partitions are in topics.hpp.
+  std::vector<std::string> partitions;
+  /// Writers only: a sample (plain struct of the topic's type) carrying this writer's key. The
+  /// backend registers that instance and prepares its real-time path for it (Cyclone: a ring
+  /// of preallocated serdata). nullptr = no real-time path (RealtimeSafe() is false on Cyclone).
+  const void* realtime_key_sample = nullptr;
+};
+
 class RawWriter {
  public:
   virtual ~RawWriter() = default;
-  /// Publishes one sample (plain struct of the topic's type). Best-effort topics never block.
-  /// Real-time safe after the first call (no allocation per sample; see transport tests).
-  /// Returns false if the vendor refused the sample.
+  /// Publishes one sample (plain struct of the topic's type) on the caller's thread.
+  /// Best-effort topics never block. Allocation-free after the first call only when
+  /// RealtimeSafe() is true. Returns false if the vendor refused (or, on the real-time path,
+  /// dropped) the sample.
   virtual bool Write(const void* sample) noexcept = 0;
+  /// True when Write() neither allocates nor waits for another thread after its first call on
+  /// the calling thread (tested per vendor: tests/integration/transport). Cyclone: the
+  /// preallocated serdata path, built for the pinned Cyclone version only. Fast DDS: a writer
+  /// in a partition of its own that no reader of this process matches. Not real-time safe
+  /// itself (may ask the vendor); call it at start-up.
+  virtual bool RealtimeSafe() const noexcept { return false; }
+  /// Why RealtimeSafe() is false, in a few words (for the node's one-line notice).
+  virtual std::string RealtimeNote() const { return "not real-time safe"; }
   /// Number of matched remote/local readers (not real-time safe).
   virtual int MatchedReaders() const = 0;
 };
@@ -72,10 +92,17 @@ class Participant {
   virtual ~Participant() = default;
   virtual Vendor vendor() const noexcept = 0;
   /// Creates a writer; throws std::runtime_error naming the topic if the vendor refuses.
-  virtual std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& topic) = 0;
+  virtual std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& topic,
+                                                  const EndpointOptions& options) = 0;
+  std::unique_ptr<RawWriter> CreateWriter(const TopicSpec& topic) {
+    return CreateWriter(topic, EndpointOptions{});
+  }
   /// Creates a reader whose callback receives every sample; throws like CreateWriter.
-  virtual std::unique_ptr<RawReader> CreateReader(const TopicSpec& topic,
-                                                  SampleCallback on_sample) = 0;
+  virtual std::unique_ptr<RawReader> CreateReader(const TopicSpec& topic, SampleCallback on_sample,
+                                                  const EndpointOptions& options) = 0;
+  std::unique_ptr<RawReader> CreateReader(const TopicSpec& topic, SampleCallback on_sample) {
+    return CreateReader(topic, std::move(on_sample), EndpointOptions{});
+  }
 };
 
 /// The Cyclone DDS XML configuration this project uses for `config` (loopback: unicast to

@@ -45,12 +45,15 @@ void CheckTopicType(const TopicSpec& topic) {
 template <class T>
 class Writer {
  public:
-  Writer(Participant& p, const TopicSpec& topic) {
+  Writer(Participant& p, const TopicSpec& topic, const EndpointOptions& options = {}) {
     CheckTopicType<T>(topic);
-    raw_ = p.CreateWriter(topic);
+    raw_ = p.CreateWriter(topic, options);
   }
-  /// Real-time safe (see RawWriter::Write).
+  /// Real-time safe when RealtimeSafe() is (see RawWriter::Write).
   bool Write(const T& sample) noexcept { return raw_->Write(&sample); }
+  /// See RawWriter::RealtimeSafe (call at start-up).
+  bool RealtimeSafe() const noexcept { return raw_->RealtimeSafe(); }
+  std::string RealtimeNote() const { return raw_->RealtimeNote(); }
   int MatchedReaders() const { return raw_->MatchedReaders(); }
 
  private:
@@ -64,14 +67,18 @@ class LatestReader {
   /// `arrival_ns` is the backend's hand-over time.
   using Filter = std::function<bool(const T& sample, int64_t arrival_ns)>;
 
-  LatestReader(Participant& p, const TopicSpec& topic, Filter accept = {})
+  LatestReader(Participant& p, const TopicSpec& topic, Filter accept = {},
+               const EndpointOptions& options = {})
       : accept_(std::move(accept)) {
     CheckTopicType<T>(topic);
-    raw_ = p.CreateReader(topic, [this](const void* s, int64_t arrival_ns) {
-      const T& sample = *static_cast<const T*>(s);
-      if (accept_ && !accept_(sample, arrival_ns)) return;
-      slot_.Store(sample, arrival_ns);
-    });
+    raw_ = p.CreateReader(
+        topic,
+        [this](const void* s, int64_t arrival_ns) {
+          const T& sample = *static_cast<const T*>(s);
+          if (accept_ && !accept_(sample, arrival_ns)) return;
+          slot_.Store(sample, arrival_ns);
+        },
+        options);
   }
   /// Real-time safe. Copies the latest accepted sample; `version` grows with every new one.
   bool TryTake(T& out, int64_t& arrival_ns, uint64_t& version) const noexcept {
