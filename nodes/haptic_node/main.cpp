@@ -66,8 +66,14 @@ int main(int argc, char** argv) {
   app.add_flag("--rt", realtime, "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
   app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")->check(CLI::Range(1, 99))->capture_default_str();
   app.add_option("--cpu", cpu, "CPU to pin the loop to with --rt (-1 = any)")->capture_default_str();
-  app.add_flag("--publish-inline", publish_inline,
-               "call the vendor's write() on the loop thread (benchmarks; allocates inside DDS)");
+  std::string publish = "auto";
+  app.add_option("--publish", publish,
+                 "auto: write() on the loop thread when the writer is real-time safe, else a "
+                 "publisher thread; thread: always the thread; inline: always the loop "
+                 "(benchmarks; may allocate inside DDS)")
+      ->check(CLI::IsMember({"auto", "thread", "inline"}))
+      ->capture_default_str();
+  app.add_flag("--publish-inline", publish_inline, "same as --publish inline");
   app.add_option("--stats-json", stats_json, "write the loop's figures to this JSON file on exit");
   app.add_option("--record", record_path, "record every tick to this CSV file");
   app.add_option("--sound", sound,
@@ -116,7 +122,10 @@ int main(int argc, char** argv) {
     lc.realtime.enable = realtime;
     lc.realtime.priority = priority;
     lc.realtime.cpu = cpu;
-    lc.publish_inline = publish_inline;
+    using Publish = haptics::HapticLoopConfig::Publish;
+    lc.publish = publish_inline || publish == "inline" ? Publish::kInline
+                 : publish == "thread"                 ? Publish::kThread
+                                                       : Publish::kAuto;
     lc.scene_device = sd;
 
     auto participant = transport::CreateParticipant(tc);

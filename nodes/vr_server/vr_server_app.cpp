@@ -25,11 +25,15 @@ VrServer::VrServer(const VrServerConfig& config, transport::Participant& partici
     scene_.objects[i].orientation = {q.w(), q.x(), q.y(), q.z()};
   }
   transport::CheckTopicType<core::HapticStateMsg>(transport::kHapticStateTopic);
-  pose_reader_ = participant.CreateReader(transport::kHapticStateTopic,
-                                          [this](const void* s, int64_t arrival_ns) {
-                                            OnPose(*static_cast<const core::HapticStateMsg*>(s),
-                                                   arrival_ns);
-                                          });
+  // Every user's state: each user writes in its own partition (topics.hpp).
+  transport::EndpointOptions all;
+  all.partitions = {transport::kAllStatePartitions};
+  pose_reader_ = participant.CreateReader(
+      transport::kHapticStateTopic,
+      [this](const void* s, int64_t arrival_ns) {
+        OnPose(*static_cast<const core::HapticStateMsg*>(s), arrival_ns);
+      },
+      all);
 }
 
 VrServer::~VrServer() {

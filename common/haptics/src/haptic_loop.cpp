@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
@@ -64,14 +65,29 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   out_.padding_bytes = config.payload_bytes;
   in_.dt_s = 1.0 / config.rate_hz;
 
-  if (config.publish_inline) {
-    state_writer_ = std::make_unique<transport::Writer<core::HapticStateMsg>>(
-        participant, transport::kHapticStateTopic);
+  // Own state in this user's partition, the peer's read from the peer's: no process matches its
+  // own writer (topics.hpp). The writer registers this user's instance and, where the vendor
+  // has one, prepares its real-time path (README "The 1 kHz thread").
+  transport::EndpointOptions own;
+  own.partitions = {transport::StatePartition(config.user)};
+  own.realtime_key_sample = &out_;
+  auto writer = std::make_unique<transport::Writer<core::HapticStateMsg>>(
+      participant, transport::kHapticStateTopic, own);
+  using Publish = HapticLoopConfig::Publish;
+  if (config.publish == Publish::kInline ||
+      (config.publish == Publish::kAuto && writer->RealtimeSafe())) {
+    state_writer_ = std::move(writer);
   } else {
-    state_async_ = std::make_unique<transport::AsyncWriter<core::HapticStateMsg>>(
-        participant, transport::kHapticStateTopic);
+    if (config.publish == Publish::kAuto && participant.vendor() != transport::Vendor::kInProcess) {
+      std::fprintf(stderr, "%s: %s; publishing through a hand-off thread\n", config.user.c_str(),
+                   writer->RealtimeNote().c_str());
+    }
+    state_async_ =
+        std::make_unique<transport::AsyncWriter<core::HapticStateMsg>>(std::move(*writer));
   }
   if (peer_id_ != 0) {
+    transport::EndpointOptions peer;
+    peer.partitions = {transport::StatePartition(config.peer)};
     peer_reader_ = std::make_unique<transport::LatestReader<core::HapticStateMsg>>(
         participant, transport::kHapticStateTopic,
         [this](const core::HapticStateMsg& m, int64_t arrival_ns) {
@@ -84,7 +100,8 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
           }
           last_peer_sequence_rx_ = m.sequence_number;
           return true;
-        });
+        },
+        peer);
   }
   contact_reader_ = std::make_unique<transport::LatestReader<core::ContactMsg>>(
       participant, transport::kContactTopic,
@@ -294,6 +311,7 @@ nlohmann::json HapticLoop::StatsJson() const {
   j["realtime"] = rt_summary_;
   j["record_dropped"] = record_.dropped();
   j["publish"] = state_async_ ? "thread" : "inline";
+  if (state_writer_) j["publish_writer"] = state_writer_->RealtimeNote();
   if (state_async_) j["publish_coalesced"] = state_async_->coalesced();
   return j;
 }

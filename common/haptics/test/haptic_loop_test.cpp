@@ -48,7 +48,8 @@ struct Pair {
     a.peer = "student";
     a.role = core::WireRole::kTrainer;
     a.warmup_ticks = 10;
-    a.publish_inline = inline_publish;
+    a.publish =
+        inline_publish ? HapticLoopConfig::Publish::kInline : HapticLoopConfig::Publish::kAuto;
     HapticLoopConfig b = a;
     b.user = "student";
     b.peer = "trainer";

@@ -37,7 +37,9 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
   tc.vendor = transport::Vendor::kCycloneDds;
   tc.domain_id = domain;
   auto part = transport::CreateParticipant(tc);
-  transport::Writer<core::HapticStateMsg> w(*part, transport::kHapticStateTopic);
+  transport::EndpointOptions own;
+  own.partitions = {transport::StatePartition("fuzz")};  // vr_server reads every user's
+  transport::Writer<core::HapticStateMsg> w(*part, transport::kHapticStateTopic, own);
   std::atomic<uint64_t> contacts{0};
   transport::LatestReader<core::ContactMsg> r(*part, transport::kContactTopic,
                                               [&](const core::ContactMsg& c, int64_t) {

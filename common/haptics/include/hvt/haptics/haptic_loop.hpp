@@ -38,10 +38,14 @@ struct HapticLoopConfig {
   uint16_t payload_bytes = 0;             ///< extra octets per HapticState (benchmarks)
   rt::RealtimeOptions realtime;
   int warmup_ticks = 200;                 ///< ticks before the allocation guard is armed
-  /// false (default): the loop posts its state to a publisher thread (AsyncWriter) and never
-  /// calls into DDS. true: the loop calls the vendor's write() itself — lower latency by one
-  /// thread wake-up, but both vendors allocate and lock inside write() (for benchmarks only).
-  bool publish_inline = false;
+  /// How the loop publishes its own state (README "The 1 kHz thread"):
+  ///  * kAuto (default): write() inline on the loop thread when the writer is real-time safe
+  ///    (transport::RawWriter::RealtimeSafe), otherwise one stderr line at construction and
+  ///    a publisher thread (AsyncWriter);
+  ///  * kThread: always the publisher thread;
+  ///  * kInline: always inline, even when write() allocates (benchmarks only).
+  enum class Publish : uint8_t { kAuto, kThread, kInline };
+  Publish publish = Publish::kAuto;
   scenes::VrControlConfig vr_control;     ///< minimum admittance Y (SPEC §3)
   scenes::DeviceLimits scene_device;      ///< the display as the scene sees it
 };
