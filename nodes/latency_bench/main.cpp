@@ -32,6 +32,9 @@ struct Options {
   bool baseline = false;
   bool realtime = true;
   bool publish_inline = false;
+  bool compare_deadline = false;  // each pair also with the former DDS deadline/liveliness
+  bool rt_modes = false;          // each pair under every RtModes() variant
+  bool compare_publish = false;   // each pair also with the hand-off publisher thread
   std::vector<std::string> pairs;
   std::string haptic_node;
   std::string workdir;
@@ -70,8 +73,29 @@ void Progress(const Options& o, const std::string& s) {
   if (!o.quiet) std::fprintf(stderr, "latency_bench: %s\n", s.c_str());
 }
 
-json RunPair(const Options& o, const std::string& a, const std::string& b, int domain) {
-  const std::string tag = o.workdir + "/" + a + "_" + b;
+// How the two nodes of a pair run: real-time set-up, pinning, environment.
+struct Variant {
+  std::string name;              // "" = the default run
+  bool realtime = true;          // --rt
+  bool dds_fifo = true;          // --rt-dds fifo (else cfs)
+  int cpu_trainer = 1, cpu_student = 0;  // -1 = unpinned
+  std::vector<std::string> env;  // e.g. HVT_STATE_DEADLINE_MS=5
+  std::string publish;           // haptic_node --publish ("" = its default, auto)
+};
+
+// The --rt-modes comparison: scheduling and pinning choices, one run of each pair each.
+std::vector<Variant> RtModes() {
+  return {{"fifo_loop_cfs_dds", true, false, 1, 0, {}, ""},
+          {"fifo_all", true, true, 1, 0, {}, ""},
+          {"fifo_all_same_cpu", true, true, 1, 1, {}, ""},
+          {"fifo_all_unpinned", true, true, -1, -1, {}, ""},
+          {"cfs_all", false, false, -1, -1, {}, ""}};
+}
+
+json RunPair(const Options& o, const std::string& a, const std::string& b, int domain,
+             const Variant& var) {
+  const std::string tag =
+      o.workdir + "/" + a + "_" + b + (var.name.empty() ? "" : "_" + var.name);
   const std::string common_duration = std::to_string(o.duration_s);
   auto node_args = [&](const std::string& user, const std::string& role, const std::string& peer,
                        const std::string& vendor, const std::string& op, int cpu) {
@@ -81,10 +105,12 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
                                   "--payload", std::to_string(std::max(0, o.payload - kStateWireBytes)),
                                   "--operator", op, "--stats-json", tag + "_" + user + ".json",
                                   "--quiet"};
-    if (o.realtime) {
-      v.insert(v.end(), {"--rt", "--cpu", std::to_string(cpu)});
+    if (var.realtime) {
+      v.insert(v.end(), {"--rt", "--cpu", std::to_string(cpu), "--rt-dds",
+                         var.dds_fifo ? "fifo" : "cfs"});
     }
     if (o.publish_inline) v.push_back("--publish-inline");
+    if (!var.publish.empty()) v.insert(v.end(), {"--publish", var.publish});
     if (o.vr_server) v.insert(v.end(), {"--scene", "drilling"});
     return v;
   };
@@ -96,9 +122,15 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
                          tag + "_vr_server.log");
     usleep(1'000'000);  // BVH build and discovery before the nodes start
   }
-  Progress(o, "pair " + a + " (trainer) <-> " + b + " (student), " + Seconds(o.duration_s) + " ...");
-  proc::Child t = proc::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, 1), tag + "_trainer.log");
-  proc::Child s = proc::Spawn(node_args("student", "student", "trainer", b, o.op_student, 0), tag + "_student.log");
+  Progress(o, "pair " + a + " (trainer) <-> " + b + " (student)" +
+                  (var.name.empty() ? "" : " [" + var.name + "]") + ", " + Seconds(o.duration_s) +
+                  " ...");
+  proc::Child t = proc::Spawn(
+      node_args("trainer", "trainer", "student", a, o.op_trainer, var.cpu_trainer),
+      tag + "_trainer.log", var.env);
+  proc::Child s = proc::Spawn(
+      node_args("student", "student", "trainer", b, o.op_student, var.cpu_student),
+      tag + "_student.log", var.env);
   const double timeout = o.duration_s + 30;
   const int rt_ = proc::WaitFor(t, timeout);
   const int rs = proc::WaitFor(s, timeout);
@@ -145,7 +177,11 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   p["loop_allocations"] = jt["loop_allocations"].is_null() || js["loop_allocations"].is_null()
                               ? json()
                               : json(sum("loop_allocations"));
+  rt::Histogram work = FromJson(jt["tick_work_us"]);
+  work.Merge(FromJson(js["tick_work_us"]));
+  p["tick_work_us"] = Figures(work, true);
   p["publish"] = jt.value("publish", "");
+  p["publish_writer"] = jt.value("publish_writer", "");
   p["realtime"] = jt.value("realtime", "");
   auto dir = [](const json& j) {
     json d;
@@ -160,6 +196,22 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   p["directions"][b + "_to_" + a] = dir(jt);
   p["directions"][a + "_to_" + b] = dir(js);
   return p;
+}
+
+// The figures a comparison row needs.
+json Summary(const json& p) {
+  return {{"oneway_p50", p["oneway_us"]["p50"]},
+          {"oneway_p99", p["oneway_us"]["p99"]},
+          {"oneway_p999", p["oneway_us"]["p999"]},
+          {"oneway_max", p["oneway_us"]["max"]},
+          {"tick_work_p50", p["tick_work_us"]["p50"]},
+          {"tick_work_p99", p["tick_work_us"]["p99"]},
+          {"jitter_p99", p["period_jitter_us"]["p99"]},
+          {"jitter_max", p["period_jitter_us"]["max"]},
+          {"missed_deadlines", p["missed_deadlines"]},
+          {"lost", p["lost"]},
+          {"loop_allocations", p["loop_allocations"]},
+          {"publish", p["publish"]}};
 }
 
 // ddsperf prints, once a second, "50% X 90% Y 99% Z max W" of HALF the round trip.
@@ -286,6 +338,19 @@ void PrintTable(const json& r) {
                   p["vr_server"]["query_us"]["p50"].get<double>(), p["vr_server"]["query_us"]["p99"].get<double>());
     }
   }
+  for (const char* section : {"deadline_liveliness", "publish_thread", "rt_modes"}) {
+    if (!r.contains(section)) continue;
+    std::printf("%s (one-way p50/p99/p99.9, tick work p50/p99, jitter p99, missed):\n", section);
+    for (const auto& [k, per] : r[section].items()) {
+      for (const auto& [k2, f] : per.items()) {
+        std::printf("  %-24s %-36s %7.1f %7.1f %7.1f | %6.1f %6.1f | %6.1f | %llu\n", k.c_str(),
+                    k2.c_str(), f["oneway_p50"].get<double>(), f["oneway_p99"].get<double>(),
+                    f["oneway_p999"].get<double>(), f["tick_work_p50"].get<double>(),
+                    f["tick_work_p99"].get<double>(), f["jitter_p99"].get<double>(),
+                    static_cast<unsigned long long>(f["missed_deadlines"].get<uint64_t>()));
+      }
+    }
+  }
   if (r.contains("baseline")) {
     const auto& b = r["baseline"];
     std::printf("baseline: ddsperf RTT p50 %.1f p99 %.1f µs; cyclictest wake-up p50 %.1f p99 %.1f max %.1f µs, %llu of %llu over 1 ms\n",
@@ -331,6 +396,15 @@ int main(int argc, char** argv) {
   app.add_flag("--baseline", o.baseline, "also run ddsperf ping/pong and cyclictest");
   app.add_flag("--no-rt", no_rt, "run the nodes without --rt (SCHED_OTHER, unpinned)");
   app.add_flag("--publish-inline", o.publish_inline, "nodes call DDS write() on the loop thread");
+  app.add_flag("--compare-deadline", o.compare_deadline,
+               "also run each pair with the state topic's former DDS deadline (5 ms) and "
+               "liveliness (100 ms) on both vendors: deadline_liveliness in the JSON");
+  app.add_flag("--rt-modes", o.rt_modes,
+               "also run each pair under each scheduling/pinning choice (loop FIFO with DDS "
+               "threads CFS, all FIFO, same CPU, unpinned, all CFS): rt_modes in the JSON");
+  app.add_flag("--compare-publish", o.compare_publish,
+               "also run each pair with haptic_node --publish thread (the former hand-off "
+               "writer): publish_thread in the JSON");
   app.add_option("--json", json_path, "write every figure to this JSON file");
   app.add_option("--haptic-node", o.haptic_node, "path of haptic_node (default: next to this program)");
   app.add_option("--workdir", o.workdir, "folder for the nodes' logs and JSON (default: a new temp folder)");
@@ -370,11 +444,45 @@ int main(int argc, char** argv) {
     r["machine"] = Machine();
     r["config"] = {{"duration_s", o.duration_s}, {"rate_hz", o.rate_hz}, {"payload_bytes", o.payload},
                    {"realtime", o.realtime}, {"publish_inline", o.publish_inline},
+                   {"rt_default", "loop SCHED_FIFO 80 pinned (trainer cpu 1, student cpu 0), DDS threads SCHED_FIFO 70"},
                    {"qos", "best effort, keep-last 1, volatile"}};
     int domain = 60 + static_cast<int>(getpid() % 50);
+    Variant def;
+    def.realtime = o.realtime;
     for (const std::string& p : o.pairs) {
       const auto us = p.find('_');
-      r["pairs"][p] = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++);
+      r["pairs"][p] = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, def);
+    }
+    if (o.compare_deadline) {
+      Variant dl = def;
+      dl.name = "deadline";
+      dl.env = {"HVT_STATE_DEADLINE_MS=5"};
+      for (const std::string& p : o.pairs) {
+        const auto us = p.find('_');
+        const json with = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, dl);
+        r["deadline_liveliness"][p] = {{"without", Summary(r["pairs"][p])},
+                                       {"with_deadline_5ms_liveliness_100ms", Summary(with)}};
+      }
+    }
+    if (o.compare_publish) {
+      Variant th = def;
+      th.name = "thread";
+      th.publish = "thread";
+      for (const std::string& p : o.pairs) {
+        const auto us = p.find('_');
+        r["publish_thread"][p] = {
+            {"inline", Summary(r["pairs"][p])},
+            {"thread", Summary(RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, th))}};
+      }
+    }
+    if (o.rt_modes) {
+      for (const Variant& v : RtModes()) {
+        for (const std::string& p : o.pairs) {
+          const auto us = p.find('_');
+          r["rt_modes"][v.name][p] =
+              Summary(RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, v));
+        }
+      }
     }
     if (o.vr_server) {
       // Two users at 1 kHz per pair; the figure of the issue is the worst pair.

@@ -154,7 +154,7 @@ void HapticLoop::Join() {
 
 void HapticLoop::Run() {
   rt_summary_ = rt::ApplyRealtime(config_.realtime, config_.user.c_str());
-  if (config_.realtime.enable) {
+  if (config_.realtime.enable && config_.realtime.fifo_other_threads) {
     // DDS receive threads hand samples over; below the publisher (prio − 1), above load.
     const int n = rt::RaiseOtherThreads(std::max(1, config_.realtime.priority - 10),
                                         config_.user.c_str());
