@@ -1,6 +1,9 @@
 // End-to-end bone drilling: vr_server and haptic_node as real processes over DDS. A scripted
 // operator pushes the simulated drill with 42 N; the recorded trial must show the collision,
 // drilling at ≈1.0 cm/s (eq. 2.23: 42 N ⇒ 1.0 cm/s) and the end point 5 cm past the entry.
+// Every figure is taken in the simulation's own time — ticks of the record (1 ms each, the
+// display integrates one period per tick) — never in wall-clock time: a loaded VM stretches
+// wall time (the loop skips overrun periods) but not the physics.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -14,8 +17,12 @@
 
 namespace {
 
+constexpr double kRateHz = 1000.0;
+
 struct Row {
-  double t, z, vz, fz, depth;
+  double t;  // wall clock [s]: never asserted
+  uint64_t seq;
+  double z, vz, fz, depth;
   uint32_t state, events;
   int in_contact;
 };
@@ -33,8 +40,8 @@ std::vector<Row> ReadTrial(const std::string& path) {
   auto idx = [&](const std::string& n) {
     return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), n) - cols.begin());
   };
-  const std::size_t it = idx("t_ns"), iz = idx("z"), ivz = idx("vz"), ifz = idx("fz"),
-                    id = idx("depth"), is = idx("scene_state"), ie = idx("events"),
+  const std::size_t it = idx("t_ns"), iq = idx("seq"), iz = idx("z"), ivz = idx("vz"),
+                    ifz = idx("fz"), id = idx("depth"), is = idx("scene_state"), ie = idx("events"),
                     ic = idx("in_contact");
   std::vector<Row> rows;
   while (std::getline(f, line)) {
@@ -42,8 +49,9 @@ std::vector<Row> ReadTrial(const std::string& path) {
     std::stringstream ss(line);
     std::string c;
     while (std::getline(ss, c, ',')) v.push_back(c);
-    rows.push_back({std::stod(v[it]) * 1e-9, std::stod(v[iz]), std::stod(v[ivz]), std::stod(v[ifz]),
-                    std::stod(v[id]), static_cast<uint32_t>(std::stoul(v[is])),
+    rows.push_back({std::stod(v[it]) * 1e-9, std::stoull(v[iq]), std::stod(v[iz]),
+                    std::stod(v[ivz]), std::stod(v[ifz]), std::stod(v[id]),
+                    static_cast<uint32_t>(std::stoul(v[is])),
                     static_cast<uint32_t>(std::stoul(v[ie])), std::stoi(v[ic])});
   }
   return rows;
@@ -97,8 +105,17 @@ TEST_P(Drilling, ScriptedOperatorCollidesDrillsAtOneCmPerSecondAndReachesTheEndP
   ASSERT_GT(v.size(), 1000u);
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   EXPECT_NEAR(v[v.size() / 2], 0.010, 0.0005) << "median drilling velocity [m/s]";
-  // The time from collision to end point is ≈5 s at 1 cm/s.
-  EXPECT_NEAR(rows[end].t - rows[drill].t, 5.0, 0.4);
+  // Depth rate while drilling, from the record's own depth and tick counts (simulated time).
+  const long from = drill + 500;
+  const double sim_s = static_cast<double>(rows[end].seq - rows[from].seq) / kRateHz;
+  ASSERT_GT(sim_s, 1.0);
+  EXPECT_NEAR((rows[end].depth - rows[from].depth) / sim_s, 0.010, 0.001) << "depth rate [m/s]";
+  // Drill start to end point: ≈5 cm at 1 cm/s, ≈5 s of simulated time (ticks, not wall time).
+  EXPECT_NEAR(static_cast<double>(rows[end].seq - rows[drill].seq) / kRateHz, 5.0, 0.4);
+  // Tick counts stand for simulated time only if the record has no gap.
+  for (long i = drill + 1; i <= end; ++i) {
+    ASSERT_EQ(rows[i].seq, rows[i - 1].seq + 1) << "record has a gap at row " << i;
+  }
 
   const nlohmann::json node_stats = nlohmann::json::parse(hvt::proc::ReadFile(dir + "/node.json"));
   EXPECT_GT(node_stats["contacts"].get<uint64_t>(), 5000u);

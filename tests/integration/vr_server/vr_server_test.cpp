@@ -30,8 +30,10 @@ std::string Tmp(const std::string& leaf) {
 
 TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
   const int domain = 210 + getpid() % 20;
+  // Runs until SIGTERM: the test sends a fixed number of poses after discovery, however long
+  // that takes on a loaded machine, and asserts counts, never times.
   proc::Child server = proc::Spawn({HVT_VR_SERVER, "--domain", std::to_string(domain), "--duration",
-                                    "6", "--stats-json", Tmp("vr.json")},
+                                    "0", "--stats-json", Tmp("vr.json")},
                                    Tmp("vr.log"));
   transport::TransportConfig tc;
   tc.vendor = transport::Vendor::kCycloneDds;
@@ -53,8 +55,15 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
   m.user_name = core::MakeName("fuzz");
   uint64_t seq = 1000;
   uint64_t valid_sent = 0;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(4);
-  for (int i = 0; std::chrono::steady_clock::now() < end; ++i) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while ((w.MatchedReaders() < 1 || r.MatchedWriters() < 1) &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_GE(w.MatchedReaders(), 1) << "vr_server never matched";
+  ASSERT_GE(r.MatchedWriters(), 1) << "vr_server's contact writer never matched";
+  constexpr int kPoses = 8000;
+  for (int i = 0; i < kPoses; ++i) {
     m.sequence_number = ++seq;
     m.send_time_ns = core::MonotonicNs();
     m.position = {0, 0, 0.01};
@@ -71,12 +80,16 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
     w.Write(m);
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // last contacts in flight
+  kill(server.pid, SIGTERM);
   ASSERT_EQ(proc::WaitFor(server, 20), 0) << proc::ReadFile(Tmp("vr.log"));
   const auto j = nlohmann::json::parse(proc::ReadFile(Tmp("vr.json")));
   const auto& u = j["users"]["fuzz"];
-  EXPECT_GT(u["invalid_poses"].get<uint64_t>(), 1000u);
-  EXPECT_GT(u["out_of_order"].get<uint64_t>(), 100u);
-  // Only valid poses are answered (after discovery some of the first samples are missed).
+  // 5 of 8 poses are invalid and 1 of 8 goes backwards; matched before the first, so only
+  // best-effort loss on loopback (well under half) can reduce the counts.
+  EXPECT_GT(u["invalid_poses"].get<uint64_t>(), kPoses * 5 / 8 / 2);
+  EXPECT_GT(u["out_of_order"].get<uint64_t>(), kPoses / 8 / 2);
+  // Only valid poses are answered.
   EXPECT_GT(contacts.load(), valid_sent / 2);
   EXPECT_LE(contacts.load(), valid_sent);
 }
