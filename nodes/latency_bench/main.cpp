@@ -495,6 +495,12 @@ int main(int argc, char** argv) {
                                      {"pair", p}};
         }
         r["pairs"][p]["contact_latency_us"].erase("histogram");
+        const json& vs = r["pairs"][p]["vr_server"];
+        if (vs.contains("contact_write_allocations") &&
+            !vs["contact_write_allocations"].is_null()) {
+          AddTarget(r, p + " vr_server Contact write allocations (== 0)",
+                    vs["contact_write_allocations"].get<double>(), 0);
+        }
       }
       AddTarget(r, "contact latency p99 us, 2 users at 1 kHz (<= 300)", worst, 300);
     }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hvt/core/clock.hpp"
+#include "hvt/rt/alloc_counter.hpp"
 
 namespace hvt::vr {
 
@@ -103,7 +104,18 @@ void VrServer::OnPose(const core::HapticStateMsg& m, int64_t arrival_ns) {
   out.pose_sequence = m.sequence_number;
   out.pose_send_time_ns = m.send_time_ns;
   out.send_time_ns = core::MonotonicNs();
+  // The Contact goes out inline from this receive thread (two hops, one query per round trip).
+  // Proof that the write allocates nothing once warm: counted around the write only (an
+  // over-count if two receive threads write at once, never an under-count).
+  const bool counted = contact_writes_.fetch_add(1, std::memory_order_relaxed) >= kWriteWarmup;
+  const uint64_t before = counted ? rt::AllocCounter::ArmedAllocations() : 0;
+  if (counted) rt::AllocCounter::ArmThisThread();
   contact_writer_->Write(out);
+  if (counted) {
+    rt::AllocCounter::DisarmThisThread();
+    contact_write_allocations_.fetch_add(rt::AllocCounter::ArmedAllocations() - before,
+                                         std::memory_order_relaxed);
+  }
   query_time_.Record(out.send_time_ns - arrival_ns);
 }
 
@@ -127,6 +139,10 @@ nlohmann::json VrServer::StatsJson() const {
   j["query_us"] = {{"p50", query_time_.PercentileUs(0.5)}, {"p99", query_time_.PercentileUs(0.99)},
                    {"max", query_time_.max_us()}, {"count", query_time_.count()}};
   j["scene_states"] = scene_.sequence_number;
+  j["contact_writes"] = contact_writes_.load();
+  j["contact_write_allocations"] = rt::AllocCounter::Available()
+                                       ? nlohmann::json(contact_write_allocations_.load())
+                                       : nlohmann::json();
   j["refused_users"] = refused_users_;
   nlohmann::json users = nlohmann::json::object();
   for (const auto& [id, u] : users_) {

@@ -49,6 +49,9 @@ class VrServer {
   std::map<uint32_t, std::unique_ptr<User>> users_;
   uint64_t refused_users_ = 0;
   rt::Histogram query_time_;     // pose hand-over → Contact written
+  static constexpr uint64_t kWriteWarmup = 200;  // Contact writes before counting allocations
+  std::atomic<uint64_t> contact_writes_{0};
+  std::atomic<uint64_t> contact_write_allocations_{0};
   std::unique_ptr<transport::Writer<core::ContactMsg>> contact_writer_;
   std::unique_ptr<transport::Writer<core::SceneStateMsg>> scene_writer_;
   std::unique_ptr<transport::RawReader> pose_reader_;
