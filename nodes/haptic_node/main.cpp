@@ -66,6 +66,12 @@ int main(int argc, char** argv) {
   app.add_flag("--rt", realtime, "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
   app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")->check(CLI::Range(1, 99))->capture_default_str();
   app.add_option("--cpu", cpu, "CPU to pin the loop to with --rt (-1 = any)")->capture_default_str();
+  int warmup_ticks = 200;
+  app.add_option("--warmup-ticks", warmup_ticks,
+                 "ticks before the loop's allocation counter is armed (tests wait out discovery: "
+                 "Cyclone allocates in the first write after each new remote match)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   std::string rt_dds = "fifo";
   app.add_option("--rt-dds", rt_dds,
                  "with --rt: fifo = the DDS threads SCHED_FIFO too (below the loop); cfs = they "
@@ -129,6 +135,7 @@ int main(int argc, char** argv) {
     lc.realtime.priority = priority;
     lc.realtime.cpu = cpu;
     lc.realtime.fifo_other_threads = rt_dds == "fifo";
+    lc.warmup_ticks = warmup_ticks;
     using Publish = haptics::HapticLoopConfig::Publish;
     lc.publish = publish_inline || publish == "inline" ? Publish::kInline
                  : publish == "thread"                 ? Publish::kThread

@@ -72,9 +72,13 @@ TEST_P(Drilling, ScriptedOperatorCollidesDrillsAtOneCmPerSecondAndReachesTheEndP
   // The operator waits 1.5 s before pushing: discovery between vendors takes up to ≈1 s.
   hvt::proc::Child node = hvt::proc::Spawn(
       {HVT_HAPTIC_NODE, "--user", "student", "--role", "student", "--peer", "trainer", "--dds",
-       node_dds, "--domain", domain, "--scene", "drilling", "--operator", "force:force=42,ramp=1,start=1.5",
-       "--duration", "9.5", "--record", dir + "/trial.csv", "--stats-json", dir + "/node.json",
-       "--quiet"},
+       node_dds, "--domain", domain, "--scene", "drilling", "--operator",
+       "force:force=42,ramp=1,start=1.5", "--duration", "9.5", "--record", dir + "/trial.csv",
+       "--stats-json", dir + "/node.json",
+       // Count the loop's allocations from when the operator starts, after discovery: a
+       // Cyclone writer allocates in its first write after each new remote match (README
+       // "The 1 kHz thread"), and Fast DDS <-> Cyclone discovery takes up to ~1 s.
+       "--warmup-ticks", "1500", "--quiet"},
       dir + "/node.log");
   ASSERT_EQ(hvt::proc::WaitFor(node, 40), 0) << hvt::proc::ReadFile(dir + "/node.log");
   ASSERT_EQ(hvt::proc::WaitFor(server, 40), 0) << hvt::proc::ReadFile(dir + "/vr.log");

@@ -49,9 +49,12 @@ TEST_P(HapticPair, ExchangeStateDirectlyWithoutLossRejectionOrLoopAllocation) {
   const std::string sj = TempPath(std::string("s_") + v.trainer + v.student + ".json");
   auto args = [&](const char* user, const char* role, const char* peer, const char* dds,
                   const std::string& out) {
-    return std::vector<std::string>{Node(), "--user", user, "--role", role, "--peer", peer,
-                                    "--dds", dds, "--duration", "3", "--domain",
-                                    std::to_string(domain), "--stats-json", out, "--quiet"};
+    return std::vector<std::string>{Node(), "--user", user, "--role", role, "--peer", peer, "--dds",
+                                    dds, "--duration", "3", "--domain", std::to_string(domain),
+                                    "--stats-json", out,
+                                    // armed after discovery: Cyclone allocates in the first
+                                    // write after each new match (README "The 1 kHz thread")
+                                    "--warmup-ticks", "1500", "--quiet"};
   };
   hvt::proc::Child t = hvt::proc::Spawn(args("trainer", "trainer", "student", v.trainer, tj),
                                         TempPath("t.log"));
