@@ -97,14 +97,17 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   const std::string tag =
       o.workdir + "/" + a + "_" + b + (var.name.empty() ? "" : "_" + var.name);
   const std::string common_duration = std::to_string(o.duration_s);
+  const long warmup_ticks = std::lround(std::min(1.0, o.duration_s / 2) * o.rate_hz);
   auto node_args = [&](const std::string& user, const std::string& role, const std::string& peer,
                        const std::string& vendor, const std::string& op, int cpu) {
-    std::vector<std::string> v = {o.haptic_node, "--user", user, "--role", role, "--peer", peer,
-                                  "--dds", vendor, "--domain", std::to_string(domain),
-                                  "--rate", std::to_string(o.rate_hz), "--duration", common_duration,
-                                  "--payload", std::to_string(std::max(0, o.payload - kStateWireBytes)),
-                                  "--operator", op, "--stats-json", tag + "_" + user + ".json",
-                                  "--quiet"};
+    std::vector<std::string> v = {
+        o.haptic_node, "--user", user, "--role", role, "--peer", peer, "--dds", vendor, "--domain",
+        std::to_string(domain), "--rate", std::to_string(o.rate_hz), "--duration", common_duration,
+        "--payload", std::to_string(std::max(0, o.payload - kStateWireBytes)), "--operator", op,
+        "--stats-json", tag + "_" + user + ".json",
+        // loop allocations counted after discovery: a Cyclone writer
+        // allocates in its first write after each new match
+        "--warmup-ticks", std::to_string(warmup_ticks), "--quiet"};
     if (var.realtime) {
       v.insert(v.end(), {"--rt", "--cpu", std::to_string(cpu), "--rt-dds",
                          var.dds_fifo ? "fifo" : "cfs"});
