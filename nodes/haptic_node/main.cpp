@@ -82,16 +82,31 @@ int main(int argc, char** argv) {
                  "JSON file with the scene's parameters (unknown keys are refused; default: the "
                  "thesis values, see common/scenes/config/)");
   app.add_option("--seed", seed, "seed of the simulated sensor noise")->capture_default_str();
-  app.add_flag("--rt", realtime,
-               "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
-  app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")
-      ->check(CLI::Range(1, 99))
-      ->capture_default_str();
+  app.add_flag("--rt", realtime, "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
+  app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")->check(CLI::Range(1, 99))->capture_default_str();
   app.add_option("--cpu", cpu, "CPU to pin the loop to with --rt (-1 = any)")
       ->check(cli::CpuIndex())
       ->capture_default_str();
-  app.add_flag("--publish-inline", publish_inline,
-               "call the vendor's write() on the loop thread (benchmarks; allocates inside DDS)");
+  int warmup_ticks = 200;
+  app.add_option("--warmup-ticks", warmup_ticks,
+                 "ticks before the loop's allocation counter is armed (tests wait out discovery: "
+                 "Cyclone allocates in the first write after each new remote match)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  std::string rt_dds = "fifo";
+  app.add_option("--rt-dds", rt_dds,
+                 "with --rt: fifo = the DDS threads SCHED_FIFO too (below the loop); cfs = they "
+                 "stay SCHED_OTHER")
+      ->check(CLI::IsMember({"fifo", "cfs"}))
+      ->capture_default_str();
+  std::string publish = "auto";
+  app.add_option("--publish", publish,
+                 "auto: write() on the loop thread when the writer is real-time safe, else a "
+                 "publisher thread; thread: always the thread; inline: always the loop "
+                 "(benchmarks; may allocate inside DDS)")
+      ->check(CLI::IsMember({"auto", "thread", "inline"}))
+      ->capture_default_str();
+  app.add_flag("--publish-inline", publish_inline, "same as --publish inline");
   app.add_option("--stats-json", stats_json, "write the loop's figures to this JSON file on exit");
   app.add_option("--record", record_path, "record every tick to this CSV file");
   app.add_option("--sound", sound,
@@ -141,7 +156,12 @@ int main(int argc, char** argv) {
     lc.realtime.enable = realtime;
     lc.realtime.priority = priority;
     lc.realtime.cpu = cpu;
-    lc.publish_inline = publish_inline;
+    lc.realtime.fifo_other_threads = rt_dds == "fifo";
+    lc.warmup_ticks = warmup_ticks;
+    using Publish = haptics::HapticLoopConfig::Publish;
+    lc.publish = publish_inline || publish == "inline" ? Publish::kInline
+                 : publish == "thread"                 ? Publish::kThread
+                                                       : Publish::kAuto;
     lc.scene_device = sd;
     lc.expects_contact = scene_name == "drilling" || scene_name == "saw";
 

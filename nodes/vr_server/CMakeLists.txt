@@ -5,7 +5,8 @@ target_compile_options(vr_server_pose PRIVATE ${HVT_WARNINGS})
 target_link_libraries(vr_server_pose PUBLIC hvt::collision hvt::core)
 
 hvt_add_executable(vr_server SOURCES main.cpp vr_server_app.cpp
-  LIBS vr_server_pose hvt::collision hvt::transport hvt::rt hvt::cli nlohmann_json::nlohmann_json)
+  LIBS vr_server_pose hvt::collision hvt::transport hvt::rt hvt::alloc_counter hvt::cli
+  nlohmann_json::nlohmann_json)
 if(TARGET latency_bench)
   add_dependencies(latency_bench vr_server)  # latency_bench --vr-server runs it
 endif()

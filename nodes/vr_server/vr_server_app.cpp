@@ -5,6 +5,7 @@
 
 #include "hvt/core/clock.hpp"
 #include "pose_contact.hpp"
+#include "hvt/rt/alloc_counter.hpp"
 
 namespace hvt::vr {
 
@@ -27,10 +28,15 @@ VrServer::VrServer(const VrServerConfig& config, transport::Participant& partici
     scene_.objects[i].orientation = {q.w(), q.x(), q.y(), q.z()};
   }
   transport::CheckTopicType<core::HapticStateMsg>(transport::kHapticStateTopic);
+  // Every user's state: each user writes in its own partition (topics.hpp).
+  transport::EndpointOptions all;
+  all.partitions = {transport::kAllStatePartitions};
   pose_reader_ = participant.CreateReader(
-      transport::kHapticStateTopic, [this](const void* s, int64_t arrival_ns) {
+      transport::kHapticStateTopic,
+      [this](const void* s, int64_t arrival_ns) {
         OnPose(*static_cast<const core::HapticStateMsg*>(s), arrival_ns);
-      });
+      },
+      all);
 }
 
 VrServer::~VrServer() {
@@ -90,7 +96,18 @@ void VrServer::OnPose(const core::HapticStateMsg& m, int64_t arrival_ns) {
     return;
   }
   if (st == collision::ContactStatus::kContactStarted) ++u->contacts_started;
+  // The Contact goes out inline from this receive thread (two hops, one query per round trip).
+  // Proof that the write allocates nothing once warm: counted around the write only (an
+  // over-count if two receive threads write at once, never an under-count).
+  const bool counted = contact_writes_.fetch_add(1, std::memory_order_relaxed) >= kWriteWarmup;
+  const uint64_t before = counted ? rt::AllocCounter::ArmedAllocations() : 0;
+  if (counted) rt::AllocCounter::ArmThisThread();
   contact_writer_->Write(out);
+  if (counted) {
+    rt::AllocCounter::DisarmThisThread();
+    contact_write_allocations_.fetch_add(rt::AllocCounter::ArmedAllocations() - before,
+                                         std::memory_order_relaxed);
+  }
   query_time_.Record(out.send_time_ns - arrival_ns);
 }
 
@@ -116,6 +133,10 @@ nlohmann::json VrServer::StatsJson() const {
                    {"max", query_time_.max_us()},
                    {"count", query_time_.count()}};
   j["scene_states"] = scene_.sequence_number;
+  j["contact_writes"] = contact_writes_.load();
+  j["contact_write_allocations"] = rt::AllocCounter::Available()
+                                       ? nlohmann::json(contact_write_allocations_.load())
+                                       : nlohmann::json();
   j["refused_users"] = refused_users_;
   nlohmann::json users = nlohmann::json::object();
   for (const auto& [id, u] : users_) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "hvt/core/clock.hpp"
@@ -106,14 +107,29 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   out_.incarnation = incarnation_;
   in_.dt_s = 1.0 / config.rate_hz;
 
-  if (config.publish_inline) {
-    state_writer_ = std::make_unique<transport::Writer<core::HapticStateMsg>>(
-        participant, transport::kHapticStateTopic);
+  // Own state in this user's partition, the peer's read from the peer's: no process matches its
+  // own writer (topics.hpp). The writer registers this user's instance and, where the vendor
+  // has one, prepares its real-time path (README "The 1 kHz thread").
+  transport::EndpointOptions own;
+  own.partitions = {transport::StatePartition(config.user)};
+  own.realtime_key_sample = &out_;
+  auto writer = std::make_unique<transport::Writer<core::HapticStateMsg>>(
+      participant, transport::kHapticStateTopic, own);
+  using Publish = HapticLoopConfig::Publish;
+  if (config.publish == Publish::kInline ||
+      (config.publish == Publish::kAuto && writer->RealtimeSafe())) {
+    state_writer_ = std::move(writer);
   } else {
-    state_async_ = std::make_unique<transport::AsyncWriter<core::HapticStateMsg>>(
-        participant, transport::kHapticStateTopic);
+    if (config.publish == Publish::kAuto && participant.vendor() != transport::Vendor::kInProcess) {
+      std::fprintf(stderr, "%s: %s; publishing through a hand-off thread\n", config.user.c_str(),
+                   writer->RealtimeNote().c_str());
+    }
+    state_async_ =
+        std::make_unique<transport::AsyncWriter<core::HapticStateMsg>>(std::move(*writer));
   }
   if (peer_id_ != 0) {
+    transport::EndpointOptions peer;
+    peer.partitions = {transport::StatePartition(config.peer)};
     peer_reader_ = std::make_unique<transport::LatestReader<core::HapticStateMsg>>(
         participant, transport::kHapticStateTopic,
         [this](const core::HapticStateMsg& m, int64_t arrival_ns) {
@@ -134,7 +150,8 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
             return false;
           }
           return true;
-        });
+        },
+        peer);
   }
   contact_reader_ = std::make_unique<transport::LatestReader<core::ContactMsg>>(
       participant, transport::kContactTopic, [this](const core::ContactMsg& c, int64_t arrival_ns) {
@@ -292,7 +309,7 @@ void HapticLoop::Join() {
 
 void HapticLoop::Run() {
   rt_summary_ = rt::ApplyRealtime(config_.realtime, config_.user.c_str());
-  if (config_.realtime.enable) {
+  if (config_.realtime.enable && config_.realtime.fifo_other_threads) {
     // DDS receive threads hand samples over; below the publisher (prio − 1), above load.
     const int n =
         rt::RaiseOtherThreads(std::max(1, config_.realtime.priority - 10), config_.user.c_str());
@@ -471,6 +488,7 @@ nlohmann::json HapticLoop::StatsJson() const {
   j["name_clashes"] = name_clashes_.load();
   j["contact_losses"] = contact_losses_;
   j["publish"] = state_async_ ? "thread" : "inline";
+  if (state_writer_) j["publish_writer"] = state_writer_->RealtimeNote();
   if (state_async_) j["publish_coalesced"] = state_async_->coalesced();
   return j;
 }

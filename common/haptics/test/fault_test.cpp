@@ -39,7 +39,7 @@ struct Node {
     c.user = user;
     c.peer = peer;
     c.warmup_ticks = 10;
-    c.publish_inline = true;
+    c.publish = HapticLoopConfig::Publish::kInline;
     c.absent_warning_s = 0.5;
     c.scene_device = SceneDevice(dc);
     loop = std::make_unique<HapticLoop>(c, part, *dev, *this->scene);

@@ -29,6 +29,20 @@ const char* VendorName(Vendor v) noexcept {
   return "?";
 }
 
+QosSettings EffectiveSettings(QosProfile p) {
+  QosSettings s = SettingsOf(p);
+  if (p == QosProfile::kState) {
+    if (const char* ms = std::getenv("HVT_STATE_DEADLINE_MS"); ms != nullptr && *ms != 0) {
+      const long n = std::strtol(ms, nullptr, 10);
+      if (n > 0) {
+        s.deadline_ns = n * 1'000'000;
+        s.liveliness_lease_ns = 20 * s.deadline_ns;
+      }
+    }
+  }
+  return s;
+}
+
 std::vector<Vendor> AvailableVendors() {
   std::vector<Vendor> v;
 #ifdef HVT_HAVE_FASTDDS
