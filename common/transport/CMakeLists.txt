@@ -16,3 +16,6 @@ if(HVT_WITH_CYCLONEDDS)
   target_compile_definitions(hvt_transport PRIVATE HVT_HAVE_CYCLONEDDS=1)
   target_link_libraries(hvt_transport PRIVATE hvt::idl_cyclone)
 endif()
+
+hvt_add_test(transport_test SOURCES test/link_shaper_test.cpp
+  LIBS hvt::transport hvt::rt hvt::alloc_counter LABELS unit)
