@@ -27,6 +27,8 @@ struct SpringRun {
   double grip_damping_Nspm = 60.0;
   double after_s = 8.0;  // simulated time after the step is complete
   uint64_t seed = 1;
+  double max_damping_Nspm = 1000.0;
+  TdpaMode mode = TdpaMode::kSplit;
 };
 
 struct SpringResult {
@@ -83,6 +85,8 @@ inline SpringResult RunSpring(const SpringRun& run) {
     side[i].link = std::make_unique<transport::LinkShaper<PeerSample>>(l);
     TdpaConfig t;
     t.enable = run.tdpa;
+    t.max_damping_Nspm = run.max_damping_Nspm;
+    t.mode = run.mode;
     side[i].tdpa = CouplingTdpa(t);
     side[i].in.dt_s = kDt;
   }

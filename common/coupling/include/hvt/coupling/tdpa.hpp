@@ -1,9 +1,9 @@
 #pragma once
-/// Time-domain passivity control of the user–user coupling (issue 10, part 4): a passivity
-/// observer (PO) and passivity controller (PC) after Ryu & Hannaford (2002), in the network
-/// form of Ryu, Artigas & Preusche (2010): each node transmits its CUMULATIVE input and
-/// output energies with its state, so a time-varying delay or a lost packet only delays the
-/// energy budget — it never has to be integrated across the link.
+/// Time-domain passivity control of the user–user coupling (issue 10, part 4; README of this
+/// folder): a passivity observer (PO) and passivity controller (PC) after Ryu & Hannaford
+/// (2002), in the network form of Ryu, Artigas & Preusche (2010): each node transmits its
+/// CUMULATIVE input and output energies with its state, so a time-varying delay or a lost
+/// packet only delays the energy budget — it never has to be integrated across the link.
 ///
 /// The two-port. The coupling between user 1 and user 2 (the scene computed at both nodes
 /// from delayed peer state, plus the network) is a two-port. At port i the power flowing INTO
@@ -13,27 +13,37 @@
 /// both are non-decreasing. Its true energy W = E_in_1 − E_out_1 + E_in_2 − E_out_2 (+ the
 /// scene's initial stored energy E_0) is ≥ 0 for a passive coupling.
 ///
-/// Observer, one instance per node (node i, peer j, peer values as last received, age τ):
-///   W_i(t) = E_0 + E_in_i(t) − E_out_i(t) + E_in_j(t − τ) − E_out_j(t − τ).
-/// It keeps the local spring feel: user i can take back the energy he put in even while the
-/// peer holds still (the strict per-direction form E_out_i ≤ E_in_j(t−τ) would absorb it).
+/// Observer, one instance per node (node i, peer j; peer values as last received, age τ =
+/// delay + jitter + the gaps of lost packets). Default, TdpaMode::kSplit with share w:
+///   W_i(t) = E_0,i + w·E_in_i(t) + (1 − w)·E_in_j(t − τ) − E_out_i(t).
+/// Every joule that enters the coupling is split once: node i may give back the share w of
+/// its own input at once, the peer the rest after the delay. With w = ½ a user who stretches
+/// the spring against a peer who holds still gets back half of that energy at once; the PC
+/// absorbs the rest (the return stroke feels damped) unless the peer's input refills it.
 ///
 /// Controller: when the tentative W_i of this tick is negative the node dissipates the
 /// deficit on its own port, impedance f' = f − α v with α = −W_i/(|v|² dt), admittance
 /// v' = v + β f with β = −W_i/(|f|² dt) (f the USER's force, so +βf is a series damper), α
-/// and β bounded by the config. The dissipation is energy taken from the port and counts into
-/// E_in_i (the PC is inside the two-port, as in Ryu & Hannaford). Afterwards W_i = 0.
+/// and β bounded by the config. The dissipation lowers this tick's output (or, beyond it,
+/// counts as input: the PC is inside the two-port, as in Ryu & Hannaford). Afterwards W_i = 0.
 ///
-/// Bound. Node i enforces W_i(t) ≥ 0, and E_in_j only grows, so
-///   W(t) = W_i(t) + [E_in_j(t) − E_in_j(t−τ)] − [E_out_j(t) − E_out_j(t−τ)]
-///        ≥ −[E_out_j(t) − E_out_j(t−τ)]        (and symmetrically with i, j exchanged):
-/// the energy the coupling can ever have created is at most what one node output during the
-/// age τ of the other's latest sample (delay + jitter + the gaps of lost packets), itself at
-/// most max_force·max_velocity·τ on the device. It is a bound at every instant and does not
-/// accumulate: the coupling is passive with a finite offset, so with damped terminations
-/// (a hand, the device) an oscillation cannot be sustained. Stale or lost samples never make
-/// it worse than this: they only lengthen τ. While a clamp (α_max, β_max) limits the PC,
-/// W_i stays negative and the rest of the deficit is carried to the next ticks.
+/// Bound (kSplit). Both nodes enforce W_i ≥ 0, and E_in_j(t − τ) ≤ E_in_j(t), so summing
+///   E_out_1 + E_out_2 ≤ E_0 + E_in_1 + E_in_2,   i.e.   W(t) ≥ −E_0   at every instant,
+/// for any delay, jitter and loss (cumulative values: a lost packet only makes τ longer).
+/// E_0 = E_0,1 + E_0,2: give each node its share of the scene's initial stored energy (half
+/// each), never the whole to both. Any clamped deficit (below) adds to the bound.
+///
+/// The shared pool (TdpaMode::kShared),
+///   W_i(t) = E_0,i + E_in_i(t) − E_out_i(t) + E_in_j(t − τ) − E_out_j(t − τ) ≥ 0,
+/// keeps the full local feel but only gives W(t) ≥ −E_0 − [E_out_j(t) − E_out_j(t − τ)]: both
+/// nodes may spend the same joule before they hear of each other's output. That bound is
+/// finite on a saturated device (≤ f_max·v_max·τ) but grows with the oscillation it should
+/// stop; the unit test shows a light, weakly damped pair whose oscillation grows under it
+/// while kSplit keeps W ≥ −E_0. Kept for comparison, not the default.
+///
+/// What it does not cover: the terminations (hand + device + minimum admittance) must be
+/// passive. A display whose inner position loop lags or saturates is not, and can drive a
+/// limit cycle through its motors while the coupling stays passive (closed_loop_test).
 ///
 /// v ≈ 0 (impedance) or f ≈ 0 (admittance): the port exchanges no energy, so no energy can be
 /// created there either; the PC then applies α_max (β_max), which changes the force by
@@ -50,13 +60,8 @@ namespace hvt::coupling {
 
 /// Whose energy a node may give back (see the file comment).
 enum class TdpaMode : uint8_t {
-  /// W_i = E_0 + w·E_in_i + (1 − w)·E_in_j(t − τ) − E_out_i ≥ 0, w = own_share: every joule
-  /// that enters is split once between the two nodes. Strictly passive: W(t) ≥ −E_0.
-  kSplit = 0,
-  /// W_i = E_0 + E_in_i − E_out_i + E_in_j(t − τ) − E_out_j(t − τ) ≥ 0: both nodes see one
-  /// pool. W(t) ≥ −(one node's output within τ) only; both nodes can spend the same joule
-  /// within τ, and a light, weakly damped pair sustains an oscillation (tdpa_test).
-  kShared = 1,
+  kSplit = 0,   ///< every joule split once between the nodes: W(t) ≥ −E_0 (default)
+  kShared = 1,  ///< one pool seen by both: W(t) ≥ −E_0 − one window of the peer's output
 };
 
 struct TdpaConfig {
@@ -83,9 +88,9 @@ class CouplingTdpa {
   /// Throws core::InputError (see ValidateTdpaConfig).
   explicit CouplingTdpa(const TdpaConfig& config = {});
 
-  /// Zero energies, no peer values yet. `initial_energy_J` ≥ 0 is E_0, the energy the scene
-  /// holds at the start and may give back (e.g. the load's potential energy); 0 for a spring
-  /// that starts relaxed. Real-time safe.
+  /// Zero energies, no peer values yet. `initial_energy_J` ≥ 0 is this node's share E_0,i of
+  /// the energy the scene holds at the start and may give back (half of the load's potential
+  /// energy, say); 0 for a spring that starts relaxed. Real-time safe.
   void Reset(double initial_energy_J = 0.0) noexcept;
 
   /// The peer's cumulative energies from its latest received sample, any age. Non-finite or
