@@ -1,7 +1,7 @@
 hvt_add_library(haptics SOURCES src/haptic_loop.cpp src/loop_stats.cpp src/peer_validation.cpp
   src/recorder.cpp src/cue_stream.cpp src/peer_tracker.cpp src/event_reporter.cpp)
 target_link_libraries(hvt_haptics PUBLIC hvt::core hvt::rt hvt::device hvt::transport hvt::scenes
-  nlohmann_json::nlohmann_json)
+  hvt::coupling nlohmann_json::nlohmann_json)
 hvt_add_test(haptics_test SOURCES test/peer_validation_test.cpp test/haptic_loop_test.cpp
   test/cue_stream_test.cpp test/recorder_test.cpp test/peer_tracker_test.cpp
   test/fault_test.cpp

@@ -98,6 +98,22 @@ int main(int argc, char** argv) {
                  "acoustic cues: auto (audio device if present, else beside --record as "
                  "FILE.cues.wav), device, off, or a .wav path for the cue stream")
       ->capture_default_str();
+  double link_delay_ms = 0.0, link_jitter_ms = 0.0, link_loss = 0.0;
+  std::string tdpa = "on";
+  app.add_option("--link-delay-ms", link_delay_ms,
+                 "extra one-way delay on received peer state [ms] (tests, experiments)")
+      ->check(cli::FiniteRange(0.0, 1000.0, "ms"))
+      ->capture_default_str();
+  app.add_option("--link-jitter-ms", link_jitter_ms,
+                 "extra delay uniform in [0, jitter] on received peer state [ms]")
+      ->check(cli::FiniteRange(0.0, 1000.0, "ms"))
+      ->capture_default_str();
+  app.add_option("--link-loss", link_loss, "probability of dropping a received peer sample [0, 1]")
+      ->check(cli::FiniteRange(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--tdpa", tdpa, "time-domain passivity control of the user-user coupling")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app.add_flag("--quiet", quiet, "print nothing but errors");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
@@ -144,6 +160,13 @@ int main(int argc, char** argv) {
     lc.publish_inline = publish_inline;
     lc.scene_device = sd;
     lc.expects_contact = scene_name == "drilling" || scene_name == "saw";
+    lc.link.delay_ms = link_delay_ms;
+    lc.link.jitter_ms = link_jitter_ms;
+    lc.link.loss = link_loss;
+    lc.link.seed = seed;
+    lc.link.sample_rate_hz = rate;
+    transport::ValidateLinkShaperConfig(lc.link);  // before any DDS set-up: one line, exit 2
+    lc.tdpa.enable = tdpa == "on";
 
     auto participant = transport::CreateParticipant(tc);
     auto loop = std::make_unique<haptics::HapticLoop>(lc, *participant, dev, *scene);

@@ -99,6 +99,12 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   in_.peer_gain = 0.0;
   in_.contact_gain = 0.0;
   in_.contact_fresh = false;
+  {
+    transport::LinkShaperConfig link = config.link;
+    link.sample_rate_hz = config.rate_hz;
+    link_ = std::make_unique<transport::LinkShaper<core::HapticStateMsg>>(link);  // validates
+  }
+  tdpa_ = coupling::CouplingTdpa(config.tdpa);  // validates
   out_.user_id = user_id_;
   out_.user_name = core::MakeName(config.user);
   out_.role = config.role;
@@ -353,6 +359,8 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   out_.end_position_warning = scene_out_.end_position_warning;
   out_.scene_events = scene_out_.events;  // the previous tick's (the scene runs after publishing)
   Put(out_.deflection, scene_out_.deflection_W);
+  out_.coupling_energy_in = tdpa_.energy_in_J();
+  out_.coupling_energy_out = tdpa_.energy_out_J();
   out_.send_time_ns = core::MonotonicNs();
   if (state_async_) {
     state_async_->Post(out_);
@@ -365,19 +373,23 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   if (peer_reader_) {
     int64_t arrival = 0;
     uint64_t version = 0;
-    if (peer_reader_->TryTake(peer_msg_, arrival, version)) {
-      if (version != last_peer_version_) {
-        fresh = true;
-        last_peer_version_ = version;
-        ++s.fresh;
-        s.age_at_use.Record(core::MonotonicNs() - peer_msg_.send_time_ns);
-        ToToolState(peer_msg_, in_.peer);
-        in_.peer_valid = true;
-        in_.peer_incarnation = peer_msg_.incarnation;
-        out_.peer_sequence = peer_msg_.sequence_number;
-      } else {
-        ++s.stale;
-      }
+    // A new sample goes into the link shaper (identity by default); the scene gets what the
+    // shaper releases, so delay, jitter and loss act on everything derived from the peer.
+    if (peer_reader_->TryTake(peer_rx_, arrival, version) && version != last_peer_version_) {
+      last_peer_version_ = version;
+      link_->Offer(peer_rx_, now);
+    }
+    if (link_->Release(now, peer_msg_)) {
+      fresh = true;
+      tdpa_.OnPeerEnergy(peer_msg_.coupling_energy_in, peer_msg_.coupling_energy_out);
+      ++s.fresh;
+      s.age_at_use.Record(core::MonotonicNs() - peer_msg_.send_time_ns);
+      ToToolState(peer_msg_, in_.peer);
+      in_.peer_valid = true;
+      in_.peer_incarnation = peer_msg_.incarnation;
+      out_.peer_sequence = peer_msg_.sequence_number;
+    } else if (last_peer_version_ != 0) {
+      ++s.stale;
     }
     WatchPeer(now, fresh);
   }
@@ -407,6 +419,18 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   // 5. Scene, then VR-independent control (SPEC §3): the inner loop always gets x_d.
   scene_out_.events = scenes::kEventNone;
   scene_.Update(in_, scene_out_);
+  if (peer_reader_) {
+    // Time-domain passivity control of the user–user coupling on this node's port.
+    if (!tdpa_started_ && in_.peer_valid) {
+      tdpa_.Reset(0.5 * scene_out_.stored_energy_J);  // this node's share of E_0
+      tdpa_started_ = true;
+    }
+    if (scene_out_.causality == scenes::Causality::kAdmittance) {
+      scene_out_.v_d_W = tdpa_.FilterVelocity(scene_out_.v_d_W, in_.self.f_meas_W, in_.dt_s);
+    } else {
+      scene_out_.f_d_W = tdpa_.FilterForce(scene_out_.f_d_W, in_.self.v_W, in_.dt_s);
+    }
+  }
   vr_control_.Step(in_.self, scene_out_, in_.dt_s, x_d_, v_d_);
   passivity_.Step(in_, scene_out_);  // eq. 2.27 plus the scene's stored energy
   if (scene_out_.events != scenes::kEventNone) {
@@ -467,6 +491,17 @@ nlohmann::json HapticLoop::StatsJson() const {
   j["name_clashes"] = name_clashes_.load();
   j["contact_losses"] = contact_losses_;
   j["publish"] = state_async_ ? "thread" : "inline";
+  if (peer_reader_) {
+    j["tdpa"] = {{"enable", config_.tdpa.enable},
+                 {"energy_in_J", tdpa_.energy_in_J()},
+                 {"energy_out_J", tdpa_.energy_out_J()},
+                 {"observed_J", tdpa_.observed_J()},
+                 {"dissipated_J", tdpa_.dissipated_J()}};
+    j["link"] = {{"delay_ms", config_.link.delay_ms}, {"jitter_ms", config_.link.jitter_ms},
+                 {"loss", config_.link.loss},         {"offered", link_->offered()},
+                 {"dropped", link_->dropped()},       {"superseded", link_->superseded()},
+                 {"overflowed", link_->overflowed()}};
+  }
   if (state_async_) j["publish_coalesced"] = state_async_->coalesced();
   return j;
 }

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "hvt/core/messages.hpp"
+#include "hvt/coupling/tdpa.hpp"
 #include "hvt/device/device.hpp"
 #include "hvt/haptics/loop_stats.hpp"
 #include "hvt/haptics/peer_tracker.hpp"
@@ -26,6 +27,7 @@
 #include "hvt/scenes/stability.hpp"
 #include "hvt/scenes/vr_independent_control.hpp"
 #include "hvt/transport/async_writer.hpp"
+#include "hvt/transport/link_shaper.hpp"
 #include "hvt/transport/typed.hpp"
 
 namespace hvt::haptics {
@@ -64,6 +66,13 @@ struct HapticLoopConfig {
   bool expects_contact = false;
   /// This process's incarnation id; 0 = draw a random one (the normal case).
   uint64_t incarnation = 0;
+  /// Delay, jitter and loss put on received peer state before the scene sees it (tests and
+  /// experiments; --link-delay-ms, --link-jitter-ms, --link-loss). Default: none.
+  /// sample_rate_hz is set from rate_hz.
+  transport::LinkShaperConfig link;
+  /// Passivity control of the user–user coupling (--tdpa on|off), applied to the scene's
+  /// output whenever a peer is configured: impedance f_d, admittance v_d (coupling/README.md).
+  coupling::TdpaConfig tdpa;
 };
 
 /// What the loop reports to the non-real-time side (printed, published as TrialEvent).
@@ -131,6 +140,8 @@ class HapticLoop {
   bool Tick(int64_t now_ns) noexcept;
 
   const LoopStats& stats() const noexcept { return *stats_; }
+  /// The coupling's passivity controller; read it on the loop's thread or after Join().
+  const coupling::CouplingTdpa& tdpa() const noexcept { return tdpa_; }
   std::string realtime_summary() const { return rt_summary_; }
   /// Samples of the trial record; pop on a non-real-time thread.
   rt::SpscRing<TickRecord>& record() noexcept { return record_; }
@@ -170,6 +181,10 @@ class HapticLoop {
   // Loop-thread state, preallocated.
   core::HapticStateMsg out_{};
   core::HapticStateMsg peer_msg_{};
+  core::HapticStateMsg peer_rx_{};  // as taken from DDS, before the link shaper
+  std::unique_ptr<transport::LinkShaper<core::HapticStateMsg>> link_;
+  coupling::CouplingTdpa tdpa_;
+  bool tdpa_started_ = false;
   core::ContactMsg contact_msg_{};
   scenes::SceneInput in_{};
   scenes::SceneOutput scene_out_{};

@@ -1,0 +1,22 @@
+# Runs coupling_bench --smoke and checks that every fault.spring_* key is in its JSON.
+execute_process(COMMAND ${BENCH} --smoke --json ${OUT} RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "coupling_bench exited with ${rc}")
+endif()
+file(READ ${OUT} text)
+foreach(set spring_tdpa spring_plain spring_default_tdpa spring_default_plain)
+  foreach(delay 0 10 25 50)
+    foreach(loss 0 10)
+      string(JSON value ERROR_VARIABLE err GET "${text}" "fault.${set}.${delay}_${loss}"
+             energy_J_max)
+      if(err)
+        message(FATAL_ERROR "missing fault.${set}.${delay}_${loss}.energy_J_max: ${err}")
+      endif()
+      string(JSON value ERROR_VARIABLE err GET "${text}" "fault.${set}.${delay}_${loss}"
+             amplitude_ratio)
+      if(err)
+        message(FATAL_ERROR "missing fault.${set}.${delay}_${loss}.amplitude_ratio: ${err}")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
