@@ -4,5 +4,5 @@ target_link_libraries(hvt_haptics PUBLIC hvt::core hvt::rt hvt::device hvt::tran
   hvt::coupling nlohmann_json::nlohmann_json)
 hvt_add_test(haptics_test SOURCES test/peer_validation_test.cpp test/haptic_loop_test.cpp
   test/cue_stream_test.cpp test/recorder_test.cpp test/peer_tracker_test.cpp
-  test/fault_test.cpp
+  test/fault_test.cpp test/coupling_loop_test.cpp
   LIBS hvt::haptics hvt::alloc_counter LABELS unit)
