@@ -12,3 +12,11 @@ foreach(pair "cyclonedds;fastdds" "fastdds;fastdds" "cyclonedds;cyclonedds")
     ENVIRONMENT "HVT_HAPTIC_NODE=$<TARGET_FILE:haptic_node>"
     LABELS integration TIMEOUT 60 SKIP_RETURN_CODE 77 RESOURCE_LOCK dds_loopback)
 endforeach()
+# The same LAN path with 10 % of the UDP packets dropped by nft in each namespace (issue 10,
+# part 4): the peer exchange of the spring scene survives and the loop counts the loss.
+add_test(NAME integration.two_host.loss10
+  COMMAND ${PROJECT_SOURCE_DIR}/launch-scripts/two-host --duration 3 --trainer-dds cyclonedds
+    --student-dds fastdds --loss 10 --scene spring)
+set_tests_properties(integration.two_host.loss10 PROPERTIES
+  ENVIRONMENT "HVT_HAPTIC_NODE=$<TARGET_FILE:haptic_node>"
+  LABELS integration TIMEOUT 60 SKIP_RETURN_CODE 77 RESOURCE_LOCK dds_loopback)
