@@ -26,15 +26,17 @@ class FirstPeer final : public scenes::Scene {
 
 struct Coupled {
   Coupled(int domain, const transport::LinkShaperConfig& link_b, scenes::Scene& scene_a,
-          scenes::Scene& scene_b, bool tdpa = true) {
+          scenes::Scene& scene_b, bool tdpa = true,
+          const char* op_a = "track:to=-0.1,speed=0.2,stiffness=800,damping=10,axis=x",
+          const char* op_b = "track:to=0,stiffness=800,damping=10,axis=x") {
     transport::TransportConfig c;
     c.vendor = transport::Vendor::kInProcess;
     c.domain_id = domain;
     part = transport::CreateParticipant(c);
     device::SimulatedDisplayConfig dc;
-    dc.human = device::ParseOperator("track:to=-0.1,speed=0.2,stiffness=800,damping=10,axis=x");
+    dc.human = device::ParseOperator(op_a);
     dev_a = std::make_unique<device::SimulatedDisplay>(dc);
-    dc.human = device::ParseOperator("track:to=0,stiffness=800,damping=10,axis=x");
+    dc.human = device::ParseOperator(op_b);
     dev_b = std::make_unique<device::SimulatedDisplay>(dc);
     HapticLoopConfig a;
     a.user = "student";
@@ -120,6 +122,29 @@ TEST(CouplingLoop, CoupledLoopNeverAllocatesAfterWarmup) {
   c.Run(1000);
   rt::AllocCounter::DisarmThisThread();
   EXPECT_EQ(rt::AllocCounter::ArmedAllocations() - before, 0u);
+}
+
+// Admittance port: both users let a 2 kg load down (5 N up each against 9.8 N of weight
+// each). Lowering releases the load's potential energy, which the nodes hold as E_0 (half
+// each), so the PC does not brake an ordinary lowering.
+TEST(CouplingLoop, LoadIsLoweredFreelyWithinItsInitialEnergy) {
+  double z_end[2] = {0.0, 0.0};
+  double dissipated = 0.0;
+  for (const bool tdpa : {false, true}) {
+    scenes::LoadTransportConfig l1, l2;
+    l2.user = 2;
+    scenes::LoadTransportScene a(l1, scenes::DeviceLimits{}), b(l2, scenes::DeviceLimits{});
+    const char* op = "force:force=5,ramp=0.1,axis=z";
+    Coupled c(46 + (tdpa ? 1 : 0), transport::LinkShaperConfig{}, a, b, tdpa, op, op);
+    c.Run(2000);
+    core::ToolState st;
+    c.dev_a->Read(st);
+    z_end[tdpa ? 1 : 0] = st.p_W.z();
+    if (tdpa) dissipated = c.loop_a->tdpa().dissipated_J() + c.loop_b->tdpa().dissipated_J();
+  }
+  EXPECT_LT(z_end[0], -0.05);              // it went down (≈ 4.8 cm/s)
+  EXPECT_NEAR(z_end[1], z_end[0], 0.002);  // and TDPA did not brake it
+  EXPECT_LT(dissipated, 0.01);
 }
 
 TEST(CouplingLoop, RejectsAnInvalidLinkNamingTheFlag) {
