@@ -425,10 +425,15 @@ bool HapticLoop::Tick(int64_t now) noexcept {
       tdpa_.Reset(0.5 * scene_out_.stored_energy_J);  // this node's share of E_0
       tdpa_started_ = true;
     }
-    if (scene_out_.causality == scenes::Causality::kAdmittance) {
+    if (in_.peer_gain <= 0.0) {
+      // Peer lost and the coupling faded out: no coupling force, no energy to passivate, and
+      // no PC damping either (a carried deficit waits until the peer is back).
+    } else if (scene_out_.causality == scenes::Causality::kAdmittance) {
       scene_out_.v_d_W = tdpa_.FilterVelocity(scene_out_.v_d_W, in_.self.f_meas_W, in_.dt_s);
     } else {
-      scene_out_.f_d_W = tdpa_.FilterForce(scene_out_.f_d_W, in_.self.v_W, in_.dt_s);
+      const Eigen::Vector3d f = tdpa_.FilterForce(scene_out_.f_d_W, in_.self.v_W, in_.dt_s);
+      scene_out_.f_peer_W += f - scene_out_.f_d_W;  // the PC's damping is part of the coupling
+      scene_out_.f_d_W = f;
     }
   }
   vr_control_.Step(in_.self, scene_out_, in_.dt_s, x_d_, v_d_);
