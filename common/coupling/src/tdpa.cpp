@@ -16,14 +16,15 @@ namespace hvt::coupling {
 void ValidateTdpaConfig(const TdpaConfig& c) {
   if (!std::isfinite(c.max_damping_Nspm) || c.max_damping_Nspm < 0.0) {
     throw core::InputError("tdpa: max_damping_Nspm must be a finite value >= 0 Ns/m, got " +
-                           std::to_string(c.max_damping_Nspm));
+                           core::FormatNumber(c.max_damping_Nspm));
   }
   if (!std::isfinite(c.own_share) || c.own_share < 0.0 || c.own_share > 1.0) {
-    throw core::InputError("tdpa: own_share must be in [0, 1], got " + std::to_string(c.own_share));
+    throw core::InputError("tdpa: own_share must be in [0, 1], got " +
+                           core::FormatNumber(c.own_share));
   }
   if (!std::isfinite(c.max_admittance_mpsN) || c.max_admittance_mpsN < 0.0) {
     throw core::InputError("tdpa: max_admittance_mpsN must be a finite value >= 0 m/(s N), got " +
-                           std::to_string(c.max_admittance_mpsN));
+                           core::FormatNumber(c.max_admittance_mpsN));
   }
 }
 

@@ -41,7 +41,8 @@ struct LinkShaperConfig {
 /// capacity, and a delay + jitter that does not fit into the capacity.
 inline void ValidateLinkShaperConfig(const LinkShaperConfig& c) {
   auto bad = [](const char* flag, double v, const std::string& accepted) {
-    return core::InputError(std::string(flag) + " " + std::to_string(v) + ": must be " + accepted);
+    return core::InputError(std::string(flag) + " " + core::FormatNumber(v) + ": must be " +
+                            accepted);
   };
   if (!std::isfinite(c.delay_ms) || c.delay_ms < 0.0) {
     throw bad("--link-delay-ms", c.delay_ms, "a finite delay >= 0 ms");
@@ -58,11 +59,12 @@ inline void ValidateLinkShaperConfig(const LinkShaperConfig& c) {
   const double in_flight = (c.delay_ms + c.jitter_ms) * 1e-3 * c.sample_rate_hz + 2.0;
   if (in_flight > static_cast<double>(c.capacity)) {
     const double max_ms = (static_cast<double>(c.capacity) - 2.0) / c.sample_rate_hz * 1e3;
-    throw core::InputError("--link-delay-ms " + std::to_string(c.delay_ms) + " with " +
-                           "--link-jitter-ms " + std::to_string(c.jitter_ms) +
-                           ": delay + jitter must be at most " + std::to_string(max_ms) +
-                           " ms (link shaper capacity " + std::to_string(c.capacity) +
-                           " samples at " + std::to_string(c.sample_rate_hz) + " Hz)");
+    throw core::InputError("--link-delay-ms " + core::FormatNumber(c.delay_ms) + " with " +
+                           "--link-jitter-ms " + core::FormatNumber(c.jitter_ms) +
+                           ": delay + jitter must be at most " + core::FormatNumber(max_ms) +
+                           " ms (link shaper capacity " +
+                           core::FormatNumber(static_cast<double>(c.capacity)) + " samples at " +
+                           core::FormatNumber(c.sample_rate_hz) + " Hz)");
   }
 }
 
