@@ -19,3 +19,6 @@ if(HVT_WITH_CYCLONEDDS)
     target_compile_definitions(hvt_transport PRIVATE HVT_CYCLONE_RT_PATH=1)
   endif()
 endif()
+
+hvt_add_test(transport_test SOURCES test/link_shaper_test.cpp
+  LIBS hvt::transport hvt::rt hvt::alloc_counter LABELS unit)
