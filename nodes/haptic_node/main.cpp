@@ -186,7 +186,9 @@ int main(int argc, char** argv) {
     lc.link.seed = seed;
     lc.link.sample_rate_hz = rate;
     transport::ValidateLinkShaperConfig(lc.link);  // before any DDS set-up: one line, exit 2
-    lc.tdpa.enable = tdpa == "on";
+    // TDPA guards the user-user coupling only: a single-user scene (drilling with a trainer
+    // watching) renders its own law untouched.
+    lc.tdpa.enable = tdpa == "on" && scenes::IsTwoUserScene(scene_name);
 
     auto participant = transport::CreateParticipant(tc);
     auto loop = std::make_unique<haptics::HapticLoop>(lc, *participant, dev, *scene);

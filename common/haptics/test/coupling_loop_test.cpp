@@ -42,7 +42,7 @@ struct Coupled {
     a.user = "student";
     a.peer = "trainer";
     a.warmup_ticks = 50;
-    a.publish_inline = true;
+    a.publish = HapticLoopConfig::Publish::kInline;
     a.tdpa.enable = tdpa;
     HapticLoopConfig b = a;
     b.user = "trainer";
