@@ -425,7 +425,7 @@ void AddSecurityProperties(dds_qos_t* q, const SecurityFiles& f) {
 
 class CycloneParticipant final : public Participant {
  public:
-  explicit CycloneParticipant(const TransportConfig& c) {
+  explicit CycloneParticipant(const TransportConfig& c) : secure_(!c.security_dir.empty()) {
     Domain& dom = TheDomain();
     std::lock_guard<std::mutex> lock(dom.mu);
     if (!dom.created) {
@@ -475,7 +475,9 @@ class CycloneParticipant final : public Participant {
     const QosSettings s = EffectiveSettings(t.qos);
     const dds_entity_t topic = GetTopic(t);
     std::string note = "cyclonedds: dds_write allocates a serdata per sample";
-    if (t.type == MessageType::kHapticState && o.realtime_key_sample != nullptr) {
+    if (t.type == MessageType::kHapticState && o.realtime_key_sample != nullptr && secure_) {
+      note = "cyclonedds: DDS Security encrypts in every write (allocates): no real-time path";
+    } else if (t.type == MessageType::kHapticState && o.realtime_key_sample != nullptr) {
 #if HVT_CYCLONE_RT
       const char* env = std::getenv("HVT_CYCLONE_RT");
       if (env == nullptr || std::strcmp(env, "off") != 0) {
@@ -576,6 +578,7 @@ class CycloneParticipant final : public Participant {
   }
 
   dds_entity_t participant_ = 0;
+  bool secure_ = false;  ///< DDS Security on: the crypto plug-in allocates in every write
 };
 
 }  // namespace

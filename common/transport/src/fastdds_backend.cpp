@@ -181,8 +181,9 @@ template <class Plain, class Gen>
 class FastWriter final : public RawWriter, public dds::DataWriterListener {
  public:
   FastWriter(dds::Publisher* pub, dds::Topic* topic, const QosSettings& s,
-             const eprosima::fastrtps::rtps::GuidPrefix_t& own, bool own_partition)
-      : pub_(pub), own_(own), own_partition_(own_partition) {
+             const eprosima::fastrtps::rtps::GuidPrefix_t& own, bool own_partition,
+             bool secure = false)
+      : pub_(pub), own_(own), own_partition_(own_partition), secure_(secure) {
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     ApplyCommon(q, s);
     q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
@@ -206,9 +207,10 @@ class FastWriter final : public RawWriter, public dds::DataWriterListener {
     }
   }
   bool RealtimeSafe() const noexcept override {
-    return own_partition_ && local_matches_.load() == 0;
+    return !secure_ && own_partition_ && local_matches_.load() == 0;
   }
   std::string RealtimeNote() const override {
+    if (secure_) return "fastdds: DDS Security encrypts in every write (allocates)";
     if (!own_partition_) return "fastdds: writer not in a partition of its own";
     if (local_matches_.load() == 0) return "fastdds: own partition, no reader of this process";
     return "fastdds: " + std::to_string(local_matches_.load()) +
@@ -224,6 +226,7 @@ class FastWriter final : public RawWriter, public dds::DataWriterListener {
   dds::Publisher* pub_;
   eprosima::fastrtps::rtps::GuidPrefix_t own_;
   bool own_partition_;
+  bool secure_;
   std::atomic<int> local_matches_{0};
   dds::DataWriter* writer_ = nullptr;
   Gen wire_;
@@ -296,7 +299,7 @@ void AddSecurityProperties(dds::DomainParticipantQos& pq, const SecurityFiles& f
 
 class FastParticipant final : public Participant {
  public:
-  explicit FastParticipant(const TransportConfig& c) {
+  explicit FastParticipant(const TransportConfig& c) : secure_(!c.security_dir.empty()) {
     namespace rtps = eprosima::fastdds::rtps;
     dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
     pq.name(c.participant_name);
@@ -358,7 +361,7 @@ class FastParticipant final : public Participant {
     switch (t.type) {
       case MessageType::kHapticState:
         return std::make_unique<FastWriter<core::HapticStateMsg, hvt::msg::HapticState>>(
-            pub, topic, s, own, own_partition);
+            pub, topic, s, own, own_partition, secure_);
       case MessageType::kContact:
         return std::make_unique<FastWriter<core::ContactMsg, hvt::msg::Contact>>(pub, topic, s, own,
                                                                                  own_partition);
@@ -476,6 +479,7 @@ class FastParticipant final : public Participant {
 
   std::mutex mu_;
   dds::DomainParticipant* participant_ = nullptr;
+  bool secure_ = false;  ///< DDS Security on: the crypto plug-in allocates in every write
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, dds::Topic*> topics_;
