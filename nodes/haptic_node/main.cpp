@@ -82,8 +82,11 @@ int main(int argc, char** argv) {
                  "JSON file with the scene's parameters (unknown keys are refused; default: the "
                  "thesis values, see common/scenes/config/)");
   app.add_option("--seed", seed, "seed of the simulated sensor noise")->capture_default_str();
-  app.add_flag("--rt", realtime, "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
-  app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")->check(CLI::Range(1, 99))->capture_default_str();
+  app.add_flag("--rt", realtime,
+               "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
+  app.add_option("--priority", priority, "SCHED_FIFO priority with --rt")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
   app.add_option("--cpu", cpu, "CPU to pin the loop to with --rt (-1 = any)")
       ->check(cli::CpuIndex())
       ->capture_default_str();

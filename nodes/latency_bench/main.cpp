@@ -41,14 +41,15 @@ struct Options {
   std::string op_trainer = "sine:amplitude=3,frequency=0.5";
   std::string op_student = "sine:amplitude=2,frequency=0.7";
   bool quiet = false;
-  bool vr_server = false;       // also run vr_server; both users drill (contact latency)
+  bool vr_server = false;  // also run vr_server; both users drill (contact latency)
   std::string vr_server_path;
   std::string secure_dir;  // --secure: also run the same-vendor pairs with DDS Security
 };
 
 rt::Histogram FromJson(const json& j) {
   rt::Histogram h;
-  for (const auto& b : j.at("histogram")) h.RecordMany(b[0].get<int64_t>() * 1000 + 500, b[1].get<uint64_t>());
+  for (const auto& b : j.at("histogram"))
+    h.RecordMany(b[0].get<int64_t>() * 1000 + 500, b[1].get<uint64_t>());
   h.NoteMax(j.at("max_ns").get<int64_t>());
   return h;
 }
@@ -76,13 +77,13 @@ void Progress(const Options& o, const std::string& s) {
 
 // How the two nodes of a pair run: real-time set-up, pinning, environment.
 struct Variant {
-  std::string name;              // "" = the default run
-  bool realtime = true;          // --rt
-  bool dds_fifo = true;          // --rt-dds fifo (else cfs)
+  std::string name;                      // "" = the default run
+  bool realtime = true;                  // --rt
+  bool dds_fifo = true;                  // --rt-dds fifo (else cfs)
   int cpu_trainer = 1, cpu_student = 0;  // -1 = unpinned
-  std::vector<std::string> env;  // e.g. HVT_STATE_DEADLINE_MS=5
-  std::string publish;           // haptic_node --publish ("" = its default, auto)
-  std::string secure_dir;        // --secure DIR on every process of the pair ("" = plain)
+  std::vector<std::string> env;          // e.g. HVT_STATE_DEADLINE_MS=5
+  std::string publish;                   // haptic_node --publish ("" = its default, auto)
+  std::string secure_dir;                // --secure DIR on every process of the pair ("" = plain)
 };
 
 // The --rt-modes comparison: scheduling and pinning choices, one run of each pair each.
@@ -111,8 +112,8 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
         // allocates in its first write after each new match
         "--warmup-ticks", std::to_string(warmup_ticks), "--quiet"};
     if (var.realtime) {
-      v.insert(v.end(), {"--rt", "--cpu", std::to_string(cpu), "--rt-dds",
-                         var.dds_fifo ? "fifo" : "cfs"});
+      v.insert(v.end(),
+               {"--rt", "--cpu", std::to_string(cpu), "--rt-dds", var.dds_fifo ? "fifo" : "cfs"});
     }
     if (o.publish_inline) v.push_back("--publish-inline");
     if (!var.publish.empty()) v.insert(v.end(), {"--publish", var.publish});
@@ -122,10 +123,16 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   };
   proc::Child server;
   if (o.vr_server) {
-    std::vector<std::string> sv = {o.vr_server_path, "--dds", a, "--domain",
-                                   std::to_string(domain), "--duration",
-                                   std::to_string(o.duration_s + 4), "--stats-json",
-                                   tag + "_vr_server.json", "--quiet"};
+    std::vector<std::string> sv = {o.vr_server_path,
+                                   "--dds",
+                                   a,
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--duration",
+                                   std::to_string(o.duration_s + 4),
+                                   "--stats-json",
+                                   tag + "_vr_server.json",
+                                   "--quiet"};
     if (!var.secure_dir.empty()) sv.insert(sv.end(), {"--secure", var.secure_dir});
     server = proc::Spawn(sv, tag + "_vr_server.log");
     usleep(1'000'000);  // BVH build and discovery before the nodes start
@@ -134,12 +141,12 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
                   " (trainer) <-> " + b + " (student)" +
                   (var.name.empty() ? "" : " [" + var.name + "]") + ", " + Seconds(o.duration_s) +
                   " ...");
-  proc::Child t = proc::Spawn(
-      node_args("trainer", "trainer", "student", a, o.op_trainer, var.cpu_trainer),
-      tag + "_trainer.log", var.env);
-  proc::Child s = proc::Spawn(
-      node_args("student", "student", "trainer", b, o.op_student, var.cpu_student),
-      tag + "_student.log", var.env);
+  proc::Child t =
+      proc::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, var.cpu_trainer),
+                  tag + "_trainer.log", var.env);
+  proc::Child s =
+      proc::Spawn(node_args("student", "student", "trainer", b, o.op_student, var.cpu_student),
+                  tag + "_student.log", var.env);
   const double timeout = o.duration_s + 30;
   const int rt_ = proc::WaitFor(t, timeout);
   const int rs = proc::WaitFor(s, timeout);
@@ -209,18 +216,13 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
 
 // The figures a comparison row needs.
 json Summary(const json& p) {
-  return {{"oneway_p50", p["oneway_us"]["p50"]},
-          {"oneway_p99", p["oneway_us"]["p99"]},
-          {"oneway_p999", p["oneway_us"]["p999"]},
-          {"oneway_max", p["oneway_us"]["max"]},
-          {"tick_work_p50", p["tick_work_us"]["p50"]},
-          {"tick_work_p99", p["tick_work_us"]["p99"]},
-          {"jitter_p99", p["period_jitter_us"]["p99"]},
-          {"jitter_max", p["period_jitter_us"]["max"]},
-          {"missed_deadlines", p["missed_deadlines"]},
-          {"lost", p["lost"]},
-          {"loop_allocations", p["loop_allocations"]},
-          {"publish", p["publish"]}};
+  return {
+      {"oneway_p50", p["oneway_us"]["p50"]},        {"oneway_p99", p["oneway_us"]["p99"]},
+      {"oneway_p999", p["oneway_us"]["p999"]},      {"oneway_max", p["oneway_us"]["max"]},
+      {"tick_work_p50", p["tick_work_us"]["p50"]},  {"tick_work_p99", p["tick_work_us"]["p99"]},
+      {"jitter_p99", p["period_jitter_us"]["p99"]}, {"jitter_max", p["period_jitter_us"]["max"]},
+      {"missed_deadlines", p["missed_deadlines"]},  {"lost", p["lost"]},
+      {"loop_allocations", p["loop_allocations"]},  {"publish", p["publish"]}};
 }
 
 // ddsperf prints, once a second, "50% X 90% Y 99% Z max W" of HALF the round trip.
@@ -230,19 +232,23 @@ json RunDdsperf(const Options& o, int domain) {
   const std::string uri = "CYCLONEDDS_URI=" + transport::CycloneDdsConfigXml(tc);
   const std::string d = std::to_string(static_cast<int>(std::ceil(o.duration_s)) + 1);
   const std::string rate = std::to_string(static_cast<int>(o.rate_hz)) + "Hz";
-  const std::string log_pong = o.workdir + "/ddsperf_pong.log", log_ping = o.workdir + "/ddsperf_ping.log";
-  proc::Child pong = proc::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "pong"}, log_pong, {uri});
+  const std::string log_pong = o.workdir + "/ddsperf_pong.log",
+                    log_ping = o.workdir + "/ddsperf_ping.log";
+  proc::Child pong = proc::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "pong"},
+                                 log_pong, {uri});
   usleep(300000);
-  proc::Child ping = proc::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "ping", rate,
-                                    "size", std::to_string(std::max(0, o.payload - 32))},
-                                   log_ping, {uri});
+  proc::Child ping = proc::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "ping",
+                                  rate, "size", std::to_string(std::max(0, o.payload - 32))},
+                                 log_ping, {uri});
   proc::WaitFor(ping, o.duration_s + 20);
   proc::WaitFor(pong, 5);
   const std::string out = proc::ReadFile(log_ping);
-  const std::regex re(R"(50% ([0-9.]+)us 90% ([0-9.]+)us 99% ([0-9.]+)us max ([0-9.]+)us cnt ([0-9]+))");
+  const std::regex re(
+      R"(50% ([0-9.]+)us 90% ([0-9.]+)us 99% ([0-9.]+)us max ([0-9.]+)us cnt ([0-9]+))");
   std::vector<double> p50, p99, mx;
   uint64_t cnt = 0;
-  for (auto it = std::sregex_iterator(out.begin(), out.end(), re); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), re); it != std::sregex_iterator();
+       ++it) {
     p50.push_back(std::stod((*it)[1]));
     p99.push_back(std::stod((*it)[3]));
     mx.push_back(std::stod((*it)[4]));
@@ -260,7 +266,8 @@ json RunDdsperf(const Options& o, int domain) {
   j["max"] = 2 * *std::max_element(mx.begin(), mx.end());
   j["seconds"] = p50.size();
   j["roundtrips"] = cnt;
-  j["method"] = "ddsperf -u ping " + rate + " size N / pong; RTT = 2 x printed; median of per-second figures";
+  j["method"] =
+      "ddsperf -u ping " + rate + " size N / pong; RTT = 2 x printed; median of per-second figures";
   return j;
 }
 
@@ -268,9 +275,10 @@ json RunCyclictest(const Options& o) {
   Progress(o, "baseline: cyclictest, " + Seconds(o.duration_s) + " ...");
   const std::string log = o.workdir + "/cyclictest.log";
   const int interval_us = static_cast<int>(std::lround(1e6 / o.rate_hz));
-  proc::Child c = proc::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us),
-                                 "-D", std::to_string(static_cast<int>(std::ceil(o.duration_s))), "-q",
-                                 "-h", "5000"}, log);
+  proc::Child c =
+      proc::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us), "-D",
+                   std::to_string(static_cast<int>(std::ceil(o.duration_s))), "-q", "-h", "5000"},
+                  log);
   const int rc = proc::WaitFor(c, o.duration_s + 20);
   const std::string out = proc::ReadFile(log);
   rt::Histogram h;
@@ -282,7 +290,8 @@ json RunCyclictest(const Options& o) {
     if (line.empty()) continue;
     if (line[0] != '#') {
       long long us = 0, n = 0;
-      if (std::sscanf(line.c_str(), "%lld %lld", &us, &n) == 2 && n > 0) h.RecordMany(us * 1000 + 500, n);
+      if (std::sscanf(line.c_str(), "%lld %lld", &us, &n) == 2 && n > 0)
+        h.RecordMany(us * 1000 + 500, n);
     } else if (line.rfind("# Histogram Overflows:", 0) == 0) {
       overflows = std::stoull(line.substr(22));
     } else if (line.rfind("# Max Latencies:", 0) == 0) {
@@ -290,7 +299,8 @@ json RunCyclictest(const Options& o) {
     }
   }
   if (h.count() == 0) {
-    throw std::runtime_error("cyclictest produced no histogram (exit " + std::to_string(rc) + "); see " + log);
+    throw std::runtime_error("cyclictest produced no histogram (exit " + std::to_string(rc) +
+                             "); see " + log);
   }
   h.RecordMany(5000LL * 1000 + 500, overflows);
   h.NoteMax(max_us * 1000);
@@ -323,28 +333,37 @@ json Machine() {
 }
 
 void PrintTable(const json& r) {
-  std::printf("\n%-24s %8s %8s %8s %8s %8s | %8s %8s | %8s %8s %8s | %6s %5s %6s %6s\n", "pair (trainer_student)",
-              "1way p50", "p90", "p99", "p99.9", "max", "age p50", "p99", "jit p50", "p99", "max",
-              "missed", "lost", "stale", "allocs");
+  std::printf("\n%-24s %8s %8s %8s %8s %8s | %8s %8s | %8s %8s %8s | %6s %5s %6s %6s\n",
+              "pair (trainer_student)", "1way p50", "p90", "p99", "p99.9", "max", "age p50", "p99",
+              "jit p50", "p99", "max", "missed", "lost", "stale", "allocs");
   for (const auto& [name, p] : r["pairs"].items()) {
     const auto& o = p["oneway_us"];
-    std::printf("%-24s %8.1f %8.1f %8.1f %8.1f %8.1f | %8.1f %8.1f | %8.1f %8.1f %8.1f | %6llu %5llu %6llu %6s\n",
-                name.c_str(), o["p50"].get<double>(), o["p90"].get<double>(), o["p99"].get<double>(),
-                o["p999"].get<double>(), o["max"].get<double>(), p["age_at_use_us"]["p50"].get<double>(),
-                p["age_at_use_us"]["p99"].get<double>(), p["period_jitter_us"]["p50"].get<double>(),
-                p["period_jitter_us"]["p99"].get<double>(), p["period_jitter_us"]["max"].get<double>(),
-                static_cast<unsigned long long>(p["missed_deadlines"].get<uint64_t>()),
-                static_cast<unsigned long long>(p["lost"].get<uint64_t>()),
-                static_cast<unsigned long long>(p["stale"].get<uint64_t>()),
-                p["loop_allocations"].is_null() ? "n/a" : std::to_string(p["loop_allocations"].get<uint64_t>()).c_str());
+    std::printf(
+        "%-24s %8.1f %8.1f %8.1f %8.1f %8.1f | %8.1f %8.1f | %8.1f %8.1f %8.1f | %6llu %5llu %6llu "
+        "%6s\n",
+        name.c_str(), o["p50"].get<double>(), o["p90"].get<double>(), o["p99"].get<double>(),
+        o["p999"].get<double>(), o["max"].get<double>(), p["age_at_use_us"]["p50"].get<double>(),
+        p["age_at_use_us"]["p99"].get<double>(), p["period_jitter_us"]["p50"].get<double>(),
+        p["period_jitter_us"]["p99"].get<double>(), p["period_jitter_us"]["max"].get<double>(),
+        static_cast<unsigned long long>(p["missed_deadlines"].get<uint64_t>()),
+        static_cast<unsigned long long>(p["lost"].get<uint64_t>()),
+        static_cast<unsigned long long>(p["stale"].get<uint64_t>()),
+        p["loop_allocations"].is_null()
+            ? "n/a"
+            : std::to_string(p["loop_allocations"].get<uint64_t>()).c_str());
   }
-  std::printf("(all figures µs; one-way = send → hand-over in the peer process, both directions merged)\n");
+  std::printf(
+      "(all figures µs; one-way = send → hand-over in the peer process, both directions merged)\n");
   if (r.contains("contact_latency_us")) {
     for (const auto& [name, p] : r["pairs"].items()) {
-      std::printf("contact round trip (pose sent → Contact back from vr_server), %s: p50 %.1f p99 %.1f max %.1f µs; vr_server query p50 %.1f p99 %.1f µs\n",
-                  name.c_str(), p["contact_latency_us"]["p50"].get<double>(),
-                  p["contact_latency_us"]["p99"].get<double>(), p["contact_latency_us"]["max"].get<double>(),
-                  p["vr_server"]["query_us"]["p50"].get<double>(), p["vr_server"]["query_us"]["p99"].get<double>());
+      std::printf(
+          "contact round trip (pose sent → Contact back from vr_server), %s: p50 %.1f p99 %.1f max "
+          "%.1f µs; vr_server query p50 %.1f p99 %.1f µs\n",
+          name.c_str(), p["contact_latency_us"]["p50"].get<double>(),
+          p["contact_latency_us"]["p99"].get<double>(),
+          p["contact_latency_us"]["max"].get<double>(),
+          p["vr_server"]["query_us"]["p50"].get<double>(),
+          p["vr_server"]["query_us"]["p99"].get<double>());
     }
   }
   for (const char* section : {"deadline_liveliness", "publish_thread", "rt_modes"}) {
@@ -380,12 +399,14 @@ void PrintTable(const json& r) {
   }
   if (r.contains("baseline")) {
     const auto& b = r["baseline"];
-    std::printf("baseline: ddsperf RTT p50 %.1f p99 %.1f µs; cyclictest wake-up p50 %.1f p99 %.1f max %.1f µs, %llu of %llu over 1 ms\n",
-                b["ddsperf_rtt_us"]["p50"].get<double>(), b["ddsperf_rtt_us"]["p99"].get<double>(),
-                b["cyclictest_us"]["p50"].get<double>(), b["cyclictest_us"]["p99"].get<double>(),
-                b["cyclictest_us"]["max"].get<double>(),
-                static_cast<unsigned long long>(b["cyclictest_us"]["over_1ms"].get<uint64_t>()),
-                static_cast<unsigned long long>(b["cyclictest_us"]["samples"].get<uint64_t>()));
+    std::printf(
+        "baseline: ddsperf RTT p50 %.1f p99 %.1f µs; cyclictest wake-up p50 %.1f p99 %.1f max %.1f "
+        "µs, %llu of %llu over 1 ms\n",
+        b["ddsperf_rtt_us"]["p50"].get<double>(), b["ddsperf_rtt_us"]["p99"].get<double>(),
+        b["cyclictest_us"]["p50"].get<double>(), b["cyclictest_us"]["p99"].get<double>(),
+        b["cyclictest_us"]["max"].get<double>(),
+        static_cast<unsigned long long>(b["cyclictest_us"]["over_1ms"].get<uint64_t>()),
+        static_cast<unsigned long long>(b["cyclictest_us"]["samples"].get<uint64_t>()));
   }
   if (r.contains("targets")) {
     std::printf("targets:\n");
@@ -413,10 +434,15 @@ int main(int argc, char** argv) {
       "ping/pong and cyclictest in the same invocation and reports the target ratios.",
       "latency_bench"};
   app.add_option("--duration", o.duration_s, "seconds per pair and per baseline")
-      ->check(cli::FiniteRange(1.0, 3600.0, "s"))->capture_default_str();
-  app.add_option("--rate", o.rate_hz, "loop rate [Hz]")->check(cli::FiniteRange(10.0, 10000.0, "Hz"))->capture_default_str();
-  app.add_option("--payload", o.payload, "HapticState size on the wire [bytes], ≥ 324 (the state itself)")
-      ->check(CLI::Range(kStateWireBytes, 4096 + kStateWireBytes))->capture_default_str();
+      ->check(cli::FiniteRange(1.0, 3600.0, "s"))
+      ->capture_default_str();
+  app.add_option("--rate", o.rate_hz, "loop rate [Hz]")
+      ->check(cli::FiniteRange(10.0, 10000.0, "Hz"))
+      ->capture_default_str();
+  app.add_option("--payload", o.payload,
+                 "HapticState size on the wire [bytes], ≥ 324 (the state itself)")
+      ->check(CLI::Range(kStateWireBytes, 4096 + kStateWireBytes))
+      ->capture_default_str();
   app.add_option("--pairs", pairs_csv,
                  "comma-separated trainer_student vendor pairs (default: fastdds_fastdds,"
                  "cyclonedds_cyclonedds,fastdds_cyclonedds)");
@@ -433,8 +459,10 @@ int main(int argc, char** argv) {
                "also run each pair with haptic_node --publish thread (the former hand-off "
                "writer): publish_thread in the JSON");
   app.add_option("--json", json_path, "write every figure to this JSON file");
-  app.add_option("--haptic-node", o.haptic_node, "path of haptic_node (default: next to this program)");
-  app.add_option("--workdir", o.workdir, "folder for the nodes' logs and JSON (default: a new temp folder)");
+  app.add_option("--haptic-node", o.haptic_node,
+                 "path of haptic_node (default: next to this program)");
+  app.add_option("--workdir", o.workdir,
+                 "folder for the nodes' logs and JSON (default: a new temp folder)");
   app.add_flag("--quiet", o.quiet, "no progress lines");
   app.add_flag("--vr-server", o.vr_server,
                "also run vr_server (trainer's vendor); both users drill with 40 N, and the pose → "
@@ -454,10 +482,12 @@ int main(int argc, char** argv) {
     std::string item;
     while (std::getline(ss, item, ',')) {
       const auto us = item.find('_');
-      const std::string a = item.substr(0, us), b = us == std::string::npos ? "" : item.substr(us + 1);
+      const std::string a = item.substr(0, us),
+                        b = us == std::string::npos ? "" : item.substr(us + 1);
       if (std::find(vendors.begin(), vendors.end(), a) == vendors.end() ||
           std::find(vendors.begin(), vendors.end(), b) == vendors.end()) {
-        throw core::InputError("--pairs: '" + item + "' is not VENDOR_VENDOR with vendors fastdds, cyclonedds");
+        throw core::InputError("--pairs: '" + item +
+                               "' is not VENDOR_VENDOR with vendors fastdds, cyclonedds");
       }
       o.pairs.push_back(item);
     }
@@ -484,10 +514,15 @@ int main(int argc, char** argv) {
     }
     json r;
     r["machine"] = Machine();
-    r["config"] = {{"duration_s", o.duration_s}, {"rate_hz", o.rate_hz}, {"payload_bytes", o.payload},
-                   {"realtime", o.realtime}, {"publish_inline", o.publish_inline},
-                   {"rt_default", "loop SCHED_FIFO 80 pinned (trainer cpu 1, student cpu 0), DDS threads SCHED_FIFO 70"},
-                   {"qos", "best effort, keep-last 1, volatile"}};
+    r["config"] = {
+        {"duration_s", o.duration_s},
+        {"rate_hz", o.rate_hz},
+        {"payload_bytes", o.payload},
+        {"realtime", o.realtime},
+        {"publish_inline", o.publish_inline},
+        {"rt_default",
+         "loop SCHED_FIFO 80 pinned (trainer cpu 1, student cpu 0), DDS threads SCHED_FIFO 70"},
+        {"qos", "best effort, keep-last 1, volatile"}};
     int domain = 60 + static_cast<int>(getpid() % 50);
     Variant def;
     def.realtime = o.realtime;
@@ -572,8 +607,8 @@ int main(int argc, char** argv) {
         const auto& c = r["pairs"][p]["contact_latency_us"];
         if (c["p99"].get<double>() > worst) {
           worst = c["p99"].get<double>();
-          r["contact_latency_us"] = {{"p50", c["p50"]}, {"p99", c["p99"]}, {"max", c["max"]},
-                                     {"pair", p}};
+          r["contact_latency_us"] = {
+              {"p50", c["p50"]}, {"p99", c["p99"]}, {"max", c["max"]}, {"pair", p}};
         }
         r["pairs"][p]["contact_latency_us"].erase("histogram");
         const json& vs = r["pairs"][p]["vr_server"];
@@ -611,10 +646,12 @@ int main(int argc, char** argv) {
       const auto& ct = r["baseline"]["cyclictest_us"];
       for (const std::string& p : o.pairs) {
         const auto& pr = r["pairs"][p];
-        AddTarget(r, p + " jitter p99 us (<= 100)", pr["period_jitter_us"]["p99"].get<double>(), 100);
+        AddTarget(r, p + " jitter p99 us (<= 100)", pr["period_jitter_us"]["p99"].get<double>(),
+                  100);
         const double allowed = ct["over_1ms"].get<double>() * pr["ticks"].get<double>() /
                                std::max(1.0, ct["samples"].get<double>());
-        AddTarget(r, p + " missed deadlines (<= cyclictest)", pr["missed_deadlines"].get<double>(), allowed);
+        AddTarget(r, p + " missed deadlines (<= cyclictest)", pr["missed_deadlines"].get<double>(),
+                  allowed);
         const bool same = p.substr(0, p.find('_')) == p.substr(p.find('_') + 1);
         if (!same && slower_same_p50 > 0) {
           r["mixed_ratio_p50"] = pr["oneway_us"]["p50"].get<double>() / slower_same_p50;

@@ -53,41 +53,59 @@ int main(int argc, char** argv) {
   bool quiet = false;
   cli::TransportOptions net;
   net.AddTo(app);
-  app.add_option("--skull", skull_path, "skull mesh (STL, OBJ or PLY); default: generated, Table 2.3");
-  app.add_option("--drill", drill_path, "drill mesh, tip at the origin, axis +z; default: generated");
-  app.add_option("--mesh-scale", scale, "file units to metres (0.001 for mm)")->check(cli::FiniteRange(1e-9, 1e9))->capture_default_str();
-  app.add_option("--skull-offset", offset, "skull position X Y Z [m] (default: surface --gap ahead of the tool at the origin)")->expected(3);
-  app.add_option("--gap", gap, "distance from the tool tip at the origin to the skull [m]")->check(cli::FiniteRange(0.0, 0.5, "m"))->capture_default_str();
-  app.add_option("--bv", bv, "bounding volume: obbrss | obb | rss")->check(CLI::IsMember({"obbrss", "obb", "rss"}))->capture_default_str();
-  app.add_option("--scene-rate", scene_rate, "SceneState rate [Hz]")->check(cli::FiniteRange(1.0, 1000.0, "Hz"))->capture_default_str();
-  app.add_option("--duration", duration, "run time [s]; 0 = until SIGINT/SIGTERM")->check(cli::DurationSeconds(0.01))->capture_default_str();
+  app.add_option("--skull", skull_path,
+                 "skull mesh (STL, OBJ or PLY); default: generated, Table 2.3");
+  app.add_option("--drill", drill_path,
+                 "drill mesh, tip at the origin, axis +z; default: generated");
+  app.add_option("--mesh-scale", scale, "file units to metres (0.001 for mm)")
+      ->check(cli::FiniteRange(1e-9, 1e9))
+      ->capture_default_str();
+  app.add_option(
+         "--skull-offset", offset,
+         "skull position X Y Z [m] (default: surface --gap ahead of the tool at the origin)")
+      ->expected(3);
+  app.add_option("--gap", gap, "distance from the tool tip at the origin to the skull [m]")
+      ->check(cli::FiniteRange(0.0, 0.5, "m"))
+      ->capture_default_str();
+  app.add_option("--bv", bv, "bounding volume: obbrss | obb | rss")
+      ->check(CLI::IsMember({"obbrss", "obb", "rss"}))
+      ->capture_default_str();
+  app.add_option("--scene-rate", scene_rate, "SceneState rate [Hz]")
+      ->check(cli::FiniteRange(1.0, 1000.0, "Hz"))
+      ->capture_default_str();
+  app.add_option("--duration", duration, "run time [s]; 0 = until SIGINT/SIGTERM")
+      ->check(cli::DurationSeconds(0.01))
+      ->capture_default_str();
   app.add_option("--stats-json", stats_json, "write per-user figures to this JSON file on exit");
   app.add_flag("--quiet", quiet, "print nothing but errors");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
   return cli::Guarded("vr_server", [&]() -> int {
     const transport::TransportConfig tc = net.ToConfig("vr_server");  // --secure checked here
-    cli::CheckWritable(stats_json, "--stats-json");  // fail now, not after the run
+    cli::CheckWritable(stats_json, "--stats-json");                   // fail now, not after the run
     collision::MeshLoadOptions lo;
     lo.unit_scale = scale;
     collision::SceneObject skull;
     skull.id = 1;
     skull.name = "skull";
-    skull.mesh = skull_path.empty() ? collision::MakeSkullMesh() : collision::LoadMesh(skull_path, lo);
+    skull.mesh =
+        skull_path.empty() ? collision::MakeSkullMesh() : collision::LoadMesh(skull_path, lo);
     if (offset.size() == 3) {
       skull.X_WO.translation() = Eigen::Vector3d(offset[0], offset[1], offset[2]);
     } else {
       skull.X_WO = PlaceOnAxis(skull.mesh, gap);
     }
     collision::ToolModel tool;
-    tool.mesh = drill_path.empty() ? collision::MakeDrillMesh() : collision::LoadMesh(drill_path, lo);
+    tool.mesh =
+        drill_path.empty() ? collision::MakeDrillMesh() : collision::LoadMesh(drill_path, lo);
     collision::CollisionWorldConfig wc;
     wc.bounding_volume = collision::ParseBoundingVolume(bv);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<collision::SceneObject> objects;
     objects.push_back(std::move(skull));
     auto world = collision::CollisionWorld::Create(std::move(objects), std::move(tool), wc);
-    const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double build_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
     auto participant = transport::CreateParticipant(tc);
     vr::VrServerConfig vc;

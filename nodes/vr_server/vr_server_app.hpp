@@ -38,7 +38,7 @@ class VrServer {
     core::HapticStateMsg last{};
     uint64_t last_sequence = 0;  ///< of the current incarnation
     uint64_t incarnation = 0;
-    uint64_t restarts = 0;       ///< new incarnations after the first
+    uint64_t restarts = 0;  ///< new incarnations after the first
     uint64_t poses = 0, invalid = 0, out_of_order = 0, contacts_started = 0;
   };
   // Runs on the transport's receive thread: one contact query per new pose.
@@ -50,7 +50,7 @@ class VrServer {
   mutable std::mutex mu_;  // users_ (receive thread vs scene thread); never held across DDS writes
   std::map<uint32_t, std::unique_ptr<User>> users_;
   uint64_t refused_users_ = 0;
-  rt::Histogram query_time_;     // pose hand-over → Contact written
+  rt::Histogram query_time_;                     // pose hand-over → Contact written
   static constexpr uint64_t kWriteWarmup = 200;  // Contact writes before counting allocations
   std::atomic<uint64_t> contact_writes_{0};
   std::atomic<uint64_t> contact_write_allocations_{0};

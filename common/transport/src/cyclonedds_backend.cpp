@@ -77,9 +77,7 @@ void ToWire(const core::ContactMsg& p, hvt_msg_Contact& g, WireScratch&) {
   HVT_FIELDS_CONTACT(HVT_TO)
 }
 void FromWire(const hvt_msg_Contact& g, core::ContactMsg& p) { HVT_FIELDS_CONTACT(HVT_FROM) }
-void ToWire(const core::ObjectPoseMsg& p, hvt_msg_ObjectPose& g) {
-  HVT_FIELDS_OBJECT_POSE(HVT_TO)
-}
+void ToWire(const core::ObjectPoseMsg& p, hvt_msg_ObjectPose& g) { HVT_FIELDS_OBJECT_POSE(HVT_TO) }
 void FromWire(const hvt_msg_ObjectPose& g, core::ObjectPoseMsg& p) {
   HVT_FIELDS_OBJECT_POSE(HVT_FROM)
 }
@@ -140,8 +138,8 @@ dds_qos_t* MakeQos(const QosSettings& s) {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, s.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
                        DDS_MSECS(100));
-  dds_qset_durability(q, s.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
-                                           : DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(q,
+                      s.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, s.history_depth);
   dds_qset_deadline(q, s.deadline_ns > 0 ? s.deadline_ns : DDS_INFINITY);
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC,
@@ -560,20 +558,29 @@ class CycloneParticipant final : public Participant {
   }
   static const dds_topic_descriptor_t* Descriptor(MessageType m) {
     switch (m) {
-      case MessageType::kHapticState: return &hvt_msg_HapticState_desc;
-      case MessageType::kContact: return &hvt_msg_Contact_desc;
-      case MessageType::kSceneState: return &hvt_msg_SceneState_desc;
-      case MessageType::kTrainingCommand: return &hvt_msg_TrainingCommand_desc;
-      case MessageType::kCue: return &hvt_msg_Cue_desc;
-      case MessageType::kTrialEvent: return &hvt_msg_TrialEvent_desc;
-      case MessageType::kTrialResult: return &hvt_msg_TrialResult_desc;
+      case MessageType::kHapticState:
+        return &hvt_msg_HapticState_desc;
+      case MessageType::kContact:
+        return &hvt_msg_Contact_desc;
+      case MessageType::kSceneState:
+        return &hvt_msg_SceneState_desc;
+      case MessageType::kTrainingCommand:
+        return &hvt_msg_TrainingCommand_desc;
+      case MessageType::kCue:
+        return &hvt_msg_Cue_desc;
+      case MessageType::kTrialEvent:
+        return &hvt_msg_TrialEvent_desc;
+      case MessageType::kTrialResult:
+        return &hvt_msg_TrialResult_desc;
     }
     return nullptr;
   }
   dds_entity_t GetTopic(const TopicSpec& t) {
     // dds_create_topic returns the existing topic for the same name and type.
-    const dds_entity_t topic = dds_create_topic(participant_, Descriptor(t.type), t.name, nullptr, nullptr);
-    if (topic < 0) throw std::runtime_error(DdsError((std::string("create topic ") + t.name).c_str(), topic));
+    const dds_entity_t topic =
+        dds_create_topic(participant_, Descriptor(t.type), t.name, nullptr, nullptr);
+    if (topic < 0)
+      throw std::runtime_error(DdsError((std::string("create topic ") + t.name).c_str(), topic));
     return topic;
   }
 

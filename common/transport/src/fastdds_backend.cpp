@@ -43,7 +43,8 @@ using internal::CopyField;
 
 Duration_t ToDuration(int64_t ns) {
   if (ns <= 0) return eprosima::fastrtps::c_TimeInfinite;
-  return Duration_t(static_cast<int32_t>(ns / 1'000'000'000), static_cast<uint32_t>(ns % 1'000'000'000));
+  return Duration_t(static_cast<int32_t>(ns / 1'000'000'000),
+                    static_cast<uint32_t>(ns % 1'000'000'000));
 }
 
 // ---- plain <-> generated ------------------------------------------------------------------
@@ -155,7 +156,8 @@ class RaceFreeKeyType final : public Generated {
 // ---- QoS ----------------------------------------------------------------------------------
 template <class Qos>
 void ApplyCommon(Qos& q, const QosSettings& s) {
-  q.reliability().kind = s.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.reliability().kind =
+      s.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind =
       s.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -188,8 +190,9 @@ class FastWriter final : public RawWriter, public dds::DataWriterListener {
     ApplyCommon(q, s);
     q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
     writer_ = pub_->create_datawriter(topic, q, this, dds::StatusMask::publication_matched());
-    if (!writer_) throw std::runtime_error(std::string("fastdds: cannot create writer for ") +
-                                           topic->get_name());
+    if (!writer_)
+      throw std::runtime_error(std::string("fastdds: cannot create writer for ") +
+                               topic->get_name());
   }
   ~FastWriter() override {
     writer_->set_listener(nullptr);
@@ -241,8 +244,9 @@ class FastReader final : public RawReader, public dds::DataReaderListener {
     ApplyCommon(q, s);
     dds::StatusMask mask = dds::StatusMask::data_available() << dds::StatusMask::sample_lost();
     reader_ = sub_->create_datareader(topic, q, this, mask);
-    if (!reader_) throw std::runtime_error(std::string("fastdds: cannot create reader for ") +
-                                           topic->get_name());
+    if (!reader_)
+      throw std::runtime_error(std::string("fastdds: cannot create reader for ") +
+                               topic->get_name());
   }
   ~FastReader() override {
     reader_->set_listener(nullptr);
@@ -471,7 +475,8 @@ class FastParticipant final : public Participant {
     if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error(std::string("fastdds: cannot register type for ") + t.name);
     }
-    dds::Topic* topic = participant_->create_topic(t.name, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    dds::Topic* topic =
+        participant_->create_topic(t.name, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
     if (!topic) throw std::runtime_error(std::string("fastdds: cannot create topic ") + t.name);
     topics_.emplace(t.name, topic);
     return topic;

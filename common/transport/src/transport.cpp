@@ -22,9 +22,12 @@ Vendor ParseVendor(std::string_view name) {
 
 const char* VendorName(Vendor v) noexcept {
   switch (v) {
-    case Vendor::kFastDds: return "fastdds";
-    case Vendor::kCycloneDds: return "cyclonedds";
-    case Vendor::kInProcess: return "inprocess";
+    case Vendor::kFastDds:
+      return "fastdds";
+    case Vendor::kCycloneDds:
+      return "cyclonedds";
+    case Vendor::kInProcess:
+      return "inprocess";
   }
   return "?";
 }
@@ -62,8 +65,7 @@ std::string CycloneDdsConfigXml(const TransportConfig& c) {
     x << "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
          "<AllowMulticast>false</AllowMulticast>";
   } else if (!c.interface_address.empty()) {
-    x << "<Interfaces><NetworkInterface address=\"" << c.interface_address
-      << "\"/></Interfaces>";
+    x << "<Interfaces><NetworkInterface address=\"" << c.interface_address << "\"/></Interfaces>";
   }
   x << "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
     << "<MaxAutoParticipantIndex>" << internal::kMaxParticipantsPerHost
@@ -121,13 +123,15 @@ std::unique_ptr<Participant> CreateParticipant(const TransportConfig& config) {
 #ifdef HVT_HAVE_FASTDDS
       return internal::CreateFastDdsParticipant(config);
 #else
-      throw core::InputError("this build has no Fast DDS backend (configure with -DHVT_WITH_FASTDDS=ON)");
+      throw core::InputError(
+          "this build has no Fast DDS backend (configure with -DHVT_WITH_FASTDDS=ON)");
 #endif
     case Vendor::kCycloneDds:
 #ifdef HVT_HAVE_CYCLONEDDS
       return internal::CreateCycloneDdsParticipant(config);
 #else
-      throw core::InputError("this build has no Cyclone DDS backend (configure with -DHVT_WITH_CYCLONEDDS=ON)");
+      throw core::InputError(
+          "this build has no Cyclone DDS backend (configure with -DHVT_WITH_CYCLONEDDS=ON)");
 #endif
     case Vendor::kInProcess:
       return internal::CreateInProcessParticipant(config);

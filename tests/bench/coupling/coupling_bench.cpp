@@ -84,7 +84,8 @@ Result Run(const Case& c, double after_s, int domain) {
     lc.user = names[i];
     lc.peer = names[1 - i];
     lc.role = i == 0 ? core::WireRole::kStudent : core::WireRole::kTrainer;
-    lc.publish = haptics::HapticLoopConfig::Publish::kInline;  // the in-process transport delivers on the writer's thread
+    lc.publish = haptics::HapticLoopConfig::Publish::kInline;  // the in-process transport delivers
+                                                               // on the writer's thread
     lc.scene_device = sd;
     lc.link.delay_ms = c.delay_ms;
     lc.link.loss = c.loss;

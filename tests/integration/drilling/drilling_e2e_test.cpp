@@ -64,10 +64,10 @@ TEST_P(Drilling, ScriptedOperatorCollidesDrillsAtOneCmPerSecondAndReachesTheEndP
   char tmpl[] = "/tmp/hvt_drilling.XXXXXX";
   const std::string dir = mkdtemp(tmpl);
   const std::string domain = std::to_string(170 + getpid() % 40);
-  hvt::proc::Child server = hvt::proc::Spawn(
-      {HVT_VR_SERVER, "--dds", server_dds, "--domain", domain, "--duration", "14", "--stats-json",
-       dir + "/vr.json"},
-      dir + "/vr.log");
+  hvt::proc::Child server =
+      hvt::proc::Spawn({HVT_VR_SERVER, "--dds", server_dds, "--domain", domain, "--duration", "14",
+                        "--stats-json", dir + "/vr.json"},
+                       dir + "/vr.log");
   usleep(1'000'000);  // BVH build
   // The operator waits 1.5 s before pushing: discovery between vendors takes up to ≈1 s.
   hvt::proc::Child node = hvt::proc::Spawn(

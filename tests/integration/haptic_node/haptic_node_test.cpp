@@ -56,10 +56,10 @@ TEST_P(HapticPair, ExchangeStateDirectlyWithoutLossRejectionOrLoopAllocation) {
                                     // write after each new match (README "The 1 kHz thread")
                                     "--warmup-ticks", "1500", "--quiet"};
   };
-  hvt::proc::Child t = hvt::proc::Spawn(args("trainer", "trainer", "student", v.trainer, tj),
-                                        TempPath("t.log"));
-  hvt::proc::Child s = hvt::proc::Spawn(args("student", "student", "trainer", v.student, sj),
-                                        TempPath("s.log"));
+  hvt::proc::Child t =
+      hvt::proc::Spawn(args("trainer", "trainer", "student", v.trainer, tj), TempPath("t.log"));
+  hvt::proc::Child s =
+      hvt::proc::Spawn(args("student", "student", "trainer", v.student, sj), TempPath("s.log"));
   ASSERT_EQ(hvt::proc::WaitFor(t, 30), 0) << hvt::proc::ReadFile(TempPath("t.log"));
   ASSERT_EQ(hvt::proc::WaitFor(s, 30), 0) << hvt::proc::ReadFile(TempPath("s.log"));
   for (const std::string& f : {tj, sj}) {
@@ -80,14 +80,11 @@ TEST_P(HapticPair, ExchangeStateDirectlyWithoutLossRejectionOrLoopAllocation) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(VendorMatrix, HapticPair,
-                         ::testing::Values(VendorPair{"fastdds", "fastdds"},
-                                           VendorPair{"cyclonedds", "cyclonedds"},
-                                           VendorPair{"fastdds", "cyclonedds"},
-                                           VendorPair{"cyclonedds", "fastdds"}),
-                         [](const auto& info) {
-                           return std::string(info.param.trainer) + "_" + info.param.student;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    VendorMatrix, HapticPair,
+    ::testing::Values(VendorPair{"fastdds", "fastdds"}, VendorPair{"cyclonedds", "cyclonedds"},
+                      VendorPair{"fastdds", "cyclonedds"}, VendorPair{"cyclonedds", "fastdds"}),
+    [](const auto& info) { return std::string(info.param.trainer) + "_" + info.param.student; });
 
 struct BadArgs {
   const char* name;
@@ -111,33 +108,89 @@ TEST_P(HapticNodeUsage, RejectsWithOneLineAndExitCode2) {
 INSTANTIATE_TEST_SUITE_P(
     Errors, HapticNodeUsage,
     ::testing::Values(
-        BadArgs{"UnknownFlag", {"--user", "a", "--role", "student", "--peer", "b", "--bogus"}, "--bogus"},
-        BadArgs{"BadVendor", {"--user", "a", "--role", "student", "--peer", "b", "--dds", "opensplice"}, "fastdds"},
+        BadArgs{"UnknownFlag",
+                {"--user", "a", "--role", "student", "--peer", "b", "--bogus"},
+                "--bogus"},
+        BadArgs{"BadVendor",
+                {"--user", "a", "--role", "student", "--peer", "b", "--dds", "opensplice"},
+                "fastdds"},
         BadArgs{"BadRole", {"--user", "a", "--role", "teacher", "--peer", "b"}, "trainer"},
         BadArgs{"MissingPeer", {"--user", "a", "--role", "student"}, "--peer"},
         BadArgs{"SamePeer", {"--user", "a", "--role", "student", "--peer", "a"}, "--peer"},
-        BadArgs{"LongName", {"--user", "abcdefghijklmnopq", "--role", "student", "--peer", "b"}, "15"},
-        BadArgs{"BadOperator", {"--user", "a", "--role", "student", "--peer", "b", "--operator", "dance"}, "idle, sine"},
-        BadArgs{"BadRate", {"--user", "a", "--role", "student", "--peer", "b", "--rate", "0"}, "--rate"},
-        BadArgs{"UnknownScene", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "ski"}, "drilling"},
-        BadArgs{"SceneUnknownKey", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/drilling_unknown_key.json"}, "'colour'"},
-        BadArgs{"SceneOutOfRange", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/drilling_out_of_range.json"}, "'lambda'"},
-        BadArgs{"SceneMalformed", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/drilling_malformed.json"}, "drilling_malformed.json"},
-        BadArgs{"SceneMissingFile", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", "/nonexistent.json"}, "/nonexistent.json"},
-        BadArgs{"SceneUnstable", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "buttons", "--scene-config", HVT_TESTDATA "/buttons_unstable.json"}, "Colgate"},
-        BadArgs{"SceneConfigArray", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "spring", "--scene-config", HVT_TESTDATA "/scene_array.json"}, "JSON object"},
-        BadArgs{"SceneConfigString", {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling", "--scene-config", HVT_TESTDATA "/scene_string.json"}, "JSON object"},
-        BadArgs{"DurationNaN", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "nan"}, "--duration"},
-        BadArgs{"DurationInf", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "inf"}, "--duration"},
-        BadArgs{"DurationOverflow", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "1e300"}, "--duration"},
-        BadArgs{"DurationTiny", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "0.0001"}, "--duration"},
-        BadArgs{"DurationNegative", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "-1"}, "--duration"},
-        BadArgs{"RateNaN", {"--user", "a", "--role", "student", "--peer", "b", "--rate", "nan"}, "--rate"},
-        BadArgs{"PeerTimeoutNaN", {"--user", "a", "--role", "student", "--peer", "b", "--peer-timeout", "nan"}, "--peer-timeout"},
-        BadArgs{"ContactTimeoutZero", {"--user", "a", "--role", "student", "--peer", "b", "--contact-timeout", "0"}, "--contact-timeout"},
-        BadArgs{"CpuBeyondMachine", {"--user", "a", "--role", "student", "--peer", "b", "--rt", "--cpu", "4096"}, "does not exist"},
-        BadArgs{"StatsUnwritable", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "5", "--stats-json", "/nonexistent-dir/s.json"}, "--stats-json"},
-        BadArgs{"RecordUnwritable", {"--user", "a", "--role", "student", "--peer", "b", "--duration", "5", "--record", "/nonexistent-dir/r.csv"}, "--record"}),
+        BadArgs{
+            "LongName", {"--user", "abcdefghijklmnopq", "--role", "student", "--peer", "b"}, "15"},
+        BadArgs{"BadOperator",
+                {"--user", "a", "--role", "student", "--peer", "b", "--operator", "dance"},
+                "idle, sine"},
+        BadArgs{"BadRate",
+                {"--user", "a", "--role", "student", "--peer", "b", "--rate", "0"},
+                "--rate"},
+        BadArgs{"UnknownScene",
+                {"--user", "a", "--role", "student", "--peer", "b", "--scene", "ski"},
+                "drilling"},
+        BadArgs{"SceneUnknownKey",
+                {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling",
+                 "--scene-config", HVT_TESTDATA "/drilling_unknown_key.json"},
+                "'colour'"},
+        BadArgs{"SceneOutOfRange",
+                {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling",
+                 "--scene-config", HVT_TESTDATA "/drilling_out_of_range.json"},
+                "'lambda'"},
+        BadArgs{"SceneMalformed",
+                {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling",
+                 "--scene-config", HVT_TESTDATA "/drilling_malformed.json"},
+                "drilling_malformed.json"},
+        BadArgs{"SceneMissingFile",
+                {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling",
+                 "--scene-config", "/nonexistent.json"},
+                "/nonexistent.json"},
+        BadArgs{"SceneUnstable",
+                {"--user", "a", "--role", "student", "--peer", "b", "--scene", "buttons",
+                 "--scene-config", HVT_TESTDATA "/buttons_unstable.json"},
+                "Colgate"},
+        BadArgs{"SceneConfigArray",
+                {"--user", "a", "--role", "student", "--peer", "b", "--scene", "spring",
+                 "--scene-config", HVT_TESTDATA "/scene_array.json"},
+                "JSON object"},
+        BadArgs{"SceneConfigString",
+                {"--user", "a", "--role", "student", "--peer", "b", "--scene", "drilling",
+                 "--scene-config", HVT_TESTDATA "/scene_string.json"},
+                "JSON object"},
+        BadArgs{"DurationNaN",
+                {"--user", "a", "--role", "student", "--peer", "b", "--duration", "nan"},
+                "--duration"},
+        BadArgs{"DurationInf",
+                {"--user", "a", "--role", "student", "--peer", "b", "--duration", "inf"},
+                "--duration"},
+        BadArgs{"DurationOverflow",
+                {"--user", "a", "--role", "student", "--peer", "b", "--duration", "1e300"},
+                "--duration"},
+        BadArgs{"DurationTiny",
+                {"--user", "a", "--role", "student", "--peer", "b", "--duration", "0.0001"},
+                "--duration"},
+        BadArgs{"DurationNegative",
+                {"--user", "a", "--role", "student", "--peer", "b", "--duration", "-1"},
+                "--duration"},
+        BadArgs{"RateNaN",
+                {"--user", "a", "--role", "student", "--peer", "b", "--rate", "nan"},
+                "--rate"},
+        BadArgs{"PeerTimeoutNaN",
+                {"--user", "a", "--role", "student", "--peer", "b", "--peer-timeout", "nan"},
+                "--peer-timeout"},
+        BadArgs{"ContactTimeoutZero",
+                {"--user", "a", "--role", "student", "--peer", "b", "--contact-timeout", "0"},
+                "--contact-timeout"},
+        BadArgs{"CpuBeyondMachine",
+                {"--user", "a", "--role", "student", "--peer", "b", "--rt", "--cpu", "4096"},
+                "does not exist"},
+        BadArgs{"StatsUnwritable",
+                {"--user", "a", "--role", "student", "--peer", "b", "--duration", "5",
+                 "--stats-json", "/nonexistent-dir/s.json"},
+                "--stats-json"},
+        BadArgs{"RecordUnwritable",
+                {"--user", "a", "--role", "student", "--peer", "b", "--duration", "5", "--record",
+                 "/nonexistent-dir/r.csv"},
+                "--record"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(HapticNode, HelpExplainsAndExitsZero) {
@@ -168,10 +221,10 @@ TEST(HapticNode, FallsBackToThePublisherThreadInOneLineWhenTheWriterIsNotRealtim
 TEST(HapticNode, StopsCleanlyOnSigtermWithStatsAndRecord) {
   const std::string stats = TempPath("sigterm.json"), rec = TempPath("sigterm.csv");
   const std::string log = TempPath("sigterm.log");
-  hvt::proc::Child c = hvt::proc::Spawn({Node(), "--user", "solo", "--role", "student", "--peer",
-                                         "nobody", "--domain", "201", "--stats-json", stats,
-                                         "--record", rec},
-                                        log);
+  hvt::proc::Child c =
+      hvt::proc::Spawn({Node(), "--user", "solo", "--role", "student", "--peer", "nobody",
+                        "--domain", "201", "--stats-json", stats, "--record", rec},
+                       log);
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   kill(c.pid, SIGTERM);
   ASSERT_EQ(hvt::proc::WaitFor(c, 10), 0) << hvt::proc::ReadFile(log);

@@ -60,9 +60,8 @@ bool CheckState(const HapticStateMsg& m, std::string_view peer) {
          m.passivity_energy == e.passivity_energy && m.peer_sequence == 7 &&
          m.padding_bytes == 100 && m.progress == 0.0125 && m.indicator_force == 41.5 &&
          m.force_indicator == 2 && m.acoustic_cue == 3 && m.end_position_warning &&
-         m.scene_events == 5 && m.deflection == e.deflection &&
-         m.incarnation == e.incarnation && m.coupling_energy_in == 1.25 &&
-         m.coupling_energy_out == 0.75;
+         m.scene_events == 5 && m.deflection == e.deflection && m.incarnation == e.incarnation &&
+         m.coupling_energy_in == 1.25 && m.coupling_energy_out == 0.75;
 }
 ContactMsg MakeContact(std::string_view name) {
   ContactMsg c;
@@ -117,7 +116,8 @@ bool CheckCommand(const TrainingCommandMsg& c, std::string_view peer) {
          NameView(c.target_user) == peer && NameView(c.scenario) == "drilling" &&
          NameView(c.strategy) == "fvl" && TextView(c.parameter) == "gamma" && c.value == -0.75 &&
          c.trial == 12 &&
-         TextView(c.text) == std::string("model path for ") + std::string(peer) + " with a long text";
+         TextView(c.text) ==
+             std::string("model path for ") + std::string(peer) + " with a long text";
 }
 CueMsg MakeCue(std::string_view name) {
   CueMsg c;
@@ -166,11 +166,10 @@ struct Probe {
   Probe(transport::Participant& p, const transport::TopicSpec& t,
         bool (*check)(const T&, std::string_view), std::string peer)
       : writer(p, t), peer_name(std::move(peer)) {
-    reader = std::make_unique<transport::LatestReader<T>>(
-        p, t, [this, check](const T& s, int64_t) {
-          if (check(s, peer_name)) ok.store(true);
-          return true;
-        });
+    reader = std::make_unique<transport::LatestReader<T>>(p, t, [this, check](const T& s, int64_t) {
+      if (check(s, peer_name)) ok.store(true);
+      return true;
+    });
   }
   transport::Writer<T> writer;
   std::string peer_name;
@@ -202,8 +201,12 @@ int main(int argc, char** argv) {
     cfg.participant_name = "probe_" + name;
     auto part = transport::CreateParticipant(cfg);
 
-    Probe<HapticStateMsg> state(*part, transport::kHapticStateTopic,
-        [](const HapticStateMsg& m, std::string_view p) { return NameView(m.user_name) == p && CheckState(m, p); }, peer);
+    Probe<HapticStateMsg> state(
+        *part, transport::kHapticStateTopic,
+        [](const HapticStateMsg& m, std::string_view p) {
+          return NameView(m.user_name) == p && CheckState(m, p);
+        },
+        peer);
     std::atomic<bool> peer_done{false};
     transport::LatestReader<HapticStateMsg> done_reader(
         *part, transport::kHapticStateTopic, [&](const HapticStateMsg& m, int64_t) {
@@ -217,7 +220,8 @@ int main(int argc, char** argv) {
     Probe<TrialEventMsg> event(*part, transport::kTrialEventTopic, CheckEvent, peer);
     Probe<TrialResultMsg> result(*part, transport::kTrialResultTopic, CheckResult, peer);
 
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     bool self_done = false;
     auto linger_until = std::chrono::steady_clock::time_point::max();
     while (std::chrono::steady_clock::now() < deadline) {
@@ -228,18 +232,19 @@ int main(int argc, char** argv) {
       cue.writer.Write(MakeCue(name));
       event.writer.Write(MakeEvent(name));
       result.writer.Write(MakeResult(name));
-      self_done = state.ok && contact.ok && scene.ok && command.ok && cue.ok && event.ok && result.ok;
+      self_done =
+          state.ok && contact.ok && scene.ok && command.ok && cue.ok && event.ok && result.ok;
       if (self_done && peer_done && linger_until == std::chrono::steady_clock::time_point::max()) {
         linger_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
       }
       if (std::chrono::steady_clock::now() > linger_until) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::printf("%s(%s): HapticState=%d Contact=%d SceneState=%d TrainingCommand=%d Cue=%d "
-                "TrialEvent=%d TrialResult=%d peer_done=%d\n",
-                name.c_str(), dds.c_str(), state.ok.load(), contact.ok.load(), scene.ok.load(),
-                command.ok.load(), cue.ok.load(), event.ok.load(), result.ok.load(),
-                peer_done.load());
+    std::printf(
+        "%s(%s): HapticState=%d Contact=%d SceneState=%d TrainingCommand=%d Cue=%d "
+        "TrialEvent=%d TrialResult=%d peer_done=%d\n",
+        name.c_str(), dds.c_str(), state.ok.load(), contact.ok.load(), scene.ok.load(),
+        command.ok.load(), cue.ok.load(), event.ok.load(), result.ok.load(), peer_done.load());
     return self_done && peer_done ? 0 : 1;
   } catch (const InputError& e) {
     std::fprintf(stderr, "transport_probe: %s\n", e.what());

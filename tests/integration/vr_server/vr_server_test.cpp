@@ -69,13 +69,27 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
     m.position = {0, 0, 0.01};
     m.orientation = {1, 0, 0, 0};
     switch (i % 8) {
-      case 0: m.position = {nan, 0, 0}; break;
-      case 1: m.position = {0, inf, 0}; break;
-      case 2: m.position = {1e300, -1e300, 0}; break;
-      case 3: m.orientation = {0, 0, 0, 0}; break;
-      case 4: m.orientation = {nan, nan, nan, nan}; break;
-      case 5: m.sequence_number = 1; break;  // backwards
-      default: ++valid_sent; break;           // a valid pose
+      case 0:
+        m.position = {nan, 0, 0};
+        break;
+      case 1:
+        m.position = {0, inf, 0};
+        break;
+      case 2:
+        m.position = {1e300, -1e300, 0};
+        break;
+      case 3:
+        m.orientation = {0, 0, 0, 0};
+        break;
+      case 4:
+        m.orientation = {nan, nan, nan, nan};
+        break;
+      case 5:
+        m.sequence_number = 1;
+        break;  // backwards
+      default:
+        ++valid_sent;
+        break;  // a valid pose
     }
     w.Write(m);
     std::this_thread::sleep_for(std::chrono::microseconds(500));

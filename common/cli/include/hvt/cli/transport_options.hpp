@@ -23,7 +23,9 @@ struct TransportOptions {
     app.add_option("--dds", dds, "DDS vendor of this process: fastdds | cyclonedds")
         ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
         ->capture_default_str();
-    app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+    app.add_option("--domain", domain, "DDS domain id")
+        ->check(CLI::Range(0, 232))
+        ->capture_default_str();
     app.add_flag("--lan", lan, "open discovery to a LAN (default: loopback only)");
     app.add_option("--interface", interface_address, "with --lan: local IPv4 address to use");
     app.add_option("--dds-peer", peers, "with --lan: IPv4 address of another host (repeat)");

@@ -57,12 +57,12 @@ struct HapticStateMsg {
   uint8_t force_indicator = 0;          ///< 0 off, 1 too small, 2 correct, 3 too large
   uint8_t acoustic_cue = 0;             ///< 0 none, 1 too small, 2 drilling, 3 excessive
   bool end_position_warning = false;
-  uint32_t scene_events = 0;            ///< SceneEvent bits of this tick
-  Vec3 deflection{};                    ///< [m]
+  uint32_t scene_events = 0;  ///< SceneEvent bits of this tick
+  Vec3 deflection{};          ///< [m]
   // Fault handling.
-  uint64_t incarnation = 0;            ///< random per process start; 0 = not set
-  double coupling_energy_in = 0.0;     ///< [J] cumulative, into the user-user coupling (TDPA)
-  double coupling_energy_out = 0.0;    ///< [J] cumulative, out of the coupling (TDPA)
+  uint64_t incarnation = 0;          ///< random per process start; 0 = not set
+  double coupling_energy_in = 0.0;   ///< [J] cumulative, into the user-user coupling (TDPA)
+  double coupling_energy_out = 0.0;  ///< [J] cumulative, out of the coupling (TDPA)
 };
 
 struct ContactMsg {
@@ -99,7 +99,13 @@ struct SceneStateMsg {
 };
 
 enum class CommandKind : uint32_t {
-  kConfigure = 0, kStartTrial, kStopTrial, kSetStrategy, kSetParameter, kLoadModel, kShutdown
+  kConfigure = 0,
+  kStartTrial,
+  kStopTrial,
+  kSetStrategy,
+  kSetParameter,
+  kLoadModel,
+  kShutdown
 };
 
 struct TrainingCommandMsg {
@@ -128,10 +134,23 @@ struct CueMsg {
 };
 
 enum class TrialEventKind : uint32_t {
-  kTrialStart = 0, kSimStart, kDrillStart, kSimStop, kEndPoint, kOvershoot, kTimeLimit,
-  kTrialStop, kLayerChange,
-  kPeerLost, kPeerBack, kContactLost, kContactBack, kDuplicateUser,
-  kStrategySwitch, kModelPause, kModelPlay
+  kTrialStart = 0,
+  kSimStart,
+  kDrillStart,
+  kSimStop,
+  kEndPoint,
+  kOvershoot,
+  kTimeLimit,
+  kTrialStop,
+  kLayerChange,
+  kPeerLost,
+  kPeerBack,
+  kContactLost,
+  kContactBack,
+  kDuplicateUser,
+  kStrategySwitch,
+  kModelPause,
+  kModelPlay
 };
 
 struct TrialEventMsg {

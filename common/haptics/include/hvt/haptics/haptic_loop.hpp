@@ -40,7 +40,7 @@ struct HapticLoopConfig {
   double duration_s = 0.0;     ///< 0 = until RequestStop()
   uint16_t payload_bytes = 0;  ///< extra octets per HapticState (benchmarks)
   rt::RealtimeOptions realtime;
-  int warmup_ticks = 200;                 ///< ticks before the allocation guard is armed
+  int warmup_ticks = 200;  ///< ticks before the allocation guard is armed
   /// How the loop publishes its own state (README "The 1 kHz thread"):
   ///  * kAuto (default): write() inline on the loop thread when the writer is real-time safe
   ///    (transport::RawWriter::RealtimeSafe), otherwise one stderr line at construction and
@@ -49,8 +49,8 @@ struct HapticLoopConfig {
   ///  * kInline: always inline, even when write() allocates (benchmarks only).
   enum class Publish : uint8_t { kAuto, kThread, kInline };
   Publish publish = Publish::kAuto;
-  scenes::VrControlConfig vr_control;     ///< minimum admittance Y (SPEC §3)
-  scenes::DeviceLimits scene_device;      ///< the display as the scene sees it
+  scenes::VrControlConfig vr_control;  ///< minimum admittance Y (SPEC §3)
+  scenes::DeviceLimits scene_device;   ///< the display as the scene sees it
   // ---- Faults (safety issue) ----
   /// No fresh valid peer sample for this long ⇒ the peer is lost [ms].
   double peer_timeout_ms = 20.0;

@@ -8,9 +8,9 @@
 namespace hvt::rt {
 
 struct RealtimeOptions {
-  bool enable = false;   ///< --rt: SCHED_FIFO + mlockall + CPU affinity
-  int priority = 80;     ///< SCHED_FIFO priority
-  int cpu = -1;          ///< CPU to pin to (-1 = leave as is)
+  bool enable = false;  ///< --rt: SCHED_FIFO + mlockall + CPU affinity
+  int priority = 80;    ///< SCHED_FIFO priority
+  int cpu = -1;         ///< CPU to pin to (-1 = leave as is)
   /// With enable: also give the process's other (DDS) threads SCHED_FIFO (RaiseOtherThreads).
   /// false: they stay under CFS. Chosen by measurement: README "The 1 kHz thread".
   bool fifo_other_threads = true;

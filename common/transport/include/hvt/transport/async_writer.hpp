@@ -28,7 +28,10 @@ class AsyncWriter {
   }
   /// Takes over an existing writer (e.g. one that turned out not to be real-time safe).
   explicit AsyncWriter(Writer<T>&& writer) : writer_(std::move(writer)) { sem_init(&sem_, 0, 0); }
-  ~AsyncWriter() { Stop(); sem_destroy(&sem_); }
+  ~AsyncWriter() {
+    Stop();
+    sem_destroy(&sem_);
+  }
 
   /// Starts the publisher thread. `on_start` runs first on that thread (e.g. to give it a
   /// real-time priority just below the loop's).
@@ -69,7 +72,8 @@ class AsyncWriter {
       int64_t stamp = 0;
       uint64_t version = 0;
       if (!slot_.TryLoad(sample, stamp, version) || version == last) continue;
-      if (version > last + 1 && last != 0) coalesced_.fetch_add(version - last - 1, std::memory_order_relaxed);
+      if (version > last + 1 && last != 0)
+        coalesced_.fetch_add(version - last - 1, std::memory_order_relaxed);
       last = version;
       writer_.Write(sample);
       written_.fetch_add(1, std::memory_order_relaxed);

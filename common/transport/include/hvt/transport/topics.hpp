@@ -9,7 +9,13 @@ namespace hvt::transport {
 
 /// The message types that can travel. Each maps to one IDL struct (hvt::msg::<Type>).
 enum class MessageType : uint8_t {
-  kHapticState, kContact, kSceneState, kTrainingCommand, kCue, kTrialEvent, kTrialResult
+  kHapticState,
+  kContact,
+  kSceneState,
+  kTrainingCommand,
+  kCue,
+  kTrialEvent,
+  kTrialResult
 };
 
 /// Named QoS profiles. The numbers are the same on both vendors.
@@ -59,13 +65,11 @@ struct TopicSpec {
 
 inline constexpr TopicSpec kHapticStateTopic{"hvt_haptic_state", MessageType::kHapticState,
                                              QosProfile::kState};
-inline constexpr TopicSpec kContactTopic{"hvt_contact", MessageType::kContact,
-                                         QosProfile::kState};
+inline constexpr TopicSpec kContactTopic{"hvt_contact", MessageType::kContact, QosProfile::kState};
 inline constexpr TopicSpec kSceneStateTopic{"hvt_scene_state", MessageType::kSceneState,
                                             QosProfile::kScene};
-inline constexpr TopicSpec kTrainingCommandTopic{"hvt_training_command",
-                                                 MessageType::kTrainingCommand,
-                                                 QosProfile::kCommand};
+inline constexpr TopicSpec kTrainingCommandTopic{
+    "hvt_training_command", MessageType::kTrainingCommand, QosProfile::kCommand};
 inline constexpr TopicSpec kCueTopic{"hvt_cue", MessageType::kCue, QosProfile::kCommand};
 inline constexpr TopicSpec kTrialEventTopic{"hvt_trial_event", MessageType::kTrialEvent,
                                             QosProfile::kCommand};

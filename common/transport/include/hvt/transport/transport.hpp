@@ -37,8 +37,8 @@ struct TransportConfig {
   /// false (default): discovery and data restricted to loopback (unicast to 127.0.0.1).
   /// true: the interface `interface_address` (or all) with unicast peers `peers`.
   bool lan = false;
-  std::string interface_address;      ///< LAN mode: local IPv4 address to use ("" = any)
-  std::vector<std::string> peers;     ///< LAN mode: IPv4 addresses of the other hosts
+  std::string interface_address;   ///< LAN mode: local IPv4 address to use ("" = any)
+  std::vector<std::string> peers;  ///< LAN mode: IPv4 addresses of the other hosts
   std::string participant_name = "hvt";
   /// DDS Security (DESIGN.md "Transport"): "" = off; otherwise the folder that
   /// launch-scripts/security-setup made. The participant authenticates as

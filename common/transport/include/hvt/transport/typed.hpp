@@ -21,9 +21,9 @@ namespace hvt::transport {
 /// Maps each plain message struct to its MessageType.
 template <class T>
 struct MessageTraits;
-#define HVT_MESSAGE_TRAITS(Plain, Type)              \
-  template <>                                        \
-  struct MessageTraits<core::Plain> {                \
+#define HVT_MESSAGE_TRAITS(Plain, Type)                     \
+  template <>                                               \
+  struct MessageTraits<core::Plain> {                       \
     static constexpr MessageType kType = MessageType::Type; \
   };
 HVT_MESSAGE_TRAITS(HapticStateMsg, kHapticState)
