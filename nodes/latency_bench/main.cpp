@@ -3,8 +3,6 @@
 // ping/pong, cyclictest). Writes every figure to --json and prints a table.
 #include <unistd.h>
 
-#include <thread>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,11 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "hvt/cli/cli.hpp"
+#include "hvt/proc/process.hpp"
 #include "hvt/rt/histogram.hpp"
 #include "hvt/transport/transport.hpp"
-#include "hvt/proc/process.hpp"
 
 using nlohmann::json;
 using namespace hvt;

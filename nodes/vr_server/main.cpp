@@ -1,8 +1,8 @@
 // vr_server — the common virtual scene (thesis Computer I): loads or generates the skull and
 // drill meshes, builds FCL hierarchies, answers every user's pose with a Contact, and
 // publishes the SceneState for viewers at 60 Hz.
-#include <csignal>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <thread>

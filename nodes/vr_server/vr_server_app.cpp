@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "hvt/core/clock.hpp"
-#include "pose_contact.hpp"
 #include "hvt/rt/alloc_counter.hpp"
+#include "pose_contact.hpp"
 
 namespace hvt::vr {
 

@@ -2,8 +2,8 @@
 // #1563). Loopback discovery: AllowMulticast=false, Peers 127.0.0.1, ParticipantIndex auto.
 #include <dds/dds.h>
 #include <dds/security/dds_security_api_defs.h>
-#include <dlfcn.h>
 #include <dds/version.h>
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <array>

@@ -7,39 +7,38 @@
 #include <cstddef>
 #include <type_traits>
 
-#define HVT_FIELDS_HAPTIC_STATE(X)                                                               \
-  X(user_id)                                                                                     \
-  X(user_name) X(role) X(device_mode) X(sequence_number) X(send_time_ns) X(position)             \
-      X(orientation) X(linear_velocity) X(angular_velocity) X(measured_force) X(measured_torque) \
-          X(commanded_force) X(passivity_energy) X(scene_state) X(peer_sequence) X(progress)     \
-              X(indicator_force) X(indicator_velocity) X(indicator_acceleration)                 \
-                  X(force_indicator) X(acoustic_cue) X(end_position_warning) X(scene_events)     \
-                      X(deflection) X(incarnation) X(coupling_energy_in) X(coupling_energy_out)
+// clang-format off
+#define HVT_FIELDS_HAPTIC_STATE(X)                                                          \
+  X(user_id) X(user_name) X(role) X(device_mode) X(sequence_number) X(send_time_ns)         \
+  X(position) X(orientation) X(linear_velocity) X(angular_velocity) X(measured_force)       \
+  X(measured_torque) X(commanded_force) X(passivity_energy) X(scene_state) X(peer_sequence) \
+  X(progress) X(indicator_force) X(indicator_velocity) X(indicator_acceleration)            \
+  X(force_indicator) X(acoustic_cue) X(end_position_warning) X(scene_events) X(deflection)  \
+  X(incarnation) X(coupling_energy_in) X(coupling_energy_out)
 
-#define HVT_FIELDS_CONTACT(X)                                                           \
-  X(user_id)                                                                            \
-  X(in_contact) X(object_id) X(entry_point) X(normal) X(axis) X(depth) X(pose_sequence) \
-      X(pose_send_time_ns) X(send_time_ns)
+#define HVT_FIELDS_CONTACT(X)                                                    \
+  X(user_id) X(in_contact) X(object_id) X(entry_point) X(normal) X(axis) X(depth) \
+  X(pose_sequence) X(pose_send_time_ns) X(send_time_ns)
 
 #define HVT_FIELDS_OBJECT_POSE(X) X(object_id) X(position) X(orientation)
 
 #define HVT_FIELDS_SCENE_STATE(X) X(sequence_number) X(send_time_ns) X(scene_name) X(scene_state)
 
-#define HVT_FIELDS_TRAINING_COMMAND(X) \
-  X(sequence_number)                   \
-  X(send_time_ns) X(kind) X(target_user) X(scenario) X(strategy) X(parameter) X(value) X(trial)
+#define HVT_FIELDS_TRAINING_COMMAND(X)                                               \
+  X(sequence_number) X(send_time_ns) X(kind) X(target_user) X(scenario) X(strategy) \
+  X(parameter) X(value) X(trial)
 
 #define HVT_FIELDS_CUE(X) \
   X(sequence_number) X(send_time_ns) X(target_user) X(kind) X(code) X(intensity)
 
-#define HVT_FIELDS_TRIAL_EVENT(X) \
-  X(sequence_number)              \
-  X(send_time_ns) X(user_name) X(trial) X(kind) X(trial_time) X(position) X(force)
+#define HVT_FIELDS_TRIAL_EVENT(X)                                                             \
+  X(sequence_number) X(send_time_ns) X(user_name) X(trial) X(kind) X(trial_time) X(position) \
+  X(force)
 
-#define HVT_FIELDS_TRIAL_RESULT(X)                                                        \
-  X(sequence_number)                                                                      \
-  X(send_time_ns) X(user_name) X(trial) X(success) X(skill_level) X(features) X(distance) \
-      X(t_sim_start) X(t_drill_start) X(t_sim_stop)
+#define HVT_FIELDS_TRIAL_RESULT(X)                                                    \
+  X(sequence_number) X(send_time_ns) X(user_name) X(trial) X(success) X(skill_level) \
+  X(features) X(distance) X(t_sim_start) X(t_drill_start) X(t_sim_stop)
+// clang-format on
 
 namespace hvt::transport::internal {
 

@@ -1,9 +1,10 @@
 #pragma once
 /// Start-up of a real-time thread and the periodic timer on absolute deadlines.
 
+#include <time.h>
+
 #include <cstdint>
 #include <string>
-#include <time.h>
 
 namespace hvt::rt {
 
