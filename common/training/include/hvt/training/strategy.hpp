@@ -1,0 +1,158 @@
+#pragma once
+/// Training strategies of thesis Ch. 4 (SPEC §6), run inside the 1 kHz haptic loop after the
+/// scene and before the VR-independent control (DESIGN.md "A training session").
+///
+/// A strategy reads this node's state, the peer's latest state, the cue this node last heard
+/// and its parameters, and changes what the scene asked for (SceneOutput: force f_d or velocity
+/// reference v_d, indicators, cue), and reports effects the loop turns into messages or hands
+/// to the device (a cue to send, pause the trainer model, show the peer's avatar).
+///
+/// Both nodes of a pair run the same strategy; each acts according to its role (trainer =
+/// user 2, SPEC §6). The trainer node runs the same code whether a person or the identified
+/// model drives its device (the model is a Device, see trainer_model_device.hpp).
+///
+/// Real-time rules: Reset() and Apply() are noexcept, allocate nothing, take no lock.
+/// Construction (MakeStrategy) may allocate.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hvt/scenes/scene.hpp"
+
+namespace hvt::training {
+
+enum class Role : uint8_t { kStudent = 0, kTrainer = 1 };
+
+/// Verbal / acoustic correction codes (Cue.code on the wire, CueKind kVerbal).
+enum CueCode : uint32_t {
+  kCueNone = 0,
+  kCueApplyLarger = 1,      ///< "apply larger force"
+  kCueApplyLess = 2,        ///< "apply less force"
+  kCueApplyMuchLarger = 3,  ///< "apply much larger force" (adaptive trainer)
+  kCueApplyMuchLess = 4,    ///< "apply much less force" (adaptive trainer)
+  kCueCorrect = 5,          ///< "correct, keep it"
+};
+/// The phrase of a cue code ("apply larger force"); "" for kCueNone or an unknown code.
+const char* CueText(uint32_t code) noexcept;
+
+/// Every parameter any strategy reads. Names and ranges: ParameterNames(), SetParameter().
+struct StrategyParams {
+  // Enhancements (§4.1). Off switches the scene's indicator / acoustic cue off.
+  bool visual = true;    ///< visual force/motion indicators shown
+  bool acoustic = true;  ///< acoustic cues played
+  bool haptic = false;   ///< eq. 4.1: the tool moves only while the force is inside the band
+  double v_prime_mps = 0.0;  ///< haptic enhancement inside the band: 0 = v = f(f), else v′
+  // Multi-user (§4.2).
+  double f0_N = 40.5;             ///< FD v2 reference force along the task axis [N]
+  double beta_N_per_m = 500.0;    ///< FD v2: f_s,ref = f0 + β·Δy [N/m]
+  double gamma_per_s = 0.2;       ///< FVL admittance: v_c = γ·Δy [1/s]
+  double gamma_f_N_per_m = 500.0; ///< FVL impedance: f_c = γ_f·Δy [N/m]
+  // Trainer model (§4.3).
+  double cue_threshold_N = 3.0;       ///< HVO-model: |f_t − f_s| beyond this ⇒ a cue [N]
+  double f_tol_N = 3.0;               ///< FVL-model: |f_t − f_s| ≥ f_tol ⇒ pause [N]
+  double gamma1 = 0.5;                ///< FVL-model impedance: T_c = γ1·(f_t − f_s) [-]
+  double gamma2_mps_per_N = 2.0e-4;   ///< FVL-model admittance: T_c = γ2·(f_t − f_s) [m/(s·N)]
+  // Adaptive trainer (§4.3.5).
+  double kp_ref = 1.0;           ///< reference reaction gain K_p,ref of eq. 4.5–4.7 [-]
+  double much_factor = 2.0;      ///< HVO escalates ("much") beyond much_factor·threshold
+  // Switching.
+  double blend_ms = 200.0;       ///< bumpless switch: old → new output over this time [ms]
+};
+
+/// Sets parameter `name` to `value` if the name is known and the value in range. Returns false
+/// otherwise and leaves `p` unchanged. Booleans take 0 or 1. Real-time safe.
+bool SetParameter(StrategyParams& p, std::string_view name, double value) noexcept;
+/// "name [lo, hi] unit" for every parameter, for --help and error messages.
+const std::vector<std::string>& ParameterNames();
+/// Throws core::InputError naming the parameter and its accepted range.
+void ValidateParameter(const std::string& name, double value);
+
+/// What the strategy reads in one tick.
+struct StrategyInput {
+  Role role = Role::kStudent;
+  bool model_trainer = false;              ///< this (trainer) node's device is the model
+  const scenes::SceneInput* scene = nullptr;  ///< self, peer, peer_gain, t, dt
+  /// Unit vector along which the task force counts positive (drilling: the drill axis; thrust
+  /// = f_meas · axis). Δy is measured on the axes perpendicular to it.
+  Eigen::Vector3d task_axis_W = Eigen::Vector3d::UnitZ();
+  /// Direction of the trainer's observation displacement Δy (perpendicular to task_axis_W).
+  Eigen::Vector3d observe_axis_W = Eigen::Vector3d::UnitY();
+  double band_min_N = 37.0;  ///< correct force band of the scene [N]
+  double band_max_N = 44.0;
+  Eigen::Vector3d self_origin_W = Eigen::Vector3d::Zero();  ///< own position at trial start
+  Eigen::Vector3d peer_origin_W = Eigen::Vector3d::Zero();  ///< peer position at trial start
+  uint32_t cue_heard = kCueNone;  ///< latest cue received by this node
+  uint64_t cue_heard_seq = 0;     ///< increments with every received cue
+};
+
+/// What the strategy reports besides the changed SceneOutput.
+struct StrategyEffects {
+  uint32_t cue_out = kCueNone;  ///< a cue to send to the peer this tick (kCueNone = nothing)
+  bool pause_model = false;     ///< trainer model: v_t = 0 (FVL-model pause)
+  bool show_avatar = false;     ///< the screen shows the peer's tool (FD)
+  bool visual = true;           ///< indicators shown on this node's screen
+  bool acoustic = true;         ///< acoustic cue played on this node's speaker
+  Eigen::Vector3d correction_W = Eigen::Vector3d::Zero();  ///< T_c as applied (record)
+  double force_error_N = 0.0;   ///< f_t − f_s as seen by the strategy (record; 0 if none)
+  double kp_estimate = 0.0;     ///< adaptive trainer: K_p estimate (0 = none)
+};
+
+class Strategy {
+ public:
+  virtual ~Strategy() = default;
+  /// Name as used by --strategy and TrainingCommand.strategy ("fvl_model").
+  virtual const char* Name() const noexcept = 0;
+  /// Needs a peer (multi-user and model strategies).
+  virtual bool NeedsPeer() const noexcept = 0;
+  /// Back to the start-of-trial state. Real-time safe.
+  virtual void Reset() noexcept = 0;
+  /// One tick. Changes `out` in place, fills `fx` (pre-set by the caller to defaults).
+  /// Real-time safe: no allocation, lock, I/O or throw.
+  virtual void Apply(const StrategyParams& p, const StrategyInput& in, scenes::SceneOutput& out,
+                     StrategyEffects& fx) noexcept = 0;
+};
+
+/// Accepted strategy names, in a fixed order: control, enhanced, hvo, fd1, fd2, fvl, hvo_model,
+/// fd_model, fvl_model, hvo_adaptive, fvl_adaptive.
+const std::vector<std::string>& StrategyNames();
+/// Throws core::InputError for an unknown name, listing the accepted ones.
+std::unique_ptr<Strategy> MakeStrategy(const std::string& name);
+
+/// Holds one instance of every strategy (built at start-up) and runs the active one. A switch
+/// is bumpless: for blend_ms both the old and the new strategy run and their f_d / v_d are
+/// cross-faded, so the force at the switching tick changes by no more than one tick's share.
+class StrategyRunner {
+ public:
+  /// Builds every strategy; `initial` must be a StrategyNames() entry (throws otherwise).
+  explicit StrategyRunner(const std::string& initial = "control",
+                          const StrategyParams& params = {});
+  /// Index of a name, −1 if unknown. Real-time safe.
+  int IndexOf(std::string_view name) const noexcept;
+  /// Switches to strategy `index` with `params` (bumpless). Real-time safe. False if index
+  /// is out of range.
+  bool Select(int index, const StrategyParams& params) noexcept;
+  /// Changes the parameters of the active strategy. Real-time safe.
+  void SetParams(const StrategyParams& params) noexcept { params_ = params; }
+  /// Trial start: resets every strategy. Real-time safe.
+  void Reset() noexcept;
+  /// One tick. Real-time safe.
+  void Apply(const StrategyInput& in, scenes::SceneOutput& out, StrategyEffects& fx) noexcept;
+  int active() const noexcept { return active_; }
+  const char* active_name() const noexcept;
+  const StrategyParams& params() const noexcept { return params_; }
+  bool blending() const noexcept { return blend_left_s_ > 0.0; }
+
+ private:
+  std::vector<std::unique_ptr<Strategy>> all_;
+  int active_ = 0, previous_ = -1;
+  StrategyParams params_, previous_params_;
+  double blend_left_s_ = 0.0, blend_total_s_ = 0.0;
+  scenes::SceneOutput scratch_;
+  StrategyEffects scratch_fx_;
+};
+
+}  // namespace hvt::training
