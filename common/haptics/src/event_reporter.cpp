@@ -4,6 +4,7 @@
 
 #include "hvt/core/clock.hpp"
 #include "hvt/scenes/scene.hpp"
+#include "hvt/training/strategy.hpp"
 
 namespace hvt::haptics {
 
@@ -35,7 +36,7 @@ std::optional<core::TrialEventKind> TrialEventKindOf(const LoopEvent& e) noexcep
         case scenes::kEventDrillStart:
           return K::kDrillStart;
         case scenes::kEventEndPoint:
-          return K::kEndPoint;
+          return K::kSimStop;  // T_simstop: the task is done (kEndPoint is published too)
         case scenes::kEventOvershoot:
           return K::kOvershoot;
         case scenes::kEventTimeLimit:
@@ -45,6 +46,18 @@ std::optional<core::TrialEventKind> TrialEventKindOf(const LoopEvent& e) noexcep
         default:
           return std::nullopt;
       }
+    case LoopEventKind::kTrialStart:
+      return K::kTrialStart;
+    case LoopEventKind::kTrialStop:
+      return K::kTrialStop;
+    case LoopEventKind::kStrategySwitch:
+      return K::kStrategySwitch;
+    case LoopEventKind::kModelPause:
+      return K::kModelPause;
+    case LoopEventKind::kModelPlay:
+      return K::kModelPlay;
+    case LoopEventKind::kCueSent:
+      return std::nullopt;  // published as a Cue
   }
   return std::nullopt;
 }
@@ -111,6 +124,20 @@ std::string DescribeEvent(const LoopEvent& e, const HapticLoopConfig& c) {
       return b;
     case LoopEventKind::kSceneEvent:
       return "";
+    case LoopEventKind::kTrialStart:
+      std::snprintf(b, sizeof b, "%s: trial %u started", u, e.trial);
+      return b;
+    case LoopEventKind::kStrategySwitch: {
+      const auto& names = training::StrategyNames();
+      std::snprintf(b, sizeof b, "%s: t=%.3f s: strategy %s", u, e.t_s,
+                    e.detail < names.size() ? names[e.detail].c_str() : "?");
+      return b;
+    }
+    case LoopEventKind::kTrialStop:
+    case LoopEventKind::kModelPause:
+    case LoopEventKind::kModelPlay:
+    case LoopEventKind::kCueSent:
+      return "";
   }
   return "";
 }
@@ -120,8 +147,14 @@ EventReporter::EventReporter(HapticLoop& loop, transport::Participant* participa
   if (participant) {
     writer_ = std::make_unique<transport::Writer<core::TrialEventMsg>>(*participant,
                                                                        transport::kTrialEventTopic);
+    if (!loop.config().peer.empty()) {
+      cue_writer_ =
+          std::make_unique<transport::Writer<core::CueMsg>>(*participant, transport::kCueTopic);
+    }
   }
   msg_.user_name = core::MakeName(loop.config().user);
+  cue_.target_user = core::MakeName(loop.config().peer);
+  cue_.kind = core::CueKind::kVerbal;
 }
 
 EventReporter::~EventReporter() { Stop(); }
@@ -154,16 +187,35 @@ void EventReporter::Drain() {
         printed_.fetch_add(1);
       }
     }
+    if (e.kind == LoopEventKind::kCueSent && cue_writer_) {
+      ++cue_.sequence_number;
+      cue_.send_time_ns = core::MonotonicNs();
+      cue_.code = static_cast<uint32_t>(e.detail);
+      cue_.intensity = 1.0;
+      cue_.text = {};
+      const char* text = training::CueText(cue_.code);
+      for (std::size_t i = 0; text[i] != '\0' && i + 1 < cue_.text.size(); ++i)
+        cue_.text[i] = text[i];
+      if (cue_writer_->Write(cue_)) cues_sent_.fetch_add(1);
+      continue;
+    }
     const auto kind = TrialEventKindOf(e);
     if (!writer_ || !kind) continue;
-    ++msg_.sequence_number;
-    msg_.send_time_ns = core::MonotonicNs();
-    msg_.kind = *kind;
-    msg_.trial_time = e.t_s;
-    msg_.position = {e.position[0], e.position[1], e.position[2]};
-    msg_.force = e.force_N;
-    if (writer_->Write(msg_)) published_.fetch_add(1);
+    Publish(*kind, e);
+    // The end point is both T_simstop and its own event kind.
+    if (*kind == core::TrialEventKind::kSimStop) Publish(core::TrialEventKind::kEndPoint, e);
   }
+}
+
+void EventReporter::Publish(core::TrialEventKind kind, const LoopEvent& e) {
+  ++msg_.sequence_number;
+  msg_.send_time_ns = core::MonotonicNs();
+  msg_.kind = kind;
+  msg_.trial = e.trial;
+  msg_.trial_time = e.t_s;
+  msg_.position = {e.position[0], e.position[1], e.position[2]};
+  msg_.force = e.force_N;
+  if (writer_->Write(msg_)) published_.fetch_add(1);
 }
 
 }  // namespace hvt::haptics

@@ -20,6 +20,10 @@ void Put(double (&dst)[3], const Eigen::Vector3d& v) noexcept {
   dst[2] = v.z();
 }
 
+bool MakeStrategyNeedsPeer(const std::string& name) {
+  return training::MakeStrategy(name)->NeedsPeer();  // throws for an unknown name
+}
+
 uint64_t RandomIncarnation() {
   std::random_device rd;
   uint64_t v = 0;
@@ -53,8 +57,10 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
       stats_(std::make_unique<LoopStats>()),
       record_(1u << 16),
       events_(256),
+      control_(64),
       incarnation_(config.incarnation != 0 ? config.incarnation : RandomIncarnation()),
-      vr_control_(config.vr_control, config.scene_device) {
+      vr_control_(config.vr_control, config.scene_device),
+      strategy_(config.strategy, config.strategy_params) {
   if (config.user.empty() || config.user.size() >= core::kNameLength) {
     throw core::InputError("--user must have 1 to 15 characters, got '" + config.user + "'");
   }
@@ -112,6 +118,21 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   out_.padding_bytes = config.payload_bytes;
   out_.incarnation = incarnation_;
   in_.dt_s = 1.0 / config.rate_hz;
+  if (config.peer.empty() && MakeStrategyNeedsPeer(config.strategy)) {
+    throw core::InputError("--strategy " + config.strategy +
+                           " is a multi-user strategy and needs --peer (the trainer is user 2)");
+  }
+  strategy_in_.role =
+      config.role == core::WireRole::kStudent ? training::Role::kStudent : training::Role::kTrainer;
+  strategy_in_.model_trainer = config.model_trainer;
+  strategy_in_.scene = &in_;
+  strategy_in_.task_axis_W = config.scene_traits.task_axis_W;
+  strategy_in_.observe_axis_W = config.observe_axis_W;
+  strategy_in_.band_min_N = config.scene_traits.band_min_N;
+  strategy_in_.band_max_N = config.scene_traits.band_max_N;
+  cmd_.shown.band_min_N = config.scene_traits.band_min_N;
+  cmd_.shown.band_max_N = config.scene_traits.band_max_N;
+  cmd_.shown.task_axis_W = config.scene_traits.task_axis_W;
 
   // Own state in this user's partition, the peer's read from the peer's: no process matches its
   // own writer (topics.hpp). The writer registers this user's instance and, where the vendor
@@ -194,6 +215,7 @@ void HapticLoop::Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept
   e.kind = kind;
   e.t_ns = now;
   e.t_s = in_.t_s;
+  e.trial = trial_;
   e.detail = detail;
   Put(e.position, in_.self.p_W);
   e.force_N = in_.self.f_meas_W.norm();
@@ -285,6 +307,18 @@ const char* LoopEventName(LoopEventKind k) noexcept {
       return "contact_never_seen";
     case LoopEventKind::kSceneEvent:
       return "scene_event";
+    case LoopEventKind::kTrialStart:
+      return "trial_start";
+    case LoopEventKind::kTrialStop:
+      return "trial_stop";
+    case LoopEventKind::kStrategySwitch:
+      return "strategy_switch";
+    case LoopEventKind::kModelPause:
+      return "model_pause";
+    case LoopEventKind::kModelPlay:
+      return "model_play";
+    case LoopEventKind::kCueSent:
+      return "cue_sent";
   }
   return "?";
 }
@@ -353,9 +387,11 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   prev_tick_ns_ = now;
   if (start_ns_ == 0) start_ns_ = now;
 
-  // 1. Read the device.
+  // 1. Read the device; apply the commands validated by TrainingControl.
   device_.Read(in_.self);
-  in_.t_s = static_cast<double>(now - start_ns_) * 1e-9;
+  if (trial_start_ns_ == 0) trial_start_ns_ = start_ns_;
+  for (int i = 0; i < 4 && control_.TryPop(control_msg_); ++i) ApplyControl(control_msg_, now);
+  in_.t_s = static_cast<double>(now - trial_start_ns_) * 1e-9;
 
   // 2. Publish this user's state (best effort, synchronous, never blocks).
   ++out_.sequence_number;
@@ -457,6 +493,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
       scene_out_.f_d_W = f;
     }
   }
+  ApplyStrategy(now);
   vr_control_.Step(in_.self, scene_out_, in_.dt_s, x_d_, v_d_);
   passivity_.Step(in_, scene_out_);  // eq. 2.27 plus the scene's stored energy
   if (scene_out_.events != scenes::kEventNone) {
@@ -468,6 +505,18 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   cmd_.v_d_W = v_d_;
   cmd_.f_render_W = scene_out_.f_d_W;
   cmd_.lock_rotation = scene_out_.lock_rotation;
+  // What the screen and speaker present to the person at this device (device::Presentation).
+  cmd_.shown.trial = trial_;
+  cmd_.shown.trial_running = trial_running_;
+  cmd_.shown.force_indicator = fx_.visual ? static_cast<uint8_t>(scene_out_.force_indicator) : 0;
+  cmd_.shown.acoustic_cue = fx_.acoustic ? static_cast<uint8_t>(scene_out_.cue) : 0;
+  cmd_.shown.verbal_cue = cue_heard_;
+  cmd_.shown.verbal_cue_seq = cue_heard_seq_;
+  cmd_.shown.avatar = fx_.show_avatar && peer_alive_;
+  cmd_.shown.avatar_p_W = in_.peer.p_W;
+  cmd_.shown.peer_force_W = in_.peer.f_meas_W;
+  cmd_.shown.peer_valid = peer_alive_;
+  cmd_.shown.pause = fx_.pause_model;
   device_.Write(cmd_);
 
   // 6. Trial record for the recorder thread (wait-free; a full ring drops and counts).
@@ -493,12 +542,99 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   r.peer_gain = peer_gain_;
   Put(r.f_peer, scene_out_.f_peer_W);
   r.contact_fresh = contact_alive_ ? 1 : 0;
+  r.t_trial_s = in_.t_s;
+  r.trial = trial_;
+  r.trial_running = trial_running_ ? 1 : 0;
+  r.strategy = static_cast<uint8_t>(strategy_.active());
+  r.paused = fx_.pause_model ? 1 : 0;
+  r.cue_heard = static_cast<uint8_t>(cue_heard_);
+  r.cue_sent = static_cast<uint8_t>(fx_.cue_out);
+  Put(r.correction, fx_.correction_W);
+  r.force_error_N = fx_.force_error_N;
   record_.TryPush(r);
 
   ++ticks_;
   s.ticks = ticks_;
   s.tick_work.Record(core::MonotonicNs() - now);
   return max_ticks_ == 0 || ticks_ < max_ticks_;
+}
+
+void HapticLoop::ApplyControl(const LoopControl& c, int64_t now) noexcept {
+  switch (c.kind) {
+    case LoopControl::Kind::kStartTrial:
+      trial_ = c.trial;
+      trial_running_ = true;
+      trial_start_ns_ = now;
+      in_.t_s = 0.0;
+      scene_.Reset();
+      strategy_.Reset();
+      strategy_in_.self_origin_W = in_.self.p_W;
+      strategy_in_.peer_origin_W = in_.peer.p_W;
+      paused_ticks_ = 0;
+      paused_ = false;
+      ++trials_started_;
+      Emit(LoopEventKind::kTrialStart, now, c.trial);
+      break;
+    case LoopControl::Kind::kStopTrial:
+      trial_running_ = false;
+      Emit(LoopEventKind::kTrialStop, now, paused_ticks_);
+      break;
+    case LoopControl::Kind::kSetStrategy:
+      if (strategy_.Select(c.strategy, c.params)) {
+        ++strategy_switches_;
+        Emit(LoopEventKind::kStrategySwitch, now, static_cast<uint64_t>(c.strategy));
+      }
+      break;
+    case LoopControl::Kind::kSetParams:
+      strategy_.SetParams(c.params);
+      break;
+    case LoopControl::Kind::kCue:
+      cue_heard_ = c.cue;
+      ++cue_heard_seq_;
+      break;
+  }
+}
+
+void HapticLoop::ApplyStrategy(int64_t now) noexcept {
+  // After the scene, before TDPA's port and the VR-independent control (DESIGN.md).
+  strategy_in_.cue_heard = cue_heard_;
+  strategy_in_.cue_heard_seq = cue_heard_seq_;
+  fx_.cue_out = training::kCueNone;
+  fx_.pause_model = false;
+  fx_.show_avatar = false;
+  fx_.visual = true;
+  fx_.acoustic = true;
+  fx_.correction_W.setZero();
+  fx_.force_error_N = 0.0;
+  fx_.kp_estimate = 0.0;
+  strategy_.Apply(strategy_in_, scene_out_, fx_);
+  // Nothing a peer or a command sends can exceed the device's limits.
+  const scenes::DeviceLimits& lim = config_.scene_device;
+  bool clamped = false;
+  if (const double f = scene_out_.f_d_W.norm(); !(f <= lim.max_force_N)) {
+    scene_out_.f_d_W = std::isfinite(f) ? Eigen::Vector3d(scene_out_.f_d_W * (lim.max_force_N / f))
+                                        : Eigen::Vector3d::Zero();
+    clamped = true;
+  }
+  if (const double v = scene_out_.v_d_W.norm(); !(v <= lim.max_velocity_mps)) {
+    scene_out_.v_d_W = std::isfinite(v)
+                           ? Eigen::Vector3d(scene_out_.v_d_W * (lim.max_velocity_mps / v))
+                           : Eigen::Vector3d::Zero();
+    clamped = true;
+  }
+  if (clamped) ++clamped_ticks_;
+  if (fx_.pause_model) ++paused_ticks_;
+  // The student's node reports the trainer model's pause/play (the trial is the student's).
+  if (strategy_in_.role == training::Role::kStudent && fx_.pause_model != paused_) {
+    if (fx_.pause_model) {
+      pause_started_tick_ = ticks_;
+      Emit(LoopEventKind::kModelPause, now, 0);
+    } else {
+      Emit(LoopEventKind::kModelPlay, now, ticks_ - pause_started_tick_);
+    }
+  }
+  paused_ = fx_.pause_model;
+  if (fx_.cue_out != training::kCueNone) Emit(LoopEventKind::kCueSent, now, fx_.cue_out);
 }
 
 nlohmann::json HapticLoop::StatsJson() const {
@@ -530,6 +666,11 @@ nlohmann::json HapticLoop::StatsJson() const {
                  {"overflowed", link_->overflowed()}};
   }
   if (state_async_) j["publish_coalesced"] = state_async_->coalesced();
+  j["training"] = {
+      {"strategy", strategy_.active_name()},      {"strategy_switches", strategy_switches_},
+      {"trials_started", trials_started_},        {"trial", trial_},
+      {"paused_ticks_last_trial", paused_ticks_}, {"limit_clamped_ticks", clamped_ticks_},
+      {"control_dropped", control_.dropped()}};
   return j;
 }
 

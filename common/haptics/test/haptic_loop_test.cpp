@@ -9,7 +9,7 @@
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
 #include "hvt/device/simulated_display.hpp"
-#include "hvt/haptics/free_space.hpp"
+#include "hvt/scenes/free_space.hpp"
 #include "hvt/rt/alloc_counter.hpp"
 
 namespace hvt::haptics {
@@ -69,7 +69,7 @@ struct Pair {
   }
   std::unique_ptr<transport::Participant> part;
   std::unique_ptr<device::SimulatedDisplay> dev_a, dev_b;
-  FreeSpaceScene scene_a;
+  scenes::FreeSpaceScene scene_a;
   PeerSpy spy_b;
   std::unique_ptr<HapticLoop> loop_a, loop_b;
 };
@@ -172,7 +172,7 @@ TEST(HapticLoop, RejectsBadNames) {
   c.vendor = transport::Vendor::kInProcess;
   auto part = transport::CreateParticipant(c);
   device::SimulatedDisplay dev(device::SimulatedDisplayConfig{});
-  FreeSpaceScene scene;
+  scenes::FreeSpaceScene scene;
   HapticLoopConfig cfg;
   cfg.user = "a";
   cfg.peer = "a";
@@ -187,7 +187,7 @@ TEST(HapticLoop, StopsAfterDuration) {
   c.vendor = transport::Vendor::kInProcess;
   auto part = transport::CreateParticipant(c);
   device::SimulatedDisplay dev(device::SimulatedDisplayConfig{});
-  FreeSpaceScene scene;
+  scenes::FreeSpaceScene scene;
   HapticLoopConfig cfg;
   cfg.user = "solo";
   cfg.duration_s = 0.05;

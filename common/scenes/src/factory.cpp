@@ -7,6 +7,7 @@
 #include "hvt/core/error.hpp"
 #include "hvt/scenes/deformable_box.hpp"
 #include "hvt/scenes/drilling.hpp"
+#include "hvt/scenes/free_space.hpp"
 #include "hvt/scenes/push_button.hpp"
 #include "hvt/scenes/saw_blade.hpp"
 #include "hvt/scenes/two_user.hpp"
@@ -22,46 +23,83 @@ struct Entry {
                                        const std::string&)>
       make;
   std::function<nlohmann::json()> defaults;
+  /// Traits from the entry's (parsed) config.
+  std::function<SceneTraits(const nlohmann::json&)> traits;
 };
+
+SceneTraits Base(bool two_user, bool plays_cues, bool needs_contact, Eigen::Vector3d axis) {
+  SceneTraits t;
+  t.two_user = two_user;
+  t.plays_cues = plays_cues;
+  t.needs_contact = needs_contact;
+  t.task_axis_W = axis;
+  return t;
+}
 
 // One registration line per scene.
 const std::vector<Entry>& Registry() {
   static const std::vector<Entry> r = {
+      {"none",
+       [](const nlohmann::json& j, const DeviceLimits&, const std::string& s) {
+         if (!j.is_null() && !(j.is_object() && j.empty())) {
+           throw core::InputError((s.empty() ? std::string() : s + ": ") +
+                                  "scene 'none' (free space) takes no parameters; accepted: {}");
+         }
+         return std::make_unique<FreeSpaceScene>();
+       },
+       [] { return nlohmann::json::object(); },
+       [](const nlohmann::json&) { return Base(false, false, false, Eigen::Vector3d::UnitZ()); }},
       {"drilling",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<DrillingScene>(ParseDrillingConfig(j, s), d);
        },
-       [] { return ToJson(DrillingConfig{}); }},
+       [] { return ToJson(DrillingConfig{}); },
+       [](const nlohmann::json& j) {
+         const DrillingConfig c = ParseDrillingConfig(j);
+         SceneTraits t = Base(false, true, true, Eigen::Vector3d::UnitZ());
+         t.band_min_N = c.f_min_N;
+         t.band_max_N = c.f_max_N;
+         t.time_limit_s = c.time_limit_s;
+         return t;
+       }},
       {"buttons",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<PushButtonScene>(ParsePushButtonConfig(j, s), d, s);
        },
-       [] { return ToJson(PushButtonConfig{}); }},
+       [] { return ToJson(PushButtonConfig{}); },
+       [](const nlohmann::json&) { return Base(false, false, false, Eigen::Vector3d::UnitZ()); }},
       {"spring",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<PullSpringScene>(ParsePullSpringConfig(j, s), d, s);
        },
-       [] { return ToJson(PullSpringConfig{}); }},
+       [] { return ToJson(PullSpringConfig{}); },
+       [](const nlohmann::json& j) {
+         return Base(true, false, false, ParsePullSpringConfig(j).axis_W);
+       }},
       {"load",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<LoadTransportScene>(ParseLoadTransportConfig(j, s), d, s);
        },
-       [] { return ToJson(LoadTransportConfig{}); }},
+       [] { return ToJson(LoadTransportConfig{}); },
+       [](const nlohmann::json&) { return Base(true, false, false, Eigen::Vector3d::UnitX()); }},
       {"wall",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<WallScene>(ParseWallConfig(j, s), d, s);
        },
-       [] { return ToJson(WallConfig{}); }},
+       [] { return ToJson(WallConfig{}); },
+       [](const nlohmann::json&) { return Base(false, false, false, Eigen::Vector3d::UnitZ()); }},
       {"box",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<DeformableBoxScene>(ParseDeformableBoxConfig(j, s), d, s);
        },
-       [] { return ToJson(DeformableBoxConfig{}); }},
+       [] { return ToJson(DeformableBoxConfig{}); },
+       [](const nlohmann::json&) { return Base(false, false, false, Eigen::Vector3d::UnitZ()); }},
       {"saw",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<SawBladeScene>(ParseSawBladeConfig(j, s), d, s);
        },
-       [] { return ToJson(SawBladeConfig{}); }},
+       [] { return ToJson(SawBladeConfig{}); },
+       [](const nlohmann::json&) { return Base(false, false, true, Eigen::Vector3d::UnitZ()); }},
   };
   return r;
 }
@@ -123,7 +161,18 @@ std::unique_ptr<Scene> MakeSceneFromFile(const std::string& name, const std::str
   return MakeScene(name, LoadSceneConfigFile(path), device, path);
 }
 
-bool IsTwoUserScene(const std::string& name) noexcept { return name == "spring" || name == "load"; }
+bool IsTwoUserScene(const std::string& name) noexcept {
+  for (const auto& e : Registry()) {
+    if (name == e.name) return e.traits(nlohmann::json()).two_user;
+  }
+  return false;
+}
+
+SceneTraits TraitsOf(const std::string& name, const nlohmann::json& config) {
+  nlohmann::json c = config;
+  if (c.is_object()) c.erase("user");  // the node's role, not a scene parameter
+  return Find(name, "").traits(c.is_object() && c.empty() ? nlohmann::json() : c);
+}
 
 nlohmann::json DefaultSceneConfig(const std::string& name) { return Find(name, "").defaults(); }
 

@@ -25,7 +25,7 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
 }
 
 TEST(SceneFactory, MakesEveryNamedSceneFromDefaults) {
-  ASSERT_EQ(SceneNames().size(), 7u);
+  ASSERT_EQ(SceneNames().size(), 8u);
   for (const auto& name : SceneNames()) {
     auto scene = MakeScene(name, nlohmann::json(), DeviceLimits{});
     ASSERT_NE(scene, nullptr) << name;
@@ -141,6 +141,29 @@ TEST(DeviceLimits, InvalidLimitsAreRejected) {
   d.haptic_rate_Hz = 0.0;
   const std::string m = ErrorOf([&] { MakeScene("drilling", {}, d); });
   EXPECT_NE(m.find("haptic_rate_Hz"), std::string::npos) << m;
+}
+
+TEST(SceneFactory, TraitsComeFromTheRegistryAndTheConfig) {
+  for (const auto& name : SceneNames()) {
+    const SceneTraits t = TraitsOf(name);
+    EXPECT_EQ(t.two_user, IsTwoUserScene(name)) << name;
+    EXPECT_NEAR(t.task_axis_W.norm(), 1.0, 1e-12) << name;
+  }
+  const SceneTraits d = TraitsOf("drilling");
+  EXPECT_TRUE(d.plays_cues);
+  EXPECT_TRUE(d.needs_contact);
+  EXPECT_EQ(d.band_min_N, 37.0);  // SPEC §4.1: correct thrust 37–44 N
+  EXPECT_EQ(d.band_max_N, 44.0);
+  EXPECT_EQ(d.time_limit_s, 60.0);
+  nlohmann::json c = DefaultSceneConfig("drilling");
+  c["f_min_N"] = 30.0;
+  EXPECT_EQ(TraitsOf("drilling", c).band_min_N, 30.0);
+  EXPECT_TRUE(TraitsOf("spring").two_user);
+  nlohmann::json s = DefaultSceneConfig("spring");
+  s["user"] = 1;  // the node's role is not a scene parameter
+  EXPECT_TRUE(TraitsOf("spring", s).two_user);
+  EXPECT_FALSE(TraitsOf("none").needs_contact);
+  EXPECT_THROW(MakeScene("none", nlohmann::json{{"k", 1}}, DeviceLimits{}), core::InputError);
 }
 
 }  // namespace

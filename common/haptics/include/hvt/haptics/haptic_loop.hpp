@@ -23,9 +23,11 @@
 #include "hvt/rt/realtime.hpp"
 #include "hvt/rt/spsc_ring.hpp"
 #include "hvt/scenes/device_limits.hpp"
+#include "hvt/scenes/factory.hpp"
 #include "hvt/scenes/scene.hpp"
 #include "hvt/scenes/stability.hpp"
 #include "hvt/scenes/vr_independent_control.hpp"
+#include "hvt/training/strategy.hpp"
 #include "hvt/transport/async_writer.hpp"
 #include "hvt/transport/link_shaper.hpp"
 #include "hvt/transport/typed.hpp"
@@ -76,6 +78,27 @@ struct HapticLoopConfig {
   /// Passivity control of the user–user coupling (--tdpa on|off), applied to the scene's
   /// output whenever a peer is configured: impedance f_d, admittance v_d (coupling/README.md).
   coupling::TdpaConfig tdpa;
+  // ---- Training (SPEC §6, common/training) ----
+  /// The strategy active at start-up (training::StrategyNames()); TrainingCommand changes it.
+  std::string strategy = "control";
+  training::StrategyParams strategy_params;
+  /// This (trainer) node's device is the identified trainer model.
+  bool model_trainer = false;
+  /// Task axis, correct force band and time limit of the scene (scenes::TraitsOf).
+  scenes::SceneTraits scene_traits;
+  /// The trainer's observation axis Δy (FD v2, FVL): perpendicular to the task axis.
+  Eigen::Vector3d observe_axis_W = Eigen::Vector3d::UnitY();
+};
+
+/// A command for the loop, validated by the non-real-time side (TrainingControl) before it is
+/// pushed: the loop applies it at the next tick without checking anything.
+struct LoopControl {
+  enum class Kind : uint8_t { kStartTrial, kStopTrial, kSetStrategy, kSetParams, kCue };
+  Kind kind = Kind::kStartTrial;
+  uint32_t trial = 0;               ///< kStartTrial / kStopTrial
+  int strategy = 0;                 ///< kSetStrategy: index into training::StrategyNames()
+  training::StrategyParams params;  ///< kSetStrategy / kSetParams: the complete set
+  uint32_t cue = 0;                 ///< kCue: the code heard
 };
 
 /// What the loop reports to the non-real-time side (printed, published as TrialEvent).
@@ -90,13 +113,20 @@ enum class LoopEventKind : uint8_t {
   kContactBack,       ///< fresh Contacts again (vr_server back or restarted)
   kContactNeverSeen,  ///< expects_contact and no Contact absent_warning_s after start
   kSceneEvent,        ///< a scene event (detail = the scenes::SceneEvent bit)
+  kTrialStart,        ///< TrainingCommand start of trial `trial`
+  kTrialStop,         ///< TrainingCommand stop (detail = ticks the trainer model was paused)
+  kStrategySwitch,    ///< detail = index of the new strategy
+  kModelPause,        ///< FVL-model: |f_t − f_s| ≥ f_tol, the trainer model holds
+  kModelPlay,         ///< …back within tolerance (detail = ticks paused)
+  kCueSent,           ///< the strategy sends a cue to the peer (detail = training::CueCode)
 };
 const char* LoopEventName(LoopEventKind k) noexcept;
 
 struct LoopEvent {
   LoopEventKind kind = LoopEventKind::kPeerLost;
   int64_t t_ns = 0;     ///< tick time
-  double t_s = 0.0;     ///< since the loop started
+  double t_s = 0.0;     ///< since the trial started (the loop's start before the first trial)
+  uint32_t trial = 0;   ///< trial number (0 before the first TrainingCommand start)
   uint64_t detail = 0;  ///< scene event bit / peer incarnation / samples received
   double position[3] = {0, 0, 0};
   double force_N = 0.0;  ///< thrust / force magnitude at the event
@@ -120,6 +150,15 @@ struct TickRecord {
   double peer_gain;       ///< weight of peer-dependent forces [0, 1]
   double f_peer[3];       ///< the peer-dependent force the scene applied [N]
   uint8_t contact_fresh;  ///< the latest Contact is within contact_timeout
+  double t_trial_s;       ///< since the trial started [s]
+  uint32_t trial;         ///< trial number (0 = before the first trial)
+  uint8_t trial_running;  ///< between start and stop of the trial
+  uint8_t strategy;       ///< index into training::StrategyNames()
+  uint8_t paused;         ///< the strategy holds the trainer model (FVL-model)
+  uint8_t cue_heard;      ///< training::CueCode of the last cue this node heard
+  uint8_t cue_sent;       ///< cue sent to the peer in this tick (0 = none)
+  double correction[3];   ///< T_c the strategy applied (force [N] or velocity [m/s])
+  double force_error_N;   ///< f_t − f_s as the strategy saw it
 };
 
 class HapticLoop {
@@ -150,6 +189,12 @@ class HapticLoop {
   rt::SpscRing<TickRecord>& record() noexcept { return record_; }
   /// Fault and scene events for the non-real-time side; pop on one non-real-time thread.
   rt::SpscRing<LoopEvent>& events() noexcept { return events_; }
+  /// Validated commands for the loop; push from one non-real-time thread (TrainingControl).
+  rt::SpscRing<LoopControl>& control() noexcept { return control_; }
+  /// The strategies (read after Join() or on the loop thread).
+  const training::StrategyRunner& strategy() const noexcept { return strategy_; }
+  /// Ticks the trainer model was held in the current (or last) trial.
+  uint64_t paused_ticks() const noexcept { return paused_ticks_; }
   /// Every figure of the run as JSON (see LoopStats::ToJson).
   nlohmann::json StatsJson() const;
   uint64_t incarnation() const noexcept { return incarnation_; }
@@ -170,6 +215,7 @@ class HapticLoop {
   std::unique_ptr<LoopStats> stats_;
   rt::SpscRing<TickRecord> record_;
   rt::SpscRing<LoopEvent> events_;
+  rt::SpscRing<LoopControl> control_;
   uint64_t incarnation_;
 
   // Receive-thread state of the peer filter.
@@ -220,6 +266,21 @@ class HapticLoop {
   double peer_gain_ = 0.0, contact_gain_ = 0.0;
   uint64_t seen_restarts_ = 0, seen_duplicates_ = 0, seen_clashes_ = 0;
   uint64_t peer_losses_ = 0, contact_losses_ = 0;
+  // Training (loop thread).
+  void ApplyControl(const LoopControl& c, int64_t now) noexcept;
+  void ApplyStrategy(int64_t now) noexcept;
+  training::StrategyRunner strategy_;
+  training::StrategyInput strategy_in_{};
+  training::StrategyEffects fx_{};
+  LoopControl control_msg_{};
+  uint32_t trial_ = 0;
+  bool trial_running_ = false;
+  int64_t trial_start_ns_ = 0;
+  bool paused_ = false;
+  uint64_t paused_ticks_ = 0, pause_started_tick_ = 0;
+  uint32_t cue_heard_ = 0;
+  uint64_t cue_heard_seq_ = 0;
+  uint64_t strategy_switches_ = 0, trials_started_ = 0, clamped_ticks_ = 0;
 
   std::atomic<bool> stop_{false};
   std::atomic<bool> running_{false};

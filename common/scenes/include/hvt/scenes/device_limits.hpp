@@ -1,27 +1,14 @@
 #pragma once
-/// What a scene needs to know about the haptic display it is rendered on.
+/// What a scene needs to know about the haptic display it is rendered on: the one
+/// core::DeviceLimits type (shared with the device and the peer filter).
+
+#include "hvt/core/device_limits.hpp"
 
 namespace hvt::scenes {
 
-/// Mechanical and timing limits of one haptic display. Scenes use them for the Colgate
-/// stability check at construction (eq. 2.20) and to clamp their outputs.
-///
-/// Defaults: ViSHaRD10 (SPEC §4.1, thesis Table 2.4) at a 1 kHz haptic rate.
-/// b_md: ViSHaRD10 is admittance controlled — the human feels the closed inner position loop,
-/// not the bare mechanism, so the damping a virtual environment sees is that loop's derivative
-/// action. With moving mass m = 23 kg, a closed-loop bandwidth of ≈ 30 Hz and damping ratio
-/// ζ ≈ 0.7: b_md ≈ 2ζ·m·ω = 2·0.7·23·2π·30 ≈ 6.1e3 Ns/m; we use 6000 Ns/m. A backdrivable
-/// impedance-type display (e.g. a Phantom) has b_md of order 1–10 Ns/m; set it accordingly.
-struct DeviceLimits {
-  double b_md_Nspm = 6000.0;       ///< effective device damping b_md [Ns/m]
-  double haptic_rate_Hz = 1000.0;  ///< haptic loop rate, T = 1 / rate [Hz]
-  double max_force_N = 170.0;      ///< peak force [N] (ViSHaRD10: 170 N)
-  double max_velocity_mps = 1.0;   ///< translational velocity limit [m/s] (ViSHaRD10: > 1 m/s)
-  double moving_mass_kg = 23.0;    ///< mass of the moving parts [kg] (ViSHaRD10: ≈ 23 kg)
-
-  /// Haptic period T [s].
-  double period_s() const noexcept { return 1.0 / haptic_rate_Hz; }
-};
+/// Scenes use the limits for the Colgate stability check at construction (eq. 2.20) and to
+/// clamp their outputs.
+using DeviceLimits = core::DeviceLimits;
 
 /// Throws core::InputError naming the field when a DeviceLimits value is not positive/finite.
 void ValidateDeviceLimits(const DeviceLimits& device);

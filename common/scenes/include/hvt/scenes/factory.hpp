@@ -4,8 +4,9 @@
 ///   auto json  = hvt::scenes::LoadSceneConfigFile("common/scenes/config/drilling.json");
 ///   auto scene = hvt::scenes::MakeScene("drilling", json, hvt::scenes::DeviceLimits{}, path);
 ///
-/// Names: drilling, buttons, spring, load, wall, box, saw.
+/// Names: none (free space), drilling, buttons, spring, load, wall, box, saw.
 
+#include <Eigen/Core>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -40,6 +41,23 @@ nlohmann::json LoadSceneConfigFile(const std::string& path);
 /// LoadSceneConfigFile + MakeScene with the path in every error message.
 std::unique_ptr<Scene> MakeSceneFromFile(const std::string& name, const std::string& path,
                                          const DeviceLimits& device);
+
+/// What the rest of the system needs to know about a scene, so no scene name is spelled in a
+/// node's main.
+struct SceneTraits {
+  bool two_user = false;       ///< rendered for two users; its config takes "user": 1 | 2
+  bool plays_cues = false;     ///< drives acoustic cues (SceneOutput::cue)
+  bool needs_contact = false;  ///< needs Contacts from vr_server
+  /// Direction along which the task force counts positive (drilling: the drill axis, z).
+  Eigen::Vector3d task_axis_W = Eigen::Vector3d::UnitZ();
+  double band_min_N = 0.0;  ///< correct task-force band [N]; both 0 = the scene has none
+  double band_max_N = 0.0;
+  double time_limit_s = 0.0;  ///< trial time limit [s]; 0 = none
+};
+
+/// The traits of scene `name` with `config` (its JSON; null = defaults; "user" is ignored).
+/// Throws core::InputError for an unknown name or an invalid config.
+SceneTraits TraitsOf(const std::string& name, const nlohmann::json& config = nlohmann::json());
 
 /// True for the scenes rendered for two users ("spring", "load"): their config takes
 /// `"user": 1 | 2`, which the node sets from its role; every other scene rejects that key.

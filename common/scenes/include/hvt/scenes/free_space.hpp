@@ -1,17 +1,17 @@
 #pragma once
 /// The empty scene: free space, impedance causality, no force. The device follows the
-/// operator through the minimum admittance. Used when haptic_node runs without --scene.
+/// operator through the minimum admittance. Registered as "none" (haptic_node without --scene).
 
 #include "hvt/scenes/scene.hpp"
 
-namespace hvt::haptics {
+namespace hvt::scenes {
 
-class FreeSpaceScene final : public scenes::Scene {
+class FreeSpaceScene final : public Scene {
  public:
   const char* Name() const noexcept override { return "none"; }
   void Reset() noexcept override {}
-  void Update(const scenes::SceneInput&, scenes::SceneOutput& out) noexcept override {
-    out.causality = scenes::Causality::kImpedance;
+  void Update(const SceneInput&, SceneOutput& out) noexcept override {
+    out.causality = Causality::kImpedance;
     out.f_d_W.setZero();
     out.v_d_W.setZero();
     out.lock_rotation = false;
@@ -20,4 +20,4 @@ class FreeSpaceScene final : public scenes::Scene {
   }
 };
 
-}  // namespace hvt::haptics
+}  // namespace hvt::scenes

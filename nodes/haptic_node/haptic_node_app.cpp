@@ -1,0 +1,434 @@
+#include "haptic_node_app.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "hvt/cli/cli.hpp"
+#include "hvt/core/error.hpp"
+#include "hvt/device/simulated_display.hpp"
+#include "hvt/haptics/cue_stream.hpp"
+#include "hvt/identification/model.hpp"
+#include "hvt/scenes/factory.hpp"
+#include "hvt/training/strategy.hpp"
+#include "hvt/training/trainer_model_device.hpp"
+
+namespace hvt::haptic_node {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
+std::string Join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+// The JSON fields of HapticNodeConfig: one line per field, used by ApplyConfigJson and ToJson.
+#define HVT_NODE_FIELDS(X)                                                                       \
+  X(user)                                                                                        \
+  X(role) X(peer) X(dds) X(domain) X(op) X(scene) X(scene_config) X(strategy) X(params)          \
+      X(trainer_model) X(reference) X(accept_non_passive) X(model_velocity_mps) X(rate)          \
+          X(duration) X(payload) X(priority) X(cpu) X(warmup_ticks) X(seed) X(realtime) X(quiet) \
+              X(rt_dds) X(publish) X(stats_json) X(record) X(sound) X(peer_timeout_ms)           \
+                  X(contact_timeout_ms) X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa)
+
+}  // namespace
+
+training::StrategyParams ParseParams(const std::vector<std::string>& params) {
+  training::StrategyParams p;
+  for (const auto& kv : params) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw core::InputError("--param '" + kv + "': expected NAME=VALUE; parameters: " +
+                             Join(training::ParameterNames(), ", "));
+    }
+    const std::string name = kv.substr(0, eq), text = kv.substr(eq + 1);
+    double value = 0.0;
+    try {
+      std::size_t used = 0;
+      value = std::stod(text, &used);
+      if (used != text.size()) throw std::invalid_argument(text);
+    } catch (const std::exception&) {
+      throw core::InputError("--param " + name + ": '" + text + "' is not a number");
+    }
+    if (!training::SetParameter(p, name, value)) training::ValidateParameter(name, value);
+  }
+  return p;
+}
+
+void ApplyConfigJson(const nlohmann::json& j, const std::string& source, HapticNodeConfig& c) {
+  if (!j.is_object()) throw core::InputError(source + ": expected a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& k = it.key();
+    bool known = false;
+    try {
+#define X(f)                \
+  if (k == #f) {            \
+    it.value().get_to(c.f); \
+    known = true;           \
+  }
+      HVT_NODE_FIELDS(X)
+#undef X
+    } catch (const nlohmann::json::exception& e) {
+      throw core::InputError(source + ": field '" + k + "': " + e.what());
+    }
+    if (!known) {
+      std::string keys;
+#define X(f) keys += std::string(keys.empty() ? "" : ", ") + #f;
+      HVT_NODE_FIELDS(X)
+#undef X
+      throw core::InputError(source + ": unknown key '" + k + "'; accepted: " + keys);
+    }
+  }
+}
+
+nlohmann::json ToJson(const HapticNodeConfig& c) {
+  nlohmann::json j;
+#define X(f) j[#f] = c.f;
+  HVT_NODE_FIELDS(X)
+#undef X
+  return j;
+}
+
+void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
+              std::string& config_file) {
+  app.add_option("--config", config_file,
+                 "JSON file of settings (keys = flag names with '_'; unknown keys are refused); "
+                 "flags given on the command line override it");
+  app.add_option("--user", c.user, "this user's name (1-15 characters)");
+  app.add_option("--role", c.role, "student | trainer (the trainer is user 2, SPEC §6)")
+      ->check(CLI::IsMember({"student", "trainer"}));
+  app.add_option("--peer", c.peer, "the other user's name; its state is taken directly from DDS");
+  net.AddTo(app);
+  app.add_option("--rate", c.rate, "loop rate [Hz]")
+      ->check(cli::FiniteRange(10.0, 10000.0, "Hz"))
+      ->capture_default_str();
+  app.add_option("--duration", c.duration, "run time [s]; 0 = until SIGINT/SIGTERM")
+      ->check(cli::DurationSeconds(0.01))
+      ->capture_default_str();
+  app.add_option("--peer-timeout", c.peer_timeout_ms,
+                 "the peer is lost after this long without a fresh valid sample [ms]; its "
+                 "forces then ramp to zero within 50 ms, and back in when it returns")
+      ->check(cli::FiniteRange(1.0, 1000.0, "ms"))
+      ->capture_default_str();
+  app.add_option("--contact-timeout", c.contact_timeout_ms,
+                 "a Contact older than this is stale: vr_server is lost [ms]")
+      ->check(cli::FiniteRange(1.0, 10000.0, "ms"))
+      ->capture_default_str();
+  app.add_option("--payload", c.payload, "extra bytes per HapticState (benchmarks)")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+  app.add_option("--operator", c.op,
+                 "simulated person at the simulated display: idle | sine[:amplitude=N,"
+                 "frequency=HZ] | force[:force=N,ramp=S] | track[:to=M,speed=MPS,stiffness=NPM] "
+                 "(keys axis=x|y|z, tremor=N, start=S), and the simulated students and trainers "
+                 "of common/device/README.md")
+      ->capture_default_str();
+  std::string names;
+  for (const auto& n : scenes::SceneNames()) names += (names.empty() ? "" : " | ") + n;
+  app.add_option("--scene", c.scene, "virtual environment: " + names + " (none = free space)")
+      ->check(CLI::IsMember(scenes::SceneNames()))
+      ->capture_default_str();
+  app.add_option("--scene-config", c.scene_config,
+                 "JSON file with the scene's parameters (unknown keys are refused; default: the "
+                 "thesis values, see common/scenes/config/)");
+  app.add_option("--strategy", c.strategy,
+                 "training strategy at start-up (TrainingCommand switches it at run time): " +
+                     Join(training::StrategyNames(), " | "))
+      ->check(CLI::IsMember(training::StrategyNames()))
+      ->capture_default_str();
+  app.add_option(
+      "--param", c.params,
+      "strategy parameter NAME=VALUE (repeat): " + Join(training::ParameterNames(), ", "));
+  app.add_option("--trainer-model", c.trainer_model,
+                 "with --role trainer: the identified trainer model (skillid identify's JSON) "
+                 "drives this node's device instead of a person");
+  app.add_option("--reference", c.reference,
+                 "with --trainer-model: the trainer's reference velocity (CSV: t,xd, or a "
+                 "haptic_node record); default: constant --model-velocity");
+  app.add_option("--model-velocity", c.model_velocity_mps,
+                 "with --trainer-model and no --reference: constant reference velocity [m/s]")
+      ->check(cli::FiniteRange(-1.0, 1.0, "m/s"))
+      ->capture_default_str();
+  app.add_flag("--accept-non-passive", c.accept_non_passive,
+               "accept a trainer model with a non-passive state (the passivity monitor stays on)");
+  app.add_option("--seed", c.seed, "seed of the simulated sensor noise and people")
+      ->capture_default_str();
+  app.add_flag("--rt", c.realtime,
+               "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
+  app.add_option("--priority", c.priority, "SCHED_FIFO priority with --rt")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
+  app.add_option("--cpu", c.cpu, "CPU to pin the loop to with --rt (-1 = any)")
+      ->check(cli::CpuIndex())
+      ->capture_default_str();
+  app.add_option("--warmup-ticks", c.warmup_ticks,
+                 "ticks before the loop's allocation counter is armed (tests wait out discovery: "
+                 "Cyclone allocates in the first write after each new remote match)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  app.add_option("--rt-dds", c.rt_dds,
+                 "with --rt: fifo = the DDS threads SCHED_FIFO too (below the loop); cfs = they "
+                 "stay SCHED_OTHER")
+      ->check(CLI::IsMember({"fifo", "cfs"}))
+      ->capture_default_str();
+  app.add_option("--publish", c.publish,
+                 "auto: write() on the loop thread when the writer is real-time safe, else a "
+                 "publisher thread; thread: always the thread; inline: always the loop "
+                 "(benchmarks; may allocate inside DDS)")
+      ->check(CLI::IsMember({"auto", "thread", "inline"}))
+      ->capture_default_str();
+  app.add_flag_callback(
+      "--publish-inline", [&c] { c.publish = "inline"; }, "same as --publish inline");
+  app.add_option("--stats-json", c.stats_json,
+                 "write the loop's figures to this JSON file on exit");
+  app.add_option("--record", c.record,
+                 "record every tick to this CSV file (columns: common/haptics/README.md)");
+  app.add_option("--sound", c.sound,
+                 "acoustic cues: auto (audio device if present, else beside --record as "
+                 "FILE.cues.wav), device, off, or a .wav path for the cue stream")
+      ->capture_default_str();
+  app.add_option("--link-delay-ms", c.link_delay_ms,
+                 "extra one-way delay on received peer state [ms] (tests, experiments)")
+      ->check(cli::FiniteRange(0.0, 1000.0, "ms"))
+      ->capture_default_str();
+  app.add_option("--link-jitter-ms", c.link_jitter_ms,
+                 "extra delay uniform in [0, jitter] on received peer state [ms]")
+      ->check(cli::FiniteRange(0.0, 1000.0, "ms"))
+      ->capture_default_str();
+  app.add_option("--link-loss", c.link_loss,
+                 "probability of dropping a received peer sample [0, 1]")
+      ->check(cli::FiniteRange(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--tdpa", c.tdpa, "time-domain passivity control of the user-user coupling")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  app.add_flag("--quiet", c.quiet, "print nothing but errors");
+}
+
+HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOptions& net,
+                             transport::Participant* participant, std::FILE* log)
+    : c_(c), log_(c.quiet ? nullptr : log) {
+  if (c.user.empty()) throw core::InputError("--user is required (1-15 characters)");
+  if (c.role != "student" && c.role != "trainer") {
+    throw core::InputError("--role must be student or trainer, got '" + c.role + "'");
+  }
+  if (c.peer.empty() && c.strategy != "control" && c.strategy != "enhanced") {
+    throw core::InputError(
+        "--strategy " + c.strategy +
+        " is a multi-user strategy and needs --peer NAME (the trainer is user 2)");
+  }
+  if (!c.trainer_model.empty() && c.role != "trainer") {
+    throw core::InputError("--trainer-model needs --role trainer (the model acts as the trainer)");
+  }
+  if (!c.reference.empty() && c.trainer_model.empty()) {
+    throw core::InputError("--reference needs --trainer-model");
+  }
+  const transport::TransportConfig tc = net.ToConfig("haptic_node_" + c.user, c.user);
+  cli::CheckWritable(c.stats_json, "--stats-json");
+  const training::StrategyParams params = ParseParams(c.params);
+
+  // The scene and its traits (task axis, band): no scene name is spelled here.
+  nlohmann::json scene_cfg = c.scene_config.empty() ? scenes::DefaultSceneConfig(c.scene)
+                                                    : scenes::LoadSceneConfigFile(c.scene_config);
+  const scenes::SceneTraits traits = scenes::TraitsOf(c.scene, scene_cfg);
+  if (traits.two_user && !scene_cfg.contains("user")) {
+    scene_cfg["user"] = c.role == "trainer" ? 2 : 1;  // the student is user 1 (SPEC §6)
+  }
+
+  // The device: a simulated display with its simulated person, or the trainer model.
+  device::SimulatedDisplayConfig dc;
+  dc.period_s = 1.0 / c.rate;
+  dc.seed = c.seed;
+  // One DeviceLimits for device and scenes; b_md is the inner loop's damping (eq. 2.20).
+  dc.limits.b_md_Nspm = dc.kd_Ns_per_m;
+  dc.limits.haptic_rate_Hz = c.rate;
+  dc.limits.moving_mass_kg = dc.mass_kg;
+  if (!c.trainer_model.empty()) {
+    const identification::Model model = identification::LoadModel(c.trainer_model);
+    training::TrainerModelDeviceConfig mc;
+    mc.task_axis_W = traits.task_axis_W;
+    mc.period_s = dc.period_s;
+    mc.limits = dc.limits;
+    mc.v_ref_mps = c.model_velocity_mps;
+    mc.accept_non_passive = c.accept_non_passive;
+    if (!c.reference.empty()) mc.reference = training::LoadReference(c.reference);
+    auto dev = std::make_unique<training::TrainerModelDevice>(model, mc);
+    if (dev->has_non_passive_state() && log_) {
+      std::fprintf(log_,
+                   "haptic_node: warning: %s has a non-passive state (accepted with "
+                   "--accept-non-passive); the passivity monitor stays on\n",
+                   c.trainer_model.c_str());
+    }
+    device_ = std::move(dev);
+  } else {
+    dc.human = device::ParseOperator(c.op);
+    device_ = std::make_unique<device::SimulatedDisplay>(dc);
+  }
+  scene_ = scenes::MakeScene(c.scene, scene_cfg, dc.limits, c.scene_config);
+
+  haptics::HapticLoopConfig lc;
+  lc.user = c.user;
+  lc.peer = c.peer;
+  lc.role = c.role == "trainer" ? core::WireRole::kTrainer : core::WireRole::kStudent;
+  lc.rate_hz = c.rate;
+  lc.duration_s = c.duration;
+  lc.payload_bytes = static_cast<uint16_t>(c.payload);
+  lc.realtime.enable = c.realtime;
+  lc.realtime.priority = c.priority;
+  lc.realtime.cpu = c.cpu;
+  lc.realtime.fifo_other_threads = c.rt_dds == "fifo";
+  lc.warmup_ticks = c.warmup_ticks;
+  using Publish = haptics::HapticLoopConfig::Publish;
+  lc.publish = c.publish == "inline"   ? Publish::kInline
+               : c.publish == "thread" ? Publish::kThread
+                                       : Publish::kAuto;
+  lc.scene_device = dc.limits;
+  lc.expects_contact = traits.needs_contact;
+  lc.peer_timeout_ms = c.peer_timeout_ms;
+  lc.contact_timeout_ms = c.contact_timeout_ms;
+  lc.link.delay_ms = c.link_delay_ms;
+  lc.link.jitter_ms = c.link_jitter_ms;
+  lc.link.loss = c.link_loss;
+  lc.link.seed = c.seed;
+  lc.link.sample_rate_hz = c.rate;
+  transport::ValidateLinkShaperConfig(lc.link);  // before any DDS set-up: one line, exit 2
+  // TDPA guards the user-user coupling of two-user scenes; a single-user scene renders its own
+  // law untouched.
+  lc.tdpa.enable = c.tdpa == "on" && traits.two_user;
+  lc.strategy = c.strategy;
+  lc.strategy_params = params;
+  lc.model_trainer = !c.trainer_model.empty();
+  lc.scene_traits = traits;
+
+  if (participant) {
+    participant_ = participant;
+  } else {
+    own_participant_ = transport::CreateParticipant(tc);
+    participant_ = own_participant_.get();
+  }
+  loop_ = std::make_unique<haptics::HapticLoop>(lc, *participant_, *device_, *scene_);
+  std::unique_ptr<haptics::CueStream> cues;
+  if (c.sound != "off" && traits.plays_cues) {
+    const bool device = haptics::CueStream::AudioDeviceAvailable();
+    if (c.sound != "auto" || device || !c.record.empty()) {
+      cues = std::make_unique<haptics::CueStream>(c.sound, c.record + ".cues.wav", 1.0 / c.rate);
+    }
+  }
+  if (!c.record.empty() || cues) {
+    if (cues && log_) {
+      std::fprintf(log_, "haptic_node: acoustic cues to %s\n", cues->description().c_str());
+    }
+    recorder_ =
+        std::make_unique<haptics::TrialRecorder>(c.record, loop_->record(), std::move(cues));
+  }
+  reporter_ = std::make_unique<haptics::EventReporter>(*loop_, participant_, log_);
+  control_ = std::make_unique<haptics::TrainingControl>(*loop_, participant_, log_);
+}
+
+HapticNodeApp::~HapticNodeApp() {
+  if (!finished_) {
+    try {
+      loop_->RequestStop();
+      Finish();
+    } catch (...) {
+    }
+  }
+}
+
+void HapticNodeApp::Start() {
+  if (log_) {
+    std::fprintf(log_, "haptic_node: %s (%s%s) ↔ peer %s over %s, %.0f Hz, strategy %s, %s\n",
+                 c_.user.c_str(), c_.role.c_str(), c_.trainer_model.empty() ? "" : ", model",
+                 c_.peer.empty() ? "-" : c_.peer.c_str(),
+                 transport::VendorName(participant_->vendor()), c_.rate, c_.strategy.c_str(),
+                 c_.duration > 0
+                     ? (std::to_string(std::llround(c_.duration * 1000)) + " ms").c_str()
+                     : "until SIGINT");
+  }
+  reporter_->Start();
+  if (recorder_) recorder_->Start();
+  loop_->Start();
+  control_->Start();
+}
+
+nlohmann::json HapticNodeApp::Finish() {
+  finished_ = true;
+  loop_->Join();
+  control_->Stop();
+  if (recorder_) recorder_->Stop();
+  reporter_->Stop();
+  nlohmann::json stats = loop_->StatsJson();
+  stats["training"]["commands_accepted"] = control_->accepted();
+  stats["training"]["commands_refused"] = control_->rejected();
+  stats["training"]["cues_heard"] = control_->cues();
+  stats["training"]["cues_sent"] = reporter_->cues_sent();
+  if (auto* m = dynamic_cast<training::TrainerModelDevice*>(device_.get())) {
+    stats["trainer_model"] = {{"clamped_ticks", m->clamped_ticks()},
+                              {"paused_ticks_last_trial", m->paused_ticks()},
+                              {"state", m->state()}};
+  }
+  if (!c_.stats_json.empty()) {
+    std::ofstream f(c_.stats_json);
+    if (!f) throw core::InputError("--stats-json: cannot write '" + c_.stats_json + "'");
+    f << stats.dump(2) << "\n";
+  }
+  return stats;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{
+      "haptic_node: the 1 kHz haptic loop of one user. Each tick it reads the device, publishes\n"
+      "this user's HapticState, takes the peer's latest HapticState directly from DDS, renders\n"
+      "the scene, applies the training strategy and commands the device. Without hardware the\n"
+      "device is a simulated haptic display driven by a simulated person (--operator), or, for\n"
+      "the trainer, the identified trainer model (--trainer-model).",
+      "haptic_node"};
+  HapticNodeConfig c;
+  cli::TransportOptions net;
+  std::string config_file;
+  AddFlags(app, c, net, config_file);
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  return cli::Guarded("haptic_node", [&]() -> int {
+    if (!config_file.empty()) {
+      // The file first, then every flag given on the command line again over it.
+      std::ifstream f(config_file);
+      if (!f) throw core::InputError("--config: cannot read '" + config_file + "'");
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(f);
+      } catch (const nlohmann::json::exception& e) {
+        throw core::InputError(config_file + ": not valid JSON: " + e.what());
+      }
+      HapticNodeConfig from_file;
+      ApplyConfigJson(j, config_file, from_file);
+      if (j.contains("dds")) net.dds = from_file.dds;
+      if (j.contains("domain")) net.domain = from_file.domain;
+      CLI::App again{"", "haptic_node"};
+      cli::TransportOptions net2 = net;
+      std::string ignored;
+      AddFlags(again, from_file, net2, ignored);
+      again.parse(argc, argv);
+      c = from_file;
+      net = net2;
+    }
+    if (c.user.empty()) throw core::InputError("--user is required (1-15 characters)");
+    HapticNodeApp node(c, net);
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    node.Start();
+    while (node.running()) {
+      if (g_stop) node.RequestStop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    const nlohmann::json stats = node.Finish();
+    if (!c.quiet) std::fputs(haptics::FormatSummary(stats).c_str(), stdout);
+    return 0;
+  });
+}
+
+}  // namespace hvt::haptic_node

@@ -1,0 +1,140 @@
+// The haptic_node app wired in-process: config from JSON and flags, two nodes on the
+// in-process transport, TrainingCommand through the control path, bad input.
+#include "haptic_node_app.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "hvt/core/error.hpp"
+#include "hvt/training/strategy.hpp"
+
+namespace hvt::haptic_node {
+namespace {
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::unique_ptr<transport::Participant> InProcess(const std::string& name) {
+  transport::TransportConfig c;
+  c.vendor = transport::Vendor::kInProcess;
+  c.participant_name = name;
+  return transport::CreateParticipant(c);
+}
+
+core::TrainingCommandMsg Command(core::CommandKind kind, uint64_t seq) {
+  core::TrainingCommandMsg m;
+  m.kind = kind;
+  m.sequence_number = seq;
+  return m;
+}
+
+template <std::size_t N>
+void Copy(std::array<char, N>& dst, const std::string& s) {
+  dst = {};
+  for (std::size_t i = 0; i < s.size() && i + 1 < N; ++i) dst[i] = s[i];
+}
+
+TEST(HapticNodeConfig, JsonRefusesUnknownKeysAndRoundTrips) {
+  HapticNodeConfig c;
+  ApplyConfigJson({{"user", "anna"}, {"strategy", "fvl"}, {"rate", 500.0}}, "node.json", c);
+  EXPECT_EQ(c.user, "anna");
+  EXPECT_EQ(c.strategy, "fvl");
+  EXPECT_EQ(c.rate, 500.0);
+  HapticNodeConfig d;
+  ApplyConfigJson(ToJson(c), "again", d);
+  EXPECT_EQ(ToJson(d), ToJson(c));
+  const std::string m = ErrorOf([] {
+    HapticNodeConfig x;
+    ApplyConfigJson({{"usr", "anna"}}, "node.json", x);
+  });
+  EXPECT_NE(m.find("node.json: unknown key 'usr'"), std::string::npos) << m;
+  EXPECT_NE(m.find("user"), std::string::npos) << m;
+  EXPECT_NE(ErrorOf([] {
+              HapticNodeConfig x;
+              ApplyConfigJson({{"rate", "fast"}}, "node.json", x);
+            }).find("field 'rate'"),
+            std::string::npos);
+}
+
+TEST(HapticNodeConfig, ParamsAreNameValuePairsWithinRange) {
+  EXPECT_THROW(ParseParams({"f_tol_N"}), core::InputError);
+  EXPECT_THROW(ParseParams({"f_tol_N=abc"}), core::InputError);
+  EXPECT_THROW(ParseParams({"no_such=1"}), core::InputError);
+  EXPECT_THROW(ParseParams({"f_tol_N=-1"}), core::InputError);
+  EXPECT_EQ(ParseParams({"f_tol_N=4"}).f_tol_N, 4.0);
+}
+
+TEST(HapticNodeApp, RefusesAMultiUserStrategyWithoutAPeerAndAModelForAStudent) {
+  cli::TransportOptions net;
+  auto part = InProcess("t");
+  HapticNodeConfig c;
+  c.user = "solo";
+  c.strategy = "fvl";
+  EXPECT_NE(ErrorOf([&] { HapticNodeApp a(c, net, part.get(), nullptr); }).find("needs --peer"),
+            std::string::npos);
+  c.strategy = "control";
+  c.trainer_model = "model.json";
+  EXPECT_NE(ErrorOf([&] { HapticNodeApp a(c, net, part.get(), nullptr); }).find("--role trainer"),
+            std::string::npos);
+}
+
+TEST(HapticNodeApp, TwoNodesRunATrialAndSwitchStrategyThroughTrainingCommand) {
+  cli::TransportOptions net;
+  auto part_s = InProcess("student");
+  auto part_t = InProcess("trainer");
+  HapticNodeConfig s;
+  s.user = "stud";
+  s.peer = "trai";
+  s.op = "idle";
+  s.duration = 1.5;
+  s.warmup_ticks = 100;
+  HapticNodeConfig t = s;
+  t.user = "trai";
+  t.peer = "stud";
+  t.role = "trainer";
+  HapticNodeApp student(s, net, part_s.get(), nullptr);
+  HapticNodeApp trainer(t, net, part_t.get(), nullptr);
+  student.Start();
+  trainer.Start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  auto start = Command(core::CommandKind::kStartTrial, 1);
+  start.trial = 1;
+  EXPECT_EQ(student.control().Apply(start), "");
+  auto again = start;
+  again.sequence_number = 2;
+  EXPECT_NE(student.control().Apply(again), "");  // a trial number that does not advance
+  auto sw = Command(core::CommandKind::kSetStrategy, 3);
+  Copy(sw.strategy, "fvl");
+  EXPECT_EQ(student.control().Apply(sw), "");
+  auto bad = Command(core::CommandKind::kSetStrategy, 4);
+  Copy(bad.strategy, "teleport");
+  EXPECT_NE(student.control().Apply(bad).find("accepted"), std::string::npos);
+  auto par = Command(core::CommandKind::kSetParameter, 5);
+  Copy(par.parameter, "f_tol_N");
+  par.value = 1e9;
+  EXPECT_NE(student.control().Apply(par), "");
+  auto other = Command(core::CommandKind::kSetStrategy, 6);
+  Copy(other.strategy, "hvo");
+  Copy(other.target_user, "somebody");
+  EXPECT_EQ(student.control().Apply(other), "");  // not for this user: ignored
+  const nlohmann::json js = student.Finish();
+  trainer.Finish();
+  EXPECT_EQ(js["training"]["strategy"], "fvl");
+  EXPECT_EQ(js["training"]["trial"], 1);
+  EXPECT_EQ(js["training"]["strategy_switches"], 1);
+  EXPECT_EQ(js["training"]["commands_refused"], 3);
+  EXPECT_GT(js["received"].get<uint64_t>(), 500u);
+  ASSERT_FALSE(js["loop_allocations"].is_null());
+  EXPECT_EQ(js["loop_allocations"].get<uint64_t>(), 0u);
+}
+
+}  // namespace
+}  // namespace hvt::haptic_node
