@@ -476,6 +476,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   // 5. Scene, then VR-independent control (SPEC §3): the inner loop always gets x_d.
   scene_out_.events = scenes::kEventNone;
   scene_.Update(in_, scene_out_);
+  ApplyStrategy(now);  // after the scene, before the coupling's passivity port (DESIGN.md)
   if (peer_reader_) {
     // Time-domain passivity control of the user–user coupling on this node's port.
     if (!tdpa_started_ && in_.peer_valid) {
@@ -493,7 +494,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
       scene_out_.f_d_W = f;
     }
   }
-  ApplyStrategy(now);
+  ClampToLimits();
   vr_control_.Step(in_.self, scene_out_, in_.dt_s, x_d_, v_d_);
   passivity_.Step(in_, scene_out_);  // eq. 2.27 plus the scene's stored energy
   if (scene_out_.events != scenes::kEventNone) {
@@ -503,7 +504,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   }
   cmd_.x_d_W = x_d_;
   cmd_.v_d_W = v_d_;
-  cmd_.f_render_W = scene_out_.f_d_W;
+  cmd_.f_render_W = scene_out_.f_d_W + felt_extra_W_;
   cmd_.lock_rotation = scene_out_.lock_rotation;
   // What the screen and speaker present to the person at this device (device::Presentation).
   cmd_.shown.trial = trial_;
@@ -595,19 +596,7 @@ void HapticLoop::ApplyControl(const LoopControl& c, int64_t now) noexcept {
   }
 }
 
-void HapticLoop::ApplyStrategy(int64_t now) noexcept {
-  // After the scene, before TDPA's port and the VR-independent control (DESIGN.md).
-  strategy_in_.cue_heard = cue_heard_;
-  strategy_in_.cue_heard_seq = cue_heard_seq_;
-  fx_.cue_out = training::kCueNone;
-  fx_.pause_model = false;
-  fx_.show_avatar = false;
-  fx_.visual = true;
-  fx_.acoustic = true;
-  fx_.correction_W.setZero();
-  fx_.force_error_N = 0.0;
-  fx_.kp_estimate = 0.0;
-  strategy_.Apply(strategy_in_, scene_out_, fx_);
+void HapticLoop::ClampToLimits() noexcept {
   // Nothing a peer or a command sends can exceed the device's limits.
   const scenes::DeviceLimits& lim = config_.scene_device;
   bool clamped = false;
@@ -623,6 +612,31 @@ void HapticLoop::ApplyStrategy(int64_t now) noexcept {
     clamped = true;
   }
   if (clamped) ++clamped_ticks_;
+}
+
+void HapticLoop::ApplyStrategy(int64_t now) noexcept {
+  // After the scene, before TDPA's port and the VR-independent control (DESIGN.md).
+  strategy_in_.cue_heard = cue_heard_;
+  strategy_in_.cue_heard_seq = cue_heard_seq_;
+  fx_.cue_out = training::kCueNone;
+  fx_.pause_model = false;
+  fx_.show_avatar = false;
+  fx_.visual = true;
+  fx_.acoustic = true;
+  fx_.correction_W.setZero();
+  fx_.force_error_N = 0.0;
+  fx_.kp_estimate = 0.0;
+  const Eigen::Vector3d v_scene = scene_out_.v_d_W;
+  strategy_.Apply(strategy_in_, scene_out_, fx_);
+  // What the hand feels (DeviceCommand::f_render_W): the rendered force, and for an admittance
+  // task the strategy's velocity correction as the force that would have caused it.
+  felt_extra_W_.setZero();
+  if (scene_out_.causality == scenes::Causality::kAdmittance &&
+      config_.scene_traits.task_admittance_mps_per_N > 0.0) {
+    const Eigen::Vector3d& a = config_.scene_traits.task_axis_W;
+    felt_extra_W_ =
+        ((scene_out_.v_d_W - v_scene).dot(a) / config_.scene_traits.task_admittance_mps_per_N) * a;
+  }
   if (fx_.pause_model) ++paused_ticks_;
   // The student's node reports the trainer model's pause/play (the trial is the student's).
   if (strategy_in_.role == training::Role::kStudent && fx_.pause_model != paused_) {

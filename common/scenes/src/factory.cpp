@@ -60,6 +60,7 @@ const std::vector<Entry>& Registry() {
          t.band_min_N = c.f_min_N;
          t.band_max_N = c.f_max_N;
          t.time_limit_s = c.time_limit_s;
+         t.task_admittance_mps_per_N = 2.0 * c.lambda * 0.5 * (c.f_min_N + c.f_max_N);
          return t;
        }},
       {"buttons",

@@ -269,10 +269,12 @@ class HapticLoop {
   // Training (loop thread).
   void ApplyControl(const LoopControl& c, int64_t now) noexcept;
   void ApplyStrategy(int64_t now) noexcept;
+  void ClampToLimits() noexcept;
   training::StrategyRunner strategy_;
   training::StrategyInput strategy_in_{};
   training::StrategyEffects fx_{};
   LoopControl control_msg_{};
+  Eigen::Vector3d felt_extra_W_ = Eigen::Vector3d::Zero();  ///< admittance correction, felt
   uint32_t trial_ = 0;
   bool trial_running_ = false;
   int64_t trial_start_ns_ = 0;

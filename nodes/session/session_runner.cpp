@@ -1,0 +1,197 @@
+#include "session_runner.hpp"
+
+#include <chrono>
+#include <cstring>
+#include <iostream>
+#include <stdexcept>
+#include <thread>
+
+#include "hvt/cli/cli.hpp"
+#include "hvt/cli/transport_options.hpp"
+#include "hvt/core/clock.hpp"
+#include "hvt/core/error.hpp"
+#include "hvt/training/strategy.hpp"
+
+namespace hvt::session {
+namespace {
+
+template <std::size_t N>
+void Copy(std::array<char, N>& dst, const std::string& s) {
+  dst = {};
+  for (std::size_t i = 0; i < s.size() && i + 1 < N; ++i) dst[i] = s[i];
+}
+
+template <std::size_t N>
+std::string Str(const std::array<char, N>& a) {
+  return std::string(a.data(), strnlen(a.data(), N));
+}
+
+using Clock = std::chrono::steady_clock;
+
+Clock::time_point After(double s) {
+  return Clock::now() + std::chrono::microseconds(static_cast<int64_t>(s * 1e6));
+}
+
+const char* EndName(core::TrialEventKind k) {
+  switch (k) {
+    case core::TrialEventKind::kSimStop:
+      return "sim_stop";
+    case core::TrialEventKind::kOvershoot:
+      return "overshoot";
+    case core::TrialEventKind::kTimeLimit:
+      return "time_limit";
+    default:
+      return "";
+  }
+}
+
+}  // namespace
+
+SessionRunner::SessionRunner(const RunnerConfig& c, transport::Participant& p, std::ostream& out)
+    : c_(c), out_(out), protocol_(c.protocol) {
+  if (c.student.empty() || c.student.size() >= core::kNameLength) {
+    throw core::InputError("--student must have 1 to 15 characters");
+  }
+  commands_ = std::make_unique<transport::Writer<core::TrainingCommandMsg>>(
+      p, transport::kTrainingCommandTopic);
+  events_ = std::make_unique<transport::QueueReader<core::TrialEventMsg>>(
+      p, transport::kTrialEventTopic);
+  results_ = std::make_unique<transport::QueueReader<core::TrialResultMsg>>(
+      p, transport::kTrialResultTopic);
+  transport::EndpointOptions opt;
+  opt.partitions = {transport::StatePartition(c.student)};
+  student_state_ = std::make_unique<transport::LatestReader<core::HapticStateMsg>>(
+      p, transport::kHapticStateTopic, nullptr, opt);
+}
+
+void SessionRunner::Send(core::CommandKind kind, uint32_t trial, const std::string& strategy) {
+  core::TrainingCommandMsg m;
+  m.sequence_number = ++seq_;
+  m.send_time_ns = core::MonotonicNs();
+  m.kind = kind;
+  m.trial = trial;
+  Copy(m.strategy, strategy);
+  commands_->Write(m);
+}
+
+int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial) {
+  // The student's node must be there before the first command (its TrainingControl takes
+  // commands published before it started as history, never as a trial start).
+  {
+    const auto deadline = After(c_.start_wait_s);
+    core::HapticStateMsg s;
+    int64_t arrival = 0;
+    uint64_t version = 0;
+    while (!student_state_->TryTake(s, arrival, version) || version == 0) {
+      if (Clock::now() > deadline) {
+        throw core::InputError("no HapticState from student '" + c_.student + "' within " +
+                               core::FormatNumber(c_.start_wait_s) +
+                               " s: is its haptic_node running on the same --domain?");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    // Let the reliable command and event topics match before the first trial.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  int run = 0;
+  while (c_.trials == 0 || run < c_.trials) {
+    TrialOutcome o;
+    o.plan = protocol_.Next();
+    if (o.plan.done) {
+      out_ << "session: done after " << run << " trials: " << o.plan.reason << std::endl;
+      break;
+    }
+    const uint32_t n = static_cast<uint32_t>(o.plan.trial);
+    Send(core::CommandKind::kSetStrategy, n, o.plan.strategy);
+    Send(core::CommandKind::kStartTrial, n, o.plan.strategy);
+    // The task ends the trial: end point, overshoot or the time limit (one more second of
+    // grace for the event to travel).
+    const auto deadline = After(c_.protocol.trial_limit_s + 5.0);
+    while (!o.ended_by_task && Clock::now() < deadline) {
+      if (auto e = events_->Pop(std::chrono::milliseconds(50))) {
+        if (Str(e->user_name) != c_.student || e->trial != n) continue;
+        const char* end = EndName(e->kind);
+        if (*end) {
+          o.ended_by_task = true;
+          o.end_event = end;
+        }
+      }
+    }
+    Send(core::CommandKind::kStopTrial, n, o.plan.strategy);
+    const auto result_deadline = After(c_.result_timeout_s);
+    while (!o.has_result && Clock::now() < result_deadline) {
+      if (auto r = results_->Pop(std::chrono::milliseconds(50))) {
+        if (Str(r->user_name) == c_.student && r->trial == n) {
+          o.has_result = true;
+          o.result = *r;
+        }
+      }
+    }
+    if (!o.has_result) {
+      throw std::runtime_error("no TrialResult for trial " + std::to_string(n) + " within " +
+                               core::FormatNumber(c_.result_timeout_s) +
+                               " s: is eval_logger running on the same --domain?");
+    }
+    protocol_.Record(o.result.skill_level);
+    ++run;
+    char b[200];
+    std::snprintf(b, sizeof b, "trial %2u  %-8s %-12s L = %5.1f %%  D_ts = %.3f  (%s)", n,
+                  PhaseName(o.plan.phase), o.plan.strategy.c_str(), o.result.skill_level,
+                  o.result.distance, o.ended_by_task ? o.end_event.c_str() : "runner timeout");
+    out_ << b << std::endl;
+    if (on_trial) on_trial(o);
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(c_.settle_s * 1e6)));
+  }
+  return run;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{
+      "session: runs a training protocol (SPEC §7) for one student over DDS: for every trial\n"
+      "it sets the strategy, starts the trial, waits for the student's end of task, stops the\n"
+      "trial and waits for eval_logger's TrialResult (L, D_ts), then lets the protocol decide.\n"
+      "Needs the student's haptic_node and eval_logger on the same --domain.",
+      "session"};
+  cli::TransportOptions net;
+  RunnerConfig c;
+  std::string protocol = "trainer-model";
+  app.add_option("--protocol", protocol, "multi-user | trainer-model | control")
+      ->check(CLI::IsMember({"multi-user", "trainer-model", "control"}))
+      ->capture_default_str();
+  app.add_option("--strategy", c.protocol.strategy, "the group's strategy in training trials")
+      ->check(CLI::IsMember(training::StrategyNames()))
+      ->capture_default_str();
+  app.add_option("--student", c.student, "the student's user name")->capture_default_str();
+  app.add_option("--trials", c.trials, "stop after N trials (0 = as the protocol decides)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  app.add_option("--max-trials", c.protocol.max_trials, "the protocol's maximum")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--trial-limit", c.protocol.trial_limit_s, "time limit of a trial [s]")
+      ->check(cli::FiniteRange(1.0, 3600.0, "s"))
+      ->capture_default_str();
+  app.add_option("--result-timeout", c.result_timeout_s, "wait for the TrialResult [s]")
+      ->check(cli::FiniteRange(0.1, 600.0, "s"))
+      ->capture_default_str();
+  app.add_option("--start-wait", c.start_wait_s, "wait for the student's node [s]")
+      ->check(cli::FiniteRange(0.1, 600.0, "s"))
+      ->capture_default_str();
+  net.AddTo(app);
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  return cli::Guarded("session", [&]() -> int {
+    c.protocol.kind = ParseProtocol(protocol);
+    auto participant = transport::CreateParticipant(net.ToConfig("session", "session"));
+    SessionRunner runner(c, *participant, std::cout);
+    try {
+      runner.Run();
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const core::InputError*>(&e)) throw;
+      std::cerr << "session: " << e.what() << std::endl;
+      return 1;
+    }
+    return 0;
+  });
+}
+
+}  // namespace hvt::session

@@ -1,0 +1,57 @@
+#pragma once
+/// The live session runner: drives one student through a protocol (hvt/session/protocol.hpp)
+/// over DDS. For every trial it sets the trial's strategy (TrainingCommand, reliable), starts
+/// the trial, waits for the student's end-of-task event (T_simstop, overshoot or time limit),
+/// stops the trial, waits for eval_logger's TrialResult and lets the protocol decide the next.
+
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+#include "hvt/session/protocol.hpp"
+#include "hvt/transport/typed.hpp"
+
+namespace hvt::session {
+
+struct RunnerConfig {
+  ProtocolConfig protocol;
+  std::string student = "student";
+  int trials = 0;                 ///< stop after this many trials (0 = the protocol decides)
+  double start_wait_s = 10.0;     ///< wait this long for the student's node to appear
+  double result_timeout_s = 10.0; ///< wait this long for the TrialResult after the stop
+  double settle_s = 0.5;          ///< pause between trials (operators re-plan)
+};
+
+struct TrialOutcome {
+  TrialPlan plan;
+  bool ended_by_task = false;  ///< T_simstop / overshoot / time limit seen (else our timeout)
+  std::string end_event;
+  bool has_result = false;
+  core::TrialResultMsg result{};
+};
+
+class SessionRunner {
+ public:
+  SessionRunner(const RunnerConfig& c, transport::Participant& participant, std::ostream& out);
+  /// Runs the session; `on_trial` (may be empty) after every trial. Returns the number of
+  /// trials run. Throws core::InputError when the student never appears, std::runtime_error
+  /// when a TrialResult does not come (eval_logger missing).
+  int Run(const std::function<void(const TrialOutcome&)>& on_trial = {});
+  const Protocol& protocol() const noexcept { return protocol_; }
+
+ private:
+  void Send(core::CommandKind kind, uint32_t trial, const std::string& strategy);
+  RunnerConfig c_;
+  std::ostream& out_;
+  Protocol protocol_;
+  std::unique_ptr<transport::Writer<core::TrainingCommandMsg>> commands_;
+  std::unique_ptr<transport::QueueReader<core::TrialEventMsg>> events_;
+  std::unique_ptr<transport::QueueReader<core::TrialResultMsg>> results_;
+  std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> student_state_;
+  uint64_t seq_ = 0;
+};
+
+int Main(int argc, char** argv);
+
+}  // namespace hvt::session

@@ -1,0 +1,47 @@
+#pragma once
+/// The trainer console's line commands (terminal mode, scripts): parsed and validated here,
+/// before anything leaves as a TrainingCommand or Cue. A refused line is never forwarded.
+///
+///   start [N]                 start trial N (default: the next one)
+///   stop                      stop the running trial
+///   strategy NAME [USER]      switch the training strategy (every user, or USER)
+///   param NAME VALUE [USER]   set a strategy parameter
+///   cue WHAT [USER]           verbal cue to the student (larger | less | much_larger |
+///                             much_less | correct, or its code 1-5)
+///   wait SECONDS              pause the script
+///   wait_event KIND [SECONDS] wait for a TrialEvent (sim_start, drill_start, sim_stop,
+///                             overshoot, time_limit, trial_start, trial_stop, ...)
+///   status                    print the users present and the last events
+///   quit                      leave
+/// Empty lines and lines starting with '#' are ignored.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "hvt/core/messages.hpp"
+
+namespace hvt::console {
+
+struct ConsoleCommand {
+  enum class Kind { kNone, kStart, kStop, kStrategy, kParam, kCue, kWait, kWaitEvent, kStatus,
+                    kQuit };
+  Kind kind = Kind::kNone;
+  std::string name;    ///< strategy / parameter name
+  std::string user;    ///< target user ("" = every user; cue: the default student)
+  double value = 0.0;  ///< parameter value / seconds to wait
+  uint32_t trial = 0;  ///< start: 0 = the next trial
+  uint32_t cue = 0;    ///< cue code
+  core::TrialEventKind event = core::TrialEventKind::kTrialStart;
+};
+
+/// Parses one line. Returns the command, or nullopt and sets `error` to one line naming the
+/// problem and the accepted values.
+std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& error);
+
+/// "sim_stop" for a TrialEventKind.
+const char* EventName(core::TrialEventKind k) noexcept;
+/// The kind of a name, nullopt if unknown.
+std::optional<core::TrialEventKind> EventByName(const std::string& name) noexcept;
+
+}  // namespace hvt::console

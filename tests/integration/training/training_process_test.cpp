@@ -1,0 +1,300 @@
+// Training strategies across processes: vr_server, a trainer's and a student's haptic_node
+// (simulated trainer and student on simulated displays) and trainer_console's terminal mode
+// driving the trial, on both vendors and a mixed pair. Each test reads the nodes' records and
+// checks what the strategy does to the forces, in the simulation's own time (record rows),
+// never in wall-clock time.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "hvt/proc/process.hpp"
+#include "hvt/training/strategy.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+struct Table {
+  std::map<std::string, std::size_t> col;
+  std::vector<std::vector<double>> rows;
+  double at(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
+};
+
+Table ReadCsv(const std::string& path) {
+  Table t;
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  {
+    std::stringstream ss(line);
+    std::string c;
+    for (std::size_t i = 0; std::getline(ss, c, ','); ++i) t.col[c] = i;
+  }
+  while (std::getline(f, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) v.push_back(std::strtod(c.c_str(), nullptr));
+    if (v.size() == t.col.size()) t.rows.push_back(std::move(v));
+  }
+  return t;
+}
+
+int StrategyIndex(const std::string& name) {
+  const auto& n = hvt::training::StrategyNames();
+  return static_cast<int>(std::find(n.begin(), n.end(), name) - n.begin());
+}
+
+struct Run {
+  std::string dir;
+  Table student, trainer;
+  json student_stats, trainer_stats;
+  std::string console_out;
+};
+
+struct Options {
+  std::string strategy;
+  std::string trainer_dds = "cyclonedds", student_dds = "cyclonedds";
+  std::string script;  // console lines
+  std::vector<std::string> trainer_extra, student_extra;
+  double duration_s = 9.0;
+};
+
+Run RunSession(const Options& o) {
+  Run r;
+  char tmpl[] = "/tmp/hvt_training.XXXXXX";
+  r.dir = mkdtemp(tmpl);
+  const std::string domain = std::to_string(100 + getpid() % 40);
+  const std::string d = r.dir;
+  hvt::proc::Child server = hvt::proc::Spawn(
+      {HVT_VR_SERVER, "--dds", "cyclonedds", "--domain", domain, "--duration",
+       std::to_string(o.duration_s + 6)},
+      d + "/vr.log");
+  usleep(1'000'000);  // BVH build
+  auto node = [&](const std::string& user, const std::string& role, const std::string& peer,
+                  const std::string& dds, const std::string& op,
+                  const std::vector<std::string>& extra) {
+    std::vector<std::string> a = {HVT_HAPTIC_NODE, "--user", user, "--role", role, "--peer", peer,
+                                  "--dds", dds, "--domain", domain, "--scene", "drilling",
+                                  "--strategy", o.strategy, "--duration",
+                                  std::to_string(o.duration_s), "--record",
+                                  d + "/" + user + ".csv", "--stats-json",
+                                  d + "/" + user + ".json", "--sound", "off",
+                                  "--warmup-ticks", "1500", "--quiet"};
+    if (!op.empty()) a.insert(a.end(), {"--operator", op});
+    a.insert(a.end(), extra.begin(), extra.end());
+    return hvt::proc::Spawn(a, d + "/" + user + ".log");
+  };
+  hvt::proc::Child trainer =
+      node("trainer", "trainer", "student", o.trainer_dds,
+           o.trainer_extra.empty() ? "trainer:seed=3" : "", o.trainer_extra);
+  hvt::proc::Child student = node("student", "student", "trainer", o.student_dds,
+                                  "student:bias=-8,seed=5", o.student_extra);
+  {
+    std::ofstream(d + "/script.txt") << o.script;
+  }
+  hvt::proc::Child console = hvt::proc::Spawn(
+      {"/bin/sh", "-c",
+       std::string(HVT_CONSOLE) + " --no-http --dds " + o.student_dds + " --domain " + domain +
+           " < " + d + "/script.txt"},
+      d + "/console.log");
+  EXPECT_EQ(hvt::proc::WaitFor(student, o.duration_s + 40), 0)
+      << hvt::proc::ReadFile(d + "/student.log");
+  EXPECT_EQ(hvt::proc::WaitFor(trainer, o.duration_s + 40), 0)
+      << hvt::proc::ReadFile(d + "/trainer.log");
+  hvt::proc::WaitFor(console, 30);
+  hvt::proc::WaitFor(server, 30);
+  r.console_out = hvt::proc::ReadFile(d + "/console.log");
+  r.student = ReadCsv(d + "/student.csv");
+  r.trainer = ReadCsv(d + "/trainer.csv");
+  r.student_stats = json::parse(hvt::proc::ReadFile(d + "/student.json"));
+  r.trainer_stats = json::parse(hvt::proc::ReadFile(d + "/trainer.json"));
+  return r;
+}
+
+const char* kTrialScript =
+    "wait 1.5\n"
+    "start 1\n"
+    "wait 6\n"
+    "stop\n"
+    "quit\n";
+
+// Rows of the running trial with a live peer, away from the switching blend.
+std::vector<std::size_t> Live(const Table& t, int strategy) {
+  std::vector<std::size_t> r;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    if (t.at(i, "trial_running") == 1 && t.at(i, "peer_valid") == 1 &&
+        t.at(i, "peer_gain") == 1 && static_cast<int>(t.at(i, "strategy")) == strategy) {
+      r.push_back(i);
+    }
+  }
+  return r;
+}
+
+void ExpectNoLoopAllocation(const Run& r) {
+  EXPECT_EQ(r.student_stats["loop_allocations"].get<uint64_t>(), 0u) << "student loop allocated";
+  EXPECT_EQ(r.trainer_stats["loop_allocations"].get<uint64_t>(), 0u) << "trainer loop allocated";
+}
+
+struct Pair {
+  const char* trainer;
+  const char* student;
+};
+class Strategies : public ::testing::TestWithParam<Pair> {};
+
+// HVO: the trainer's display renders the student's force (f_e = f_s, thesis §4.2.2).
+TEST_P(Strategies, HvoTheTrainerFeelsTheStudentsForce) {
+  Options o;
+  o.strategy = "hvo";
+  o.trainer_dds = GetParam().trainer;
+  o.student_dds = GetParam().student;
+  o.script = kTrialScript;
+  const Run r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  const auto live = Live(r.trainer, StrategyIndex("hvo"));
+  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  double err = 0, peak = 0;
+  int n = 0;
+  for (std::size_t i : live) {
+    const double f_s = r.trainer.at(i, "peer_fz");
+    if (f_s < 5.0) continue;
+    err += std::abs(r.trainer.at(i, "fdz") + f_s);  // rendered against the hand: f_d = −f_s
+    peak = std::max(peak, f_s);
+    ++n;
+  }
+  ASSERT_GT(n, 1000) << "the student never pushed";
+  EXPECT_GT(peak, 20.0);
+  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_s| on the trainer's display [N]";
+}
+
+// FD v1: the student's display renders the trainer's force; the student sees the avatar.
+TEST_P(Strategies, Fd1TheStudentFeelsTheTrainersForce) {
+  Options o;
+  o.strategy = "fd1";
+  o.trainer_dds = GetParam().trainer;
+  o.student_dds = GetParam().student;
+  o.script = kTrialScript;
+  const Run r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  const auto live = Live(r.student, StrategyIndex("fd1"));
+  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  double err = 0, peak = 0;
+  int n = 0;
+  for (std::size_t i : live) {
+    const double f_t = r.student.at(i, "peer_fz");
+    if (f_t < 5.0) continue;
+    err += std::abs(r.student.at(i, "fdz") + f_t);
+    peak = std::max(peak, f_t);
+    ++n;
+  }
+  ASSERT_GT(n, 1000) << "the trainer never pushed";
+  EXPECT_GT(peak, 30.0);  // the skilled trainer pushes in the 37–44 N band
+  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]";
+}
+
+// FD v2: f_s,ref = f0 + β·Δy, Δy the trainer's displacement across the task axis.
+TEST_P(Strategies, Fd2TheReferenceForceShiftsWithTheTrainersDisplacement) {
+  Options o;
+  o.strategy = "fd2";
+  o.trainer_dds = GetParam().trainer;
+  o.student_dds = GetParam().student;
+  o.script = kTrialScript;
+  const Run r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  const auto live = Live(r.student, StrategyIndex("fd2"));
+  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  const hvt::training::StrategyParams p;
+  const double y0 = r.student.at(live.front(), "peer_y");  // the trainer at the trial start
+  double err = 0, dy_max = 0;
+  for (std::size_t i : live) {
+    const double dy = r.student.at(i, "peer_y") - y0;
+    dy_max = std::max(dy_max, std::abs(dy));
+    err += std::abs(-r.student.at(i, "fdz") - (p.f0_N + p.beta_N_per_m * dy));
+  }
+  EXPECT_LT(err / live.size(), 0.5) << "mean |f_d − (f0 + β·Δy)| [N]";
+  EXPECT_GT(dy_max, 0.002) << "the trainer never showed a correction";
+}
+
+// FVL: the student's velocity reference shifts by v_c = γ·Δy (drilling is admittance).
+TEST_P(Strategies, FvlTheVelocityReferenceShiftsWithTheTrainersDisplacement) {
+  Options o;
+  o.strategy = "fvl";
+  o.trainer_dds = GetParam().trainer;
+  o.student_dds = GetParam().student;
+  o.script = kTrialScript;
+  const Run r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  const auto live = Live(r.student, StrategyIndex("fvl"));
+  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  const hvt::training::StrategyParams p;
+  const double y0 = r.student.at(live.front(), "peer_y");
+  double err = 0, corr_max = 0;
+  for (std::size_t i : live) {
+    const double dy = r.student.at(i, "peer_y") - y0;
+    err += std::abs(r.student.at(i, "corr_z") - p.gamma_per_s * dy);
+    corr_max = std::max(corr_max, std::abs(r.student.at(i, "corr_z")));
+  }
+  EXPECT_LT(err / live.size(), 1e-4) << "mean |v_c − γ·Δy| [m/s]";
+  EXPECT_GT(corr_max, 2e-4) << "no correction reached the student";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    VendorMatrix, Strategies,
+    ::testing::Values(Pair{"cyclonedds", "cyclonedds"}, Pair{"fastdds", "fastdds"},
+                      Pair{"fastdds", "cyclonedds"}),
+    [](const auto& info) { return std::string(info.param.trainer) + "_" + info.param.student; });
+
+// A switch in the middle of a trial, sent by the console: bumpless on the student's display.
+TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
+  Options o;
+  o.strategy = "control";
+  o.script =
+      "wait 1.5\n"
+      "start 1\n"
+      "wait 4\n"
+      "strategy fd2\n"
+      "wait 2\n"
+      "stop\n"
+      "quit\n";
+  const Run r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  const Table& t = r.student;
+  std::size_t sw = 0;
+  for (std::size_t i = 1; i < t.rows.size(); ++i) {
+    if (t.at(i, "strategy") != t.at(i - 1, "strategy")) {
+      sw = i;
+      break;
+    }
+  }
+  ASSERT_GT(sw, 100u) << "no strategy switch in the student's record\n" << r.console_out;
+  EXPECT_EQ(static_cast<int>(t.at(sw, "strategy")), StrategyIndex("fd2"));
+  EXPECT_EQ(t.at(sw, "trial_running"), 1) << "the switch came mid-trial";
+  auto fd = [&](std::size_t i) {
+    return std::sqrt(std::pow(t.at(i, "fdx"), 2) + std::pow(t.at(i, "fdy"), 2) +
+                     std::pow(t.at(i, "fdz"), 2));
+  };
+  double largest_before = 0;
+  for (std::size_t i = sw - 100; i < sw; ++i) {
+    largest_before = std::max(largest_before, std::abs(fd(i) - fd(i - 1)));
+  }
+  const double step = std::abs(fd(sw) - fd(sw - 1));
+  // FD v2 renders ≈ 40 N where control rendered 0: the blend spreads it over 200 ms, so the
+  // step at the switching tick is no larger than the tick-to-tick changes before it (sensor
+  // noise and tremor) — with a floor of the blend's own per-tick share.
+  const hvt::training::StrategyParams p;
+  const double blend_share = 1.2 * (p.f0_N + 20.0) / p.blend_ms;  // per 1 ms tick
+  EXPECT_LE(step, std::max(largest_before, blend_share)) << "force step at the switch [N]";
+  // …and the new strategy is in force once the blend is over.
+  const std::size_t after = sw + 400;
+  ASSERT_LT(after, t.rows.size());
+  EXPECT_GT(-t.at(after, "fdz"), 20.0) << "FD v2 presses the student after the blend";
+  EXPECT_NE(r.console_out.find("strategy_switch"), std::string::npos) << r.console_out;
+}
+
+}  // namespace
