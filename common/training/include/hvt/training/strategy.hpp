@@ -42,25 +42,34 @@ const char* CueText(uint32_t code) noexcept;
 /// Every parameter any strategy reads. Names and ranges: ParameterNames(), SetParameter().
 struct StrategyParams {
   // Enhancements (§4.1). Off switches the scene's indicator / acoustic cue off.
-  bool visual = true;    ///< visual force/motion indicators shown
-  bool acoustic = true;  ///< acoustic cues played
-  bool haptic = false;   ///< eq. 4.1: the tool moves only while the force is inside the band
+  bool visual = true;        ///< visual force/motion indicators shown
+  bool acoustic = true;      ///< acoustic cues played
+  bool haptic = false;       ///< eq. 4.1: the tool moves only while the force is inside the band
   double v_prime_mps = 0.0;  ///< haptic enhancement inside the band: 0 = v = f(f), else v′
   // Multi-user (§4.2).
-  double f0_N = 40.5;             ///< FD v2 reference force along the task axis [N]
-  double beta_N_per_m = 500.0;    ///< FD v2: f_s,ref = f0 + β·Δy [N/m]
-  double gamma_per_s = 0.2;       ///< FVL admittance: v_c = γ·Δy [1/s]
-  double gamma_f_N_per_m = 500.0; ///< FVL impedance: f_c = γ_f·Δy [N/m]
+  double f0_N = 40.5;              ///< FD v2 reference force along the task axis [N]
+  double beta_N_per_m = 500.0;     ///< FD v2: f_s,ref = f0 + β·Δy [N/m]
+  double gamma_per_s = 0.2;        ///< FVL admittance: v_c = γ·Δy [1/s]
+  double gamma_f_N_per_m = 500.0;  ///< FVL impedance: f_c = γ_f·Δy [N/m]
   // Trainer model (§4.3).
-  double cue_threshold_N = 3.0;       ///< HVO-model: |f_t − f_s| beyond this ⇒ a cue [N]
-  double f_tol_N = 3.0;               ///< FVL-model: |f_t − f_s| ≥ f_tol ⇒ pause [N]
-  double gamma1 = 0.5;                ///< FVL-model impedance: T_c = γ1·(f_t − f_s) [-]
-  double gamma2_mps_per_N = 2.0e-4;   ///< FVL-model admittance: T_c = γ2·(f_t − f_s) [m/(s·N)]
+  double cue_threshold_N = 3.0;  ///< HVO-model: |f_t − f_s| beyond this ⇒ a cue [N]
+  /// HVO-model: a new cue at most this often (project default 500 ms) [ms].
+  double cue_min_interval_ms = 500.0;
+  /// HVO-model sign convention. false (default, thesis Fig. 4.16): the cue tells the student
+  /// what to do, e = f_t − f_s > +threshold (student too weak) ⇒ "apply larger force",
+  /// e < −threshold ⇒ "apply less force". true: SPEC §6 read literally (e > +threshold ⇒
+  /// "apply less force"). See README "Sign conventions".
+  bool cue_spec_sign = false;
+  double f_tol_N = 3.0;              ///< FVL-model: |f_t − f_s| ≥ f_tol ⇒ pause [N]
+  double gamma1 = 0.5;               ///< FVL-model impedance: T_c = γ1·(f_t − f_s) [-]
+  double gamma2_mps_per_N = 2.0e-4;  ///< FVL-model admittance: T_c = γ2·(f_t − f_s) [m/(s·N)]
   // Adaptive trainer (§4.3.5).
-  double kp_ref = 1.0;           ///< reference reaction gain K_p,ref of eq. 4.5–4.7 [-]
-  double much_factor = 2.0;      ///< HVO escalates ("much") beyond much_factor·threshold
+  double kp_ref = 1.0;          ///< reference reaction gain K_p,ref of eq. 4.5–4.7 [-]
+  double much_factor = 2.0;     ///< HVO escalates ("much") beyond much_factor·threshold
+  double recovery_ref_s = 1.0;  ///< recovery time of the reference student (K_p = K_p,ref) [s]
+  double adapt_max = 5.0;       ///< FVL-adaptive: γ̄/γ bounded to [1/adapt_max, adapt_max]
   // Switching.
-  double blend_ms = 200.0;       ///< bumpless switch: old → new output over this time [ms]
+  double blend_ms = 200.0;  ///< bumpless switch: old → new output over this time [ms]
 };
 
 /// Sets parameter `name` to `value` if the name is known and the value in range. Returns false
@@ -74,7 +83,7 @@ void ValidateParameter(const std::string& name, double value);
 /// What the strategy reads in one tick.
 struct StrategyInput {
   Role role = Role::kStudent;
-  bool model_trainer = false;              ///< this (trainer) node's device is the model
+  bool model_trainer = false;                 ///< this (trainer) node's device is the model
   const scenes::SceneInput* scene = nullptr;  ///< self, peer, peer_gain, t, dt
   /// Unit vector along which the task force counts positive (drilling: the drill axis; thrust
   /// = f_meas · axis). Δy is measured on the axes perpendicular to it.
@@ -85,8 +94,8 @@ struct StrategyInput {
   double band_max_N = 44.0;
   Eigen::Vector3d self_origin_W = Eigen::Vector3d::Zero();  ///< own position at trial start
   Eigen::Vector3d peer_origin_W = Eigen::Vector3d::Zero();  ///< peer position at trial start
-  uint32_t cue_heard = kCueNone;  ///< latest cue received by this node
-  uint64_t cue_heard_seq = 0;     ///< increments with every received cue
+  uint32_t cue_heard = kCueNone;                            ///< latest cue received by this node
+  uint64_t cue_heard_seq = 0;                               ///< increments with every received cue
 };
 
 /// What the strategy reports besides the changed SceneOutput.
@@ -97,8 +106,10 @@ struct StrategyEffects {
   bool visual = true;           ///< indicators shown on this node's screen
   bool acoustic = true;         ///< acoustic cue played on this node's speaker
   Eigen::Vector3d correction_W = Eigen::Vector3d::Zero();  ///< T_c as applied (record)
-  double force_error_N = 0.0;   ///< f_t − f_s as seen by the strategy (record; 0 if none)
-  double kp_estimate = 0.0;     ///< adaptive trainer: K_p estimate (0 = none)
+  double force_error_N = 0.0;  ///< f_t − f_s as seen by the strategy (record; 0 if none)
+  double kp_estimate = 0.0;    ///< adaptive trainer: K_p estimate (0 = none)
+  double paused_s = 0.0;       ///< FVL-model: time paused in this trial so far [s]
+  double gain_scale = 1.0;     ///< FVL-adaptive: γ̄/γ = K_p,ref/K_p as applied (bounded)
 };
 
 class Strategy {
@@ -114,6 +125,8 @@ class Strategy {
   /// Real-time safe: no allocation, lock, I/O or throw.
   virtual void Apply(const StrategyParams& p, const StrategyInput& in, scenes::SceneOutput& out,
                      StrategyEffects& fx) noexcept = 0;
+  /// Time the trainer model spent paused since Reset() [s] (FVL-model strategies; else 0).
+  virtual double paused_s() const noexcept { return 0.0; }
 };
 
 /// Accepted strategy names, in a fixed order: control, enhanced, hvo, fd1, fd2, fvl, hvo_model,
@@ -145,6 +158,8 @@ class StrategyRunner {
   const char* active_name() const noexcept;
   const StrategyParams& params() const noexcept { return params_; }
   bool blending() const noexcept { return blend_left_s_ > 0.0; }
+  /// The strategy `index` (nullptr if out of range), e.g. to read paused_s().
+  const Strategy* strategy(int index) const noexcept;
 
  private:
   std::vector<std::unique_ptr<Strategy>> all_;
@@ -153,6 +168,10 @@ class StrategyRunner {
   double blend_left_s_ = 0.0, blend_total_s_ = 0.0;
   scenes::SceneOutput scratch_;
   StrategyEffects scratch_fx_;
+  // Output of the last tick and the carry of a switch made during a blend (bumpless).
+  Eigen::Vector3d last_f_ = Eigen::Vector3d::Zero(), last_v_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d carry_f_ = Eigen::Vector3d::Zero(), carry_v_ = Eigen::Vector3d::Zero();
+  bool have_last_ = false, carry_pending_ = false;
 };
 
 }  // namespace hvt::training

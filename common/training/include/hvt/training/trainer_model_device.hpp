@@ -32,12 +32,12 @@ ReferenceProfile LoadReference(const std::string& path, char axis = 'z');
 
 struct TrainerModelDeviceConfig {
   Eigen::Vector3d task_axis_W = Eigen::Vector3d::UnitZ();  ///< the model's 1-DoF axis
-  Eigen::Vector3d start_W = Eigen::Vector3d::Zero();      ///< p_t at x = model.initial_position
-  ReferenceProfile reference;        ///< empty: constant v_ref_mps
-  double v_ref_mps = 0.01;           ///< constant reference when `reference` is empty
+  Eigen::Vector3d start_W = Eigen::Vector3d::Zero();       ///< p_t at x = model.initial_position
+  ReferenceProfile reference;                              ///< empty: constant v_ref_mps
+  double v_ref_mps = 0.01;  ///< constant reference when `reference` is empty
   double period_s = 1e-3;
-  device::DeviceLimits limits;       ///< f_t is clamped to max_force_N (and counted)
-  bool accept_non_passive = false;   ///< refuse a model with a non-passive state unless set
+  device::DeviceLimits limits;      ///< f_t is clamped to max_force_N (and counted)
+  bool accept_non_passive = false;  ///< refuse a model with a non-passive state unless set
 };
 
 class TrainerModelDevice final : public device::Device {

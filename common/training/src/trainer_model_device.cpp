@@ -1,0 +1,191 @@
+#include "hvt/training/trainer_model_device.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "hvt/core/error.hpp"
+#include "hvt/identification/csv.hpp"
+#include "hvt/identification/regression.hpp"
+
+namespace hvt::training {
+namespace {
+
+using core::InputError;
+
+void CheckReference(const ReferenceProfile& r, const std::string& source) {
+  if (r.t_s.size() != r.v_mps.size()) {
+    throw InputError(source + ": t and velocity have different lengths (" +
+                     std::to_string(r.t_s.size()) + " vs " + std::to_string(r.v_mps.size()) + ")");
+  }
+  for (std::size_t i = 0; i < r.t_s.size(); ++i) {
+    if (!std::isfinite(r.t_s[i]) || !std::isfinite(r.v_mps[i])) {
+      throw InputError(source + ": row " + std::to_string(i + 1) + ": non-finite value");
+    }
+    if (i > 0 && !(r.t_s[i] > r.t_s[i - 1])) {
+      throw InputError(source + ": row " + std::to_string(i + 1) + ", column t: time " +
+                       core::FormatNumber(r.t_s[i]) + " does not increase (previous " +
+                       core::FormatNumber(r.t_s[i - 1]) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+ReferenceProfile LoadReference(const std::string& path, char axis) {
+  const identification::CsvTable table = identification::ReadCsvFile(path);
+  ReferenceProfile r;
+  const char ax = static_cast<char>(std::tolower(static_cast<unsigned char>(axis)));
+  if (ax != 'x' && ax != 'y' && ax != 'z') {
+    throw InputError(path + ": reference axis '" + std::string(1, axis) +
+                     "' is not one of x, y, z");
+  }
+  double t_scale = 1.0;
+  std::string t_col, v_col;
+  if (table.Find("t") >= 0 && table.Find("xd") >= 0) {
+    t_col = "t";
+    v_col = "xd";
+  } else if (table.Find("t_s") >= 0 || table.Find("t_ns") >= 0) {
+    // A haptic_node record: time and the velocity column of `axis`.
+    t_col = table.Find("t_s") >= 0 ? "t_s" : "t_ns";
+    t_scale = t_col == "t_ns" ? 1e-9 : 1.0;
+    v_col = std::string("v") + ax;
+  } else {
+    std::string cols;
+    for (const auto& h : table.header) cols += (cols.empty() ? "" : ", ") + h;
+    throw InputError(path +
+                     ": a reference needs columns t and xd, or a haptic_node record's "
+                     "t_s (or t_ns) and v" +
+                     std::string(1, ax) + " (columns: " + cols + ")");
+  }
+  const auto& t = table.Column(t_col);  // throws naming the missing column
+  const auto& v = table.Column(v_col);
+  r.t_s.resize(t.size());
+  r.v_mps = v;
+  for (std::size_t i = 0; i < t.size(); ++i) r.t_s[i] = t[i] * t_scale;
+  // Rows are data rows: line = row + 1 (header is line 1); report as "row" of the data.
+  for (std::size_t i = 1; i < r.t_s.size(); ++i) {
+    if (!(r.t_s[i] > r.t_s[i - 1])) {
+      throw InputError(path + ": row " + std::to_string(i + 1) + ", column " + t_col + ": time " +
+                       core::FormatNumber(t[i]) + " does not increase (previous " +
+                       core::FormatNumber(t[i - 1]) + ")");
+    }
+  }
+  if (t_scale != 1.0 && !r.t_s.empty()) {
+    const double t0 = r.t_s.front();
+    for (double& x : r.t_s) x -= t0;  // a record's clock starts anywhere
+  }
+  return r;
+}
+
+TrainerModelDevice::TrainerModelDevice(const identification::Model& model,
+                                       const TrainerModelDeviceConfig& c)
+    : c_(c) {
+  using namespace identification;
+  if (model.states.empty()) throw InputError("trainer model: no states");
+  for (const auto& r : model.regressors) {
+    if (r != kAcceleration && r != kVelocity && r != kPosition && r != kConstant) {
+      throw InputError("trainer model: regressor '" + r +
+                       "' cannot be run as a device (accepted: xdd, xd, x, 1)");
+    }
+  }
+  // Passivity judged from θ here (a model file's flags may be stale).
+  std::string bad;
+  for (std::size_t i = 0; i < model.states.size(); ++i) {
+    StateModel s = model.states[i];
+    JudgeStability(model.regressors, &s);
+    if (!s.passive) {
+      non_passive_ = true;
+      if (bad.empty())
+        bad = "state " + std::to_string(i) + (s.note.empty() ? "" : " (" + s.note + ")");
+    }
+  }
+  if (non_passive_ && !c.accept_non_passive) {
+    throw InputError("trainer model: " + bad +
+                     " is not passive (m, d, k must be ≥ 0); pass --accept-non-passive to run it "
+                     "as a device anyway");
+  }
+  if (!(c.period_s > 0.0) || !std::isfinite(c.period_s)) {
+    throw InputError("trainer model device: period_s must be > 0");
+  }
+  const double n = c.task_axis_W.norm();
+  if (!(n > 1e-9) || !std::isfinite(n)) {
+    throw InputError("trainer model device: task_axis_W must be a non-zero vector");
+  }
+  c_.task_axis_W = c.task_axis_W / n;
+  if (!c.start_W.allFinite()) throw InputError("trainer model device: start_W is not finite");
+  if (c.reference.t_s.empty()) {
+    if (!std::isfinite(c.v_ref_mps) || std::abs(c.v_ref_mps) > c.limits.max_velocity_mps) {
+      throw InputError("trainer model device: v_ref_mps = " + core::FormatNumber(c.v_ref_mps) +
+                       " must be finite and within ±max_velocity_mps (" +
+                       core::FormatNumber(c.limits.max_velocity_mps) + ")");
+    }
+  } else {
+    CheckReference(c.reference, "trainer model reference");
+  }
+  if (!(c.limits.max_force_N > 0.0)) {
+    throw InputError("trainer model device: limits.max_force_N must be > 0");
+  }
+  runner_.Configure(model);
+  x0_ = model.initial_position;
+  x_ = x0_;
+  runner_.Reset(x0_);
+}
+
+void TrainerModelDevice::Read(core::ToolState& out) noexcept {
+  out = core::ToolState{};
+  out.p_W = c_.start_W + (x_ - x0_) * c_.task_axis_W;
+  out.v_W = v_ * c_.task_axis_W;
+  out.f_meas_W = f_ * c_.task_axis_W;
+}
+
+void TrainerModelDevice::Write(const device::DeviceCommand& cmd) noexcept {
+  if (cmd.shown.trial != trial_) {
+    // A new trial: the reference starts again.
+    trial_ = cmd.shown.trial;
+    tau_ = 0.0;
+    ref_index_ = 0;
+    runner_.Reset(x0_);
+    x_ = x0_;
+    v_ = v_prev_ = 0.0;
+    f_ = 0.0;
+    paused_ = 0;
+  }
+  if (cmd.shown.pause) {
+    // eq. 4.2: v_t = 0. The model holds its position and its force (the trainer "stops
+    // pushing and fixes his force", §4.3.3), and resumes from there.
+    ++paused_;
+    v_ = 0.0;
+    return;
+  }
+  // v_t,ref(τ) and its slope (the acceleration regressor), piecewise-linear in τ.
+  double v = c_.v_ref_mps, a = 0.0;
+  const auto& T = c_.reference.t_s;
+  const auto& V = c_.reference.v_mps;
+  if (!T.empty()) {
+    if (tau_ <= T.front()) {
+      v = V.front();
+    } else if (tau_ >= T.back()) {
+      v = V.back();
+    } else {
+      while (ref_index_ + 1 < T.size() && T[ref_index_ + 1] <= tau_) ++ref_index_;
+      const std::size_t i = ref_index_;
+      const double s = (tau_ - T[i]) / (T[i + 1] - T[i]);
+      v = V[i] + s * (V[i + 1] - V[i]);
+      a = (V[i + 1] - V[i]) / (T[i + 1] - T[i]);
+    }
+  }
+  tau_ += c_.period_s;
+  double f = runner_.Step(c_.period_s, v, a);
+  if (!std::isfinite(f)) f = 0.0;
+  if (std::abs(f) > c_.limits.max_force_N) {
+    f = std::copysign(c_.limits.max_force_N, f);
+    ++clamped_;
+  }
+  x_ = runner_.position();
+  v_prev_ = v_;
+  v_ = v;
+  f_ = f;
+}
+
+}  // namespace hvt::training

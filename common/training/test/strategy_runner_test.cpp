@@ -1,0 +1,153 @@
+// StrategyRunner: preallocated strategies, bumpless switching (cross-fade over blend_ms).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "hvt/core/error.hpp"
+#include "hvt/training/strategy.hpp"
+#include "strategy_fixture.hpp"
+
+namespace hvt::training {
+namespace {
+
+using testing::Tick;
+
+TEST(StrategyRunner, StartsWithTheInitialStrategyAndRejectsUnknownNames) {
+  StrategyRunner r("fvl_model");
+  EXPECT_STREQ(r.active_name(), "fvl_model");
+  EXPECT_EQ(r.IndexOf("fvl_model"), r.active());
+  EXPECT_EQ(r.IndexOf("nope"), -1);
+  EXPECT_THROW(StrategyRunner("nope"), core::InputError);
+  EXPECT_FALSE(r.Select(-1, {}));
+  EXPECT_FALSE(r.Select(99, {}));
+  EXPECT_STREQ(r.active_name(), "fvl_model");
+  EXPECT_NE(r.strategy(r.active()), nullptr);
+  EXPECT_EQ(r.strategy(99), nullptr);
+}
+
+/// A drilling-like session on the student node: thrust ≈ 40 N with a slow wobble and force
+/// sensor noise (σ = 0.5 N); the trainer's perpendicular displacement Δy ≈ 2 cm (σ = 0.2 mm).
+/// `impedance`: the scene renders −f (a reaction force); else admittance v = Λ f² (eq. 2.23).
+struct Session {
+  explicit Session(bool impedance) : impedance_(impedance) {}
+  Tick t{Role::kStudent};
+  std::mt19937 rng{7};
+  std::normal_distribution<double> noise{0.0, 1.0};
+  bool impedance_;
+  int k = 0;
+  /// One tick through the runner; returns the output along the task axis (f_d or v_d).
+  double Step(StrategyRunner& r) {
+    const double time = 1e-3 * k++;
+    t.scene.t_s = time;
+    const double f = 40.0 + 2.0 * std::sin(2.0 * M_PI * 0.5 * time) + 0.5 * noise(rng);
+    t.Forces(f, 41.0 + 0.5 * noise(rng));
+    t.scene.peer.p_W = Eigen::Vector3d(0.0, 0.02 + 0.0002 * noise(rng), 0.0);
+    if (impedance_) {
+      t.Impedance(-f);
+    } else {
+      t.Admittance(5.67e-6 * f * f);
+    }
+    t.fx = StrategyEffects{};
+    r.Apply(t.in, t.out, t.fx);
+    return impedance_ ? t.out.f_d_W.z() : t.out.v_d_W.z();
+  }
+};
+
+/// Runs `from` for 1 s, switches to `to` and runs 1 s more. Returns {step at the switching
+/// tick, largest step in the 100 ms before it, largest step during the blend, jump between
+/// the two strategies' outputs}.
+struct SwitchResult {
+  double at_switch, before_max, blend_max;
+};
+SwitchResult RunSwitch(const char* from, const char* to, bool impedance, double blend_ms) {
+  StrategyParams p;
+  p.blend_ms = blend_ms;
+  StrategyRunner r(from, p);
+  Session s(impedance);
+  std::vector<double> y;
+  for (int i = 0; i < 1000; ++i) y.push_back(s.Step(r));
+  EXPECT_TRUE(r.Select(r.IndexOf(to), p));
+  EXPECT_EQ(r.blending(), blend_ms > 0.0);
+  for (int i = 0; i < 1000; ++i) y.push_back(s.Step(r));
+  EXPECT_FALSE(r.blending());
+  EXPECT_STREQ(r.active_name(), to);
+  SwitchResult res{std::abs(y[1000] - y[999]), 0.0, 0.0};
+  for (int i = 900; i < 1000; ++i)
+    res.before_max = std::max(res.before_max, std::abs(y[i] - y[i - 1]));
+  const int n_blend = static_cast<int>(blend_ms) + 1;
+  for (int i = 1000; i < 1000 + n_blend; ++i) {
+    res.blend_max = std::max(res.blend_max, std::abs(y[i] - y[i - 1]));
+  }
+  return res;
+}
+
+TEST(StrategyRunner, SwitchControlToFd2IsBumpless) {
+  // fd2 presses f0 + β·Δy = 50.5 N against the hand where the scene rendered ≈ 40 N.
+  const SwitchResult r = RunSwitch("control", "fd2", true, 200.0);
+  EXPECT_LE(r.at_switch, r.before_max);
+  EXPECT_LE(r.blend_max, 1.5 * r.before_max);
+  // Without a blend the same switch is a ≈ 10 N step: the test can tell.
+  const SwitchResult hard = RunSwitch("control", "fd2", true, 0.0);
+  EXPECT_GT(hard.at_switch, 3.0 * hard.before_max);
+}
+
+TEST(StrategyRunner, SwitchFvlToControlIsBumplessInForceAndVelocity) {
+  for (bool impedance : {true, false}) {
+    const SwitchResult r = RunSwitch("fvl", "control", impedance, 200.0);
+    EXPECT_LE(r.at_switch, r.before_max) << impedance;
+    EXPECT_LE(r.blend_max, 1.5 * r.before_max) << impedance;
+    const SwitchResult hard = RunSwitch("fvl", "control", impedance, 0.0);
+    EXPECT_GT(hard.at_switch, 3.0 * hard.before_max) << impedance;
+  }
+}
+
+TEST(StrategyRunner, SwitchDuringABlendIsBumpless) {
+  StrategyParams p;
+  StrategyRunner r("control", p);
+  Session s(true);
+  std::vector<double> y;
+  for (int i = 0; i < 1000; ++i) y.push_back(s.Step(r));
+  r.Select(r.IndexOf("fd2"), p);
+  for (int i = 0; i < 80; ++i) y.push_back(s.Step(r));
+  ASSERT_TRUE(r.blending());
+  r.Select(r.IndexOf("fvl"), p);  // half-way: back towards the scene's force
+  for (int i = 0; i < 500; ++i) y.push_back(s.Step(r));
+  double before = 0.0, after = 0.0;
+  for (int i = 900; i < 1000; ++i) before = std::max(before, std::abs(y[i] - y[i - 1]));
+  for (int i = 1000; i < 1580; ++i) after = std::max(after, std::abs(y[i] - y[i - 1]));
+  EXPECT_LE(after, 1.5 * before);
+}
+
+TEST(StrategyRunner, NewStrategysEffectsAreReportedAndResetClearsTrialState) {
+  StrategyParams p;
+  StrategyRunner r("control", p);
+  Tick t(Role::kStudent);
+  t.Forces(30.0, 40.0).Admittance(0.005);
+  r.Select(r.IndexOf("fvl_model"), p);
+  StrategyEffects fx;
+  r.Apply(t.in, t.out, fx);
+  EXPECT_TRUE(fx.pause_model);
+  for (int i = 0; i < 99; ++i) {
+    fx = {};
+    t.Admittance(0.005);
+    r.Apply(t.in, t.out, fx);
+  }
+  EXPECT_NEAR(r.strategy(r.active())->paused_s(), 0.1, 1e-9);
+  r.Reset();
+  EXPECT_DOUBLE_EQ(r.strategy(r.active())->paused_s(), 0.0);
+  EXPECT_FALSE(r.blending());
+}
+
+TEST(StrategyRunner, SelectingTheActiveStrategyOnlyChangesParameters) {
+  StrategyParams p;
+  StrategyRunner r("fvl", p);
+  p.gamma_per_s = 0.5;
+  EXPECT_TRUE(r.Select(r.IndexOf("fvl"), p));
+  EXPECT_FALSE(r.blending());
+  EXPECT_DOUBLE_EQ(r.params().gamma_per_s, 0.5);
+}
+
+}  // namespace
+}  // namespace hvt::training
