@@ -82,6 +82,15 @@ void StrategyRunner::Apply(const StrategyInput& in, scenes::SceneOutput& out,
   scratch_fx_ = fx;
   all_[static_cast<std::size_t>(previous_)]->Apply(previous_params_, in, scratch_, scratch_fx_);
   all_[static_cast<std::size_t>(active_)]->Apply(params_, in, out, fx);
+  if (scratch_.causality != out.causality && in.scene) {
+    // The old output in the new causality, from what the device measures now: an admittance
+    // display holds the hand with the reaction −f_meas; an impedance display moves at v.
+    if (out.causality == scenes::Causality::kImpedance) {
+      scratch_.f_d_W = -in.scene->self.f_meas_W;
+    } else {
+      scratch_.v_d_W = in.scene->self.v_W;
+    }
+  }
   const double dt = in.scene ? in.scene->dt_s : 1e-3;
   blend_left_s_ = std::max(0.0, blend_left_s_ - dt);
   const double w = Smoothstep(1.0 - blend_left_s_ / blend_total_s_);

@@ -103,6 +103,31 @@ TEST(StrategyRunner, SwitchFvlToControlIsBumplessInForceAndVelocity) {
   }
 }
 
+TEST(StrategyRunner, SwitchFromAdmittanceToImpedanceStartsFromTheReaction) {
+  // Drilling in contact (admittance, v = Λf²) → fd2 (impedance): the force on the hand is the
+  // reaction −f_meas before the switch and must not drop to the scene's f_d = 0.
+  StrategyParams p;
+  StrategyRunner r("control", p);
+  Session s(false);
+  std::vector<double> f;
+  for (int i = 0; i < 1000; ++i) {
+    s.Step(r);
+    f.push_back(-s.t.scene.self.f_meas_W.z());
+  }
+  r.Select(r.IndexOf("fd2"), p);
+  for (int i = 0; i < 400; ++i) {
+    s.Step(r);
+    EXPECT_EQ(s.t.out.causality, scenes::Causality::kImpedance);
+    f.push_back(s.t.out.f_d_W.z());
+  }
+  double before = 0.0, after = 0.0;
+  for (int i = 900; i < 1000; ++i) before = std::max(before, std::abs(f[i] - f[i - 1]));
+  for (int i = 1000; i < 1400; ++i) after = std::max(after, std::abs(f[i] - f[i - 1]));
+  EXPECT_LE(std::abs(f[1000] - f[999]), before);
+  EXPECT_LE(after, 1.5 * before);
+  EXPECT_NEAR(f.back(), -50.5, 0.5);
+}
+
 TEST(StrategyRunner, SwitchDuringABlendIsBumpless) {
   StrategyParams p;
   StrategyRunner r("control", p);

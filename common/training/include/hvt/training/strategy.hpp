@@ -137,7 +137,11 @@ std::unique_ptr<Strategy> MakeStrategy(const std::string& name);
 
 /// Holds one instance of every strategy (built at start-up) and runs the active one. A switch
 /// is bumpless: for blend_ms both the old and the new strategy run and their f_d / v_d are
-/// cross-faded, so the force at the switching tick changes by no more than one tick's share.
+/// cross-faded (smoothstep), so the force at the switching tick changes by no more than one
+/// tick's share. The new strategy's causality and effects apply from the first tick; if the
+/// causalities differ, the old output is first expressed in the new causality from the
+/// measured state (admittance → impedance: f_d,old = −f_meas, the reaction that held the hand;
+/// impedance → admittance: v_d,old = v). A switch during a blend starts from the last output.
 class StrategyRunner {
  public:
   /// Builds every strategy; `initial` must be a StrategyNames() entry (throws otherwise).
