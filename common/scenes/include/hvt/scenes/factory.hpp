@@ -53,6 +53,10 @@ struct SceneTraits {
   double band_min_N = 0.0;  ///< correct task-force band [N]; both 0 = the scene has none
   double band_max_N = 0.0;
   double time_limit_s = 0.0;  ///< trial time limit [s]; 0 = none
+  /// Admittance scenes: ∂v/∂f of the task law at the band centre [m/(s·N)] (drilling:
+  /// 2Λ·f, eq. 2.23). A strategy's velocity correction Δv is felt on the hand as the force
+  /// Δv / this (the force the person would have had to add for the same feed); 0 = none.
+  double task_admittance_mps_per_N = 0.0;
 };
 
 /// The traits of scene `name` with `config` (its JSON; null = defaults; "user" is ignored).
