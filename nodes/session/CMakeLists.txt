@@ -1,9 +1,9 @@
-# session: the headless session runner. The logic is a small library so that trainer_console
-# and tests use it in-process; main.cpp only forwards.
-add_library(hvt_session_runner STATIC session_runner.cpp)
+# session: the headless session runner and the in-silico study. The logic is a small library
+# so that trainer_console and tests use it in-process; main.cpp only forwards.
+add_library(hvt_session_runner STATIC session_runner.cpp study.cpp)
 target_include_directories(hvt_session_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_session_runner PRIVATE ${HVT_WARNINGS})
 target_link_libraries(hvt_session_runner PUBLIC hvt::session hvt::transport hvt::training
-  hvt::cli CLI11::CLI11)
+  hvt::evaluation hvt::plot hvt_haptic_node_app hvt_vr_server_app hvt::cli CLI11::CLI11)
 
-hvt_add_executable(session SOURCES main.cpp LIBS hvt_session_runner)
+hvt_add_executable(session SOURCES main.cpp LIBS hvt_session_runner hvt::alloc_counter)

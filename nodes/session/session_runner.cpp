@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstring>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -11,6 +12,7 @@
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
 #include "hvt/training/strategy.hpp"
+#include "study.hpp"
 
 namespace hvt::session {
 namespace {
@@ -147,46 +149,89 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
 
 int Main(int argc, char** argv) {
   CLI::App app{
-      "session: runs a training protocol (SPEC §7) for one student over DDS: for every trial\n"
-      "it sets the strategy, starts the trial, waits for the student's end of task, stops the\n"
-      "trial and waits for eval_logger's TrialResult (L, D_ts), then lets the protocol decide.\n"
-      "Needs the student's haptic_node and eval_logger on the same --domain.",
+      "session: training protocols (SPEC §7).\n"
+      "  session run    drives one student through a protocol over DDS: for every trial it sets\n"
+      "                 the strategy, starts the trial, waits for the student's end of task,\n"
+      "                 stops it and waits for eval_logger's TrialResult (L, D_ts). Needs the\n"
+      "                 student's haptic_node and eval_logger on the same --domain.\n"
+      "  session study  the in-silico study: a population of simulated students per group runs\n"
+      "                 the group's protocol on a virtual clock in this process (the product's\n"
+      "                 loops, scenes, strategies, collision server and metrics), and writes the\n"
+      "                 result tables and pictures.",
       "session"};
+  app.require_subcommand(1);
+  CLI::App* run = app.add_subcommand("run", "drive one student through a protocol over DDS");
   cli::TransportOptions net;
   RunnerConfig c;
   std::string protocol = "trainer-model";
-  app.add_option("--protocol", protocol, "multi-user | trainer-model | control")
+  run->add_option("--protocol", protocol, "multi-user | trainer-model | control")
       ->check(CLI::IsMember({"multi-user", "trainer-model", "control"}))
       ->capture_default_str();
-  app.add_option("--strategy", c.protocol.strategy, "the group's strategy in training trials")
+  run->add_option("--strategy", c.protocol.strategy, "the group's strategy in training trials")
       ->check(CLI::IsMember(training::StrategyNames()))
       ->capture_default_str();
-  app.add_option("--student", c.student, "the student's user name")->capture_default_str();
-  app.add_option("--trials", c.trials, "stop after N trials (0 = as the protocol decides)")
+  run->add_option("--student", c.student, "the student's user name")->capture_default_str();
+  run->add_option("--trials", c.trials, "stop after N trials (0 = as the protocol decides)")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
-  app.add_option("--max-trials", c.protocol.max_trials, "the protocol's maximum")
+  run->add_option("--max-trials", c.protocol.max_trials, "the protocol's maximum")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  app.add_option("--trial-limit", c.protocol.trial_limit_s, "time limit of a trial [s]")
+  run->add_option("--trial-limit", c.protocol.trial_limit_s, "time limit of a trial [s]")
       ->check(cli::FiniteRange(1.0, 3600.0, "s"))
       ->capture_default_str();
-  app.add_option("--result-timeout", c.result_timeout_s, "wait for the TrialResult [s]")
+  run->add_option("--result-timeout", c.result_timeout_s, "wait for the TrialResult [s]")
       ->check(cli::FiniteRange(0.1, 600.0, "s"))
       ->capture_default_str();
-  app.add_option("--start-wait", c.start_wait_s, "wait for the student's node [s]")
+  run->add_option("--start-wait", c.start_wait_s, "wait for the student's node [s]")
       ->check(cli::FiniteRange(0.1, 600.0, "s"))
       ->capture_default_str();
-  net.AddTo(app);
+  run->add_option("--settle", c.settle_s, "pause between trials (the student withdraws) [s]")
+      ->check(cli::FiniteRange(0.0, 60.0, "s"))
+      ->capture_default_str();
+  net.AddTo(*run);
+
+  CLI::App* study = app.add_subcommand("study", "the in-silico study on a virtual clock");
+  StudyConfig sc;
+  std::string groups = "control,hvo,fd,fvl";
+  study->add_option("--groups", groups,
+                    "comma-separated: control, enhanced, hvo, fd, fd2, fvl, hvo-model, fd-model, "
+                    "fvl-model, hvo-adaptive, fvl-adaptive")
+      ->capture_default_str();
+  study->add_option("--students", sc.students, "simulated students per group")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  study->add_option("--seed", sc.seed, "seed of the population and the trainers")
+      ->capture_default_str();
+  study->add_option("--out", sc.out_dir, "folder for the tables and pictures")->required();
+  study->add_option("--threads", sc.threads, "students simulated in parallel")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  study->add_option("--trainer-model", sc.trainer_model,
+                    "identified trainer model for the *-model groups (skillid's JSON)");
+  study->add_option("--max-trials", sc.max_trials, "the protocols' maximum")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   return cli::Guarded("session", [&]() -> int {
+    if (study->parsed()) {
+      sc.groups.clear();
+      std::stringstream ss(groups);
+      for (std::string g; std::getline(ss, g, ',');) {
+        if (!g.empty()) sc.groups.push_back(g);
+      }
+      if (sc.groups.empty()) throw core::InputError("--groups: name at least one group");
+      RunStudy(sc, std::cerr);
+      return 0;
+    }
     c.protocol.kind = ParseProtocol(protocol);
     auto participant = transport::CreateParticipant(net.ToConfig("session", "session"));
     SessionRunner runner(c, *participant, std::cout);
     try {
       runner.Run();
+    } catch (const core::InputError&) {
+      throw;
     } catch (const std::runtime_error& e) {
-      if (dynamic_cast<const core::InputError*>(&e)) throw;
       std::cerr << "session: " << e.what() << std::endl;
       return 1;
     }

@@ -4,9 +4,15 @@ target_include_directories(vr_server_pose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(vr_server_pose PRIVATE ${HVT_WARNINGS})
 target_link_libraries(vr_server_pose PUBLIC hvt::collision hvt::core)
 
-hvt_add_executable(vr_server SOURCES main.cpp vr_server_app.cpp
-  LIBS vr_server_pose hvt::collision hvt::transport hvt::rt hvt::alloc_counter hvt::cli
-  nlohmann_json::nlohmann_json)
+# The server itself (the in-silico study runs it on the in-process transport).
+add_library(hvt_vr_server_app STATIC vr_server_app.cpp)
+target_include_directories(hvt_vr_server_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(hvt_vr_server_app PRIVATE ${HVT_WARNINGS})
+target_link_libraries(hvt_vr_server_app PUBLIC vr_server_pose hvt::collision hvt::transport
+  hvt::rt nlohmann_json::nlohmann_json)
+
+hvt_add_executable(vr_server SOURCES main.cpp
+  LIBS hvt_vr_server_app hvt::alloc_counter hvt::cli)
 if(TARGET latency_bench)
   add_dependencies(latency_bench vr_server)  # latency_bench --vr-server runs it
 endif()

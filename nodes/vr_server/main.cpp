@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include "hvt/cli/cli.hpp"
@@ -19,23 +20,6 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void OnSignal(int) { g_stop = 1; }
 
-// Places the skull so that the tool axis through the world origin (+z, where every simulated
-// display starts) meets its surface `gap_m` ahead of the tip.
-Eigen::Isometry3d PlaceOnAxis(const hvt::collision::TriangleMesh& mesh, double gap_m) {
-  const Eigen::AlignedBox3d box = mesh.Bounds();
-  const Eigen::Vector3d c = box.center();
-  double zmin = box.max().z();
-  double best_r = 1e9;
-  for (const auto& v : mesh.vertices_m) {
-    const double r = std::hypot(v.x() - c.x(), v.y() - c.y());
-    if (r < 0.005 && v.z() < zmin) zmin = v.z();
-    best_r = std::min(best_r, r);
-  }
-  if (zmin == box.max().z()) zmin = box.min().z();  // no vertex near the axis: use the bounds
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(-c.x(), -c.y(), gap_m - zmin);
-  return X;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,25 +69,15 @@ int main(int argc, char** argv) {
     cli::CheckWritable(stats_json, "--stats-json");                   // fail now, not after the run
     collision::MeshLoadOptions lo;
     lo.unit_scale = scale;
-    collision::SceneObject skull;
-    skull.id = 1;
-    skull.name = "skull";
-    skull.mesh =
+    collision::TriangleMesh skull =
         skull_path.empty() ? collision::MakeSkullMesh() : collision::LoadMesh(skull_path, lo);
-    if (offset.size() == 3) {
-      skull.X_WO.translation() = Eigen::Vector3d(offset[0], offset[1], offset[2]);
-    } else {
-      skull.X_WO = PlaceOnAxis(skull.mesh, gap);
-    }
-    collision::ToolModel tool;
-    tool.mesh =
+    collision::TriangleMesh drill =
         drill_path.empty() ? collision::MakeDrillMesh() : collision::LoadMesh(drill_path, lo);
-    collision::CollisionWorldConfig wc;
-    wc.bounding_volume = collision::ParseBoundingVolume(bv);
+    std::optional<Eigen::Vector3d> at;
+    if (offset.size() == 3) at = Eigen::Vector3d(offset[0], offset[1], offset[2]);
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<collision::SceneObject> objects;
-    objects.push_back(std::move(skull));
-    auto world = collision::CollisionWorld::Create(std::move(objects), std::move(tool), wc);
+    auto world = vr::MakeDrillingWorld(std::move(skull), std::move(drill), gap,
+                                       collision::ParseBoundingVolume(bv), at);
     const double build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 

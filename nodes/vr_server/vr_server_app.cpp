@@ -9,6 +9,48 @@
 
 namespace hvt::vr {
 
+namespace {
+// Places the skull so that the tool axis through the world origin (+z, where every simulated
+// display starts) meets its surface `gap_m` ahead of the tip.
+Eigen::Isometry3d PlaceOnAxis(const collision::TriangleMesh& mesh, double gap_m) {
+  const Eigen::AlignedBox3d box = mesh.Bounds();
+  const Eigen::Vector3d c = box.center();
+  double zmin = box.max().z();
+  double best_r = 1e9;
+  for (const auto& v : mesh.vertices_m) {
+    const double r = std::hypot(v.x() - c.x(), v.y() - c.y());
+    if (r < 0.005 && v.z() < zmin) zmin = v.z();
+    best_r = std::min(best_r, r);
+  }
+  if (zmin == box.max().z()) zmin = box.min().z();  // no vertex near the axis: use the bounds
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(-c.x(), -c.y(), gap_m - zmin);
+  return X;
+}
+}  // namespace
+
+std::shared_ptr<const collision::CollisionWorld> MakeDrillingWorld(
+    collision::TriangleMesh skull_mesh, collision::TriangleMesh drill_mesh, double gap_m,
+    collision::BoundingVolume bv, const std::optional<Eigen::Vector3d>& skull_at) {
+  collision::SceneObject skull;
+  skull.id = 1;
+  skull.name = "skull";
+  skull.mesh = std::move(skull_mesh);
+  if (skull_at) {
+    skull.X_WO.translation() = *skull_at;
+  } else {
+    skull.X_WO = PlaceOnAxis(skull.mesh, gap_m);
+  }
+  collision::ToolModel tool;
+  tool.mesh = std::move(drill_mesh);
+  collision::CollisionWorldConfig wc;
+  wc.bounding_volume = bv;
+  std::vector<collision::SceneObject> objects;
+  objects.push_back(std::move(skull));
+  return collision::CollisionWorld::Create(std::move(objects), std::move(tool), wc);
+}
+
+
 VrServer::VrServer(const VrServerConfig& config, transport::Participant& participant,
                    std::shared_ptr<const collision::CollisionWorld> world)
     : config_(config), world_(std::move(world)) {

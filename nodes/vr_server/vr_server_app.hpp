@@ -5,16 +5,26 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 
 #include "hvt/collision/collision_world.hpp"
 #include "hvt/collision/contact_query.hpp"
+#include "hvt/collision/triangle_mesh.hpp"
 #include "hvt/rt/histogram.hpp"
 #include "hvt/transport/typed.hpp"
 
 namespace hvt::vr {
+
+/// The drilling scene's world: the skull placed so that the tool axis through the world origin
+/// (+z, where every simulated display starts) meets its surface `gap_m` ahead of the tip, or at
+/// `skull_at`; the drill as the tool. Builds the FCL hierarchies (may take a second).
+std::shared_ptr<const collision::CollisionWorld> MakeDrillingWorld(
+    collision::TriangleMesh skull, collision::TriangleMesh drill, double gap_m = 0.02,
+    collision::BoundingVolume bv = collision::BoundingVolume::kOBBRSS,
+    const std::optional<Eigen::Vector3d>& skull_at = std::nullopt);
 
 struct VrServerConfig {
   std::string scene_name = "drilling";

@@ -552,6 +552,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   r.cue_sent = static_cast<uint8_t>(fx_.cue_out);
   Put(r.correction, fx_.correction_W);
   r.force_error_N = fx_.force_error_N;
+  r.progress = scene_out_.progress_m;
   record_.TryPush(r);
 
   ++ticks_;

@@ -159,6 +159,7 @@ struct TickRecord {
   uint8_t cue_sent;       ///< cue sent to the peer in this tick (0 = none)
   double correction[3];   ///< T_c the strategy applied (force [N] or velocity [m/s])
   double force_error_N;   ///< f_t − f_s as the strategy saw it
+  double progress;        ///< the scene's task coordinate [m] (drilling depth, HapticState)
 };
 
 class HapticLoop {

@@ -1,0 +1,457 @@
+#include "study.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include "haptic_node_app.hpp"
+#include "hvt/collision/generated_meshes.hpp"
+#include "hvt/core/clock.hpp"
+#include "hvt/core/error.hpp"
+#include "hvt/evaluation/distance.hpp"
+#include "hvt/evaluation/features.hpp"
+#include "hvt/plot/svg_plot.hpp"
+#include "hvt/scenes/scene.hpp"
+#include "hvt/training/strategy.hpp"
+#include "vr_server_app.hpp"
+
+namespace hvt::session {
+namespace {
+
+constexpr int64_t kTickNs = 1'000'000;  // 1 kHz
+
+const std::vector<GroupSpec>& Groups() {
+  static const std::vector<GroupSpec> g = {
+      {"control", ProtocolKind::kControl, "control", false},
+      {"enhanced", ProtocolKind::kTrainerModel, "enhanced", false},
+      {"hvo", ProtocolKind::kMultiUser, "hvo", false},
+      {"fd", ProtocolKind::kMultiUser, "fd1", false},
+      {"fd2", ProtocolKind::kMultiUser, "fd2", false},
+      {"fvl", ProtocolKind::kMultiUser, "fvl", false},
+      {"hvo-model", ProtocolKind::kTrainerModel, "hvo_model", true},
+      {"fd-model", ProtocolKind::kTrainerModel, "fd_model", true},
+      {"fvl-model", ProtocolKind::kTrainerModel, "fvl_model", true},
+      {"hvo-adaptive", ProtocolKind::kTrainerModel, "hvo_adaptive", true},
+      {"fvl-adaptive", ProtocolKind::kTrainerModel, "fvl_adaptive", true},
+  };
+  return g;
+}
+
+std::shared_ptr<const collision::CollisionWorld> World() {
+  static std::mutex mu;
+  static std::shared_ptr<const collision::CollisionWorld> world;
+  std::lock_guard<std::mutex> lock(mu);
+  if (!world) world = vr::MakeDrillingWorld(collision::MakeSkullMesh(), collision::MakeDrillMesh());
+  return world;
+}
+
+std::atomic<int> g_domain{2000};
+
+template <std::size_t N>
+void Copy(std::array<char, N>& dst, const std::string& s) {
+  dst = {};
+  for (std::size_t i = 0; i < s.size() && i + 1 < N; ++i) dst[i] = s[i];
+}
+
+core::TrainingCommandMsg Command(core::CommandKind kind, uint32_t trial,
+                                 const std::string& strategy) {
+  core::TrainingCommandMsg m;
+  m.kind = kind;
+  m.trial = trial;
+  Copy(m.strategy, strategy);
+  return m;
+}
+
+/// One node's record of the current trial, and the trial's marks from its events.
+struct Collected {
+  std::vector<evaluation::Sample> samples;
+  evaluation::TrialMarks marks;
+  bool ended = false;  ///< end point, overshoot or time limit
+  std::vector<std::pair<double, double>> curve;  ///< (t, thrust) every 10 ms
+};
+
+void Drain(haptics::HapticLoop& loop, uint32_t trial, Collected& c) {
+  haptics::TickRecord r;
+  while (loop.record().TryPop(r)) {
+    if (r.trial != trial || !r.trial_running) continue;
+    evaluation::Sample s;
+    s.t_s = r.t_trial_s;
+    s.thrust_N = r.f_meas[2];  // the drill axis: +z (scenes::TraitsOf("drilling"))
+    s.feed_velocity_mps = r.v[2];
+    s.depth_m = r.progress;
+    s.scene_state = r.scene_state;
+    c.samples.push_back(s);
+    if (r.sequence % 10 == 0) c.curve.emplace_back(s.t_s, s.thrust_N);
+  }
+  haptics::LoopEvent e;
+  while (loop.events().TryPop(e)) {
+    if (e.kind != haptics::LoopEventKind::kSceneEvent || e.trial != trial) continue;
+    switch (e.detail) {
+      case scenes::kEventCollision:
+        if (!c.marks.sim_start_s) c.marks.sim_start_s = e.t_s;
+        break;
+      case scenes::kEventDrillStart:
+        if (!c.marks.drill_start_s) c.marks.drill_start_s = e.t_s;
+        break;
+      case scenes::kEventEndPoint:
+        if (!c.marks.sim_stop_s) c.marks.sim_stop_s = e.t_s;
+        c.ended = true;
+        break;
+      case scenes::kEventOvershoot:
+        c.marks.overshoot = true;
+        c.ended = true;
+        break;
+      case scenes::kEventTimeLimit:
+        c.marks.closed_s = e.t_s;
+        c.ended = true;
+        break;
+      default:
+        break;
+    }
+  }
+}
+
+/// A trainer and a student haptic_node (the product's app objects) and a VrServer on the
+/// in-process transport, ticked by hand on a virtual clock.
+class VirtualPair {
+ public:
+  VirtualPair(const GroupSpec& g, int index, const StudyConfig& c) {
+    transport::TransportConfig tc;
+    tc.vendor = transport::Vendor::kInProcess;
+    tc.domain_id = g_domain.fetch_add(1);
+    part_ = transport::CreateParticipant(tc);
+    server_ = std::make_unique<vr::VrServer>(vr::VrServerConfig{}, *part_, World());
+    haptic_node::HapticNodeConfig s;
+    s.user = "student";
+    s.peer = "trainer";
+    s.scene = "drilling";
+    s.sound = "off";
+    s.quiet = true;
+    s.publish = "inline";  // the in-process bus delivers on the writing thread: deterministic
+    s.warmup_ticks = 1000000;
+    s.seed = c.seed * 1000 + static_cast<uint64_t>(index);
+    s.strategy = "control";
+    s.op = "population:seed=" + std::to_string(c.seed) + ",index=" + std::to_string(index);
+    haptic_node::HapticNodeConfig t = s;
+    t.user = "trainer";
+    t.peer = "student";
+    t.role = "trainer";
+    t.seed = s.seed + 500000;
+    if (g.model_trainer) {
+      t.trainer_model = c.trainer_model;
+      t.op.clear();
+    } else {
+      t.op = "trainer:seed=" + std::to_string(c.seed * 7919 + static_cast<uint64_t>(index));
+    }
+    cli::TransportOptions net;
+    student_ = std::make_unique<haptic_node::HapticNodeApp>(s, net, part_.get(), nullptr);
+    trainer_ = std::make_unique<haptic_node::HapticNodeApp>(t, net, part_.get(), nullptr);
+    t_ = core::MonotonicNs();
+    Tick(300);  // both present, contacts flowing
+    Discard();
+  }
+  ~VirtualPair() {
+    student_.reset();
+    trainer_.reset();
+    server_.reset();
+  }
+  void Tick(int n) {
+    for (int i = 0; i < n; ++i) {
+      t_ += kTickNs;
+      trainer_->loop().Tick(t_);
+      student_->loop().Tick(t_);
+    }
+  }
+  void Command(const core::TrainingCommandMsg& m) {
+    trainer_->control().Apply(m);
+    student_->control().Apply(m);
+  }
+  void Discard() {
+    Collected junk;
+    Drain(student_->loop(), ~0u, junk);
+    Drain(trainer_->loop(), ~0u, junk);
+  }
+  /// Runs trial n with `strategy` to its end (or the limit) and `settle_s` after it.
+  void Trial(uint32_t n, const std::string& strategy, double limit_s, double settle_s,
+             Collected& student, Collected& trainer) {
+    Command(session::Command(core::CommandKind::kSetStrategy, n, strategy));
+    Command(session::Command(core::CommandKind::kStartTrial, n, strategy));
+    const int max_ticks = static_cast<int>((limit_s + 1.0) * 1000);
+    for (int k = 0; k < max_ticks && !student.ended; k += 50) {
+      Tick(50);
+      Drain(student_->loop(), n, student);
+      Drain(trainer_->loop(), n, trainer);
+    }
+    Command(session::Command(core::CommandKind::kStopTrial, n, strategy));
+    Tick(2);
+    Drain(student_->loop(), n, student);
+    Drain(trainer_->loop(), n, trainer);
+    Tick(static_cast<int>(settle_s * 1000));
+    Discard();
+  }
+
+ private:
+  std::unique_ptr<transport::Participant> part_;
+  std::unique_ptr<vr::VrServer> server_;
+  std::unique_ptr<haptic_node::HapticNodeApp> student_, trainer_;
+  int64_t t_ = 0;
+};
+
+evaluation::EvaluationConfig EvalConfig(const StudyConfig&) { return evaluation::EvaluationConfig{}; }
+
+/// The trainer's evaluation vector p_t: the simulated skilled trainer's own first trial.
+evaluation::FeatureVector ReferenceTrainer(const StudyConfig& c) {
+  GroupSpec g{"reference", ProtocolKind::kControl, "control", false};
+  VirtualPair pair(g, 0, c);
+  Collected s, t;
+  pair.Trial(1, "control", 60.0, 0.5, s, t);
+  const auto m = evaluation::EvaluateTrial(t.samples, t.marks, EvalConfig(c));
+  return evaluation::ToVector(m.features);
+}
+
+std::string Fmt(double v, int prec = 3) {
+  if (!std::isfinite(v)) return "";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+}  // namespace
+
+GroupSpec ParseGroup(const std::string& name) {
+  for (const auto& g : Groups()) {
+    if (g.name == name) return g;
+  }
+  std::string list;
+  for (const auto& g : Groups()) list += (list.empty() ? "" : ", ") + g.name;
+  throw core::InputError("unknown group '" + name + "'; accepted: " + list);
+}
+
+StudentResult RunStudent(const GroupSpec& g, int index, const StudyConfig& c,
+                         const std::array<double, 7>& p_t) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StudentResult r;
+  r.group = g.name;
+  r.student = index;
+  ProtocolConfig pc;
+  pc.kind = g.protocol;
+  pc.strategy = g.strategy;
+  pc.max_trials = c.max_trials;
+  Protocol protocol(pc);
+  VirtualPair pair(g, index, c);
+  const evaluation::EvaluationConfig ec = EvalConfig(c);
+  for (TrialPlan plan = protocol.Next(); !plan.done; plan = protocol.Next()) {
+    Collected s, t;
+    pair.Trial(static_cast<uint32_t>(plan.trial), plan.strategy, pc.trial_limit_s, c.settle_s, s,
+               t);
+    const auto m = evaluation::EvaluateTrial(s.samples, s.marks, ec);
+    const double d = evaluation::WeightedDistance(p_t, evaluation::ToVector(m.features),
+                                                  evaluation::kTable52Weights);
+    protocol.Record(m.skill_level_percent);
+    r.L.push_back(m.skill_level_percent);
+    r.D_ts.push_back(d);
+    r.phases.push_back(plan.phase);
+    if (r.first_curve.empty()) r.first_curve = s.curve;
+    r.last_curve = s.curve;
+  }
+  r.trials = static_cast<int>(r.L.size());
+  const TrialPlan end = protocol.Next();
+  if (end.reason.find("maximum") == std::string::npos) r.trials_to_criterion = r.trials;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress) {
+  if (c.students < 1 || c.students > 1000) throw core::InputError("--students must be 1 to 1000");
+  if (c.threads < 1 || c.threads > 64) throw core::InputError("--threads must be 1 to 64");
+  std::vector<GroupSpec> groups;
+  for (const auto& n : c.groups) groups.push_back(ParseGroup(n));
+  bool needs_model = false;
+  for (const auto& g : groups) needs_model = needs_model || g.model_trainer;
+  if (needs_model && c.trainer_model.empty()) {
+    throw core::InputError("the *-model groups need --trainer-model FILE");
+  }
+  if (c.out_dir.empty()) throw core::InputError("--out DIR is required");
+  std::filesystem::create_directories(c.out_dir);
+  {
+    std::ofstream probe(c.out_dir + "/results.csv");
+    if (!probe) throw core::InputError("--out: cannot write into '" + c.out_dir + "'");
+  }
+
+  progress << "study: reference trial of the skilled trainer (p_t of eq. 5.10)" << std::endl;
+  const auto p_t = ReferenceTrainer(c);
+
+  struct Job {
+    GroupSpec g;
+    int index;
+  };
+  std::vector<Job> jobs;
+  for (const auto& g : groups) {
+    for (int i = 0; i < c.students; ++i) jobs.push_back({g, i});
+  }
+  std::vector<StudentResult> results(jobs.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex out_mu;
+  std::size_t done = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (std::size_t j; (j = next.fetch_add(1)) < jobs.size();) {
+      results[j] = RunStudent(jobs[j].g, jobs[j].index, c, p_t);
+      std::lock_guard<std::mutex> lock(out_mu);
+      ++done;
+      const auto& r = results[j];
+      progress << "study: [" << done << "/" << jobs.size() << "] " << r.group << " student "
+               << r.student << ": " << r.trials << " trials, last L = " << Fmt(r.L.back(), 1)
+               << " %, " << (r.trials_to_criterion > 0 ? "criterion reached" : "never skillful")
+               << " (" << Fmt(r.wall_s, 1) << " s)" << std::endl;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < std::min<int>(c.threads, static_cast<int>(jobs.size())); ++k) {
+    pool.emplace_back(worker);
+  }
+  for (auto& th : pool) th.join();
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // results.csv: one row per trial.
+  {
+    std::ofstream f(c.out_dir + "/results.csv");
+    f << "group,student,trial,phase,L_percent,D_ts\n";
+    for (const auto& r : results) {
+      for (std::size_t i = 0; i < r.L.size(); ++i) {
+        f << r.group << "," << r.student << "," << i + 1 << "," << PhaseName(r.phases[i]) << ","
+          << Fmt(r.L[i], 2) << "," << Fmt(r.D_ts[i], 4) << "\n";
+      }
+    }
+  }
+  // Summary per group.
+  struct Sum {
+    std::vector<int> ttc;
+    std::vector<double> first_d, last_d, first_L, last_L;
+    int reached = 0, n = 0;
+  };
+  std::map<std::string, Sum> sums;
+  for (const auto& r : results) {
+    Sum& s = sums[r.group];
+    ++s.n;
+    s.ttc.push_back(r.trials_to_criterion > 0 ? r.trials_to_criterion : r.trials + 1);
+    if (r.trials_to_criterion > 0) ++s.reached;
+    s.first_d.push_back(r.D_ts.front());
+    s.last_d.push_back(r.D_ts.back());
+    s.first_L.push_back(r.L.front());
+    s.last_L.push_back(r.L.back());
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return std::nan("");
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::vector<std::pair<double, std::string>> ranking;
+  {
+    std::ofstream csv(c.out_dir + "/summary.csv");
+    std::ofstream md(c.out_dir + "/summary.md");
+    csv << "group,students,reached_criterion,median_trials_to_criterion,median_L_first,"
+           "median_L_last,median_D_ts_first,median_D_ts_last\n";
+    md << "| group | students | reached criterion | median trials to criterion | median L first "
+          "→ last [%] | median D_ts first → last |\n|---|---|---|---|---|---|\n";
+    for (const auto& g : groups) {
+      const Sum& s = sums[g.name];
+      std::vector<double> ttc(s.ttc.begin(), s.ttc.end());
+      const double m = median(ttc);
+      ranking.emplace_back(m, g.name);
+      csv << g.name << "," << s.n << "," << s.reached << "," << Fmt(m, 1) << ","
+          << Fmt(median(s.first_L), 1) << "," << Fmt(median(s.last_L), 1) << ","
+          << Fmt(median(s.first_d), 3) << "," << Fmt(median(s.last_d), 3) << "\n";
+      md << "| " << g.name << " | " << s.n << " | " << s.reached << " | " << Fmt(m, 1) << " | "
+         << Fmt(median(s.first_L), 1) << " → " << Fmt(median(s.last_L), 1) << " | "
+         << Fmt(median(s.first_d), 3) << " → " << Fmt(median(s.last_d), 3) << " |\n";
+    }
+    std::stable_sort(ranking.begin(), ranking.end());
+    md << "\nRanking by median trials to criterion (fewer is better; never = trials + 1): ";
+    for (std::size_t i = 0; i < ranking.size(); ++i) {
+      md << (i ? " < " : "") << ranking[i].second << " (" << Fmt(ranking[i].first, 1) << ")";
+    }
+    md << "\n\n" << jobs.size() << " students in " << Fmt(total_s, 1) << " s ("
+       << Fmt(total_s / static_cast<double>(jobs.size()), 2) << " s per student, "
+       << c.threads << " threads).\n";
+  }
+  // Pictures.
+  {
+    plot::Plot p;
+    p.title = "D_ts per trial (mean over the students of each group; Fig. 5.13–5.14)";
+    p.x_label = "trial";
+    p.y_label = "D_ts (eq. 5.10)";
+    for (const auto& g : groups) {
+      plot::Series s;
+      s.name = g.name;
+      for (int t = 0; t < c.max_trials; ++t) {
+        double sum = 0;
+        int n = 0;
+        for (const auto& r : results) {
+          if (r.group == g.name && t < r.trials && std::isfinite(r.D_ts[t])) {
+            sum += r.D_ts[t];
+            ++n;
+          }
+        }
+        if (n > 0) {
+          s.x.push_back(t + 1);
+          s.y.push_back(sum / n);
+        }
+      }
+      p.series.push_back(s);
+    }
+    std::ofstream(c.out_dir + "/dts_per_trial.svg") << plot::RenderSvg(p);
+  }
+  {
+    plot::Plot p;
+    p.title = "Trials to criterion per student, sorted (Fig. 5.12); never = trials + 1";
+    p.x_label = "student (sorted)";
+    p.y_label = "trials";
+    for (const auto& g : groups) {
+      plot::Series s;
+      s.name = g.name;
+      s.bars = true;
+      std::vector<int> v = sums[g.name].ttc;
+      std::sort(v.begin(), v.end());
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        s.x.push_back(static_cast<double>(i + 1));
+        s.y.push_back(v[i]);
+      }
+      p.series.push_back(s);
+    }
+    std::ofstream(c.out_dir + "/trials_to_criterion.svg") << plot::RenderSvg(p);
+  }
+  for (const auto& g : groups) {
+    for (const auto& r : results) {
+      if (r.group != g.name || r.student != 0) continue;
+      plot::Plot p;
+      p.title = "Thrust of student 0 of " + g.name + ", first vs last trial (Fig. 5.15–5.17)";
+      p.x_label = "trial time [s]";
+      p.y_label = "thrust [N]";
+      plot::Series a{"trial 1", {}, {}, false}, b{"trial " + std::to_string(r.trials), {}, {}, false};
+      for (const auto& [x, y] : r.first_curve) {
+        a.x.push_back(x);
+        a.y.push_back(y);
+      }
+      for (const auto& [x, y] : r.last_curve) {
+        b.x.push_back(x);
+        b.y.push_back(y);
+      }
+      p.series = {a, b};
+      p.h_lines = {{37.0, "f_min 37 N"}, {44.0, "f_max 44 N"}};
+      std::ofstream(c.out_dir + "/force_" + g.name + ".svg") << plot::RenderSvg(p);
+    }
+  }
+  progress << "study: " << jobs.size() << " students in " << Fmt(total_s, 1) << " s; "
+           << c.out_dir << "/summary.md" << std::endl;
+  return results;
+}
+
+}  // namespace hvt::session

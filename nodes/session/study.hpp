@@ -1,0 +1,64 @@
+#pragma once
+/// The in-silico study (thesis Ch. 5 with simulated people): for every group a population of
+/// simulated students runs the group's protocol in one process on a virtual clock — the very
+/// haptic loops, scenes, strategies, simulated displays, trainer model, collision server
+/// (VrServer on the in-process transport) and metrics of the live product; only the clock and
+/// the transport differ. A 54-trial student takes seconds.
+///
+///   session study --groups control,hvo,fd,fvl,hvo-model,fd-model,fvl-model --students 8
+///                 --seed 1 --out DIR
+
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hvt/session/protocol.hpp"
+
+namespace hvt::session {
+
+/// One group of the study: its protocol, the strategy of its training trials, its trainer.
+struct GroupSpec {
+  std::string name;       ///< as given (e.g. "fvl-model")
+  ProtocolKind protocol;  ///< multi-user groups, trainer-model groups, control
+  std::string strategy;   ///< training::StrategyNames() entry
+  bool model_trainer;     ///< the identified trainer model drives the trainer's display
+};
+/// control, enhanced, hvo, fd (= fd1), fd2, fvl, hvo-model, fd-model, fvl-model,
+/// hvo-adaptive, fvl-adaptive. Throws core::InputError listing them for another name.
+GroupSpec ParseGroup(const std::string& name);
+
+struct StudyConfig {
+  std::vector<std::string> groups = {"control", "hvo", "fd", "fvl"};
+  int students = 8;
+  uint64_t seed = 1;
+  std::string out_dir;
+  int threads = 2;
+  std::string trainer_model;  ///< model JSON for the *-model groups ("" = the shipped one)
+  int max_trials = 54;
+  double settle_s = 2.0;      ///< simulated time between trials (the student withdraws)
+};
+
+struct StudentResult {
+  std::string group;
+  int student = 0;
+  std::vector<double> L, D_ts;
+  std::vector<Phase> phases;
+  int trials = 0;
+  int trials_to_criterion = -1;  ///< first trial of the ending streak/period (-1: never)
+  double wall_s = 0.0;
+  /// Thrust over trial time of the first and the last trial (Fig. 5.15–5.17).
+  std::vector<std::pair<double, double>> first_curve, last_curve;
+};
+
+/// Runs one student of one group (virtual clock). `p_t` is the trainer's evaluation vector
+/// (5.13) the distances are measured to.
+StudentResult RunStudent(const GroupSpec& group, int index, const StudyConfig& c,
+                         const std::array<double, 7>& p_t);
+
+/// The whole study: writes DIR/results.csv, DIR/summary.csv, DIR/summary.md and the pictures
+/// (SVG), prints progress on `progress`. Returns the results.
+std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress);
+
+}  // namespace hvt::session
