@@ -20,8 +20,18 @@ void SimulatedDisplay::Read(core::ToolState& out) noexcept {
 void SimulatedDisplay::Write(const DeviceCommand& cmd) noexcept {
   const double h = c_.period_s / c_.substeps;
   Eigen::Vector3d f_h_sum = Eigen::Vector3d::Zero();
+  // The person senses the hand's motion, the force the device renders onto it and what the
+  // screen and speaker present (simulated_people.hpp).
+  Sensation sense;
+  sense.dt_s = h;
+  sense.p0_W = c_.initial_position_W;
+  sense.f_render_W = cmd.f_render_W;
+  sense.shown = &cmd.shown;
   for (int k = 0; k < c_.substeps; ++k) {
-    const Eigen::Vector3d f_h = human_.Force(t_, p_, v_, c_.initial_position_W);
+    sense.t_s = t_;
+    sense.p_W = p_;
+    sense.v_W = v_;
+    const Eigen::Vector3d f_h = human_.Step(sense);
     Eigen::Vector3d f_m = c_.kp_N_per_m * (cmd.x_d_W - p_) + c_.kd_Ns_per_m * (cmd.v_d_W - v_);
     const double fm = f_m.norm();
     if (fm > c_.limits.max_force_N) f_m *= c_.limits.max_force_N / fm;

@@ -2,7 +2,8 @@
 /// Simulated haptic display: a moving mass with viscous damping under a task-space PD
 /// position controller that tracks the desired position (the device's inner loop, SPEC §3),
 /// motor force and velocity limits (SPEC §4.1, ViSHaRD10 by default), a force sensor with
-/// Gaussian noise, and a simulated operator's force as its input. Translational 3-DoF;
+/// Gaussian noise, and a simulated operator's force as its input. Every substep the operator
+/// gets a Sensation: the device's motion, DeviceCommand::f_render_W and DeviceCommand::shown. Translational 3-DoF;
 /// orientation held at identity (rotations are blocked in every scene that needs them).
 ///
 ///   m ẍ = sat(Kp (x_d − x) + Kd (v_d − ẋ)) − b ẋ + f_h,  |ẋ| ≤ v_max
@@ -42,6 +43,8 @@ class SimulatedDisplay final : public Device {
   double time_s() const noexcept { return t_; }
   /// Force the simulated person applied during the last period (true value, no noise).
   const Eigen::Vector3d& human_force_W() const noexcept { return f_h_; }
+  /// The simulated person (for tests and in-silico studies: its learned state, trace).
+  const SimulatedOperator& human() const noexcept { return human_; }
 
  private:
   SimulatedDisplayConfig c_;

@@ -1,0 +1,1 @@
+#include "hvt/device/simulated_people.hpp"
