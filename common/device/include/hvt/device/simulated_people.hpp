@@ -116,8 +116,9 @@ inline constexpr double kSignCueN = 3.5;
 inline constexpr double kVerbalHoldS = 2.0;
 /// Perceptual noise is redrawn at this interval (the person's sampling of a display) [s].
 inline constexpr double kGlanceS = 0.2;
-/// A force on the hand that is not his own is noticed only above this many Weber σ.
-inline constexpr double kHapticDetectSigma = 1.0;
+/// A force on the hand that is not his own is noticed only above this many σ of its
+/// perception (false alarms ≈ 0.3 % of glances).
+inline constexpr double kHapticDetectSigma = 3.0;
 /// Longest dead time a student may have (size of the preallocated delay line) [s].
 inline constexpr double kMaxDeadTimeS = 1.0;
 /// The reaction model (eq. 4.8) runs at this rate, whatever the display's substeps [s].
