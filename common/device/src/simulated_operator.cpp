@@ -18,8 +18,8 @@ double ParseNumber(const std::string& spec, const std::string& key, const std::s
     if (used != value.size() || !std::isfinite(d)) throw std::invalid_argument(value);
     return d;
   } catch (const std::exception&) {
-    throw core::InputError("--operator '" + spec + "': key '" + key + "' needs a finite number, got '" +
-                           value + "'");
+    throw core::InputError("--operator '" + spec + "': key '" + key +
+                           "' needs a finite number, got '" + value + "'");
   }
 }
 
@@ -50,8 +50,8 @@ uint64_t ParseSeed(const std::string& spec, const std::string& key, const std::s
 bool ParseBool(const std::string& spec, const std::string& key, const std::string& value) {
   if (value == "1" || value == "true") return true;
   if (value == "0" || value == "false") return false;
-  throw core::InputError("--operator '" + spec + "': key '" + key + "' accepts 0, 1, true, false; got '" +
-                         value + "'");
+  throw core::InputError("--operator '" + spec + "': key '" + key +
+                         "' accepts 0, 1, true, false; got '" + value + "'");
 }
 
 /// Keys of one operator: numbers, seeds, flags, axes.
@@ -107,8 +107,11 @@ OperatorConfig ParseOperator(const std::string& spec) {
     keys.num.insert({{"force", &c.force_N}, {"ramp", &c.ramp_s}, {"start", &c.start_s}});
   } else if (name == "track") {
     c.kind = OperatorKind::kTrack;
-    keys.num.insert({{"to", &c.to_m}, {"speed", &c.speed_mps}, {"stiffness", &c.stiffness_N_per_m},
-                     {"damping", &c.damping_Ns_per_m}, {"start", &c.start_s},
+    keys.num.insert({{"to", &c.to_m},
+                     {"speed", &c.speed_mps},
+                     {"stiffness", &c.stiffness_N_per_m},
+                     {"damping", &c.damping_Ns_per_m},
+                     {"start", &c.start_s},
                      {"max_force", &c.max_force_N}});
   } else if (name == "student") {
     c.kind = OperatorKind::kStudent;
@@ -174,8 +177,8 @@ OperatorConfig ParseOperator(const std::string& spec) {
         *in->second = ParseNumber(spec, key, value);
         if (in->second == &plan_N) plan_given = true;
       } else {
-        throw core::InputError("--operator '" + spec + "': unknown key '" + key + "' for " +
-                               name + " (accepted: " + keys.Accepted() + ")");
+        throw core::InputError("--operator '" + spec + "': unknown key '" + key + "' for " + name +
+                               " (accepted: " + keys.Accepted() + ")");
       }
     }
   }

@@ -258,8 +258,8 @@ void SimulatedStudent::ReactionTick(const Sensation& s, double u_N) noexcept {
   if (trace_.pushing) {
     // The reaction is a rate (thesis §4.3.5: the time a correction stays on is ∝ 1/K_p;
     // crossover model of McRuer: an operator controlling force integrates the error).
-    trace_.correction_N = std::clamp(trace_.correction_N + kReactionTickS * y,
-                                     -c_.max_correction_N, c_.max_correction_N);
+    trace_.correction_N = std::clamp(trace_.correction_N + kReactionTickS * y, -c_.max_correction_N,
+                                     c_.max_correction_N);
   }
 
   // Evidence for the end of the trial.
@@ -353,8 +353,8 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
   }
   if (trace_.pushing) {
     const double r = arm.ramp_s > 0.0 ? std::min(1.0, (s.t_s - t_contact_) / arm.ramp_s) : 1.0;
-    const double tremor = c_.tremor_N * std::sin(2.0 * kPi * c_.tremor_frequency_hz * s.t_s +
-                                                 tremor_phase_);
+    const double tremor =
+        c_.tremor_N * std::sin(2.0 * kPi * c_.tremor_frequency_hz * s.t_s + tremor_phase_);
     u = f_contact_ + (planned_N() - f_contact_) * r + trace_.correction_N + tremor;
     u = std::clamp(u, 0.0, arm.max_force_N);
     // Off the axis the arm holds the line of the trial start.

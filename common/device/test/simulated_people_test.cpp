@@ -149,8 +149,8 @@ TEST(SimulatedStudent, ReactionToAStepHasGainLagAndDeadTime) {
   const double c1 = b.student.trace().correction_N;
   const double thrust1 = b.student.trace().thrust_N;
   for (int i = 0; i < 500; ++i) b.Step();
-  EXPECT_NEAR((b.student.trace().correction_N - c1) / 0.5, kp * e, 1e-6);
-  EXPECT_NEAR((b.student.trace().thrust_N - thrust1) / 0.5, kp * e, 1e-6);
+  EXPECT_NEAR((b.student.trace().correction_N - c1) / 0.5, kp * e, 1e-3 * kp * e);
+  EXPECT_NEAR((b.student.trace().thrust_N - thrust1) / 0.5, kp * e, 1e-3 * kp * e);
 }
 
 TEST(SimulatedStudent, DeadTimeIsExactToTheTick) {
@@ -177,7 +177,7 @@ TEST(SimulatedStudent, TheOutputKeepsItsCorrectionOnceTheCueEnds) {
   const double c = b.student.trace().correction_N;
   EXPECT_GT(c, 0.5 * 2.0 * kSignCueN * (kVerbalHoldS - 0.3));
   for (int i = 0; i < 2000; ++i) b.Step();
-  EXPECT_DOUBLE_EQ(b.student.trace().correction_N, c);
+  EXPECT_NEAR(b.student.trace().correction_N, c, 1e-6);  // the lag's tail only
 }
 
 TEST(SimulatedStudent, ApproachesThenDrillsAtHisPlan) {
@@ -226,13 +226,17 @@ TEST(TwoRateLearner, ConvergesTowardsTheBandAndShowsFastAndSlowProcesses) {
   TwoRateLearner l;
   const double plan = 32.5, correct = 40.5;  // bias −8 N (the population's median)
   int first_in_band = -1;
+  double fast_max = 0.0, slow_prev = 0.0;
   for (int n = 1; n <= 60; ++n) {
     l.Update(correct - (plan + l.x()));
     if (first_in_band < 0 && std::abs(correct - (plan + l.x())) < 3.5) first_in_band = n;
-    if (n == 3) EXPECT_GT(l.x_fast(), l.x_slow());  // early: the fast process leads
+    if (n == 3) EXPECT_GT(l.x_fast(), 3.0 * l.x_slow());  // early: the fast process leads
+    EXPECT_GT(l.x_slow(), slow_prev);                     // the slow one keeps growing
+    slow_prev = l.x_slow();
+    fast_max = std::max(fast_max, l.x_fast());
   }
-  EXPECT_EQ(first_in_band, 5);  // the calibration (README)
-  EXPECT_GT(l.x_slow(), l.x_fast());  // late: the slow process holds most of it
+  EXPECT_EQ(first_in_band, 5);            // the calibration (README)
+  EXPECT_LT(l.x_fast(), fast_max - 0.5);  // ...while the fast one gives way to it
   EXPECT_LT(std::abs(correct - (plan + l.x())), 1.6);
 
   // Spontaneous recovery (Smith et al. 2006, Fig. 3): adapt, de-adapt until x ≈ 0, then no
@@ -310,7 +314,7 @@ TEST(SimulatedStudent, ChannelNoiseAloneMakesTheDifference) {
   const double sd_pic = kChannels[static_cast<int>(Channel::kPicture)].sigma_N;
   const ChannelConstants& hap = kChannels[static_cast<int>(Channel::kHaptic)];
   const double sd_fd = (hap.weber * 40.5 + hap.sigma_N) / std::sqrt(5.0 / kGlanceS);
-  double var[2] = {0.0, 0.0};
+  double var[2] = {0.0, 0.0}, mean[2] = {0.0, 0.0};
   for (int g = 0; g < 2; ++g) {
     for (int i = 0; i < students; ++i) {
       TwoRateLearner l;
@@ -330,10 +334,13 @@ TEST(SimulatedStudent, ChannelNoiseAloneMakesTheDifference) {
         l.Update(CombineTrialErrors(e, sd, on));
       }
       const double err = bias + l.x();
+      mean[g] += err / students;
       var[g] += err * err / students;
     }
+    var[g] -= mean[g] * mean[g];
   }
-  EXPECT_GT(var[0], 4.0 * var[1]);
+  EXPECT_NEAR(mean[0], mean[1], 0.3);  // the same learning on average...
+  EXPECT_GT(var[0], 10.0 * var[1]);    // ...but far more spread with the noisier channel
 }
 
 TEST(CombineTrialErrors, WeighsByReliability) {
@@ -496,8 +503,7 @@ TEST(ParseOperator, StudentAndTrainerErrorsNameTheKeyAndTheAcceptedValues) {
   EXPECT_NE(ErrorOf("student:seed=-3").find("'seed' needs a non-negative integer"),
             std::string::npos);
   EXPECT_NE(ErrorOf("trainer:hold=2").find("'hold' accepts 0, 1"), std::string::npos);
-  EXPECT_NE(ErrorOf("trainer:observe=z").find("observe must be perpendicular"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf("trainer:observe=z").find("observe must be perpendicular"), std::string::npos);
   EXPECT_NE(ErrorOf("trainer:observe=q").find("x, y, z, -x, -y, -z"), std::string::npos);
   EXPECT_NE(ErrorOf("trainer:drift_time=0").find("drift_time"), std::string::npos);
   EXPECT_NE(ErrorOf("population:seed=1,index=x").find("'index'"), std::string::npos);

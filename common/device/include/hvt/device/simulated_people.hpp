@@ -27,15 +27,15 @@ namespace hvt::device {
 
 /// What the person at the device senses during one integration substep.
 struct Sensation {
-  double t_s = 0.0;                                  ///< time [s]
-  double dt_s = 1e-4;                                ///< substep length [s]
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();     ///< hand (= end-effector) position [m]
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();     ///< hand velocity [m/s]
-  Eigen::Vector3d p0_W = Eigen::Vector3d::Zero();    ///< device start position [m]
+  double t_s = 0.0;                                ///< time [s]
+  double dt_s = 1e-4;                              ///< substep length [s]
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();   ///< hand (= end-effector) position [m]
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();   ///< hand velocity [m/s]
+  Eigen::Vector3d p0_W = Eigen::Vector3d::Zero();  ///< device start position [m]
   /// Force the device renders onto the hand (DeviceCommand::f_render_W) [N]. Along the task
   /// axis, positive = the device pushes the hand forward (in the thrust direction).
   Eigen::Vector3d f_render_W = Eigen::Vector3d::Zero();
-  const Presentation* shown = nullptr;               ///< screen/speaker; null = nothing shown
+  const Presentation* shown = nullptr;  ///< screen/speaker; null = nothing shown
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -136,15 +136,15 @@ double CombineTrialErrors(const std::array<double, kChannelCount>& e_N,
 
 struct ArmConfig {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< task axis (thrust direction)
-  double speed_mps = 0.02;          ///< approach speed towards the work piece [m/s]
-  double reach_m = 0.30;            ///< farthest the hand moves from its trial start [m]
-  double stiffness_N_per_m = 800.0; ///< arm stiffness around the intended position [N/m]
-  double damping_Ns_per_m = 60.0;   ///< arm damping [Ns/m]
-  double max_force_N = 120.0;       ///< strongest push [N]
+  double speed_mps = 0.02;                          ///< approach speed towards the work piece [m/s]
+  double reach_m = 0.30;             ///< farthest the hand moves from its trial start [m]
+  double stiffness_N_per_m = 800.0;  ///< arm stiffness around the intended position [N/m]
+  double damping_Ns_per_m = 60.0;    ///< arm damping [Ns/m]
+  double max_force_N = 120.0;        ///< strongest push [N]
   /// Contact is perceived when the arm pushes at least this along the axis while the tool
   /// moves slower than a third of the approach speed [N].
   double contact_force_N = 8.0;
-  double ramp_s = 0.5;              ///< from contact to the planned force [s]
+  double ramp_s = 0.5;  ///< from contact to the planned force [s]
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -152,10 +152,10 @@ struct ArmConfig {
 
 struct StudentConfig {
   ArmConfig arm;
-  double kp_per_s = 1.4;     ///< reaction gain K_p of eq. 4.8 [1/s] (rate of force change per N)
-  double ts_s = 0.15;        ///< lag time constant T_s of eq. 4.8 [s]
-  double tau_s = 0.20;       ///< dead time τ of eq. 4.8 [s], 0 ≤ τ ≤ kMaxDeadTimeS
-  double tremor_N = 0.5;     ///< tremor amplitude [N]
+  double kp_per_s = 1.4;  ///< reaction gain K_p of eq. 4.8 [1/s] (rate of force change per N)
+  double ts_s = 0.15;     ///< lag time constant T_s of eq. 4.8 [s]
+  double tau_s = 0.20;    ///< dead time τ of eq. 4.8 [s], 0 ≤ τ ≤ kMaxDeadTimeS
+  double tremor_N = 0.5;  ///< tremor amplitude [N]
   double tremor_frequency_hz = 10.0;
   double bias_N = 0.0;       ///< initial error of his idea of the correct force [N]
   double target_N = 40.5;    ///< the correct force he was told (band centre, SPEC §4.1) [N]
@@ -243,17 +243,17 @@ class SimulatedStudent {
 
 struct TrainerConfig {
   ArmConfig arm;
-  double force_N = 40.5;         ///< the force he aims at (band centre) [N]
-  double tremor_N = 0.3;         ///< tremor amplitude [N]
+  double force_N = 40.5;  ///< the force he aims at (band centre) [N]
+  double tremor_N = 0.3;  ///< tremor amplitude [N]
   double tremor_frequency_hz = 10.0;
-  double drift_N = 0.7;          ///< σ of a slow drift (Ornstein–Uhlenbeck) [N]
-  double drift_time_s = 5.0;     ///< its correlation time [s]
-  double trial_sd_N = 0.8;       ///< trial-to-trial variation of his aim [N]
+  double drift_N = 0.7;       ///< σ of a slow drift (Ornstein–Uhlenbeck) [N]
+  double drift_time_s = 5.0;  ///< its correlation time [s]
+  double trial_sd_N = 0.8;    ///< trial-to-trial variation of his aim [N]
   Eigen::Vector3d observe_axis = Eigen::Vector3d::UnitY();  ///< Δy direction (⊥ task axis)
   double observe_gain_m_per_N = 0.002;  ///< Δy = k·(force_N − student thrust) [m/N]
-  double observe_max_m = 0.05;   ///< |Δy| ≤ this [m]
-  double observe_lag_s = 0.25;   ///< his lag on Δy [s]
-  bool hold = false;             ///< hold still (HVO) instead of performing
+  double observe_max_m = 0.05;          ///< |Δy| ≤ this [m]
+  double observe_lag_s = 0.25;          ///< his lag on Δy [s]
+  bool hold = false;                    ///< hold still (HVO) instead of performing
   /// He also holds still whenever the device renders more than this along the task axis onto
   /// his hand (HVO: the student's force is rendered on the trainer's display) [N].
   double hold_force_N = 5.0;
