@@ -20,38 +20,38 @@ namespace hvt::device {
 /// motion and force, never the loop's internals. The trainer model (a Device too) reads
 /// `pause` (FVL-model, eq. 4.2–4.3).
 struct Presentation {
-  uint32_t trial = 0;           ///< current trial number; changes at every trial start
-  bool trial_running = false;   ///< between TrainingCommand start and stop of the trial
-  uint8_t force_indicator = 0;  ///< scenes::ForceIndicator as shown (0 off / not shown)
-  uint8_t acoustic_cue = 0;     ///< scenes::AcousticCue as played (0 none / muted)
-  uint32_t verbal_cue = 0;      ///< training::CueCode of the last cue heard (0 none)
-  uint64_t verbal_cue_seq = 0;  ///< +1 per cue heard (a repeated phrase is a new cue)
-  double band_min_N = 0.0;      ///< the correct force band as drawn on the screen [N]
+  uint32_t trial = 0;          ///< current trial number; changes at every trial start
+  bool trial_running = false;  ///< between TrainingCommand start and stop of the trial
+  uint8_t force_indicator = 0; ///< scenes::ForceIndicator as shown (0 off / not shown)
+  uint8_t acoustic_cue = 0;    ///< scenes::AcousticCue as played (0 none / muted)
+  uint32_t verbal_cue = 0;     ///< training::CueCode of the last cue heard (0 none)
+  uint64_t verbal_cue_seq = 0; ///< +1 per cue heard (a repeated phrase is a new cue)
+  double band_min_N = 0.0;     ///< the correct force band as drawn on the screen [N]
   double band_max_N = 0.0;
   Eigen::Vector3d task_axis_W = Eigen::Vector3d::UnitZ();  ///< the task's force direction
-  bool avatar = false;                                     ///< the peer's tool is shown (FD)
+  bool avatar = false;         ///< the peer's tool is shown (FD)
   Eigen::Vector3d avatar_p_W = Eigen::Vector3d::Zero();    ///< …at this position [m]
   /// The peer's force as the trainer's screen plots it (the trainer watches the student) [N].
   Eigen::Vector3d peer_force_W = Eigen::Vector3d::Zero();
-  bool peer_valid = false;  ///< the peer's state is live
-  bool pause = false;       ///< trainer model: hold the reference (v_t = 0)
+  bool peer_valid = false;     ///< the peer's state is live
+  bool pause = false;          ///< trainer model: hold the reference (v_t = 0)
 };
 
 /// Desired motion from VR-independent control (SPEC §3): the device's inner loop always
 /// tracks a desired position, whatever the scene's causality.
 struct DeviceCommand {
-  Eigen::Vector3d x_d_W = Eigen::Vector3d::Zero();       ///< desired position [m]
-  Eigen::Vector3d v_d_W = Eigen::Vector3d::Zero();       ///< desired velocity [m/s] (feed-forward)
+  Eigen::Vector3d x_d_W = Eigen::Vector3d::Zero();  ///< desired position [m]
+  Eigen::Vector3d v_d_W = Eigen::Vector3d::Zero();  ///< desired velocity [m/s] (feed-forward)
   Eigen::Vector3d f_render_W = Eigen::Vector3d::Zero();  ///< force the scene renders [N] (info)
-  bool lock_rotation = false;                            ///< velocity fixing (eq. 2.32)
+  bool lock_rotation = false;                       ///< velocity fixing (eq. 2.32)
   Presentation shown;  ///< screen, speaker and training state for the person at the device
 };
 
 /// Figures of the physical device, used for validation and stability checks.
 struct DeviceLimits {
-  double max_force_N = 170.0;     ///< ViSHaRD10 peak force (SPEC §4.1)
-  double max_velocity_mps = 1.5;  ///< ViSHaRD10: > 1 m/s
-  double workspace_half_m = 0.6;  ///< |x|,|y|,|z| ≤ this around the origin
+  double max_force_N = 170.0;        ///< ViSHaRD10 peak force (SPEC §4.1)
+  double max_velocity_mps = 1.5;     ///< ViSHaRD10: > 1 m/s
+  double workspace_half_m = 0.6;     ///< |x|,|y|,|z| ≤ this around the origin
 };
 
 class Device {
