@@ -219,6 +219,38 @@ TEST(SimulatedStudent, FdPassiveHandLearnsTheTrainersForce) {
   EXPECT_NEAR(st.learned_N(), (k.b_fast + k.b_slow) * st.last_trial_error_N(), 1e-12);
 }
 
+TEST(SimulatedStudent, FvlCorrectionOnTheHandRaisesHisForce) {
+  DrillRig r("student:plan=34,tremor=0,seed=3");
+  r.StartTrial(1);
+  r.Run(5.0);
+  const double before = r.student().trace().correction_N;
+  EXPECT_LT(std::abs(before), 1.0);                // nothing foreign yet (at most a false alarm)
+  r.cmd.f_render_W = Eigen::Vector3d(0, 0, 20.0);  // a correction pushing his hand forward
+  r.Run(2.0);
+  EXPECT_GT(r.student().trace().correction_N - before, 5.0);
+}
+
+TEST(SimulatedStudent, AcousticCueCorrectsHimLikeTheIndicatorOnlyNoisier) {
+  DrillRig r("student:plan=48,tremor=0,seed=3");
+  r.acoustic = true;
+  r.Trial(1, 10.0);
+  EXPECT_LT(r.student().trace().correction_N, 48.0 - kBandMax);  // "excessive": push less
+  EXPECT_GT(r.in_band(), 0.6);
+}
+
+TEST(SimulatedStudent, ControlStudentImprovesFromThePictureAlone) {
+  DrillRig r("student:plan=30.5,tremor=0.6,seed=21");
+  const double correct = 40.5;
+  for (uint32_t n = 1; n <= 10; ++n) r.Trial(n, 8.0);
+  r.StartTrial(11);
+  r.Tick();
+  EXPECT_EQ(r.student().trials_learned(), 10u);
+  const double err = correct - r.student().planned_N();
+  EXPECT_LT(std::abs(err), 5.0);
+  EXPECT_GT(r.student().learner().x_fast(), 0.0);
+  EXPECT_GT(r.student().learner().x_slow(), 0.0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Across trials: the two-rate model.
 
