@@ -68,7 +68,9 @@ int main(int argc, char** argv) {
   app.add_option("--operator", op,
                  "simulated operator: idle | sine[:amplitude=N,frequency=HZ] | "
                  "force[:force=N,ramp=S] | track[:to=M,speed=MPS,stiffness=NPM]; keys axis=x|y|z, "
-                 "tremor=N, start=S")
+                 "tremor=N, start=S | student[:kp=1/S,ts=S,tau=S,bias=N,plan=N,seed=K] | "
+                 "trainer[:force=N,observe=y,hold=0|1,seed=K] | population:seed=S,index=I "
+                 "(common/device/README.md)")
       ->capture_default_str();
   std::vector<std::string> scene_names = {"none"};
   for (const auto& n : scenes::SceneNames()) scene_names.push_back(n);

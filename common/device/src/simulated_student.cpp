@@ -313,6 +313,7 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
     in_trial_ = false;
     trace_.pushing = false;
     trace_.thrust_N = 0.0;
+    next_tick_s_ = s.t_s;  // perception resumes with the next trial, no catching up
     return -arm.damping_Ns_per_m * s.v_W;
   }
   if (!in_trial_) {
