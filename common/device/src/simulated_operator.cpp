@@ -128,6 +128,7 @@ OperatorConfig ParseOperator(const std::string& spec) {
                      {"band_min", &st.band_min_N},
                      {"band_max", &st.band_max_N},
                      {"max_correction", &st.max_correction_N},
+                     {"prior_sd", &st.prior_sd_N},
                      {"af", &st.learning.a_fast},
                      {"bf", &st.learning.b_fast},
                      {"as", &st.learning.a_slow},

@@ -99,7 +99,8 @@ const std::array<ChannelConstants, kChannelCount> kChannels = {{
 
 double CombineTrialErrors(const std::array<double, kChannelCount>& e_N,
                           const std::array<double, kChannelCount>& sigma_N,
-                          const std::array<bool, kChannelCount>& valid) noexcept {
+                          const std::array<bool, kChannelCount>& valid,
+                          double* sigma_out) noexcept {
   double num = 0.0, den = 0.0;
   for (int c = 0; c < kChannelCount; ++c) {
     if (!valid[c] || !(sigma_N[c] > 0.0)) continue;
@@ -107,7 +108,14 @@ double CombineTrialErrors(const std::array<double, kChannelCount>& e_N,
     num += w * e_N[c];
     den += w;
   }
+  if (sigma_out) *sigma_out = den > 0.0 ? 1.0 / std::sqrt(den) : HUGE_VAL;
   return den > 0.0 ? num / den : 0.0;
+}
+
+double ShrinkError(double e_N, double sigma_N, double prior_sd_N) noexcept {
+  if (!std::isfinite(sigma_N)) return 0.0;
+  const double p2 = prior_sd_N * prior_sd_N;
+  return p2 > 0.0 ? e_N * p2 / (p2 + sigma_N * sigma_N) : 0.0;
 }
 
 SimulatedStudent::SimulatedStudent(const StudentConfig& c)
@@ -119,6 +127,7 @@ SimulatedStudent::SimulatedStudent(const StudentConfig& c)
   Require(c.tremor_N >= 0.0, "tremor must be >= 0 [N]");
   Require(c.band_min_N < c.band_max_N, "band_min must be below band_max");
   Require(c.max_correction_N > 0.0, "max_correction must be > 0 [N]");
+  Require(c.prior_sd_N > 0.0, "prior_sd must be > 0 [N]");
   Require(c.arm.speed_mps > 0.0 && c.arm.reach_m > 0.0 && c.arm.max_force_N > 0.0 &&
               c.arm.stiffness_N_per_m >= 0.0 && c.arm.damping_Ns_per_m >= 0.0 &&
               c.arm.ramp_s >= 0.0 && c.arm.contact_force_N > 0.0,
@@ -186,7 +195,9 @@ void SimulatedStudent::EndTrial() noexcept {
     sigma[p] = kChannels[p].sigma_N;
     e[p] = band_centre_N_ - sum_thrust_ / n + sum_correction_ / n + sigma[p] * normal_(rng_);
   }
-  Learn(CombineTrialErrors(e, sigma, valid));
+  double sigma_e = 0.0;
+  const double e_combined = CombineTrialErrors(e, sigma, valid, &sigma_e);
+  Learn(ShrinkError(e_combined, sigma_e, c_.prior_sd_N));
 }
 
 void SimulatedStudent::ReactionTick(const Sensation& s, double u_N) noexcept {

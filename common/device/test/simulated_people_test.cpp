@@ -338,7 +338,7 @@ TEST(SimulatedStudent, LearningDependsOnlyOnThePerceivedErrors) {
 TEST(SimulatedStudent, ChannelNoiseAloneMakesTheDifference) {
   // Trial-level model: the same learner, the same true plan error; one group reads only the
   // Fig. 5.4 picture, the other also feels the trainer's force (FD). Only the channels' noise
-  // differs, and with it the spread of the learned plans.
+  // differs, and with it how much he adopts per trial and the spread of the learned plans.
   const int students = 400, trials = 15;
   const double bias = -8.0;
   std::mt19937_64 rng(5);
@@ -363,7 +363,9 @@ TEST(SimulatedStudent, ChannelNoiseAloneMakesTheDifference) {
           sd[h] = sd_fd;
           on[h] = true;
         }
-        l.Update(CombineTrialErrors(e, sd, on));
+        double sigma = 0.0;
+        const double combined = CombineTrialErrors(e, sd, on, &sigma);
+        l.Update(ShrinkError(combined, sigma, StudentConfig{}.prior_sd_N));
       }
       const double err = bias + l.x();
       mean[g] += err / students;
@@ -371,8 +373,16 @@ TEST(SimulatedStudent, ChannelNoiseAloneMakesTheDifference) {
     }
     var[g] -= mean[g] * mean[g];
   }
-  EXPECT_NEAR(mean[0], mean[1], 0.3);  // the same learning on average...
-  EXPECT_GT(var[0], 10.0 * var[1]);    // ...but far more spread with the noisier channel
+  // Nearly the same learning on average (the picture's 3 N against a 10 N prior shrinks each
+  // step by only 8 %), but the noisier channel spreads the plans far more.
+  EXPECT_NEAR(mean[0], mean[1], 0.3);
+  EXPECT_GT(var[0], 10.0 * var[1]);
+}
+
+TEST(ShrinkError, AdoptsLessOfANoisierEstimate) {
+  EXPECT_DOUBLE_EQ(ShrinkError(6.0, 0.0, 10.0), 6.0);
+  EXPECT_DOUBLE_EQ(ShrinkError(6.0, 10.0, 10.0), 3.0);
+  EXPECT_DOUBLE_EQ(ShrinkError(6.0, HUGE_VAL, 10.0), 0.0);  // nothing perceived
 }
 
 TEST(CombineTrialErrors, WeighsByReliability) {
@@ -385,7 +395,9 @@ TEST(CombineTrialErrors, WeighsByReliability) {
   e[4] = 0.0;
   sd[4] = 3.0;
   on[4] = true;
-  EXPECT_NEAR(CombineTrialErrors(e, sd, on), 10.0 * 1.0 / (1.0 + 1.0 / 9.0), 1e-12);
+  double sigma = 0.0;
+  EXPECT_NEAR(CombineTrialErrors(e, sd, on, &sigma), 10.0 * 1.0 / (1.0 + 1.0 / 9.0), 1e-12);
+  EXPECT_NEAR(sigma, 1.0 / std::sqrt(1.0 + 1.0 / 9.0), 1e-12);
 }
 
 // ---------------------------------------------------------------------------------------------

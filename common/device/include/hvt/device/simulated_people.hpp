@@ -126,10 +126,18 @@ inline constexpr double kReactionTickS = 1e-3;
 
 /// Combines per-channel error estimates of one trial by their reliability (inverse variance,
 /// maximum-likelihood cue combination, Ernst & Banks 2002). `valid[c]` says whether channel c
-/// delivered anything in the trial. Returns 0 when none did. Real-time safe.
+/// delivered anything in the trial. Returns 0 when none did. `sigma_out` (optional) receives
+/// the σ of the combined estimate (infinity when none delivered). Real-time safe.
 double CombineTrialErrors(const std::array<double, kChannelCount>& e_N,
                           const std::array<double, kChannelCount>& sigma_N,
-                          const std::array<bool, kChannelCount>& valid) noexcept;
+                          const std::array<bool, kChannelCount>& valid,
+                          double* sigma_out = nullptr) noexcept;
+
+/// The error the student adopts from a noisy estimate: the posterior mean under his prior that
+/// his plan error is N(0, prior_sd²) (Bayesian integration, Körding & Wolpert 2004, Nature
+/// 427:244): e·prior²/(prior² + σ²). A noisier channel therefore teaches less per trial.
+/// Real-time safe.
+double ShrinkError(double e_N, double sigma_N, double prior_sd_N) noexcept;
 
 // ---------------------------------------------------------------------------------------------
 // Arm and approach, shared by student and trainer.
@@ -163,7 +171,10 @@ struct StudentConfig {
   double band_min_N = 37.0;  ///< the band, when the screen does not draw one [N]
   double band_max_N = 44.0;
   double max_correction_N = 60.0;  ///< |within-trial correction| ≤ this [N]
-  TwoRateConstants learning;       ///< the same for every strategy (README)
+  /// σ of his prior belief about his own plan error [N] (ShrinkError); the spread of the
+  /// population's biases. A property of the student, the same for every strategy.
+  double prior_sd_N = 10.0;
+  TwoRateConstants learning;  ///< the same for every strategy (README)
   uint64_t seed = 1;
 };
 
