@@ -117,8 +117,9 @@ inline constexpr double kVerbalHoldS = 2.0;
 /// Perceptual noise is redrawn at this interval (the person's sampling of a display) [s].
 inline constexpr double kGlanceS = 0.2;
 /// A force on the hand that is not his own is noticed only above this many σ of its
-/// perception (false alarms ≈ 0.3 % of glances).
-inline constexpr double kHapticDetectSigma = 3.0;
+/// perception (two-sided false alarms ≈ 6e-5 of glances: about one per 1 h of pushing; each
+/// one would integrate into his correction, so the criterion is strict).
+inline constexpr double kHapticDetectSigma = 4.0;
 /// Longest dead time a student may have (size of the preallocated delay line) [s].
 inline constexpr double kMaxDeadTimeS = 1.0;
 /// The reaction model (eq. 4.8) runs at this rate, whatever the display's substeps [s].
