@@ -34,6 +34,8 @@ namespace hvt::device {
 
 enum class OperatorKind : uint8_t { kIdle, kSine, kForce, kTrack, kStudent, kTrainer };
 
+/// The flat fields are those of idle/sine/force/track; student and trainer read only their own
+/// struct (`axis` mirrors their arm axis after ParseOperator).
 struct OperatorConfig {
   OperatorKind kind = OperatorKind::kIdle;
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
