@@ -125,8 +125,9 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
   app.add_option("--operator", c.op,
                  "simulated person at the simulated display: idle | sine[:amplitude=N,"
                  "frequency=HZ] | force[:force=N,ramp=S] | track[:to=M,speed=MPS,stiffness=NPM] "
-                 "(keys axis=x|y|z, tremor=N, start=S), and the simulated students and trainers "
-                 "of common/device/README.md")
+                 "(keys axis=x|y|z, tremor=N, start=S) | student[:kp=1/S,ts=S,tau=S,bias=N,"
+                 "plan=N,seed=K] | trainer[:force=N,observe=y,hold=0|1,seed=K] | "
+                 "population:seed=S,index=I (common/device/README.md)")
       ->capture_default_str();
   std::string names;
   for (const auto& n : scenes::SceneNames()) names += (names.empty() ? "" : " | ") + n;
