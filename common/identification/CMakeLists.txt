@@ -6,6 +6,7 @@ hvt_add_library(identification SOURCES
   src/identify.cpp
   src/kmeans.cpp
   src/model.cpp
+  src/record.cpp
   src/regression.cpp
   src/signals.cpp
   src/simulate.cpp

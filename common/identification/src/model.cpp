@@ -271,8 +271,18 @@ Model AssembleModel(const Regression& reg, const std::string& method,
       c.velocity = 0.5 * (reg.velocity[k - 1] + reg.velocity[k]);
     if (m.has_position) {
       c.threshold = 0.5 * (reg.position[k - 1] + reg.position[k]);
-      const double entry = reg.position[a.start];
-      c.rising = c.threshold > entry || (c.threshold == entry && c.velocity >= 0.0);
+      // The direction is the motion across the boundary, not where the segment began: a
+      // contact entered at the wall and left at the wall has its entry and exit at the same
+      // height, and only the motion there says whether the tool was going in or coming out.
+      // x after − x before, over up to `half_window` samples on each side (position noise
+      // would flip the sign of a single step at low speed) but at most half of each adjacent
+      // segment (a short segment's far end may already be on the way back); if x did not
+      // move, the mean velocity at the boundary decides.
+      const int span = std::max(
+          1, std::min({config.derivative.half_window, (k - a.start) / 2, (b.end - k + 1) / 2}));
+      const double step =
+          reg.position[std::min(b.end, k - 1 + span)] - reg.position[std::max(a.start, k - span)];
+      c.rising = step != 0.0 ? step > 0.0 : c.velocity >= 0.0;
     } else {
       c.variable = "none";
     }

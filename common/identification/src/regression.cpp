@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hvt/identification/record.hpp"
+
 namespace hvt::identification {
 namespace {
 
@@ -53,6 +55,7 @@ Regression BuildRegression(const CsvTable& table, const RegressionConfig& config
   const auto n = static_cast<Eigen::Index>(table.rows());
   r.y = ToVector(table.Column(config.output_column));
   if (table.Find(config.time_column) >= 0) {
+    CheckTimeInSeconds(table.Column(config.time_column), src, config.time_column);
     r.t = ToVector(table.Column(config.time_column));
     CheckStrictlyIncreasing(r.t, src, config.time_column);
   }

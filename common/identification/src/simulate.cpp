@@ -2,12 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
+#include "hvt/identification/record.hpp"
 #include "hvt/identification/signals.hpp"
 
 namespace hvt::identification {
 
 using core::InputError;
+
+bool Crosses(const SwitchCondition& c, double x_before, double x_after) noexcept {
+  if (c.variable != "position") return false;
+  return c.rising ? (x_before < c.threshold && x_after >= c.threshold)
+                  : (x_before > c.threshold && x_after <= c.threshold);
+}
+
+int FollowCrossings(const Model& model, int state, double x_before, double x_after) noexcept {
+  // A chain may pass several thresholds in one step (0→1→2); every hop must itself be crossed
+  // by the same step, so a state is never left for a threshold the motion did not pass.
+  for (int hops = 0; hops < model.num_states(); ++hops) {
+    int next = -1;
+    for (const auto& c : model.states[static_cast<std::size_t>(state)].switch_to) {
+      if (Crosses(c, x_before, x_after)) {
+        next = c.to_state;
+        break;
+      }
+    }
+    if (next < 0 || next == state) break;
+    state = next;
+  }
+  return state;
+}
 
 void TrainerModelRunner::Configure(const Model& model) {
   if (model.states.empty()) throw InputError("trainer model: no states");
@@ -38,46 +63,48 @@ void TrainerModelRunner::Reset(double x0) noexcept {
   x_ = x0;
   v_prev_ = 0.0;
   first_ = true;
+  clamped_ = 0;
 }
 
-void TrainerModelRunner::Switch() noexcept {
-  for (int hops = 0; hops < model_.num_states(); ++hops) {
-    int next = -1;
-    for (const auto& c : model_.states[static_cast<std::size_t>(state_)].switch_to) {
-      if (c.variable != "position") continue;
-      if ((c.rising && x_ >= c.threshold) || (!c.rising && x_ <= c.threshold)) {
-        next = c.to_state;
-        break;
-      }
-    }
-    if (next < 0 || next == state_) return;
-    state_ = next;
-  }
+void TrainerModelRunner::SetForceLimit(double max_abs_N) noexcept {
+  force_limit_N_ = max_abs_N > 0.0 ? max_abs_N : std::numeric_limits<double>::infinity();
 }
 
-double TrainerModelRunner::Force(double v, double a) const noexcept {
+void TrainerModelRunner::Switch(double x_before) noexcept {
+  state_ = FollowCrossings(model_, state_, x_before, x_);
+}
+
+double TrainerModelRunner::Force(double v, double a) noexcept {
   const Eigen::VectorXd& th = model_.states[static_cast<std::size_t>(state_)].theta;
   double f = 0.0;
   for (Eigen::Index c = 0; c < th.size(); ++c) {
     const int k = kind_[c];
     f += th[c] * (k == 0 ? 1.0 : k == 1 ? x_ : k == 2 ? v : a);
   }
+  // The device limit: a model run outside its trial (or an unstable state) must not command
+  // more than the display can render. NaN (a non-finite input) is also replaced.
+  if (!(std::abs(f) <= force_limit_N_)) {
+    ++clamped_;
+    f = std::isnan(f) ? 0.0 : std::copysign(force_limit_N_, f);
+  }
   return f;
 }
 
 double TrainerModelRunner::Step(double dt, double v, double a) noexcept {
+  const double before = x_;
   if (!first_) x_ += 0.5 * (v_prev_ + v) * dt;
   first_ = false;
   v_prev_ = v;
-  Switch();
+  Switch(before);
   return Force(v, a);
 }
 
 double TrainerModelRunner::StepAt(double x, double v, double a) noexcept {
+  const double before = x_;
   x_ = x;
   first_ = false;
   v_prev_ = v;
-  Switch();
+  Switch(before);
   return Force(v, a);
 }
 
@@ -136,20 +163,9 @@ SimulationResult Simulate(const Model& model, const SimulationInput& in) {
   int state = model.initial_state;
   double x[kMaxRegressors];
   for (Eigen::Index k = 0; k < n; ++k) {
-    // Switching: follow conditions crossed at this sample (a chain may pass several).
-    for (int hops = 0; hops < model.num_states(); ++hops) {
-      int next = -1;
-      for (const auto& c : model.states[static_cast<std::size_t>(state)].switch_to) {
-        if (c.variable != "position") continue;
-        if ((c.rising && r.position[k] >= c.threshold) ||
-            (!c.rising && r.position[k] <= c.threshold)) {
-          next = c.to_state;
-          break;
-        }
-      }
-      if (next < 0 || next == state) break;
-      state = next;
-    }
+    // Switching: follow the thresholds crossed between the previous and this sample (the
+    // first sample has no previous one and stays in the initial state).
+    if (k > 0) state = FollowCrossings(model, state, r.position[k - 1], r.position[k]);
     for (std::size_t c = 0; c < p; ++c) x[c] = src[c] ? (*src[c])[k] : 1.0;
     r.force[k] = model.Predict(state, x);
     r.state[static_cast<std::size_t>(k)] = state;
@@ -167,10 +183,19 @@ SimulationInput SimulationInputFromCsv(const CsvTable& table, const Model& model
         Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
   };
   SimulationInput in;
+  CheckTimeInSeconds(table.Column(time_column), table.source, time_column);
   in.t = vec(time_column);
   CheckStrictlyIncreasing(in.t, table.source, time_column);
-  in.velocity = vec(velocity_column);
   if (table.Find(position_column) >= 0) in.position = vec(position_column);
+  if (table.Find(velocity_column) >= 0) {
+    in.velocity = vec(velocity_column);
+  } else if (in.position.size() > 0) {
+    // Like identify: ẋ from x with the model's differentiator (the one its θ was fitted on).
+    in.velocity =
+        DifferentiateLocalQuadratic(in.t, in.position, model.derivative, table.source).velocity;
+  } else {
+    table.Column(velocity_column);  // throws naming the missing column and the columns
+  }
   if (table.Find(kAcceleration) >= 0) in.acceleration = vec(kAcceleration);
   for (const auto& name : model.regressors) {
     if (name == kAcceleration || name == kVelocity || name == kPosition || name == kConstant) {

@@ -4,6 +4,8 @@
 /// outputs the trainer force f_t of the active impedance.
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -29,39 +31,67 @@ struct SimulationResult {
   std::vector<int> state;
 };
 
+/// True if the motion from x_before to x_after crosses the condition's threshold in its
+/// direction: rising x_before < threshold ≤ x_after, falling x_before > threshold ≥ x_after.
+/// Being on one side of the threshold is not enough (a contact state is left when the tool
+/// comes back out through the wall, not whenever it is above some level). Conditions whose
+/// variable is not "position" never fire. Real-time safe.
+bool Crosses(const SwitchCondition& c, double x_before, double x_after) noexcept;
+
+/// The state after a step from x_before to x_after starting in `state`: follows the first
+/// crossed condition of each state, up to num_states() hops (a chain may pass several
+/// thresholds in one step). Real-time safe.
+int FollowCrossings(const Model& model, int state, double x_before, double x_after) noexcept;
+
 /// A trainer model stepped one sample at a time, e.g. inside the 1 kHz haptic loop (SPEC §6,
 /// thesis §4.3: the model runs along v_t,ref and yields f_t). Lifecycle: Configure() may
-/// allocate and throw; Reset() and Step() are real-time safe (no allocation, no locks, never
-/// throw).
+/// allocate and throw; Reset(), SetForceLimit() and Step()/StepAt() are real-time safe (no
+/// allocation, no locks, never throw).
 class TrainerModelRunner {
  public:
   /// Copies the model. Throws core::InputError if it has no states, more than kMaxRegressors
   /// regressors, or a regressor other than xdd, xd, x, 1 (those need a caller-provided signal).
+  /// Keeps the force limit.
   void Configure(const Model& model);
-  /// Back to the initial state at position x0 [m]. Real-time safe.
+  /// Back to the initial state at position x0 [m]; clamped_count() back to 0. Real-time safe.
   void Reset(double x0) noexcept;
   /// Advances by dt [s] with velocity v [m/s] and acceleration a [m/s²] (trapezoidal position
-  /// integration, from the previous step's velocity), follows a crossed position threshold and
-  /// returns the force f_t [N] of the active state. Real-time safe.
+  /// integration, from the previous step's velocity), follows a position threshold crossed by
+  /// this step (Crosses()) and returns the force f_t [N] of the active state, clamped to
+  /// ±force_limit(). Real-time safe.
   double Step(double dt, double v, double a) noexcept;
-  /// Evaluates the force at a measured position x instead of the integrated one. Real-time safe.
+  /// Evaluates the force at a measured position x instead of the integrated one; the crossing
+  /// is tested from the previous position (the last StepAt/Step, or Reset's x0). Real-time
+  /// safe.
   double StepAt(double x, double v, double a) noexcept;
+  /// Limits |f_t| to max_abs_N [N] (the device's force limit); ≤ 0 or not finite = no limit
+  /// (the default). A non-finite force becomes 0 (NaN) or ±limit and is counted. Real-time
+  /// safe.
+  void SetForceLimit(double max_abs_N) noexcept;
+  double force_limit() const noexcept { return force_limit_N_; }
+  /// Steps since Reset() whose force was clamped to the limit (report it: a clamped trainer
+  /// model does not render what was identified). Real-time safe.
+  uint64_t clamped_count() const noexcept { return clamped_; }
   int state() const noexcept { return state_; }
   double position() const noexcept { return x_; }
 
  private:
-  void Switch() noexcept;
-  double Force(double v, double a) const noexcept;
+  void Switch(double x_before) noexcept;
+  double Force(double v, double a) noexcept;
   Model model_;
   int kind_[kMaxRegressors] = {0, 0, 0, 0};  // 0 const, 1 x, 2 xd, 3 xdd
   int state_ = 0;
   double x_ = 0.0, v_prev_ = 0.0;
   bool first_ = true;
+  double force_limit_N_ = std::numeric_limits<double>::infinity();
+  uint64_t clamped_ = 0;
 };
 
 /// Runs the model. Starts in model.initial_state; a state with a position condition is left for
-/// its target when x crosses the threshold in the condition's direction. Throws core::InputError
-/// for mismatched lengths, non-increasing time, or a regressor the input does not provide.
+/// its target when x crosses the threshold between the previous and the current sample in the
+/// condition's direction (Crosses()); the first sample stays in the initial state. Throws
+/// core::InputError for mismatched lengths, non-increasing time, or a regressor the input does not
+/// provide.
 SimulationResult Simulate(const Model& model, const SimulationInput& input);
 
 /// Reads a SimulationInput from a table: time `time_column`, velocity `velocity_column`, and the

@@ -1,0 +1,48 @@
+#pragma once
+/// Trials straight from a haptic_node trial record (`haptic_node --record FILE.csv`, columns
+/// documented in common/haptics/README.md): one task axis is picked and its position, velocity
+/// and force become the identification columns t, x, xd, f, with the time in seconds from the
+/// trial start. The user never converts columns by hand.
+
+#include <string>
+
+#include "hvt/identification/csv.hpp"
+
+namespace hvt::identification {
+
+/// Which columns of a record make the trial.
+struct RecordOptions {
+  /// "x", "y", "z", or "auto": the record's `task_axis` column (0, 1, 2) if it has one,
+  /// else z (the drilling, push-button and wall axis of the default scenes).
+  std::string axis = "auto";
+  /// "measured": the force sensor f<axis> (the person's force on the device; admittance scenes
+  /// such as drilling render a velocity, so this is their force). "rendered": the scene's
+  /// force fd<axis> (impedance scenes: wall, buttons, box, saw); refused for admittance rows.
+  std::string force = "measured";
+};
+
+/// The trial read from a record, and what was chosen.
+struct RecordTrial {
+  CsvTable table;           ///< columns t [s from the first row], x [m], xd [m/s], f [N]
+  std::string axis;         ///< "x", "y" or "z"
+  std::string time_column;  ///< the record's time column that was converted
+  std::string position_column, velocity_column, force_column;  ///< record columns used
+};
+
+/// True if the table has the record's time and sequence columns (t_ns, seq).
+bool LooksLikeRecord(const CsvTable& table);
+
+/// Converts a record. Time: `t_ns` [ns] (the recorder's monotonic clock) or `t_s` / `t` [s];
+/// either is shifted to start at 0. Throws core::InputError naming table.source and the
+/// column (or row) for: an unknown axis or force option, a missing column, a record without a
+/// time column, an invalid `task_axis` value, a non-increasing time (1-based row), and with
+/// force "rendered" a row whose causality is admittance (1).
+RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options);
+
+/// Throws core::InputError naming `source`, `column` and the fix if a time column meant to be
+/// in seconds looks like nanoseconds (or another unit): its name ends in _ns, _us or _ms, or
+/// its median step exceeds 100 s. Tables with fewer than 2 rows pass.
+void CheckTimeInSeconds(const std::vector<double>& t, const std::string& source,
+                        const std::string& column);
+
+}  // namespace hvt::identification

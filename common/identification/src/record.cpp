@@ -1,0 +1,126 @@
+#include "hvt/identification/record.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "hvt/core/error.hpp"
+
+namespace hvt::identification {
+
+using core::InputError;
+
+namespace {
+
+bool EndsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+std::string Num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+bool LooksLikeRecord(const CsvTable& table) {
+  return table.Find("t_ns") >= 0 && table.Find("seq") >= 0;
+}
+
+void CheckTimeInSeconds(const std::vector<double>& t, const std::string& source,
+                        const std::string& column) {
+  for (const char* unit : {"_ns", "_us", "_ms"}) {
+    if (EndsWith(column, unit)) {
+      throw InputError(source + ": time column '" + column + "' is in " + std::string(unit + 1) +
+                       ", not seconds (a haptic_node record: read it with --record FILE "
+                       "[--axis x|y|z]; otherwise give a column in seconds)");
+    }
+  }
+  if (t.size() < 2) return;
+  std::vector<double> steps(t.size() - 1);
+  for (std::size_t k = 1; k < t.size(); ++k) steps[k - 1] = t[k] - t[k - 1];
+  const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  if (*mid > 100.0) {
+    throw InputError(source + ": time column '" + column + "' has a median step of " + Num(*mid) +
+                     " s: it looks like nanoseconds (or ms/µs), not seconds (a haptic_node "
+                     "record: read it with --record FILE [--axis x|y|z]; otherwise convert the "
+                     "column to seconds)");
+  }
+}
+
+RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options) {
+  const std::string& src = record.source;
+  RecordTrial out;
+  std::string axis = options.axis;
+  if (axis == "auto") {
+    axis = "z";
+    const int ia = record.Find("task_axis");
+    if (ia >= 0 && record.rows() > 0) {
+      const double v = record.columns[static_cast<std::size_t>(ia)][0];
+      if (v != 0.0 && v != 1.0 && v != 2.0) {
+        throw InputError(src + ": row 1, column 'task_axis': " + Num(v) +
+                         " is not an axis (accepted: 0 = x, 1 = y, 2 = z)");
+      }
+      axis = v == 0.0 ? "x" : v == 1.0 ? "y" : "z";
+    }
+  } else if (axis != "x" && axis != "y" && axis != "z") {
+    throw InputError("--axis: '" + axis + "' is not an axis (accepted: x, y, z, auto)");
+  }
+  if (options.force != "measured" && options.force != "rendered") {
+    throw InputError("--force: '" + options.force + "' (accepted: measured, rendered)");
+  }
+  out.axis = axis;
+  out.position_column = axis;
+  out.velocity_column = "v" + axis;
+  out.force_column = (options.force == "rendered" ? "fd" : "f") + axis;
+
+  // Time in seconds from the trial start.
+  std::vector<double> t;
+  double scale = 1.0;
+  for (const char* name : {"t_ns", "t_s", "t"}) {
+    if (record.Find(name) >= 0) {
+      out.time_column = name;
+      scale = out.time_column == "t_ns" ? 1e-9 : 1.0;
+      break;
+    }
+  }
+  if (out.time_column.empty()) {
+    throw InputError(src + ": a haptic_node record needs a time column 't_ns' [ns] or 't_s' [s]");
+  }
+  const std::vector<double>& t_raw = record.Column(out.time_column);
+  if (out.time_column != "t_ns") CheckTimeInSeconds(t_raw, src, out.time_column);
+  t.resize(t_raw.size());
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    // Subtract first (t_ns ~ 1e13 is exact in a double; its difference keeps every ns).
+    t[k] = (t_raw[k] - t_raw[0]) * scale;
+    if (k > 0 && !(t[k] > t[k - 1])) {
+      throw InputError(src + ": row " + std::to_string(k + 1) + ", column '" + out.time_column +
+                       "': time does not increase");
+    }
+  }
+  const std::vector<double>& x = record.Column(out.position_column);
+  const std::vector<double>& v = record.Column(out.velocity_column);
+  const std::vector<double>& f = record.Column(out.force_column);
+  if (options.force == "rendered") {
+    const int ic = record.Find("causality");
+    if (ic >= 0) {
+      const auto& c = record.columns[static_cast<std::size_t>(ic)];
+      const auto it = std::find_if(c.begin(), c.end(), [](double e) { return e != 0.0; });
+      if (it != c.end()) {
+        throw InputError(src + ": row " + std::to_string(it - c.begin() + 1) +
+                         ", column 'causality' = " + Num(*it) +
+                         ": the scene rendered a velocity (vd" + axis +
+                         "), not a force, there; "
+                         "identify the measured force (--force measured)");
+      }
+    }
+  }
+  out.table.source = src;
+  out.table.header = {"t", "x", "xd", "f"};
+  out.table.columns = {t, x, v, f};
+  return out;
+}
+
+}  // namespace hvt::identification
