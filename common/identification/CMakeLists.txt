@@ -27,13 +27,18 @@ hvt_add_test(identification_test
     test/kmeans_test.cpp
     test/model_test.cpp
     test/pushbutton_test.cpp
+    test/record_test.cpp
     test/regression_test.cpp
     test/signals_test.cpp
     test/simulate_test.cpp
     test/ssimp_test.cpp
+    test/wall_contact_test.cpp
     test/wkm_test.cpp
   LIBS hvt::identification
   LABELS unit)
+if(TARGET identification_test)
+  target_compile_definitions(identification_test PRIVATE HVT_IDENT_TESTDATA_DIR="${IDENT_TESTDATA}")
+endif()
 
 if(TARGET identification_test AND OpenMP_CXX_FOUND)
   # Lets the tests vary the thread count (results must not depend on it).

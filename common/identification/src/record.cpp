@@ -71,6 +71,9 @@ RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options
   if (options.force != "measured" && options.force != "rendered") {
     throw InputError("--force: '" + options.force + "' (accepted: measured, rendered)");
   }
+  if (options.time != "clock" && options.time != "ticks") {
+    throw InputError("--time: '" + options.time + "' (accepted: clock, ticks)");
+  }
   out.axis = axis;
   out.position_column = axis;
   out.velocity_column = "v" + axis;
@@ -99,6 +102,22 @@ RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options
       throw InputError(src + ": row " + std::to_string(k + 1) + ", column '" + out.time_column +
                        "': time does not increase");
     }
+  }
+  if (options.time == "ticks" && t.size() >= 2) {
+    const std::vector<double>& seq = record.Column("seq");
+    std::vector<double> steps(t.size() - 1);
+    for (std::size_t k = 1; k < t.size(); ++k) steps[k - 1] = t[k] - t[k - 1];
+    const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+    std::nth_element(steps.begin(), mid, steps.end());
+    const double period = std::max(1e-6, std::round(*mid * 1e6) * 1e-6);
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      t[k] = (seq[k] - seq[0]) * period;
+      if (k > 0 && !(t[k] > t[k - 1])) {
+        throw InputError(src + ": row " + std::to_string(k + 1) +
+                         ", column 'seq': tick number does not increase");
+      }
+    }
+    out.time_column = "seq";
   }
   const std::vector<double>& x = record.Column(out.position_column);
   const std::vector<double>& v = record.Column(out.velocity_column);

@@ -43,6 +43,45 @@ TEST(IdentStability, FreeSpaceStateWithoutMassIsJudgedOnDampingAndStiffness) {  
   EXPECT_NE(layer.note.find("stable"), std::string::npos);
 }
 
+TEST(IdentSwitching, DirectionIsTheMotionAcrossTheBoundary) {
+  // A bounce: down into the wall (contact from x = −0.0200), 3 mm deep, back up; the contact's
+  // last sample is at −0.0206 on the way out (its boundary is placed before the tool is back at
+  // the wall). The exit threshold (−0.0207) lies below the contact's entry position, so the old
+  // rule (threshold vs the position at the segment's entry) called the exit "falling"; the motion
+  // across the boundary is up: rising.
+  const int n = 120;
+  Regression reg;
+  reg.names = {"x", "1"};
+  reg.X.resize(n, 2);
+  reg.y = Eigen::VectorXd::Zero(n);
+  reg.t = Eigen::VectorXd::LinSpaced(n, 0.0, (n - 1) * 1e-3);
+  reg.position.resize(n);
+  for (int k = 0; k < n; ++k) reg.position[k] = -0.023 + 7.5e-6 * (k - 60) * (k - 60);
+  reg.velocity = Eigen::VectorXd::Zero(n);  // the direction must not depend on it
+  reg.X.col(0) = reg.position;
+  reg.X.col(1).setOnes();
+  std::vector<int> labels(n, 0);
+  for (int k = 40; k <= 77; ++k) labels[static_cast<std::size_t>(k)] = 1;
+  ASSERT_DOUBLE_EQ(reg.position[40], -0.0200);
+  ASSERT_LT(0.5 * (reg.position[77] + reg.position[78]), reg.position[40]);
+  const Model m = AssembleModel(reg, "wkm", {State({0, 0}), State({-20000, -400})}, labels, labels,
+                                RegressionConfig{});
+  ASSERT_EQ(m.states[0].switch_to.size(), 1u);
+  ASSERT_EQ(m.states[1].switch_to.size(), 1u);
+  EXPECT_FALSE(m.states[0].switch_to[0].rising);  // into the wall: falling
+  EXPECT_DOUBLE_EQ(m.states[0].switch_to[0].threshold, 0.5 * (reg.position[39] + reg.position[40]));
+  EXPECT_TRUE(m.states[1].switch_to[0].rising);  // out of it: rising
+  EXPECT_DOUBLE_EQ(m.states[1].switch_to[0].threshold, 0.5 * (reg.position[77] + reg.position[78]));
+
+  // Without motion in x (a flat step at the boundary) the mean velocity there decides.
+  Regression flat = reg;
+  flat.position.setConstant(0.01);
+  flat.velocity.setConstant(-0.1);
+  const Model f = AssembleModel(flat, "wkm", {State({0, 0}), State({1, 0})}, labels, labels,
+                                RegressionConfig{});
+  EXPECT_FALSE(f.states[0].switch_to[0].rising);
+}
+
 TEST(IdentSegments, RunLengthsRoundTrip) {
   const std::vector<int> labels = {0, 0, 1, 1, 1, 2, 0};
   const auto segs = ToSegments(labels);

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "hvt/core/error.hpp"
+
 namespace hvt::identification {
 namespace {
 
@@ -98,6 +102,126 @@ TEST(IdentSimulate, RealTimeRunnerMatchesTheBatchSimulation) {
   Model bad = m;
   bad.regressors = {"xd", "temperature", "1"};
   EXPECT_THROW(runner.Configure(bad), core::InputError);
+}
+
+// Free space (f = 0) above a wall at x = −0.02; contact f = −20 000 (x + 0.02). Entered falling
+// through `in`, left rising through `out`.
+Model WallModel(double in, double out) {
+  Model m;
+  m.method = "wkm";
+  m.regressors = {"x", "1"};
+  m.has_position = true;
+  m.states.resize(2);
+  m.states[0].theta = Eigen::Vector2d(0.0, 0.0);
+  m.states[1].theta = Eigen::Vector2d(-20000.0, -400.0);
+  SwitchCondition enter;
+  enter.to_state = 1;
+  enter.threshold = in;
+  enter.rising = false;
+  SwitchCondition leave;
+  leave.to_state = 0;
+  leave.threshold = out;
+  leave.rising = true;
+  m.states[0].switch_to = {enter};
+  m.states[1].switch_to = {leave};
+  return m;
+}
+
+SimulationInput Path(const std::vector<double>& x) {
+  SimulationInput in;
+  const auto n = static_cast<Eigen::Index>(x.size());
+  in.t = Eigen::VectorXd::LinSpaced(n, 0.0, static_cast<double>(n - 1) * 1e-3);
+  in.position = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+  in.velocity = Eigen::VectorXd::Zero(n);
+  return in;
+}
+
+TEST(IdentSimulate, SwitchesOnlyWhenTheThresholdIsCrossed) {
+  // The tool starts below the entry threshold (resting in a dent, say) and moves further down:
+  // it never crossed into the wall, so the model stays in free space. Level switching
+  // (x ≤ threshold) jumped into the contact state at once.
+  const Model m = WallModel(-0.02, -0.02);
+  const SimulationResult r = Simulate(m, Path({-0.021, -0.022, -0.023}));
+  for (int s : r.state) EXPECT_EQ(s, 0);
+  // Coming from above it is crossed: contact, and it stays in contact below the wall ...
+  const SimulationResult c = Simulate(m, Path({-0.019, -0.0201, -0.021, -0.0205, -0.0199, -0.01}));
+  EXPECT_EQ(c.state, (std::vector<int>{0, 1, 1, 1, 0, 0}));
+  EXPECT_NEAR(c.force[2], 20.0, 1e-9);
+  // ... and a contact state is not left for being above some level, only by moving out.
+  EXPECT_EQ(FollowCrossings(m, 1, -0.019, -0.018), 1);
+  EXPECT_EQ(FollowCrossings(m, 1, -0.021, -0.018), 0);
+}
+
+TEST(IdentSimulate, InvertedHysteresisStillEntersAndLeavesTheContact) {
+  // Entry threshold above the exit threshold (boundaries refined to different samples). With
+  // levels, x between the two satisfied both conditions and the model flipped straight back to
+  // free space inside the wall; with crossings it enters and leaves once per bounce.
+  const Model m = WallModel(-0.0199, -0.0201);
+  std::vector<double> x;
+  for (int bounce = 0; bounce < 3; ++bounce) {
+    for (double z : {-0.015, -0.0195, -0.0200, -0.021, -0.022, -0.021, -0.0200, -0.0195}) {
+      x.push_back(z);
+    }
+  }
+  const SimulationResult r = Simulate(m, Path(x));
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const int phase = static_cast<int>(k % 8);
+    EXPECT_EQ(r.state[k], phase >= 2 && phase <= 5 ? 1 : 0) << "sample " << k;
+  }
+}
+
+TEST(IdentSimulate, ChainedThresholdsCrossedInOneStepAreAllFollowed) {
+  const Model m = TwoLayerModel();
+  EXPECT_EQ(FollowCrossings(m, 0, 0.0, 0.08), 2);   // 0.04 and 0.07 in one step
+  EXPECT_EQ(FollowCrossings(m, 0, 0.05, 0.08), 0);  // started beyond 0.04: not crossed
+}
+
+TEST(IdentSimulate, RunnerClampsTheForceToTheDeviceLimitAndCountsIt) {
+  const Model m = WallModel(-0.02, -0.02);
+  TrainerModelRunner runner;
+  runner.Configure(m);
+  EXPECT_TRUE(std::isinf(runner.force_limit()));
+  runner.SetForceLimit(50.0);
+  runner.Reset(0.0);
+  EXPECT_NEAR(runner.StepAt(-0.0201, 0.0, 0.0), 2.0, 1e-9);  // into the wall
+  EXPECT_NEAR(runner.StepAt(-0.021, 0.0, 0.0), 20.0, 1e-9);
+  EXPECT_EQ(runner.clamped_count(), 0u);
+  EXPECT_EQ(runner.StepAt(-0.03, 0.0, 0.0), 50.0);  // 200 N asked
+  EXPECT_EQ(runner.StepAt(-0.04, 0.0, 0.0), 50.0);
+  EXPECT_EQ(runner.clamped_count(), 2u);
+  EXPECT_EQ(runner.StepAt(std::nan(""), 0.0, 0.0), 0.0);  // NaN in: 0 N out, counted
+  EXPECT_EQ(runner.clamped_count(), 3u);
+  runner.Reset(0.0);
+  EXPECT_EQ(runner.clamped_count(), 0u);
+  EXPECT_EQ(runner.force_limit(), 50.0);  // kept over Reset and Configure
+  runner.Configure(m);
+  EXPECT_EQ(runner.force_limit(), 50.0);
+  runner.SetForceLimit(0.0);  // off
+  runner.Reset(0.0);
+  runner.StepAt(-0.0201, 0.0, 0.0);
+  EXPECT_NEAR(runner.StepAt(-0.03, 0.0, 0.0), 200.0, 1e-9);
+  EXPECT_EQ(runner.clamped_count(), 0u);
+}
+
+TEST(IdentSimulate, ReferenceWithoutVelocityDerivesItFromPosition) {
+  CsvTable table;
+  table.source = "ref.csv";
+  table.header = {"t", "x"};
+  table.columns.assign(2, {});
+  for (int k = 0; k < 200; ++k) {
+    table.columns[0].push_back(k * 1e-3);
+    table.columns[1].push_back(0.02 * k * 1e-3);  // 0.02 m/s
+  }
+  const SimulationInput in = SimulationInputFromCsv(table, TwoLayerModel());
+  ASSERT_EQ(in.velocity.size(), 200);
+  for (Eigen::Index k = 0; k < in.velocity.size(); ++k) EXPECT_NEAR(in.velocity[k], 0.02, 1e-9);
+  table.header = {"t", "p"};
+  try {
+    SimulationInputFromCsv(table, TwoLayerModel());
+    ADD_FAILURE() << "no error";
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("ref.csv: missing column 'xd'", 0), 0u) << e.what();
+  }
 }
 
 }  // namespace

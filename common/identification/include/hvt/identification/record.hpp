@@ -19,6 +19,11 @@ struct RecordOptions {
   /// such as drilling render a velocity, so this is their force). "rendered": the scene's
   /// force fd<axis> (impedance scenes: wall, buttons, box, saw); refused for admittance rows.
   std::string force = "measured";
+  /// "clock": the record's time column (t_ns: the loop's monotonic clock at each tick).
+  /// "ticks": (seq − seq₀) × the median clock period rounded to 1 µs — the time a simulated
+  /// display integrates its physics with (it advances one period per tick, whatever the
+  /// clock's jitter; without --rt a tick can be late by milliseconds).
+  std::string time = "clock";
 };
 
 /// The trial read from a record, and what was chosen.
@@ -33,10 +38,11 @@ struct RecordTrial {
 bool LooksLikeRecord(const CsvTable& table);
 
 /// Converts a record. Time: `t_ns` [ns] (the recorder's monotonic clock) or `t_s` / `t` [s];
-/// either is shifted to start at 0. Throws core::InputError naming table.source and the
-/// column (or row) for: an unknown axis or force option, a missing column, a record without a
-/// time column, an invalid `task_axis` value, a non-increasing time (1-based row), and with
-/// force "rendered" a row whose causality is admittance (1).
+/// either is shifted to start at 0 (or the tick time, see RecordOptions::time). Throws
+/// core::InputError naming table.source and the column (or row) for: an unknown axis, force or time
+/// option, a missing column, a record without a time column, an invalid `task_axis` value, a
+/// non-increasing time (1-based row), and with force "rendered" a row whose causality is admittance
+/// (1).
 RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options);
 
 /// Throws core::InputError naming `source`, `column` and the fix if a time column meant to be
