@@ -11,6 +11,7 @@
 
 #include "hvt/core/error.hpp"
 #include "hvt/identification/identify.hpp"
+#include "hvt/identification/record.hpp"
 #include "hvt/identification/simulate.hpp"
 
 namespace hvt::skillid {
@@ -42,6 +43,65 @@ int ParseStates(const std::string& s) {
   return v;
 }
 
+// Where a trial comes from: a plain CSV (--input, columns named by the flags) or a haptic_node
+// record as it is (--record: the axis, force and time are picked and converted).
+struct TrialSource {
+  std::string input, record;
+  id::RecordOptions options;
+};
+
+void AddTrialOptions(CLI::App* cmd, TrialSource& s, const std::string& input_flag,
+                     const std::string& input_help) {
+  cmd->add_option(input_flag, s.input, input_help);
+  cmd->add_option("--record", s.record,
+                  "a haptic_node trial record as it is (haptic_node --record FILE): position, "
+                  "velocity and force of --axis, time in s from the trial start; instead of " +
+                      input_flag);
+  cmd->add_option("--axis", s.options.axis,
+                  "with --record: task axis x, y or z; auto = the record's task_axis column if "
+                  "it has one, else z (drilling, buttons, wall)")
+      ->check(CLI::IsMember({"auto", "x", "y", "z"}))
+      ->capture_default_str();
+  cmd->add_option("--force", s.options.force,
+                  "with --record: measured = force sensor f<axis> (admittance scenes such as "
+                  "drilling: this one); rendered = the scene's force fd<axis> (impedance scenes: "
+                  "wall, buttons, box, saw)")
+      ->check(CLI::IsMember({"measured", "rendered"}))
+      ->capture_default_str();
+  cmd->add_option("--time", s.options.time,
+                  "with --record: clock = t_ns; ticks = tick number x the median period (a "
+                  "simulated display integrates with the tick, not the jittering clock)")
+      ->check(CLI::IsMember({"clock", "ticks"}))
+      ->capture_default_str();
+}
+
+// Loads the trial. For a record the table has the columns t, x, xd, f and `*columns_fixed` is
+// set (the column flags do not apply). Throws core::InputError.
+id::CsvTable LoadTrial(const TrialSource& s, const std::string& time_column, const char* input_flag,
+                       bool* columns_fixed, std::ostream& out) {
+  *columns_fixed = false;
+  if (s.input.empty() == s.record.empty()) {
+    throw InputError(std::string("give either ") + input_flag +
+                     " FILE (CSV with a header row) or --record FILE (haptic_node record)");
+  }
+  if (!s.record.empty()) {
+    const id::RecordTrial tr = id::TrialFromRecord(id::ReadCsvFile(s.record), s.options);
+    *columns_fixed = true;
+    out << "skillid: record " << s.record << ": axis " << tr.axis << " (position "
+        << tr.position_column << ", velocity " << tr.velocity_column << ", force "
+        << tr.force_column << "), time from " << tr.time_column << " in s from the trial start\n";
+    return tr.table;
+  }
+  id::CsvTable table = id::ReadCsvFile(s.input);
+  if (id::LooksLikeRecord(table) && table.Find(time_column) < 0) {
+    throw InputError(s.input +
+                     ": a haptic_node record (columns t_ns, seq, x, y, z, ...): read it with "
+                     "--record " +
+                     s.input + " [--axis x|y|z] [--force measured|rendered]");
+  }
+  return table;
+}
+
 // Progress on stderr: one line rewritten in place, only once a run has taken over a second.
 class Progress {
  public:
@@ -71,7 +131,8 @@ class Progress {
 };
 
 struct IdentifyArgs {
-  std::string input, out, output_column = "f", regressors = "xdd,xd,x,1", method = "wkm";
+  TrialSource trial;
+  std::string out, output_column = "f", regressors = "xdd,xd,x,1", method = "wkm";
   std::string states = "3", topology = "left-right", neighborhood = "knn", switching = "viterbi";
   std::string time_column = "t", position_column = "x";
   int neighbors = -1, window = 0, restarts = -1, iterations = 100, derivative_window = 20;
@@ -106,7 +167,13 @@ void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
   c.selection.max_states = a.max_states;
   c.selection.epsilon_err = a.epsilon_err;
 
-  const id::CsvTable table = id::ReadCsvFile(a.input);
+  bool fixed = false;
+  const id::CsvTable table = LoadTrial(a.trial, a.time_column, "--input", &fixed, out);
+  if (fixed) {
+    c.regression.output_column = "f";
+    c.regression.time_column = "t";
+    c.regression.position_column = "x";
+  }
   const id::Regression reg = id::BuildRegression(table, c.regression);
   Progress progress(err, a.quiet);
   const id::Model m = id::Identify(reg, c, progress.Fn());
@@ -116,14 +183,16 @@ void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
       << " -> " << a.out << '\n';
 }
 
-void RunSimulate(const std::string& model_path, const std::string& velocity_path,
+void RunSimulate(const std::string& model_path, const TrialSource& source,
                  const std::string& out_path, const std::string& time_column,
                  const std::string& velocity_column, const std::string& position_column,
                  std::ostream& out) {
   const id::Model m = id::LoadModel(model_path);
-  const id::CsvTable table = id::ReadCsvFile(velocity_path);
+  bool fixed = false;
+  const id::CsvTable table = LoadTrial(source, time_column, "--velocity", &fixed, out);
   const id::SimulationInput in =
-      id::SimulationInputFromCsv(table, m, time_column, velocity_column, position_column);
+      fixed ? id::SimulationInputFromCsv(table, m, "t", "xd", "x")
+            : id::SimulationInputFromCsv(table, m, time_column, velocity_column, position_column);
   const id::SimulationResult r = id::Simulate(m, in);
   id::CsvTable res;
   res.header = {"t", "x", "xd", "xdd", "f", "state"};
@@ -140,16 +209,18 @@ void RunSimulate(const std::string& model_path, const std::string& velocity_path
   out << "skillid: simulated " << in.t.size() << " samples -> " << out_path << '\n';
 }
 
-void RunReport(const std::string& model_path, const std::string& input_path,
+void RunReport(const std::string& model_path, const TrialSource& source,
                const std::string& time_column, const std::string& position_column,
                std::ostream& out) {
   const id::Model m = id::LoadModel(model_path);
-  const id::CsvTable table = id::ReadCsvFile(input_path);
+  bool fixed = false;
+  const id::CsvTable table = LoadTrial(source, time_column, "--input", &fixed, out);
+  const std::string input_path = fixed ? source.record : source.input;
   id::RegressionConfig rc;
-  rc.output_column = m.output;
+  rc.output_column = fixed ? "f" : m.output;
   rc.regressors = m.regressors;
-  rc.time_column = time_column;
-  rc.position_column = position_column;
+  rc.time_column = fixed ? "t" : time_column;
+  rc.position_column = fixed ? "x" : position_column;
   rc.derivative = m.derivative;
   const id::Regression reg = id::BuildRegression(table, rc);
 
@@ -241,16 +312,18 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
   CLI::App app{
       "skillid: hybrid identification of trainer skill as switching impedances "
       "f = m*xdd + d*xd + k*x + f0 (Esen 2007, Ch. 3).\n"
-      "Input CSV: a header row, one sample per row; xd/xdd missing from the file are derived "
-      "from x and t by a local quadratic fit (low-pass differentiator); '1' is the constant.\n"
+      "Input CSV: a header row, one sample per row, t in seconds; xd/xdd missing from the file "
+      "are derived from x and t by a local quadratic fit (low-pass differentiator); '1' is the "
+      "constant. A haptic_node record is read as it is with --record FILE [--axis x|y|z] "
+      "[--force measured|rendered] (columns: common/haptics/README.md).\n"
       "Exit codes: 0 ok, 2 usage or input error (one line on stderr), 1 internal error.",
       "skillid"};
   app.require_subcommand(1);
 
   IdentifyArgs ia;
   CLI::App* identify = app.add_subcommand("identify", "identify a trainer model from a trial");
-  identify->add_option("--input", ia.input, "trial CSV (header row, e.g. t,x,f)")->required();
-  identify->add_option("--output-column", ia.output_column, "measured force column")
+  AddTrialOptions(identify, ia.trial, "--input", "trial CSV (header row, e.g. t,x,f; t in s)");
+  identify->add_option("--output-column", ia.output_column, "measured force column (--input)")
       ->capture_default_str();
   identify
       ->add_option("--regressors", ia.regressors,
@@ -303,8 +376,11 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
       ->capture_default_str();
   identify->add_option("--epsilon-err", ia.epsilon_err, "error threshold of (3.23) [N]")
       ->capture_default_str();
-  identify->add_option("--time-column", ia.time_column, "time column [s]")->capture_default_str();
-  identify->add_option("--position-column", ia.position_column, "position column [m]")
+  identify
+      ->add_option("--time-column", ia.time_column,
+                   "time column [s] (--input; a column in ns is refused: use --record)")
+      ->capture_default_str();
+  identify->add_option("--position-column", ia.position_column, "position column [m] (--input)")
       ->capture_default_str();
   identify
       ->add_option("--derivative-window", ia.derivative_window,
@@ -316,22 +392,29 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
   identify->add_flag("--quiet", ia.quiet, "no progress line on stderr");
   identify->add_option("--out", ia.out, "model JSON to write")->required();
 
-  std::string model, velocity, sim_out, input, time_col = "t", vel_col = "xd", pos_col = "x";
+  std::string model, sim_out, time_col = "t", vel_col = "xd", pos_col = "x";
+  TrialSource sim_src, rep_src;
   CLI::App* simulate =
       app.add_subcommand("simulate", "run a model forward along a velocity profile");
   simulate->add_option("--model", model, "model JSON")->required();
-  simulate->add_option("--velocity", velocity, "CSV with t and xd (and optionally x)")->required();
+  AddTrialOptions(simulate, sim_src, "--velocity",
+                  "CSV with t and xd and/or x (xd missing: derived from x like identify; x "
+                  "given: the model follows it, else it integrates xd)");
   simulate->add_option("--out", sim_out, "CSV to write: t,x,xd,xdd,f,state")->required();
-  simulate->add_option("--time-column", time_col)->capture_default_str();
-  simulate->add_option("--velocity-column", vel_col)->capture_default_str();
-  simulate->add_option("--position-column", pos_col)->capture_default_str();
+  simulate->add_option("--time-column", time_col, "time column [s] (--velocity)")
+      ->capture_default_str();
+  simulate->add_option("--velocity-column", vel_col, "velocity column [m/s] (--velocity)")
+      ->capture_default_str();
+  simulate->add_option("--position-column", pos_col, "position column [m] (--velocity)")
+      ->capture_default_str();
 
   CLI::App* report =
       app.add_subcommand("report", "print a model's states and its error on a trial");
   report->add_option("--model", model, "model JSON")->required();
-  report->add_option("--input", input, "trial CSV")->required();
-  report->add_option("--time-column", time_col)->capture_default_str();
-  report->add_option("--position-column", pos_col)->capture_default_str();
+  AddTrialOptions(report, rep_src, "--input", "trial CSV");
+  report->add_option("--time-column", time_col, "time column [s] (--input)")->capture_default_str();
+  report->add_option("--position-column", pos_col, "position column [m] (--input)")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -351,9 +434,9 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
     if (identify->parsed()) {
       RunIdentify(ia, out, err);
     } else if (simulate->parsed()) {
-      RunSimulate(model, velocity, sim_out, time_col, vel_col, pos_col, out);
+      RunSimulate(model, sim_src, sim_out, time_col, vel_col, pos_col, out);
     } else if (report->parsed()) {
-      RunReport(model, input, time_col, pos_col, out);
+      RunReport(model, rep_src, time_col, pos_col, out);
     }
   } catch (const core::InputError& e) {
     err << "skillid: " << e.what() << '\n';

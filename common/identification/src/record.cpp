@@ -120,6 +120,10 @@ RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options
     out.time_column = "seq";
   }
   const std::vector<double>& x = record.Column(out.position_column);
+  if (!x.empty() && std::all_of(x.begin(), x.end(), [&](double e) { return e == x.front(); })) {
+    throw InputError(src + ": column '" + out.position_column + "' is constant: the tool did not " +
+                     "move along " + axis + " (choose the task axis with --axis x|y|z)");
+  }
   const std::vector<double>& v = record.Column(out.velocity_column);
   const std::vector<double>& f = record.Column(out.force_column);
   if (options.force == "rendered") {

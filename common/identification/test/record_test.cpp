@@ -13,9 +13,9 @@ namespace {
 const char* kRecordText =
     "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,fdx,fdy,fdz,causality,vdz\n"
     "5000000000,1,0.1,0.2,0.3,1,2,3,4,5,6,7,8,9,0,0\n"
-    "5001000000,2,0.1,0.2,0.4,1,2,3,4,5,6,7,8,10,0,0\n"
-    "5002500000,3,0.1,0.2,0.5,1,2,3,4,5,6,7,8,11,0,0\n"
-    "5003000000,4,0.1,0.2,0.6,1,2,3,4,5,6,7,8,12,0,0\n";
+    "5001000000,2,0.11,0.2,0.4,1,2,3,4,5,6,7,8,10,0,0\n"
+    "5002500000,3,0.12,0.2,0.5,1,2,3,4,5,6,7,8,11,0,0\n"
+    "5003000000,4,0.13,0.2,0.6,1,2,3,4,5,6,7,8,12,0,0\n";
 
 std::string Message(const std::function<void()>& f) {
   try {
@@ -53,7 +53,7 @@ TEST(IdentRecord, PicksTheAxisColumnsAndTimeInSecondsFromTheStart) {
 TEST(IdentRecord, AutoAxisComesFromTheTaskAxisColumn) {
   const CsvTable rec = ParseCsv(
       "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,task_axis\n"
-      "0,1,1,2,3,4,5,6,7,8,9,1\n1000000,2,1,2,3,4,5,6,7,8,9,1\n",
+      "0,1,1,2,3,4,5,6,7,8,9,1\n1000000,2,1,2.5,3,4,5,6,7,8,9,1\n",
       "rec.csv");
   EXPECT_EQ(TrialFromRecord(rec, {}).axis, "y");
   const CsvTable bad = ParseCsv(
@@ -80,14 +80,14 @@ TEST(IdentRecord, RejectsBadOptionsMissingColumnsAndAdmittanceRowsForRenderedFor
   const CsvTable no_time = ParseCsv("seq,z,vz,fz\n1,0,0,0\n", "rec.csv");
   EXPECT_NE(Message([&] { TrialFromRecord(no_time, {}); }).find("needs a time column 't_ns'"),
             std::string::npos);
-  const CsvTable no_force = ParseCsv("t_ns,seq,z,vz\n1,1,0,0\n", "rec.csv");
+  const CsvTable no_force = ParseCsv("t_ns,seq,z,vz\n1,1,0,0\n2,2,1,0\n", "rec.csv");
   EXPECT_EQ(
       Message([&] { TrialFromRecord(no_force, {}); }).rfind("rec.csv: missing column 'fz'", 0), 0u);
   const CsvTable back = ParseCsv("t_ns,seq,z,vz,fz\n2,1,0,0,0\n1,2,0,0,0\n", "rec.csv");
   EXPECT_EQ(Message([&] { TrialFromRecord(back, {}); }),
             "rec.csv: row 2, column 't_ns': time does not increase");
   const CsvTable adm =
-      ParseCsv("t_ns,seq,z,vz,fz,fdz,causality\n0,1,0,0,0,0,0\n1000000,2,0,0,0,0,1\n", "drill.csv");
+      ParseCsv("t_ns,seq,z,vz,fz,fdz,causality\n0,1,0,0,0,0,0\n1000000,2,1,0,0,0,1\n", "drill.csv");
   o = {};
   o.force = "rendered";
   EXPECT_EQ(Message([&] { TrialFromRecord(adm, o); }),
@@ -95,6 +95,10 @@ TEST(IdentRecord, RejectsBadOptionsMissingColumnsAndAdmittanceRowsForRenderedFor
             "force, there; identify the measured force (--force measured)");
   o.force = "measured";
   EXPECT_NO_THROW(TrialFromRecord(adm, o));
+  o.axis = "y";  // the wrong axis: the tool did not move along it
+  EXPECT_EQ(Message([&] { TrialFromRecord(rec, o); }),
+            "rec.csv: column 'y' is constant: the tool did not move along y (choose the task axis "
+            "with --axis x|y|z)");
 }
 
 TEST(IdentRecord, NanosecondTimeReadAsSecondsIsAnError) {

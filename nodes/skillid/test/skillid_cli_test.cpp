@@ -196,6 +196,88 @@ TEST(SkillidCli, IdentifyReportSimulateEndToEnd) {
   EXPECT_EQ(std::count(f.begin(), f.end(), '\n'), 51);
 }
 
+const std::string kWallRecord = std::string(HVT_IDENT_TESTDATA_DIR) + "/wall_bounce_record.csv";
+
+double ReportNumber(const std::string& report, const std::string& key) {
+  const std::size_t at = report.find(key);
+  if (at == std::string::npos) return std::nan("");
+  return std::stod(report.substr(at + key.size()));
+}
+
+TEST(SkillidCli, IdentifiesAHapticNodeRecordAsItIsAndItsForwardRunFollowsIt) {
+  // The wall-contact record of the product (haptic_node --record), no conversion by hand.
+  const std::string model = Dir() + "/wall.json";
+  const Result id = RunBinary("identify --record " + kWallRecord +
+                              " --force rendered --regressors xd,x,1 --method wkm --states 2 "
+                              "--quiet --out " +
+                              model);
+  ASSERT_EQ(id.code, 0) << id.err;
+  EXPECT_NE(id.out.find("axis z (position z, velocity vz, force fdz), time from t_ns"),
+            std::string::npos)
+      << id.out;
+  const Result rep =
+      RunBinary("report --model " + model + " --record " + kWallRecord + " --force rendered");
+  ASSERT_EQ(rep.code, 0) << rep.err;
+  const double ident = ReportNumber(rep.out, "mean |e| on its trial ");
+  const double forward = ReportNumber(rep.out, "run forward with switching: mean |e| = ");
+  EXPECT_GT(ident, 0.0);
+  EXPECT_LE(forward, 3.0 * ident) << rep.out;
+  EXPECT_NE(rep.out.find("at x <= "), std::string::npos);  // into the wall: falling
+  EXPECT_NE(rep.out.find("at x >= "), std::string::npos);  // out of it: rising
+  // simulate on the record (tick time), and on a reference with x only: xd derived like
+  // identify.
+  const std::string fout = Dir() + "/f.csv";
+  const Result sim = RunBinary("simulate --model " + model + " --record " + kWallRecord +
+                               " --force rendered --time ticks --out " + fout);
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const std::string frec = Slurp(fout);
+  EXPECT_EQ(std::count(frec.begin(), frec.end(), '\n'), 4001);
+  std::ostringstream ref;
+  ref << "t,x\n";
+  for (int k = 0; k < 100; ++k) ref << k * 1e-3 << ',' << 0.01 - 0.1 * k * 1e-3 << '\n';
+  const Result simx = RunBinary("simulate --model " + model + " --velocity " +
+                                Write("xonly.csv", ref.str()) + " --out " + fout);
+  ASSERT_EQ(simx.code, 0) << simx.err;
+  const std::string f = Slurp(fout);
+  const std::size_t row2 = f.find('\n', f.find('\n') + 1) + 1;  // second data row: t,x,xd,...
+  std::stringstream cells(f.substr(row2, f.find('\n', row2) - row2));
+  std::string t, x, xd;
+  std::getline(cells, t, ',');
+  std::getline(cells, x, ',');
+  std::getline(cells, xd, ',');
+  EXPECT_NEAR(std::stod(xd), -0.1, 1e-9);
+}
+
+TEST(SkillidCli, RecordErrorsAreOneLineNamingFileColumnAndFix) {
+  const std::string out = " --out " + Dir() + "/m.json";
+  // A record given as a plain CSV: told to use --record.
+  ExpectUsageError(RunBinary("identify --input " + kWallRecord + out),
+                   "a haptic_node record (columns t_ns, seq, x, y, z, ...): read it with --record");
+  // Its nanosecond column read as seconds: an error naming the file and column, not a scaling.
+  ExpectUsageError(RunBinary("identify --input " + kWallRecord +
+                             " --time-column t_ns --position-column z --output-column fz" + out),
+                   "wall_bounce_record.csv: time column 't_ns' is in ns, not seconds");
+  const std::string ns = Write("ns.csv", "t,x,f\n0,0,0\n1000000,1,1\n2000000,2,3\n3000000,3,2\n");
+  ExpectUsageError(
+      RunBinary("identify --input " + ns + out),
+      "ns.csv: time column 't' has a median step of 1e+06 s: it looks like nanoseconds");
+  ExpectUsageError(RunBinary("identify" + out), "give either --input FILE");
+  ExpectUsageError(RunBinary("identify --input " + ns + " --record " + kWallRecord + out),
+                   "give either --input FILE");
+  ExpectUsageError(RunBinary("identify --record " + kWallRecord + " --axis w" + out), "--axis");
+  const std::string flat = Write("flat.csv",
+                                 "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz\n0,1,0,0,1,0,0,0,0,0,0\n"
+                                 "1000000,2,0,0,2,0,0,0,0,0,0\n2000000,3,0,0,3,0,0,0,0,0,0\n");
+  ExpectUsageError(RunBinary("identify --record " + flat + " --axis x" + out),
+                   "flat.csv: column 'x' is constant: the tool did not move along x");
+  ExpectUsageError(
+      RunBinary("identify --record " + Write("nots.csv", "seq,z,vz,fz\n1,0,0,0\n") + out),
+      "a haptic_node record needs a time column 't_ns' [ns] or 't_s' [s]");
+  ExpectUsageError(
+      RunBinary("report --model " + Write("m.json", "{}") + " --velocity " + kWallRecord),
+      "--velocity");
+}
+
 TEST(SkillidCli, InProcessRunReturnsUsageCodeForMissingRequiredFlag) {
   const char* argv[] = {"skillid", "identify", "--input", "x.csv"};
   std::ostringstream out, err;
