@@ -4,6 +4,7 @@
 
 #include "hvt/core/error.hpp"
 #include "hvt/identification/csv.hpp"
+#include "hvt/identification/record.hpp"
 #include "hvt/identification/regression.hpp"
 
 namespace hvt::identification::internal {
@@ -35,6 +36,19 @@ int FuzzCsvEntry(const uint8_t* data, std::size_t size) {
       HVT_DEMAND(r.y.allFinite(), "non-finite output accepted");
     } catch (const core::InputError&) {
       ++rejected;
+    }
+  }
+  // The same table as a haptic_node record (most are refused for a missing column).
+  for (const char* force : {"measured", "rendered"}) {
+    RecordOptions o;
+    o.force = force;
+    o.time = force[0] == 'm' ? "clock" : "ticks";
+    try {
+      const RecordTrial tr = TrialFromRecord(table, o);
+      HVT_DEMAND(tr.table.rows() == table.rows(), "record row count");
+      const auto& t = tr.table.Column("t");
+      for (std::size_t k = 1; k < t.size(); ++k) HVT_DEMAND(t[k] > t[k - 1], "record time order");
+    } catch (const core::InputError&) {
     }
   }
   return rejected == static_cast<int>(kSets.size()) ? 1 : 0;
