@@ -65,8 +65,8 @@ class TrainerModelRunner {
   /// safe.
   double StepAt(double x, double v, double a) noexcept;
   /// Limits |f_t| to max_abs_N [N] (the device's force limit); ≤ 0 or not finite = no limit
-  /// (the default). A non-finite force becomes 0 (NaN) or ±limit and is counted. Real-time
-  /// safe.
+  /// (the default). A NaN force (a non-finite input) becomes 0 N and is counted, with or
+  /// without a limit. Real-time safe.
   void SetForceLimit(double max_abs_N) noexcept;
   double force_limit() const noexcept { return force_limit_N_; }
   /// Steps since Reset() whose force was clamped to the limit (report it: a clamped trainer
