@@ -1,0 +1,469 @@
+#include "eval_logger_app.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "hvt/core/clock.hpp"
+
+namespace hvt::eval_logger {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using Kind = core::TrialEventKind;
+
+bool Finite(const core::Vec3& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+bool Finite(const core::HapticStateMsg& m) {
+  return Finite(m.position) && Finite(m.linear_velocity) && Finite(m.angular_velocity) &&
+         Finite(m.measured_force) && Finite(m.measured_torque) && Finite(m.commanded_force) &&
+         std::isfinite(m.orientation[0]) && std::isfinite(m.orientation[1]) &&
+         std::isfinite(m.orientation[2]) && std::isfinite(m.orientation[3]) &&
+         std::isfinite(m.progress) && std::isfinite(m.passivity_energy) &&
+         std::isfinite(m.indicator_force) && std::isfinite(m.indicator_velocity) &&
+         std::isfinite(m.indicator_acceleration);
+}
+bool Finite(const core::ContactMsg& m) {
+  return Finite(m.entry_point) && Finite(m.normal) && Finite(m.axis) && std::isfinite(m.depth);
+}
+bool Finite(const core::TrialEventMsg& m) {
+  return std::isfinite(m.trial_time) && Finite(m.position) && std::isfinite(m.force);
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+int64_t Ns(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
+
+template <class T>
+std::unique_ptr<transport::RawReader> Subscribe(transport::Participant& p,
+                                                const transport::TopicSpec& topic,
+                                                BoundedQueue<T>& q,
+                                                const transport::EndpointOptions& o = {}) {
+  transport::CheckTopicType<T>(topic);
+  return p.CreateReader(
+      topic,
+      [&q](const void* s, int64_t arrival_ns) { q.Push(*static_cast<const T*>(s), arrival_ns); },
+      o);
+}
+
+}  // namespace
+
+void Validate(const LoggerConfig& c) {
+  evaluation::Validate(c.evaluation);
+  if (!(c.batch_period_ms >= 1.0 && c.batch_period_ms <= 100.0)) {
+    throw core::InputError("batch period " + core::FormatNumber(c.batch_period_ms) +
+                           " ms; accepted: [1, 100] ms");
+  }
+  if (c.weights != "table52" && c.weights != "first-trials") {
+    throw core::InputError("weights '" + c.weights + "'; accepted: table52 | first-trials");
+  }
+  if (c.first_trials < 1) throw core::InputError("first trials must be >= 1");
+  const double n = std::sqrt(c.drill_axis[0] * c.drill_axis[0] + c.drill_axis[1] * c.drill_axis[1] +
+                             c.drill_axis[2] * c.drill_axis[2]);
+  if (!(std::abs(n - 1.0) < 1e-6)) throw core::InputError("drill axis must be a unit vector");
+}
+
+Logger::Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
+               transport::Participant& participant)
+    : config_(config),
+      store_(std::move(store)),
+      q_state_(config.state_queue_capacity),
+      q_contact_(config.state_queue_capacity),
+      q_scene_(config.other_queue_capacity),
+      q_command_(config.other_queue_capacity),
+      q_cue_(config.other_queue_capacity),
+      q_event_(config.other_queue_capacity),
+      q_result_(config.other_queue_capacity) {
+  Validate(config_);
+  // Trials already in the database (a restarted logger gets transient-local events again).
+  for (const auto& row : Query(store_->db(), "SELECT user_name, trial FROM trial").rows) {
+    closed_.insert({row[0], static_cast<uint32_t>(std::stoul(row[1]))});
+  }
+  result_writer_ = std::make_unique<transport::Writer<core::TrialResultMsg>>(
+      participant, transport::kTrialResultTopic);
+  transport::EndpointOptions all;
+  all.partitions = {transport::kAllStatePartitions};
+  readers_.push_back(Subscribe(participant, transport::kHapticStateTopic, q_state_, all));
+  readers_.push_back(Subscribe(participant, transport::kContactTopic, q_contact_));
+  readers_.push_back(Subscribe(participant, transport::kSceneStateTopic, q_scene_));
+  readers_.push_back(Subscribe(participant, transport::kTrainingCommandTopic, q_command_));
+  readers_.push_back(Subscribe(participant, transport::kCueTopic, q_cue_));
+  readers_.push_back(Subscribe(participant, transport::kTrialEventTopic, q_event_));
+  readers_.push_back(Subscribe(participant, transport::kTrialResultTopic, q_result_));
+}
+
+Logger::~Logger() {
+  Stop();
+  readers_.clear();  // no callback after this
+}
+
+void Logger::Start() {
+  if (thread_.joinable()) return;
+  thread_ = std::thread([this] { Run(); });
+}
+
+void Logger::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(run_mu_);
+    stop_ = true;
+  }
+  run_cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void Logger::Run() {
+  const auto period = std::chrono::duration<double, std::milli>(config_.batch_period_ms);
+  auto next = std::chrono::steady_clock::now();
+  try {
+    for (;;) {
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+      bool stop;
+      {
+        std::unique_lock<std::mutex> lock(run_mu_);
+        run_cv_.wait_until(lock, next, [this] { return stop_; });
+        stop = stop_;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (next < now) next = now;  // fell behind: no burst of catch-up batches
+      Tick(stop);
+      if (stop) break;
+    }
+  } catch (const std::exception& e) {
+    error_ = e.what();
+    std::fprintf(stderr, "eval_logger: error: %s\n", e.what());
+  }
+}
+
+void Logger::Tick(bool final) {
+  q_state_.SwapOut(b_state_);
+  q_contact_.SwapOut(b_contact_);
+  q_scene_.SwapOut(b_scene_);
+  q_command_.SwapOut(b_command_);
+  q_cue_.SwapOut(b_cue_);
+  q_event_.SwapOut(b_event_);
+  q_result_.SwapOut(b_result_);
+  const auto t0 = std::chrono::steady_clock::now();
+  store_->Begin();
+  for (const auto& s : b_state_) {
+    const auto& m = s.msg;
+    uint32_t flags = 0;
+    const std::string user(core::NameView(m.user_name));
+    UserStats& us = users_[user];
+    us.role = static_cast<uint32_t>(m.role);
+    ++us.samples;
+    if (!Finite(m)) {
+      flags |= kFlagNonFinite;
+      ++us.non_finite;
+      ++non_finite_samples_;
+    }
+    UserSeq& q = seq_[m.user_id];
+    if (!q.any || q.incarnation != m.incarnation) {
+      q = {m.incarnation, m.sequence_number, true};  // a restarted node counts afresh
+    } else if (m.sequence_number <= q.last) {
+      flags |= kFlagOutOfOrder;
+      ++us.out_of_order;
+    } else {
+      if (m.sequence_number > q.last + 1) {
+        const uint64_t missing = m.sequence_number - q.last - 1;
+        us.missing += missing;
+        ++us.gaps;
+        auto it = open_.find(user);
+        const uint32_t trial = it != open_.end() ? it->second.trial : 0;  // information only
+        store_->InsertGap(user, m.incarnation, trial, q.last, missing, m.send_time_ns,
+                          s.arrival_ns);
+      }
+      q.last = m.sequence_number;
+    }
+    store_->Insert(s, flags);
+  }
+  for (const auto& s : b_contact_) store_->Insert(s, Finite(s.msg) ? 0 : kFlagNonFinite);
+  for (const auto& s : b_scene_) store_->Insert(s);
+  for (const auto& s : b_command_) store_->Insert(s);
+  for (const auto& s : b_cue_) store_->Insert(s);
+  for (const auto& s : b_event_) {
+    uint32_t flags = Finite(s.msg) ? 0 : kFlagNonFinite;
+    const std::string user(core::NameView(s.msg.user_name));
+    auto it = last_event_seq_.find(user);
+    if (it != last_event_seq_.end() && s.msg.sequence_number <= it->second) {
+      flags |= kFlagOutOfOrder;
+    } else {
+      last_event_seq_[user] = s.msg.sequence_number;
+    }
+    store_->Insert(s, flags);
+  }
+  for (const auto& s : b_result_) store_->Insert(s);
+  store_->Commit();
+  ++batches_;
+  commit_ms_.push_back(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  if (commit_ms_.size() > 100000) commit_ms_.erase(commit_ms_.begin(), commit_ms_.begin() + 50000);
+
+  // Trial logic on committed data. Events of one batch are applied in trial-time order per
+  // user and trial, so a batch that carries SIM_STOP before SIM_START still evaluates right.
+  std::stable_sort(b_event_.begin(), b_event_.end(), [](const auto& a, const auto& b) {
+    const auto ua = core::NameView(a.msg.user_name), ub = core::NameView(b.msg.user_name);
+    if (ua != ub) return ua < ub;
+    if (a.msg.trial != b.msg.trial) return a.msg.trial < b.msg.trial;
+    return a.msg.trial_time < b.msg.trial_time;
+  });
+  for (const auto& s : b_event_) HandleEvent(s.msg);
+  // Watchdog: a trial with no closing event is closed by the time limit.
+  const int64_t now = core::MonotonicNs();
+  std::vector<std::string> expired;
+  for (const auto& [user, t] : open_) {
+    if (now - t.start_ns > Ns(config_.evaluation.time_limit_s + config_.time_limit_grace_s)) {
+      expired.push_back(user);
+    }
+  }
+  for (const auto& user : expired) {
+    open_[user].marks.closed_s = config_.evaluation.time_limit_s;
+    Close(user, "logger_time_limit", kTrialLoggerTimeLimit);
+  }
+  if (final) {
+    std::vector<std::string> users;
+    for (const auto& [user, t] : open_) users.push_back(user);
+    for (const auto& user : users) {
+      OpenTrial& t = open_[user];
+      t.marks.closed_s = std::min(config_.evaluation.time_limit_s, (now - t.start_ns) * 1e-9);
+      Close(user, "logger_stop", 0);
+    }
+  }
+}
+
+void Logger::Open(const core::TrialEventMsg& ev, uint32_t flags) {
+  OpenTrial t;
+  t.user = std::string(core::NameView(ev.user_name));
+  t.trial = ev.trial;
+  const double tt = std::isfinite(ev.trial_time) ? ev.trial_time : 0.0;
+  t.start_ns = ev.send_time_ns - Ns(tt);
+  t.flags = flags;
+  open_[t.user] = std::move(t);
+}
+
+void Logger::HandleEvent(const core::TrialEventMsg& ev) {
+  const std::string user(core::NameView(ev.user_name));
+  if (closed_.count({user, ev.trial})) {
+    ++late_events_;  // for a trial already evaluated (or a replay after a restart)
+    return;
+  }
+  auto it = open_.find(user);
+  if (ev.kind == Kind::kTrialStart) {
+    if (it != open_.end()) {
+      if (it->second.trial == ev.trial) {
+        ++duplicate_events_;
+        it->second.flags |= kTrialDuplicateEvent;
+        return;
+      }
+      it->second.marks.closed_s = (ev.send_time_ns - it->second.start_ns) * 1e-9;
+      Close(user, "superseded", kTrialSuperseded);
+    }
+    Open(ev, 0);
+    open_[user].seen.insert(static_cast<uint32_t>(ev.kind));
+    return;
+  }
+  const bool closing =
+      ev.kind == Kind::kSimStop || ev.kind == Kind::kTimeLimit || ev.kind == Kind::kTrialStop;
+  const bool marking = closing || ev.kind == Kind::kSimStart || ev.kind == Kind::kDrillStart ||
+                       ev.kind == Kind::kOvershoot;
+  if (it != open_.end() && it->second.trial != ev.trial) {
+    if (ev.trial < it->second.trial) {
+      ++late_events_;  // an older trial's event after a newer trial started
+      return;
+    }
+    if (!marking) return;
+    it->second.marks.closed_s = (ev.send_time_ns - it->second.start_ns) * 1e-9;
+    Close(user, "superseded", kTrialSuperseded);
+    it = open_.end();
+  }
+  if (it == open_.end()) {
+    if (!marking) return;  // informational events (pause/play, peer lost) outside a trial
+    Open(ev, kTrialMissingStart);
+    it = open_.find(user);
+  }
+  OpenTrial& t = it->second;
+  const uint32_t kind = static_cast<uint32_t>(ev.kind);
+  if (!t.seen.insert(kind).second && marking) {
+    ++duplicate_events_;
+    t.flags |= kTrialDuplicateEvent;
+    return;  // the first one counts
+  }
+  const double tt =
+      std::isfinite(ev.trial_time) ? ev.trial_time : (ev.send_time_ns - t.start_ns) * 1e-9;
+  if (tt < t.last_trial_time) {
+    ++out_of_order_events_;
+    t.flags |= kTrialOutOfOrder;
+  }
+  t.last_trial_time = std::max(t.last_trial_time, tt);
+  switch (ev.kind) {
+    case Kind::kSimStart:
+      t.marks.sim_start_s = tt;
+      break;
+    case Kind::kDrillStart:
+      t.marks.drill_start_s = tt;
+      break;
+    case Kind::kOvershoot:
+      t.marks.overshoot = true;
+      break;
+    case Kind::kSimStop:
+      t.marks.sim_stop_s = tt;
+      t.sim_stop_send_ns = ev.send_time_ns;
+      Close(user, "sim_stop", 0);
+      break;
+    case Kind::kTimeLimit:
+      t.marks.closed_s = tt;
+      Close(user, "time_limit", 0);
+      break;
+    case Kind::kTrialStop:
+      t.marks.closed_s = tt;
+      Close(user, "trial_stop", 0);
+      break;
+    default:
+      break;
+  }
+}
+
+void Logger::Close(const std::string& user, const std::string& closed_by, uint32_t extra_flags) {
+  auto it = open_.find(user);
+  if (it == open_.end()) return;
+  OpenTrial t = std::move(it->second);
+  open_.erase(it);
+  t.flags |= extra_flags;
+  closed_.insert({t.user, t.trial});
+  Evaluate(std::move(t), closed_by);
+}
+
+evaluation::FeatureVector Logger::Weights() {
+  if (config_.weights != "first-trials") return evaluation::kTable52Weights;
+  const auto trainer =
+      store_->TrialVectors(static_cast<uint32_t>(core::WireRole::kTrainer), true, 0);
+  const auto firsts = store_->TrialVectors(static_cast<uint32_t>(core::WireRole::kStudent), false,
+                                           config_.first_trials);
+  if (firsts.empty() || (!config_.reference && trainer.empty())) {
+    return evaluation::kTable52Weights;
+  }
+  evaluation::FeatureVector p_t{};
+  if (config_.reference) {
+    p_t = *config_.reference;
+  } else {
+    for (const auto& p : trainer)
+      for (int i = 0; i < 7; ++i) p_t[i] += p[i] / trainer.size();
+  }
+  try {
+    return evaluation::WeightsFromFirstTrials(p_t, firsts);
+  } catch (const core::InputError&) {
+    return evaluation::kTable52Weights;  // no usable first-trial distance yet
+  }
+}
+
+void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
+  const double end_s = t.marks.sim_stop_s ? *t.marks.sim_stop_s
+                       : t.marks.closed_s ? *t.marks.closed_s
+                                          : config_.evaluation.time_limit_s;
+  const int64_t to_ns = t.start_ns + Ns(std::min(end_s, config_.evaluation.time_limit_s)) + 1;
+  std::vector<evaluation::Sample> samples =
+      store_->TrialSamples(t.user, t.start_ns, to_ns, config_.drill_axis);
+  TrialRow row;
+  row.user_name = t.user;
+  row.role = users_.count(t.user) ? users_[t.user].role : 0;
+  row.trial = t.trial;
+  row.start_ns = t.start_ns;
+  row.stop_ns = to_ns;
+  row.closed_by = closed_by;
+  // Gaps are attributed to the trial by the send time of the sample after them.
+  row.missing_samples = store_->MissingSamples(t.user, t.start_ns, to_ns);
+  row.sim_stop_send_ns = t.sim_stop_send_ns;
+  row.metrics = evaluation::EvaluateTrial(std::move(samples), t.marks, config_.evaluation);
+  row.flags = t.flags;
+  if (!row.metrics.finished) row.flags |= kTrialNoSimStop;
+  if (row.missing_samples > 0) row.flags |= kTrialSequenceGaps;
+  if (row.metrics.features.non_finite > 0) row.flags |= kTrialNonFinite;
+  if (row.metrics.no_contact) row.flags |= kTrialNoContact;
+  row.p = evaluation::ToVector(row.metrics.features, config_.evaluation.whole_meaning);
+
+  // Reference p_t: --reference, else the mean of the finished trainer trials stored so far.
+  std::optional<evaluation::FeatureVector> p_t = config_.reference;
+  if (!p_t) {
+    const auto trainer =
+        store_->TrialVectors(static_cast<uint32_t>(core::WireRole::kTrainer), true, 0);
+    if (!trainer.empty()) {
+      evaluation::FeatureVector mean{};
+      for (const auto& p : trainer)
+        for (int i = 0; i < 7; ++i) mean[i] += p[i] / trainer.size();
+      p_t = mean;
+    }
+  }
+  const evaluation::FeatureVector w = Weights();
+  row.distance = p_t ? evaluation::WeightedDistance(*p_t, row.p, w) : kNaN;
+  row.distance_abs = p_t ? evaluation::WeightedAbsDistance(*p_t, row.p, w) : kNaN;
+
+  core::TrialResultMsg r;
+  r.sequence_number = ++result_seq_;
+  r.user_name = core::MakeName(t.user);
+  r.trial = t.trial;
+  r.success = row.metrics.skillful;
+  r.skill_level = row.metrics.skill_level_percent;
+  r.features = row.p;
+  r.distance = row.distance;
+  r.t_sim_start = row.metrics.features.T_simstart;
+  r.t_drill_start = row.metrics.features.T_drillstart;
+  r.t_sim_stop = row.metrics.features.T_simstop;
+  r.send_time_ns = core::MonotonicNs();
+  result_writer_->Write(r);
+  row.result_send_ns = r.send_time_ns;
+  ++results_published_;
+  ++trials_closed_;
+  if (t.sim_stop_send_ns != 0) {
+    result_latency_ms_.push_back((r.send_time_ns - t.sim_stop_send_ns) * 1e-6);
+  }
+  store_->Begin();
+  store_->InsertTrial(row);
+  store_->Commit();
+}
+
+nlohmann::json Logger::StatsJson() const {
+  nlohmann::json j;
+  j["rows_inserted"] = store_->rows_inserted();
+  j["batches"] = batches_;
+  j["commit_ms"] = {
+      {"p50", Percentile(commit_ms_, 0.5)},
+      {"p99", Percentile(commit_ms_, 0.99)},
+      {"max", commit_ms_.empty() ? kNaN : *std::max_element(commit_ms_.begin(), commit_ms_.end())}};
+  j["queue_dropped"] = {{"haptic_state", q_state_.dropped()},
+                        {"contact", q_contact_.dropped()},
+                        {"scene_state", q_scene_.dropped()},
+                        {"training_command", q_command_.dropped()},
+                        {"cue", q_cue_.dropped()},
+                        {"trial_event", q_event_.dropped()},
+                        {"trial_result", q_result_.dropped()}};
+  uint64_t missing = 0;
+  nlohmann::json users = nlohmann::json::object();
+  for (const auto& [name, u] : users_) {
+    users[name] = {
+        {"samples", u.samples},           {"missing_samples", u.missing}, {"gaps", u.gaps},
+        {"out_of_order", u.out_of_order}, {"non_finite", u.non_finite},   {"role", u.role}};
+    missing += u.missing;
+  }
+  j["users"] = users;
+  j["lost_samples"] = missing + q_state_.dropped() + q_contact_.dropped();
+  j["trials_closed"] = trials_closed_;
+  j["results_published"] = results_published_;
+  j["late_events"] = late_events_;
+  j["duplicate_events"] = duplicate_events_;
+  j["out_of_order_events"] = out_of_order_events_;
+  j["non_finite_samples"] = non_finite_samples_;
+  j["result_latency_ms"] = {{"p50", Percentile(result_latency_ms_, 0.5)},
+                            {"p99", Percentile(result_latency_ms_, 0.99)},
+                            {"count", result_latency_ms_.size()}};
+  j["error"] = error_;
+  return j;
+}
+
+}  // namespace hvt::eval_logger

@@ -1,0 +1,163 @@
+#pragma once
+// eval_logger (SPEC §7, DESIGN "A training session"): records every topic into one SQLite
+// database and evaluates every trial from what it stored, publishing a TrialResult.
+//
+// Threads: the DDS receive threads only copy each sample into a bounded queue (a mutex held
+// for one copy; a full queue drops the sample and counts it, never blocks). One writer thread
+// swaps the queues out every batch period (≤ 100 ms), inserts the batch in one transaction
+// with prepared statements, commits, then runs the trial logic on the committed data.
+#include <atomic>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hvt/evaluation/distance.hpp"
+#include "hvt/evaluation/features.hpp"
+#include "hvt/transport/typed.hpp"
+#include "store.hpp"
+
+namespace hvt::eval_logger {
+
+struct LoggerConfig {
+  double batch_period_ms = 50.0;  ///< commit period; ≤ 100 ms (kill -9 loses at most one batch)
+  std::size_t state_queue_capacity = 1 << 16;  ///< HapticState and Contact samples per queue
+  std::size_t other_queue_capacity = 4096;     ///< per queue of the other topics
+  evaluation::EvaluationConfig evaluation;
+  core::Vec3 drill_axis{0.0, 0.0, 1.0};  ///< thrust = measured force · axis (SPEC §4.1)
+  /// A trial still open this long after its time limit is closed by the logger [s].
+  double time_limit_grace_s = 2.0;
+  /// Weights of D_ts: "table52" (thesis Table 5.2) or "first-trials" (eq. 5.9 from the first
+  /// `first_trials` trials of every student in the database; Table 5.2 until there is one).
+  std::string weights = "table52";
+  int first_trials = 1;
+  /// Trainer reference p_t (5.13); empty = mean of the finished trainer trials in the database.
+  std::optional<evaluation::FeatureVector> reference;
+};
+
+/// Throws core::InputError naming the field for a bad configuration.
+void Validate(const LoggerConfig& config);
+
+/// Bounded queue between a DDS receive thread (Push) and the writer thread (SwapOut). Push
+/// copies into preallocated storage (no allocation once both buffers reached capacity) and
+/// never waits for the writer: SwapOut exchanges the buffers under the same short lock.
+template <class T>
+class BoundedQueue {
+ public:
+  explicit BoundedQueue(std::size_t capacity) : capacity_(capacity) { items_.reserve(capacity); }
+  bool Push(const T& msg, int64_t arrival_ns) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (items_.size() >= capacity_) {
+      ++dropped_;
+      return false;
+    }
+    items_.push_back({msg, arrival_ns});
+    return true;
+  }
+  /// Moves every queued item into `out` (cleared first; its capacity is reused).
+  void SwapOut(std::vector<Stamped<T>>& out) {
+    out.clear();
+    if (out.capacity() < capacity_) out.reserve(capacity_);
+    std::lock_guard<std::mutex> lock(mu_);
+    items_.swap(out);
+  }
+  uint64_t dropped() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return dropped_;
+  }
+
+ private:
+  std::size_t capacity_;
+  mutable std::mutex mu_;
+  std::vector<Stamped<T>> items_;
+  uint64_t dropped_ = 0;
+};
+
+class Logger {
+ public:
+  /// Subscribes to every topic and creates the TrialResult writer. The store must be open.
+  Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
+         transport::Participant& participant);
+  ~Logger();
+  void Start();
+  /// Stops the writer thread after a last batch; trials still open are closed
+  /// ("logger_stop") and evaluated.
+  void Stop();
+  /// Counters (call after Stop, or accept slightly stale numbers).
+  nlohmann::json StatsJson() const;
+
+ private:
+  struct UserSeq {
+    uint64_t incarnation = 0;
+    uint64_t last = 0;
+    bool any = false;
+  };
+  struct OpenTrial {
+    std::string user;
+    uint32_t trial = 0;
+    int64_t start_ns = 0;
+    evaluation::TrialMarks marks;
+    uint32_t flags = 0;
+    uint64_t missing = 0;
+    int64_t sim_stop_send_ns = 0;
+    double last_trial_time = 0.0;
+    std::set<uint32_t> seen;
+  };
+  struct UserStats {
+    uint64_t samples = 0, missing = 0, gaps = 0, out_of_order = 0, non_finite = 0;
+    uint32_t role = 0;
+  };
+
+  void Run();
+  void Tick(bool final);
+  void HandleEvent(const core::TrialEventMsg& ev);
+  void Open(const core::TrialEventMsg& ev, uint32_t flags);
+  void Close(const std::string& user, const std::string& closed_by, uint32_t extra_flags);
+  void Evaluate(OpenTrial t, const std::string& closed_by);
+  evaluation::FeatureVector Weights();
+
+  LoggerConfig config_;
+  std::unique_ptr<Store> store_;
+  BoundedQueue<core::HapticStateMsg> q_state_;
+  BoundedQueue<core::ContactMsg> q_contact_;
+  BoundedQueue<core::SceneStateMsg> q_scene_;
+  BoundedQueue<core::TrainingCommandMsg> q_command_;
+  BoundedQueue<core::CueMsg> q_cue_;
+  BoundedQueue<core::TrialEventMsg> q_event_;
+  BoundedQueue<core::TrialResultMsg> q_result_;
+  std::unique_ptr<transport::Writer<core::TrialResultMsg>> result_writer_;
+  std::vector<std::unique_ptr<transport::RawReader>> readers_;
+
+  // Writer-thread state.
+  std::vector<Stamped<core::HapticStateMsg>> b_state_;
+  std::vector<Stamped<core::ContactMsg>> b_contact_;
+  std::vector<Stamped<core::SceneStateMsg>> b_scene_;
+  std::vector<Stamped<core::TrainingCommandMsg>> b_command_;
+  std::vector<Stamped<core::CueMsg>> b_cue_;
+  std::vector<Stamped<core::TrialEventMsg>> b_event_;
+  std::vector<Stamped<core::TrialResultMsg>> b_result_;
+  std::map<uint32_t, UserSeq> seq_;         // by user_id
+  std::map<std::string, UserStats> users_;  // by user name
+  std::map<std::string, OpenTrial> open_;   // by user name
+  std::set<std::pair<std::string, uint32_t>> closed_;
+  std::map<std::string, uint64_t> last_event_seq_;
+  std::vector<double> result_latency_ms_, commit_ms_;
+  uint64_t batches_ = 0, trials_closed_ = 0, results_published_ = 0;
+  uint64_t late_events_ = 0, duplicate_events_ = 0, out_of_order_events_ = 0;
+  uint64_t non_finite_samples_ = 0;
+  uint64_t result_seq_ = 0;
+
+  mutable std::mutex run_mu_;
+  std::condition_variable run_cv_;
+  bool stop_ = false;
+  std::thread thread_;
+  std::string error_;  // writer thread failure (e.g. disk full), reported by StatsJson
+};
+
+}  // namespace hvt::eval_logger

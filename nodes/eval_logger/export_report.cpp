@@ -1,0 +1,265 @@
+#include "export_report.hpp"
+
+#include <matio.h>
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "store.hpp"
+#include "svg_plot.hpp"
+
+namespace hvt::eval_logger {
+namespace {
+
+std::string Quote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
+  return o + "'";
+}
+
+void MakeDir(const std::string& dir, const std::string& flag) {
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    throw core::InputError(flag + ": cannot create folder '" + dir + "': " + std::strerror(errno));
+  }
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw core::InputError("cannot write '" + path + "'");
+}
+
+std::string Csv(const QueryResult& r) {
+  std::ostringstream o;
+  for (std::size_t c = 0; c < r.columns.size(); ++c) o << (c ? "," : "") << r.columns[c];
+  o << "\n";
+  for (const auto& row : r.rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      o << (c ? "," : "");
+      if (r.types[c] == SQLITE_TEXT) {
+        o << '"';
+        for (char ch : row[c]) o << (ch == '"' ? std::string("\"\"") : std::string(1, ch));
+        o << '"';
+      } else {
+        o << row[c];
+      }
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+double ToDouble(const std::string& s) {
+  if (s.empty()) return std::nan("");  // NULL (a stored NaN)
+  return std::strtod(s.c_str(), nullptr);
+}
+
+void WriteMatStruct(mat_t* mat, const std::string& name, const QueryResult& r) {
+  std::vector<const char*> fields;
+  for (const auto& c : r.columns) fields.push_back(c.c_str());
+  size_t one[2] = {1, 1};
+  matvar_t* st = Mat_VarCreateStruct(name.c_str(), 2, one, fields.data(),
+                                     static_cast<unsigned>(fields.size()));
+  const std::size_t n = r.rows.size();
+  for (std::size_t c = 0; c < r.columns.size(); ++c) {
+    size_t dims[2] = {n, 1};
+    matvar_t* f = nullptr;
+    if (r.types[c] == SQLITE_TEXT) {
+      f = Mat_VarCreate(nullptr, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::string& s = r.rows[i][c];
+        size_t cd[2] = {1, s.size()};
+        matvar_t* cell =
+            Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT8, 2, cd, const_cast<char*>(s.data()), 0);
+        Mat_VarSetCell(f, static_cast<int>(i), cell);
+      }
+    } else {
+      std::vector<double> v(n);
+      for (std::size_t i = 0; i < n; ++i) v[i] = ToDouble(r.rows[i][c]);
+      f = Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, v.data(), 0);
+    }
+    Mat_VarSetStructFieldByName(st, r.columns[c].c_str(), 0, f);
+  }
+  const int rc = Mat_VarWrite(mat, st, MAT_COMPRESSION_NONE);
+  Mat_VarFree(st);
+  if (rc != 0) throw core::InputError("--out: cannot write variable '" + name + "'");
+}
+
+}  // namespace
+
+std::size_t Export(const ExportOptions& o) {
+  if (o.format != "csv" && o.format != "mat") {
+    throw core::InputError("--format '" + o.format + "'; accepted: csv | mat");
+  }
+  if (o.out.empty()) throw core::InputError("--out is required");
+  Store store(o.db_path, Store::Mode::kRead);
+  sqlite3* db = store.db();
+  const std::string user_t = o.user.empty() ? "" : " AND t.user_name=" + Quote(o.user);
+  std::string states, contacts, events, trials;
+  if (o.trial) {
+    const std::string t = std::to_string(*o.trial);
+    const QueryResult found = Query(db, "SELECT COUNT(*) FROM trial t WHERE t.trial=" + t + user_t);
+    if (found.rows[0][0] == "0") {
+      const QueryResult range = Query(db, "SELECT MIN(trial), MAX(trial) FROM trial");
+      throw core::InputError("--trial " + t + ": no such trial in '" + o.db_path + "'" +
+                             (range.rows[0][0].empty()
+                                  ? " (it has no trials)"
+                                  : " (trials " + range.rows[0][0] + "-" + range.rows[0][1] + ")"));
+    }
+    states =
+        "SELECT t.trial AS trial, (h.send_ns - t.start_ns) * 1e-9 AS trial_time, h.* FROM "
+        "haptic_state h JOIN trial t ON h.user_name=t.user_name AND h.send_ns BETWEEN "
+        "t.start_ns AND t.stop_ns WHERE t.trial=" +
+        t + user_t + " ORDER BY h.user_name, h.send_ns";
+    contacts =
+        "SELECT DISTINCT c.* FROM contact c JOIN trial t ON c.send_ns BETWEEN t.start_ns AND "
+        "t.stop_ns WHERE t.trial=" +
+        t + user_t + " ORDER BY c.id";
+    events = "SELECT * FROM trial_event t WHERE t.trial=" + t + user_t + " ORDER BY id";
+    trials = "SELECT * FROM trial t WHERE t.trial=" + t + user_t + " ORDER BY id";
+  } else {
+    const std::string w = o.user.empty() ? "" : " WHERE user_name=" + Quote(o.user);
+    states = "SELECT * FROM haptic_state" + w + " ORDER BY id";
+    contacts = "SELECT * FROM contact ORDER BY id";
+    events = "SELECT * FROM trial_event" + w + " ORDER BY id";
+    trials = "SELECT * FROM trial" + w + " ORDER BY id";
+  }
+  const std::vector<std::pair<std::string, QueryResult>> tables = {
+      {"haptic_state", Query(db, states)},
+      {"contact", Query(db, contacts)},
+      {"trial_event", Query(db, events)},
+      {"trial", Query(db, trials)}};
+  if (o.format == "csv") {
+    MakeDir(o.out, "--out");
+    for (const auto& [name, r] : tables) WriteText(o.out + "/" + name + ".csv", Csv(r));
+  } else {
+    mat_t* mat = Mat_CreateVer(o.out.c_str(), nullptr, MAT_FT_MAT5);
+    if (!mat) throw core::InputError("--out: cannot write '" + o.out + "'");
+    try {
+      for (const auto& [name, r] : tables) WriteMatStruct(mat, name, r);
+    } catch (...) {
+      Mat_Close(mat);
+      throw;
+    }
+    Mat_Close(mat);
+  }
+  return tables[0].second.rows.size();
+}
+
+std::size_t Report(const ReportOptions& o) {
+  if (o.out.empty()) throw core::InputError("--out is required");
+  Store store(o.db_path, Store::Mode::kRead);
+  sqlite3* db = store.db();
+  const QueryResult trials = Query(db, "SELECT * FROM trial ORDER BY user_name, trial, id");
+  MakeDir(o.out, "--out");
+  WriteText(o.out + "/trials.csv", Csv(trials));
+  std::map<std::string, int> col;
+  for (std::size_t c = 0; c < trials.columns.size(); ++c) col[trials.columns[c]] = c;
+  auto get = [&](const std::vector<std::string>& row, const char* name) {
+    return ToDouble(row[col.at(name)]);
+  };
+
+  // Pictures of the whole session.
+  std::map<std::string, Series> L, D;
+  std::map<std::string, std::vector<std::vector<std::string>>> by_user;
+  for (const auto& row : trials.rows) {
+    const std::string& u = row[col["user_name"]];
+    by_user[u].push_back(row);
+    Series& l = L[u];
+    l.name = u;
+    l.bars = true;
+    l.x.push_back(get(row, "trial"));
+    l.y.push_back(get(row, "skill_level"));
+    Series& d = D[u];
+    d.name = u;
+    d.x.push_back(get(row, "trial"));
+    d.y.push_back(get(row, "distance"));
+  }
+  Plot pl{"Skill level L per trial (eq. 5.3)", "trial", "L [%]", {}, {}};
+  pl.h_lines.push_back({o.skillful_percent, "skillful"});
+  for (auto& [u, s] : L) pl.series.push_back(s);
+  WriteText(o.out + "/skill_level.svg", RenderSvg(pl));
+  Plot pd{"Weighted distance to the trainer D_ts (eq. 5.10)", "trial", "D_ts", {}, {}};
+  for (auto& [u, s] : D) pd.series.push_back(s);
+  WriteText(o.out + "/distance.svg", RenderSvg(pd));
+
+  // Fig. 5.4: force and drill position of the previous and the last trial of the student with
+  // the most trials (role 0), else of any user.
+  std::string who;
+  std::size_t most = 0;
+  for (const auto& [u, rows] : by_user) {
+    const bool student = !rows.empty() && rows[0][col["role"]] == "0";
+    if (rows.size() > most || (student && rows.size() == most)) {
+      who = u;
+      most = rows.size();
+    }
+  }
+  Plot pf{
+      "Thrust force, previous and last trial of " + who, "trial time [s]", "thrust [N]", {}, {}};
+  pf.h_lines = {{o.f_min_N, "f_min"}, {o.f_max_N, "f_max"}};
+  Plot pp{"Drill depth, previous and last trial of " + who, "trial time [s]", "depth [m]", {}, {}};
+  if (!who.empty()) {
+    const auto& rows = by_user[who];
+    for (std::size_t k = rows.size() >= 2 ? rows.size() - 2 : 0; k < rows.size(); ++k) {
+      const auto& row = rows[k];
+      const QueryResult s =
+          Query(db, "SELECT (send_ns - " + row[col["start_ns"]] +
+                        ") * 1e-9, fz, progress FROM "
+                        "haptic_state WHERE user_name=" +
+                        Quote(who) + " AND send_ns BETWEEN " + row[col["start_ns"]] + " AND " +
+                        row[col["stop_ns"]] + " ORDER BY send_ns");
+      Series f{"trial " + row[col["trial"]], {}, {}, false}, p = f;
+      for (const auto& r : s.rows) {
+        f.x.push_back(ToDouble(r[0]));
+        f.y.push_back(ToDouble(r[1]));
+        p.x.push_back(ToDouble(r[0]));
+        p.y.push_back(ToDouble(r[2]));
+      }
+      pf.series.push_back(f);
+      pp.series.push_back(p);
+    }
+  }
+  WriteText(o.out + "/force_last_trials.svg", RenderSvg(pf));
+  WriteText(o.out + "/depth_last_trials.svg", RenderSvg(pp));
+
+  // The table.
+  std::ostringstream md;
+  md << "# Session report\n\nDatabase: `" << o.db_path << "`\n\n";
+  const QueryResult counts =
+      Query(db,
+            "SELECT (SELECT COUNT(*) FROM haptic_state), (SELECT COUNT(*) FROM contact), "
+            "(SELECT COUNT(*) FROM trial_event), (SELECT COALESCE(SUM(missing),0) FROM "
+            "sequence_gap)");
+  md << "Rows: " << counts.rows[0][0] << " haptic states, " << counts.rows[0][1] << " contacts, "
+     << counts.rows[0][2] << " trial events; samples lost (sequence gaps): " << counts.rows[0][3]
+     << ".\n\n";
+  md << "| user | trial | closed by | flags | L [%] | skillful | D_ts | F_w [N] | F_dr [N] | "
+        "v_w [m/s] | v_dr [m/s] | T_w [s] | T_cor [s] | T_dr [s] | T_simstart | T_drillstart | "
+        "T_simstop |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto f4 = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return std::string(b);
+  };
+  for (const auto& row : trials.rows) {
+    md << "| " << row[col["user_name"]] << " | " << row[col["trial"]] << " | "
+       << row[col["closed_by"]] << " | " << row[col["flags"]] << " | "
+       << f4(get(row, "skill_level")) << " | " << (row[col["skillful"]] == "1" ? "yes" : "no");
+    for (const char* k : {"distance", "F_w", "F_dr", "v_w", "v_dr", "T_w", "T_cor", "T_dr",
+                          "T_simstart", "T_drillstart", "T_simstop"}) {
+      md << " | " << f4(get(row, k));
+    }
+    md << " |\n";
+  }
+  md << "\nPictures: skill_level.svg, distance.svg, force_last_trials.svg, "
+        "depth_last_trials.svg.\n";
+  WriteText(o.out + "/report.md", md.str());
+  return trials.rows.size();
+}
+
+}  // namespace hvt::eval_logger

@@ -1,0 +1,164 @@
+// eval_logger — records every topic of a training session into one SQLite database, evaluates
+// every trial (SPEC §7) from what it stored and publishes a TrialResult; exports and reports.
+//   eval_logger run --db F [--dds ...]
+//   eval_logger export --db F [--trial N] [--user U] --format csv|mat --out PATH
+//   eval_logger report --db F --out DIR
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include "eval_logger_app.hpp"
+#include "export_report.hpp"
+#include "hvt/cli/cli.hpp"
+#include "hvt/cli/transport_options.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
+// --reference FILE: {"features": [F_w, F_dr, v_w, v_dr, T_w, T_cor, T_dr]}.
+hvt::evaluation::FeatureVector LoadReference(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw hvt::core::InputError("--reference: cannot read '" + path + "'");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(f);
+  } catch (const std::exception& e) {
+    throw hvt::core::InputError("--reference: '" + path + "' is not JSON: " + e.what());
+  }
+  if (!j.is_object() || !j.contains("features") || !j["features"].is_array() ||
+      j["features"].size() != 7) {
+    throw hvt::core::InputError("--reference: '" + path +
+                                "' needs \"features\": 7 numbers [F_w F_dr v_w v_dr T_w T_cor "
+                                "T_dr] (eq. 5.13)");
+  }
+  hvt::evaluation::FeatureVector p;
+  for (int i = 0; i < 7; ++i) {
+    if (!j["features"][i].is_number() || !std::isfinite(j["features"][i].get<double>())) {
+      throw hvt::core::InputError("--reference: '" + path + "' features[" + std::to_string(i) +
+                                  "] is not a finite number");
+    }
+    p[i] = j["features"][i].get<double>();
+  }
+  return p;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hvt;
+  CLI::App app{
+      "eval_logger: records every topic (HapticState of all users, Contact, SceneState,\n"
+      "TrainingCommand, Cue, TrialEvent, TrialResult) into one SQLite database, evaluates each\n"
+      "trial (Table 5.1 features, skill level L, D_ts) from what it stored, and publishes a\n"
+      "TrialResult per trial. export and report read a database.",
+      "eval_logger"};
+  app.require_subcommand(1);
+  cli::TransportOptions net;
+  eval_logger::LoggerConfig lc;
+  std::string db, stats_json, reference, whole = "whole";
+  double duration = 0;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "record a session and evaluate its trials");
+  net.AddTo(*run);
+  run->add_option("--db", db, "SQLite database (created, or appended if it has this schema)")
+      ->required();
+  run->add_option("--duration", duration, "run time [s]; 0 = until SIGINT/SIGTERM")
+      ->check(cli::DurationSeconds(0.01))
+      ->capture_default_str();
+  run->add_option("--batch-ms", lc.batch_period_ms, "commit period [ms] (kill -9 loses ≤ one)")
+      ->check(cli::FiniteRange(1, 100, "ms"))
+      ->capture_default_str();
+  run->add_option("--time-limit", lc.evaluation.time_limit_s, "trial time limit [s]")
+      ->check(cli::FiniteRange(0.1, 3600, "s"))
+      ->capture_default_str();
+  run->add_option("--f-min", lc.evaluation.f_min_N, "correct thrust band, lower bound [N]")
+      ->check(cli::FiniteRange(0, 1000, "N"))
+      ->capture_default_str();
+  run->add_option("--f-max", lc.evaluation.f_max_N, "correct thrust band, upper bound [N]")
+      ->check(cli::FiniteRange(0, 1000, "N"))
+      ->capture_default_str();
+  run->add_option("--skillful", lc.evaluation.skillful_percent, "skillful level L [%] (5.3)")
+      ->check(cli::FiniteRange(0, 100, "%"))
+      ->capture_default_str();
+  run->add_option("--weights", lc.weights,
+                  "D_ts weights: table52 (thesis Table 5.2) | first-trials (eq. 5.9)")
+      ->check(CLI::IsMember({"table52", "first-trials"}))
+      ->capture_default_str();
+  run->add_option("--first-trials", lc.first_trials,
+                  "with --weights first-trials: first trials per student (5.9)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  run->add_option("--reference", reference,
+                  "trainer reference p_t as JSON {\"features\": [7 numbers]}; default: mean of "
+                  "the finished trainer trials in the database");
+  run->add_option("--whole", whole,
+                  "meaning of F_w, v_w, T_w: whole (thesis Table 5.1) | wrong (force outside "
+                  "the band)")
+      ->check(CLI::IsMember({"whole", "wrong"}))
+      ->capture_default_str();
+  run->add_option("--stats-json", stats_json, "write the logger's figures to this file on exit");
+  run->add_flag("--quiet", quiet, "print nothing but errors");
+
+  eval_logger::ExportOptions eo;
+  uint32_t trial = 0;
+  CLI::App* ex = app.add_subcommand("export", "write samples, events and trials as CSV or .mat");
+  ex->add_option("--db", eo.db_path, "database")->required();
+  CLI::Option* trial_opt = ex->add_option("--trial", trial, "only this trial");
+  ex->add_option("--user", eo.user, "only this user");
+  ex->add_option("--format", eo.format, "csv (a folder of files) | mat (MATLAB v5 file)")
+      ->check(CLI::IsMember({"csv", "mat"}))
+      ->required();
+  ex->add_option("--out", eo.out, "output folder (csv) or file (mat)")->required();
+
+  eval_logger::ReportOptions ro;
+  CLI::App* rep = app.add_subcommand("report", "write the session's pictures (SVG) and table");
+  rep->add_option("--db", ro.db_path, "database")->required();
+  rep->add_option("--out", ro.out, "output folder")->required();
+
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+
+  return cli::Guarded("eval_logger", [&]() -> int {
+    if (ex->parsed()) {
+      if (trial_opt->count()) eo.trial = trial;
+      const std::size_t n = eval_logger::Export(eo);
+      std::printf("eval_logger: exported %zu samples to %s\n", n, eo.out.c_str());
+      return 0;
+    }
+    if (rep->parsed()) {
+      const std::size_t n = eval_logger::Report(ro);
+      std::printf("eval_logger: report of %zu trials in %s\n", n, ro.out.c_str());
+      return 0;
+    }
+    if (!reference.empty()) lc.reference = LoadReference(reference);
+    lc.evaluation.whole_meaning =
+        whole == "wrong" ? evaluation::WholeMeaning::kWrong : evaluation::WholeMeaning::kWhole;
+    eval_logger::Validate(lc);
+    const transport::TransportConfig tc = net.ToConfig("eval_logger");
+    cli::CheckWritable(stats_json, "--stats-json");
+    // The database is opened (and checked) before anything subscribes.
+    auto store = std::make_unique<eval_logger::Store>(db, eval_logger::Store::Mode::kWrite);
+    auto participant = transport::CreateParticipant(tc);
+    auto logger = std::make_unique<eval_logger::Logger>(lc, std::move(store), *participant);
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    logger->Start();
+    if (!quiet)
+      std::fprintf(stderr, "eval_logger: recording into %s over %s\n", db.c_str(), net.dds.c_str());
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
+    while (!g_stop && (duration == 0 || std::chrono::steady_clock::now() < end)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    logger->Stop();
+    const nlohmann::json stats = logger->StatsJson();
+    if (!quiet) std::printf("eval_logger: %s\n", stats.dump().c_str());
+    if (!stats_json.empty()) {
+      std::ofstream f(stats_json);
+      f << stats.dump(2) << "\n";
+      if (!f) throw core::InputError("--stats-json: cannot write '" + stats_json + "'");
+    }
+    logger.reset();
+    return stats["error"].get<std::string>().empty() ? 0 : 1;
+  });
+}

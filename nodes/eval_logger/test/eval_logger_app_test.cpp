@@ -1,0 +1,303 @@
+// The logger in-process (in-process transport): trials are delimited by TrialEvents, evaluated
+// from the stored samples, and published as TrialResult; events out of order, duplicated or
+// missing; sequence gaps per user and trial; export and report of the database.
+#include "eval_logger_app.hpp"
+
+#include <gtest/gtest.h>
+#include <matio.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+
+#include "export_report.hpp"
+#include "hvt/core/clock.hpp"
+#include "test_util.hpp"
+
+namespace hvt::eval_logger {
+namespace {
+
+using testing::Bytes;
+using testing::TempPath;
+using Kind = core::TrialEventKind;
+
+class Session {
+ public:
+  explicit Session(const std::string& db, LoggerConfig config = {}) : db_(db) {
+    transport::TransportConfig tc;
+    tc.vendor = transport::Vendor::kInProcess;
+    tc.domain_id = ++domain_;
+    part_ = transport::CreateParticipant(tc);
+    config.batch_period_ms = 10;
+    logger_ =
+        std::make_unique<Logger>(config, std::make_unique<Store>(db, Store::Mode::kWrite), *part_);
+    events_ = std::make_unique<transport::Writer<core::TrialEventMsg>>(*part_,
+                                                                       transport::kTrialEventTopic);
+    results_ = std::make_unique<transport::QueueReader<core::TrialResultMsg>>(
+        *part_, transport::kTrialResultTopic);
+    logger_->Start();
+  }
+  ~Session() { logger_->Stop(); }
+
+  transport::Writer<core::HapticStateMsg>& StateWriter(const std::string& user) {
+    auto& w = writers_[user];
+    if (!w) {
+      transport::EndpointOptions o;
+      o.partitions = {transport::StatePartition(user)};
+      w = std::make_unique<transport::Writer<core::HapticStateMsg>>(
+          *part_, transport::kHapticStateTopic, o);
+    }
+    return *w;
+  }
+  void Event(const std::string& user, uint32_t trial, Kind kind, double t_s) {
+    core::TrialEventMsg e;
+    e.sequence_number = ++event_seq_;
+    e.user_name = core::MakeName(user);
+    e.trial = trial;
+    e.kind = kind;
+    e.trial_time = t_s;
+    e.send_time_ns = base_ns_ + static_cast<int64_t>(std::llround(t_s * 1e9));
+    events_->Write(e);
+  }
+  // The constructed trial of features_test (drilling force `drill_N` from 3 to 13 s), samples
+  // 0…`until_s`, sequence numbers from `seq`; `skip` leaves out sequence numbers in [a, b).
+  void Samples(const std::string& user, core::WireRole role, double until_s, double drill_N = 40,
+               std::pair<int, int> skip = {0, 0}) {
+    auto& w = StateWriter(user);
+    for (int k = 0; k < static_cast<int>(until_s * 1000); ++k) {
+      core::HapticStateMsg m;
+      m.user_id = core::UserId(user);
+      m.user_name = core::MakeName(user);
+      m.role = role;
+      m.incarnation = 5;
+      m.sequence_number = ++seq_[user];
+      if (static_cast<int>(m.sequence_number) >= skip.first &&
+          static_cast<int>(m.sequence_number) < skip.second) {
+        continue;
+      }
+      m.send_time_ns = base_ns_ + k * 1'000'000LL;
+      if (k >= 2000 && k < 3000) {
+        m.scene_state = 1;
+        m.measured_force[2] = 20;
+      } else if (k >= 3000 && k < 13000) {
+        m.scene_state = 2;
+        m.measured_force[2] = drill_N;
+        m.linear_velocity[2] = 0.010;
+      } else if (k >= 13000 && k < 15000) {
+        m.scene_state = 2;
+        m.measured_force[2] = 50;
+        m.linear_velocity[2] = 0.014;
+      }
+      w.Write(m);
+    }
+  }
+  // Sample times lie up to 15 s in the future: the next trial starts after them.
+  void NewTrialBase() { base_ns_ += 20'000'000'000LL; }
+  std::optional<core::TrialResultMsg> Result() { return results_->Pop(std::chrono::seconds(5)); }
+  Logger& logger() { return *logger_; }
+
+ private:
+  static inline int domain_ = 0;
+  std::string db_;
+  std::unique_ptr<transport::Participant> part_;
+  std::unique_ptr<Logger> logger_;
+  std::unique_ptr<transport::Writer<core::TrialEventMsg>> events_;
+  std::unique_ptr<transport::QueueReader<core::TrialResultMsg>> results_;
+  std::map<std::string, std::unique_ptr<transport::Writer<core::HapticStateMsg>>> writers_;
+  std::map<std::string, uint64_t> seq_;
+  uint64_t event_seq_ = 0;
+  int64_t base_ns_ = core::MonotonicNs();
+};
+
+QueryResult Trials(const std::string& db) {
+  Store s(db, Store::Mode::kRead);
+  return Query(s.db(),
+               "SELECT user_name, trial, closed_by, flags, skill_level, missing_samples, "
+               "T_cor, distance FROM trial ORDER BY id");
+}
+
+TEST(EvalLoggerApp, EvaluatesATrialFromTheStoredSamplesAndPublishesTheResult) {
+  const std::string db = TempPath("one.db");
+  Session s(db);
+  s.Event("stud", 1, Kind::kTrialStart, 0.0);
+  s.Samples("stud", core::WireRole::kStudent, 15.0);
+  s.Event("stud", 1, Kind::kSimStart, 2.0);
+  s.Event("stud", 1, Kind::kDrillStart, 3.0);
+  s.Event("stud", 1, Kind::kSimStop, 15.0);
+  const auto r = s.Result();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(core::NameView(r->user_name), "stud");
+  EXPECT_EQ(r->trial, 1u);
+  EXPECT_NEAR(r->skill_level, 100.0 * 55.0 / 58.0, 1e-3);
+  EXPECT_TRUE(r->success);
+  EXPECT_NEAR(r->features[0], 520.0 / 13.0, 1e-3);  // F_w
+  EXPECT_NEAR(r->features[5], 10.0, 1e-3);          // T_cor
+  EXPECT_NEAR(r->features[6], 12.0, 1e-3);          // T_dr
+  EXPECT_DOUBLE_EQ(r->t_sim_stop, 15.0);
+  EXPECT_TRUE(std::isnan(r->distance));  // no trainer reference yet
+  s.logger().Stop();
+  const QueryResult t = Trials(db);
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.rows[0][2], "sim_stop");
+  EXPECT_EQ(t.rows[0][3], "0");
+}
+
+TEST(EvalLoggerApp, TrainerTrialsAreTheReferenceOfTheStudentsDistance) {
+  const std::string db = TempPath("ref.db");
+  Session s(db);
+  for (const auto& [user, role, force] : {std::tuple{"trainer", core::WireRole::kTrainer, 40.0},
+                                          std::tuple{"stud", core::WireRole::kStudent, 30.0}}) {
+    s.NewTrialBase();
+    s.Event(user, 1, Kind::kTrialStart, 0.0);
+    s.Samples(user, role, 15.0, force);
+    s.Event(user, 1, Kind::kSimStart, 2.0);
+    s.Event(user, 1, Kind::kSimStop, 15.0);
+    ASSERT_TRUE(s.Result());
+  }
+  const QueryResult t = Trials(db);
+  ASSERT_EQ(t.rows.size(), 2u);
+  const double d = std::stod(t.rows[1][7]);
+  EXPECT_GT(d, 0.0);
+  // The student never had correct force: T_cor 0 vs 10 s is a normalised distance of 1 (weight
+  // 0.2845) among the others.
+  EXPECT_LT(d, 1.0);
+}
+
+TEST(EvalLoggerApp, MissingDuplicatedAndOutOfOrderEventsAreFlagged) {
+  const std::string db = TempPath("events.db");
+  Session s(db);
+  s.Samples("stud", core::WireRole::kStudent, 15.0);
+  // No TRIAL_START; SIM_START twice; DRILL_START after SIM_STOP's trial time but before it.
+  s.Event("stud", 4, Kind::kSimStart, 2.0);
+  s.Event("stud", 4, Kind::kSimStart, 2.5);
+  s.Event("stud", 4, Kind::kDrillStart, 3.0);
+  s.Event("stud", 4, Kind::kOvershoot, 14.0);
+  s.Event("stud", 4, Kind::kSimStop, 15.0);
+  s.Event("stud", 4, Kind::kTrialStop, 16.0);  // late: trial already closed
+  const auto r = s.Result();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->skill_level, 0.0);  // overshoot
+  s.logger().Stop();
+  const QueryResult t = Trials(db);
+  ASSERT_EQ(t.rows.size(), 1u);
+  const uint32_t flags = std::stoul(t.rows[0][3]);
+  EXPECT_TRUE(flags & kTrialMissingStart);
+  EXPECT_TRUE(flags & kTrialDuplicateEvent);
+  const auto j = s.logger().StatsJson();
+  EXPECT_EQ(j["late_events"], 1);
+  EXPECT_EQ(j["duplicate_events"], 1);
+}
+
+TEST(EvalLoggerApp, TrialWithoutSimStopIsClosedByTheTimeLimitAndFlagged) {
+  const std::string db = TempPath("limit.db");
+  LoggerConfig c;
+  c.evaluation.time_limit_s = 16.0;
+  c.time_limit_grace_s = 0.0;
+  Session s(db, c);
+  s.Event("stud", 2, Kind::kTrialStart, -1.0);  // started 1 s ago: expires within ~15 s...
+  s.Samples("stud", core::WireRole::kStudent, 15.0);
+  s.Event("stud", 2, Kind::kTimeLimit, 16.0);  // ...but the node's own limit event closes it
+  const auto r = s.Result();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(std::isnan(r->t_sim_stop));
+  s.logger().Stop();
+  const QueryResult t = Trials(db);
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.rows[0][2], "time_limit");
+  EXPECT_TRUE(std::stoul(t.rows[0][3]) & kTrialNoSimStop);
+}
+
+TEST(EvalLoggerApp, SequenceGapsAreCountedPerUserAndTrial) {
+  const std::string db = TempPath("gaps.db");
+  Session s(db);
+  s.Event("stud", 1, Kind::kTrialStart, 0.0);
+  s.Samples("stud", core::WireRole::kStudent, 15.0, 40, {5000, 5100});
+  s.Event("stud", 1, Kind::kSimStart, 2.0);
+  s.Event("stud", 1, Kind::kSimStop, 15.0);
+  ASSERT_TRUE(s.Result());
+  s.logger().Stop();
+  const QueryResult t = Trials(db);
+  EXPECT_EQ(t.rows[0][5], "100");
+  EXPECT_TRUE(std::stoul(t.rows[0][3]) & kTrialSequenceGaps);
+  const auto j = s.logger().StatsJson();
+  EXPECT_EQ(j["users"]["stud"]["missing_samples"], 100);
+  EXPECT_EQ(j["lost_samples"], 100);
+}
+
+TEST(EvalLoggerApp, NonFiniteSamplesAreStoredFlaggedAndNeverCrashAMetric) {
+  const std::string db = TempPath("nan_app.db");
+  Session s(db);
+  s.Event("stud", 1, Kind::kTrialStart, 0.0);
+  s.Samples("stud", core::WireRole::kStudent, 15.0);
+  core::HapticStateMsg m;
+  m.user_id = core::UserId("stud");
+  m.user_name = core::MakeName("stud");
+  m.incarnation = 5;
+  m.sequence_number = 20000;
+  m.send_time_ns = core::MonotonicNs();
+  m.measured_force = {NAN, INFINITY, NAN};
+  s.StateWriter("stud").Write(m);
+  s.Event("stud", 1, Kind::kSimStop, 15.0);
+  const auto r = s.Result();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(std::isfinite(r->skill_level));
+  s.logger().Stop();
+  Store st(db, Store::Mode::kRead);
+  EXPECT_EQ(Query(st.db(), "SELECT COUNT(*) FROM haptic_state WHERE flags&1").rows[0][0], "1");
+}
+
+TEST(EvalLoggerApp, ExportsCsvAndMatAndWritesTheReport) {
+  const std::string db = TempPath("export.db");
+  {
+    Session s(db);
+    for (uint32_t n = 1; n <= 2; ++n) {
+      s.NewTrialBase();
+      s.Event("stud", n, Kind::kTrialStart, 0.0);
+      s.Samples("stud", core::WireRole::kStudent, 15.0, n == 1 ? 30 : 40);
+      s.Event("stud", n, Kind::kSimStart, 2.0);
+      s.Event("stud", n, Kind::kSimStop, 15.0);
+      ASSERT_TRUE(s.Result());
+    }
+  }
+  const std::string before = Bytes(db);
+  ExportOptions eo;
+  eo.db_path = db;
+  eo.trial = 2;
+  eo.out = TempPath("csv");
+  EXPECT_EQ(Export(eo), 15000u);  // samples 0 … 14.999 s
+  std::ifstream f(eo.out + "/haptic_state.csv");
+  std::string header;
+  std::getline(f, header);
+  EXPECT_EQ(header.rfind("trial,trial_time,id,user_id,user_name", 0), 0u) << header;
+  eo.format = "mat";
+  eo.out = TempPath("trial2.mat");
+  Export(eo);
+  mat_t* mat = Mat_Open(eo.out.c_str(), MAT_ACC_RDONLY);
+  ASSERT_NE(mat, nullptr);
+  matvar_t* v = Mat_VarRead(mat, "haptic_state");
+  ASSERT_NE(v, nullptr);
+  matvar_t* fz = Mat_VarGetStructFieldByName(v, "fz", 0);
+  ASSERT_NE(fz, nullptr);
+  EXPECT_EQ(fz->dims[0], 15000u);
+  EXPECT_DOUBLE_EQ(static_cast<const double*>(fz->data)[5000], 40.0);
+  Mat_VarFree(v);
+  Mat_Close(mat);
+  eo.trial = 9;
+  EXPECT_THROW(Export(eo), core::InputError);
+
+  ReportOptions ro;
+  ro.db_path = db;
+  ro.out = TempPath("report");
+  EXPECT_EQ(Report(ro), 2u);
+  for (const char* file : {"report.md", "trials.csv", "skill_level.svg", "distance.svg",
+                           "force_last_trials.svg", "depth_last_trials.svg"}) {
+    struct stat st;
+    EXPECT_EQ(::stat((ro.out + "/" + file).c_str(), &st), 0) << file;
+    EXPECT_GT(st.st_size, 100) << file;
+  }
+  EXPECT_EQ(Bytes(db), before);  // export and report never write the database
+}
+
+}  // namespace
+}  // namespace hvt::eval_logger

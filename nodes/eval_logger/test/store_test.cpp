@@ -1,0 +1,133 @@
+#include "store.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "test_util.hpp"
+
+namespace hvt::eval_logger {
+namespace {
+
+using testing::Bytes;
+using testing::TempPath;
+
+std::string Scalar(sqlite3* db, const std::string& sql) { return Query(db, sql).rows.at(0).at(0); }
+
+void MakeForeignDatabase(const std::string& path, int version) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_exec(db, "CREATE TABLE other(x); INSERT INTO other VALUES(1);", nullptr, nullptr,
+               nullptr);
+  sqlite3_exec(db, ("PRAGMA user_version=" + std::to_string(version)).c_str(), nullptr, nullptr,
+               nullptr);
+  sqlite3_close(db);
+}
+
+TEST(EvalLoggerStore, CreatesTheVersionedSchemaInWalMode) {
+  Store s(TempPath("new.db"), Store::Mode::kWrite);
+  EXPECT_EQ(Scalar(s.db(), "PRAGMA user_version"), std::to_string(kSchemaVersion));
+  EXPECT_EQ(Scalar(s.db(), "PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(s.Meta("schema").value_or(""), kSchemaName);
+}
+
+TEST(EvalLoggerStore, ReopensItsOwnDatabaseAndKeepsTheRows) {
+  const std::string path = TempPath("reopen.db");
+  {
+    Store s(path, Store::Mode::kWrite);
+    s.Begin();
+    Stamped<core::HapticStateMsg> m;
+    m.msg.user_name = core::MakeName("a");
+    m.msg.sequence_number = 7;
+    s.Insert(m, 0);
+    s.Commit();
+  }
+  Store s(path, Store::Mode::kWrite);
+  EXPECT_EQ(Scalar(s.db(), "SELECT seq FROM haptic_state"), "7");
+}
+
+TEST(EvalLoggerStore, RefusesAnotherSchemaVersionAndLeavesTheFileUntouched) {
+  const std::string path = TempPath("v7.db");
+  MakeForeignDatabase(path, 7);
+  const std::string before = Bytes(path);
+  try {
+    Store s(path, Store::Mode::kWrite);
+    FAIL() << "opened";
+  } catch (const DatabaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("version 7"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Bytes(path), before);
+}
+
+TEST(EvalLoggerStore, RefusesAnUnversionedForeignDatabase) {
+  const std::string path = TempPath("v0.db");
+  MakeForeignDatabase(path, 0);
+  const std::string before = Bytes(path);
+  EXPECT_THROW(Store(path, Store::Mode::kWrite), DatabaseError);
+  EXPECT_EQ(Bytes(path), before);
+}
+
+TEST(EvalLoggerStore, RefusesAFileThatIsNotSqlite) {
+  const std::string path = TempPath("text.db");
+  std::ofstream(path) << "user,trial\nA,1\n";
+  const std::string before = Bytes(path);
+  EXPECT_THROW(Store(path, Store::Mode::kWrite), DatabaseError);
+  EXPECT_EQ(Bytes(path), before);
+}
+
+TEST(EvalLoggerStore, RefusesACorruptDatabaseAndLeavesItUntouched) {
+  const std::string path = TempPath("corrupt.db");
+  {
+    Store s(path, Store::Mode::kWrite);
+    s.Begin();
+    for (int i = 0; i < 2000; ++i) {
+      Stamped<core::HapticStateMsg> m;
+      m.msg.user_name = core::MakeName("a");
+      m.msg.sequence_number = i;
+      s.Insert(m, 0);
+    }
+    s.Commit();
+    sqlite3_wal_checkpoint_v2(s.db(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+  }
+  std::string bytes = Bytes(path);
+  ASSERT_GT(bytes.size(), 40000u);
+  for (std::size_t i = 8192; i < bytes.size() - 4096; i += 3) bytes[i] = '\x5a';
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  EXPECT_THROW(Store(path, Store::Mode::kWrite), DatabaseError);
+  EXPECT_EQ(Bytes(path), bytes);
+}
+
+TEST(EvalLoggerStore, UnwritablePathIsAnInputError) {
+  try {
+    Store s("/nonexistent/folder/x.db", Store::Mode::kWrite);
+    FAIL() << "opened";
+  } catch (const DatabaseError&) {
+    FAIL() << "not a database problem";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/folder/x.db"), std::string::npos);
+  }
+  EXPECT_THROW(Store(TempPath("missing.db"), Store::Mode::kRead), core::InputError);
+}
+
+TEST(EvalLoggerStore, NonFiniteValuesAreStoredAsReceivedAndFlagged) {
+  Store s(TempPath("nan.db"), Store::Mode::kWrite);
+  Stamped<core::HapticStateMsg> m;
+  m.msg.user_name = core::MakeName("a");
+  m.msg.measured_force = {1.0, 2.0, std::numeric_limits<double>::quiet_NaN()};
+  m.msg.linear_velocity = {std::numeric_limits<double>::infinity(), 0, 0};
+  s.Begin();
+  s.Insert(m, kFlagNonFinite);
+  s.Commit();
+  const QueryResult r = Query(s.db(), "SELECT fz IS NULL, vx, flags FROM haptic_state");
+  EXPECT_EQ(r.rows[0][0], "1");  // NaN is stored as NULL by SQLite
+  EXPECT_EQ(r.rows[0][1], "Inf");
+  EXPECT_EQ(r.rows[0][2], "1");
+  const auto samples = s.TrialSamples("a", -1, 1, {0, 0, 1});
+  ASSERT_EQ(samples.size(), 1u);
+  EXPECT_TRUE(std::isnan(samples[0].thrust_N));
+}
+
+}  // namespace
+}  // namespace hvt::eval_logger
