@@ -2,8 +2,8 @@
 # TrialResult; export (CSV, MATLAB .mat via libmatio) and report (SVG). The logic is a small
 # library so that tests and the bench can call it in-process; main.cpp only wires it.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET GLOBAL sqlite3)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)
 
 add_library(hvt_eval_logger_app STATIC store.cpp eval_logger_app.cpp export_report.cpp
   svg_plot.cpp)

@@ -162,8 +162,11 @@ Store::Store(const std::string& path, Mode mode) : path_(path) {
     }
     sqlite3_close(ro);
     if (!ok) {
-      throw DatabaseError("--db: '" + path + "' is corrupt (quick_check: " +
-                          (check.rows.empty() ? "no answer" : check.rows[0][0]) +
+      // quick_check lists every problem, one per line: name the first one only.
+      std::string first = check.rows.empty() ? "no answer" : check.rows[0][0];
+      for (char& c : first) c = c == '\n' ? ';' : c;
+      if (first.size() > 120) first = first.substr(0, 120) + "...";
+      throw DatabaseError("--db: '" + path + "' is corrupt (quick_check: " + first +
                           "); left untouched");
     }
     if (!tables.rows.empty() && (v != kSchemaVersion || schema != kSchemaName)) {

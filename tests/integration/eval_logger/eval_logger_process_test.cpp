@@ -1,0 +1,325 @@
+// eval_logger as a real process, fed by eval_feed (another process) over loopback DDS:
+//  * every vendor pair: every sample sent is stored (or counted as a sequence gap), every
+//    trial is evaluated and its TrialResult reaches the publisher;
+//  * kill -9 in the middle of a trial: the database opens cleanly, passes integrity_check,
+//    and holds every sample up to the last commit (sequence continuity per user);
+//  * bad input: an unwritable path, another schema version, a corrupt file: one line, exit 2,
+//    nothing subscribed, the file's bytes unchanged.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "hvt/core/clock.hpp"
+#include "hvt/proc/process.hpp"
+#include "hvt/transport/typed.hpp"
+
+namespace {
+
+using namespace hvt;
+
+std::string Tmp(const std::string& leaf) {
+  static const std::string dir = [] {
+    char t[] = "/tmp/hvt_eval_logger_process_test.XXXXXX";
+    return std::string(mkdtemp(t));
+  }();
+  return dir + "/" + leaf;
+}
+
+std::string Bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+int Domain() {
+  static int next = 0;
+  return 150 + (getpid() + next++) % 40;
+}
+
+// One text cell of a query (opens the database read-write so that a WAL left by a killed
+// process is recovered, as any later reader would).
+std::string Scalar(const std::string& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  std::string out = "<error>";
+  if (sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr) == SQLITE_OK &&
+      sqlite3_step(st) == SQLITE_ROW) {
+    const unsigned char* t = sqlite3_column_text(st, 0);
+    out = t ? reinterpret_cast<const char*>(t) : "";
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(h);
+  return out;
+}
+
+int64_t Int(const std::string& db, const std::string& sql) { return std::stoll(Scalar(db, sql)); }
+
+struct Pair {
+  const char* logger;
+  const char* feed;
+};
+void PrintTo(const Pair& p, std::ostream* os) { *os << p.logger << "_" << p.feed; }
+
+class EvalLoggerVendors : public ::testing::TestWithParam<Pair> {};
+
+TEST_P(EvalLoggerVendors, StoresEverySampleAndPublishesEveryTrialResult) {
+  const int domain = Domain();
+  const std::string tag = std::string(GetParam().logger) + "_" + GetParam().feed;
+  const std::string db = Tmp(tag + ".db");
+  proc::Child logger = proc::Spawn(
+      {HVT_EVAL_LOGGER, "run", "--db", db, "--dds", GetParam().logger, "--domain",
+       std::to_string(domain), "--time-limit", "3", "--stats-json", Tmp(tag + "_stats.json")},
+      Tmp(tag + "_logger.log"));
+  proc::Child feed =
+      proc::Spawn({HVT_EVAL_FEED, "--dds", GetParam().feed, "--domain", std::to_string(domain),
+                   "--users", "stud:student,trainer:trainer", "--seconds", "6", "--trial-seconds",
+                   "2", "--contacts", "--nan-every", "997", "--out", Tmp(tag + "_sent.json")},
+                  Tmp(tag + "_feed.log"));
+  ASSERT_EQ(proc::WaitFor(feed, 90), 0) << proc::ReadFile(Tmp(tag + "_feed.log"));
+  kill(logger.pid, SIGTERM);
+  ASSERT_EQ(proc::WaitFor(logger, 30), 0) << proc::ReadFile(Tmp(tag + "_logger.log"));
+  const auto sent = nlohmann::json::parse(proc::ReadFile(Tmp(tag + "_sent.json")));
+  const auto stats = nlohmann::json::parse(proc::ReadFile(Tmp(tag + "_stats.json")));
+  EXPECT_EQ(Scalar(db, "PRAGMA integrity_check"), "ok");
+  for (const char* user : {"stud", "trainer"}) {
+    const int64_t n = sent["users"][user]["sent"];
+    const std::string w = std::string(" WHERE user_name='") + user + "'";
+    const int64_t stored = Int(db, "SELECT COUNT(*) FROM haptic_state" + w);
+    const int64_t gaps = Int(db, "SELECT COALESCE(SUM(missing),0) FROM sequence_gap" + w);
+    const int64_t first = Int(db, "SELECT MIN(seq) FROM haptic_state" + w);
+    const int64_t last = Int(db, "SELECT MAX(seq) FROM haptic_state" + w);
+    // Every sample between the first and the last one received is stored or counted lost.
+    EXPECT_EQ(stored + gaps, last - first + 1) << user;
+    // Loopback best effort: (almost) nothing is lost once matched; the figure is the bench's
+    // to report. Samples before the first received one are discovery, not the logger.
+    EXPECT_LT(first, 1000) << user;
+    EXPECT_GE(stored, (n - first + 1) * 98 / 100) << user;
+    EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM haptic_state" + w + " AND flags&1"),
+              Int(db, "SELECT COUNT(*) FROM haptic_state" + w + " AND fz IS NULL"));
+  }
+  EXPECT_GE(Int(db, "SELECT COUNT(*) FROM haptic_state WHERE flags&1"), 1);  // --nan-every
+  EXPECT_GE(Int(db, "SELECT COUNT(*) FROM contact"),
+            sent["contacts_sent"].get<int64_t>() * 98 / 100);
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM trial_event"), sent["events_sent"].get<int64_t>());
+  // Three trials of two users, each evaluated once and answered with a TrialResult.
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM trial"), 6);
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM trial WHERE closed_by='sim_stop'"), 6);
+  EXPECT_EQ(sent["results"].get<int>(), 6);
+  EXPECT_EQ(stats["results_published"].get<int>(), 6);
+  // The trainer drills at 40 N throughout: skillful; the student at 50 N half the time.
+  EXPECT_GE(std::stod(Scalar(db, "SELECT MIN(skill_level) FROM trial WHERE user_name='trainer'")),
+            90.0);
+  EXPECT_LT(std::stod(Scalar(db, "SELECT MAX(skill_level) FROM trial WHERE user_name='stud'")),
+            90.0);
+  // The trainer's trials are the reference of the student's D_ts.
+  EXPECT_GT(std::stod(Scalar(db,
+                             "SELECT MIN(distance) FROM trial WHERE user_name='stud' AND "
+                             "trial>1")),
+            0.0);
+}
+
+std::vector<Pair> VendorPairs() {
+  std::vector<Pair> p;
+  for (transport::Vendor a : transport::AvailableVendors()) {
+    for (transport::Vendor b : transport::AvailableVendors()) {
+      if (a == transport::Vendor::kInProcess || b == transport::Vendor::kInProcess) continue;
+      if (a == transport::Vendor::kCycloneDds && b == transport::Vendor::kFastDds && p.size() > 0 &&
+          std::string(p.back().logger) == "fastdds") {
+      }
+      p.push_back({transport::VendorName(a), transport::VendorName(b)});
+    }
+  }
+  return p;
+}
+
+INSTANTIATE_TEST_SUITE_P(Matrix, EvalLoggerVendors, ::testing::ValuesIn(VendorPairs()),
+                         [](const auto& info) {
+                           return std::string(info.param.logger) + "_" + info.param.feed;
+                         });
+
+TEST(EvalLoggerKill, KillNineMidTrialLosesAtMostTheLastBatch) {
+  const int domain = Domain();
+  const std::string db = Tmp("kill.db");
+  proc::Child logger = proc::Spawn(
+      {HVT_EVAL_LOGGER, "run", "--db", db, "--domain", std::to_string(domain), "--batch-ms", "50"},
+      Tmp("kill_logger.log"));
+  proc::Child feed =
+      proc::Spawn({HVT_EVAL_FEED, "--domain", std::to_string(domain), "--users",
+                   "stud:student,trainer:trainer", "--seconds", "120", "--trial-seconds", "10",
+                   "--contacts", "--result-wait", "0", "--out", Tmp("kill_sent.json")},
+                  Tmp("kill_feed.log"));
+  // Wait until samples are being committed, then 1.5 s more: mid-trial (trials last 10 s).
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (access(db.c_str(), F_OK) == 0 && Scalar(db, "SELECT COUNT(*) FROM haptic_state") != "0" &&
+        Scalar(db, "SELECT COUNT(*) FROM haptic_state") != "<error>") {
+      break;
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const int64_t kill_ns = core::MonotonicNs();
+  ASSERT_EQ(kill(logger.pid, SIGKILL), 0);
+  EXPECT_EQ(proc::WaitFor(logger, 10), 128 + SIGKILL);
+  kill(feed.pid, SIGTERM);
+  proc::WaitFor(feed, 30);
+
+  // Opens cleanly and is intact.
+  EXPECT_EQ(Scalar(db, "PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(Scalar(db, "PRAGMA user_version"), "1");
+  for (const char* user : {"stud", "trainer"}) {
+    const std::string w = std::string(" WHERE user_name='") + user + "'";
+    const int64_t stored = Int(db, "SELECT COUNT(*) FROM haptic_state" + w);
+    const int64_t gaps = Int(db, "SELECT COALESCE(SUM(missing),0) FROM sequence_gap" + w);
+    const int64_t first = Int(db, "SELECT MIN(seq) FROM haptic_state" + w);
+    const int64_t last = Int(db, "SELECT MAX(seq) FROM haptic_state" + w);
+    ASSERT_GT(stored, 1000) << user;
+    // Every sample up to the last committed one is there (or was never received and counted).
+    EXPECT_EQ(stored + gaps, last - first + 1) << user;
+    EXPECT_LE(gaps, stored / 100) << user;
+    // The last commit is at most one batch (50 ms) plus scheduling before the kill. A loose
+    // bound: a loaded 2-core machine may delay the writer thread; the figure is printed.
+    const int64_t last_arrival = Int(db, "SELECT MAX(arrival_ns) FROM haptic_state" + w);
+    const double lag_ms = (kill_ns - last_arrival) * 1e-6;
+    std::printf("%s: last committed sample %.1f ms before the kill\n", user, lag_ms);
+    EXPECT_LT(lag_ms, 1000.0) << user;
+  }
+  // A new logger appends to the recovered database.
+  proc::Child again = proc::Spawn({HVT_EVAL_LOGGER, "run", "--db", db, "--domain",
+                                   std::to_string(domain), "--duration", "0.5", "--quiet"},
+                                  Tmp("kill_again.log"));
+  EXPECT_EQ(proc::WaitFor(again, 30), 0) << proc::ReadFile(Tmp("kill_again.log"));
+}
+
+struct Bad {
+  const char* name;
+  std::vector<std::string> args;
+  const char* mention;
+};
+void PrintTo(const Bad& b, std::ostream* os) { *os << b.name; }
+
+// Runs eval_logger with `args` while a probe participant on the same domain watches for any
+// reader of the TrialEvent topic: a refused start must not have subscribed.
+int RunWatching(std::vector<std::string> args, const std::string& log, bool* subscribed) {
+  const int domain = Domain();
+  args.push_back("--domain");
+  args.push_back(std::to_string(domain));
+  transport::TransportConfig tc;
+  tc.vendor = transport::Vendor::kCycloneDds;
+  tc.domain_id = domain;
+  auto part = transport::CreateParticipant(tc);
+  transport::Writer<core::TrialEventMsg> probe(*part, transport::kTrialEventTopic);
+  proc::Child c = proc::Spawn(args, log);
+  *subscribed = false;
+  int status = -1;
+  for (int i = 0; i < 300; ++i) {
+    if (probe.MatchedReaders() > 0) *subscribed = true;
+    int st = 0;
+    const pid_t r = waitpid(c.pid, &st, WNOHANG);
+    if (r == c.pid) {
+      status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (status == -1) status = proc::WaitFor(c, 5);
+  return status;
+}
+
+class EvalLoggerBadDatabase : public ::testing::TestWithParam<Bad> {};
+
+TEST_P(EvalLoggerBadDatabase, OneLineExit2NothingSubscribedFileUntouched) {
+  const Bad& b = GetParam();
+  std::vector<std::string> args = {HVT_EVAL_LOGGER, "run"};
+  args.insert(args.end(), b.args.begin(), b.args.end());
+  const std::string path = b.args.size() > 1 ? b.args[1] : "";
+  const std::string before = Bytes(path);
+  bool subscribed = true;
+  const std::string log = Tmp(std::string(b.name) + ".log");
+  EXPECT_EQ(RunWatching(args, log, &subscribed), 2);
+  EXPECT_FALSE(subscribed);
+  const std::string out = proc::ReadFile(log);
+  EXPECT_NE(out.find(b.mention), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  EXPECT_EQ(Bytes(path), before);
+  EXPECT_NE(access((path + "-wal").c_str(), F_OK), 0);  // not even a WAL file beside it
+}
+
+std::string MakeOtherVersion() {
+  const std::string p = Tmp("other_version.db");
+  sqlite3* h = nullptr;
+  sqlite3_open(p.c_str(), &h);
+  sqlite3_exec(h,
+               "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT); INSERT INTO meta "
+               "VALUES('schema','hvt.eval_logger'); PRAGMA user_version=2;",
+               nullptr, nullptr, nullptr);
+  sqlite3_close(h);
+  return p;
+}
+std::string MakeCorrupt() {
+  const std::string p = Tmp("corrupt.db");
+  sqlite3* h = nullptr;
+  sqlite3_open(p.c_str(), &h);
+  sqlite3_exec(h,
+               "CREATE TABLE t(x); WITH RECURSIVE c(i) AS (SELECT 1 UNION ALL SELECT i+1 FROM "
+               "c WHERE i<20000) INSERT INTO t SELECT randomblob(50) FROM c;",
+               nullptr, nullptr, nullptr);
+  sqlite3_close(h);
+  std::string bytes = Bytes(p);
+  for (std::size_t i = 4096 * 3; i + 4096 < bytes.size(); i += 7) bytes[i] = '\x33';
+  std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;
+  return p;
+}
+std::string MakeText() {
+  const std::string p = Tmp("text.db");
+  std::ofstream(p) << "this is not a database\n";
+  return p;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Errors, EvalLoggerBadDatabase,
+    ::testing::Values(Bad{"Unwritable", {"--db", "/nonexistent/folder/s.db"}, "cannot write"},
+                      Bad{"OtherSchemaVersion", {"--db", MakeOtherVersion()}, "version 2"},
+                      Bad{"Corrupt", {"--db", MakeCorrupt()}, "corrupt"},
+                      Bad{"NotSqlite", {"--db", MakeText()}, "not an SQLite database"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+class EvalLoggerUsage : public ::testing::TestWithParam<Bad> {};
+
+TEST_P(EvalLoggerUsage, OneLineAndExitCode2) {
+  std::vector<std::string> a = {HVT_EVAL_LOGGER};
+  a.insert(a.end(), GetParam().args.begin(), GetParam().args.end());
+  proc::Child c = proc::Spawn(a, Tmp("usage.log"));
+  EXPECT_EQ(proc::WaitFor(c, 30), 2);
+  const std::string out = proc::ReadFile(Tmp("usage.log"));
+  EXPECT_NE(out.find(GetParam().mention), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Errors, EvalLoggerUsage,
+    ::testing::Values(
+        Bad{"NoSubcommand", {}, "subcommand"},
+        Bad{"BatchTooLong", {"run", "--db", "/tmp/x.db", "--batch-ms", "500"}, "--batch-ms"},
+        Bad{"MissingReference",
+            {"run", "--db", "/tmp/x.db", "--reference", "/nonexistent.json"},
+            "/nonexistent.json"},
+        Bad{"ExportUnknownFormat",
+            {"export", "--db", "/tmp/x.db", "--format", "xls", "--out", "/tmp/o"},
+            "--format"},
+        Bad{"ExportMissingDb",
+            {"export", "--db", "/nonexistent/y.db", "--format", "csv", "--out", "/tmp/o"},
+            "does not exist"},
+        Bad{"ReportNotSqlite",
+            {"report", "--db", MakeText(), "--out", "/tmp/o"},
+            "not an SQLite database"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+}  // namespace
