@@ -11,10 +11,14 @@
 #include <sstream>
 
 #include "store.hpp"
-#include "svg_plot.hpp"
+#include "hvt/plot/svg_plot.hpp"
 
 namespace hvt::eval_logger {
 namespace {
+
+using plot::Plot;
+using plot::RenderSvg;
+using plot::Series;
 
 std::string Quote(const std::string& s) {
   std::string o = "'";

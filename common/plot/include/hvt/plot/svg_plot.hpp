@@ -1,11 +1,11 @@
 #pragma once
-// A small SVG plot writer for the session report: line and grouped-bar series on linear axes,
+/// A small SVG plot writer for reports and studies: line and grouped-bar series on linear axes,
 // horizontal reference lines (the force band, the skillful level). No dependencies.
 #include <string>
 #include <utility>
 #include <vector>
 
-namespace hvt::eval_logger {
+namespace hvt::plot {
 
 struct Series {
   std::string name;
@@ -22,4 +22,4 @@ struct Plot {
 /// The plot as a standalone SVG document (lines decimated to ≤ 2000 points per series).
 std::string RenderSvg(const Plot& plot, int width = 800, int height = 450);
 
-}  // namespace hvt::eval_logger
+}  // namespace hvt::plot

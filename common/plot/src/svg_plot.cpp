@@ -1,4 +1,4 @@
-#include "svg_plot.hpp"
+#include "hvt/plot/svg_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-namespace hvt::eval_logger {
+namespace hvt::plot {
 namespace {
 
 const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"};
@@ -136,4 +136,4 @@ std::string RenderSvg(const Plot& plot, int width, int height) {
   return o.str();
 }
 
-}  // namespace hvt::eval_logger
+}  // namespace hvt::plot

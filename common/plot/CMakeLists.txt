@@ -1,0 +1,3 @@
+# hvt::plot — a small SVG plot writer (lines, grouped bars, reference lines) for the session
+# report (eval_logger) and the in-silico study (session study). No dependencies.
+hvt_add_library(plot SOURCES src/svg_plot.cpp)
