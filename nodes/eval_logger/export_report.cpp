@@ -10,8 +10,8 @@
 #include <map>
 #include <sstream>
 
-#include "store.hpp"
 #include "hvt/plot/svg_plot.hpp"
+#include "store.hpp"
 
 namespace hvt::eval_logger {
 namespace {

@@ -56,8 +56,8 @@ SessionRunner::SessionRunner(const RunnerConfig& c, transport::Participant& p, s
   }
   commands_ = std::make_unique<transport::Writer<core::TrainingCommandMsg>>(
       p, transport::kTrainingCommandTopic);
-  events_ = std::make_unique<transport::QueueReader<core::TrialEventMsg>>(
-      p, transport::kTrialEventTopic);
+  events_ =
+      std::make_unique<transport::QueueReader<core::TrialEventMsg>>(p, transport::kTrialEventTopic);
   results_ = std::make_unique<transport::QueueReader<core::TrialResultMsg>>(
       p, transport::kTrialResultTopic);
   transport::EndpointOptions opt;
@@ -194,9 +194,10 @@ int Main(int argc, char** argv) {
   CLI::App* study = app.add_subcommand("study", "the in-silico study on a virtual clock");
   StudyConfig sc;
   std::string groups = "control,hvo,fd,fvl";
-  study->add_option("--groups", groups,
-                    "comma-separated: control, enhanced, hvo, fd, fd2, fvl, hvo-model, fd-model, "
-                    "fvl-model, hvo-adaptive, fvl-adaptive")
+  study
+      ->add_option("--groups", groups,
+                   "comma-separated: control, enhanced, hvo, fd, fd2, fvl, hvo-model, fd-model, "
+                   "fvl-model, hvo-adaptive, fvl-adaptive")
       ->capture_default_str();
   study->add_option("--students", sc.students, "simulated students per group")
       ->check(CLI::Range(1, 1000))

@@ -17,10 +17,10 @@ namespace hvt::session {
 struct RunnerConfig {
   ProtocolConfig protocol;
   std::string student = "student";
-  int trials = 0;                 ///< stop after this many trials (0 = the protocol decides)
-  double start_wait_s = 10.0;     ///< wait this long for the student's node to appear
-  double result_timeout_s = 10.0; ///< wait this long for the TrialResult after the stop
-  double settle_s = 0.5;          ///< pause between trials (operators re-plan)
+  int trials = 0;                  ///< stop after this many trials (0 = the protocol decides)
+  double start_wait_s = 10.0;      ///< wait this long for the student's node to appear
+  double result_timeout_s = 10.0;  ///< wait this long for the TrialResult after the stop
+  double settle_s = 0.5;           ///< pause between trials (operators re-plan)
 };
 
 struct TrialOutcome {

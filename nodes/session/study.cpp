@@ -73,7 +73,7 @@ core::TrainingCommandMsg Command(core::CommandKind kind, uint32_t trial,
 struct Collected {
   std::vector<evaluation::Sample> samples;
   evaluation::TrialMarks marks;
-  bool ended = false;  ///< end point, overshoot or time limit
+  bool ended = false;                            ///< end point, overshoot or time limit
   std::vector<std::pair<double, double>> curve;  ///< (t, thrust) every 10 ms
 };
 
@@ -204,7 +204,9 @@ class VirtualPair {
   int64_t t_ = 0;
 };
 
-evaluation::EvaluationConfig EvalConfig(const StudyConfig&) { return evaluation::EvaluationConfig{}; }
+evaluation::EvaluationConfig EvalConfig(const StudyConfig&) {
+  return evaluation::EvaluationConfig{};
+}
 
 /// The trainer's evaluation vector p_t: the simulated skilled trainer's own first trial.
 evaluation::FeatureVector ReferenceTrainer(const StudyConfig& c) {
@@ -318,7 +320,8 @@ std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress
     pool.emplace_back(worker);
   }
   for (auto& th : pool) th.join();
-  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double total_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // results.csv: one row per trial.
   {
@@ -378,9 +381,10 @@ std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress
     for (std::size_t i = 0; i < ranking.size(); ++i) {
       md << (i ? " < " : "") << ranking[i].second << " (" << Fmt(ranking[i].first, 1) << ")";
     }
-    md << "\n\n" << jobs.size() << " students in " << Fmt(total_s, 1) << " s ("
-       << Fmt(total_s / static_cast<double>(jobs.size()), 2) << " s per student, "
-       << c.threads << " threads).\n";
+    md << "\n\n"
+       << jobs.size() << " students in " << Fmt(total_s, 1) << " s ("
+       << Fmt(total_s / static_cast<double>(jobs.size()), 2) << " s per student, " << c.threads
+       << " threads).\n";
   }
   // Pictures.
   {
@@ -435,7 +439,8 @@ std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress
       p.title = "Thrust of student 0 of " + g.name + ", first vs last trial (Fig. 5.15–5.17)";
       p.x_label = "trial time [s]";
       p.y_label = "thrust [N]";
-      plot::Series a{"trial 1", {}, {}, false}, b{"trial " + std::to_string(r.trials), {}, {}, false};
+      plot::Series a{"trial 1", {}, {}, false},
+          b{"trial " + std::to_string(r.trials), {}, {}, false};
       for (const auto& [x, y] : r.first_curve) {
         a.x.push_back(x);
         a.y.push_back(y);
@@ -449,8 +454,8 @@ std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress
       std::ofstream(c.out_dir + "/force_" + g.name + ".svg") << plot::RenderSvg(p);
     }
   }
-  progress << "study: " << jobs.size() << " students in " << Fmt(total_s, 1) << " s; "
-           << c.out_dir << "/summary.md" << std::endl;
+  progress << "study: " << jobs.size() << " students in " << Fmt(total_s, 1) << " s; " << c.out_dir
+           << "/summary.md" << std::endl;
   return results;
 }
 

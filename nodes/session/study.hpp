@@ -37,7 +37,7 @@ struct StudyConfig {
   int threads = 2;
   std::string trainer_model;  ///< model JSON for the *-model groups ("" = the shipped one)
   int max_trials = 54;
-  double settle_s = 2.0;      ///< simulated time between trials (the student withdraws)
+  double settle_s = 2.0;  ///< simulated time between trials (the student withdraws)
 };
 
 struct StudentResult {

@@ -26,7 +26,9 @@ std::string Str(const std::array<char, N>& a) {
 }
 
 const char* RoleName(core::WireRole r) {
-  return r == core::WireRole::kTrainer ? "trainer" : r == core::WireRole::kModel ? "model" : "student";
+  return r == core::WireRole::kTrainer ? "trainer"
+         : r == core::WireRole::kModel ? "model"
+                                       : "student";
 }
 
 }  // namespace
@@ -55,8 +57,8 @@ ConsoleApp::ConsoleApp(const ConsoleConfig& c, transport::Participant& p, std::o
         return false;  // the table is all the console keeps
       },
       all);
-  events_ = std::make_unique<transport::QueueReader<core::TrialEventMsg>>(
-      p, transport::kTrialEventTopic);
+  events_ =
+      std::make_unique<transport::QueueReader<core::TrialEventMsg>>(p, transport::kTrialEventTopic);
   results_ = std::make_unique<transport::QueueReader<core::TrialResultMsg>>(
       p, transport::kTrialResultTopic);
   watcher_ = std::thread([this] { Watch(); });
@@ -118,8 +120,8 @@ void ConsoleApp::Status() {
        << ", refused " << refused_ << "\n";
   for (const auto& [name, u] : users) {
     char b[160];
-    std::snprintf(b, sizeof b, "  %-15s %-7s samples %-8llu lost %-6llu one-way %.0f µs", name.c_str(),
-                  RoleName(u.role), static_cast<unsigned long long>(u.samples),
+    std::snprintf(b, sizeof b, "  %-15s %-7s samples %-8llu lost %-6llu one-way %.0f µs",
+                  name.c_str(), RoleName(u.role), static_cast<unsigned long long>(u.samples),
                   static_cast<unsigned long long>(u.lost), u.latency_us);
     out_ << b << "\n";
   }
@@ -129,8 +131,8 @@ void ConsoleApp::Status() {
 bool ConsoleApp::WaitEvent(core::TrialEventKind k, double seconds) {
   std::unique_lock<std::mutex> lock(mu_);
   const uint64_t from = events_seen_total_;
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
   return cv_.wait_until(lock, deadline, [&] {
     if (stop_) return true;
     const uint64_t fresh = events_seen_total_ - from;

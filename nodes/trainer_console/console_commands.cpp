@@ -10,8 +10,8 @@ namespace hvt::console {
 namespace {
 
 constexpr const char* kEventNames[] = {
-    "trial_start", "sim_start", "drill_start", "sim_stop",     "end_point",      "overshoot",
-    "time_limit",  "trial_stop", "layer_change", "peer_lost",  "peer_back",      "contact_lost",
+    "trial_start",  "sim_start",      "drill_start",     "sim_stop",    "end_point", "overshoot",
+    "time_limit",   "trial_stop",     "layer_change",    "peer_lost",   "peer_back", "contact_lost",
     "contact_back", "duplicate_user", "strategy_switch", "model_pause", "model_play"};
 
 std::string Join(const std::vector<std::string>& v) {
@@ -87,7 +87,8 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
     bool known = false;
     for (const auto& n : training::StrategyNames()) known = known || n == c.name;
     if (!known) {
-      return fail("unknown strategy '" + c.name + "'; accepted: " + Join(training::StrategyNames()));
+      return fail("unknown strategy '" + c.name +
+                  "'; accepted: " + Join(training::StrategyNames()));
     }
     return c;
   }
@@ -107,8 +108,10 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
     c.kind = ConsoleCommand::Kind::kCue;
     if (w.size() < 2 || !user_at(2)) return fail("usage: cue WHAT [USER]");
     static const std::pair<const char*, uint32_t> kCues[] = {
-        {"larger", training::kCueApplyLarger},       {"less", training::kCueApplyLess},
-        {"much_larger", training::kCueApplyMuchLarger}, {"much_less", training::kCueApplyMuchLess},
+        {"larger", training::kCueApplyLarger},
+        {"less", training::kCueApplyLess},
+        {"much_larger", training::kCueApplyMuchLarger},
+        {"much_less", training::kCueApplyMuchLess},
         {"correct", training::kCueCorrect}};
     for (const auto& [n, code] : kCues) {
       if (w[1] == n || w[1] == std::to_string(code)) c.cue = code;

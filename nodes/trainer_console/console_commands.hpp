@@ -24,8 +24,18 @@
 namespace hvt::console {
 
 struct ConsoleCommand {
-  enum class Kind { kNone, kStart, kStop, kStrategy, kParam, kCue, kWait, kWaitEvent, kStatus,
-                    kQuit };
+  enum class Kind {
+    kNone,
+    kStart,
+    kStop,
+    kStrategy,
+    kParam,
+    kCue,
+    kWait,
+    kWaitEvent,
+    kStatus,
+    kQuit
+  };
   Kind kind = Kind::kNone;
   std::string name;    ///< strategy / parameter name
   std::string user;    ///< target user ("" = every user; cue: the default student)

@@ -50,7 +50,6 @@ std::shared_ptr<const collision::CollisionWorld> MakeDrillingWorld(
   return collision::CollisionWorld::Create(std::move(objects), std::move(tool), wc);
 }
 
-
 VrServer::VrServer(const VrServerConfig& config, transport::Participant& participant,
                    std::shared_ptr<const collision::CollisionWorld> world)
     : config_(config), world_(std::move(world)) {

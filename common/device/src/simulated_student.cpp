@@ -298,6 +298,7 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
   const uint32_t trial = P ? P->trial : 0;
   if (!started_) {
     started_ = true;
+    home_W_ = s.p_W;
     trial_ = trial;
     BeginTrial(s);
   } else if (trial != trial_) {
@@ -325,7 +326,9 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
     trace_.pushing = false;
     trace_.thrust_N = 0.0;
     next_tick_s_ = s.t_s;  // perception resumes with the next trial, no catching up
-    return -arm.damping_Ns_per_m * s.v_W;
+    // Between trials he withdraws the tool to where he started the session (out of the hole
+    // drilled), then rests there: a firm arm spring, bounded by his strength.
+    return WithdrawForce(home_W_, s.p_W, s.v_W, arm);
   }
   if (!in_trial_) {
     in_trial_ = true;

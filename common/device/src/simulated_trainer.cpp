@@ -5,6 +5,17 @@
 #include "hvt/device/simulated_people.hpp"
 
 namespace hvt::device {
+
+Eigen::Vector3d WithdrawForce(const Eigen::Vector3d& home, const Eigen::Vector3d& p,
+                              const Eigen::Vector3d& v, const ArmConfig& arm) noexcept {
+  const double k = 4.0 * arm.stiffness_N_per_m;
+  const double d = 2.0 * std::sqrt(k * 23.0);  // critically damped on the ViSHaRD10's mass
+  Eigen::Vector3d f = k * (home - p) - d * v;
+  const double n = f.norm();
+  if (n > arm.max_force_N) f *= arm.max_force_N / n;
+  return f;
+}
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -43,6 +54,7 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
   const uint32_t trial = P ? P->trial : 0;
   if (!started_) {
     started_ = true;
+    home_W_ = s.p_W;
     trial_ = trial;
   } else if (trial != trial_) {
     trial_ = trial;
@@ -78,7 +90,9 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
   if (!active) {
     in_trial_ = false;
     pushing_ = false;
-    return -arm.damping_Ns_per_m * s.v_W;
+    // Between trials he withdraws the tool to where he started the session (out of the hole
+    // drilled), then rests there: a firm arm spring, bounded by his strength.
+    return WithdrawForce(home_W_, s.p_W, s.v_W, arm);
   }
   if (!in_trial_) {
     in_trial_ = true;

@@ -72,38 +72,54 @@ Run RunSession(const Options& o) {
   r.dir = mkdtemp(tmpl);
   const std::string domain = std::to_string(100 + getpid() % 40);
   const std::string d = r.dir;
-  hvt::proc::Child server = hvt::proc::Spawn(
-      {HVT_VR_SERVER, "--dds", "cyclonedds", "--domain", domain, "--duration",
-       std::to_string(o.duration_s + 6)},
-      d + "/vr.log");
+  hvt::proc::Child server =
+      hvt::proc::Spawn({HVT_VR_SERVER, "--dds", "cyclonedds", "--domain", domain, "--duration",
+                        std::to_string(o.duration_s + 6)},
+                       d + "/vr.log");
   usleep(1'000'000);  // BVH build
   auto node = [&](const std::string& user, const std::string& role, const std::string& peer,
                   const std::string& dds, const std::string& op,
                   const std::vector<std::string>& extra) {
-    std::vector<std::string> a = {HVT_HAPTIC_NODE, "--user", user, "--role", role, "--peer", peer,
-                                  "--dds", dds, "--domain", domain, "--scene", "drilling",
-                                  "--strategy", o.strategy, "--duration",
-                                  std::to_string(o.duration_s), "--record",
-                                  d + "/" + user + ".csv", "--stats-json",
-                                  d + "/" + user + ".json", "--sound", "off",
-                                  "--warmup-ticks", "1500", "--quiet"};
+    std::vector<std::string> a = {HVT_HAPTIC_NODE,
+                                  "--user",
+                                  user,
+                                  "--role",
+                                  role,
+                                  "--peer",
+                                  peer,
+                                  "--dds",
+                                  dds,
+                                  "--domain",
+                                  domain,
+                                  "--scene",
+                                  "drilling",
+                                  "--strategy",
+                                  o.strategy,
+                                  "--duration",
+                                  std::to_string(o.duration_s),
+                                  "--record",
+                                  d + "/" + user + ".csv",
+                                  "--stats-json",
+                                  d + "/" + user + ".json",
+                                  "--sound",
+                                  "off",
+                                  "--warmup-ticks",
+                                  "1500",
+                                  "--quiet"};
     if (!op.empty()) a.insert(a.end(), {"--operator", op});
     a.insert(a.end(), extra.begin(), extra.end());
     return hvt::proc::Spawn(a, d + "/" + user + ".log");
   };
-  hvt::proc::Child trainer =
-      node("trainer", "trainer", "student", o.trainer_dds,
-           o.trainer_extra.empty() ? "trainer:seed=3" : "", o.trainer_extra);
+  hvt::proc::Child trainer = node("trainer", "trainer", "student", o.trainer_dds,
+                                  o.trainer_extra.empty() ? "trainer:seed=3" : "", o.trainer_extra);
   hvt::proc::Child student = node("student", "student", "trainer", o.student_dds,
                                   "student:bias=-8,seed=5", o.student_extra);
-  {
-    std::ofstream(d + "/script.txt") << o.script;
-  }
-  hvt::proc::Child console = hvt::proc::Spawn(
-      {"/bin/sh", "-c",
-       std::string(HVT_CONSOLE) + " --no-http --dds " + o.student_dds + " --domain " + domain +
-           " < " + d + "/script.txt"},
-      d + "/console.log");
+  { std::ofstream(d + "/script.txt") << o.script; }
+  hvt::proc::Child console =
+      hvt::proc::Spawn({"/bin/sh", "-c",
+                        std::string(HVT_CONSOLE) + " --no-http --dds " + o.student_dds +
+                            " --domain " + domain + " < " + d + "/script.txt"},
+                       d + "/console.log");
   EXPECT_EQ(hvt::proc::WaitFor(student, o.duration_s + 40), 0)
       << hvt::proc::ReadFile(d + "/student.log");
   EXPECT_EQ(hvt::proc::WaitFor(trainer, o.duration_s + 40), 0)
@@ -129,8 +145,8 @@ const char* kTrialScript =
 std::vector<std::size_t> Live(const Table& t, int strategy) {
   std::vector<std::size_t> r;
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
-    if (t.at(i, "trial_running") == 1 && t.at(i, "peer_valid") == 1 &&
-        t.at(i, "peer_gain") == 1 && static_cast<int>(t.at(i, "strategy")) == strategy) {
+    if (t.at(i, "trial_running") == 1 && t.at(i, "peer_valid") == 1 && t.at(i, "peer_gain") == 1 &&
+        static_cast<int>(t.at(i, "strategy")) == strategy) {
       r.push_back(i);
     }
   }
@@ -244,11 +260,13 @@ TEST_P(Strategies, FvlTheVelocityReferenceShiftsWithTheTrainersDisplacement) {
   EXPECT_GT(corr_max, 2e-4) << "no correction reached the student";
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    VendorMatrix, Strategies,
-    ::testing::Values(Pair{"cyclonedds", "cyclonedds"}, Pair{"fastdds", "fastdds"},
-                      Pair{"fastdds", "cyclonedds"}),
-    [](const auto& info) { return std::string(info.param.trainer) + "_" + info.param.student; });
+INSTANTIATE_TEST_SUITE_P(VendorMatrix, Strategies,
+                         ::testing::Values(Pair{"cyclonedds", "cyclonedds"},
+                                           Pair{"fastdds", "fastdds"},
+                                           Pair{"fastdds", "cyclonedds"}),
+                         [](const auto& info) {
+                           return std::string(info.param.trainer) + "_" + info.param.student;
+                         });
 
 // A switch in the middle of a trial, sent by the console: bumpless on the student's display.
 TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {

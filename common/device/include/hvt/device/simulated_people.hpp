@@ -156,6 +156,12 @@ struct ArmConfig {
   double ramp_s = 0.5;  ///< from contact to the planned force [s]
 };
 
+/// Between trials a person withdraws the tool to `home` (where the session started, out of the
+/// hole): an arm spring of 4× the arm's stiffness, critically damped for the 23 kg display,
+/// bounded by max_force. Real-time safe.
+Eigen::Vector3d WithdrawForce(const Eigen::Vector3d& home, const Eigen::Vector3d& p,
+                              const Eigen::Vector3d& v, const ArmConfig& arm) noexcept;
+
 // ---------------------------------------------------------------------------------------------
 // Student.
 
@@ -232,6 +238,7 @@ class SimulatedStudent {
   uint32_t trial_ = 0;
   double band_centre_N_ = 40.5;
   Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d home_W_ = Eigen::Vector3d::Zero();  ///< where the session started
   double t_start_ = 0.0, t_contact_ = 0.0, f_contact_ = 0.0;
   double next_tick_s_ = 0.0;
   uint64_t verbal_seq_ = 0;
@@ -290,6 +297,7 @@ class SimulatedTrainer {
   bool holding_ = false;
   uint32_t trial_ = 0;
   Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d home_W_ = Eigen::Vector3d::Zero();  ///< where the session started
   double t_start_ = 0.0, t_contact_ = 0.0, f_contact_ = 0.0;
   double trial_offset_N_ = 0.0, drift_N_ = 0.0, aim_N_ = 0.0;
   double dy_m_ = 0.0;

@@ -38,8 +38,8 @@ struct ProtocolConfig {
 };
 
 struct TrialPlan {
-  bool done = false;     ///< no further trial: the session is over
-  int trial = 0;         ///< 1-based
+  bool done = false;  ///< no further trial: the session is over
+  int trial = 0;      ///< 1-based
   Phase phase = Phase::kPre;
   std::string strategy;  ///< the strategy of this trial ("control" = no training)
   std::string reason;    ///< why the session ended (done) or the phase
