@@ -12,6 +12,7 @@ target_link_libraries(hvt_training PUBLIC hvt::scenes hvt::device hvt::identific
 
 hvt_add_test(training_test
   SOURCES
+    test/closed_loop_test.cpp
     test/params_test.cpp
     test/reaction_estimator_test.cpp
     test/strategies_test.cpp

@@ -68,6 +68,22 @@ TEST(TrainerModelDevice, RefusesAnInvalidConfiguration) {
   c = ButtonConfig();
   c.period_s = 0.0;
   EXPECT_THROW(TrainerModelDevice(PushButtonTrainerModel(), c), core::InputError);
+  c = ButtonConfig();
+  c.start_W.x() = std::nan("");
+  EXPECT_THROW(TrainerModelDevice(PushButtonTrainerModel(), c), core::InputError);
+  c = ButtonConfig();
+  c.limits.max_force_N = 0.0;
+  EXPECT_THROW(TrainerModelDevice(PushButtonTrainerModel(), c), core::InputError);
+}
+
+TEST(TrainerModelDevice, APassiveModelNeedsNoFlag) {
+  identification::Model m = PushButtonTrainerModel();
+  m.states.erase(m.states.begin());  // drop the free-space state (k < 0)
+  m.states[0].switch_to[0].to_state = 1;
+  TrainerModelDeviceConfig c = ButtonConfig();
+  c.accept_non_passive = false;
+  TrainerModelDevice d(m, c);
+  EXPECT_FALSE(d.has_non_passive_state());
 }
 
 TEST(TrainerModelDevice, RunsThePushButtonModelAlongTheReference) {
