@@ -6,7 +6,8 @@
 //    student node otherwise), and of TrainerModelDevice Write()+Read() (drilling model of
 //    Table 3.4 along a piecewise-linear reference, pausing now and then). Heap allocations
 //    during the timed loops are counted (hvt::alloc_counter) and reported.
-//      strategy_step_us.<name>.{p50,p90,p99,max,mean,n,allocations}
+//      strategy_step_us.<name>.{p50,p90,p99,max,mean,n,allocations,batch_mean_us}
+//    (batch_mean_us: the loop timed as a whole, without the ≈ 30 ns per-call clock reads)
 //      trainer_model_step_us.{p50,…,allocations}
 // 2. Thesis §4.3.3 / Fig. 4.11–4.12: the FVL trainer model correcting a simulated student,
 //    feed-forward (the model never pauses) vs pause/play (eq. 4.2: the model pauses while
@@ -123,7 +124,24 @@ json TimeStrategy(const std::string& name, int n, uint32_t seed) {
     ns[i] = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
   }
   rt::AllocCounter::DisarmThisThread();
-  return Stats(std::move(ns), rt::AllocCounter::ArmedAllocations() - before);
+  const uint64_t allocations = rt::AllocCounter::ArmedAllocations() - before;
+  // The same loop timed as a whole: the mean without the per-call clock reads.
+  s->Reset();
+  const auto b0 = Clock::now();
+  for (int k = 0; k < n; ++k) {
+    const size_t i = static_cast<size_t>(k);
+    scene.self.f_meas_W = f_self[i];
+    scene.peer.f_meas_W = f_peer[i];
+    out.causality = scenes::Causality::kAdmittance;
+    out.v_d_W.z() = 5.67e-6 * f_self[i].z() * f_self[i].z();
+    fx = StrategyEffects{};
+    s->Apply(p, in, out, fx);
+  }
+  const auto b1 = Clock::now();
+  json j = Stats(std::move(ns), allocations);
+  j["batch_mean_us"] =
+      1e-3 * std::chrono::duration_cast<std::chrono::nanoseconds>(b1 - b0).count() / n;
+  return j;
 }
 
 json TimeTrainerModel(int n) {
@@ -317,8 +335,9 @@ int Main(int argc, char** argv) {
   for (const auto& name : StrategyNames()) {
     const json j = TimeStrategy(name, iterations, seed);
     out["strategy_step_us." + name] = j;
-    std::fprintf(text, "  %-14s p50 %6.3f  p99 %6.3f  max %7.3f  allocations %llu\n", name.c_str(),
-                 j["p50"].get<double>(), j["p99"].get<double>(), j["max"].get<double>(),
+    std::fprintf(text, "  %-14s p50 %6.3f  p99 %6.3f  max %9.3f  batch %6.3f  allocations %llu\n",
+                 name.c_str(), j["p50"].get<double>(), j["p99"].get<double>(),
+                 j["max"].get<double>(), j["batch_mean_us"].get<double>(),
                  static_cast<unsigned long long>(j["allocations"].get<uint64_t>()));
   }
   const json tm = TimeTrainerModel(iterations);
