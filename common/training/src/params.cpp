@@ -27,6 +27,7 @@ constexpr ParamSpec kParams[] = {
     {"beta_N_per_m", -5000.0, 5000.0, "N/m", &StrategyParams::beta_N_per_m, nullptr},
     {"gamma_per_s", -10.0, 10.0, "1/s", &StrategyParams::gamma_per_s, nullptr},
     {"gamma_f_N_per_m", -5000.0, 5000.0, "N/m", &StrategyParams::gamma_f_N_per_m, nullptr},
+    {"trainer_feels_student", 0, 1, "bool", nullptr, &StrategyParams::trainer_feels_student},
     {"cue_threshold_N", 0.1, 100.0, "N", &StrategyParams::cue_threshold_N, nullptr},
     {"cue_min_interval_ms", 0.0, 10000.0, "ms", &StrategyParams::cue_min_interval_ms, nullptr},
     {"cue_spec_sign", 0, 1, "bool", nullptr, &StrategyParams::cue_spec_sign},

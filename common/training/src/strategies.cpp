@@ -67,6 +67,12 @@ void RenderBalanceForce(double f_N, const Eigen::Vector3d& a, SceneOutput& out) 
   out.f_peer_W = out.f_d_W;
 }
 
+/// On the trainer node: the student's force as a force to balance, f_e = f_s (HVO, FD v2, FVL).
+void RenderStudentForce(const StrategyInput& in, SceneOutput& out) noexcept {
+  const Eigen::Vector3d a = TaskAxis(in);
+  RenderBalanceForce(PeerGain(in) * in.scene->peer.f_meas_W.dot(a), a, out);
+}
+
 // ---------------------------------------------------------------------------------------------
 
 class Control final : public Strategy {
@@ -114,8 +120,7 @@ class Hvo final : public Strategy {
   void Apply(const StrategyParams&, const StrategyInput& in, SceneOutput& out,
              StrategyEffects&) noexcept override {
     if (!in.scene || in.role != Role::kTrainer) return;
-    const Eigen::Vector3d a = TaskAxis(in);
-    RenderBalanceForce(PeerGain(in) * in.scene->peer.f_meas_W.dot(a), a, out);  // f_e = f_s
+    RenderStudentForce(in, out);  // f_e = f_s
   }
 };
 
@@ -149,7 +154,11 @@ class Fd2 final : public Strategy {
   void Reset() noexcept override {}
   void Apply(const StrategyParams& p, const StrategyInput& in, SceneOutput& out,
              StrategyEffects&) noexcept override {
-    if (!in.scene || in.role != Role::kStudent) return;
+    if (!in.scene) return;
+    if (in.role == Role::kTrainer) {
+      if (p.trainer_feels_student) RenderStudentForce(in, out);
+      return;
+    }
     const double f = PeerGain(in) * (p.f0_N + p.beta_N_per_m * ObservedDy(in));
     RenderBalanceForce(f, TaskAxis(in), out);
   }
@@ -163,7 +172,11 @@ class Fvl final : public Strategy {
   void Reset() noexcept override {}
   void Apply(const StrategyParams& p, const StrategyInput& in, SceneOutput& out,
              StrategyEffects& fx) noexcept override {
-    if (!in.scene || in.role != Role::kStudent) return;
+    if (!in.scene) return;
+    if (in.role == Role::kTrainer) {
+      if (p.trainer_feels_student) RenderStudentForce(in, out);
+      return;
+    }
     const Eigen::Vector3d a = TaskAxis(in);
     const double g = PeerGain(in), dy = ObservedDy(in);
     if (out.causality == Causality::kAdmittance) {

@@ -58,6 +58,7 @@ TEST(Params, EveryDefaultIsAccepted) {
       {"beta_N_per_m", d.beta_N_per_m},
       {"gamma_per_s", d.gamma_per_s},
       {"gamma_f_N_per_m", d.gamma_f_N_per_m},
+      {"trainer_feels_student", d.trainer_feels_student},
       {"cue_threshold_N", d.cue_threshold_N},
       {"cue_min_interval_ms", d.cue_min_interval_ms},
       {"cue_spec_sign", d.cue_spec_sign},

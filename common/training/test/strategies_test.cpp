@@ -184,6 +184,20 @@ TEST(Fd2, ReferenceForceIsF0PlusBetaTimesTrainersPerpendicularDisplacement) {
   EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -3.0);
 }
 
+TEST(Fd2AndFvl, TrainerFeelsTheStudentWhenAsked) {
+  for (const char* name : {"fd2", "fvl"}) {
+    auto s = MakeStrategy(name);
+    StrategyParams p;
+    Tick tr(Role::kTrainer);
+    tr.Forces(1.0, 38.0).Admittance(0.002).Run(*s, p);
+    EXPECT_EQ(tr.out.causality, Causality::kAdmittance) << name;  // default: unchanged
+    p.trainer_feels_student = true;
+    tr.Run(*s, p);
+    EXPECT_EQ(tr.out.causality, Causality::kImpedance) << name;
+    EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -38.0) << name;  // f_e = f_s
+  }
+}
+
 TEST(Fvl, AdmittanceAddsGammaDyToTheVelocityReference) {
   auto s = MakeStrategy("fvl");
   StrategyParams p;

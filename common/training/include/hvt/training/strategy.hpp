@@ -51,6 +51,10 @@ struct StrategyParams {
   double beta_N_per_m = 500.0;     ///< FD v2: f_s,ref = f0 + β·Δy [N/m]
   double gamma_per_s = 0.2;        ///< FVL admittance: v_c = γ·Δy [1/s]
   double gamma_f_N_per_m = 500.0;  ///< FVL impedance: f_c = γ_f·Δy [N/m]
+  /// FD v2 / FVL: the trainer node renders the student's force f_e = f_s along the task axis
+  /// (thesis §4.2.3–4.2.4: the trainer observes haptically and moves perpendicular to it).
+  /// Off (project default): the trainer node's scene is unchanged.
+  bool trainer_feels_student = false;
   // Trainer model (§4.3).
   double cue_threshold_N = 3.0;  ///< HVO-model: |f_t − f_s| beyond this ⇒ a cue [N]
   /// HVO-model: a new cue at most this often (project default 500 ms) [ms].
