@@ -87,7 +87,9 @@ void ValidateParameter(const std::string& name, double value);
 /// What the strategy reads in one tick.
 struct StrategyInput {
   Role role = Role::kStudent;
-  bool model_trainer = false;                 ///< this (trainer) node's device is the model
+  /// This (trainer) node's device is the model. Information only: every strategy behaves the
+  /// same for a person and a model (the model's f_t arrives as its device's f_meas).
+  bool model_trainer = false;
   const scenes::SceneInput* scene = nullptr;  ///< self, peer, peer_gain, t, dt
   /// Unit vector along which the task force counts positive (drilling: the drill axis; thrust
   /// = f_meas · axis). Δy is measured on the axes perpendicular to it.
@@ -104,12 +106,18 @@ struct StrategyInput {
 
 /// What the strategy reports besides the changed SceneOutput.
 struct StrategyEffects {
-  uint32_t cue_out = kCueNone;  ///< a cue to send to the peer this tick (kCueNone = nothing)
-  bool pause_model = false;     ///< trainer model: v_t = 0 (FVL-model pause)
-  bool show_avatar = false;     ///< the screen shows the peer's tool (FD)
-  bool visual = true;           ///< indicators shown on this node's screen
-  bool acoustic = true;         ///< acoustic cue played on this node's speaker
-  Eigen::Vector3d correction_W = Eigen::Vector3d::Zero();  ///< T_c as applied (record)
+  /// A cue to send to the peer this tick (kCueNone = nothing). HVO-model / HVO-adaptive emit
+  /// it on the trainer node, so the student hears a model as it hears a person at the console.
+  uint32_t cue_out = kCueNone;
+  /// Trainer model: v_t = 0 (FVL-model pause, eq. 4.2), set on both nodes; the trainer node
+  /// passes it to its device as DeviceCommand::shown.pause.
+  bool pause_model = false;
+  bool show_avatar = false;  ///< the screen shows the peer's tool (FD)
+  bool visual = true;        ///< indicators shown on this node's screen
+  bool acoustic = true;      ///< acoustic cue played on this node's speaker
+  /// T_c (FVL-model) or v_c / f_c (FVL) as added to the output, times peer_gain (record):
+  /// a velocity [m/s] for admittance output, a force [N] for impedance output.
+  Eigen::Vector3d correction_W = Eigen::Vector3d::Zero();
   double force_error_N = 0.0;  ///< f_t − f_s as seen by the strategy (record; 0 if none)
   double kp_estimate = 0.0;    ///< adaptive trainer: K_p estimate (0 = none)
   double paused_s = 0.0;       ///< FVL-model: time paused in this trial so far [s]
