@@ -61,6 +61,7 @@ ForcePair Forces(const StrategyInput& in) noexcept {
 
 /// Replaces the scene's output by a force the person must balance: f_d = −f·a (impedance).
 void RenderBalanceForce(double f_N, const Eigen::Vector3d& a, SceneOutput& out) noexcept {
+  if (!std::isfinite(f_N)) f_N = 0.0;  // a corrupt peer sample never reaches the hand
   out.causality = Causality::kImpedance;
   out.f_d_W = -f_N * a;
   out.v_d_W.setZero();

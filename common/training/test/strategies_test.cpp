@@ -1,6 +1,8 @@
 // Each strategy against its thesis equation (Ch. 4) and role behaviour (SPEC §6).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "hvt/core/error.hpp"
 #include "hvt/training/strategy.hpp"
 #include "strategy_fixture.hpp"
@@ -137,6 +139,14 @@ TEST(Hvo, TrainerFeelsTheStudentsForceStudentUnchanged) {
   EXPECT_EQ(st.out.causality, Causality::kAdmittance);
   EXPECT_DOUBLE_EQ(st.out.v_d_W.z(), 0.01);
   EXPECT_EQ(st.fx.cue_out, kCueNone);  // cues come from the trainer
+}
+
+TEST(Hvo, ANonFinitePeerForceRendersNothing) {
+  auto s = MakeStrategy("hvo");
+  Tick tr(Role::kTrainer);
+  tr.Forces(0.0, std::nan("")).Run(*s);
+  EXPECT_TRUE(tr.out.f_d_W.allFinite());
+  EXPECT_DOUBLE_EQ(tr.out.f_d_W.norm(), 0.0);
 }
 
 TEST(Fd1, StudentFeelsTheTrainersForceAndSeesTheAvatar) {
