@@ -1,6 +1,8 @@
 // Each strategy against its thesis equation (Ch. 4) and role behaviour (SPEC §6).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "hvt/core/error.hpp"
 #include "hvt/training/strategy.hpp"
 #include "strategy_fixture.hpp"
@@ -139,6 +141,14 @@ TEST(Hvo, TrainerFeelsTheStudentsForceStudentUnchanged) {
   EXPECT_EQ(st.fx.cue_out, kCueNone);  // cues come from the trainer
 }
 
+TEST(Hvo, ANonFinitePeerForceRendersNothing) {
+  auto s = MakeStrategy("hvo");
+  Tick tr(Role::kTrainer);
+  tr.Forces(0.0, std::nan("")).Run(*s);
+  EXPECT_TRUE(tr.out.f_d_W.allFinite());
+  EXPECT_DOUBLE_EQ(tr.out.f_d_W.norm(), 0.0);
+}
+
 TEST(Fd1, StudentFeelsTheTrainersForceAndSeesTheAvatar) {
   for (const char* name : {"fd1", "fd_model"}) {
     auto s = MakeStrategy(name);
@@ -182,6 +192,20 @@ TEST(Fd2, ReferenceForceIsF0PlusBetaTimesTrainersPerpendicularDisplacement) {
   Tick tr(Role::kTrainer);
   tr.Forces(45.0, 40.0).Impedance(-3.0).Run(*s, p);
   EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -3.0);
+}
+
+TEST(Fd2AndFvl, TrainerFeelsTheStudentWhenAsked) {
+  for (const char* name : {"fd2", "fvl"}) {
+    auto s = MakeStrategy(name);
+    StrategyParams p;
+    Tick tr(Role::kTrainer);
+    tr.Forces(1.0, 38.0).Admittance(0.002).Run(*s, p);
+    EXPECT_EQ(tr.out.causality, Causality::kAdmittance) << name;  // default: unchanged
+    p.trainer_feels_student = true;
+    tr.Run(*s, p);
+    EXPECT_EQ(tr.out.causality, Causality::kImpedance) << name;
+    EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -38.0) << name;  // f_e = f_s
+  }
 }
 
 TEST(Fvl, AdmittanceAddsGammaDyToTheVelocityReference) {
