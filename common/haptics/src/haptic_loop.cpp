@@ -133,6 +133,7 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   cmd_.shown.band_min_N = config.scene_traits.band_min_N;
   cmd_.shown.band_max_N = config.scene_traits.band_max_N;
   cmd_.shown.task_axis_W = config.scene_traits.task_axis_W;
+  config.scene_traits.task_axis_W.cwiseAbs().maxCoeff(&task_axis_index_);
 
   // Own state in this user's partition, the peer's read from the peer's: no process matches its
   // own writer (topics.hpp). The writer registers this user's instance and, where the vendor
@@ -553,6 +554,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   Put(r.correction, fx_.correction_W);
   r.force_error_N = fx_.force_error_N;
   r.progress = scene_out_.progress_m;
+  r.task_axis = static_cast<uint8_t>(task_axis_index_);
   record_.TryPush(r);
 
   ++ticks_;

@@ -51,7 +51,7 @@ int StrategyIndex(const std::string& name) {
   return static_cast<int>(std::find(n.begin(), n.end(), name) - n.begin());
 }
 
-struct Run {
+struct SessionRun {
   std::string dir;
   Table student, trainer;
   json student_stats, trainer_stats;
@@ -66,8 +66,8 @@ struct Options {
   double duration_s = 9.0;
 };
 
-Run RunSession(const Options& o) {
-  Run r;
+SessionRun RunSession(const Options& o) {
+  SessionRun r;
   char tmpl[] = "/tmp/hvt_training.XXXXXX";
   r.dir = mkdtemp(tmpl);
   const std::string domain = std::to_string(100 + getpid() % 40);
@@ -153,7 +153,7 @@ std::vector<std::size_t> Live(const Table& t, int strategy) {
   return r;
 }
 
-void ExpectNoLoopAllocation(const Run& r) {
+void ExpectNoLoopAllocation(const SessionRun& r) {
   EXPECT_EQ(r.student_stats["loop_allocations"].get<uint64_t>(), 0u) << "student loop allocated";
   EXPECT_EQ(r.trainer_stats["loop_allocations"].get<uint64_t>(), 0u) << "trainer loop allocated";
 }
@@ -171,7 +171,7 @@ TEST_P(Strategies, HvoTheTrainerFeelsTheStudentsForce) {
   o.trainer_dds = GetParam().trainer;
   o.student_dds = GetParam().student;
   o.script = kTrialScript;
-  const Run r = RunSession(o);
+  const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.trainer, StrategyIndex("hvo"));
   ASSERT_GT(live.size(), 2000u) << r.console_out;
@@ -196,7 +196,7 @@ TEST_P(Strategies, Fd1TheStudentFeelsTheTrainersForce) {
   o.trainer_dds = GetParam().trainer;
   o.student_dds = GetParam().student;
   o.script = kTrialScript;
-  const Run r = RunSession(o);
+  const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.student, StrategyIndex("fd1"));
   ASSERT_GT(live.size(), 2000u) << r.console_out;
@@ -221,7 +221,7 @@ TEST_P(Strategies, Fd2TheReferenceForceShiftsWithTheTrainersDisplacement) {
   o.trainer_dds = GetParam().trainer;
   o.student_dds = GetParam().student;
   o.script = kTrialScript;
-  const Run r = RunSession(o);
+  const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.student, StrategyIndex("fd2"));
   ASSERT_GT(live.size(), 2000u) << r.console_out;
@@ -244,7 +244,7 @@ TEST_P(Strategies, FvlTheVelocityReferenceShiftsWithTheTrainersDisplacement) {
   o.trainer_dds = GetParam().trainer;
   o.student_dds = GetParam().student;
   o.script = kTrialScript;
-  const Run r = RunSession(o);
+  const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.student, StrategyIndex("fvl"));
   ASSERT_GT(live.size(), 2000u) << r.console_out;
@@ -280,7 +280,7 @@ TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
       "wait 2\n"
       "stop\n"
       "quit\n";
-  const Run r = RunSession(o);
+  const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const Table& t = r.student;
   std::size_t sw = 0;

@@ -160,6 +160,7 @@ struct TickRecord {
   double correction[3];   ///< T_c the strategy applied (force [N] or velocity [m/s])
   double force_error_N;   ///< f_t − f_s as the strategy saw it
   double progress;        ///< the scene's task coordinate [m] (drilling depth, HapticState)
+  uint8_t task_axis;      ///< the scene's task axis: 0 x, 1 y, 2 z (scenes::SceneTraits)
 };
 
 class HapticLoop {
@@ -275,6 +276,7 @@ class HapticLoop {
   training::StrategyInput strategy_in_{};
   training::StrategyEffects fx_{};
   LoopControl control_msg_{};
+  Eigen::Index task_axis_index_ = 2;
   Eigen::Vector3d felt_extra_W_ = Eigen::Vector3d::Zero();  ///< admittance correction, felt
   uint32_t trial_ = 0;
   bool trial_running_ = false;
