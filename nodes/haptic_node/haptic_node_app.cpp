@@ -30,11 +30,12 @@ std::string Join(const std::vector<std::string>& v, const char* sep) {
 // The JSON fields of HapticNodeConfig: one line per field, used by ApplyConfigJson and ToJson.
 #define HVT_NODE_FIELDS(X)                                                                       \
   X(user)                                                                                        \
-  X(role) X(peer) X(dds) X(domain) X(op) X(scene) X(scene_config) X(strategy) X(params)          \
-      X(trainer_model) X(reference) X(accept_non_passive) X(model_velocity_mps) X(rate)          \
-          X(duration) X(payload) X(priority) X(cpu) X(warmup_ticks) X(seed) X(realtime) X(quiet) \
-              X(rt_dds) X(publish) X(stats_json) X(record) X(sound) X(peer_timeout_ms)           \
-                  X(contact_timeout_ms) X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa)
+  X(role)                                                                                        \
+  X(peer) X(dds) X(domain) X(op) X(scene) X(scene_config) X(strategy) X(params) X(trainer_model) \
+      X(reference) X(accept_non_passive) X(model_velocity_mps) X(rate) X(duration) X(payload)    \
+          X(priority) X(cpu) X(warmup_ticks) X(seed) X(realtime) X(quiet) X(rt_dds) X(publish)   \
+              X(stats_json) X(record) X(sound) X(peer_timeout_ms) X(contact_timeout_ms)          \
+                  X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa)
 
 }  // namespace
 
@@ -157,6 +158,9 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
       ->capture_default_str();
   app.add_flag("--accept-non-passive", c.accept_non_passive,
                "accept a trainer model with a non-passive state (the passivity monitor stays on)");
+  app.add_flag("--session", c.session,
+               "a session runner or trainer_console starts the trials: the simulated person "
+               "waits for the first (without it he performs on his own from the start)");
   app.add_option("--seed", c.seed, "seed of the simulated sensor noise and people")
       ->capture_default_str();
   app.add_flag("--rt", c.realtime,
@@ -304,6 +308,7 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
   lc.strategy = c.strategy;
   lc.strategy_params = params;
   lc.model_trainer = !c.trainer_model.empty();
+  lc.session = c.session;
   lc.scene_traits = traits;
 
   if (participant) {

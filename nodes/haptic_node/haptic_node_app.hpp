@@ -38,7 +38,7 @@ struct HapticNodeConfig {
   double rate = 1000.0, duration = 0.0;
   int payload = 0, priority = 80, cpu = -1, warmup_ticks = 200;
   uint64_t seed = 1;
-  bool realtime = false, quiet = false;
+  bool realtime = false, quiet = false, session = false;
   std::string rt_dds = "fifo", publish = "auto";
   std::string stats_json, record, sound = "auto";
   double peer_timeout_ms = 20.0, contact_timeout_ms = 50.0;

@@ -138,6 +138,7 @@ class VirtualPair {
     s.warmup_ticks = 1000000;
     s.seed = c.seed * 1000 + static_cast<uint64_t>(index);
     s.strategy = "control";
+    s.session = true;
     s.op = "population:seed=" + std::to_string(c.seed) + ",index=" + std::to_string(index);
     haptic_node::HapticNodeConfig t = s;
     t.user = "trainer";

@@ -57,6 +57,11 @@ void AddTrialOptions(CLI::App* cmd, TrialSource& s, const std::string& input_fla
                   "a haptic_node trial record as it is (haptic_node --record FILE): position, "
                   "velocity and force of --axis, time in s from the trial start; instead of " +
                       input_flag);
+  cmd->add_option("--trial", s.options.trial,
+                  "with --record: the rows while trial N ran (0 = the first trial that ran; a "
+                  "record without a session's trials is read whole)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   cmd->add_option("--axis", s.options.axis,
                   "with --record: task axis x, y or z; auto = the record's task_axis column if "
                   "it has one, else z (drilling, buttons, wall)")

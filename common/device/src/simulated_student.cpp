@@ -319,7 +319,7 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
   const Eigen::Vector3d& ax = arm.axis;
   // Before any session (nothing ever running) he drills freely, so a bare
   // `--operator student` works without a trainer console.
-  const bool active = running || !ever_running_;
+  const bool active = running || (!ever_running_ && !(P && P->session));
   if (!active) {
     // Between trials: the hand rests on the handle (damps the motion, no push).
     in_trial_ = false;

@@ -86,7 +86,7 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
   const double b = c_.observe_lag_s > 0.0 ? std::exp(-h / c_.observe_lag_s) : 0.0;
   dy_m_ = b * dy_m_ + (1.0 - b) * dy_target;
 
-  const bool active = running || !ever_running_;
+  const bool active = running || (!ever_running_ && !(P && P->session));
   if (!active) {
     in_trial_ = false;
     pushing_ = false;

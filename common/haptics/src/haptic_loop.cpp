@@ -133,6 +133,7 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   cmd_.shown.band_min_N = config.scene_traits.band_min_N;
   cmd_.shown.band_max_N = config.scene_traits.band_max_N;
   cmd_.shown.task_axis_W = config.scene_traits.task_axis_W;
+  cmd_.shown.session = config.session;
   config.scene_traits.task_axis_W.cwiseAbs().maxCoeff(&task_axis_index_);
 
   // Own state in this user's partition, the peer's read from the peer's: no process matches its
@@ -630,7 +631,8 @@ void HapticLoop::ApplyStrategy(int64_t now) noexcept {
   fx_.force_error_N = 0.0;
   fx_.kp_estimate = 0.0;
   const Eigen::Vector3d v_scene = scene_out_.v_d_W;
-  strategy_.Apply(strategy_in_, scene_out_, fx_);
+  // In a session nothing trains between trials (the people withdraw and wait).
+  if (!config_.session || trial_running_) strategy_.Apply(strategy_in_, scene_out_, fx_);
   // What the hand feels (DeviceCommand::f_render_W): the rendered force, and for an admittance
   // task the strategy's velocity correction as the force that would have caused it.
   felt_extra_W_.setZero();

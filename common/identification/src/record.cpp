@@ -50,9 +50,55 @@ void CheckTimeInSeconds(const std::vector<double>& t, const std::string& source,
   }
 }
 
-RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options) {
-  const std::string& src = record.source;
+namespace {
+
+// The rows of one trial (while it ran) of a record with trial columns.
+CsvTable SelectTrial(const CsvTable& record, int wanted, int* chosen) {
+  *chosen = 0;
+  const int it = record.Find("trial"), ir = record.Find("trial_running");
+  if (it < 0 || ir < 0) {
+    if (wanted > 0) {
+      throw InputError(record.source + ": --trial " + std::to_string(wanted) +
+                       ": the record has no 'trial' and 'trial_running' columns");
+    }
+    return record;
+  }
+  const auto& trial = record.columns[static_cast<std::size_t>(it)];
+  const auto& running = record.columns[static_cast<std::size_t>(ir)];
+  int pick = wanted;
+  if (pick == 0) {
+    for (std::size_t r = 0; r < trial.size(); ++r) {
+      if (running[r] == 1.0) {
+        pick = static_cast<int>(trial[r]);
+        break;
+      }
+    }
+    if (pick == 0) return record;  // never started by a session: the whole record
+  }
+  CsvTable out;
+  out.source = record.source;
+  out.header = record.header;
+  out.columns.resize(record.columns.size());
+  for (std::size_t r = 0; r < trial.size(); ++r) {
+    if (running[r] != 1.0 || trial[r] != pick) continue;
+    for (std::size_t c = 0; c < record.columns.size(); ++c) {
+      out.columns[c].push_back(record.columns[c][r]);
+    }
+  }
+  if (out.rows() < 2) {
+    throw InputError(record.source + ": trial " + std::to_string(pick) +
+                     " has no rows while it ran (columns 'trial', 'trial_running')");
+  }
+  *chosen = pick;
+  return out;
+}
+
+}  // namespace
+
+RecordTrial TrialFromRecord(const CsvTable& whole, const RecordOptions& options) {
+  const std::string& src = whole.source;
   RecordTrial out;
+  const CsvTable record = SelectTrial(whole, options.trial, &out.trial);
   std::string axis = options.axis;
   if (axis == "auto") {
     axis = "z";

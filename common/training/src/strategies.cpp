@@ -257,6 +257,8 @@ class FvlModel final : public Strategy {
   bool NeedsPeer() const noexcept override { return true; }
   void Reset() noexcept override {
     paused_s_ = 0.0;
+    episode_s_ = 0.0;
+    resume_left_s_ = 0.0;
     est_.Reset();
   }
   double paused_s() const noexcept override { return paused_s_; }
@@ -265,9 +267,26 @@ class FvlModel final : public Strategy {
     if (!in.scene) return;
     const ForcePair f = Forces(in);
     fx.force_error_N = f.e;
-    const bool pause = f.valid && std::abs(f.e) >= p.f_tol_N;  // eq. 4.2
+    // eq. 4.2, once the trainer is in the task (|f_t| ≥ f_engage). A trainer does not wait
+    // for ever: after max_pause_s in one pause the model plays for resume_s whatever the error
+    // (a paused velocity-dependent model holds a force the student may never meet).
+    const double dt = in.scene->dt_s;
+    bool pause = f.valid && std::abs(f.f_t) >= p.f_engage_N && std::abs(f.e) >= p.f_tol_N;
+    if (resume_left_s_ > 0.0) {
+      resume_left_s_ -= dt;
+      pause = false;
+    } else if (pause) {
+      episode_s_ += dt;
+      if (p.max_pause_s > 0.0 && episode_s_ > p.max_pause_s) {
+        pause = false;
+        episode_s_ = 0.0;
+        resume_left_s_ = p.resume_s;
+      }
+    } else {
+      episode_s_ = 0.0;
+    }
     fx.pause_model = pause;
-    if (pause) paused_s_ += in.scene->dt_s;
+    if (pause) paused_s_ += dt;
     fx.paused_s = paused_s_;
     double scale = 1.0;
     if (adaptive_) {
@@ -293,7 +312,7 @@ class FvlModel final : public Strategy {
 
  private:
   bool adaptive_;
-  double paused_s_ = 0.0;
+  double paused_s_ = 0.0, episode_s_ = 0.0, resume_left_s_ = 0.0;
   ReactionEstimator est_;
 };
 

@@ -1,5 +1,7 @@
 #include "hvt/training/trainer_model_device.hpp"
 
+#include "hvt/identification/record.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -45,11 +47,25 @@ ReferenceProfile LoadReference(const std::string& path, char axis) {
   if (table.Find("t") >= 0 && table.Find("xd") >= 0) {
     t_col = "t";
     v_col = "xd";
-  } else if (table.Find("t_s") >= 0 || table.Find("t_ns") >= 0) {
-    // A haptic_node record: time and the velocity column of `axis`.
-    t_col = table.Find("t_s") >= 0 ? "t_s" : "t_ns";
-    t_scale = t_col == "t_ns" ? 1e-9 : 1.0;
-    v_col = std::string("v") + ax;
+  } else if (identification::LooksLikeRecord(table)) {
+    // A haptic_node record: the rows of its first trial (or all of it when no session ran),
+    // time in s from the trial start, the velocity of `axis` (identification/record.hpp).
+    identification::RecordOptions o;
+    o.axis = std::string(1, ax);
+    const identification::RecordTrial trial = identification::TrialFromRecord(table, o);
+    r.t_s = trial.table.Column("t");
+    const std::vector<double>& v = trial.table.Column("xd");
+    // A measured velocity is noisy and the model's ẍ regressor takes its slope: smooth it
+    // over ±25 samples (50 ms at 1 kHz), like the identification's derivative window.
+    const std::size_t n = v.size(), w = 25;
+    r.v_mps.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t lo = i >= w ? i - w : 0, hi = std::min(n - 1, i + w);
+      double sum = 0.0;
+      for (std::size_t k = lo; k <= hi; ++k) sum += v[k];
+      r.v_mps[i] = sum / static_cast<double>(hi - lo + 1);
+    }
+    return r;
   } else {
     std::string cols;
     for (const auto& h : table.header) cols += (cols.empty() ? "" : ", ") + h;
@@ -150,6 +166,11 @@ void TrainerModelDevice::Write(const device::DeviceCommand& cmd) noexcept {
     v_ = v_prev_ = 0.0;
     f_ = 0.0;
     paused_ = 0;
+  }
+  if (cmd.shown.session && !cmd.shown.trial_running) {
+    // A session starts the trials: between them the model holds (a person would wait).
+    v_ = 0.0;
+    return;
   }
   if (cmd.shown.pause) {
     // eq. 4.2: v_t = 0. The model holds its position and its force (the trainer "stops

@@ -198,10 +198,11 @@ TEST(Fd2AndFvl, TrainerFeelsTheStudentWhenAsked) {
   for (const char* name : {"fd2", "fvl"}) {
     auto s = MakeStrategy(name);
     StrategyParams p;
+    p.trainer_feels_student = false;
     Tick tr(Role::kTrainer);
     tr.Forces(1.0, 38.0).Admittance(0.002).Run(*s, p);
-    EXPECT_EQ(tr.out.causality, Causality::kAdmittance) << name;  // default: unchanged
-    p.trainer_feels_student = true;
+    EXPECT_EQ(tr.out.causality, Causality::kAdmittance) << name;  // off: unchanged
+    p.trainer_feels_student = true;  // the default
     tr.Run(*s, p);
     EXPECT_EQ(tr.out.causality, Causality::kImpedance) << name;
     EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -38.0) << name;  // f_e = f_s
@@ -331,6 +332,24 @@ TEST(FvlModel, Eq42PausesBothNodesBeyondTolerance) {
     EXPECT_FALSE(t.fx.pause_model);
     EXPECT_EQ(t.fx.correction_W, Eigen::Vector3d::Zero());  // play: T_c = 0
   }
+}
+
+TEST(FvlModel, ComparesForcesOnlyOnceTheTrainerIsInTheTask) {
+  auto s = MakeStrategy("fvl_model");
+  StrategyParams p;  // f_engage_N = 5
+  Tick st(Role::kStudent);
+  // The model still in free space (f_t = 1 N) while a faster student already drills at 40 N:
+  // no pause (the model must reach the bone), no correction.
+  st.Forces(40.0, 1.0).Admittance(0.009).Run(*s, p);
+  EXPECT_FALSE(st.fx.pause_model);
+  EXPECT_DOUBLE_EQ(st.out.v_d_W.z(), 0.009);
+  // The model in contact and the student still in free space: pause and pull him in.
+  st.Forces(0.5, 30.0).Impedance(0.0).Run(*s, p);
+  EXPECT_TRUE(st.fx.pause_model);
+  EXPECT_GT(st.out.f_d_W.z(), 0.0);
+  Tick tr(Role::kTrainer);
+  tr.Forces(1.0, 40.0).Admittance(0.01).Run(*s, p);
+  EXPECT_FALSE(tr.fx.pause_model);
 }
 
 TEST(FvlModel, Eq43CorrectionIsGammaTimesForceError) {

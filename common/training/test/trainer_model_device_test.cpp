@@ -162,10 +162,12 @@ TEST(LoadReference, ReadsTAndXdOrAHapticNodeRecord) {
   const ReferenceProfile r = LoadReference(Data("reference_ok.csv"));
   ASSERT_EQ(r.t_s.size(), 4u);
   EXPECT_DOUBLE_EQ(r.v_mps[1], 0.02);
+  // A haptic_node record: the rows while its first trial ran, time from the trial start.
   const ReferenceProfile rec = LoadReference(Data("record.csv"), 'z');
-  ASSERT_EQ(rec.t_s.size(), 2u);
+  ASSERT_EQ(rec.t_s.size(), 40u);
+  EXPECT_NEAR(rec.t_s[0], 0.0, 1e-12);
   EXPECT_NEAR(rec.t_s[1], 1e-3, 1e-12);
-  EXPECT_DOUBLE_EQ(rec.v_mps[1], 0.02);
+  EXPECT_NEAR(rec.v_mps[20], 0.02, 1e-12);
 }
 
 TEST(LoadReference, ErrorsNameFileRowAndColumn) {

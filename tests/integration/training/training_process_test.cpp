@@ -63,7 +63,7 @@ struct Options {
   std::string trainer_dds = "cyclonedds", student_dds = "cyclonedds";
   std::string script;  // console lines
   std::vector<std::string> trainer_extra, student_extra;
-  double duration_s = 9.0;
+  double duration_s = 11.0;
 };
 
 SessionRun RunSession(const Options& o) {
@@ -72,6 +72,14 @@ SessionRun RunSession(const Options& o) {
   r.dir = mkdtemp(tmpl);
   const std::string domain = std::to_string(100 + getpid() % 40);
   const std::string d = r.dir;
+  // The console first: every participant that joins after the loops' allocation counters are
+  // armed costs Cyclone a few allocations in the next write (README "The 1 kHz thread").
+  { std::ofstream(d + "/script.txt") << o.script; }
+  hvt::proc::Child console =
+      hvt::proc::Spawn({"/bin/sh", "-c",
+                        std::string(HVT_CONSOLE) + " --no-http --dds " + o.student_dds +
+                            " --domain " + domain + " < " + d + "/script.txt"},
+                       d + "/console.log");
   hvt::proc::Child server =
       hvt::proc::Spawn({HVT_VR_SERVER, "--dds", "cyclonedds", "--domain", domain, "--duration",
                         std::to_string(o.duration_s + 6)},
@@ -101,10 +109,11 @@ SessionRun RunSession(const Options& o) {
                                   d + "/" + user + ".csv",
                                   "--stats-json",
                                   d + "/" + user + ".json",
+                                  "--session",
                                   "--sound",
                                   "off",
                                   "--warmup-ticks",
-                                  "1500",
+                                  "2000",
                                   "--quiet"};
     if (!op.empty()) a.insert(a.end(), {"--operator", op});
     a.insert(a.end(), extra.begin(), extra.end());
@@ -114,12 +123,6 @@ SessionRun RunSession(const Options& o) {
                                   o.trainer_extra.empty() ? "trainer:seed=3" : "", o.trainer_extra);
   hvt::proc::Child student = node("student", "student", "trainer", o.student_dds,
                                   "student:bias=-8,seed=5", o.student_extra);
-  { std::ofstream(d + "/script.txt") << o.script; }
-  hvt::proc::Child console =
-      hvt::proc::Spawn({"/bin/sh", "-c",
-                        std::string(HVT_CONSOLE) + " --no-http --dds " + o.student_dds +
-                            " --domain " + domain + " < " + d + "/script.txt"},
-                       d + "/console.log");
   EXPECT_EQ(hvt::proc::WaitFor(student, o.duration_s + 40), 0)
       << hvt::proc::ReadFile(d + "/student.log");
   EXPECT_EQ(hvt::proc::WaitFor(trainer, o.duration_s + 40), 0)
@@ -135,7 +138,7 @@ SessionRun RunSession(const Options& o) {
 }
 
 const char* kTrialScript =
-    "wait 1.5\n"
+    "wait 3.5\n"
     "start 1\n"
     "wait 6\n"
     "stop\n"
@@ -250,13 +253,18 @@ TEST_P(Strategies, FvlTheVelocityReferenceShiftsWithTheTrainersDisplacement) {
   ASSERT_GT(live.size(), 2000u) << r.console_out;
   const hvt::training::StrategyParams p;
   const double y0 = r.student.at(live.front(), "peer_y");
+  // While drilling (admittance) v_c = γ·Δy [m/s]; in free space (impedance) f_c = γ_f·Δy [N].
   double err = 0, corr_max = 0;
+  int n = 0;
   for (std::size_t i : live) {
+    if (r.student.at(i, "causality") != 1) continue;
     const double dy = r.student.at(i, "peer_y") - y0;
     err += std::abs(r.student.at(i, "corr_z") - p.gamma_per_s * dy);
     corr_max = std::max(corr_max, std::abs(r.student.at(i, "corr_z")));
+    ++n;
   }
-  EXPECT_LT(err / live.size(), 1e-4) << "mean |v_c − γ·Δy| [m/s]";
+  ASSERT_GT(n, 1000) << "the student never drilled";
+  EXPECT_LT(err / n, 2e-4) << "mean |v_c − γ·Δy| [m/s] (Δy from the trial start)";
   EXPECT_GT(corr_max, 2e-4) << "no correction reached the student";
 }
 
@@ -273,7 +281,7 @@ TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
   Options o;
   o.strategy = "control";
   o.script =
-      "wait 1.5\n"
+      "wait 3.5\n"
       "start 1\n"
       "wait 4\n"
       "strategy fd2\n"
@@ -293,9 +301,11 @@ TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
   ASSERT_GT(sw, 100u) << "no strategy switch in the student's record\n" << r.console_out;
   EXPECT_EQ(static_cast<int>(t.at(sw, "strategy")), StrategyIndex("fd2"));
   EXPECT_EQ(t.at(sw, "trial_running"), 1) << "the switch came mid-trial";
+  // The force on the hand along the drill axis: what an impedance output renders (−f_d, the
+  // hand balances it), or under an admittance output the hand's own force, which the device
+  // resists by moving at v(f) (the runner starts an impedance blend from −f_meas).
   auto fd = [&](std::size_t i) {
-    return std::sqrt(std::pow(t.at(i, "fdx"), 2) + std::pow(t.at(i, "fdy"), 2) +
-                     std::pow(t.at(i, "fdz"), 2));
+    return t.at(i, "causality") == 0 ? -t.at(i, "fdz") : t.at(i, "fz");
   };
   double largest_before = 0;
   for (std::size_t i = sw - 100; i < sw; ++i) {

@@ -23,6 +23,9 @@ namespace hvt::device {
 struct Presentation {
   uint32_t trial = 0;           ///< current trial number; changes at every trial start
   bool trial_running = false;   ///< between TrainingCommand start and stop of the trial
+  /// A session (runner or console) starts the trials: the person waits for the first one.
+  /// false: before any trial ran, a simulated person performs on his own (a bare node).
+  bool session = false;
   uint8_t force_indicator = 0;  ///< scenes::ForceIndicator as shown (0 off / not shown)
   uint8_t acoustic_cue = 0;     ///< scenes::AcousticCue as played (0 none / muted)
   uint32_t verbal_cue = 0;      ///< training::CueCode of the last cue heard (0 none)

@@ -84,6 +84,8 @@ struct HapticLoopConfig {
   training::StrategyParams strategy_params;
   /// This (trainer) node's device is the identified trainer model.
   bool model_trainer = false;
+  /// A session starts the trials (--session): the person at the device waits for the first.
+  bool session = false;
   /// Task axis, correct force band and time limit of the scene (scenes::TraitsOf).
   scenes::SceneTraits scene_traits;
   /// The trainer's observation axis Δy (FD v2, FVL): perpendicular to the task axis.

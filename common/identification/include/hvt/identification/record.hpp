@@ -24,6 +24,10 @@ struct RecordOptions {
   /// display integrates its physics with (it advances one period per tick, whatever the
   /// clock's jitter; without --rt a tick can be late by milliseconds).
   std::string time = "clock";
+  /// Which trial of a record with trial columns (haptic_node records have `trial` and
+  /// `trial_running`): only the rows while that trial ran. 0 = the first trial that ran; a
+  /// record in which no trial ran (the node was never started by a session) is read whole.
+  int trial = 0;
 };
 
 /// The trial read from a record, and what was chosen.
@@ -32,6 +36,7 @@ struct RecordTrial {
   std::string axis;         ///< "x", "y" or "z"
   std::string time_column;  ///< the record's time column that was converted
   std::string position_column, velocity_column, force_column;  ///< record columns used
+  int trial = 0;            ///< the trial read (0: the whole record, no trial ran)
 };
 
 /// True if the table has the record's time and sequence columns (t_ns, seq).

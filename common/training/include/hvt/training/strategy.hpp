@@ -53,8 +53,10 @@ struct StrategyParams {
   double gamma_f_N_per_m = 500.0;  ///< FVL impedance: f_c = γ_f·Δy [N/m]
   /// FD v2 / FVL: the trainer node renders the student's force f_e = f_s along the task axis
   /// (thesis §4.2.3–4.2.4: the trainer observes haptically and moves perpendicular to it).
-  /// Off (project default): the trainer node's scene is unchanged.
-  bool trainer_feels_student = false;
+  /// On by default: the trainer does not drill himself, and his device stays free across the
+  /// task axis for Δy (a drilling scene would fix it to the drill axis, eq. 2.32). Off: the
+  /// trainer node's scene is unchanged.
+  bool trainer_feels_student = true;
   // Trainer model (§4.3).
   double cue_threshold_N = 3.0;  ///< HVO-model: |f_t − f_s| beyond this ⇒ a cue [N]
   /// HVO-model: a new cue at most this often (project default 500 ms) [ms].
@@ -65,6 +67,14 @@ struct StrategyParams {
   /// "apply less force"). See README "Sign conventions".
   bool cue_spec_sign = false;
   double f_tol_N = 3.0;              ///< FVL-model: |f_t − f_s| ≥ f_tol ⇒ pause [N]
+  /// FVL-model: forces are compared only while the trainer is in the task, |f_t| ≥ this [N]
+  /// (before the model's collision its free-space force says nothing; pausing it there would
+  /// hold it out of the task for good while a faster student already drills).
+  double f_engage_N = 5.0;
+  /// FVL-model: one pause lasts at most this long, then the model plays for resume_s (0 = no
+  /// limit, the thesis's rule) [s].
+  double max_pause_s = 2.0;
+  double resume_s = 0.5;  ///< [s]
   double gamma1 = 0.5;               ///< FVL-model impedance: T_c = γ1·(f_t − f_s) [-]
   double gamma2_mps_per_N = 2.0e-4;  ///< FVL-model admittance: T_c = γ2·(f_t − f_s) [m/(s·N)]
   // Adaptive trainer (§4.3.5).
