@@ -251,7 +251,22 @@ void Logger::Open(const core::TrialEventMsg& ev, uint32_t flags) {
 void Logger::HandleEvent(const core::TrialEventMsg& ev) {
   const std::string user(core::NameView(ev.user_name));
   if (closed_.count({user, ev.trial})) {
-    ++late_events_;  // for a trial already evaluated (or a replay after a restart)
+    // Drilling past the end point after T_simstop fails the trial (5.3): the result already
+    // published is corrected once. Any other event of a closed trial is late (or a replay of
+    // transient-local history after a restart): stored, not applied.
+    auto last = last_closed_.find(user);
+    if (ev.kind == Kind::kOvershoot && last != last_closed_.end() &&
+        last->second.trial.trial == ev.trial && !last->second.trial.marks.overshoot) {
+      last->second.trial.marks.overshoot = true;
+      ++corrected_results_;
+      store_->Begin();
+      store_->DeleteTrial(user, ev.trial);
+      store_->Commit();
+      const OpenTrial t = last->second.trial;
+      Evaluate(t, last->second.closed_by + "+overshoot");
+      return;
+    }
+    ++late_events_;
     return;
   }
   auto it = open_.find(user);
@@ -337,6 +352,7 @@ void Logger::Close(const std::string& user, const std::string& closed_by, uint32
   open_.erase(it);
   t.flags |= extra_flags;
   closed_.insert({t.user, t.trial});
+  last_closed_[t.user] = {t, closed_by};
   Evaluate(std::move(t), closed_by);
 }
 
@@ -456,6 +472,7 @@ nlohmann::json Logger::StatsJson() const {
   j["trials_closed"] = trials_closed_;
   j["results_published"] = results_published_;
   j["late_events"] = late_events_;
+  j["corrected_results"] = corrected_results_;
   j["duplicate_events"] = duplicate_events_;
   j["out_of_order_events"] = out_of_order_events_;
   j["non_finite_samples"] = non_finite_samples_;

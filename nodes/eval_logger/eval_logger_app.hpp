@@ -146,9 +146,15 @@ class Logger {
   std::map<std::string, UserStats> users_;  // by user name
   std::map<std::string, OpenTrial> open_;   // by user name
   std::set<std::pair<std::string, uint32_t>> closed_;
+  struct ClosedTrial {
+    OpenTrial trial;
+    std::string closed_by;
+  };
+  std::map<std::string, ClosedTrial> last_closed_;  // by user: for a late EV_OVERSHOOT
   std::map<std::string, uint64_t> last_event_seq_;
   std::vector<double> result_latency_ms_, commit_ms_;
   uint64_t batches_ = 0, trials_closed_ = 0, results_published_ = 0;
+  uint64_t corrected_results_ = 0;
   uint64_t late_events_ = 0, duplicate_events_ = 0, out_of_order_events_ = 0;
   uint64_t non_finite_samples_ = 0;
   uint64_t result_seq_ = 0;

@@ -425,6 +425,12 @@ void Store::InsertTrial(const TrialRow& t) {
   Step(ins_trial_, "trial");
 }
 
+void Store::DeleteTrial(const std::string& user, uint32_t trial) {
+  Exec(("DELETE FROM trial WHERE user_name=" + SqlQuote(user) +
+        " AND trial=" + std::to_string(trial))
+           .c_str());
+}
+
 std::vector<evaluation::Sample> Store::TrialSamples(const std::string& user, int64_t from_ns,
                                                     int64_t to_ns, const core::Vec3& axis) {
   if (!sel_samples_) {

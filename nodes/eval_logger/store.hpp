@@ -100,6 +100,8 @@ class Store {
   /// [from_ns, to_ns].
   uint64_t MissingSamples(const std::string& user, int64_t from_ns, int64_t to_ns);
   void InsertTrial(const TrialRow& t);
+  /// Removes the evaluated trial (before it is evaluated again).
+  void DeleteTrial(const std::string& user, uint32_t trial);
 
   /// Samples of `user` with send_ns in [from_ns, to_ns], projected on `axis`, t relative to
   /// `from_ns`. NULL (stored NaN) reads back as NaN.

@@ -189,6 +189,31 @@ TEST(EvalLoggerApp, MissingDuplicatedAndOutOfOrderEventsAreFlagged) {
   EXPECT_EQ(j["duplicate_events"], 1);
 }
 
+TEST(EvalLoggerApp, OvershootAfterSimStopCorrectsThePublishedResult) {
+  const std::string db = TempPath("late_overshoot.db");
+  Session s(db);
+  s.Event("stud", 3, Kind::kTrialStart, 0.0);
+  s.Samples("stud", core::WireRole::kStudent, 15.0);
+  s.Event("stud", 3, Kind::kSimStart, 2.0);
+  s.Event("stud", 3, Kind::kSimStop, 15.0);
+  const auto first = s.Result();
+  ASSERT_TRUE(first);
+  EXPECT_GT(first->skill_level, 90.0);
+  s.Event("stud", 3, Kind::kOvershoot, 15.4);  // kept drilling past the end point
+  const auto second = s.Result();
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->trial, 3u);
+  EXPECT_EQ(second->skill_level, 0.0);
+  EXPECT_FALSE(second->success);
+  s.Event("stud", 3, Kind::kOvershoot, 15.5);  // only once
+  EXPECT_FALSE(s.Result());
+  s.logger().Stop();
+  const QueryResult t = Trials(db);
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.rows[0][2], "sim_stop+overshoot");
+  EXPECT_EQ(t.rows[0][4], "0.0");
+}
+
 TEST(EvalLoggerApp, TrialWithoutSimStopIsClosedByTheTimeLimitAndFlagged) {
   const std::string db = TempPath("limit.db");
   LoggerConfig c;
