@@ -83,6 +83,8 @@ Logger::Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
       q_event_(config.other_queue_capacity),
       q_result_(config.other_queue_capacity) {
   Validate(config_);
+  // Checkpoints are the checkpoint thread's job (Start): no fsync inside a batch commit.
+  Query(store_->db(), "PRAGMA wal_autocheckpoint=0");
   // Trials already in the database (a restarted logger gets transient-local events again).
   for (const auto& row : Query(store_->db(), "SELECT user_name, trial FROM trial").rows) {
     closed_.insert({row[0], static_cast<uint32_t>(std::stoul(row[1]))});
@@ -108,6 +110,31 @@ Logger::~Logger() {
 void Logger::Start() {
   if (thread_.joinable()) return;
   thread_ = std::thread([this] { Run(); });
+  // WAL checkpoints (which fsync) run on their own connection and thread, so that a slow disk
+  // never holds up a batch commit.
+  checkpoint_thread_ = std::thread([this] {
+    sqlite3* db = nullptr;
+    if (sqlite3_open_v2(store_->path().c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+      sqlite3_close(db);
+      return;
+    }
+    sqlite3_busy_timeout(db, 100);
+    // A connection sees WAL mode only once it has read the database.
+    sqlite3_exec(db, "PRAGMA schema_version", nullptr, nullptr, nullptr);
+    std::unique_lock<std::mutex> lock(run_mu_);
+    while (!stop_) {
+      run_cv_.wait_for(lock, std::chrono::milliseconds(1000), [this] { return stop_; });
+      lock.unlock();
+      const auto t0 = std::chrono::steady_clock::now();
+      sqlite3_wal_checkpoint_v2(db, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+      checkpoint_max_ms_ = std::max(
+          checkpoint_max_ms_.load(),
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      lock.lock();
+    }
+    lock.unlock();
+    sqlite3_close(db);
+  });
 }
 
 void Logger::Stop() {
@@ -117,6 +144,7 @@ void Logger::Stop() {
   }
   run_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
+  if (checkpoint_thread_.joinable()) checkpoint_thread_.join();
 }
 
 void Logger::Run() {
@@ -214,7 +242,13 @@ void Logger::Tick(bool final) {
     if (a.msg.trial != b.msg.trial) return a.msg.trial < b.msg.trial;
     return a.msg.trial_time < b.msg.trial_time;
   });
-  for (const auto& s : b_event_) HandleEvent(s.msg);
+  for (const auto& s : b_event_) {
+    if (s.msg.kind == Kind::kSimStop) {
+      event_wait_ms_.push_back((core::MonotonicNs() - s.arrival_ns) * 1e-6);  // queue + batch
+      event_transit_ms_.push_back((s.arrival_ns - s.msg.send_time_ns) * 1e-6);
+    }
+    HandleEvent(s.msg);
+  }
   // Watchdog: a trial with no closing event is closed by the time limit.
   const int64_t now = core::MonotonicNs();
   std::vector<std::string> expired;
@@ -380,6 +414,7 @@ evaluation::FeatureVector Logger::Weights() {
 }
 
 void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
+  const auto t_eval = std::chrono::steady_clock::now();
   const double end_s = t.marks.sim_stop_s ? *t.marks.sim_stop_s
                        : t.marks.closed_s ? *t.marks.closed_s
                                           : config_.evaluation.time_limit_s;
@@ -433,6 +468,8 @@ void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
   r.t_sim_stop = row.metrics.features.T_simstop;
   r.send_time_ns = core::MonotonicNs();
   result_writer_->Write(r);
+  evaluate_ms_.push_back(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_eval).count());
   row.result_send_ns = r.send_time_ns;
   ++results_published_;
   ++trials_closed_;
@@ -479,6 +516,16 @@ nlohmann::json Logger::StatsJson() const {
   j["result_latency_ms"] = {{"p50", Percentile(result_latency_ms_, 0.5)},
                             {"p99", Percentile(result_latency_ms_, 0.99)},
                             {"count", result_latency_ms_.size()}};
+  auto pct = [](const std::vector<double>& v) {
+    return nlohmann::json{
+        {"p50", Percentile(v, 0.5)}, {"p99", Percentile(v, 0.99)}, {"max", Percentile(v, 1.0)}};
+  };
+  // Where the TrialResult latency goes: DDS transit of EV_SIM_STOP, its wait in the queue and
+  // batch until the writer thread handles it, the evaluation (queries + metrics + write).
+  j["sim_stop_transit_ms"] = pct(event_transit_ms_);
+  j["sim_stop_wait_ms"] = pct(event_wait_ms_);
+  j["evaluate_ms"] = pct(evaluate_ms_);
+  j["checkpoint_max_ms"] = checkpoint_max_ms_.load();
   j["error"] = error_;
   return j;
 }

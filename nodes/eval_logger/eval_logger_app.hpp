@@ -152,7 +152,10 @@ class Logger {
   };
   std::map<std::string, ClosedTrial> last_closed_;  // by user: for a late EV_OVERSHOOT
   std::map<std::string, uint64_t> last_event_seq_;
-  std::vector<double> result_latency_ms_, commit_ms_;
+  std::vector<double> result_latency_ms_, commit_ms_, evaluate_ms_, event_wait_ms_,
+      event_transit_ms_;
+  std::atomic<double> checkpoint_max_ms_{0.0};
+  std::thread checkpoint_thread_;
   uint64_t batches_ = 0, trials_closed_ = 0, results_published_ = 0;
   uint64_t corrected_results_ = 0;
   uint64_t late_events_ = 0, duplicate_events_ = 0, out_of_order_events_ = 0;

@@ -15,5 +15,10 @@ target_compile_definitions(eval_logger_process_test PRIVATE
 target_link_libraries(eval_logger_process_test PRIVATE hvt::proc hvt::transport
   PkgConfig::SQLITE3 nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 add_dependencies(eval_logger_process_test eval_logger eval_feed)
+if(TARGET haptic_node AND TARGET vr_server)
+  target_compile_definitions(eval_logger_process_test PRIVATE
+    HVT_HAPTIC_NODE="$<TARGET_FILE:haptic_node>" HVT_VR_SERVER="$<TARGET_FILE:vr_server>")
+  add_dependencies(eval_logger_process_test haptic_node vr_server)
+endif()
 gtest_discover_tests(eval_logger_process_test
   PROPERTIES LABELS integration TIMEOUT 180 RESOURCE_LOCK dds_loopback DISCOVERY_TIMEOUT 60)

@@ -131,8 +131,16 @@ int main(int argc, char** argv) {
     };
     int64_t k = 0;
     for (; k < ticks && !g_stop; ++k) {
-      std::this_thread::sleep_until(
-          t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * k));
+      // After a stall (a loaded machine) catch up at 4× the rate, never in one burst that
+      // would overflow the receivers' socket buffers.
+      const auto due =
+          t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * k);
+      if (std::chrono::steady_clock::now() > due) {
+        std::this_thread::sleep_for(
+            std::chrono::duration_cast<std::chrono::steady_clock::duration>(period / 4));
+      } else {
+        std::this_thread::sleep_until(due);
+      }
       const int64_t now = core::MonotonicNs();
       const int64_t in_trial = k % trial_ticks;
       const uint32_t trial = static_cast<uint32_t>(k / trial_ticks) + 1;

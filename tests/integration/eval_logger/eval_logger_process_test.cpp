@@ -198,6 +198,45 @@ TEST(EvalLoggerKill, KillNineMidTrialLosesAtMostTheLastBatch) {
   EXPECT_EQ(proc::WaitFor(again, 30), 0) << proc::ReadFile(Tmp("kill_again.log"));
 }
 
+#if defined(HVT_HAPTIC_NODE) && defined(HVT_VR_SERVER)
+// The real publishers: vr_server and a drilling haptic_node (scripted 42 N operator) feed the
+// logger; the node's TrialEvents (collision, drill start, end point …) delimit the trial.
+TEST(EvalLoggerHapticNode, DrillingTrialOfARealHapticNodeIsRecordedAndEvaluated) {
+  const std::string domain = std::to_string(Domain());
+  const std::string db = Tmp("haptic_node.db");
+  proc::Child logger = proc::Spawn(
+      {HVT_EVAL_LOGGER, "run", "--db", db, "--domain", domain, "--quiet"}, Tmp("hn_logger.log"));
+  proc::Child server = proc::Spawn(
+      {HVT_VR_SERVER, "--domain", domain, "--duration", "0", "--quiet"}, Tmp("hn_vr.log"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  proc::Child node =
+      proc::Spawn({HVT_HAPTIC_NODE, "--user", "student", "--role", "student", "--peer", "trainer",
+                   "--domain", domain, "--scene", "drilling", "--operator",
+                   "force:force=42,ramp=1,start=1.5", "--duration", "9", "--quiet"},
+                  Tmp("hn_node.log"));
+  ASSERT_EQ(proc::WaitFor(node, 60), 0) << proc::ReadFile(Tmp("hn_node.log"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(server.pid, SIGTERM);
+  kill(logger.pid, SIGTERM);
+  EXPECT_EQ(proc::WaitFor(server, 20), 0);
+  ASSERT_EQ(proc::WaitFor(logger, 20), 0) << proc::ReadFile(Tmp("hn_logger.log"));
+  EXPECT_GE(Int(db, "SELECT COUNT(*) FROM haptic_state WHERE user_name='student'"), 8000);
+  EXPECT_GE(Int(db, "SELECT COUNT(*) FROM contact"), 4000);
+  EXPECT_GE(Int(db, "SELECT COUNT(*) FROM trial_event WHERE kind=1"), 1);  // SIM_START
+  ASSERT_GE(Int(db, "SELECT COUNT(*) FROM trial WHERE user_name='student'"), 1);
+  // Collision ≈ 2 cm ahead of the start; drilling at ≈ 42 N and Λ·f² ≈ 1.0 cm/s (eq. 2.23).
+  const double t_sim = std::stod(Scalar(db, "SELECT T_simstart FROM trial LIMIT 1"));
+  EXPECT_GT(t_sim, 1.0);
+  EXPECT_LT(t_sim, 4.0);
+  const double f_dr = std::stod(Scalar(db, "SELECT F_dr FROM trial LIMIT 1"));
+  EXPECT_GT(f_dr, 37.0);
+  EXPECT_LT(f_dr, 46.0);
+  const double v_dr = std::stod(Scalar(db, "SELECT v_dr FROM trial LIMIT 1"));
+  EXPECT_NEAR(v_dr, 5.67e-6 * f_dr * f_dr, 0.003);
+  EXPECT_GT(std::stod(Scalar(db, "SELECT T_cor FROM trial LIMIT 1")), 2.0);
+}
+#endif
+
 struct Bad {
   const char* name;
   std::vector<std::string> args;
