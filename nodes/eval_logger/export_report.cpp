@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include "hvt/evaluation/distance.hpp"
+#include "hvt/identification/ssimp.hpp"
 #include "store.hpp"
 #include "svg_plot.hpp"
 
@@ -88,6 +90,75 @@ void WriteMatStruct(mat_t* mat, const std::string& name, const QueryResult& r) {
   const int rc = Mat_VarWrite(mat, st, MAT_COMPRESSION_NONE);
   Mat_VarFree(st);
   if (rc != 0) throw core::InputError("--out: cannot write variable '" + name + "'");
+}
+
+// (5.12) and (5.2) of every trial against the reference trial; one CSV row per trial.
+std::string ModelDistances(Store& store, const QueryResult& trials,
+                           const std::map<std::string, int>& col, const ReportOptions& o) {
+  struct Fit {
+    bool ok = false;
+    std::string why;
+    identification::Model model;
+    identification::Regression reg;
+  };
+  identification::RegressionConfig rc;
+  identification::SsImpConfig sc;
+  sc.restarts = 3;
+  auto fit = [&](const std::vector<std::string>& row) {
+    Fit f;
+    try {
+      const int64_t start = std::stoll(row[col.at("start_ns")]);
+      const int64_t stop = std::stoll(row[col.at("stop_ns")]);
+      const double from = ToDouble(row[col.at("T_simstart")]);
+      const double stop_s = ToDouble(row[col.at("T_simstop")]);
+      const double to = std::isfinite(stop_s) ? stop_s : (stop - start) * 1e-9;
+      if (!std::isfinite(from)) throw core::InputError("no T_simstart");
+      const auto samples = store.TrialSamples(row[col.at("user_name")], start, stop, o.drill_axis);
+      f.reg = evaluation::TrialRegression(samples, from, to, rc);
+      f.model = identification::IdentifySsImp(f.reg, rc, o.model_states, sc);
+      f.ok = true;
+    } catch (const std::exception& e) {
+      f.why = e.what();
+      for (char& ch : f.why) ch = ch == ',' || ch == '\n' ? ';' : ch;
+    }
+    return f;
+  };
+  // Reference: the last finished trial of a trainer (role 1).
+  const std::vector<std::string>* ref_row = nullptr;
+  for (const auto& row : trials.rows) {
+    if (row[col.at("role")] == "1" && row[col.at("finished")] == "1") ref_row = &row;
+  }
+  std::ostringstream o_csv;
+  o_csv << "user_name,trial,hmm_distance";
+  for (int j = 1; j <= o.model_states; ++j) o_csv << ",state" << j << "_distance";
+  o_csv << ",note\n";
+  if (!ref_row) {
+    o_csv << ",,,no finished trainer trial to compare with\n";
+    return o_csv.str();
+  }
+  const Fit ref = fit(*ref_row);
+  for (const auto& row : trials.rows) {
+    o_csv << row[col.at("user_name")] << "," << row[col.at("trial")];
+    const Fit f = fit(row);
+    if (!ref.ok || !f.ok) {
+      o_csv << ",";
+      for (int j = 0; j < o.model_states; ++j) o_csv << ",";
+      o_csv << "," << (ref.ok ? f.why : "reference: " + ref.why) << "\n";
+      continue;
+    }
+    try {
+      const double hmm = evaluation::SymmetricHmmDistance(ref.model, ref.reg, f.model, f.reg);
+      const std::vector<double> d = evaluation::ModelParameterDistance(ref.model, f.model);
+      o_csv << "," << hmm;
+      for (double v : d) o_csv << "," << v;
+      o_csv << ",\n";
+    } catch (const std::exception& e) {
+      o_csv << ",";
+      for (int j = 0; j < o.model_states; ++j) o_csv << ",";
+      o_csv << "," << e.what() << "\n";
+    }
+  }
+  return o_csv.str();
 }
 
 }  // namespace
@@ -258,6 +329,12 @@ std::size_t Report(const ReportOptions& o) {
   }
   md << "\nPictures: skill_level.svg, distance.svg, force_last_trials.svg, "
         "depth_last_trials.svg.\n";
+  if (o.model_states > 0) {
+    WriteText(o.out + "/model_distance.csv", ModelDistances(store, trials, col, o));
+    md << "\nModel distances (SS-Imp, " << o.model_states
+       << " states; eq. 5.12 per state and the symmetrised HMM distance 5.2 to the last "
+          "finished trainer trial): model_distance.csv.\n";
+  }
   WriteText(o.out + "/report.md", md.str());
   return trials.rows.size();
 }

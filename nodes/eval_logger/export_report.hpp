@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include "hvt/core/messages.hpp"
+
 namespace hvt::eval_logger {
 
 struct ExportOptions {
@@ -25,6 +27,12 @@ struct ReportOptions {
   std::string db_path;
   std::string out;  ///< folder (created)
   double f_min_N = 37.0, f_max_N = 44.0, skillful_percent = 90.0;
+  /// > 0: identify every trial as SS-Imp with this many states (thesis §3.3.4, regression
+  /// [ẍ ẋ x 1] on depth and thrust over [T_simstart, T_simstop]) and write model_distance.csv:
+  /// the model-parameter distance per state (5.12) and the symmetrised HMM distance (5.1–5.2)
+  /// of each trial to the reference trial (the last finished trial of a trainer). 0 = off.
+  int model_states = 0;
+  core::Vec3 drill_axis{0.0, 0.0, 1.0};
 };
 
 /// Writes into `out`: report.md (the trial table and the recording's figures), trials.csv,

@@ -116,6 +116,11 @@ int main(int argc, char** argv) {
   CLI::App* rep = app.add_subcommand("report", "write the session's pictures (SVG) and table");
   rep->add_option("--db", ro.db_path, "database")->required();
   rep->add_option("--out", ro.out, "output folder")->required();
+  rep->add_option("--model-states", ro.model_states,
+                  "also identify every trial as SS-Imp with N states and write the distances "
+                  "(5.12) and (5.2) to the last trainer trial (0 = off)")
+      ->check(CLI::Range(0, 8))
+      ->capture_default_str();
 
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 

@@ -321,6 +321,10 @@ TEST(EvalLoggerApp, ExportsCsvAndMatAndWritesTheReport) {
     EXPECT_EQ(::stat((ro.out + "/" + file).c_str(), &st), 0) << file;
     EXPECT_GT(st.st_size, 100) << file;
   }
+  ro.model_states = 2;  // no trainer trial here: the file says so
+  Report(ro);
+  EXPECT_NE(Bytes(ro.out + "/model_distance.csv").find("no finished trainer trial"),
+            std::string::npos);
   EXPECT_EQ(Bytes(db), before);  // export and report never write the database
 }
 
