@@ -77,7 +77,7 @@ Logger::Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
       store_(std::move(store)),
       q_state_(config.state_queue_capacity),
       q_contact_(config.state_queue_capacity),
-      q_scene_(config.other_queue_capacity),
+      q_scene_(std::min<std::size_t>(config.other_queue_capacity, 1024)),  // ≈ 3 kB each
       q_command_(config.other_queue_capacity),
       q_cue_(config.other_queue_capacity),
       q_event_(config.other_queue_capacity),
