@@ -85,6 +85,9 @@ Logger::Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
   Validate(config_);
   // Checkpoints are the checkpoint thread's job (Start): no fsync inside a batch commit.
   Query(store_->db(), "PRAGMA wal_autocheckpoint=0");
+  // 64 MiB page cache: a trial's rows (≈ 1 MB/s for two users and their contacts) are still
+  // in it when the trial is evaluated, whatever the OS does with its page cache.
+  Query(store_->db(), "PRAGMA cache_size=-65536");
   // Trials already in the database (a restarted logger gets transient-local events again).
   for (const auto& row : Query(store_->db(), "SELECT user_name, trial FROM trial").rows) {
     closed_.insert({row[0], static_cast<uint32_t>(std::stoul(row[1]))});
@@ -98,7 +101,20 @@ Logger::Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
   readers_.push_back(Subscribe(participant, transport::kSceneStateTopic, q_scene_));
   readers_.push_back(Subscribe(participant, transport::kTrainingCommandTopic, q_command_));
   readers_.push_back(Subscribe(participant, transport::kCueTopic, q_cue_));
-  readers_.push_back(Subscribe(participant, transport::kTrialEventTopic, q_event_));
+  // Events that close a trial wake the writer thread at once (TrialResult latency); the others
+  // wait for the next batch like every sample.
+  transport::CheckTopicType<core::TrialEventMsg>(transport::kTrialEventTopic);
+  readers_.push_back(participant.CreateReader(
+      transport::kTrialEventTopic, [this](const void* s, int64_t arrival_ns) {
+        const auto& e = *static_cast<const core::TrialEventMsg*>(s);
+        q_event_.Push(e, arrival_ns);
+        if (e.kind == Kind::kSimStop || e.kind == Kind::kTimeLimit || e.kind == Kind::kTrialStop ||
+            e.kind == Kind::kOvershoot) {
+          std::lock_guard<std::mutex> lock(run_mu_);  // held only around the flag
+          wake_ = true;
+          run_cv_.notify_all();
+        }
+      }));
   readers_.push_back(Subscribe(participant, transport::kTrialResultTopic, q_result_));
 }
 
@@ -151,16 +167,21 @@ void Logger::Run() {
   const auto period = std::chrono::duration<double, std::milli>(config_.batch_period_ms);
   auto next = std::chrono::steady_clock::now();
   try {
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     for (;;) {
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       bool stop;
       {
         std::unique_lock<std::mutex> lock(run_mu_);
-        run_cv_.wait_until(lock, next, [this] { return stop_; });
+        run_cv_.wait_until(lock, next, [this] { return stop_ || wake_; });
         stop = stop_;
+        wake_ = false;
       }
+      // A wake-up before `next` (a closing event) runs an extra batch; the schedule stays.
       const auto now = std::chrono::steady_clock::now();
-      if (next < now) next = now;  // fell behind: no burst of catch-up batches
+      if (now >= next) {
+        next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+        if (next < now) next = now;  // fell behind: no burst of catch-up batches
+      }
       Tick(stop);
       if (stop) break;
     }

@@ -165,6 +165,7 @@ class Logger {
   mutable std::mutex run_mu_;
   std::condition_variable run_cv_;
   bool stop_ = false;
+  bool wake_ = false;  // a closing event arrived (guarded by run_mu_)
   std::thread thread_;
   std::string error_;  // writer thread failure (e.g. disk full), reported by StatsJson
 };
