@@ -309,9 +309,10 @@ std::size_t Report(const ReportOptions& o) {
   md << "Rows: " << counts.rows[0][0] << " haptic states, " << counts.rows[0][1] << " contacts, "
      << counts.rows[0][2] << " trial events; samples lost (sequence gaps): " << counts.rows[0][3]
      << ".\n\n";
-  md << "| user | trial | closed by | flags | L [%] | skillful | D_ts | F_w [N] | F_dr [N] | "
+  md << "| user | trial | closed by | flags | lost samples | L [%] | skillful | D_ts | F_w [N] | "
+        "F_dr [N] | "
         "v_w [m/s] | v_dr [m/s] | T_w [s] | T_cor [s] | T_dr [s] | T_simstart | T_drillstart | "
-        "T_simstop |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "T_simstop |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto f4 = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.4g", v);
@@ -320,7 +321,8 @@ std::size_t Report(const ReportOptions& o) {
   for (const auto& row : trials.rows) {
     md << "| " << row[col["user_name"]] << " | " << row[col["trial"]] << " | "
        << row[col["closed_by"]] << " | " << row[col["flags"]] << " | "
-       << f4(get(row, "skill_level")) << " | " << (row[col["skillful"]] == "1" ? "yes" : "no");
+       << row[col["missing_samples"]] << " | " << f4(get(row, "skill_level")) << " | "
+       << (row[col["skillful"]] == "1" ? "yes" : "no");
     for (const char* k : {"distance", "F_w", "F_dr", "v_w", "v_dr", "T_w", "T_cor", "T_dr",
                           "T_simstart", "T_drillstart", "T_simstop"}) {
       md << " | " << f4(get(row, k));
