@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
   double seconds = 60;
   int rows = 500000;
   std::string json_path, dds = "cyclonedds";
-  bool smoke = false;
+  bool smoke = false, keep = false;
   app.add_option("--seconds", seconds, "live ingest run [s] (the target is 600)")
       ->check(cli::FiniteRange(1, 7200, "s"))
       ->capture_default_str();
@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
       ->capture_default_str();
   app.add_option("--json", json_path, "write the figures to this file");
+  app.add_flag("--keep", keep, "keep the databases and logs in /tmp/hvt_logger_bench.*");
   app.add_flag("--smoke", smoke, "short run (ctest): 4 s live, 20 000 rows");
   if (const int rc = hvt::cli::Parse(app, argc, argv); rc >= 0) return rc;
   return hvt::cli::Guarded("logger_bench", [&]() -> int {
@@ -200,6 +201,12 @@ int main(int argc, char** argv) {
         {"insert_rows", rows},
         {"machine", std::string(u.machine) + ", " + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) +
                         " CPUs, " + u.release}};
+    if (!keep) {  // a 600 s run leaves ≈ 400 MB
+      for (const char* f : {"/insert.db", "/insert.db-wal", "/insert.db-shm", "/live.db",
+                            "/live.db-wal", "/live.db-shm"}) {
+        std::remove((dir + f).c_str());
+      }
+    }
     std::printf("%s\n", j.dump(2).c_str());
     if (!json_path.empty()) {
       std::ofstream f(json_path);

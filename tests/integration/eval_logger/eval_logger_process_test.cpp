@@ -125,14 +125,12 @@ TEST_P(EvalLoggerVendors, StoresEverySampleAndPublishesEveryTrialResult) {
             0.0);
 }
 
+// Every ordered pair of the DDS vendors in this build (logger, publisher).
 std::vector<Pair> VendorPairs() {
   std::vector<Pair> p;
   for (transport::Vendor a : transport::AvailableVendors()) {
     for (transport::Vendor b : transport::AvailableVendors()) {
       if (a == transport::Vendor::kInProcess || b == transport::Vendor::kInProcess) continue;
-      if (a == transport::Vendor::kCycloneDds && b == transport::Vendor::kFastDds && p.size() > 0 &&
-          std::string(p.back().logger) == "fastdds") {
-      }
       p.push_back({transport::VendorName(a), transport::VendorName(b)});
     }
   }
