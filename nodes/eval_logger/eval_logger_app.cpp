@@ -89,8 +89,8 @@ Logger::Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
   // in it when the trial is evaluated, whatever the OS does with its page cache.
   Query(store_->db(), "PRAGMA cache_size=-65536");
   // Trials already in the database (a restarted logger gets transient-local events again).
-  for (const auto& row : Query(store_->db(), "SELECT user_name, trial FROM trial").rows) {
-    closed_.insert({row[0], static_cast<uint32_t>(std::stoul(row[1]))});
+  for (const auto& row : Query(store_->db(), "SELECT user_name, trial, start_ns FROM trial").rows) {
+    closed_.insert({row[0], static_cast<uint32_t>(std::stoul(row[1])), std::stoll(row[2])});
   }
   result_writer_ = std::make_unique<transport::Writer<core::TrialResultMsg>>(
       participant, transport::kTrialResultTopic);
@@ -293,6 +293,18 @@ void Logger::Tick(bool final) {
   }
 }
 
+bool Logger::IsClosed(const std::string& user, const core::TrialEventMsg& ev) const {
+  // The same (user, trial) is the same trial only if the event's trial start (send time −
+  // trial time) matches: a node restarted later may count its trials from the same number.
+  const double tt = std::isfinite(ev.trial_time) ? ev.trial_time : 0.0;
+  const int64_t start = ev.send_time_ns - Ns(tt);
+  for (auto it = closed_.lower_bound({user, ev.trial, INT64_MIN});
+       it != closed_.end() && it->user == user && it->trial == ev.trial; ++it) {
+    if (std::llabs(it->start_ns - start) < Ns(kSameTrialTolerance_s)) return true;
+  }
+  return false;
+}
+
 void Logger::Open(const core::TrialEventMsg& ev, uint32_t flags) {
   OpenTrial t;
   t.user = std::string(core::NameView(ev.user_name));
@@ -305,7 +317,7 @@ void Logger::Open(const core::TrialEventMsg& ev, uint32_t flags) {
 
 void Logger::HandleEvent(const core::TrialEventMsg& ev) {
   const std::string user(core::NameView(ev.user_name));
-  if (closed_.count({user, ev.trial})) {
+  if (IsClosed(user, ev)) {
     // Drilling past the end point after T_simstop fails the trial (5.3): the result already
     // published is corrected once. Any other event of a closed trial is late (or a replay of
     // transient-local history after a restart): stored, not applied.
@@ -315,7 +327,7 @@ void Logger::HandleEvent(const core::TrialEventMsg& ev) {
       last->second.trial.marks.overshoot = true;
       ++corrected_results_;
       store_->Begin();
-      store_->DeleteTrial(user, ev.trial);
+      store_->DeleteTrial(user, ev.trial, last->second.trial.start_ns);
       store_->Commit();
       const OpenTrial t = last->second.trial;
       Evaluate(t, last->second.closed_by + "+overshoot");
@@ -406,7 +418,7 @@ void Logger::Close(const std::string& user, const std::string& closed_by, uint32
   OpenTrial t = std::move(it->second);
   open_.erase(it);
   t.flags |= extra_flags;
-  closed_.insert({t.user, t.trial});
+  closed_.insert({t.user, t.trial, t.start_ns});
   last_closed_[t.user] = {t, closed_by};
   Evaluate(std::move(t), closed_by);
 }

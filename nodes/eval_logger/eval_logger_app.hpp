@@ -16,6 +16,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "hvt/evaluation/distance.hpp"
@@ -118,6 +119,7 @@ class Logger {
   void Tick(bool final);
   void HandleEvent(const core::TrialEventMsg& ev);
   void Open(const core::TrialEventMsg& ev, uint32_t flags);
+  bool IsClosed(const std::string& user, const core::TrialEventMsg& ev) const;
   void Close(const std::string& user, const std::string& closed_by, uint32_t extra_flags);
   void Evaluate(OpenTrial t, const std::string& closed_by);
   evaluation::FeatureVector Weights();
@@ -145,7 +147,17 @@ class Logger {
   std::map<uint32_t, UserSeq> seq_;         // by user_id
   std::map<std::string, UserStats> users_;  // by user name
   std::map<std::string, OpenTrial> open_;   // by user name
-  std::set<std::pair<std::string, uint32_t>> closed_;
+  // Evaluated trials: (user, trial, start) — see IsClosed.
+  struct ClosedKey {
+    std::string user;
+    uint32_t trial;
+    int64_t start_ns;
+    bool operator<(const ClosedKey& o) const {
+      return std::tie(user, trial, start_ns) < std::tie(o.user, o.trial, o.start_ns);
+    }
+  };
+  static constexpr double kSameTrialTolerance_s = 1.0;
+  std::set<ClosedKey> closed_;
   struct ClosedTrial {
     OpenTrial trial;
     std::string closed_by;

@@ -425,9 +425,9 @@ void Store::InsertTrial(const TrialRow& t) {
   Step(ins_trial_, "trial");
 }
 
-void Store::DeleteTrial(const std::string& user, uint32_t trial) {
+void Store::DeleteTrial(const std::string& user, uint32_t trial, int64_t start_ns) {
   Exec(("DELETE FROM trial WHERE user_name=" + SqlQuote(user) +
-        " AND trial=" + std::to_string(trial))
+        " AND trial=" + std::to_string(trial) + " AND start_ns=" + std::to_string(start_ns))
            .c_str());
 }
 

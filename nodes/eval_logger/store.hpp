@@ -101,7 +101,7 @@ class Store {
   uint64_t MissingSamples(const std::string& user, int64_t from_ns, int64_t to_ns);
   void InsertTrial(const TrialRow& t);
   /// Removes the evaluated trial (before it is evaluated again).
-  void DeleteTrial(const std::string& user, uint32_t trial);
+  void DeleteTrial(const std::string& user, uint32_t trial, int64_t start_ns);
 
   /// Samples of `user` with send_ns in [from_ns, to_ns], projected on `axis`, t relative to
   /// `from_ns`. NULL (stored NaN) reads back as NaN.

@@ -94,6 +94,8 @@ class Session {
   }
   // Sample times lie up to 15 s in the future: the next trial starts after them.
   void NewTrialBase() { base_ns_ += 20'000'000'000LL; }
+  int64_t base() const { return base_ns_; }
+  void SetBase(int64_t ns) { base_ns_ = ns; }
   std::optional<core::TrialResultMsg> Result() { return results_->Pop(std::chrono::seconds(5)); }
   Logger& logger() { return *logger_; }
 
@@ -212,6 +214,26 @@ TEST(EvalLoggerApp, OvershootAfterSimStopCorrectsThePublishedResult) {
   ASSERT_EQ(t.rows.size(), 1u);
   EXPECT_EQ(t.rows[0][2], "sim_stop+overshoot");
   EXPECT_EQ(t.rows[0][4], "0.0");
+}
+
+TEST(EvalLoggerApp, SameTrialNumberWithANewStartIsANewTrialAndAReplayIsIgnored) {
+  const std::string db = TempPath("renumbered.db");
+  Session s(db);
+  const int64_t first = s.base();
+  for (int run = 0; run < 2; ++run) {  // e.g. a restarted node counting from 1 again
+    if (run == 1) s.NewTrialBase();
+    s.Event("stud", 1, Kind::kTrialStart, 0.0);
+    s.Samples("stud", core::WireRole::kStudent, 15.0);
+    s.Event("stud", 1, Kind::kSimStart, 2.0);
+    s.Event("stud", 1, Kind::kSimStop, 15.0);
+    ASSERT_TRUE(s.Result()) << run;
+  }
+  s.SetBase(first);
+  s.Event("stud", 1, Kind::kSimStop, 15.0);  // a replay of the first trial's event
+  EXPECT_FALSE(s.Result());
+  s.logger().Stop();
+  EXPECT_EQ(Trials(db).rows.size(), 2u);
+  EXPECT_EQ(s.logger().StatsJson()["late_events"], 1);
 }
 
 TEST(EvalLoggerApp, TrialWithoutSimStopIsClosedByTheTimeLimitAndFlagged) {
