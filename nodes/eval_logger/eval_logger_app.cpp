@@ -187,6 +187,7 @@ void Logger::Run() {
     }
   } catch (const std::exception& e) {
     error_ = e.what();
+    failed_.store(true);
     std::fprintf(stderr, "eval_logger: error: %s\n", e.what());
   }
 }

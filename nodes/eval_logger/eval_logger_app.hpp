@@ -90,6 +90,9 @@ class Logger {
   /// Stops the writer thread after a last batch; trials still open are closed
   /// ("logger_stop") and evaluated.
   void Stop();
+  /// True once the writer thread has stopped on an error (e.g. the disk is full); the error
+  /// was printed as one line and is in StatsJson()["error"].
+  bool Failed() const { return failed_.load(); }
   /// Counters (call after Stop, or accept slightly stale numbers).
   nlohmann::json StatsJson() const;
 
@@ -179,6 +182,7 @@ class Logger {
   bool stop_ = false;
   bool wake_ = false;  // a closing event arrived (guarded by run_mu_)
   std::thread thread_;
+  std::atomic<bool> failed_{false};
   std::string error_;  // writer thread failure (e.g. disk full), reported by StatsJson
 };
 

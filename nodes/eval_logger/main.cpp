@@ -152,7 +152,8 @@ int main(int argc, char** argv) {
     if (!quiet)
       std::fprintf(stderr, "eval_logger: recording into %s over %s\n", db.c_str(), net.dds.c_str());
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
-    while (!g_stop && (duration == 0 || std::chrono::steady_clock::now() < end)) {
+    while (!g_stop && !logger->Failed() &&
+           (duration == 0 || std::chrono::steady_clock::now() < end)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     logger->Stop();
