@@ -77,15 +77,20 @@ Logger::Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
       store_(std::move(store)),
       q_state_(config.state_queue_capacity),
       q_contact_(config.state_queue_capacity),
-      q_scene_(config.other_queue_capacity),
+      q_scene_(std::min<std::size_t>(config.other_queue_capacity, 1024)),  // ≈ 3 kB each
       q_command_(config.other_queue_capacity),
       q_cue_(config.other_queue_capacity),
       q_event_(config.other_queue_capacity),
       q_result_(config.other_queue_capacity) {
   Validate(config_);
+  // Checkpoints are the checkpoint thread's job (Start): no fsync inside a batch commit.
+  Query(store_->db(), "PRAGMA wal_autocheckpoint=0");
+  // 64 MiB page cache: a trial's rows (≈ 1 MB/s for two users and their contacts) are still
+  // in it when the trial is evaluated, whatever the OS does with its page cache.
+  Query(store_->db(), "PRAGMA cache_size=-65536");
   // Trials already in the database (a restarted logger gets transient-local events again).
-  for (const auto& row : Query(store_->db(), "SELECT user_name, trial FROM trial").rows) {
-    closed_.insert({row[0], static_cast<uint32_t>(std::stoul(row[1]))});
+  for (const auto& row : Query(store_->db(), "SELECT user_name, trial, start_ns FROM trial").rows) {
+    closed_.insert({row[0], static_cast<uint32_t>(std::stoul(row[1])), std::stoll(row[2])});
   }
   result_writer_ = std::make_unique<transport::Writer<core::TrialResultMsg>>(
       participant, transport::kTrialResultTopic);
@@ -96,7 +101,20 @@ Logger::Logger(const LoggerConfig& config, std::unique_ptr<Store> store,
   readers_.push_back(Subscribe(participant, transport::kSceneStateTopic, q_scene_));
   readers_.push_back(Subscribe(participant, transport::kTrainingCommandTopic, q_command_));
   readers_.push_back(Subscribe(participant, transport::kCueTopic, q_cue_));
-  readers_.push_back(Subscribe(participant, transport::kTrialEventTopic, q_event_));
+  // Events that close a trial wake the writer thread at once (TrialResult latency); the others
+  // wait for the next batch like every sample.
+  transport::CheckTopicType<core::TrialEventMsg>(transport::kTrialEventTopic);
+  readers_.push_back(participant.CreateReader(
+      transport::kTrialEventTopic, [this](const void* s, int64_t arrival_ns) {
+        const auto& e = *static_cast<const core::TrialEventMsg*>(s);
+        q_event_.Push(e, arrival_ns);
+        if (e.kind == Kind::kSimStop || e.kind == Kind::kTimeLimit || e.kind == Kind::kTrialStop ||
+            e.kind == Kind::kOvershoot) {
+          std::lock_guard<std::mutex> lock(run_mu_);  // held only around the flag
+          wake_ = true;
+          run_cv_.notify_all();
+        }
+      }));
   readers_.push_back(Subscribe(participant, transport::kTrialResultTopic, q_result_));
 }
 
@@ -108,6 +126,31 @@ Logger::~Logger() {
 void Logger::Start() {
   if (thread_.joinable()) return;
   thread_ = std::thread([this] { Run(); });
+  // WAL checkpoints (which fsync) run on their own connection and thread, so that a slow disk
+  // never holds up a batch commit.
+  checkpoint_thread_ = std::thread([this] {
+    sqlite3* db = nullptr;
+    if (sqlite3_open_v2(store_->path().c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+      sqlite3_close(db);
+      return;
+    }
+    sqlite3_busy_timeout(db, 100);
+    // A connection sees WAL mode only once it has read the database.
+    sqlite3_exec(db, "PRAGMA schema_version", nullptr, nullptr, nullptr);
+    std::unique_lock<std::mutex> lock(run_mu_);
+    while (!stop_) {
+      run_cv_.wait_for(lock, std::chrono::milliseconds(1000), [this] { return stop_; });
+      lock.unlock();
+      const auto t0 = std::chrono::steady_clock::now();
+      sqlite3_wal_checkpoint_v2(db, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+      checkpoint_max_ms_ = std::max(
+          checkpoint_max_ms_.load(),
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      lock.lock();
+    }
+    lock.unlock();
+    sqlite3_close(db);
+  });
 }
 
 void Logger::Stop() {
@@ -117,27 +160,34 @@ void Logger::Stop() {
   }
   run_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
+  if (checkpoint_thread_.joinable()) checkpoint_thread_.join();
 }
 
 void Logger::Run() {
   const auto period = std::chrono::duration<double, std::milli>(config_.batch_period_ms);
   auto next = std::chrono::steady_clock::now();
   try {
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     for (;;) {
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       bool stop;
       {
         std::unique_lock<std::mutex> lock(run_mu_);
-        run_cv_.wait_until(lock, next, [this] { return stop_; });
+        run_cv_.wait_until(lock, next, [this] { return stop_ || wake_; });
         stop = stop_;
+        wake_ = false;
       }
+      // A wake-up before `next` (a closing event) runs an extra batch; the schedule stays.
       const auto now = std::chrono::steady_clock::now();
-      if (next < now) next = now;  // fell behind: no burst of catch-up batches
+      if (now >= next) {
+        next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+        if (next < now) next = now;  // fell behind: no burst of catch-up batches
+      }
       Tick(stop);
       if (stop) break;
     }
   } catch (const std::exception& e) {
     error_ = e.what();
+    failed_.store(true);
     std::fprintf(stderr, "eval_logger: error: %s\n", e.what());
   }
 }
@@ -214,7 +264,13 @@ void Logger::Tick(bool final) {
     if (a.msg.trial != b.msg.trial) return a.msg.trial < b.msg.trial;
     return a.msg.trial_time < b.msg.trial_time;
   });
-  for (const auto& s : b_event_) HandleEvent(s.msg);
+  for (const auto& s : b_event_) {
+    if (s.msg.kind == Kind::kSimStop) {
+      event_wait_ms_.push_back((core::MonotonicNs() - s.arrival_ns) * 1e-6);  // queue + batch
+      event_transit_ms_.push_back((s.arrival_ns - s.msg.send_time_ns) * 1e-6);
+    }
+    HandleEvent(s.msg);
+  }
   // Watchdog: a trial with no closing event is closed by the time limit.
   const int64_t now = core::MonotonicNs();
   std::vector<std::string> expired;
@@ -238,6 +294,18 @@ void Logger::Tick(bool final) {
   }
 }
 
+bool Logger::IsClosed(const std::string& user, const core::TrialEventMsg& ev) const {
+  // The same (user, trial) is the same trial only if the event's trial start (send time −
+  // trial time) matches: a node restarted later may count its trials from the same number.
+  const double tt = std::isfinite(ev.trial_time) ? ev.trial_time : 0.0;
+  const int64_t start = ev.send_time_ns - Ns(tt);
+  for (auto it = closed_.lower_bound({user, ev.trial, INT64_MIN});
+       it != closed_.end() && it->user == user && it->trial == ev.trial; ++it) {
+    if (std::llabs(it->start_ns - start) < Ns(kSameTrialTolerance_s)) return true;
+  }
+  return false;
+}
+
 void Logger::Open(const core::TrialEventMsg& ev, uint32_t flags) {
   OpenTrial t;
   t.user = std::string(core::NameView(ev.user_name));
@@ -250,8 +318,23 @@ void Logger::Open(const core::TrialEventMsg& ev, uint32_t flags) {
 
 void Logger::HandleEvent(const core::TrialEventMsg& ev) {
   const std::string user(core::NameView(ev.user_name));
-  if (closed_.count({user, ev.trial})) {
-    ++late_events_;  // for a trial already evaluated (or a replay after a restart)
+  if (IsClosed(user, ev)) {
+    // Drilling past the end point after T_simstop fails the trial (5.3): the result already
+    // published is corrected once. Any other event of a closed trial is late (or a replay of
+    // transient-local history after a restart): stored, not applied.
+    auto last = last_closed_.find(user);
+    if (ev.kind == Kind::kOvershoot && last != last_closed_.end() &&
+        last->second.trial.trial == ev.trial && !last->second.trial.marks.overshoot) {
+      last->second.trial.marks.overshoot = true;
+      ++corrected_results_;
+      store_->Begin();
+      store_->DeleteTrial(user, ev.trial, last->second.trial.start_ns);
+      store_->Commit();
+      const OpenTrial t = last->second.trial;
+      Evaluate(t, last->second.closed_by + "+overshoot");
+      return;
+    }
+    ++late_events_;
     return;
   }
   auto it = open_.find(user);
@@ -336,7 +419,8 @@ void Logger::Close(const std::string& user, const std::string& closed_by, uint32
   OpenTrial t = std::move(it->second);
   open_.erase(it);
   t.flags |= extra_flags;
-  closed_.insert({t.user, t.trial});
+  closed_.insert({t.user, t.trial, t.start_ns});
+  last_closed_[t.user] = {t, closed_by};
   Evaluate(std::move(t), closed_by);
 }
 
@@ -364,6 +448,7 @@ evaluation::FeatureVector Logger::Weights() {
 }
 
 void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
+  const auto t_eval = std::chrono::steady_clock::now();
   const double end_s = t.marks.sim_stop_s ? *t.marks.sim_stop_s
                        : t.marks.closed_s ? *t.marks.closed_s
                                           : config_.evaluation.time_limit_s;
@@ -417,6 +502,8 @@ void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
   r.t_sim_stop = row.metrics.features.T_simstop;
   r.send_time_ns = core::MonotonicNs();
   result_writer_->Write(r);
+  evaluate_ms_.push_back(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_eval).count());
   row.result_send_ns = r.send_time_ns;
   ++results_published_;
   ++trials_closed_;
@@ -456,12 +543,23 @@ nlohmann::json Logger::StatsJson() const {
   j["trials_closed"] = trials_closed_;
   j["results_published"] = results_published_;
   j["late_events"] = late_events_;
+  j["corrected_results"] = corrected_results_;
   j["duplicate_events"] = duplicate_events_;
   j["out_of_order_events"] = out_of_order_events_;
   j["non_finite_samples"] = non_finite_samples_;
   j["result_latency_ms"] = {{"p50", Percentile(result_latency_ms_, 0.5)},
                             {"p99", Percentile(result_latency_ms_, 0.99)},
                             {"count", result_latency_ms_.size()}};
+  auto pct = [](const std::vector<double>& v) {
+    return nlohmann::json{
+        {"p50", Percentile(v, 0.5)}, {"p99", Percentile(v, 0.99)}, {"max", Percentile(v, 1.0)}};
+  };
+  // Where the TrialResult latency goes: DDS transit of EV_SIM_STOP, its wait in the queue and
+  // batch until the writer thread handles it, the evaluation (queries + metrics + write).
+  j["sim_stop_transit_ms"] = pct(event_transit_ms_);
+  j["sim_stop_wait_ms"] = pct(event_wait_ms_);
+  j["evaluate_ms"] = pct(evaluate_ms_);
+  j["checkpoint_max_ms"] = checkpoint_max_ms_.load();
   j["error"] = error_;
   return j;
 }

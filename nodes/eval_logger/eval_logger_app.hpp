@@ -16,6 +16,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "hvt/evaluation/distance.hpp"
@@ -89,6 +90,9 @@ class Logger {
   /// Stops the writer thread after a last batch; trials still open are closed
   /// ("logger_stop") and evaluated.
   void Stop();
+  /// True once the writer thread has stopped on an error (e.g. the disk is full); the error
+  /// was printed as one line and is in StatsJson()["error"].
+  bool Failed() const { return failed_.load(); }
   /// Counters (call after Stop, or accept slightly stale numbers).
   nlohmann::json StatsJson() const;
 
@@ -118,6 +122,7 @@ class Logger {
   void Tick(bool final);
   void HandleEvent(const core::TrialEventMsg& ev);
   void Open(const core::TrialEventMsg& ev, uint32_t flags);
+  bool IsClosed(const std::string& user, const core::TrialEventMsg& ev) const;
   void Close(const std::string& user, const std::string& closed_by, uint32_t extra_flags);
   void Evaluate(OpenTrial t, const std::string& closed_by);
   evaluation::FeatureVector Weights();
@@ -145,10 +150,29 @@ class Logger {
   std::map<uint32_t, UserSeq> seq_;         // by user_id
   std::map<std::string, UserStats> users_;  // by user name
   std::map<std::string, OpenTrial> open_;   // by user name
-  std::set<std::pair<std::string, uint32_t>> closed_;
+  // Evaluated trials: (user, trial, start) — see IsClosed.
+  struct ClosedKey {
+    std::string user;
+    uint32_t trial;
+    int64_t start_ns;
+    bool operator<(const ClosedKey& o) const {
+      return std::tie(user, trial, start_ns) < std::tie(o.user, o.trial, o.start_ns);
+    }
+  };
+  static constexpr double kSameTrialTolerance_s = 1.0;
+  std::set<ClosedKey> closed_;
+  struct ClosedTrial {
+    OpenTrial trial;
+    std::string closed_by;
+  };
+  std::map<std::string, ClosedTrial> last_closed_;  // by user: for a late EV_OVERSHOOT
   std::map<std::string, uint64_t> last_event_seq_;
-  std::vector<double> result_latency_ms_, commit_ms_;
+  std::vector<double> result_latency_ms_, commit_ms_, evaluate_ms_, event_wait_ms_,
+      event_transit_ms_;
+  std::atomic<double> checkpoint_max_ms_{0.0};
+  std::thread checkpoint_thread_;
   uint64_t batches_ = 0, trials_closed_ = 0, results_published_ = 0;
+  uint64_t corrected_results_ = 0;
   uint64_t late_events_ = 0, duplicate_events_ = 0, out_of_order_events_ = 0;
   uint64_t non_finite_samples_ = 0;
   uint64_t result_seq_ = 0;
@@ -156,7 +180,9 @@ class Logger {
   mutable std::mutex run_mu_;
   std::condition_variable run_cv_;
   bool stop_ = false;
+  bool wake_ = false;  // a closing event arrived (guarded by run_mu_)
   std::thread thread_;
+  std::atomic<bool> failed_{false};
   std::string error_;  // writer thread failure (e.g. disk full), reported by StatsJson
 };
 
