@@ -7,3 +7,5 @@ target_link_libraries(hvt_session_runner PUBLIC hvt::session hvt::transport hvt:
   hvt::evaluation hvt::plot hvt_haptic_node_app hvt_vr_server_app hvt::cli CLI11::CLI11)
 
 hvt_add_executable(session SOURCES main.cpp LIBS hvt_session_runner hvt::alloc_counter)
+target_compile_definitions(hvt_session_runner PRIVATE
+  HVT_MODELS_DIR="${PROJECT_SOURCE_DIR}/common/training/models")

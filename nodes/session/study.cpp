@@ -18,6 +18,7 @@
 #include "hvt/evaluation/distance.hpp"
 #include "hvt/evaluation/features.hpp"
 #include "hvt/plot/svg_plot.hpp"
+#include "hvt/scenes/factory.hpp"
 #include "hvt/scenes/scene.hpp"
 #include "hvt/training/strategy.hpp"
 #include "vr_server_app.hpp"
@@ -75,6 +76,7 @@ struct Collected {
   evaluation::TrialMarks marks;
   bool ended = false;                            ///< end point, overshoot or time limit
   std::vector<std::pair<double, double>> curve;  ///< (t, thrust) every 10 ms
+  std::vector<uint32_t> cues;  ///< cues the node's strategy sent to the peer, not yet delivered
 };
 
 void Drain(haptics::HapticLoop& loop, uint32_t trial, Collected& c) {
@@ -92,6 +94,10 @@ void Drain(haptics::HapticLoop& loop, uint32_t trial, Collected& c) {
   }
   haptics::LoopEvent e;
   while (loop.events().TryPop(e)) {
+    if (e.kind == haptics::LoopEventKind::kCueSent) {
+      c.cues.push_back(static_cast<uint32_t>(e.detail));  // the Cue message of a live session
+      continue;
+    }
     if (e.kind != haptics::LoopEventKind::kSceneEvent || e.trial != trial) continue;
     switch (e.detail) {
       case scenes::kEventCollision:
@@ -139,6 +145,9 @@ class VirtualPair {
     s.seed = c.seed * 1000 + static_cast<uint64_t>(index);
     s.strategy = "control";
     s.session = true;
+    // Only the enhancement group sees the force indicator and hears the cues; every other
+    // group gets the between-trial feedback alone and what its strategy gives (DESIGN.md).
+    if (g.strategy != "enhanced") s.scene_config = c.out_dir + "/scene_plain.json";
     s.op = "population:seed=" + std::to_string(c.seed) + ",index=" + std::to_string(index);
     haptic_node::HapticNodeConfig t = s;
     t.user = "trainer";
@@ -147,6 +156,8 @@ class VirtualPair {
     t.seed = s.seed + 500000;
     if (g.model_trainer) {
       t.trainer_model = c.trainer_model;
+      t.reference = c.trainer_reference;
+      t.accept_non_passive = c.accept_non_passive;
       t.op.clear();
     } else {
       t.op = "trainer:seed=" + std::to_string(c.seed * 7919 + static_cast<uint64_t>(index));
@@ -174,6 +185,18 @@ class VirtualPair {
     trainer_->control().Apply(m);
     student_->control().Apply(m);
   }
+  /// What EventReporter and TrainingControl do over DDS in a live session: a cue sent by one
+  /// node's strategy is heard by the other.
+  static void Deliver(Collected& from, haptic_node::HapticNodeApp& to) {
+    for (uint32_t code : from.cues) {
+      core::CueMsg q;
+      Copy(q.target_user, to.config().user);
+      q.kind = core::CueKind::kVerbal;
+      q.code = code;
+      to.control().ApplyCue(q);
+    }
+    from.cues.clear();
+  }
   void Discard() {
     Collected junk;
     Drain(student_->loop(), ~0u, junk);
@@ -185,10 +208,12 @@ class VirtualPair {
     Command(session::Command(core::CommandKind::kSetStrategy, n, strategy));
     Command(session::Command(core::CommandKind::kStartTrial, n, strategy));
     const int max_ticks = static_cast<int>((limit_s + 1.0) * 1000);
-    for (int k = 0; k < max_ticks && !student.ended; k += 50) {
-      Tick(50);
+    for (int k = 0; k < max_ticks && !student.ended; k += 10) {
+      Tick(10);
       Drain(student_->loop(), n, student);
       Drain(trainer_->loop(), n, trainer);
+      Deliver(trainer, *student_);
+      Deliver(student, *trainer_);
     }
     Command(session::Command(core::CommandKind::kStopTrial, n, strategy));
     Tick(2);
@@ -271,15 +296,17 @@ StudentResult RunStudent(const GroupSpec& g, int index, const StudyConfig& c,
   return r;
 }
 
-std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress) {
+std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& progress) {
+  StudyConfig c = config;
   if (c.students < 1 || c.students > 1000) throw core::InputError("--students must be 1 to 1000");
   if (c.threads < 1 || c.threads > 64) throw core::InputError("--threads must be 1 to 64");
   std::vector<GroupSpec> groups;
   for (const auto& n : c.groups) groups.push_back(ParseGroup(n));
-  bool needs_model = false;
-  for (const auto& g : groups) needs_model = needs_model || g.model_trainer;
-  if (needs_model && c.trainer_model.empty()) {
-    throw core::InputError("the *-model groups need --trainer-model FILE");
+  if (c.trainer_model.empty()) {
+    c.trainer_model = std::string(HVT_MODELS_DIR) + "/drilling_trainer.json";
+    if (c.trainer_reference.empty()) {
+      c.trainer_reference = std::string(HVT_MODELS_DIR) + "/drilling_trainer_reference.csv";
+    }
   }
   if (c.out_dir.empty()) throw core::InputError("--out DIR is required");
   std::filesystem::create_directories(c.out_dir);
@@ -288,6 +315,14 @@ std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress
     if (!probe) throw core::InputError("--out: cannot write into '" + c.out_dir + "'");
   }
 
+  {
+    nlohmann::json plain = scenes::DefaultSceneConfig("drilling");
+    plain["visual_force_indicator"] = false;
+    plain["motion_indicators"] = false;
+    plain["end_position_warning"] = false;
+    plain["acoustic_cue"] = false;
+    std::ofstream(c.out_dir + "/scene_plain.json") << plain.dump(2) << "\n";
+  }
   progress << "study: reference trial of the skilled trainer (p_t of eq. 5.10)" << std::endl;
   const auto p_t = ReferenceTrainer(c);
 

@@ -35,7 +35,9 @@ struct StudyConfig {
   uint64_t seed = 1;
   std::string out_dir;
   int threads = 2;
-  std::string trainer_model;  ///< model JSON for the *-model groups ("" = the shipped one)
+  std::string trainer_model;       ///< model JSON for the *-model groups ("" = the shipped one)
+  std::string trainer_reference;   ///< its reference velocity CSV ("" = the shipped one)
+  bool accept_non_passive = true;  ///< the shipped drilling model has non-passive states
   int max_trials = 54;
   double settle_s = 2.0;  ///< simulated time between trials (the student withdraws)
 };

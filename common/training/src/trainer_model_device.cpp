@@ -1,13 +1,12 @@
 #include "hvt/training/trainer_model_device.hpp"
 
-#include "hvt/identification/record.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 
 #include "hvt/core/error.hpp"
 #include "hvt/identification/csv.hpp"
+#include "hvt/identification/record.hpp"
 #include "hvt/identification/regression.hpp"
 
 namespace hvt::training {

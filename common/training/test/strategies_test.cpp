@@ -202,7 +202,7 @@ TEST(Fd2AndFvl, TrainerFeelsTheStudentWhenAsked) {
     Tick tr(Role::kTrainer);
     tr.Forces(1.0, 38.0).Admittance(0.002).Run(*s, p);
     EXPECT_EQ(tr.out.causality, Causality::kAdmittance) << name;  // off: unchanged
-    p.trainer_feels_student = true;  // the default
+    p.trainer_feels_student = true;                               // the default
     tr.Run(*s, p);
     EXPECT_EQ(tr.out.causality, Causality::kImpedance) << name;
     EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -38.0) << name;  // f_e = f_s

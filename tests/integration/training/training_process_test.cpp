@@ -63,7 +63,7 @@ struct Options {
   std::string trainer_dds = "cyclonedds", student_dds = "cyclonedds";
   std::string script;  // console lines
   std::vector<std::string> trainer_extra, student_extra;
-  double duration_s = 11.0;
+  double duration_s = 11.5;
 };
 
 SessionRun RunSession(const Options& o) {
@@ -113,7 +113,7 @@ SessionRun RunSession(const Options& o) {
                                   "--sound",
                                   "off",
                                   "--warmup-ticks",
-                                  "2000",
+                                  "3000",
                                   "--quiet"};
     if (!op.empty()) a.insert(a.end(), {"--operator", op});
     a.insert(a.end(), extra.begin(), extra.end());
@@ -138,7 +138,7 @@ SessionRun RunSession(const Options& o) {
 }
 
 const char* kTrialScript =
-    "wait 3.5\n"
+    "wait 4\n"
     "start 1\n"
     "wait 6\n"
     "stop\n"
@@ -281,7 +281,7 @@ TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
   Options o;
   o.strategy = "control";
   o.script =
-      "wait 3.5\n"
+      "wait 4\n"
       "start 1\n"
       "wait 4\n"
       "strategy fd2\n"

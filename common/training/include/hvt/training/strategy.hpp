@@ -66,7 +66,7 @@ struct StrategyParams {
   /// e < −threshold ⇒ "apply less force". true: SPEC §6 read literally (e > +threshold ⇒
   /// "apply less force"). See README "Sign conventions".
   bool cue_spec_sign = false;
-  double f_tol_N = 3.0;              ///< FVL-model: |f_t − f_s| ≥ f_tol ⇒ pause [N]
+  double f_tol_N = 3.0;  ///< FVL-model: |f_t − f_s| ≥ f_tol ⇒ pause [N]
   /// FVL-model: forces are compared only while the trainer is in the task, |f_t| ≥ this [N]
   /// (before the model's collision its free-space force says nothing; pausing it there would
   /// hold it out of the task for good while a faster student already drills).
@@ -74,7 +74,7 @@ struct StrategyParams {
   /// FVL-model: one pause lasts at most this long, then the model plays for resume_s (0 = no
   /// limit, the thesis's rule) [s].
   double max_pause_s = 2.0;
-  double resume_s = 0.5;  ///< [s]
+  double resume_s = 0.5;             ///< [s]
   double gamma1 = 0.5;               ///< FVL-model impedance: T_c = γ1·(f_t − f_s) [-]
   double gamma2_mps_per_N = 2.0e-4;  ///< FVL-model admittance: T_c = γ2·(f_t − f_s) [m/(s·N)]
   // Adaptive trainer (§4.3.5).
