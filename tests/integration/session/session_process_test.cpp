@@ -1,0 +1,204 @@
+// A training session as processes: the demo (vr_server, trainer model, simulated student,
+// eval_logger, session runner); the chain "record a trainer's drilling trial → identify it →
+// run it as the trainer with a simulated student"; and the in-silico study's outputs.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "hvt/proc/process.hpp"
+
+namespace {
+
+std::string Bin(const std::string& node) {
+  return std::string(HVT_BUILD_DIR) + "/nodes/" + node + "/" + node;
+}
+
+std::string TempDir() {
+  char tmpl[] = "/tmp/hvt_session_test.XXXXXX";
+  return mkdtemp(tmpl);
+}
+
+struct Table {
+  std::map<std::string, std::size_t> col;
+  std::vector<std::vector<double>> rows;
+  double at(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
+};
+
+Table ReadCsv(const std::string& path) {
+  Table t;
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  std::stringstream hs(line);
+  std::string c;
+  for (std::size_t i = 0; std::getline(hs, c, ','); ++i) t.col[c] = i;
+  while (std::getline(f, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    while (std::getline(ss, c, ',')) v.push_back(std::strtod(c.c_str(), nullptr));
+    if (v.size() == t.col.size()) t.rows.push_back(std::move(v));
+  }
+  return t;
+}
+
+int RunProcess(const std::vector<std::string>& args, const std::string& log, double timeout_s) {
+  hvt::proc::Child c = hvt::proc::Spawn(args, log);
+  return hvt::proc::WaitFor(c, timeout_s);
+}
+
+TEST(Demo, RunsATrainingSessionAndPrintsEveryTrialsSkillAndDistance) {
+  const std::string d = TempDir();
+  const int rc = RunProcess({"/usr/bin/env", "HVT_BUILD_DIR=" + std::string(HVT_BUILD_DIR), "bash",
+                             std::string(HVT_SOURCE_DIR) + "/launch-scripts/demo", "--no-build",
+                             "--trials", "2", "--out", d},
+                            d + "/demo.log", 180);
+  const std::string out = hvt::proc::ReadFile(d + "/demo.log");
+  ASSERT_EQ(rc, 0) << out;
+  for (int n = 1; n <= 2; ++n) {
+    const std::regex line("trial +" + std::to_string(n) +
+                          " +training +fvl_model +L = +[0-9.]+ %  D_ts = [0-9.]+ ");
+    EXPECT_TRUE(std::regex_search(out, line)) << "trial " << n << ":\n" << out;
+  }
+  EXPECT_NE(out.find("demo: database " + d + "/session.db"), std::string::npos) << out;
+  EXPECT_NE(hvt::proc::ReadFile(d + "/report/report.md").find("trial"), std::string::npos);
+  // The trainer model drove the trainer's display: its record moves along the drill axis.
+  const Table t = ReadCsv(d + "/trainer.csv");
+  double z_max = 0;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) z_max = std::max(z_max, t.at(i, "z"));
+  EXPECT_GT(z_max, 0.021) << "the model never reached the bone (its surface is at 2 cm)";
+}
+
+TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
+  const std::string d = TempDir();
+  const std::string domain = std::to_string(180 + getpid() % 40);
+  const std::vector<std::string> net = {"--dds", "cyclonedds", "--domain", domain};
+  auto with = [&](std::vector<std::string> a, const std::vector<std::string>& more) {
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
+  };
+  auto script = [&](const std::string& name, const std::string& text) {
+    std::ofstream(d + "/" + name) << text;
+    return hvt::proc::Spawn({"/bin/sh", "-c",
+                             Bin("trainer_console") + " --no-http --dds cyclonedds --domain " +
+                                 domain + " < " + d + "/" + name},
+                            d + "/" + name + ".log");
+  };
+  // 1. Record a (simulated) trainer's drilling trial.
+  {
+    hvt::proc::Child console =
+        script("record.txt", "wait 2\nstart 1\nwait_event sim_stop 30\nstop\nquit\n");
+    hvt::proc::Child vr = hvt::proc::Spawn(
+        with({Bin("vr_server"), "--duration", "16", "--quiet"}, net), d + "/vr1.log");
+    usleep(1'000'000);
+    ASSERT_EQ(
+        RunProcess(with({Bin("haptic_node"), "--user", "trainer", "--role", "trainer", "--scene",
+                         "drilling", "--operator", "trainer:seed=3", "--session", "--sound", "off",
+                         "--duration", "13", "--record", d + "/trainer_trial.csv", "--quiet"},
+                        net),
+                   d + "/record.log", 40),
+        0)
+        << hvt::proc::ReadFile(d + "/record.log");
+    hvt::proc::WaitFor(console, 30);
+    hvt::proc::WaitFor(vr, 30);
+  }
+  // 2. Identify it as it is: the record's trial, its task axis.
+  ASSERT_EQ(RunProcess({Bin("skillid"), "identify", "--record", d + "/trainer_trial.csv",
+                        "--method", "wkm", "--states", "4", "--regressors", "xdd,xd,x,1",
+                        "--neighbors", "40", "--out", d + "/model.json", "--quiet"},
+                       d + "/identify.log", 120),
+            0)
+      << hvt::proc::ReadFile(d + "/identify.log");
+  const double id_mae =
+      nlohmann::json::parse(hvt::proc::ReadFile(d + "/model.json"))["mean_abs_error"];
+  ASSERT_EQ(RunProcess({Bin("skillid"), "report", "--model", d + "/model.json", "--record",
+                        d + "/trainer_trial.csv"},
+                       d + "/report.log", 60),
+            0);
+  {
+    // The forward run reproduces the trial's force within 3× the identification's error.
+    const std::string rep = hvt::proc::ReadFile(d + "/report.log");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(rep, m, std::regex("with switching: mean \\|e\\| = ([0-9.e-]+)")))
+        << rep;
+    EXPECT_LE(std::stod(m[1]), 3.0 * id_mae) << rep;
+  }
+  // 3. The model as the trainer (FVL-model pause/play) with a simulated student.
+  hvt::proc::Child console =
+      script("train.txt", "wait 2.5\nstart 1\nwait_event sim_stop 40\nstop\nwait 1\nquit\n");
+  hvt::proc::Child vr = hvt::proc::Spawn(
+      with({Bin("vr_server"), "--duration", "22", "--quiet"}, net), d + "/vr2.log");
+  usleep(1'000'000);
+  auto node = [&](const std::string& user, const std::vector<std::string>& extra) {
+    return hvt::proc::Spawn(
+        with(with({Bin("haptic_node"), "--user", user, "--scene", "drilling", "--strategy",
+                   "fvl_model", "--session", "--sound", "off", "--duration", "18", "--warmup-ticks",
+                   "2000", "--record", d + "/" + user + ".csv", "--stats-json",
+                   d + "/" + user + ".json", "--quiet"},
+                  net),
+             extra),
+        d + "/" + user + ".log");
+  };
+  hvt::proc::Child trainer = node(
+      "trainer", {"--role", "trainer", "--peer", "student", "--trainer-model", d + "/model.json",
+                  "--reference", d + "/trainer_trial.csv", "--accept-non-passive"});
+  hvt::proc::Child student = node("student", {"--role", "student", "--peer", "trainer",
+                                              "--operator", "student:bias=-8,seed=5"});
+  ASSERT_EQ(hvt::proc::WaitFor(trainer, 60), 0) << hvt::proc::ReadFile(d + "/trainer.log");
+  ASSERT_EQ(hvt::proc::WaitFor(student, 60), 0) << hvt::proc::ReadFile(d + "/student.log");
+  hvt::proc::WaitFor(console, 30);
+  hvt::proc::WaitFor(vr, 30);
+  const std::string console_out = hvt::proc::ReadFile(d + "/train.txt.log");
+  EXPECT_NE(console_out.find("student         trial 1   sim_stop"), std::string::npos)
+      << console_out;
+  for (const char* u : {"trainer", "student"}) {
+    const auto j = nlohmann::json::parse(hvt::proc::ReadFile(d + "/" + u + ".json"));
+    EXPECT_EQ(j["loop_allocations"].get<uint64_t>(), 0u) << u;
+  }
+  const Table t = ReadCsv(d + "/trainer.csv"), s = ReadCsv(d + "/student.csv");
+  double z_max = 0, f_max = 0;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    if (t.at(i, "trial_running") != 1) continue;
+    z_max = std::max(z_max, t.at(i, "z"));
+    f_max = std::max(f_max, std::abs(t.at(i, "fz")));
+  }
+  EXPECT_GT(z_max, 0.022) << "the model reached the bone";
+  EXPECT_LE(f_max, 170.0) << "f_t within the device's force limit";
+  // The student's node saw pause/play and applied the correction T_c while the model waited.
+  int paused = 0;
+  double corr = 0;
+  for (std::size_t i = 0; i < s.rows.size(); ++i) {
+    if (s.at(i, "trial_running") != 1 || s.at(i, "paused") != 1) continue;
+    ++paused;
+    corr = std::max(corr, std::abs(s.at(i, "corr_z")));
+  }
+  EXPECT_GT(paused, 10) << "no pause in the trial";
+  EXPECT_GT(corr, 0.0) << "no correction while paused";
+}
+
+TEST(Study, WritesTheTablesAndPicturesOfEveryGroup) {
+  const std::string d = TempDir();
+  ASSERT_EQ(RunProcess({Bin("session"), "study", "--groups", "control,hvo-model", "--students", "2",
+                        "--max-trials", "4", "--seed", "7", "--out", d},
+                       d + "/study.log", 120),
+            0)
+      << hvt::proc::ReadFile(d + "/study.log");
+  const Table r = ReadCsv(d + "/results.csv");
+  EXPECT_EQ(r.rows.size(), 2u * 2u * 4u);  // groups × students × trials
+  for (const char* f : {"summary.md", "summary.csv", "dts_per_trial.svg", "trials_to_criterion.svg",
+                        "force_control.svg", "force_hvo-model.svg"}) {
+    EXPECT_NE(hvt::proc::ReadFile(d + "/" + f).size(), 0u) << f;
+  }
+  EXPECT_EQ(
+      RunProcess({Bin("session"), "study", "--groups", "lecture", "--out", d}, d + "/bad.log", 30),
+      2);
+  EXPECT_NE(hvt::proc::ReadFile(d + "/bad.log").find("accepted: control"), std::string::npos);
+}
+
+}  // namespace
