@@ -11,6 +11,8 @@
 #include <ostream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "haptic_node_app.hpp"
 #include "hvt/collision/generated_meshes.hpp"
 #include "hvt/core/clock.hpp"
@@ -489,6 +491,17 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
       p.h_lines = {{37.0, "f_min 37 N"}, {44.0, "f_max 44 N"}};
       std::ofstream(c.out_dir + "/force_" + g.name + ".svg") << plot::RenderSvg(p);
     }
+  }
+  {
+    // The bench keys of the study (README "Measured figures").
+    nlohmann::json j;
+    j["study"] = {{"seconds_per_student", total_s / static_cast<double>(jobs.size())},
+                  {"students", jobs.size()},
+                  {"wall_s", total_s},
+                  {"threads", c.threads},
+                  {"seed", c.seed}};
+    for (const auto& [m, name] : ranking) j["study"]["median_trials_to_criterion"][name] = m;
+    std::ofstream(c.out_dir + "/study.json") << j.dump(2) << "\n";
   }
   progress << "study: " << jobs.size() << " students in " << Fmt(total_s, 1) << " s; " << c.out_dir
            << "/summary.md" << std::endl;
