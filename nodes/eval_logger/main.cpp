@@ -3,9 +3,11 @@
 //   eval_logger run --db F [--dds ...]
 //   eval_logger export --db F [--trial N] [--user U] --format csv|mat --out PATH
 //   eval_logger report --db F --out DIR
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
@@ -13,6 +15,7 @@
 #include "export_report.hpp"
 #include "hvt/cli/cli.hpp"
 #include "hvt/cli/transport_options.hpp"
+#include "hvt/transport/typed.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -99,6 +102,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"whole", "wrong"}))
       ->capture_default_str();
   run->add_option("--stats-json", stats_json, "write the logger's figures to this file on exit");
+  std::string feedback;
+  run->add_option("--feedback", feedback,
+                  "after every trial, write the student's between-trial feedback pictures "
+                  "(Fig. 5.4: force of the previous vs the last trial with the band, drill "
+                  "depths, L of every trial so far) and the session table into this folder");
   run->add_flag("--quiet", quiet, "print nothing but errors");
 
   eval_logger::ExportOptions eo;
@@ -149,6 +157,37 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     logger->Start();
+    // Feedback pictures after every trial: on their own thread, from the committed database
+    // (read-only), woken by each TrialResult the logger publishes — never on the writer thread.
+    std::unique_ptr<transport::QueueReader<core::TrialResultMsg>> results;
+    std::thread feedback_thread;
+    std::atomic<bool> feedback_stop{false};
+    if (!feedback.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(feedback, ec);
+      cli::CheckWritable(feedback + "/.probe", "--feedback");
+      std::remove((feedback + "/.probe").c_str());
+      results = std::make_unique<transport::QueueReader<core::TrialResultMsg>>(
+          *participant, transport::kTrialResultTopic);
+      feedback_thread = std::thread([&] {
+        while (!feedback_stop.load()) {
+          if (!results->Pop(std::chrono::milliseconds(100))) continue;
+          while (results->TryPop()) {
+          }
+          try {
+            eval_logger::ReportOptions fo;
+            fo.db_path = db;
+            fo.out = feedback;
+            fo.f_min_N = lc.evaluation.f_min_N;
+            fo.f_max_N = lc.evaluation.f_max_N;
+            fo.skillful_percent = lc.evaluation.skillful_percent;
+            eval_logger::Report(fo);
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "eval_logger: feedback pictures: %s\n", e.what());
+          }
+        }
+      });
+    }
     if (!quiet)
       std::fprintf(stderr, "eval_logger: recording into %s over %s\n", db.c_str(), net.dds.c_str());
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
@@ -156,6 +195,9 @@ int main(int argc, char** argv) {
            (duration == 0 || std::chrono::steady_clock::now() < end)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    feedback_stop.store(true);
+    if (feedback_thread.joinable()) feedback_thread.join();
+    results.reset();
     logger->Stop();
     const nlohmann::json stats = logger->StatsJson();
     if (!quiet) std::printf("eval_logger: %s\n", stats.dump().c_str());
