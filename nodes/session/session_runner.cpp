@@ -17,17 +17,6 @@
 namespace hvt::session {
 namespace {
 
-template <std::size_t N>
-void Copy(std::array<char, N>& dst, const std::string& s) {
-  dst = {};
-  for (std::size_t i = 0; i < s.size() && i + 1 < N; ++i) dst[i] = s[i];
-}
-
-template <std::size_t N>
-std::string Str(const std::array<char, N>& a) {
-  return std::string(a.data(), strnlen(a.data(), N));
-}
-
 using Clock = std::chrono::steady_clock;
 
 Clock::time_point After(double s) {
@@ -72,7 +61,7 @@ void SessionRunner::Send(core::CommandKind kind, uint32_t trial, const std::stri
   m.send_time_ns = core::MonotonicNs();
   m.kind = kind;
   m.trial = trial;
-  Copy(m.strategy, strategy);
+  core::SetText(m.strategy, strategy);
   commands_->Write(m);
 }
 
@@ -111,7 +100,7 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     const auto deadline = After(c_.protocol.trial_limit_s + 5.0);
     while (!o.ended_by_task && Clock::now() < deadline) {
       if (auto e = events_->Pop(std::chrono::milliseconds(50))) {
-        if (Str(e->user_name) != c_.student || e->trial != n) continue;
+        if (std::string(core::TextView(e->user_name)) != c_.student || e->trial != n) continue;
         const char* end = EndName(e->kind);
         if (*end) {
           o.ended_by_task = true;
@@ -123,7 +112,7 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     const auto result_deadline = After(c_.result_timeout_s);
     while (!o.has_result && Clock::now() < result_deadline) {
       if (auto r = results_->Pop(std::chrono::milliseconds(50))) {
-        if (Str(r->user_name) == c_.student && r->trial == n) {
+        if (std::string(core::TextView(r->user_name)) == c_.student && r->trial == n) {
           o.has_result = true;
           o.result = *r;
         }

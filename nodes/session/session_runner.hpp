@@ -20,7 +20,7 @@ struct RunnerConfig {
   int trials = 0;                  ///< stop after this many trials (0 = the protocol decides)
   double start_wait_s = 10.0;      ///< wait this long for the student's node to appear
   double result_timeout_s = 10.0;  ///< wait this long for the TrialResult after the stop
-  double settle_s = 0.5;           ///< pause between trials (operators re-plan)
+  double settle_s = 2.0;           ///< pause between trials (the people withdraw the tool)
 };
 
 struct TrialOutcome {

@@ -8,10 +8,9 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "haptic_node_app.hpp"
 #include "hvt/collision/generated_meshes.hpp"
@@ -57,18 +56,12 @@ std::shared_ptr<const collision::CollisionWorld> World() {
 
 std::atomic<int> g_domain{2000};
 
-template <std::size_t N>
-void Copy(std::array<char, N>& dst, const std::string& s) {
-  dst = {};
-  for (std::size_t i = 0; i < s.size() && i + 1 < N; ++i) dst[i] = s[i];
-}
-
 core::TrainingCommandMsg Command(core::CommandKind kind, uint32_t trial,
                                  const std::string& strategy) {
   core::TrainingCommandMsg m;
   m.kind = kind;
   m.trial = trial;
-  Copy(m.strategy, strategy);
+  core::SetText(m.strategy, strategy);
   return m;
 }
 
@@ -192,7 +185,7 @@ class VirtualPair {
   static void Deliver(Collected& from, haptic_node::HapticNodeApp& to) {
     for (uint32_t code : from.cues) {
       core::CueMsg q;
-      Copy(q.target_user, to.config().user);
+      core::SetText(q.target_user, to.config().user);
       q.kind = core::CueKind::kVerbal;
       q.code = code;
       to.control().ApplyCue(q);

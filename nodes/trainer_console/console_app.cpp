@@ -14,17 +14,6 @@
 namespace hvt::console {
 namespace {
 
-template <std::size_t N>
-void Copy(std::array<char, N>& dst, const std::string& s) {
-  dst = {};
-  for (std::size_t i = 0; i < s.size() && i + 1 < N; ++i) dst[i] = s[i];
-}
-
-template <std::size_t N>
-std::string Str(const std::array<char, N>& a) {
-  return std::string(a.data(), strnlen(a.data(), N));
-}
-
 const char* RoleName(core::WireRole r) {
   return r == core::WireRole::kTrainer ? "trainer"
          : r == core::WireRole::kModel ? "model"
@@ -44,8 +33,8 @@ ConsoleApp::ConsoleApp(const ConsoleConfig& c, transport::Participant& p, std::o
       p, transport::kHapticStateTopic,
       [this](const core::HapticStateMsg& m, int64_t arrival_ns) {
         std::lock_guard<std::mutex> lock(mu_);
-        UserSeen& u = users_[Str(m.user_name)];
-        u.name = Str(m.user_name);
+        UserSeen& u = users_[std::string(core::TextView(m.user_name))];
+        u.name = std::string(core::TextView(m.user_name));
         u.role = m.role;
         if (u.samples > 0 && m.sequence_number > u.last_sequence + 1) {
           u.lost += m.sequence_number - u.last_sequence - 1;
@@ -84,8 +73,8 @@ void ConsoleApp::Watch() {
       any = true;
       char b[200];
       std::snprintf(b, sizeof b, "event  %-15s trial %-3u %-15s t=%.3f s  F=%.1f N",
-                    Str(e->user_name).c_str(), e->trial, EventName(e->kind), e->trial_time,
-                    e->force);
+                    std::string(core::TextView(e->user_name)).c_str(), e->trial, EventName(e->kind),
+                    e->trial_time, e->force);
       {
         std::lock_guard<std::mutex> lock(mu_);
         out_ << b << std::endl;
@@ -99,8 +88,8 @@ void ConsoleApp::Watch() {
       any = true;
       char b[200];
       std::snprintf(b, sizeof b, "result %-15s trial %-3u L=%.1f %%  D_ts=%.3f  %s",
-                    Str(r->user_name).c_str(), r->trial, r->skill_level, r->distance,
-                    r->success ? "success" : "not yet");
+                    std::string(core::TextView(r->user_name)).c_str(), r->trial, r->skill_level,
+                    r->distance, r->success ? "success" : "not yet");
       std::lock_guard<std::mutex> lock(mu_);
       out_ << b << std::endl;
     }
@@ -147,7 +136,7 @@ bool ConsoleApp::WaitEvent(core::TrialEventKind k, double seconds) {
 std::string ConsoleApp::Execute(const ConsoleCommand& c) {
   core::TrainingCommandMsg m;
   m.sequence_number = ++seq_;
-  Copy(m.target_user, c.user);
+  core::SetText(m.target_user, c.user);
   switch (c.kind) {
     case ConsoleCommand::Kind::kStart:
       trial_ = c.trial != 0 ? c.trial : trial_ + 1;
@@ -160,22 +149,22 @@ std::string ConsoleApp::Execute(const ConsoleCommand& c) {
       break;
     case ConsoleCommand::Kind::kStrategy:
       m.kind = core::CommandKind::kSetStrategy;
-      Copy(m.strategy, c.name);
+      core::SetText(m.strategy, c.name);
       break;
     case ConsoleCommand::Kind::kParam:
       m.kind = core::CommandKind::kSetParameter;
-      Copy(m.parameter, c.name);
+      core::SetText(m.parameter, c.name);
       m.value = c.value;
       break;
     case ConsoleCommand::Kind::kCue: {
       core::CueMsg q;
       q.sequence_number = seq_;
       q.send_time_ns = core::MonotonicNs();
-      Copy(q.target_user, c.user.empty() ? c_.student : c.user);
+      core::SetText(q.target_user, c.user.empty() ? c_.student : c.user);
       q.kind = core::CueKind::kVerbal;
       q.code = c.cue;
       q.intensity = 1.0;
-      Copy(q.text, training::CueText(c.cue));
+      core::SetText(q.text, training::CueText(c.cue));
       if (!cues_->Write(q)) return "the cue could not be written";
       ++sent_;
       return "";

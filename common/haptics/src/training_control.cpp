@@ -9,11 +9,6 @@
 namespace hvt::haptics {
 namespace {
 
-template <std::size_t N>
-std::string Str(const std::array<char, N>& a) {
-  return std::string(a.data(), strnlen(a.data(), N));
-}
-
 const char* KindName(core::CommandKind k) {
   switch (k) {
     case core::CommandKind::kConfigure:
@@ -110,7 +105,7 @@ std::string TrainingControl::Refuse(const core::TrainingCommandMsg& c, const std
 }
 
 std::string TrainingControl::Apply(const core::TrainingCommandMsg& c, bool history) {
-  const std::string target = Str(c.target_user);
+  const std::string target = std::string(core::TextView(c.target_user));
   if (!target.empty() && target != user_) return "";  // another user's
   LoopControl lc;
   switch (c.kind) {
@@ -135,7 +130,7 @@ std::string TrainingControl::Apply(const core::TrainingCommandMsg& c, bool histo
       lc.trial = last_trial_;
       break;
     case core::CommandKind::kSetStrategy: {
-      const std::string name = Str(c.strategy);
+      const std::string name = std::string(core::TextView(c.strategy));
       const int index = names_.IndexOf(name);
       if (index < 0)
         return Refuse(c, "unknown strategy '" + name + "'; accepted: " + StrategyList());
@@ -149,7 +144,7 @@ std::string TrainingControl::Apply(const core::TrainingCommandMsg& c, bool histo
       break;
     }
     case core::CommandKind::kSetParameter: {
-      const std::string name = Str(c.parameter);
+      const std::string name = std::string(core::TextView(c.parameter));
       training::StrategyParams p = params_;
       if (!training::SetParameter(p, name, c.value)) {
         try {
@@ -181,7 +176,7 @@ std::string TrainingControl::Apply(const core::TrainingCommandMsg& c, bool histo
 }
 
 std::string TrainingControl::ApplyCue(const core::CueMsg& c) {
-  if (Str(c.target_user) != user_) return "";
+  if (std::string(core::TextView(c.target_user)) != user_) return "";
   LoopControl lc;
   lc.kind = LoopControl::Kind::kCue;
   lc.cue = c.code;

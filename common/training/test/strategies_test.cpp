@@ -191,7 +191,10 @@ TEST(Fd2, ReferenceForceIsF0PlusBetaTimesTrainersPerpendicularDisplacement) {
 
   Tick tr(Role::kTrainer);
   tr.Forces(45.0, 40.0).Impedance(-3.0).Run(*s, p);
-  EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -3.0);
+  EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -40.0);  // default: the trainer feels f_e = f_s
+  p.trainer_feels_student = false;
+  tr.Forces(45.0, 40.0).Impedance(-3.0).Run(*s, p);
+  EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -3.0);  // off: his scene unchanged
 }
 
 TEST(Fd2AndFvl, TrainerFeelsTheStudentWhenAsked) {
@@ -237,6 +240,7 @@ TEST(Fvl, ImpedanceAddsGammaFDyToTheForce) {
   EXPECT_NEAR(st.out.f_peer_W.z(), -5.0, 1e-12);
   Tick tr(Role::kTrainer);
   tr.scene.peer.p_W = Eigen::Vector3d(0.0, -0.01, 0.0);
+  p.trainer_feels_student = false;  // his own scene unchanged (default: he feels f_s)
   tr.Forces(20.0, 0).Impedance(-20.0).Run(*s, p);
   EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -20.0);
 }

@@ -36,12 +36,6 @@ core::TrainingCommandMsg Command(core::CommandKind kind, uint64_t seq) {
   return m;
 }
 
-template <std::size_t N>
-void Copy(std::array<char, N>& dst, const std::string& s) {
-  dst = {};
-  for (std::size_t i = 0; i < s.size() && i + 1 < N; ++i) dst[i] = s[i];
-}
-
 TEST(HapticNodeConfig, JsonRefusesUnknownKeysAndRoundTrips) {
   HapticNodeConfig c;
   ApplyConfigJson({{"user", "anna"}, {"strategy", "fvl"}, {"rate", 500.0}}, "node.json", c);
@@ -112,18 +106,18 @@ TEST(HapticNodeApp, TwoNodesRunATrialAndSwitchStrategyThroughTrainingCommand) {
   again.sequence_number = 2;
   EXPECT_NE(student.control().Apply(again), "");  // a trial number that does not advance
   auto sw = Command(core::CommandKind::kSetStrategy, 3);
-  Copy(sw.strategy, "fvl");
+  core::SetText(sw.strategy, "fvl");
   EXPECT_EQ(student.control().Apply(sw), "");
   auto bad = Command(core::CommandKind::kSetStrategy, 4);
-  Copy(bad.strategy, "teleport");
+  core::SetText(bad.strategy, "teleport");
   EXPECT_NE(student.control().Apply(bad).find("accepted"), std::string::npos);
   auto par = Command(core::CommandKind::kSetParameter, 5);
-  Copy(par.parameter, "f_tol_N");
+  core::SetText(par.parameter, "f_tol_N");
   par.value = 1e9;
   EXPECT_NE(student.control().Apply(par), "");
   auto other = Command(core::CommandKind::kSetStrategy, 6);
-  Copy(other.strategy, "hvo");
-  Copy(other.target_user, "somebody");
+  core::SetText(other.strategy, "hvo");
+  core::SetText(other.target_user, "somebody");
   EXPECT_EQ(student.control().Apply(other), "");  // not for this user: ignored
   const nlohmann::json js = student.Finish();
   trainer.Finish();
