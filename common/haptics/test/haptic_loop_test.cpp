@@ -9,8 +9,8 @@
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
 #include "hvt/device/simulated_display.hpp"
-#include "hvt/scenes/free_space.hpp"
 #include "hvt/rt/alloc_counter.hpp"
+#include "hvt/scenes/free_space.hpp"
 
 namespace hvt::haptics {
 namespace {

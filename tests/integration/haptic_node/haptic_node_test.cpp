@@ -115,8 +115,7 @@ INSTANTIATE_TEST_SUITE_P(
                 {"--user", "a", "--role", "student", "--peer", "b", "--dds", "opensplice"},
                 "fastdds"},
         BadArgs{"BadRole", {"--user", "a", "--role", "teacher", "--peer", "b"}, "trainer"},
-        BadArgs{"MissingPeer", {"--user", "a", "--role", "student", "--strategy", "fvl"},
-                "--peer"},
+        BadArgs{"MissingPeer", {"--user", "a", "--role", "student", "--strategy", "fvl"}, "--peer"},
         BadArgs{"MissingUser", {"--role", "student", "--peer", "b"}, "--user"},
         BadArgs{"UnknownStrategy",
                 {"--user", "a", "--role", "student", "--peer", "b", "--strategy", "teleport"},
@@ -135,9 +134,8 @@ INSTANTIATE_TEST_SUITE_P(
                 {"--user", "a", "--role", "trainer", "--peer", "b", "--trainer-model",
                  "/nonexistent_model.json"},
                 "/nonexistent_model.json"},
-        BadArgs{"ConfigUnknownKey",
-                {"--config", HVT_TESTDATA "/node_unknown_key.json"},
-                "'colour'"},
+        BadArgs{
+            "ConfigUnknownKey", {"--config", HVT_TESTDATA "/node_unknown_key.json"}, "'colour'"},
         BadArgs{"SamePeer", {"--user", "a", "--role", "student", "--peer", "a"}, "--peer"},
         BadArgs{
             "LongName", {"--user", "abcdefghijklmnopq", "--role", "student", "--peer", "b"}, "15"},

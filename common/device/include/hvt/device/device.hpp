@@ -21,8 +21,8 @@ namespace hvt::device {
 /// motion and force, never the loop's internals. The trainer model (a Device too) reads
 /// `pause` (FVL-model, eq. 4.2–4.3).
 struct Presentation {
-  uint32_t trial = 0;           ///< current trial number; changes at every trial start
-  bool trial_running = false;   ///< between TrainingCommand start and stop of the trial
+  uint32_t trial = 0;          ///< current trial number; changes at every trial start
+  bool trial_running = false;  ///< between TrainingCommand start and stop of the trial
   /// A session (runner or console) starts the trials: the person waits for the first one.
   /// false: before any trial ran, a simulated person performs on his own (a bare node).
   bool session = false;

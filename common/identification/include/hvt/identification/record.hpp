@@ -36,7 +36,7 @@ struct RecordTrial {
   std::string axis;         ///< "x", "y" or "z"
   std::string time_column;  ///< the record's time column that was converted
   std::string position_column, velocity_column, force_column;  ///< record columns used
-  int trial = 0;            ///< the trial read (0: the whole record, no trial ran)
+  int trial = 0;  ///< the trial read (0: the whole record, no trial ran)
 };
 
 /// True if the table has the record's time and sequence columns (t_ns, seq).
