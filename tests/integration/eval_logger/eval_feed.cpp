@@ -221,6 +221,9 @@ int main(int argc, char** argv) {
                                 {"count", latency_ms.size()}};
     }
     result_r.reset();
+    // Reliable samples still unacknowledged when a writer goes are lost to late readers: give
+    // the last trial's closing events time to arrive before the process ends.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     if (!out.empty()) {
       std::ofstream f(out);
       f << j.dump(2) << "\n";

@@ -83,6 +83,7 @@ TEST_P(EvalLoggerVendors, StoresEverySampleAndPublishesEveryTrialResult) {
                    "2", "--contacts", "--nan-every", "997", "--out", Tmp(tag + "_sent.json")},
                   Tmp(tag + "_feed.log"));
   ASSERT_EQ(proc::WaitFor(feed, 90), 0) << proc::ReadFile(Tmp(tag + "_feed.log"));
+  usleep(300'000);  // the last events' batch (≤ 100 ms) before the logger is stopped
   kill(logger.pid, SIGTERM);
   ASSERT_EQ(proc::WaitFor(logger, 30), 0) << proc::ReadFile(Tmp(tag + "_logger.log"));
   const auto sent = nlohmann::json::parse(proc::ReadFile(Tmp(tag + "_sent.json")));

@@ -5,7 +5,7 @@ add_executable(training_process_test training_process_test.cpp)
 target_compile_options(training_process_test PRIVATE ${HVT_WARNINGS})
 target_compile_definitions(training_process_test PRIVATE
   HVT_HAPTIC_NODE="$<TARGET_FILE:haptic_node>" HVT_VR_SERVER="$<TARGET_FILE:vr_server>"
-  HVT_CONSOLE="$<TARGET_FILE:trainer_console>"
+  HVT_CONSOLE="$<TARGET_FILE:trainer_console>" HVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HVT_TESTDATA="${PROJECT_SOURCE_DIR}/tests/testdata")
 target_link_libraries(training_process_test PRIVATE hvt::proc hvt::training
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)

@@ -276,6 +276,59 @@ INSTANTIATE_TEST_SUITE_P(VendorMatrix, Strategies,
                            return std::string(info.param.trainer) + "_" + info.param.student;
                          });
 
+// The identified trainer model as the trainer (--trainer-model, the shipped drilling model).
+std::vector<std::string> ModelTrainer() {
+  const std::string m = std::string(HVT_SOURCE_DIR) + "/common/training/models/";
+  return {"--trainer-model", m + "drilling_trainer.json", "--reference",
+          m + "drilling_trainer_reference.csv", "--accept-non-passive"};
+}
+
+// HVO-model: the model's node sends "apply larger / less force" by f_t − f_s; the student's
+// node hears it (recorded as cue_heard).
+TEST(ModelStrategies, HvoModelTheStudentHearsTheModelsCues) {
+  Options o;
+  o.strategy = "hvo_model";
+  o.trainer_extra = ModelTrainer();
+  o.script = kTrialScript;
+  const SessionRun r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  int heard = 0, sent = 0;
+  for (std::size_t i = 0; i < r.student.rows.size(); ++i) {
+    if (r.student.at(i, "trial_running") == 1 && r.student.at(i, "cue_heard") != 0) ++heard;
+  }
+  for (std::size_t i = 0; i < r.trainer.rows.size(); ++i) {
+    if (r.trainer.at(i, "cue_sent") != 0) ++sent;
+  }
+  EXPECT_GT(sent, 0) << "the model never sent a cue";
+  EXPECT_GT(heard, 0) << "no cue reached the student";
+  EXPECT_GT(r.trainer_stats["training"]["cues_sent"].get<uint64_t>(), 0u);
+  EXPECT_GT(r.student_stats["training"]["cues_heard"].get<uint64_t>(), 0u);
+}
+
+// FD-model: the model performs; the student's display renders f_t (the model's force).
+TEST(ModelStrategies, FdModelTheStudentFeelsTheModelsForce) {
+  Options o;
+  o.strategy = "fd_model";
+  o.trainer_extra = ModelTrainer();
+  o.script = kTrialScript;
+  const SessionRun r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  const auto live = Live(r.student, StrategyIndex("fd_model"));
+  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  double err = 0, peak = 0;
+  int n = 0;
+  for (std::size_t i : live) {
+    const double f_t = r.student.at(i, "peer_fz");
+    if (f_t < 5.0) continue;
+    err += std::abs(r.student.at(i, "fdz") + f_t);
+    peak = std::max(peak, f_t);
+    ++n;
+  }
+  ASSERT_GT(n, 500) << "the model never pushed";
+  EXPECT_GT(peak, 20.0);
+  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]";
+}
+
 // A switch in the middle of a trial, sent by the console: bumpless on the student's display.
 TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
   Options o;
