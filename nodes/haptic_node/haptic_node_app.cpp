@@ -27,16 +27,15 @@ std::string Join(const std::vector<std::string>& v, const char* sep) {
   return s;
 }
 
-// The JSON fields of HapticNodeConfig: one line per field, used by ApplyConfigJson and ToJson.
-#define HVT_NODE_FIELDS(X)                                                                     \
-  X(user)                                                                                      \
-  X(role)                                                                                      \
-  X(peer)                                                                                      \
-  X(dds) X(domain) X(op) X(scene) X(scene_config) X(strategy) X(params) X(trainer_model)       \
-      X(reference) X(accept_non_passive) X(model_velocity_mps) X(rate) X(duration) X(payload)  \
-          X(priority) X(cpu) X(warmup_ticks) X(seed) X(realtime) X(quiet) X(rt_dds) X(publish) \
-              X(stats_json) X(record) X(sound) X(peer_timeout_ms) X(contact_timeout_ms)        \
-                  X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa)
+// The JSON fields of HapticNodeConfig: one entry per field, used by ApplyConfigJson and ToJson.
+// clang-format off
+#define HVT_NODE_FIELDS(X)                                                                    \
+  X(user) X(role) X(peer) X(dds) X(domain) X(op) X(scene) X(scene_config) X(strategy)         \
+  X(params) X(trainer_model) X(reference) X(accept_non_passive) X(model_velocity_mps) X(rate) \
+  X(duration) X(payload) X(priority) X(cpu) X(warmup_ticks) X(seed) X(realtime) X(quiet)     \
+  X(session) X(rt_dds) X(publish) X(stats_json) X(record) X(sound) X(peer_timeout_ms)         \
+  X(contact_timeout_ms) X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa)
+// clang-format on
 
 }  // namespace
 
