@@ -192,10 +192,7 @@ void EventReporter::Drain() {
       cue_.send_time_ns = core::MonotonicNs();
       cue_.code = static_cast<uint32_t>(e.detail);
       cue_.intensity = 1.0;
-      cue_.text = {};
-      const char* text = training::CueText(cue_.code);
-      for (std::size_t i = 0; text[i] != '\0' && i + 1 < cue_.text.size(); ++i)
-        cue_.text[i] = text[i];
+      core::SetText(cue_.text, training::CueText(cue_.code));
       if (cue_writer_->Write(cue_)) cues_sent_.fetch_add(1);
       continue;
     }

@@ -12,6 +12,7 @@
 #include <regex>
 #include <sstream>
 
+#include "../record_table.hpp"
 #include "hvt/proc/process.hpp"
 
 namespace {
@@ -25,28 +26,8 @@ std::string TempDir() {
   return mkdtemp(tmpl);
 }
 
-struct Table {
-  std::map<std::string, std::size_t> col;
-  std::vector<std::vector<double>> rows;
-  double at(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
-};
-
-Table ReadCsv(const std::string& path) {
-  Table t;
-  std::ifstream f(path);
-  std::string line;
-  std::getline(f, line);
-  std::stringstream hs(line);
-  std::string c;
-  for (std::size_t i = 0; std::getline(hs, c, ','); ++i) t.col[c] = i;
-  while (std::getline(f, line)) {
-    std::vector<double> v;
-    std::stringstream ss(line);
-    while (std::getline(ss, c, ',')) v.push_back(std::strtod(c.c_str(), nullptr));
-    if (v.size() == t.col.size()) t.rows.push_back(std::move(v));
-  }
-  return t;
-}
+using hvt::testing::ReadCsv;
+using hvt::testing::Table;
 
 int RunProcess(const std::vector<std::string>& args, const std::string& log, double timeout_s) {
   hvt::proc::Child c = hvt::proc::Spawn(args, log);

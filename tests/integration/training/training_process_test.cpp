@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../record_table.hpp"
 #include "hvt/proc/process.hpp"
 #include "hvt/training/strategy.hpp"
 
@@ -20,31 +21,8 @@ namespace {
 
 using nlohmann::json;
 
-struct Table {
-  std::map<std::string, std::size_t> col;
-  std::vector<std::vector<double>> rows;
-  double at(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
-};
-
-Table ReadCsv(const std::string& path) {
-  Table t;
-  std::ifstream f(path);
-  std::string line;
-  std::getline(f, line);
-  {
-    std::stringstream ss(line);
-    std::string c;
-    for (std::size_t i = 0; std::getline(ss, c, ','); ++i) t.col[c] = i;
-  }
-  while (std::getline(f, line)) {
-    std::vector<double> v;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) v.push_back(std::strtod(c.c_str(), nullptr));
-    if (v.size() == t.col.size()) t.rows.push_back(std::move(v));
-  }
-  return t;
-}
+using hvt::testing::ReadCsv;
+using hvt::testing::Table;
 
 int StrategyIndex(const std::string& name) {
   const auto& n = hvt::training::StrategyNames();
