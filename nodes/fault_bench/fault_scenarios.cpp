@@ -152,6 +152,7 @@ json Restart(const Run& r) {
       r.Node("trainer", "trainer", "student", r.o.trainer_dds, "spring", op, 20.0, "trainer1"),
       "trainer1");
   Sleep(2.5);
+  const int64_t kill_ns = core::MonotonicNs();  // the loop's records use the same clock
   Run::Kill9(t1);
   Sleep(0.5);
   proc::Child t2 = r.Spawn(
@@ -163,15 +164,24 @@ json Restart(const Run& r) {
   const Record rec2 = ReadRecord(r.Path("trainer2.csv"));
   const std::size_t t = rec.Col("t_ns"), fresh = rec.Col("peer_fresh"),
                     valid = rec.Col("peer_valid"), gain = rec.Col("peer_gain");
-  // The loss, then the first sample of the new incarnation.
+  // The loss the kill caused (a transient loss of the first trainer before it, on a loaded
+  // machine, is counted but is not the restart), then the first sample of the new incarnation.
   std::size_t lost = rec.rows.size(), back = rec.rows.size(), full = rec.rows.size(),
               coupled = rec.rows.size();
   bool was_valid = false;
+  int losses_before_kill = 0;
   for (std::size_t i = 0; i < rec.rows.size(); ++i) {
     const auto& row = rec.rows[i];
-    if (row[valid] == 1) was_valid = true;
     if (lost == rec.rows.size()) {
-      if (was_valid && row[valid] == 0) lost = i;
+      const bool loss = was_valid && row[valid] == 0;
+      if (row[valid] == 1) was_valid = true;
+      if (!loss) continue;
+      was_valid = false;
+      if (static_cast<int64_t>(row[t]) < kill_ns) {
+        ++losses_before_kill;
+        continue;
+      }
+      lost = i;
       continue;
     }
     if (back == rec.rows.size() && row[fresh] == 1) back = i;
@@ -190,6 +200,7 @@ json Restart(const Run& r) {
   j["peer_resume_ms"] = Ms(rec.rows[coupled][t] - rec.rows[back][t]);
   j["discovery_ms"] = Ms(rec.rows[back][t] - rec2.rows.front()[rec2.Col("t_ns")]);
   j["ramp_in_ms"] = full < rec.rows.size() ? Ms(rec.rows[full][t] - rec.rows[coupled][t]) : -1.0;
+  j["losses_before_kill"] = losses_before_kill;
   j["peer_restarts"] = stats["peer_restarts"];
   j["sequence_backwards"] = stats["rejected"]["sequence_backwards"];
   j["restart_lines"] = r.CountLines("student", "restarted (incarnation");

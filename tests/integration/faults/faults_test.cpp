@@ -49,7 +49,8 @@ void CheckAll(const json& j) {
   EXPECT_EQ(r["peer_restarts"].get<int>(), 1);
   EXPECT_EQ(r["sequence_backwards"].get<int>(), 0);
   EXPECT_GE(r["restart_lines"].get<int>(), 1);
-  EXPECT_GT(r["ramp_in_ms"].get<double>(), 100.0) << "coupling must ramp back in, not step";
+  EXPECT_GT(r["ramp_in_ms"].get<double>(), 100.0) << "coupling must ramp back in, not step\n"
+                                                  << r.dump();
 
   const json& v = sc["vr_server_kill"];
   EXPECT_EQ(v["scene_state_at_loss"].get<double>(), 2.0) << "the loss must hit while drilling";

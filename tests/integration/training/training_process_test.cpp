@@ -122,6 +122,20 @@ const char* kTrialScript =
     "stop\n"
     "quit\n";
 
+// What a failing test prints: where the run's files are, the console's lines, and the
+// nodes' loss and timing figures (a failure on a loaded CI machine must explain itself).
+std::string Diag(const SessionRun& r) {
+  std::ostringstream o;
+  o << "\nrun directory: " << r.dir << "\nconsole:\n" << r.console_out;
+  for (const auto* s : {&r.student_stats, &r.trainer_stats}) {
+    if (!s->is_object()) continue;
+    o << s->value("user", std::string("?")) << ": peer_losses " << s->value("peer_losses", 0)
+      << ", missed_deadlines " << s->value("missed_deadlines", 0) << ", loop_allocations "
+      << s->value("loop_allocations", 0) << ", stale " << s->value("stale", 0) << "\n";
+  }
+  return o.str();
+}
+
 // Rows of the running trial with a live peer, away from the switching blend.
 std::vector<std::size_t> Live(const Table& t, int strategy) {
   std::vector<std::size_t> r;
@@ -135,8 +149,10 @@ std::vector<std::size_t> Live(const Table& t, int strategy) {
 }
 
 void ExpectNoLoopAllocation(const SessionRun& r) {
-  EXPECT_EQ(r.student_stats["loop_allocations"].get<uint64_t>(), 0u) << "student loop allocated";
-  EXPECT_EQ(r.trainer_stats["loop_allocations"].get<uint64_t>(), 0u) << "trainer loop allocated";
+  EXPECT_EQ(r.student_stats["loop_allocations"].get<uint64_t>(), 0u)
+      << "student loop allocated" << Diag(r);
+  EXPECT_EQ(r.trainer_stats["loop_allocations"].get<uint64_t>(), 0u)
+      << "trainer loop allocated" << Diag(r);
 }
 
 struct Pair {
@@ -155,7 +171,7 @@ TEST_P(Strategies, HvoTheTrainerFeelsTheStudentsForce) {
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.trainer, StrategyIndex("hvo"));
-  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  ASSERT_GT(live.size(), 2000u) << Diag(r);
   double err = 0, peak = 0;
   int n = 0;
   for (std::size_t i : live) {
@@ -165,9 +181,9 @@ TEST_P(Strategies, HvoTheTrainerFeelsTheStudentsForce) {
     peak = std::max(peak, f_s);
     ++n;
   }
-  ASSERT_GT(n, 1000) << "the student never pushed";
-  EXPECT_GT(peak, 20.0);
-  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_s| on the trainer's display [N]";
+  ASSERT_GT(n, 1000) << "the student never pushed" << Diag(r);
+  EXPECT_GT(peak, 20.0) << Diag(r);
+  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_s| on the trainer's display [N]" << Diag(r);
 }
 
 // FD v1: the student's display renders the trainer's force; the student sees the avatar.
@@ -180,7 +196,7 @@ TEST_P(Strategies, Fd1TheStudentFeelsTheTrainersForce) {
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.student, StrategyIndex("fd1"));
-  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  ASSERT_GT(live.size(), 2000u) << Diag(r);
   double err = 0, peak = 0;
   int n = 0;
   for (std::size_t i : live) {
@@ -190,9 +206,9 @@ TEST_P(Strategies, Fd1TheStudentFeelsTheTrainersForce) {
     peak = std::max(peak, f_t);
     ++n;
   }
-  ASSERT_GT(n, 1000) << "the trainer never pushed";
-  EXPECT_GT(peak, 30.0);  // the skilled trainer pushes in the 37–44 N band
-  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]";
+  ASSERT_GT(n, 1000) << "the trainer never pushed" << Diag(r);
+  EXPECT_GT(peak, 30.0) << Diag(r);  // the skilled trainer pushes in the 37–44 N band
+  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]" << Diag(r);
 }
 
 // FD v2: f_s,ref = f0 + β·Δy, Δy the trainer's displacement across the task axis.
@@ -205,7 +221,7 @@ TEST_P(Strategies, Fd2TheReferenceForceShiftsWithTheTrainersDisplacement) {
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.student, StrategyIndex("fd2"));
-  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  ASSERT_GT(live.size(), 2000u) << Diag(r);
   const hvt::training::StrategyParams p;
   const double y0 = r.student.at(live.front(), "peer_y");  // the trainer at the trial start
   double err = 0, dy_max = 0;
@@ -214,8 +230,8 @@ TEST_P(Strategies, Fd2TheReferenceForceShiftsWithTheTrainersDisplacement) {
     dy_max = std::max(dy_max, std::abs(dy));
     err += std::abs(-r.student.at(i, "fdz") - (p.f0_N + p.beta_N_per_m * dy));
   }
-  EXPECT_LT(err / live.size(), 0.5) << "mean |f_d − (f0 + β·Δy)| [N]";
-  EXPECT_GT(dy_max, 0.002) << "the trainer never showed a correction";
+  EXPECT_LT(err / live.size(), 0.5) << "mean |f_d − (f0 + β·Δy)| [N]" << Diag(r);
+  EXPECT_GT(dy_max, 0.002) << "the trainer never showed a correction" << Diag(r);
 }
 
 // FVL: the student's velocity reference shifts by v_c = γ·Δy (drilling is admittance).
@@ -228,7 +244,7 @@ TEST_P(Strategies, FvlTheVelocityReferenceShiftsWithTheTrainersDisplacement) {
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.student, StrategyIndex("fvl"));
-  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  ASSERT_GT(live.size(), 2000u) << Diag(r);
   const hvt::training::StrategyParams p;
   const double y0 = r.student.at(live.front(), "peer_y");
   // While drilling (admittance) v_c = γ·Δy [m/s]; in free space (impedance) f_c = γ_f·Δy [N].
@@ -241,9 +257,9 @@ TEST_P(Strategies, FvlTheVelocityReferenceShiftsWithTheTrainersDisplacement) {
     corr_max = std::max(corr_max, std::abs(r.student.at(i, "corr_z")));
     ++n;
   }
-  ASSERT_GT(n, 1000) << "the student never drilled";
-  EXPECT_LT(err / n, 2e-4) << "mean |v_c − γ·Δy| [m/s] (Δy from the trial start)";
-  EXPECT_GT(corr_max, 2e-4) << "no correction reached the student";
+  ASSERT_GT(n, 1000) << "the student never drilled" << Diag(r);
+  EXPECT_LT(err / n, 2e-4) << "mean |v_c − γ·Δy| [m/s] (Δy from the trial start)" << Diag(r);
+  EXPECT_GT(corr_max, 2e-4) << "no correction reached the student" << Diag(r);
 }
 
 INSTANTIATE_TEST_SUITE_P(VendorMatrix, Strategies,
@@ -277,8 +293,8 @@ TEST(ModelStrategies, HvoModelTheStudentHearsTheModelsCues) {
   for (std::size_t i = 0; i < r.trainer.rows.size(); ++i) {
     if (r.trainer.at(i, "cue_sent") != 0) ++sent;
   }
-  EXPECT_GT(sent, 0) << "the model never sent a cue";
-  EXPECT_GT(heard, 0) << "no cue reached the student";
+  EXPECT_GT(sent, 0) << "the model never sent a cue" << Diag(r);
+  EXPECT_GT(heard, 0) << "no cue reached the student" << Diag(r);
   EXPECT_GT(r.trainer_stats["training"]["cues_sent"].get<uint64_t>(), 0u);
   EXPECT_GT(r.student_stats["training"]["cues_heard"].get<uint64_t>(), 0u);
 }
@@ -292,7 +308,7 @@ TEST(ModelStrategies, FdModelTheStudentFeelsTheModelsForce) {
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   const auto live = Live(r.student, StrategyIndex("fd_model"));
-  ASSERT_GT(live.size(), 2000u) << r.console_out;
+  ASSERT_GT(live.size(), 2000u) << Diag(r);
   double err = 0, peak = 0;
   int n = 0;
   for (std::size_t i : live) {
@@ -302,9 +318,9 @@ TEST(ModelStrategies, FdModelTheStudentFeelsTheModelsForce) {
     peak = std::max(peak, f_t);
     ++n;
   }
-  ASSERT_GT(n, 500) << "the model never pushed";
-  EXPECT_GT(peak, 20.0);
-  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]";
+  ASSERT_GT(n, 500) << "the model never pushed" << Diag(r);
+  EXPECT_GT(peak, 20.0) << Diag(r);
+  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]" << Diag(r);
 }
 
 // A switch in the middle of a trial, sent by the console: bumpless on the student's display.
@@ -329,7 +345,7 @@ TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
       break;
     }
   }
-  ASSERT_GT(sw, 100u) << "no strategy switch in the student's record\n" << r.console_out;
+  ASSERT_GT(sw, 100u) << "no strategy switch in the student's record\n" << Diag(r);
   EXPECT_EQ(static_cast<int>(t.at(sw, "strategy")), StrategyIndex("fd2"));
   EXPECT_EQ(t.at(sw, "trial_running"), 1) << "the switch came mid-trial";
   // The force on the hand along the drill axis: what an impedance output renders (−f_d, the
@@ -352,8 +368,8 @@ TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
   // …and the new strategy is in force once the blend is over.
   const std::size_t after = sw + 400;
   ASSERT_LT(after, t.rows.size());
-  EXPECT_GT(-t.at(after, "fdz"), 20.0) << "FD v2 presses the student after the blend";
-  EXPECT_NE(r.console_out.find("strategy_switch"), std::string::npos) << r.console_out;
+  EXPECT_GT(-t.at(after, "fdz"), 20.0) << "FD v2 presses the student after the blend" << Diag(r);
+  EXPECT_NE(r.console_out.find("strategy_switch"), std::string::npos) << Diag(r);
 }
 
 }  // namespace
