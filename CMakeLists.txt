@@ -103,7 +103,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
   add_subdirectory(idl)
 endif()
 set(HVT_LIBRARIES core cli proc rt transport device scenes coupling identification training
-    haptics collision evaluation session plot)
+    haptics collision evaluation session plot web)
 set(HVT_SKIP "" CACHE STRING "Libraries (common/<lib>) to leave out of this build")
 foreach(lib IN LISTS HVT_LIBRARIES)
   if(lib IN_LIST HVT_SKIP)

@@ -1,0 +1,23 @@
+# hvt::web — HTTP and WebSocket for the processes' pages, through Debian's civetweb.
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h REQUIRED)
+find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
+hvt_add_library(web SOURCES src/server.cpp)
+target_include_directories(hvt_web PRIVATE ${CIVETWEB_INCLUDE_DIR})
+target_link_libraries(hvt_web PUBLIC hvt::core Threads::Threads
+  PRIVATE ${CIVETWEB_LIBRARY} nlohmann_json::nlohmann_json)
+
+hvt_add_test(web_test SOURCES test/server_test.cpp LIBS hvt::web ${CIVETWEB_LIBRARY}
+  LABELS unit)
+target_include_directories(web_test PRIVATE ${CIVETWEB_INCLUDE_DIR})
+
+# hvt_embed_asset(<target> <file> <symbol>): compiles <file> into <target> as
+# `extern const char <symbol>[]` (a page or script the process serves without a path on disk).
+function(hvt_embed_asset target file symbol)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/${symbol}.cpp)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${file} -DOUT=${out} -DSYMBOL=${symbol}
+      -P ${PROJECT_SOURCE_DIR}/common/web/embed.cmake
+    DEPENDS ${file} ${PROJECT_SOURCE_DIR}/common/web/embed.cmake
+    COMMENT "Embedding ${file}")
+  target_sources(${target} PRIVATE ${out})
+endfunction()

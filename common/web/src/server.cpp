@@ -1,0 +1,398 @@
+#include "hvt/web/server.hpp"
+
+#include <civetweb.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "hvt/core/error.hpp"
+
+namespace hvt::web {
+
+struct Server::Route {
+  enum class Kind { kGet, kPost, kAsset, kDirectory, kWebSocket } kind;
+  std::string path;  // URL path (prefix for a directory)
+  Handler handler;
+  std::string content_type, content;  // asset
+  std::string dir;                    // directory
+  Channel* channel = nullptr;
+  Server* server = nullptr;
+};
+
+namespace {
+
+int OnRequest(mg_connection* conn, void* cbdata) {
+  auto* r = static_cast<Server::Route*>(cbdata);
+  return r->server->Serve(conn, *r);
+}
+
+int OnWsConnect(const mg_connection*, void*) { return 0; }  // accept every browser
+void OnWsReady(mg_connection* conn, void* cbdata);
+int OnWsData(mg_connection*, int bits, char*, size_t, void*) {
+  // Browsers only listen; a close frame ends the connection, anything else is ignored.
+  return (bits & 0x0f) == MG_WEBSOCKET_OPCODE_CONNECTION_CLOSE ? 0 : 1;
+}
+void OnWsClose(const mg_connection* conn, void* cbdata);
+
+const char* StatusText(int s) {
+  switch (s) {
+    case 200:
+      return "OK";
+    case 400:
+      return "Bad Request";
+    case 403:
+      return "Forbidden";
+    case 404:
+      return "Not Found";
+    case 405:
+      return "Method Not Allowed";
+    case 409:
+      return "Conflict";
+    case 413:
+      return "Payload Too Large";
+    default:
+      return s < 400 ? "OK" : s < 500 ? "Bad Request" : "Internal Server Error";
+  }
+}
+
+void Send(mg_connection* conn, const Response& r) {
+  mg_printf(conn,
+            "HTTP/1.1 %d %s\r\nContent-Type: %s\r\nContent-Length: %zu\r\n"
+            "Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n\r\n",
+            r.status, StatusText(r.status), r.content_type.c_str(), r.body.size());
+  if (!r.body.empty()) mg_write(conn, r.body.data(), r.body.size());
+}
+
+bool ReadBody(mg_connection* conn, std::string& body) {
+  constexpr std::size_t kMax = 64 * 1024;
+  char buf[4096];
+  for (;;) {
+    const int n = mg_read(conn, buf, sizeof buf);
+    if (n <= 0) return true;
+    body.append(buf, static_cast<std::size_t>(n));
+    if (body.size() > kMax) return false;
+  }
+}
+
+}  // namespace
+
+std::string Request::Query(const std::string& name) const {
+  char buf[512];
+  const int n = mg_get_var(query.c_str(), query.size(), name.c_str(), buf, sizeof buf);
+  return n < 0 ? std::string() : std::string(buf, static_cast<std::size_t>(n));
+}
+
+Response Response::Json(const std::string& body, int status) {
+  Response r;
+  r.status = status;
+  r.body = body;
+  return r;
+}
+
+Response Response::Error(int status, const std::string& message) {
+  return Json(nlohmann::json{{"error", message}}.dump(), status);
+}
+
+std::string RandomToken() {
+  unsigned char b[16] = {};
+  std::ifstream f("/dev/urandom", std::ios::binary);
+  if (!f.read(reinterpret_cast<char*>(b), sizeof b)) {
+    throw std::runtime_error("cannot read /dev/urandom for the web token");
+  }
+  char hex[33];
+  for (int i = 0; i < 16; ++i) std::snprintf(hex + 2 * i, 3, "%02x", b[i]);
+  return std::string(hex, 32);
+}
+
+const char* MimeType(const std::string& path) {
+  auto ends = [&](const char* e) {
+    const std::size_t n = std::strlen(e);
+    return path.size() >= n && path.compare(path.size() - n, n, e) == 0;
+  };
+  if (ends(".html")) return "text/html; charset=utf-8";
+  if (ends(".js") || ends(".mjs")) return "text/javascript; charset=utf-8";
+  if (ends(".css")) return "text/css; charset=utf-8";
+  if (ends(".json")) return "application/json";
+  if (ends(".svg")) return "image/svg+xml";
+  if (ends(".png")) return "image/png";
+  if (ends(".csv")) return "text/csv; charset=utf-8";
+  return "application/octet-stream";
+}
+
+// --- Channel ---------------------------------------------------------------------------
+
+Channel::Channel(std::size_t capacity) : capacity_(capacity < 1 ? 1 : capacity) {
+  sender_ = std::thread([this] { Run(); });
+}
+
+Channel::~Channel() { Stop(); }
+
+void Channel::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(qmu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  if (sender_.joinable()) sender_.join();
+}
+
+void Channel::Push(std::string frame) {
+  if (listeners_.load(std::memory_order_relaxed) == 0) return;  // nobody listens
+  {
+    std::lock_guard<std::mutex> lock(qmu_);  // the queue only: never a browser's socket
+    if (queue_.size() >= capacity_) {
+      queue_.pop_front();
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+    }
+    queue_.push_back(std::move(frame));
+  }
+  cv_.notify_one();
+}
+
+std::size_t Channel::clients() const { return listeners_.load(); }
+
+void Channel::Add(mg_connection* c) {
+  {
+    std::lock_guard<std::mutex> lock(cmu_);
+    fresh_.insert(c);
+    listeners_.store(clients_.size() + fresh_.size());
+  }
+  {
+    std::lock_guard<std::mutex> lock(qmu_);
+    wake_ = true;
+  }
+  cv_.notify_one();
+}
+
+void Channel::Remove(const mg_connection* c) {
+  // civetweb frees the connection after this returns; the sender writes under cmu_, so it
+  // never writes to a connection that is gone.
+  std::lock_guard<std::mutex> lock(cmu_);
+  clients_.erase(const_cast<mg_connection*>(c));
+  fresh_.erase(const_cast<mg_connection*>(c));
+  listeners_.store(clients_.size() + fresh_.size());
+}
+
+void Channel::Run() {
+  for (;;) {
+    std::deque<std::string> frames;
+    {
+      std::unique_lock<std::mutex> lock(qmu_);
+      cv_.wait(lock, [&] { return stop_ || wake_ || !queue_.empty(); });
+      if (stop_) return;
+      wake_ = false;
+      frames.swap(queue_);
+    }
+    std::lock_guard<std::mutex> lock(cmu_);
+    // Newly connected browsers first get their first frame (meshes, the table so far).
+    for (mg_connection* c : fresh_) {
+      if (first_) {
+        const std::string frame = first_();
+        mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, frame.data(), frame.size());
+      }
+      clients_.insert(c);
+    }
+    fresh_.clear();
+    for (const std::string& frame : frames) {
+      for (mg_connection* c : clients_) {
+        mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, frame.data(), frame.size());
+      }
+      sent_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+}
+
+// --- Server ----------------------------------------------------------------------------
+
+namespace {
+
+void OnWsReady(mg_connection* conn, void* cbdata) {
+  static_cast<Server::Route*>(cbdata)->channel->Add(conn);
+}
+
+void OnWsClose(const mg_connection* conn, void* cbdata) {
+  static_cast<Server::Route*>(cbdata)->channel->Remove(conn);
+}
+
+}  // namespace
+
+Server::Server(ServerConfig c) : c_(std::move(c)) {
+  if (c_.token.empty()) c_.token = RandomToken();
+  if (c_.port < 0 || c_.port > 65535) {
+    throw core::InputError("--http: port " + std::to_string(c_.port) +
+                           " is outside 0..65535 (0 picks a free port)");
+  }
+  static const unsigned features = mg_init_library(MG_FEATURES_WEBSOCKET);
+  if ((features & MG_FEATURES_WEBSOCKET) == 0) {
+    throw std::runtime_error("this civetweb was built without WebSocket support");
+  }
+}
+
+Server::~Server() { Stop(); }
+
+void Server::Get(const std::string& path, Handler h) {
+  auto r = std::make_unique<Route>();
+  r->kind = Route::Kind::kGet;
+  r->path = path;
+  r->handler = std::move(h);
+  routes_.push_back(std::move(r));
+}
+
+void Server::Post(const std::string& path, Handler h) {
+  auto r = std::make_unique<Route>();
+  r->kind = Route::Kind::kPost;
+  r->path = path;
+  r->handler = std::move(h);
+  routes_.push_back(std::move(r));
+}
+
+void Server::Asset(const std::string& path, std::string content_type, std::string content) {
+  auto r = std::make_unique<Route>();
+  r->kind = Route::Kind::kAsset;
+  r->path = path;
+  r->content_type = std::move(content_type);
+  r->content = std::move(content);
+  routes_.push_back(std::move(r));
+}
+
+void Server::Directory(const std::string& prefix, const std::string& dir) {
+  auto r = std::make_unique<Route>();
+  r->kind = Route::Kind::kDirectory;
+  r->path = prefix;
+  r->dir = dir;
+  routes_.push_back(std::move(r));
+}
+
+Channel& Server::WebSocket(const std::string& path, std::size_t capacity) {
+  auto ch = std::make_unique<Channel>(capacity);
+  Channel& ref = *ch;
+  channels_[path] = std::move(ch);
+  auto r = std::make_unique<Route>();
+  r->kind = Route::Kind::kWebSocket;
+  r->path = path;
+  r->channel = &ref;
+  routes_.push_back(std::move(r));
+  return ref;
+}
+
+void Server::Start() {
+  const std::string listen = c_.bind + ":" + std::to_string(c_.port);
+  const std::string threads = std::to_string(c_.threads);
+  const char* options[] = {"listening_ports",
+                           listen.c_str(),
+                           "num_threads",
+                           threads.c_str(),
+                           "enable_directory_listing",
+                           "no",
+                           "request_timeout_ms",
+                           "10000",
+                           "websocket_timeout_ms",
+                           "3600000",
+                           nullptr};
+  mg_callbacks cb;
+  std::memset(&cb, 0, sizeof cb);
+  cb.log_message = [](const mg_connection*, const char*) { return 1; };  // we report ourselves
+  char err[256] = {};
+  mg_init_data init;
+  std::memset(&init, 0, sizeof init);
+  init.callbacks = &cb;
+  init.configuration_options = options;
+  mg_error_data ed;
+  std::memset(&ed, 0, sizeof ed);
+  ed.text = err;
+  ed.text_buffer_size = sizeof err;
+  ctx_ = mg_start2(&init, &ed);
+  if (ctx_ == nullptr) {
+    throw core::InputError("--http: cannot listen on " + listen + ": " +
+                           (err[0] != 0 ? std::string(err) : std::string("unknown error")));
+  }
+  mg_server_port ports[4];
+  const int n = mg_get_server_ports(ctx_, 4, ports);
+  port_ = n > 0 ? ports[0].port : c_.port;
+  for (auto& r : routes_) {
+    r->server = this;
+    if (r->kind == Route::Kind::kWebSocket) {
+      mg_set_websocket_handler(ctx_, (r->path + "$").c_str(), OnWsConnect, OnWsReady, OnWsData,
+                               OnWsClose, r.get());
+    } else if (r->kind == Route::Kind::kDirectory) {
+      mg_set_request_handler(ctx_, r->path.c_str(), OnRequest, r.get());
+    } else {
+      mg_set_request_handler(ctx_, (r->path + "$").c_str(), OnRequest, r.get());
+    }
+  }
+}
+
+void Server::Stop() {
+  if (ctx_ != nullptr) {
+    mg_stop(ctx_);  // closes every connection (the close callbacks run) and joins its threads
+    ctx_ = nullptr;
+  }
+  for (auto& [path, ch] : channels_) ch->Stop();
+}
+
+std::string Server::Url(const std::string& path) const {
+  const std::string host = c_.bind == "0.0.0.0" ? "127.0.0.1" : c_.bind;
+  return "http://" + host + ":" + std::to_string(port_) + path + "?token=" + c_.token;
+}
+
+int Server::Serve(mg_connection* conn, const Route& r) {
+  const mg_request_info* ri = mg_get_request_info(conn);
+  Request q;
+  q.method = ri->request_method != nullptr ? ri->request_method : "";
+  q.path = ri->local_uri != nullptr ? ri->local_uri : "";
+  q.query = ri->query_string != nullptr ? ri->query_string : "";
+  const bool get = q.method == "GET" || q.method == "HEAD";
+  switch (r.kind) {
+    case Route::Kind::kAsset:
+      if (!get) break;
+      Send(conn, Response{200, r.content_type, r.content});
+      return 200;
+    case Route::Kind::kDirectory: {
+      if (!get) break;
+      const std::string rel = q.path.substr(std::min(q.path.size(), r.path.size()));
+      if (rel.empty() || rel.find("..") != std::string::npos || rel.front() == '/') {
+        Send(conn, Response::Error(404, "no such file: " + q.path));
+        return 404;
+      }
+      const std::string file = r.dir + "/" + rel;
+      std::ifstream f(file, std::ios::binary);
+      if (!f) {
+        Send(conn, Response::Error(404, "no such file: " + q.path));
+        return 404;
+      }
+      std::ostringstream s;
+      s << f.rdbuf();
+      Send(conn, Response{200, MimeType(file), s.str()});
+      return 200;
+    }
+    case Route::Kind::kGet:
+      if (!get) break;
+      Send(conn, r.handler(q));
+      return 200;
+    case Route::Kind::kPost: {
+      if (q.method != "POST") break;
+      const char* header = mg_get_header(conn, "X-Token");
+      const std::string given = header != nullptr ? std::string(header) : q.Query("token");
+      if (given != c_.token) {
+        refused_.fetch_add(1, std::memory_order_relaxed);
+        Send(conn, Response::Error(403, "this command needs the token printed at start-up"));
+        return 403;
+      }
+      if (!ReadBody(conn, q.body)) {
+        Send(conn, Response::Error(413, "the request body exceeds 64 KiB"));
+        return 413;
+      }
+      Send(conn, r.handler(q));
+      return 200;
+    }
+    case Route::Kind::kWebSocket:
+      break;
+  }
+  Send(conn, Response::Error(405, q.method + " is not accepted at " + q.path));
+  return 405;
+}
+
+}  // namespace hvt::web
