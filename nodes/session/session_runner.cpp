@@ -85,7 +85,8 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   int run = 0;
-  while (c_.trials == 0 || run < c_.trials) {
+  auto cancelled = [&] { return c_.cancel != nullptr && c_.cancel->load(); };
+  while ((c_.trials == 0 || run < c_.trials) && !cancelled()) {
     TrialOutcome o;
     o.plan = protocol_.Next();
     if (o.plan.done) {
@@ -98,7 +99,7 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     // The task ends the trial: end point, overshoot or the time limit (one more second of
     // grace for the event to travel).
     const auto deadline = After(c_.protocol.trial_limit_s + 5.0);
-    while (!o.ended_by_task && Clock::now() < deadline) {
+    while (!o.ended_by_task && Clock::now() < deadline && !cancelled()) {
       if (auto e = events_->Pop(std::chrono::milliseconds(50))) {
         if (std::string(core::TextView(e->user_name)) != c_.student || e->trial != n) continue;
         const char* end = EndName(e->kind);
@@ -109,6 +110,11 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
       }
     }
     Send(core::CommandKind::kStopTrial, n, o.plan.strategy);
+    if (cancelled()) {
+      out_ << "session: cancelled in trial " << n << " after " << run << " scored trials"
+           << std::endl;
+      break;
+    }
     const auto result_deadline = After(c_.result_timeout_s);
     while (!o.has_result && Clock::now() < result_deadline) {
       if (auto r = results_->Pop(std::chrono::milliseconds(50))) {
@@ -131,7 +137,9 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
                   o.result.distance, o.ended_by_task ? o.end_event.c_str() : "runner timeout");
     out_ << b << std::endl;
     if (on_trial) on_trial(o);
-    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(c_.settle_s * 1e6)));
+    for (double waited = 0; waited < c_.settle_s && !cancelled(); waited += 0.02) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   }
   return run;
 }

@@ -4,6 +4,7 @@
 /// the trial, waits for the student's end-of-task event (T_simstop, overshoot or time limit),
 /// stops the trial, waits for eval_logger's TrialResult and lets the protocol decide the next.
 
+#include <atomic>
 #include <functional>
 #include <iosfwd>
 #include <memory>
@@ -21,6 +22,9 @@ struct RunnerConfig {
   double start_wait_s = 10.0;      ///< wait this long for the student's node to appear
   double result_timeout_s = 10.0;  ///< wait this long for the TrialResult after the stop
   double settle_s = 2.0;           ///< pause between trials (the people withdraw the tool)
+  /// Set to true (by another thread) to end the session: the running trial is stopped and
+  /// Run() returns. nullptr: runs to the protocol's end.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct TrialOutcome {

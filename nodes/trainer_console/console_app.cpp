@@ -3,13 +3,19 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
+#include "console_web.hpp"
 #include "hvt/cli/cli.hpp"
 #include "hvt/cli/transport_options.hpp"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
+#include "hvt/scenes/factory.hpp"
 #include "hvt/training/strategy.hpp"
+#include "session_runner.hpp"
 
 namespace hvt::console {
 namespace {
@@ -23,7 +29,7 @@ const char* RoleName(core::WireRole r) {
 }  // namespace
 
 ConsoleApp::ConsoleApp(const ConsoleConfig& c, transport::Participant& p, std::ostream& out)
-    : c_(c), out_(out) {
+    : c_(c), participant_(p), out_(out) {
   commands_ = std::make_unique<transport::Writer<core::TrainingCommandMsg>>(
       p, transport::kTrainingCommandTopic);
   cues_ = std::make_unique<transport::Writer<core::CueMsg>>(p, transport::kCueTopic);
@@ -43,6 +49,7 @@ ConsoleApp::ConsoleApp(const ConsoleConfig& c, transport::Participant& p, std::o
         const double lat = static_cast<double>(arrival_ns - m.send_time_ns) * 1e-3;
         u.latency_us = u.samples == 0 ? lat : 0.99 * u.latency_us + 0.01 * lat;
         ++u.samples;
+        if (sink_) sink_(m, arrival_ns);
         return false;  // the table is all the console keeps
       },
       all);
@@ -54,6 +61,8 @@ ConsoleApp::ConsoleApp(const ConsoleConfig& c, transport::Participant& p, std::o
 }
 
 ConsoleApp::~ConsoleApp() {
+  cancel_protocol_ = true;
+  if (protocol_thread_.joinable()) protocol_thread_.join();
   {
     std::lock_guard<std::mutex> lock(mu_);
     stop_ = true;
@@ -79,6 +88,7 @@ void ConsoleApp::Watch() {
         std::lock_guard<std::mutex> lock(mu_);
         out_ << b << std::endl;
         seen_events_.push_back(*e);
+        if (e->trial > trial_.load()) trial_ = e->trial;  // a protocol's trials count too
         if (seen_events_.size() > 256) seen_events_.pop_front();
         ++events_seen_total_;
       }
@@ -92,6 +102,7 @@ void ConsoleApp::Watch() {
                     r->distance, r->success ? "success" : "not yet");
       std::lock_guard<std::mutex> lock(mu_);
       out_ << b << std::endl;
+      seen_results_.push_back(*r);
     }
     if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -102,11 +113,30 @@ std::map<std::string, UserSeen> ConsoleApp::Users() const {
   return users_;
 }
 
+std::vector<core::TrialResultMsg> ConsoleApp::Results() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return seen_results_;
+}
+
+std::vector<core::TrialEventMsg> ConsoleApp::Events(std::size_t n) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const std::size_t from = seen_events_.size() > n ? seen_events_.size() - n : 0;
+  return {seen_events_.begin() + static_cast<std::ptrdiff_t>(from), seen_events_.end()};
+}
+
+uint32_t ConsoleApp::trial() const { return trial_.load(); }
+
+void ConsoleApp::SetSampleSink(
+    std::function<void(const core::HapticStateMsg&, int64_t arrival_ns)> sink) {
+  std::lock_guard<std::mutex> lock(mu_);
+  sink_ = std::move(sink);
+}
+
 void ConsoleApp::Status() {
   const auto users = Users();
   std::lock_guard<std::mutex> lock(mu_);
-  out_ << "users: " << users.size() << ", trial " << trial_ << ", commands sent " << sent_
-       << ", refused " << refused_ << "\n";
+  out_ << "users: " << users.size() << ", trial " << trial_.load() << ", commands sent "
+       << sent_.load() << ", refused " << refused_.load() << "\n";
   for (const auto& [name, u] : users) {
     char b[160];
     std::snprintf(b, sizeof b, "  %-15s %-7s samples %-8llu lost %-6llu one-way %.0f µs",
@@ -134,12 +164,13 @@ bool ConsoleApp::WaitEvent(core::TrialEventKind k, double seconds) {
 }
 
 std::string ConsoleApp::Execute(const ConsoleCommand& c) {
+  std::lock_guard<std::mutex> exec(exec_mu_);
   core::TrainingCommandMsg m;
   m.sequence_number = ++seq_;
   core::SetText(m.target_user, c.user);
   switch (c.kind) {
     case ConsoleCommand::Kind::kStart:
-      trial_ = c.trial != 0 ? c.trial : trial_ + 1;
+      trial_ = c.trial != 0 ? c.trial : trial_.load() + 1;
       m.kind = core::CommandKind::kStartTrial;
       m.trial = trial_;
       break;
@@ -172,12 +203,87 @@ std::string ConsoleApp::Execute(const ConsoleCommand& c) {
     case ConsoleCommand::Kind::kStatus:
       Status();
       return "";
+    case ConsoleCommand::Kind::kProtocol:
+      return StartProtocol(c);
+    case ConsoleCommand::Kind::kEndProtocol: {
+      if (!Protocol().running) return "no protocol is running";
+      cancel_protocol_ = true;
+      return "";
+    }
     default:
       return "";
   }
   m.send_time_ns = core::MonotonicNs();
   if (!commands_->Write(m)) return "the command could not be written";
   ++sent_;
+  return "";
+}
+
+ProtocolProgress ConsoleApp::Protocol() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return progress_;
+}
+
+std::string ConsoleApp::StartProtocol(const ConsoleCommand& c) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (progress_.running) return "a protocol is running; end_protocol first";
+  }
+  if (protocol_thread_.joinable()) protocol_thread_.join();
+  session::RunnerConfig rc;
+  rc.protocol.kind = session::ParseProtocol(c.name);
+  if (!c.strategy.empty()) {
+    rc.protocol.strategy = c.strategy;
+  } else if (rc.protocol.kind == session::ProtocolKind::kMultiUser) {
+    rc.protocol.strategy = "fvl";  // a person as the trainer
+  }
+  rc.student = c_.student;
+  rc.settle_s = c_.settle_s;
+  rc.result_timeout_s = c_.result_timeout_s;
+  rc.cancel = &cancel_protocol_;
+  cancel_protocol_ = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    progress_ = ProtocolProgress{};
+    progress_.active = progress_.running = true;
+    progress_.name = c.name;
+    progress_.strategy = rc.protocol.strategy;
+    progress_.max_trials = rc.protocol.max_trials;
+    progress_.phase = session::PhaseName(session::Phase::kPre);
+    out_ << "protocol " << c.name << " (" << rc.protocol.strategy << ") for '" << c_.student
+         << "' started" << std::endl;
+  }
+  protocol_thread_ = std::thread([this, rc] {
+    std::ostringstream runner_out;  // the console prints its own lines, under its lock
+    std::string reason;
+    try {
+      session::SessionRunner runner(rc, participant_, runner_out);
+      runner.Run([&](const session::TrialOutcome& o) {
+        std::lock_guard<std::mutex> lock(mu_);
+        progress_.trial = o.plan.trial;
+        progress_.L.push_back(o.result.skill_level);
+        progress_.phases.push_back(session::PhaseName(o.plan.phase));
+        progress_.check_average = runner.protocol().CheckAverage();
+        const session::TrialPlan next = runner.protocol().Next();
+        progress_.phase = session::PhaseName(next.done ? o.plan.phase : next.phase);
+        char b[200];
+        std::snprintf(b, sizeof b, "protocol trial %d  %-8s %-12s L = %5.1f %%", o.plan.trial,
+                      session::PhaseName(o.plan.phase), o.plan.strategy.c_str(),
+                      o.result.skill_level);
+        out_ << b << std::endl;
+      });
+      const session::TrialPlan last = runner.protocol().Next();
+      reason = cancel_protocol_.load() ? "ended by the trainer"
+               : last.done             ? last.reason
+                                       : "stopped";
+    } catch (const std::exception& e) {
+      reason = e.what();
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    progress_.running = false;
+    progress_.reason = reason;
+    out_ << "protocol " << progress_.name << " ended: " << reason << std::endl;
+  });
   return "";
 }
 
@@ -216,30 +322,84 @@ int ConsoleApp::Run(std::istream& in, bool interactive) {
   return rc;
 }
 
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+}  // namespace
+
 int Main(int argc, char** argv) {
   CLI::App app{
-      "trainer_console: the trainer's console. In terminal mode (--no-http) it reads line\n"
-      "commands on stdin (start [N], stop, strategy NAME [USER], param NAME VALUE [USER],\n"
-      "cue WHAT [USER], wait S, wait_event KIND [S], status, quit), sends them as\n"
-      "TrainingCommand / Cue (reliable), and prints the users present, every TrialEvent and\n"
-      "every TrialResult.",
+      "trainer_console: the trainer's console.\n"
+      "  Browser (default): serves the dashboard on --http PORT (127.0.0.1 unless --http-bind):\n"
+      "  users present with one-way latency and loss, live force/depth/velocity plots with the\n"
+      "  force band, strategy and parameters, cue buttons, trial start/stop, the session\n"
+      "  protocol's progress, the TrialResults and eval_logger's feedback pictures. Commands\n"
+      "  need the token printed in the URL at start-up.\n"
+      "  Terminal (--no-http): line commands on stdin (start [N], stop, strategy NAME [USER],\n"
+      "  param NAME VALUE [USER], cue WHAT [USER], protocol NAME [STRATEGY], end_protocol,\n"
+      "  wait S, wait_event KIND [S], status, quit).\n"
+      "Both send TrainingCommand / Cue (reliable) and show every TrialEvent and TrialResult.",
       "trainer_console"};
   cli::TransportOptions net;
   ConsoleConfig c;
+  WebConfig w;
+  web::ServerConfig sc;
+  sc.port = 8081;
   bool no_http = false;
-  app.add_flag("--no-http", no_http, "terminal mode: line commands on stdin (the only mode yet)");
+  double duration = 0;
+  std::string url_file;
+  app.add_flag("--no-http", no_http, "terminal mode: line commands on stdin");
+  app.add_option("--http", sc.port, "dashboard port (0 = a free one, printed)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app.add_option("--http-bind", sc.bind,
+                 "address to listen on (0.0.0.0 opens it to the network; commands still "
+                 "need the token)")
+      ->capture_default_str();
+  app.add_option("--url-file", url_file, "also write the dashboard's URL (with token) here");
+  app.add_option("--feedback", w.feedback_dir, "eval_logger's --feedback DIR, shown per trial")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--vr-url", w.vr_url, "vr_server's 3D view, linked from the dashboard");
+  app.add_option("--scene", w.scene, "the session's scene (force band on the plots)")
+      ->capture_default_str();
   app.add_option("--student", c.student, "the student's user name (target of cues)")
+      ->capture_default_str();
+  app.add_option("--settle", c.settle_s, "protocol: pause between trials [s]")
+      ->check(cli::FiniteRange(0.0, 60.0, "s"))
+      ->capture_default_str();
+  app.add_option("--duration", duration, "browser mode: run time [s]; 0 = until SIGINT/SIGTERM")
+      ->check(cli::DurationSeconds(0.01))
       ->capture_default_str();
   net.AddTo(app);
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   return cli::Guarded("trainer_console", [&]() -> int {
-    if (!no_http) {
-      throw core::InputError(
-          "the browser dashboard is not built yet; run the terminal mode with --no-http");
+    const transport::TransportConfig tc = net.ToConfig("trainer_console", "console");
+    if (no_http) {
+      auto participant = transport::CreateParticipant(tc);
+      ConsoleApp console(c, *participant, std::cout);
+      return console.Run(std::cin, isatty(0) != 0);
     }
-    auto participant = transport::CreateParticipant(net.ToConfig("trainer_console", "console"));
+    scenes::TraitsOf(w.scene);  // an unknown scene is named before anything starts
+    cli::CheckWritable(url_file, "--url-file");
+    auto participant = transport::CreateParticipant(tc);
     ConsoleApp console(c, *participant, std::cout);
-    return console.Run(std::cin, isatty(0) != 0);
+    web::Server server(sc);
+    ConsoleWeb page(w, console, server);
+    server.Start();
+    std::cout << "trainer_console: dashboard at " << server.Url("/") << std::endl;
+    if (!url_file.empty()) {
+      std::ofstream(url_file) << server.Url("/") << "\n";
+    }
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
+    while (!g_stop && (duration == 0 || std::chrono::steady_clock::now() < end)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    server.Stop();
+    std::cout << "trainer_console: " << console.sent() << " commands sent, " << server.refused()
+              << " refused without the token, " << page.frames() << " live frames" << std::endl;
+    return 0;
   });
 }
 

@@ -4,14 +4,17 @@
 /// (reliable); the console shows the users present (name, role, one-way latency, loss), every
 /// TrialEvent and every TrialResult as they arrive.
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <iosfwd>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "console_commands.hpp"
 #include "hvt/transport/typed.hpp"
@@ -19,7 +22,20 @@
 namespace hvt::console {
 
 struct ConsoleConfig {
-  std::string student = "student";  ///< default target of cues
+  std::string student = "student";  ///< default target of cues and the protocol's student
+  double settle_s = 2.0;            ///< protocol: pause between trials
+  double result_timeout_s = 10.0;   ///< protocol: wait this long for eval_logger's TrialResult
+};
+
+/// A protocol the console runs (`protocol NAME [STRATEGY]`), as the dashboard shows it.
+struct ProtocolProgress {
+  bool active = false;   ///< one was started in this console
+  bool running = false;  ///< still running
+  std::string name, strategy, phase, reason;
+  int trial = 0, max_trials = 0;
+  double check_average = -1.0;  ///< trainer-model: L_avg of the best 5 of the last 6 checks
+  std::vector<double> L;        ///< skill level of every trial so far [%]
+  std::vector<std::string> phases;
 };
 
 struct UserSeen {
@@ -39,6 +55,14 @@ class ConsoleApp {
   /// Executes one parsed command (not wait/quit). Returns "" or the reason it was refused.
   std::string Execute(const ConsoleCommand& c);
   std::map<std::string, UserSeen> Users() const;
+  /// Every TrialResult so far, and the last `n` TrialEvents (oldest first).
+  std::vector<core::TrialResultMsg> Results() const;
+  std::vector<core::TrialEventMsg> Events(std::size_t n) const;
+  uint32_t trial() const;
+  ProtocolProgress Protocol() const;
+  /// Called on the DDS receive thread with every HapticState (the dashboard's live plots).
+  /// Must not block: the web layer only appends to a bounded queue.
+  void SetSampleSink(std::function<void(const core::HapticStateMsg&, int64_t arrival_ns)> sink);
   uint64_t sent() const { return sent_; }
   uint64_t refused() const { return refused_; }
 
@@ -46,7 +70,9 @@ class ConsoleApp {
   void Watch();
   bool WaitEvent(core::TrialEventKind k, double seconds);
   void Status();
+  std::string StartProtocol(const ConsoleCommand& c);
   ConsoleConfig c_;
+  transport::Participant& participant_;
   std::ostream& out_;
   std::unique_ptr<transport::Writer<core::TrainingCommandMsg>> commands_;
   std::unique_ptr<transport::Writer<core::CueMsg>> cues_;
@@ -57,11 +83,18 @@ class ConsoleApp {
   std::condition_variable cv_;
   std::map<std::string, UserSeen> users_;
   std::deque<core::TrialEventMsg> seen_events_;
+  std::vector<core::TrialResultMsg> seen_results_;
+  std::function<void(const core::HapticStateMsg&, int64_t)> sink_;
   uint64_t events_seen_total_ = 0;
-  uint64_t seq_ = 0, sent_ = 0, refused_ = 0;
-  uint32_t trial_ = 0;
+  std::mutex exec_mu_;  // Execute: the terminal and the browsers' requests, one at a time
+  uint64_t seq_ = 0;
+  std::atomic<uint64_t> sent_{0}, refused_{0};
+  std::atomic<uint32_t> trial_{0};
   bool stop_ = false;
   std::thread watcher_;
+  ProtocolProgress progress_;  // under mu_
+  std::atomic<bool> cancel_protocol_{false};
+  std::thread protocol_thread_;
 };
 
 /// main(): flags, then Run() on stdin.

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "hvt/core/error.hpp"
+#include "hvt/session/protocol.hpp"
 #include "hvt/training/strategy.hpp"
 
 namespace hvt::console {
@@ -122,6 +123,31 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
     }
     return c;
   }
+  if (verb == "protocol") {
+    c.kind = ConsoleCommand::Kind::kProtocol;
+    if (w.size() < 2 || w.size() > 3) return fail("usage: protocol NAME [STRATEGY]");
+    try {
+      session::ParseProtocol(w[1]);
+    } catch (const core::InputError& e) {
+      return fail(e.what());
+    }
+    c.name = w[1];
+    if (w.size() == 3) {
+      c.strategy = w[2];
+      bool known = false;
+      for (const auto& n : training::StrategyNames()) known = known || n == c.strategy;
+      if (!known) {
+        return fail("protocol: unknown strategy '" + c.strategy +
+                    "'; accepted: " + Join(training::StrategyNames()));
+      }
+    }
+    return c;
+  }
+  if (verb == "end_protocol") {
+    if (w.size() != 1) return fail("end_protocol takes no argument");
+    c.kind = ConsoleCommand::Kind::kEndProtocol;
+    return c;
+  }
   if (verb == "wait") {
     c.kind = ConsoleCommand::Kind::kWait;
     if (w.size() != 2 || !Number(w[1], c.value) || c.value < 0 || c.value > 3600) {
@@ -151,7 +177,8 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
     return c;
   }
   return fail("unknown command '" + verb +
-              "'; accepted: start, stop, strategy, param, cue, wait, wait_event, status, quit");
+              "'; accepted: start, stop, strategy, param, cue, protocol, end_protocol, wait, "
+              "wait_event, status, quit");
 }
 
 }  // namespace hvt::console

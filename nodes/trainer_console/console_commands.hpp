@@ -8,6 +8,10 @@
 ///   param NAME VALUE [USER]   set a strategy parameter
 ///   cue WHAT [USER]           verbal cue to the student (larger | less | much_larger |
 ///                             much_less | correct, or its code 1-5)
+///   protocol NAME [STRATEGY]  run a session protocol (multi-user | trainer-model | control)
+///                             with the group's STRATEGY; the console then starts and stops
+///                             the trials and waits for eval_logger's TrialResults
+///   end_protocol              end the running protocol (its running trial is stopped)
 ///   wait SECONDS              pause the script
 ///   wait_event KIND [SECONDS] wait for a TrialEvent (sim_start, drill_start, sim_stop,
 ///                             overshoot, time_limit, trial_start, trial_stop, ...)
@@ -31,17 +35,20 @@ struct ConsoleCommand {
     kStrategy,
     kParam,
     kCue,
+    kProtocol,
+    kEndProtocol,
     kWait,
     kWaitEvent,
     kStatus,
     kQuit
   };
   Kind kind = Kind::kNone;
-  std::string name;    ///< strategy / parameter name
-  std::string user;    ///< target user ("" = every user; cue: the default student)
-  double value = 0.0;  ///< parameter value / seconds to wait
-  uint32_t trial = 0;  ///< start: 0 = the next trial
-  uint32_t cue = 0;    ///< cue code
+  std::string name;      ///< strategy / parameter / protocol name
+  std::string strategy;  ///< protocol: the group's strategy ("" = the protocol's default)
+  std::string user;      ///< target user ("" = every user; cue: the default student)
+  double value = 0.0;    ///< parameter value / seconds to wait
+  uint32_t trial = 0;    ///< start: 0 = the next trial
+  uint32_t cue = 0;      ///< cue code
   core::TrialEventKind event = core::TrialEventKind::kTrialStart;
 };
 

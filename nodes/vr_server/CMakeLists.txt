@@ -6,13 +6,20 @@ target_link_libraries(vr_server_pose PUBLIC hvt::collision hvt::core)
 
 # The server itself (the in-silico study runs it on the in-process transport).
 add_library(hvt_vr_server_app STATIC vr_server_app.cpp)
+
+# The 3D view (--http): its page is compiled in.
+add_library(hvt_vr_web STATIC vr_web.cpp)
+target_include_directories(hvt_vr_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(hvt_vr_web PRIVATE ${HVT_WARNINGS})
+target_link_libraries(hvt_vr_web PUBLIC hvt_vr_server_app hvt::web hvt::scenes)
+hvt_embed_asset(hvt_vr_web ${CMAKE_CURRENT_SOURCE_DIR}/web/view.html kVrViewHtml)
 target_include_directories(hvt_vr_server_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_vr_server_app PRIVATE ${HVT_WARNINGS})
 target_link_libraries(hvt_vr_server_app PUBLIC vr_server_pose hvt::collision hvt::transport
   hvt::rt nlohmann_json::nlohmann_json)
 
 hvt_add_executable(vr_server SOURCES main.cpp
-  LIBS hvt_vr_server_app hvt::alloc_counter hvt::cli)
+  LIBS hvt_vr_server_app hvt_vr_web hvt::alloc_counter hvt::cli)
 if(TARGET latency_bench)
   add_dependencies(latency_bench vr_server)  # latency_bench --vr-server runs it
 endif()

@@ -15,6 +15,7 @@
 #include "hvt/core/clock.hpp"
 #include "hvt/transport/transport.hpp"
 #include "vr_server_app.hpp"
+#include "vr_web.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -35,6 +36,8 @@ int main(int argc, char** argv) {
   std::vector<double> offset;
   double scale = 1.0, gap = 0.02, duration = 0, scene_rate = 60;
   bool quiet = false;
+  int http_port = -1;
+  std::string http_bind = "127.0.0.1", url_file;
   cli::TransportOptions net;
   net.AddTo(app);
   app.add_option("--skull", skull_path,
@@ -62,11 +65,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--stats-json", stats_json, "write per-user figures to this JSON file on exit");
   app.add_flag("--quiet", quiet, "print nothing but errors");
+  app.add_option("--http", http_port,
+                 "serve the 3D view on this port (0 = a free one; the URL is printed)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--http-bind", http_bind, "address of the 3D view (0.0.0.0 opens it)")
+      ->capture_default_str();
+  app.add_option("--url-file", url_file, "also write the 3D view's URL here");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
   return cli::Guarded("vr_server", [&]() -> int {
     const transport::TransportConfig tc = net.ToConfig("vr_server");  // --secure checked here
     cli::CheckWritable(stats_json, "--stats-json");                   // fail now, not after the run
+    cli::CheckWritable(url_file, "--url-file");
     collision::MeshLoadOptions lo;
     lo.unit_scale = scale;
     collision::TriangleMesh skull =
@@ -96,10 +106,29 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     server->Start();
+    std::unique_ptr<web::Server> http;
+    std::unique_ptr<vr::VrWeb> view;
+    if (http_port >= 0) {
+      web::ServerConfig hc;
+      hc.port = http_port;
+      hc.bind = http_bind;
+      http = std::make_unique<web::Server>(hc);
+      view = std::make_unique<vr::VrWeb>(vr::ViewConfig{}, *server, *http);
+      http->Start();
+      view->Start();
+      // The view only watches: its URL carries the token for symmetry with the console.
+      std::printf("vr_server: 3D view at %s\n", http->Url("/").c_str());
+      std::fflush(stdout);
+      if (!url_file.empty()) std::ofstream(url_file) << http->Url("/") << "\n";
+    } else if (!url_file.empty()) {
+      throw core::InputError("--url-file needs --http PORT");
+    }
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
     while (!g_stop && (duration == 0 || std::chrono::steady_clock::now() < end)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    if (view) view->Stop();
+    if (http) http->Stop();
     server->Stop();
     const nlohmann::json stats = server->StatsJson();
     if (!quiet) std::printf("vr_server: %s\n", stats.dump().c_str());

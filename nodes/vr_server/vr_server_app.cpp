@@ -166,6 +166,16 @@ void VrServer::PublishScene() {
   scene_writer_->Write(scene_);
 }
 
+std::vector<core::HapticStateMsg> VrServer::LatestStates() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<core::HapticStateMsg> r;
+  r.reserve(users_.size());
+  for (const auto& [id, u] : users_) {
+    if (u->poses > 0) r.push_back(u->last);
+  }
+  return r;
+}
+
 nlohmann::json VrServer::StatsJson() const {
   std::lock_guard<std::mutex> lock(mu_);
   nlohmann::json j;

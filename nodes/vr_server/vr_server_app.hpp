@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "hvt/collision/collision_world.hpp"
 #include "hvt/collision/contact_query.hpp"
@@ -40,6 +41,9 @@ class VrServer {
   void Start();
   void Stop();
   nlohmann::json StatsJson() const;
+  /// Every user's latest pose and screen state (a copy; for the 3D view).
+  std::vector<core::HapticStateMsg> LatestStates() const;
+  const collision::CollisionWorld& world() const noexcept { return *world_; }
 
  private:
   struct User {

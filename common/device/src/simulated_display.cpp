@@ -40,6 +40,18 @@ void SimulatedDisplay::Write(const DeviceCommand& cmd) noexcept {
     const double vn = v_.norm();
     if (vn > c_.limits.max_velocity_mps) v_ *= c_.limits.max_velocity_mps / vn;
     p_ += h * v_;
+    // The mechanical end stops of the workspace: a device cannot leave it, whatever the
+    // person and the command do (found when a simulated trainer pushed into a free axis).
+    const double w = c_.limits.workspace_half_m;
+    for (int i = 0; i < 3; ++i) {
+      if (p_[i] > w) {
+        p_[i] = w;
+        v_[i] = std::min(v_[i], 0.0);
+      } else if (p_[i] < -w) {
+        p_[i] = -w;
+        v_[i] = std::max(v_[i], 0.0);
+      }
+    }
     t_ += h;
     f_h_sum += f_h;
   }

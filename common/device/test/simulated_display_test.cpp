@@ -44,6 +44,30 @@ TEST(SimulatedDisplay, VelocityIsLimited) {
   EXPECT_LE(s.v_W.norm(), 0.1 + 1e-12);
 }
 
+TEST(SimulatedDisplay, NeverLeavesItsWorkspace) {
+  // A command far outside the workspace (or a hand pushing into a free axis): the device stops
+  // at its end stop and can move back at once.
+  SimulatedDisplayConfig c;
+  c.sensor_noise_N = 0.0;
+  SimulatedDisplay d(c);
+  DeviceCommand cmd;
+  cmd.x_d_W = Eigen::Vector3d(0, 0, 5.0);
+  cmd.v_d_W = Eigen::Vector3d(0, 0, 1.0);
+  core::ToolState s;
+  for (int i = 0; i < 3000; ++i) {
+    d.Write(cmd);
+    d.Read(s);
+    ASSERT_LE(s.p_W.z(), c.limits.workspace_half_m);
+  }
+  EXPECT_DOUBLE_EQ(s.p_W.z(), c.limits.workspace_half_m);
+  EXPECT_LE(s.v_W.z(), 0.0);
+  cmd.x_d_W = Eigen::Vector3d(0, 0, 0.0);
+  cmd.v_d_W.setZero();
+  for (int i = 0; i < 50; ++i) d.Write(cmd);
+  d.Read(s);
+  EXPECT_LT(s.p_W.z(), c.limits.workspace_half_m) << "the end stop must not hold the device";
+}
+
 TEST(SimulatedDisplay, SensorMeasuresHumanForceWithNoise) {
   SimulatedDisplayConfig c;
   c.human = ParseOperator("force:force=40,ramp=0");

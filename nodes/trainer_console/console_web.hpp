@@ -1,0 +1,56 @@
+#pragma once
+/// trainer_console's browser dashboard (`--http PORT`): the trainer's page, served by the
+/// console itself through hvt::web (civetweb).
+///
+///   GET  /                 the dashboard (compiled in; chart.js from Debian's libjs-chart.js)
+///   GET  /api/state        users present (name, role, one-way latency, loss), trial, the
+///                          TrialResults and recent TrialEvents, strategies, parameters, cues,
+///                          force band, feedback pictures, the 3D view's URL
+///   POST /api/command      one console line (console_commands.hpp) — token required; it leaves
+///                          as TrainingCommand / Cue (reliable), exactly as from the terminal
+///   GET  /feedback/NAME    eval_logger's between-trial pictures (`--feedback DIR`)
+///   WS   /ws               live samples of every user, ≤ 50 Hz per user, drop-oldest
+///
+/// The DDS receive thread only formats a small frame and appends it to the channel's bounded
+/// queue; commands are never dropped (each POST is executed before it is answered).
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "console_app.hpp"
+#include "hvt/web/server.hpp"
+
+namespace hvt::console {
+
+struct WebConfig {
+  std::string scene = "drilling";  ///< for the force band on the plots
+  std::string feedback_dir;        ///< eval_logger's --feedback DIR ("" = none)
+  std::string vr_url;              ///< vr_server's 3D view ("" = not linked)
+  double rate_hz = 50.0;           ///< live frames per user and second
+};
+
+class ConsoleWeb {
+ public:
+  ConsoleWeb(const WebConfig& c, ConsoleApp& app, web::Server& server);
+  ~ConsoleWeb();
+  std::string StateJson() const;
+  uint64_t frames() const noexcept { return frames_.load(); }
+
+ private:
+  void OnSample(const core::HapticStateMsg& m, int64_t arrival_ns);
+  web::Response Command(const web::Request& q);
+  WebConfig c_;
+  ConsoleApp& app_;
+  web::Channel* live_ = nullptr;
+  double band_min_ = 0, band_max_ = 0;
+  int64_t min_gap_ns_ = 20'000'000;
+  int64_t realtime_minus_monotonic_ns_ = 0;
+  std::mutex mu_;  // last_sent_ (one receive thread, but the reader may call from several)
+  std::map<uint32_t, int64_t> last_sent_;
+  std::atomic<uint64_t> frames_{0};
+};
+
+}  // namespace hvt::console

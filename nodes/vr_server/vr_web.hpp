@@ -1,0 +1,50 @@
+#pragma once
+/// vr_server's 3D view (`--http PORT`): the scene as the users see it, served by the process
+/// that owns it, through hvt::web (civetweb).
+///
+///   GET /             the view (compiled in; three.js from Debian's libjs-three)
+///   GET /api/meshes   the scene's meshes once: every object in its pose, the tool, the band
+///   WS  /ws           every user's tool pose and screen state at `rate_hz` (60 Hz), small
+///                     JSON frames
+///
+/// The student's screen elements of the drilling scene (force, velocity and acceleration
+/// indicators with the correct band, the end-position warning, the drilling depth) come from
+/// the student's own HapticState; the trainer's tool is drawn as a translucent avatar.
+
+#include <atomic>
+#include <string>
+#include <thread>
+
+#include "hvt/web/server.hpp"
+#include "vr_server_app.hpp"
+
+namespace hvt::vr {
+
+struct ViewConfig {
+  std::string scene = "drilling";  ///< for the indicators' band
+  double rate_hz = 60.0;
+};
+
+class VrWeb {
+ public:
+  VrWeb(const ViewConfig& c, const VrServer& server, web::Server& http);
+  ~VrWeb();
+  void Start();
+  void Stop();
+  uint64_t frames() const noexcept { return frames_.load(); }
+
+ private:
+  std::string MeshesJson() const;
+  std::string Frame() const;
+  ViewConfig c_;
+  const VrServer& server_;
+  web::Channel* poses_ = nullptr;
+  double band_min_ = 0, band_max_ = 0;
+  int64_t realtime_minus_monotonic_ns_ = 0;
+  std::string meshes_;  // built once
+  std::atomic<bool> stop_{false};
+  std::atomic<uint64_t> frames_{0};
+  std::thread thread_;
+};
+
+}  // namespace hvt::vr
