@@ -8,7 +8,9 @@ target_link_libraries(hvt_web PUBLIC hvt::core Threads::Threads
 
 hvt_add_test(web_test SOURCES test/server_test.cpp LIBS hvt::web ${CIVETWEB_LIBRARY}
   LABELS unit)
-target_include_directories(web_test PRIVATE ${CIVETWEB_INCLUDE_DIR})
+if(TARGET web_test)
+  target_include_directories(web_test PRIVATE ${CIVETWEB_INCLUDE_DIR})
+endif()
 
 # hvt_embed_asset(<target> <file> <symbol>): compiles <file> into <target> as
 # `extern const char <symbol>[]` (a page or script the process serves without a path on disk).

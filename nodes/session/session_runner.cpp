@@ -124,6 +124,17 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
         }
       }
     }
+    // eval_logger scores a trial at T_simstop and corrects it once when the drill goes past the
+    // end point just after (5.3: overshoot ⇒ L = 0): the last result of the trial counts.
+    const auto correction_deadline = After(c_.correction_grace_s);
+    while (o.has_result && Clock::now() < correction_deadline) {
+      if (auto r = results_->Pop(std::chrono::milliseconds(20))) {
+        if (std::string(core::TextView(r->user_name)) == c_.student && r->trial == n) {
+          o.result = *r;
+          ++o.corrections;
+        }
+      }
+    }
     if (!o.has_result) {
       throw std::runtime_error("no TrialResult for trial " + std::to_string(n) + " within " +
                                core::FormatNumber(c_.result_timeout_s) +

@@ -22,6 +22,9 @@ struct RunnerConfig {
   double start_wait_s = 10.0;      ///< wait this long for the student's node to appear
   double result_timeout_s = 10.0;  ///< wait this long for the TrialResult after the stop
   double settle_s = 2.0;           ///< pause between trials (the people withdraw the tool)
+  /// After a trial's TrialResult, wait this long for eval_logger's correction of it (an
+  /// overshoot just after T_simstop); the last result counts.
+  double correction_grace_s = 0.5;
   /// Set to true (by another thread) to end the session: the running trial is stopped and
   /// Run() returns. nullptr: runs to the protocol's end.
   const std::atomic<bool>* cancel = nullptr;
@@ -33,6 +36,7 @@ struct TrialOutcome {
   std::string end_event;
   bool has_result = false;
   core::TrialResultMsg result{};
+  int corrections = 0;  ///< later results of the same trial that replaced the first
 };
 
 class SessionRunner {

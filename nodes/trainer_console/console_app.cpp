@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -102,7 +103,15 @@ void ConsoleApp::Watch() {
                     r->distance, r->success ? "success" : "not yet");
       std::lock_guard<std::mutex> lock(mu_);
       out_ << b << std::endl;
-      seen_results_.push_back(*r);
+      // eval_logger corrects a result once (an overshoot just after T_simstop): replace it.
+      auto same = std::find_if(seen_results_.begin(), seen_results_.end(), [&](const auto& x) {
+        return x.trial == r->trial && core::TextView(x.user_name) == core::TextView(r->user_name);
+      });
+      if (same != seen_results_.end()) {
+        *same = *r;
+      } else {
+        seen_results_.push_back(*r);
+      }
     }
     if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

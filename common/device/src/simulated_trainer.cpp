@@ -8,11 +8,18 @@ namespace hvt::device {
 
 Eigen::Vector3d WithdrawForce(const Eigen::Vector3d& home, const Eigen::Vector3d& p,
                               const Eigen::Vector3d& v, const ArmConfig& arm) noexcept {
-  const double k = 4.0 * arm.stiffness_N_per_m;
-  const double d = 2.0 * std::sqrt(k * 23.0);  // critically damped on the ViSHaRD10's mass
+  // The arm's own stiffness, critically damped on the mass the hand feels in free space (the
+  // VR-independent control's minimum admittance, 5 kg), and a third of the strongest push: a
+  // person pulls the tool out calmly. (4× the stiffness, damped for the display's 23 kg and
+  // bounded at the strongest push, made the hand and the admittance ring at ±120 N between
+  // trials, seen on the trainer's dashboard.)
+  constexpr double kFeltMassKg = 5.0;
+  const double k = arm.stiffness_N_per_m;
+  const double d = 2.0 * std::sqrt(k * kFeltMassKg);
   Eigen::Vector3d f = k * (home - p) - d * v;
   const double n = f.norm();
-  if (n > arm.max_force_N) f *= arm.max_force_N / n;
+  const double f_max = arm.max_force_N / 3.0;
+  if (n > f_max) f *= f_max / n;
   return f;
 }
 

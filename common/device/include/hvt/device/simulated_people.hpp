@@ -157,8 +157,8 @@ struct ArmConfig {
 };
 
 /// Between trials a person withdraws the tool to `home` (where the session started, out of the
-/// hole): an arm spring of 4× the arm's stiffness, critically damped for the 23 kg display,
-/// bounded by max_force. Real-time safe.
+/// hole): the arm's spring, critically damped for the 5 kg the hand feels in free space,
+/// bounded by a third of max_force. Real-time safe.
 Eigen::Vector3d WithdrawForce(const Eigen::Vector3d& home, const Eigen::Vector3d& p,
                               const Eigen::Vector3d& v, const ArmConfig& arm) noexcept;
 
