@@ -115,13 +115,6 @@ SessionRun RunSession(const Options& o) {
   return r;
 }
 
-const char* kTrialScript =
-    "wait 4\n"
-    "start 1\n"
-    "wait 6\n"
-    "stop\n"
-    "quit\n";
-
 // What a failing test prints: where the run's files are, the console's lines, and the
 // nodes' loss and timing figures (a failure on a loaded CI machine must explain itself).
 std::string Diag(const SessionRun& r) {
@@ -162,14 +155,8 @@ struct Pair {
 class Strategies : public ::testing::TestWithParam<Pair> {};
 
 // HVO: the trainer's display renders the student's force (f_e = f_s, thesis §4.2.2).
-TEST_P(Strategies, HvoTheTrainerFeelsTheStudentsForce) {
-  Options o;
-  o.strategy = "hvo";
-  o.trainer_dds = GetParam().trainer;
-  o.student_dds = GetParam().student;
-  o.script = kTrialScript;
-  const SessionRun r = RunSession(o);
-  ExpectNoLoopAllocation(r);
+void CheckHvo(const SessionRun& r) {
+  SCOPED_TRACE("hvo");
   const auto live = Live(r.trainer, StrategyIndex("hvo"));
   ASSERT_GT(live.size(), 2000u) << Diag(r);
   double err = 0, peak = 0;
@@ -187,14 +174,8 @@ TEST_P(Strategies, HvoTheTrainerFeelsTheStudentsForce) {
 }
 
 // FD v1: the student's display renders the trainer's force; the student sees the avatar.
-TEST_P(Strategies, Fd1TheStudentFeelsTheTrainersForce) {
-  Options o;
-  o.strategy = "fd1";
-  o.trainer_dds = GetParam().trainer;
-  o.student_dds = GetParam().student;
-  o.script = kTrialScript;
-  const SessionRun r = RunSession(o);
-  ExpectNoLoopAllocation(r);
+void CheckFd1(const SessionRun& r) {
+  SCOPED_TRACE("fd1");
   const auto live = Live(r.student, StrategyIndex("fd1"));
   ASSERT_GT(live.size(), 2000u) << Diag(r);
   double err = 0, peak = 0;
@@ -212,14 +193,8 @@ TEST_P(Strategies, Fd1TheStudentFeelsTheTrainersForce) {
 }
 
 // FD v2: f_s,ref = f0 + β·Δy, Δy the trainer's displacement across the task axis.
-TEST_P(Strategies, Fd2TheReferenceForceShiftsWithTheTrainersDisplacement) {
-  Options o;
-  o.strategy = "fd2";
-  o.trainer_dds = GetParam().trainer;
-  o.student_dds = GetParam().student;
-  o.script = kTrialScript;
-  const SessionRun r = RunSession(o);
-  ExpectNoLoopAllocation(r);
+void CheckFd2(const SessionRun& r) {
+  SCOPED_TRACE("fd2");
   const auto live = Live(r.student, StrategyIndex("fd2"));
   ASSERT_GT(live.size(), 2000u) << Diag(r);
   const hvt::training::StrategyParams p;
@@ -235,14 +210,8 @@ TEST_P(Strategies, Fd2TheReferenceForceShiftsWithTheTrainersDisplacement) {
 }
 
 // FVL: the student's velocity reference shifts by v_c = γ·Δy (drilling is admittance).
-TEST_P(Strategies, FvlTheVelocityReferenceShiftsWithTheTrainersDisplacement) {
-  Options o;
-  o.strategy = "fvl";
-  o.trainer_dds = GetParam().trainer;
-  o.student_dds = GetParam().student;
-  o.script = kTrialScript;
-  const SessionRun r = RunSession(o);
-  ExpectNoLoopAllocation(r);
+void CheckFvl(const SessionRun& r) {
+  SCOPED_TRACE("fvl");
   const auto live = Live(r.student, StrategyIndex("fvl"));
   ASSERT_GT(live.size(), 2000u) << Diag(r);
   const hvt::training::StrategyParams p;
@@ -262,6 +231,29 @@ TEST_P(Strategies, FvlTheVelocityReferenceShiftsWithTheTrainersDisplacement) {
   EXPECT_GT(corr_max, 2e-4) << "no correction reached the student" << Diag(r);
 }
 
+// The four multi-user strategies of thesis §4.2, one trial each in one session (the console
+// switches the strategy between trials), so each vendor pair starts its processes once.
+TEST_P(Strategies, HvoFd1FvlFd2OneTrialEachInOneSession) {
+  Options o;
+  o.strategy = "control";
+  o.trainer_dds = GetParam().trainer;
+  o.student_dds = GetParam().student;
+  o.script = "wait 4\n";
+  // FD v2 last: its simulated trainer, who drills on while he should hold still, ends at his
+  // display's end stop (README, Noticed).
+  for (const char* name : {"hvo", "fd1", "fvl", "fd2"}) {
+    o.script += std::string("strategy ") + name + "\nwait 1\nstart\nwait 6\nstop\nwait 1.5\n";
+  }
+  o.script += "quit\n";
+  o.duration_s = 4 + 4 * 8.5 + 1;
+  const SessionRun r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  CheckHvo(r);
+  CheckFd1(r);
+  CheckFvl(r);
+  CheckFd2(r);
+}
+
 INSTANTIATE_TEST_SUITE_P(VendorMatrix, Strategies,
                          ::testing::Values(Pair{"cyclonedds", "cyclonedds"},
                                            Pair{"fastdds", "fastdds"},
@@ -277,50 +269,58 @@ std::vector<std::string> ModelTrainer() {
           m + "drilling_trainer_reference.csv", "--accept-non-passive"};
 }
 
-// HVO-model: the model's node sends "apply larger / less force" by f_t − f_s; the student's
-// node hears it (recorded as cue_heard).
-TEST(ModelStrategies, HvoModelTheStudentHearsTheModelsCues) {
+// The model strategies of thesis §4.3 with the shipped model as the trainer, one trial each
+// in one session:
+//  * HVO-model: the model's node sends "apply larger / less force" by f_t − f_s; the
+//    student's node hears it (recorded as cue_heard);
+//  * FD-model: the model performs; the student's display renders f_t (the model's force).
+TEST(ModelStrategies, HvoModelCuesThenFdModelForceInOneSession) {
   Options o;
-  o.strategy = "hvo_model";
+  o.strategy = "control";
   o.trainer_extra = ModelTrainer();
-  o.script = kTrialScript;
+  o.script = "wait 4\n";
+  for (const char* name : {"hvo_model", "fd_model"}) {
+    o.script += std::string("strategy ") + name + "\nwait 1\nstart\nwait 6\nstop\nwait 1.5\n";
+  }
+  o.script += "quit\n";
+  o.duration_s = 4 + 2 * 8.5 + 1;
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
-  int heard = 0, sent = 0;
-  for (std::size_t i = 0; i < r.student.rows.size(); ++i) {
-    if (r.student.at(i, "trial_running") == 1 && r.student.at(i, "cue_heard") != 0) ++heard;
+  {
+    SCOPED_TRACE("hvo_model");
+    const int hvo_model = StrategyIndex("hvo_model");
+    int heard = 0, sent = 0;
+    for (std::size_t i = 0; i < r.student.rows.size(); ++i) {
+      if (r.student.at(i, "trial_running") == 1 && r.student.at(i, "strategy") == hvo_model &&
+          r.student.at(i, "cue_heard") != 0) {
+        ++heard;
+      }
+    }
+    for (std::size_t i = 0; i < r.trainer.rows.size(); ++i) {
+      if (r.trainer.at(i, "cue_sent") != 0 && r.trainer.at(i, "strategy") == hvo_model) ++sent;
+    }
+    EXPECT_GT(sent, 0) << "the model never sent a cue" << Diag(r);
+    EXPECT_GT(heard, 0) << "no cue reached the student" << Diag(r);
+    EXPECT_GT(r.trainer_stats["training"]["cues_sent"].get<uint64_t>(), 0u) << Diag(r);
+    EXPECT_GT(r.student_stats["training"]["cues_heard"].get<uint64_t>(), 0u) << Diag(r);
   }
-  for (std::size_t i = 0; i < r.trainer.rows.size(); ++i) {
-    if (r.trainer.at(i, "cue_sent") != 0) ++sent;
+  {
+    SCOPED_TRACE("fd_model");
+    const auto live = Live(r.student, StrategyIndex("fd_model"));
+    ASSERT_GT(live.size(), 2000u) << Diag(r);
+    double err = 0, peak = 0;
+    int n = 0;
+    for (std::size_t i : live) {
+      const double f_t = r.student.at(i, "peer_fz");
+      if (f_t < 5.0) continue;
+      err += std::abs(r.student.at(i, "fdz") + f_t);
+      peak = std::max(peak, f_t);
+      ++n;
+    }
+    ASSERT_GT(n, 500) << "the model never pushed" << Diag(r);
+    EXPECT_GT(peak, 20.0) << Diag(r);
+    EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]" << Diag(r);
   }
-  EXPECT_GT(sent, 0) << "the model never sent a cue" << Diag(r);
-  EXPECT_GT(heard, 0) << "no cue reached the student" << Diag(r);
-  EXPECT_GT(r.trainer_stats["training"]["cues_sent"].get<uint64_t>(), 0u);
-  EXPECT_GT(r.student_stats["training"]["cues_heard"].get<uint64_t>(), 0u);
-}
-
-// FD-model: the model performs; the student's display renders f_t (the model's force).
-TEST(ModelStrategies, FdModelTheStudentFeelsTheModelsForce) {
-  Options o;
-  o.strategy = "fd_model";
-  o.trainer_extra = ModelTrainer();
-  o.script = kTrialScript;
-  const SessionRun r = RunSession(o);
-  ExpectNoLoopAllocation(r);
-  const auto live = Live(r.student, StrategyIndex("fd_model"));
-  ASSERT_GT(live.size(), 2000u) << Diag(r);
-  double err = 0, peak = 0;
-  int n = 0;
-  for (std::size_t i : live) {
-    const double f_t = r.student.at(i, "peer_fz");
-    if (f_t < 5.0) continue;
-    err += std::abs(r.student.at(i, "fdz") + f_t);
-    peak = std::max(peak, f_t);
-    ++n;
-  }
-  ASSERT_GT(n, 500) << "the model never pushed" << Diag(r);
-  EXPECT_GT(peak, 20.0) << Diag(r);
-  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]" << Diag(r);
 }
 
 // A switch in the middle of a trial, sent by the console: bumpless on the student's display.
