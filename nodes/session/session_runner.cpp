@@ -93,7 +93,9 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
       out_ << "session: done after " << run << " trials: " << o.plan.reason << std::endl;
       break;
     }
-    const uint32_t n = static_cast<uint32_t>(o.plan.trial);
+    // The trial's number on the wire: the protocol's trial, after the trials the session has
+    // already run (nodes do not start a trial number they have run: it is history).
+    const uint32_t n = c_.first_trial - 1 + static_cast<uint32_t>(o.plan.trial);
     Send(core::CommandKind::kSetStrategy, n, o.plan.strategy);
     Send(core::CommandKind::kStartTrial, n, o.plan.strategy);
     // The task ends the trial: end point, overshoot or the time limit (one more second of

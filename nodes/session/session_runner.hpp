@@ -18,7 +18,10 @@ namespace hvt::session {
 struct RunnerConfig {
   ProtocolConfig protocol;
   std::string student = "student";
-  int trials = 0;                  ///< stop after this many trials (0 = the protocol decides)
+  int trials = 0;  ///< stop after this many trials (0 = the protocol decides)
+  /// The wire number of the protocol's first trial (a console that already ran trials in
+  /// this session starts the protocol after them).
+  uint32_t first_trial = 1;
   double start_wait_s = 10.0;      ///< wait this long for the student's node to appear
   double result_timeout_s = 10.0;  ///< wait this long for the TrialResult after the stop
   double settle_s = 2.0;           ///< pause between trials (the people withdraw the tool)

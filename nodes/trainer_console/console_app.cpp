@@ -247,6 +247,8 @@ std::string ConsoleApp::StartProtocol(const ConsoleCommand& c) {
     rc.protocol.strategy = "fvl";  // a person as the trainer
   }
   rc.student = c_.student;
+  rc.trials = static_cast<int>(c.trial);
+  rc.first_trial = trial_.load() + 1;
   rc.settle_s = c_.settle_s;
   rc.result_timeout_s = c_.result_timeout_s;
   rc.cancel = &cancel_protocol_;
@@ -262,7 +264,7 @@ std::string ConsoleApp::StartProtocol(const ConsoleCommand& c) {
     out_ << "protocol " << c.name << " (" << rc.protocol.strategy << ") for '" << c_.student
          << "' started" << std::endl;
   }
-  protocol_thread_ = std::thread([this, rc] {
+  protocol_thread_ = std::thread([this, rc, c] {
     std::ostringstream runner_out;  // the console prints its own lines, under its lock
     std::string reason;
     try {
@@ -284,7 +286,7 @@ std::string ConsoleApp::StartProtocol(const ConsoleCommand& c) {
       const session::TrialPlan last = runner.protocol().Next();
       reason = cancel_protocol_.load() ? "ended by the trainer"
                : last.done             ? last.reason
-                                       : "stopped";
+                           : "stopped after the " + std::to_string(c.trial) + " trial(s) asked for";
     } catch (const std::exception& e) {
       reason = e.what();
     }

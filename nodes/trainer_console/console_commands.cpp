@@ -125,14 +125,14 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
   }
   if (verb == "protocol") {
     c.kind = ConsoleCommand::Kind::kProtocol;
-    if (w.size() < 2 || w.size() > 3) return fail("usage: protocol NAME [STRATEGY]");
+    if (w.size() < 2 || w.size() > 4) return fail("usage: protocol NAME [STRATEGY [TRIALS]]");
     try {
       session::ParseProtocol(w[1]);
     } catch (const core::InputError& e) {
       return fail(e.what());
     }
     c.name = w[1];
-    if (w.size() == 3) {
+    if (w.size() >= 3) {
       c.strategy = w[2];
       bool known = false;
       for (const auto& n : training::StrategyNames()) known = known || n == c.strategy;
@@ -140,6 +140,13 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
         return fail("protocol: unknown strategy '" + c.strategy +
                     "'; accepted: " + Join(training::StrategyNames()));
       }
+    }
+    if (w.size() == 4) {
+      double n = 0;
+      if (!Number(w[3], n) || n < 1 || n > 54 || n != static_cast<uint32_t>(n)) {
+        return fail("protocol: TRIALS must be a whole number from 1 to 54, got '" + w[3] + "'");
+      }
+      c.trial = static_cast<uint32_t>(n);  // at most this many trials (0 = the protocol decides)
     }
     return c;
   }

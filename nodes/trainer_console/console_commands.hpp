@@ -8,9 +8,11 @@
 ///   param NAME VALUE [USER]   set a strategy parameter
 ///   cue WHAT [USER]           verbal cue to the student (larger | less | much_larger |
 ///                             much_less | correct, or its code 1-5)
-///   protocol NAME [STRATEGY]  run a session protocol (multi-user | trainer-model | control)
-///                             with the group's STRATEGY; the console then starts and stops
-///                             the trials and waits for eval_logger's TrialResults
+///   protocol NAME [STRATEGY [TRIALS]]
+///                             run a session protocol (multi-user | trainer-model | control)
+///                             with the group's STRATEGY, at most TRIALS trials (default: the
+///                             protocol decides); the console then starts and stops the
+///                             trials and waits for eval_logger's TrialResults
 ///   end_protocol              end the running protocol (its running trial is stopped)
 ///   wait SECONDS              pause the script
 ///   wait_event KIND [SECONDS] wait for a TrialEvent (sim_start, drill_start, sim_stop,

@@ -65,7 +65,7 @@ ConsoleWeb::ConsoleWeb(const WebConfig& c, ConsoleApp& app, web::Server& server)
              [this](const web::Request&) { return web::Response::Json(StateJson()); });
   server.Post("/api/command", [this](const web::Request& q) { return Command(q); });
   if (!c_.feedback_dir.empty()) server.Directory("/feedback/", c_.feedback_dir);
-  live_ = &server.WebSocket("/ws", 256);
+  live_ = &server.WebSocket("/ws", 32);  // ≈ ½ s of frames: plots want the newest
   app_.SetSampleSink(
       [this](const core::HapticStateMsg& m, int64_t arrival_ns) { OnSample(m, arrival_ns); });
 }

@@ -9,7 +9,7 @@
 ///   POST /api/command      one console line (console_commands.hpp) — token required; it leaves
 ///                          as TrainingCommand / Cue (reliable), exactly as from the terminal
 ///   GET  /feedback/NAME    eval_logger's between-trial pictures (`--feedback DIR`)
-///   WS   /ws               live samples of every user, ≤ 50 Hz per user, drop-oldest
+///   WS   /ws               live samples of every user, ≤ 30 Hz per user, drop-oldest
 ///
 /// The DDS receive thread only formats a small frame and appends it to the channel's bounded
 /// queue; commands are never dropped (each POST is executed before it is answered).
@@ -29,7 +29,7 @@ struct WebConfig {
   std::string scene = "drilling";  ///< for the force band on the plots
   std::string feedback_dir;        ///< eval_logger's --feedback DIR ("" = none)
   std::string vr_url;              ///< vr_server's 3D view ("" = not linked)
-  double rate_hz = 50.0;           ///< live frames per user and second
+  double rate_hz = 30.0;           ///< live frames per user and second (the plots' rate)
 };
 
 class ConsoleWeb {

@@ -104,8 +104,19 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
   if (!in_trial_) {
     in_trial_ = true;
     pushing_ = false;
+    done_ = false;
     p_start_W_ = s.p_W;
     t_start_ = s.t_s;
+  }
+  // A skilled trainer stops drilling at the end position his screen warns of, and holds the
+  // tool there until the trial ends (he does not drill on into the skull).
+  if (P && P->end_position_warning) done_ = true;
+  if (done_) {
+    pushing_ = false;
+    const Eigen::Vector3d line = p_start_W_ + c_.observe_axis * dy_m_;
+    Eigen::Vector3d off = line - s.p_W;
+    off -= ax * ax.dot(off);
+    return arm.stiffness_N_per_m * off - arm.damping_Ns_per_m * s.v_W;
   }
   holding_ = c_.hold || std::abs(s.f_render_W.dot(ax)) > c_.hold_force_N;
   const Eigen::Vector3d line_W = p_start_W_ + c_.observe_axis * dy_m_;

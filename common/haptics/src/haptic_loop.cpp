@@ -520,6 +520,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   cmd_.shown.peer_force_W = in_.peer.f_meas_W;
   cmd_.shown.peer_valid = peer_alive_;
   cmd_.shown.pause = fx_.pause_model;
+  cmd_.shown.end_position_warning = scene_out_.end_position_warning;
   device_.Write(cmd_);
 
   // 6. Trial record for the recorder thread (wait-free; a full ring drops and counts).

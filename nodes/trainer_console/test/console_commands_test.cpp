@@ -41,6 +41,14 @@ TEST(ConsoleCommands, ParsesEveryCommand) {
   const auto w = Ok("wait_event sim_stop 30");
   EXPECT_EQ(w.event, core::TrialEventKind::kSimStop);
   EXPECT_EQ(w.value, 30.0);
+  const auto pr = Ok("protocol multi-user fvl 3");
+  EXPECT_EQ(pr.kind, K::kProtocol);
+  EXPECT_EQ(pr.name, "multi-user");
+  EXPECT_EQ(pr.strategy, "fvl");
+  EXPECT_EQ(pr.trial, 3u);
+  EXPECT_EQ(Ok("protocol trainer-model").strategy, "");
+  EXPECT_EQ(Ok("protocol control").trial, 0u);
+  EXPECT_EQ(Ok("end_protocol").kind, K::kEndProtocol);
   EXPECT_EQ(Ok("status").kind, K::kStatus);
   EXPECT_EQ(Ok("quit").kind, K::kQuit);
 }
@@ -59,6 +67,11 @@ TEST(ConsoleCommands, RefusesWithTheAcceptedValues) {
   EXPECT_NE(Refused("wait_event explode").find("sim_stop"), std::string::npos);
   EXPECT_NE(Refused("strategy fvl abcdefghijklmnopqrstu").find("usage"), std::string::npos);
   EXPECT_NE(Refused("stop now").find("no argument"), std::string::npos);
+  EXPECT_NE(Refused("protocol marathon").find("multi-user"), std::string::npos);
+  EXPECT_NE(Refused("protocol control warp").find("fvl_model"), std::string::npos);
+  EXPECT_NE(Refused("protocol control fvl 55").find("1 to 54"), std::string::npos);
+  EXPECT_NE(Refused("protocol").find("usage"), std::string::npos);
+  EXPECT_NE(Refused("end_protocol now").find("no argument"), std::string::npos);
 }
 
 TEST(ConsoleCommands, EventNamesRoundTrip) {

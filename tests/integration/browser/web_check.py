@@ -93,7 +93,11 @@ class Session:
         self.procs.append((name, p))
         return p
 
-    def wait_nodes(self, timeout):
+    def stop_nodes(self, timeout):
+        """SIGTERM to both haptic nodes (they write their records and stats and exit 0)."""
+        for name, p in self.procs:
+            if name in ("trainer", "student") and p.poll() is None:
+                p.send_signal(signal.SIGTERM)
         for name, p in self.procs:
             if name in ("trainer", "student"):
                 try:
@@ -194,7 +198,7 @@ def main():
     os.makedirs(out, exist_ok=True)
     d = browser(out)
     bench = {}
-    s = Session(a.build, out, a.dds, a.domain, duration=45)
+    s = Session(a.build, out, a.dds, a.domain, duration=120)  # stopped when the checks end
     print(f"web_check: session on domain {a.domain}, files in {out}")
     try:
         # --- The dashboard ----------------------------------------------------------------
@@ -297,9 +301,28 @@ def main():
         print(f"web_check: 3D view: tool moved {moved * 1e3:.1f} mm in 3 s, {fps:.1f} frames/s")
         d.save_screenshot(os.path.join(out, "vr_view.png"))
         console_errors(d, "the 3D view")
+
+        # --- A session protocol from the console (one multi-user trial) ---------------------
+        post(s.console_url, "stop", token=token)
+        time.sleep(2.5)  # the people withdraw
+        code, body = post(s.console_url, "protocol multi-user fvl 1", token=token)
+        if code != 200:
+            fail(f"'protocol multi-user fvl 1' got {code} {body}")
+        d.get(s.console_url)
+        p = wait_for("the protocol's trial scored and the protocol ended",
+                     lambda: (lambda st: st.get("protocol") if st.get("protocol") and
+                              not st["protocol"]["running"] else None)(state(s.console_url)),
+                     timeout=90, period=0.5)
+        if len(p["L"]) != 1 or p["phases"] != ["training"]:
+            fail(f"the protocol ran {p}")
+        wait_for("the dashboard shows the protocol's progress",
+                 lambda: "multi-user" in d.find_element("id", "session").text)
+        print(f"web_check: protocol: {p['name']} trial 1 L = {p['L'][0]:.1f} % ({p['reason']})")
+        d.save_screenshot(os.path.join(out, "dashboard_protocol.png"))
+        console_errors(d, "the dashboard with a protocol")
     finally:
         d.quit()
-        s.wait_nodes(timeout=90)
+        s.stop_nodes(timeout=30)
         s.stop()
 
     # --- What reached the student's node (its record) ---------------------------------------
@@ -328,7 +351,7 @@ def main():
         fail(f"the student's hand force reached {max(after):.0f} N after the trial (withdraw ≤ 40 N)")
     if a.shots:
         os.makedirs(a.shots, exist_ok=True)
-        for n in ("dashboard.png", "vr_view.png"):
+        for n in ("dashboard.png", "vr_view.png", "dashboard_protocol.png"):
             shutil.copy(os.path.join(out, n), os.path.join(a.shots, n))
     if a.bench_json:
         bench["machine"] = os.uname().nodename and f"{os.cpu_count()} cores, {os.uname().sysname} {os.uname().release}"

@@ -39,6 +39,8 @@ struct Presentation {
   Eigen::Vector3d peer_force_W = Eigen::Vector3d::Zero();
   bool peer_valid = false;  ///< the peer's state is live
   bool pause = false;       ///< trainer model: hold the reference (v_t = 0)
+  /// The drilling scene's end-position warning on the screen (close to or past the end point).
+  bool end_position_warning = false;
 };
 
 /// Desired motion from VR-independent control (SPEC §3): the device's inner loop always
