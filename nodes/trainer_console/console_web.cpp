@@ -53,7 +53,7 @@ std::vector<std::string> Pictures(const std::string& dir) {
 }  // namespace
 
 ConsoleWeb::ConsoleWeb(const WebConfig& c, ConsoleApp& app, web::Server& server)
-    : c_(c), app_(app) {
+    : c_(c), app_(app), server_(server) {
   const scenes::SceneTraits t = scenes::TraitsOf(c_.scene);
   band_min_ = t.band_min_N;
   band_max_ = t.band_max_N;
@@ -103,12 +103,16 @@ void ConsoleWeb::OnSample(const core::HapticStateMsg& m, int64_t arrival_ns) {
 web::Response ConsoleWeb::Command(const web::Request& q) {
   std::string error;
   const auto c = ParseLine(q.body, error);
-  if (!c) return web::Response::Error(400, error);
+  if (!c) {
+    refused_.fetch_add(1, std::memory_order_relaxed);
+    return web::Response::Error(400, error);
+  }
   switch (c->kind) {
     case ConsoleCommand::Kind::kNone:
     case ConsoleCommand::Kind::kWait:
     case ConsoleCommand::Kind::kWaitEvent:
     case ConsoleCommand::Kind::kQuit:
+      refused_.fetch_add(1, std::memory_order_relaxed);
       return web::Response::Error(400, "'" + q.body +
                                            "' is a terminal command; the page sends start, "
                                            "stop, strategy, param, cue and protocol");
@@ -116,6 +120,7 @@ web::Response ConsoleWeb::Command(const web::Request& q) {
       break;
   }
   if (const std::string why = app_.Execute(*c); !why.empty()) {
+    refused_.fetch_add(1, std::memory_order_relaxed);
     return web::Response::Error(409, why);
   }
   return web::Response::Json(json{{"ok", true}, {"trial", app_.trial()}}.dump());
@@ -125,7 +130,8 @@ std::string ConsoleWeb::StateJson() const {
   json j;
   j["trial"] = app_.trial();
   j["sent"] = app_.sent();
-  j["refused"] = app_.refused();
+  j["refused"] = app_.refused() + refused_.load() + server_.rejected();
+  j["refused_without_token"] = server_.refused();
   json users = json::array();
   for (const auto& [name, u] : app_.Users()) {
     users.push_back(

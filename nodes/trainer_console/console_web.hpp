@@ -44,7 +44,9 @@ class ConsoleWeb {
   web::Response Command(const web::Request& q);
   WebConfig c_;
   ConsoleApp& app_;
+  const web::Server& server_;
   web::Channel* live_ = nullptr;
+  std::atomic<uint64_t> refused_{0};  // commands from the page refused with a reason
   double band_min_ = 0, band_max_ = 0;
   int64_t min_gap_ns_ = 20'000'000;
   int64_t realtime_minus_monotonic_ns_ = 0;

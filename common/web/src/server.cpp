@@ -382,6 +382,7 @@ int Server::Serve(mg_connection* conn, const Route& r) {
         return 403;
       }
       if (!ReadBody(conn, q.body)) {
+        rejected_.fetch_add(1, std::memory_order_relaxed);
         Send(conn, Response::Error(413, "the request body exceeds 64 KiB"));
         return 413;
       }
@@ -391,6 +392,7 @@ int Server::Serve(mg_connection* conn, const Route& r) {
     case Route::Kind::kWebSocket:
       break;
   }
+  rejected_.fetch_add(1, std::memory_order_relaxed);
   Send(conn, Response::Error(405, q.method + " is not accepted at " + q.path));
   return 405;
 }

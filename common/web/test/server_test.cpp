@@ -3,6 +3,7 @@
 #include "hvt/web/server.hpp"
 
 #include <civetweb.h>
+#include <dirent.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -179,6 +180,51 @@ TEST(WebServer, AFullChannelDropsTheOldestFrameAndNeverBlocksTheProducer) {
   EXPECT_EQ(ch.sent() + ch.dropped(), 100001u);
   EXPECT_GT(ch.dropped(), 0u);
   mg_close_connection(c);
+}
+
+std::size_t Threads() {
+  std::size_t n = 0;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (const dirent* e = readdir(d)) n += e->d_name[0] != '.';
+    closedir(d);
+  }
+  return n;
+}
+
+long RssKiB() {
+  std::ifstream f("/proc/self/status");
+  for (std::string line; std::getline(f, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+
+TEST(WebServer, AHundredBrowsersComingAndGoingLeaveNoThreadsOrMemoryBehind) {
+  Server s(ServerConfig{});
+  auto& ch = s.WebSocket("/ws");
+  ch.OnConnect([] { return std::string(1000, 'm'); });
+  s.Start();
+  auto cycle = [&] {
+    WsClient client;
+    char err[256] = {};
+    mg_connection* c = mg_connect_websocket_client("127.0.0.1", s.port(), 0, err, sizeof err, "/ws",
+                                                   nullptr, WsClient::OnData, nullptr, &client);
+    ASSERT_NE(c, nullptr) << err;
+    // A browser that sends garbage (and a frame larger than any command) is ignored.
+    const std::string junk(70000, '\x7f');
+    mg_websocket_client_write(c, MG_WEBSOCKET_OPCODE_BINARY, junk.data(), junk.size());
+    for (int i = 0; i < 200 && client.Count() < 1; ++i) usleep(5'000);
+    ch.Push("frame");
+    mg_close_connection(c);
+    for (int i = 0; i < 400 && ch.clients() > 0; ++i) usleep(5'000);
+  };
+  for (int i = 0; i < 10; ++i) cycle();  // warm: civetweb's worker threads exist now
+  const std::size_t threads = Threads();
+  const long rss = RssKiB();
+  for (int i = 0; i < 100; ++i) cycle();
+  EXPECT_EQ(ch.clients(), 0u);
+  EXPECT_LE(Threads(), threads) << "threads grew with connections";
+  EXPECT_LT(RssKiB() - rss, 4096) << "memory grew by more than 4 MiB over 100 connections";
 }
 
 }  // namespace

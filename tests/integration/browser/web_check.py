@@ -134,7 +134,7 @@ def browser(shots):
     o.binary_location = chromium
     for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage",
               "--enable-unsafe-swiftshader", "--disable-accelerated-2d-canvas",
-              "--window-size=1400,900"):
+              "--window-size=1400,1100"):
         o.add_argument(a)
     o.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     try:
@@ -220,6 +220,14 @@ def main():
             fail(f"the plots updated {f1 - f0} times and {n1 - n0} frames arrived in 2 s")
         print(f"web_check: dashboard: plots updated {f1 - f0} times in 2 s, {n1 - n0} frames")
 
+        # A port already in use: one line, exit 2.
+        port = s.console_url.split(":")[2].split("/")[0]
+        busy = subprocess.run([os.path.join(a.build, "nodes/trainer_console/trainer_console"),
+                               "--http", port, "--domain", str(a.domain)],
+                              capture_output=True, text=True, timeout=30)
+        lines = [l for l in (busy.stdout + busy.stderr).splitlines() if l.strip()]
+        if busy.returncode != 2 or len(lines) != 1 or port not in lines[0]:
+            fail(f"a second console on port {port}: exit {busy.returncode}, {lines}")
         # A command without the token is refused and changes nothing.
         code, body = post(s.console_url, "strategy fd1")
         if code != 403:
@@ -227,6 +235,15 @@ def main():
         code, body = post(s.console_url, "strategy fd1", token="0" * 32)
         if code != 403:
             fail(f"a command with a wrong token got {code}, expected 403")
+        # Unknown commands and out-of-range parameters: refused with the reason, counted.
+        token = s.console_url.split("token=")[1]
+        for bad, why in (("teleport", "accepted"), ("param f_tol_N -3", "f_tol_N"),
+                         ("wait 3", "terminal command"), ("x" * 70000, "64 KiB")):
+            code, body = post(s.console_url, bad, token=token)
+            if code not in (400, 413) or why not in body.get("error", ""):
+                fail(f"'{bad[:30]}' got {code} {body}")
+        if state(s.console_url)["refused"] != 4:
+            fail(f"the console counted {state(s.console_url)['refused']} refused commands, not 4")
         # Start a trial, switch the strategy and send a cue from the page.
         d.find_element("id", "start").click()
         wait_for("the trial started (trial 1 in the header)",
@@ -244,7 +261,7 @@ def main():
         d.save_screenshot(os.path.join(out, "dashboard.png"))
         if a.bench_json:
             # Sample → browser, and the console's CPU with the page open and plotting.
-            d.execute_script("hvt.latencies = []")
+            d.execute_script("hvt.latencies = []; hvt.drawn = []")
             c0, w0 = cpu_seconds(s.console.pid), time.monotonic()
             time.sleep(5.0)
             c1, w1 = cpu_seconds(s.console.pid), time.monotonic()
@@ -252,6 +269,9 @@ def main():
             bench["web.sample_to_browser_ms.p50"] = statistics.median(lat)
             bench["web.sample_to_browser_ms.p95"] = percentile(lat, 95)
             bench["web.sample_to_browser_samples"] = len(lat)
+            drawn = d.execute_script("return hvt.drawn")
+            bench["web.sample_to_drawn_ms.p50"] = statistics.median(drawn)
+            bench["web.sample_to_drawn_ms.p95"] = percentile(drawn, 95)
             bench["web.console_cpu_percent"] = 100.0 * (c1 - c0) / (w1 - w0)
             bench["web.plot_redraw_ms.p50"] = statistics.median(d.execute_script("return hvt.redraw_ms"))
             u0 = d.execute_script("return hvt.updates")
@@ -268,11 +288,10 @@ def main():
         console_errors(d, "the dashboard")
         st = state(s.console_url)
         strategies = st["strategies"]
-        if st["refused"] != 0:
-            fail(f"the console refused {st['refused']} of the page's commands")
+        if st["refused"] != 4:
+            fail(f"the console refused {st['refused'] - 4} of the page's commands")
 
         # --- The 3D view, during trial 2 --------------------------------------------------
-        token = s.console_url.split("token=")[1]
         for line in ("strategy control", "start"):  # the student drills on his own
             code, body = post(s.console_url, line, token=token)
             if code != 200:
@@ -318,6 +337,8 @@ def main():
         wait_for("the dashboard shows the protocol's progress",
                  lambda: "multi-user" in d.find_element("id", "session").text)
         print(f"web_check: protocol: {p['name']} trial 1 L = {p['L'][0]:.1f} % ({p['reason']})")
+        d.execute_script("document.getElementById('session').scrollIntoView({block: 'center'})")
+        time.sleep(0.5)
         d.save_screenshot(os.path.join(out, "dashboard_protocol.png"))
         console_errors(d, "the dashboard with a protocol")
     finally:

@@ -112,7 +112,10 @@ class Server {
   const std::string& token() const noexcept { return c_.token; }
   /// http://bind:port/path?token=… (the URL a person opens).
   std::string Url(const std::string& path = "/") const;
+  /// Requests refused for want of the token (403).
   uint64_t refused() const noexcept { return refused_.load(); }
+  /// Requests refused otherwise by the server (405 wrong method, 413 body over 64 KiB).
+  uint64_t rejected() const noexcept { return rejected_.load(); }
 
   // civetweb callbacks (internal).
   struct Route;
@@ -124,7 +127,7 @@ class Server {
   int port_ = 0;
   std::vector<std::unique_ptr<Route>> routes_;
   std::map<std::string, std::unique_ptr<Channel>> channels_;
-  std::atomic<uint64_t> refused_{0};
+  std::atomic<uint64_t> refused_{0}, rejected_{0};
 };
 
 /// A fresh random token (32 hex digits from /dev/urandom).
