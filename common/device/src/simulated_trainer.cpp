@@ -108,9 +108,9 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
     p_start_W_ = s.p_W;
     t_start_ = s.t_s;
   }
-  // A skilled trainer stops drilling at the end position his screen warns of, and holds the
-  // tool there until the trial ends (he does not drill on into the skull).
-  if (P && P->end_position_warning) done_ = true;
+  // A skilled trainer stops drilling when his screen says the end point is reached, and holds
+  // the tool there until the trial ends (he does not drill on into the skull).
+  if (P && P->end_point_reached) done_ = true;
   if (done_) {
     pushing_ = false;
     const Eigen::Vector3d line = p_start_W_ + c_.observe_axis * dy_m_;

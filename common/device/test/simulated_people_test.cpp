@@ -447,6 +447,24 @@ TEST(SimulatedTrainer, HoldsStillInHvo) {
   }
 }
 
+TEST(SimulatedTrainer, StopsDrillingWhenTheScreenSaysTheEndPointIsReached) {
+  DrillRig r("trainer:seed=2");
+  r.StartTrial(1);
+  r.Run(4.0);
+  ASSERT_TRUE(r.contact);
+  ASSERT_TRUE(r.display.human().trainer()->pushing());
+  r.cmd.shown.end_point_reached = true;  // T_simstop on his screen
+  r.Run(1.0);
+  EXPECT_FALSE(r.display.human().trainer()->pushing());
+  core::ToolState s;
+  r.display.Read(s);
+  const double z = s.p_W.z();
+  r.Run(2.0);
+  r.display.Read(s);
+  EXPECT_NEAR(s.p_W.z(), z, 1e-3) << "he holds the tool at the end point, he does not drill on";
+  EXPECT_LT(std::abs(s.f_meas_W.z()), 5.0) << "no thrust left";
+}
+
 // ---------------------------------------------------------------------------------------------
 // Real-time safety.
 

@@ -521,6 +521,8 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   cmd_.shown.peer_valid = peer_alive_;
   cmd_.shown.pause = fx_.pause_model;
   cmd_.shown.end_position_warning = scene_out_.end_position_warning;
+  if ((scene_out_.events & scenes::kEventEndPoint) != 0) end_point_reached_ = true;
+  cmd_.shown.end_point_reached = end_point_reached_;
   device_.Write(cmd_);
 
   // 6. Trial record for the recorder thread (wait-free; a full ring drops and counts).
@@ -578,6 +580,7 @@ void HapticLoop::ApplyControl(const LoopControl& c, int64_t now) noexcept {
       strategy_in_.peer_origin_W = in_.peer.p_W;
       paused_ticks_ = 0;
       paused_ = false;
+      end_point_reached_ = false;
       ++trials_started_;
       Emit(LoopEventKind::kTrialStart, now, c.trial);
       break;

@@ -41,6 +41,8 @@ struct Presentation {
   bool pause = false;       ///< trainer model: hold the reference (v_t = 0)
   /// The drilling scene's end-position warning on the screen (close to or past the end point).
   bool end_position_warning = false;
+  /// The task's end point was reached in this trial (T_simstop): the screen says "done".
+  bool end_point_reached = false;
 };
 
 /// Desired motion from VR-independent control (SPEC §3): the device's inner loop always

@@ -282,6 +282,7 @@ class HapticLoop {
   Eigen::Vector3d felt_extra_W_ = Eigen::Vector3d::Zero();  ///< admittance correction, felt
   uint32_t trial_ = 0;
   bool trial_running_ = false;
+  bool end_point_reached_ = false;  // this trial's scene reported its end point (T_simstop)
   int64_t trial_start_ns_ = 0;
   bool paused_ = false;
   uint64_t paused_ticks_ = 0, pause_started_tick_ = 0;
