@@ -226,6 +226,7 @@ void HapticLoop::Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept
 
 void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
   if (fresh) last_peer_fresh_ns_ = now;
+  if (fresh && first_peer_ns_ == 0) first_peer_ns_ = now;
   // Lost at the first tick that finds no fresh sample within the last peer_timeout (the tick
   // one period earlier still had one within reach): detection ≤ peer_timeout.
   const bool alive =
@@ -264,6 +265,7 @@ void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
 
 void HapticLoop::WatchContact(int64_t now, bool fresh) noexcept {
   if (fresh) last_contact_fresh_ns_ = now;
+  if (fresh && first_contact_ns_ == 0) first_contact_ns_ = now;
   const bool alive = last_contact_fresh_ns_ != 0 &&
                      now - last_contact_fresh_ns_ <= contact_timeout_ns_ - period_ns_;
   if (alive != contact_alive_) {
@@ -375,10 +377,23 @@ void HapticLoop::Run() {
 
 bool HapticLoop::Tick(int64_t now) noexcept {
   LoopStats& s = *stats_;
-  if (!armed_ && ticks_ == static_cast<uint64_t>(config_.warmup_ticks)) {
-    alloc_at_arm_ = rt::AllocCounter::ArmedAllocations();
-    rt::AllocCounter::ArmThisThread();
-    armed_ = true;
+  // The allocation guard is armed after the warm-up ticks and once the remote participants
+  // this loop depends on have been heard from for kArmSettleTicks (Cyclone allocates in the
+  // first write after each new match, README "The 1 kHz thread"): the peer if there is one,
+  // vr_server if the scene needs Contacts. One that never appears arms it 10 s later anyway.
+  if (!armed_ && ticks_ >= static_cast<uint64_t>(config_.warmup_ticks)) {
+    constexpr uint64_t kArmSettleTicks = 200, kArmLatestTicks = 10000;
+    const int64_t settle_ns = static_cast<int64_t>(kArmSettleTicks) * period_ns_;
+    auto heard = [&](bool expected, int64_t first_ns) {
+      return !expected || (first_ns != 0 && now - first_ns >= settle_ns);
+    };
+    if ((heard(peer_reader_ != nullptr, first_peer_ns_) &&
+         heard(contact_reader_ != nullptr, first_contact_ns_)) ||
+        ticks_ >= static_cast<uint64_t>(config_.warmup_ticks) + kArmLatestTicks) {
+      alloc_at_arm_ = rt::AllocCounter::ArmedAllocations();
+      rt::AllocCounter::ArmThisThread();
+      armed_ = true;
+    }
   }
   if (prev_tick_ns_ != 0) {
     const int64_t period = now - prev_tick_ns_;

@@ -42,7 +42,9 @@ struct HapticLoopConfig {
   double duration_s = 0.0;     ///< 0 = until RequestStop()
   uint16_t payload_bytes = 0;  ///< extra octets per HapticState (benchmarks)
   rt::RealtimeOptions realtime;
-  int warmup_ticks = 200;  ///< ticks before the allocation guard is armed
+  /// Ticks before the allocation guard is armed (and then not before the peer and vr_server,
+  /// where expected, have been heard from for 200 ticks; at the latest 10 000 ticks later).
+  int warmup_ticks = 200;
   /// How the loop publishes its own state (README "The 1 kHz thread"):
   ///  * kAuto (default): write() inline on the loop thread when the writer is real-time safe
   ///    (transport::RawWriter::RealtimeSafe), otherwise one stderr line at construction and
@@ -265,6 +267,7 @@ class HapticLoop {
   int64_t last_peer_watch_ns_ = 0, last_contact_watch_ns_ = 0;
   int64_t last_peer_fresh_ns_ = 0;     ///< tick of the last fresh valid peer sample (0 = never)
   int64_t last_contact_fresh_ns_ = 0;  ///< tick of the last fresh Contact (0 = never)
+  int64_t first_peer_ns_ = 0, first_contact_ns_ = 0;  ///< first fresh sample (arming, 0 = never)
   bool peer_alive_ = false, contact_alive_ = false;
   bool warned_no_peer_ = false, warned_no_contact_ = false;
   double peer_gain_ = 0.0, contact_gain_ = 0.0;
