@@ -115,6 +115,13 @@ SessionRun RunSession(const Options& o) {
   return r;
 }
 
+const char* kTrialScript =
+    "wait 4\n"
+    "start 1\n"
+    "wait 6\n"
+    "stop\n"
+    "quit\n";
+
 // What a failing test prints: where the run's files are, the console's lines, and the
 // nodes' loss and timing figures (a failure on a loaded CI machine must explain itself).
 std::string Diag(const SessionRun& r) {
@@ -269,58 +276,50 @@ std::vector<std::string> ModelTrainer() {
           m + "drilling_trainer_reference.csv", "--accept-non-passive"};
 }
 
-// The model strategies of thesis §4.3 with the shipped model as the trainer, one trial each
-// in one session:
-//  * HVO-model: the model's node sends "apply larger / less force" by f_t − f_s; the
-//    student's node hears it (recorded as cue_heard);
-//  * FD-model: the model performs; the student's display renders f_t (the model's force).
-TEST(ModelStrategies, HvoModelCuesThenFdModelForceInOneSession) {
+// HVO-model: the model's node sends "apply larger / less force" by f_t − f_s; the student's
+// node hears it (recorded as cue_heard).
+TEST(ModelStrategies, HvoModelTheStudentHearsTheModelsCues) {
   Options o;
-  o.strategy = "control";
+  o.strategy = "hvo_model";
   o.trainer_extra = ModelTrainer();
-  o.script = "wait 4\n";
-  for (const char* name : {"hvo_model", "fd_model"}) {
-    o.script += std::string("strategy ") + name + "\nwait 1\nstart\nwait 6\nstop\nwait 1.5\n";
-  }
-  o.script += "quit\n";
-  o.duration_s = 4 + 2 * 8.5 + 1;
+  o.script = kTrialScript;
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
-  {
-    SCOPED_TRACE("hvo_model");
-    const int hvo_model = StrategyIndex("hvo_model");
-    int heard = 0, sent = 0;
-    for (std::size_t i = 0; i < r.student.rows.size(); ++i) {
-      if (r.student.at(i, "trial_running") == 1 && r.student.at(i, "strategy") == hvo_model &&
-          r.student.at(i, "cue_heard") != 0) {
-        ++heard;
-      }
-    }
-    for (std::size_t i = 0; i < r.trainer.rows.size(); ++i) {
-      if (r.trainer.at(i, "cue_sent") != 0 && r.trainer.at(i, "strategy") == hvo_model) ++sent;
-    }
-    EXPECT_GT(sent, 0) << "the model never sent a cue" << Diag(r);
-    EXPECT_GT(heard, 0) << "no cue reached the student" << Diag(r);
-    EXPECT_GT(r.trainer_stats["training"]["cues_sent"].get<uint64_t>(), 0u) << Diag(r);
-    EXPECT_GT(r.student_stats["training"]["cues_heard"].get<uint64_t>(), 0u) << Diag(r);
+  int heard = 0, sent = 0;
+  for (std::size_t i = 0; i < r.student.rows.size(); ++i) {
+    if (r.student.at(i, "trial_running") == 1 && r.student.at(i, "cue_heard") != 0) ++heard;
   }
-  {
-    SCOPED_TRACE("fd_model");
-    const auto live = Live(r.student, StrategyIndex("fd_model"));
-    ASSERT_GT(live.size(), 2000u) << Diag(r);
-    double err = 0, peak = 0;
-    int n = 0;
-    for (std::size_t i : live) {
-      const double f_t = r.student.at(i, "peer_fz");
-      if (f_t < 5.0) continue;
-      err += std::abs(r.student.at(i, "fdz") + f_t);
-      peak = std::max(peak, f_t);
-      ++n;
-    }
-    ASSERT_GT(n, 500) << "the model never pushed" << Diag(r);
-    EXPECT_GT(peak, 20.0) << Diag(r);
-    EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]" << Diag(r);
+  for (std::size_t i = 0; i < r.trainer.rows.size(); ++i) {
+    if (r.trainer.at(i, "cue_sent") != 0) ++sent;
   }
+  EXPECT_GT(sent, 0) << "the model never sent a cue" << Diag(r);
+  EXPECT_GT(heard, 0) << "no cue reached the student" << Diag(r);
+  EXPECT_GT(r.trainer_stats["training"]["cues_sent"].get<uint64_t>(), 0u);
+  EXPECT_GT(r.student_stats["training"]["cues_heard"].get<uint64_t>(), 0u);
+}
+
+// FD-model: the model performs; the student's display renders f_t (the model's force).
+TEST(ModelStrategies, FdModelTheStudentFeelsTheModelsForce) {
+  Options o;
+  o.strategy = "fd_model";
+  o.trainer_extra = ModelTrainer();
+  o.script = kTrialScript;
+  const SessionRun r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  const auto live = Live(r.student, StrategyIndex("fd_model"));
+  ASSERT_GT(live.size(), 2000u) << Diag(r);
+  double err = 0, peak = 0;
+  int n = 0;
+  for (std::size_t i : live) {
+    const double f_t = r.student.at(i, "peer_fz");
+    if (f_t < 5.0) continue;
+    err += std::abs(r.student.at(i, "fdz") + f_t);
+    peak = std::max(peak, f_t);
+    ++n;
+  }
+  ASSERT_GT(n, 500) << "the model never pushed" << Diag(r);
+  EXPECT_GT(peak, 20.0) << Diag(r);
+  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]" << Diag(r);
 }
 
 // A switch in the middle of a trial, sent by the console: bumpless on the student's display.
