@@ -11,6 +11,7 @@
 #include "hvt/core/clock.hpp"
 #include "hvt/scenes/factory.hpp"
 #include "hvt/training/strategy.hpp"
+#include "hvt/web/frames.hpp"
 
 extern const char kDashboardHtml[];
 
@@ -19,19 +20,7 @@ namespace {
 
 using nlohmann::json;
 
-const char* RoleName(core::WireRole r) {
-  return r == core::WireRole::kTrainer ? "trainer"
-         : r == core::WireRole::kModel ? "model"
-                                       : "student";
-}
-
-int64_t RealtimeMinusMonotonicNs() {
-  timespec rt, mono;
-  clock_gettime(CLOCK_REALTIME, &rt);
-  clock_gettime(CLOCK_MONOTONIC, &mono);
-  return (static_cast<int64_t>(rt.tv_sec) - mono.tv_sec) * 1'000'000'000LL +
-         (rt.tv_nsec - mono.tv_nsec);
-}
+using web::RoleName;
 
 std::vector<std::string> Pictures(const std::string& dir) {
   std::vector<std::string> r;
@@ -58,7 +47,7 @@ ConsoleWeb::ConsoleWeb(const WebConfig& c, ConsoleApp& app, web::Server& server)
   band_min_ = t.band_min_N;
   band_max_ = t.band_max_N;
   min_gap_ns_ = static_cast<int64_t>(1e9 / c_.rate_hz) - 500'000;  // ½ ms of jitter allowance
-  realtime_minus_monotonic_ns_ = RealtimeMinusMonotonicNs();
+  realtime_minus_monotonic_ns_ = web::RealtimeMinusMonotonicNs();
   server.Asset("/", "text/html; charset=utf-8", kDashboardHtml);
   server.Directory("/js/chart.js/", "/usr/share/javascript/chart.js");
   server.Get("/api/state",

@@ -9,6 +9,7 @@
 
 #include "hvt/core/clock.hpp"
 #include "hvt/scenes/factory.hpp"
+#include "hvt/web/frames.hpp"
 
 extern const char kVrViewHtml[];
 
@@ -17,11 +18,7 @@ namespace {
 
 using nlohmann::json;
 
-const char* RoleName(core::WireRole r) {
-  return r == core::WireRole::kTrainer ? "trainer"
-         : r == core::WireRole::kModel ? "model"
-                                       : "student";
-}
+using web::RoleName;
 
 // A mesh as flat arrays (positions in metres to 0.1 mm, 0-based indices).
 json MeshJson(const collision::TriangleMesh& m) {
@@ -45,11 +42,7 @@ VrWeb::VrWeb(const ViewConfig& c, const VrServer& server, web::Server& http)
   const scenes::SceneTraits t = scenes::TraitsOf(c_.scene);
   band_min_ = t.band_min_N;
   band_max_ = t.band_max_N;
-  timespec rt, mono;
-  clock_gettime(CLOCK_REALTIME, &rt);
-  clock_gettime(CLOCK_MONOTONIC, &mono);
-  realtime_minus_monotonic_ns_ = (static_cast<int64_t>(rt.tv_sec) - mono.tv_sec) * 1'000'000'000LL +
-                                 (rt.tv_nsec - mono.tv_nsec);
+  realtime_minus_monotonic_ns_ = web::RealtimeMinusMonotonicNs();
   meshes_ = MeshesJson();
   http.Asset("/", "text/html; charset=utf-8", kVrViewHtml);
   http.Directory("/js/three/", "/usr/share/javascript/three");
