@@ -156,7 +156,7 @@ void ConsoleApp::Status() {
   out_.flush();
 }
 
-bool ConsoleApp::WaitEvent(core::TrialEventKind k, double seconds) {
+bool ConsoleApp::WaitEvent(core::TrialEventKind k, double seconds, const std::string& user) {
   std::unique_lock<std::mutex> lock(mu_);
   const uint64_t from = events_seen_total_;
   const auto deadline = std::chrono::steady_clock::now() +
@@ -166,7 +166,10 @@ bool ConsoleApp::WaitEvent(core::TrialEventKind k, double seconds) {
     const uint64_t fresh = events_seen_total_ - from;
     for (std::size_t i = 0; i < std::min<uint64_t>(fresh, seen_events_.size()); ++i) {
       const auto& e = seen_events_[seen_events_.size() - 1 - i];
-      if (e.kind == k && (trial_ == 0 || e.trial == trial_)) return true;
+      if (e.kind == k && (trial_ == 0 || e.trial == trial_) &&
+          (user.empty() || core::NameView(e.user_name) == user)) {
+        return true;
+      }
     }
     return false;
   });
@@ -209,6 +212,9 @@ std::string ConsoleApp::Execute(const ConsoleCommand& c) {
       ++sent_;
       return "";
     }
+    case ConsoleCommand::Kind::kShutdown:
+      m.kind = core::CommandKind::kShutdown;
+      break;
     case ConsoleCommand::Kind::kStatus:
       Status();
       return "";
@@ -315,7 +321,7 @@ int ConsoleApp::Run(std::istream& in, bool interactive) {
       continue;
     }
     if (c->kind == ConsoleCommand::Kind::kWaitEvent) {
-      if (!WaitEvent(c->event, c->value)) {
+      if (!WaitEvent(c->event, c->value, c->user)) {
         out_ << "timeout: no " << EventName(c->event) << " within " << c->value << " s"
              << std::endl;
         if (!interactive) rc = 2;
@@ -348,7 +354,7 @@ int Main(int argc, char** argv) {
       "  need the token printed in the URL at start-up.\n"
       "  Terminal (--no-http): line commands on stdin (start [N], stop, strategy NAME [USER],\n"
       "  param NAME VALUE [USER], cue WHAT [USER], protocol NAME [STRATEGY], end_protocol,\n"
-      "  wait S, wait_event KIND [S], status, quit).\n"
+      "  wait S, wait_event KIND [S [USER]], shutdown [USER], status, quit).\n"
       "Both send TrainingCommand / Cue (reliable) and show every TrialEvent and TrialResult.",
       "trainer_console"};
   cli::TransportOptions net;

@@ -68,7 +68,7 @@ class ConsoleApp {
 
  private:
   void Watch();
-  bool WaitEvent(core::TrialEventKind k, double seconds);
+  bool WaitEvent(core::TrialEventKind k, double seconds, const std::string& user = "");
   void Status();
   std::string StartProtocol(const ConsoleCommand& c);
   ConsoleConfig c_;

@@ -164,7 +164,7 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
   }
   if (verb == "wait_event") {
     c.kind = ConsoleCommand::Kind::kWaitEvent;
-    if (w.size() < 2 || w.size() > 3) return fail("usage: wait_event KIND [SECONDS]");
+    if (w.size() < 2 || !user_at(3)) return fail("usage: wait_event KIND [SECONDS [USER]]");
     const auto k = EventByName(w[1]);
     if (!k) {
       std::string names;
@@ -173,9 +173,14 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
     }
     c.event = *k;
     c.value = 60.0;
-    if (w.size() == 3 && (!Number(w[2], c.value) || c.value < 0 || c.value > 3600)) {
+    if (w.size() >= 3 && (!Number(w[2], c.value) || c.value < 0 || c.value > 3600)) {
       return fail("wait_event: timeout must be 0 to 3600 s, got '" + w[2] + "'");
     }
+    return c;
+  }
+  if (verb == "shutdown") {
+    c.kind = ConsoleCommand::Kind::kShutdown;
+    if (!user_at(1)) return fail("usage: shutdown [USER]");
     return c;
   }
   if (verb == "status" || verb == "quit") {
@@ -185,7 +190,7 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
   }
   return fail("unknown command '" + verb +
               "'; accepted: start, stop, strategy, param, cue, protocol, end_protocol, wait, "
-              "wait_event, status, quit");
+              "wait_event, shutdown, status, quit");
 }
 
 }  // namespace hvt::console

@@ -15,8 +15,11 @@
 ///                             trials and waits for eval_logger's TrialResults
 ///   end_protocol              end the running protocol (its running trial is stopped)
 ///   wait SECONDS              pause the script
-///   wait_event KIND [SECONDS] wait for a TrialEvent (sim_start, drill_start, sim_stop,
-///                             overshoot, time_limit, trial_start, trial_stop, ...)
+///   wait_event KIND [SECONDS [USER]]
+///                             wait for a TrialEvent (sim_start, drill_start, sim_stop,
+///                             overshoot, time_limit, trial_start, trial_stop, ...) of the
+///                             current trial, from any user or from USER
+///   shutdown [USER]           end the haptic nodes (every user, or USER)
 ///   status                    print the users present and the last events
 ///   quit                      leave
 /// Empty lines and lines starting with '#' are ignored.
@@ -41,13 +44,15 @@ struct ConsoleCommand {
     kEndProtocol,
     kWait,
     kWaitEvent,
+    kShutdown,
     kStatus,
     kQuit
   };
   Kind kind = Kind::kNone;
   std::string name;      ///< strategy / parameter / protocol name
   std::string strategy;  ///< protocol: the group's strategy ("" = the protocol's default)
-  std::string user;      ///< target user ("" = every user; cue: the default student)
+  std::string user;      ///< target user ("" = every user; cue: the default student;
+                         ///< wait_event: the event's user, "" = any)
   double value = 0.0;    ///< parameter value / seconds to wait
   uint32_t trial = 0;    ///< start: 0 = the next trial
   uint32_t cue = 0;      ///< cue code

@@ -100,6 +100,7 @@ web::Response ConsoleWeb::Command(const web::Request& q) {
     case ConsoleCommand::Kind::kNone:
     case ConsoleCommand::Kind::kWait:
     case ConsoleCommand::Kind::kWaitEvent:
+    case ConsoleCommand::Kind::kShutdown:
     case ConsoleCommand::Kind::kQuit:
       refused_.fetch_add(1, std::memory_order_relaxed);
       return web::Response::Error(400, "'" + q.body +

@@ -283,6 +283,18 @@ Model AssembleModel(const Regression& reg, const std::string& method,
       const double step =
           reg.position[std::min(b.end, k - 1 + span)] - reg.position[std::max(a.start, k - span)];
       c.rising = step != 0.0 ? step > 0.0 : c.velocity >= 0.0;
+      // But where the two segments lie on opposite sides of the threshold on average, that
+      // decides: a replay crosses from the one side to the other, while the motion right at
+      // the boundary may be a bounce the replay does not repeat (a trainer's drill touching
+      // the bone moved back 0.6 mm/s at the switch; "falling" there left the model in free
+      // space for the whole replayed trial — found by the Chain test).
+      const double mean_a = reg.position.segment(a.start, k - a.start).mean();
+      const double mean_b = reg.position.segment(k, b.end - k + 1).mean();
+      constexpr double kApart = 1e-9;  // [m] rounding, not a side
+      const double da = mean_a - c.threshold, db = mean_b - c.threshold;
+      if (std::abs(da) > kApart && std::abs(db) > kApart && (da < 0.0) != (db < 0.0)) {
+        c.rising = db > 0.0;
+      }
     } else {
       c.variable = "none";
     }

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "arx_common.hpp"
+#include "hvt/identification/simulate.hpp"
 
 namespace hvt::identification {
 namespace {
@@ -80,6 +81,40 @@ TEST(IdentSwitching, DirectionIsTheMotionAcrossTheBoundary) {
   const Model f = AssembleModel(flat, "wkm", {State({0, 0}), State({1, 0})}, labels, labels,
                                 RegressionConfig{});
   EXPECT_FALSE(f.states[0].switch_to[0].rising);
+}
+
+TEST(IdentSwitching, ABounceAtTheBoundaryDoesNotTurnTheSidesTheSegmentsLieOn) {
+  // A drill approaching the bone (0 → 20.3 mm), touching it and bouncing back 0.4 mm right at
+  // the switch, then pushing in to 25 mm. The motion at the boundary is down, but the free
+  // segment lies below the threshold and the contact segment above it: a replay, which does
+  // not repeat the bounce, enters the contact going up. So the switch is rising.
+  const int n = 120;
+  Regression reg;
+  reg.names = {"x", "1"};
+  reg.X.resize(n, 2);
+  reg.y = Eigen::VectorXd::Zero(n);
+  reg.t = Eigen::VectorXd::LinSpaced(n, 0.0, (n - 1) * 1e-3);
+  reg.position.resize(n);
+  for (int k = 0; k < n; ++k) {
+    double x = 0.0203 * k / 56.0;
+    if (k >= 56 && k < 64) x = 0.0203 - 5e-5 * (k - 55);
+    if (k >= 64) x = 0.0199 + 0.0051 * (k - 63) / 56.0;
+    reg.position[k] = x;
+  }
+  reg.velocity = Eigen::VectorXd::Zero(n);
+  reg.X.col(0) = reg.position;
+  reg.X.col(1).setOnes();
+  std::vector<int> labels(n, 0);
+  for (int k = 60; k < n; ++k) labels[static_cast<std::size_t>(k)] = 1;
+  const Model m = AssembleModel(reg, "wkm", {State({0, 0}), State({-20000, 400})}, labels, labels,
+                                RegressionConfig{});
+  ASSERT_EQ(m.states[0].switch_to.size(), 1u);
+  const SwitchCondition& c = m.states[0].switch_to[0];
+  EXPECT_NEAR(c.threshold, 0.5 * (reg.position[59] + reg.position[60]), 1e-12);
+  EXPECT_LT(reg.position[62] - reg.position[57], 0.0);  // the motion there: down
+  EXPECT_TRUE(c.rising);
+  // A smooth replay going in enters the contact state.
+  EXPECT_EQ(FollowCrossings(m, 0, c.threshold - 1e-4, c.threshold + 1e-4), 1);
 }
 
 TEST(IdentSegments, RunLengthsRoundTrip) {

@@ -259,6 +259,7 @@ class FvlModel final : public Strategy {
     paused_s_ = 0.0;
     episode_s_ = 0.0;
     resume_left_s_ = 0.0;
+    pausing_ = false;
     est_.Reset();
   }
   double paused_s() const noexcept override { return paused_s_; }
@@ -271,7 +272,9 @@ class FvlModel final : public Strategy {
     // for ever: after max_pause_s in one pause the model plays for resume_s whatever the error
     // (a paused velocity-dependent model holds a force the student may never meet).
     const double dt = in.scene->dt_s;
-    bool pause = f.valid && std::abs(f.f_t) >= p.f_engage_N && std::abs(f.e) >= p.f_tol_N;
+    // Once paused, the model plays again only below f_tol − play_hysteresis_N.
+    const double tol = pausing_ ? std::max(0.0, p.f_tol_N - p.play_hysteresis_N) : p.f_tol_N;
+    bool pause = f.valid && std::abs(f.f_t) >= p.f_engage_N && std::abs(f.e) >= tol;
     if (resume_left_s_ > 0.0) {
       resume_left_s_ -= dt;
       pause = false;
@@ -285,6 +288,7 @@ class FvlModel final : public Strategy {
     } else {
       episode_s_ = 0.0;
     }
+    pausing_ = pause;
     fx.pause_model = pause;
     if (pause) paused_s_ += dt;
     fx.paused_s = paused_s_;
@@ -313,6 +317,7 @@ class FvlModel final : public Strategy {
  private:
   bool adaptive_;
   double paused_s_ = 0.0, episode_s_ = 0.0, resume_left_s_ = 0.0;
+  bool pausing_ = false;
   ReactionEstimator est_;
 };
 

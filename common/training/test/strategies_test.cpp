@@ -338,6 +338,26 @@ TEST(FvlModel, Eq42PausesBothNodesBeyondTolerance) {
   }
 }
 
+TEST(FvlModel, PlaysAgainOnlyBelowToleranceMinusHysteresis) {
+  auto s = MakeStrategy("fvl_model");
+  StrategyParams p;  // f_tol 3 N, hysteresis 0.5 N
+  Tick st(Role::kStudent);
+  st.Admittance(0.008);
+  auto paused_at = [&](double e) {
+    st.Forces(40.0 - e, 40.0).Run(*s, p);
+    return st.fx.pause_model;
+  };
+  EXPECT_FALSE(paused_at(2.9));
+  EXPECT_TRUE(paused_at(3.0));
+  EXPECT_TRUE(paused_at(2.7));   // inside the band: still paused
+  EXPECT_TRUE(paused_at(-2.6));  // either sign
+  EXPECT_FALSE(paused_at(2.4));  // below f_tol − 0.5 N: play
+  EXPECT_FALSE(paused_at(2.9));  // and no pause again until f_tol
+  p.play_hysteresis_N = 0.0;     // the thesis's rule read literally
+  EXPECT_TRUE(paused_at(3.0));
+  EXPECT_FALSE(paused_at(2.9));
+}
+
 TEST(FvlModel, ComparesForcesOnlyOnceTheTrainerIsInTheTask) {
   auto s = MakeStrategy("fvl_model");
   StrategyParams p;  // f_engage_N = 5

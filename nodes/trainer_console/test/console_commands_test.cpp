@@ -41,6 +41,11 @@ TEST(ConsoleCommands, ParsesEveryCommand) {
   const auto w = Ok("wait_event sim_stop 30");
   EXPECT_EQ(w.event, core::TrialEventKind::kSimStop);
   EXPECT_EQ(w.value, 30.0);
+  EXPECT_EQ(w.user, "");
+  const auto wu = Ok("wait_event sim_stop 40 student");
+  EXPECT_EQ(wu.user, "student");
+  EXPECT_EQ(Ok("shutdown").kind, K::kShutdown);
+  EXPECT_EQ(Ok("shutdown trainer").user, "trainer");
   const auto pr = Ok("protocol multi-user fvl 3");
   EXPECT_EQ(pr.kind, K::kProtocol);
   EXPECT_EQ(pr.name, "multi-user");
@@ -65,6 +70,8 @@ TEST(ConsoleCommands, RefusesWithTheAcceptedValues) {
   EXPECT_NE(Refused("start 1.5").find("whole"), std::string::npos);
   EXPECT_NE(Refused("wait -1").find("wait SECONDS"), std::string::npos);
   EXPECT_NE(Refused("wait_event explode").find("sim_stop"), std::string::npos);
+  EXPECT_NE(Refused("wait_event sim_stop 4 student extra").find("usage"), std::string::npos);
+  EXPECT_NE(Refused("shutdown abcdefghijklmnopqrstu").find("usage"), std::string::npos);
   EXPECT_NE(Refused("strategy fvl abcdefghijklmnopqrstu").find("usage"), std::string::npos);
   EXPECT_NE(Refused("stop now").find("no argument"), std::string::npos);
   EXPECT_NE(Refused("protocol marathon").find("multi-user"), std::string::npos);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -110,16 +111,19 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
         << rep;
     EXPECT_LE(std::stod(m[1]), 3.0 * id_mae) << rep;
   }
-  // 3. The model as the trainer (FVL-model pause/play) with a simulated student.
+  // 3. The model as the trainer (FVL-model pause/play) with a simulated student. The trial
+  // lasts until the student's task is done (the model may finish first, or wait in pauses),
+  // then the console ends the nodes; their --duration is only the bound.
   hvt::proc::Child console =
-      script("train.txt", "wait 2.5\nstart 1\nwait_event sim_stop 40\nstop\nwait 1\nquit\n");
+      script("train.txt",
+             "wait 2.5\nstart 1\nwait_event sim_stop 55 student\nstop\nwait 1\nshutdown\nquit\n");
   hvt::proc::Child vr = hvt::proc::Spawn(
-      with({Bin("vr_server"), "--duration", "22", "--quiet"}, net), d + "/vr2.log");
+      with({Bin("vr_server"), "--duration", "70", "--quiet"}, net), d + "/vr2.log");
   usleep(1'000'000);
   auto node = [&](const std::string& user, const std::vector<std::string>& extra) {
     return hvt::proc::Spawn(
         with(with({Bin("haptic_node"), "--user", user, "--scene", "drilling", "--strategy",
-                   "fvl_model", "--session", "--sound", "off", "--duration", "18", "--warmup-ticks",
+                   "fvl_model", "--session", "--sound", "off", "--duration", "62", "--warmup-ticks",
                    "2000", "--record", d + "/" + user + ".csv", "--stats-json",
                    d + "/" + user + ".json", "--quiet"},
                   net),
@@ -131,11 +135,13 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
                   "--reference", d + "/trainer_trial.csv", "--accept-non-passive"});
   hvt::proc::Child student = node("student", {"--role", "student", "--peer", "trainer",
                                               "--operator", "student:bias=-8,seed=5"});
-  ASSERT_EQ(hvt::proc::WaitFor(trainer, 60), 0) << hvt::proc::ReadFile(d + "/trainer.log");
-  ASSERT_EQ(hvt::proc::WaitFor(student, 60), 0) << hvt::proc::ReadFile(d + "/student.log");
-  hvt::proc::WaitFor(console, 30);
-  hvt::proc::WaitFor(vr, 30);
+  ASSERT_EQ(hvt::proc::WaitFor(trainer, 80), 0) << hvt::proc::ReadFile(d + "/trainer.log");
+  ASSERT_EQ(hvt::proc::WaitFor(student, 10), 0) << hvt::proc::ReadFile(d + "/student.log");
+  hvt::proc::WaitFor(console, 10);
+  kill(vr.pid, SIGTERM);
+  hvt::proc::WaitFor(vr, 10);
   const std::string console_out = hvt::proc::ReadFile(d + "/train.txt.log");
+  EXPECT_EQ(console_out.find("timeout"), std::string::npos) << console_out;
   EXPECT_NE(console_out.find("student         trial 1   sim_stop"), std::string::npos)
       << console_out;
   for (const char* u : {"trainer", "student"}) {

@@ -90,7 +90,10 @@ int RunSink(const std::string& vendor, int domain, uint64_t count) {
               static_cast<unsigned long long>(good.load()),
               static_cast<unsigned long long>(bad.load()),
               static_cast<unsigned long long>(last.load()));
-  return bad.load() == 0 && good.load() >= count * 9 / 10 ? 0 : 1;
+  // Best effort promises no delivery ratio (on a loaded machine the sink's history of one is
+  // overwritten before it is read: 732 of 2200 beside three CPU hogs), so the check is what
+  // the wire promises: whatever arrives decodes field by field, and samples do arrive.
+  return bad.load() == 0 && good.load() > 0 ? 0 : 1;
 }
 
 std::string Self() {
@@ -167,6 +170,11 @@ TEST_P(RealtimeWriter, DecodesRemotelyAllocatesNothingAndNeverMatchesItsOwnProce
   }
   rt::AllocCounter::DisarmThisThread();
   const uint64_t allocations = rt::AllocCounter::ArmedAllocations() - armed_at;
+  // The last sample again for a while, so a sink that lost it still sees the end.
+  for (int i = 0; i < 100; ++i) {
+    w.Write(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   std::printf("%s -> %s: %llu allocations in %d writes (counter %s); %s\n", p.writer.c_str(),
               p.sink.c_str(), static_cast<unsigned long long>(allocations), kMeasured,
               rt::AllocCounter::Available() ? "linked" : "absent", w.RealtimeNote().c_str());

@@ -67,6 +67,10 @@ struct StrategyParams {
   /// "apply less force"). See README "Sign conventions".
   bool cue_spec_sign = false;
   double f_tol_N = 3.0;  ///< FVL-model: |f_t − f_s| ≥ f_tol ⇒ pause [N]
+  /// FVL-model: a pause ends (play) once |f_t − f_s| < f_tol − this [N]. Without it the
+  /// decision flips every tick while the error rides on f_tol (found in the Chain test:
+  /// hundreds of pause/play events a second).
+  double play_hysteresis_N = 0.5;
   /// FVL-model: forces are compared only while the trainer is in the task, |f_t| ≥ this [N]
   /// (before the model's collision its free-space force says nothing; pausing it there would
   /// hold it out of the task for good while a faster student already drills).
