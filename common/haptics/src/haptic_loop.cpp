@@ -371,6 +371,7 @@ void HapticLoop::Run() {
   if (armed_) {
     rt::AllocCounter::DisarmThisThread();
     stats_->loop_allocations = rt::AllocCounter::ArmedAllocations() - alloc_at_arm_;
+    if (stats_->loop_allocations > 0) stats_->loop_allocation_sites = rt::AllocCounter::Sites();
   }
   running_.store(false);
 }

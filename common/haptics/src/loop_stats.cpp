@@ -50,6 +50,7 @@ nlohmann::json LoopStats::ToJson() const {
   j["rejected"] = rej;
   j["rejected_total"] = TotalRejected();
   j["loop_allocations"] = allocations_counted ? nlohmann::json(loop_allocations) : nlohmann::json();
+  if (!loop_allocation_sites.empty()) j["loop_allocation_sites"] = loop_allocation_sites;
   return j;
 }
 

@@ -1,8 +1,8 @@
 #include "hvt/rt/realtime.hpp"
 
+#include <dirent.h>
 #include <pthread.h>
 #include <sched.h>
-#include <dirent.h>
 #include <sys/mman.h>
 #include <sys/syscall.h>
 #include <unistd.h>

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <memory>
 #include <thread>
@@ -33,6 +34,23 @@ TEST(AllocCounter, VectorGrowthIsCaught) {
   v.push_back(1);
   AllocCounter::DisarmThisThread();
   EXPECT_GE(AllocCounter::ArmedAllocations() - before, 1u);
+}
+
+// The tests of this file share one process: the first kMaxSites counted allocations are the
+// ones recorded, so this test looks for its size among them.
+TEST(AllocCounter, RecordsWhereTheFirstAllocationsCameFrom) {
+  AllocCounter::ArmThisThread();
+  void* volatile m = std::malloc(4321);
+  AllocCounter::DisarmThisThread();
+  std::free(m);
+  const auto sites = AllocCounter::Sites();
+  ASSERT_GE(sites.size(), 1u);
+  ASSERT_LE(sites.size(), static_cast<std::size_t>(AllocCounter::kMaxSites));
+  bool found = false;
+  for (const auto& s : sites) found = found || s.rfind("size 4321:\n  ", 0) == 0;
+  EXPECT_TRUE(found) << sites.front();
+  // Each has a stack: at least the interposed malloc and its caller.
+  EXPECT_GE(std::count(sites.front().begin(), sites.front().end(), '\n'), 2);
 }
 
 }  // namespace

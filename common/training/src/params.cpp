@@ -32,6 +32,7 @@ constexpr ParamSpec kParams[] = {
     {"cue_min_interval_ms", 0.0, 10000.0, "ms", &StrategyParams::cue_min_interval_ms, nullptr},
     {"cue_spec_sign", 0, 1, "bool", nullptr, &StrategyParams::cue_spec_sign},
     {"f_tol_N", 0.1, 100.0, "N", &StrategyParams::f_tol_N, nullptr},
+    {"pause_dwell_ms", 0.0, 5000.0, "ms", &StrategyParams::pause_dwell_ms, nullptr},
     {"play_hysteresis_N", 0.0, 50.0, "N", &StrategyParams::play_hysteresis_N, nullptr},
     {"f_engage_N", 0.0, 100.0, "N", &StrategyParams::f_engage_N, nullptr},
     {"max_pause_s", 0.0, 600.0, "s", &StrategyParams::max_pause_s, nullptr},

@@ -259,6 +259,7 @@ class FvlModel final : public Strategy {
     paused_s_ = 0.0;
     episode_s_ = 0.0;
     resume_left_s_ = 0.0;
+    dwell_left_s_ = 0.0;
     pausing_ = false;
     est_.Reset();
   }
@@ -271,10 +272,14 @@ class FvlModel final : public Strategy {
     // eq. 4.2, once the trainer is in the task (|f_t| ≥ f_engage). A trainer does not wait
     // for ever: after max_pause_s in one pause the model plays for resume_s whatever the error
     // (a paused velocity-dependent model holds a force the student may never meet).
+    // Once paused, the model plays again only below f_tol − play_hysteresis_N, and a decision
+    // holds for pause_dwell_ms while the model is in the task with a valid peer.
     const double dt = in.scene->dt_s;
-    // Once paused, the model plays again only below f_tol − play_hysteresis_N.
+    const bool engaged = f.valid && std::abs(f.f_t) >= p.f_engage_N;
     const double tol = pausing_ ? std::max(0.0, p.f_tol_N - p.play_hysteresis_N) : p.f_tol_N;
-    bool pause = f.valid && std::abs(f.f_t) >= p.f_engage_N && std::abs(f.e) >= tol;
+    bool pause = engaged && std::abs(f.e) >= tol;
+    if (engaged && pause != pausing_ && dwell_left_s_ > 0.5 * dt) pause = pausing_;
+    dwell_left_s_ = std::max(0.0, dwell_left_s_ - dt);
     if (resume_left_s_ > 0.0) {
       resume_left_s_ -= dt;
       pause = false;
@@ -288,6 +293,7 @@ class FvlModel final : public Strategy {
     } else {
       episode_s_ = 0.0;
     }
+    if (pause != pausing_) dwell_left_s_ = p.pause_dwell_ms * 1e-3;
     pausing_ = pause;
     fx.pause_model = pause;
     if (pause) paused_s_ += dt;
@@ -316,7 +322,7 @@ class FvlModel final : public Strategy {
 
  private:
   bool adaptive_;
-  double paused_s_ = 0.0, episode_s_ = 0.0, resume_left_s_ = 0.0;
+  double paused_s_ = 0.0, episode_s_ = 0.0, resume_left_s_ = 0.0, dwell_left_s_ = 0.0;
   bool pausing_ = false;
   ReactionEstimator est_;
 };

@@ -64,6 +64,7 @@ TEST(Params, EveryDefaultIsAccepted) {
       {"cue_spec_sign", d.cue_spec_sign},
       {"f_tol_N", d.f_tol_N},
       {"play_hysteresis_N", d.play_hysteresis_N},
+      {"pause_dwell_ms", d.pause_dwell_ms},
       {"f_engage_N", d.f_engage_N},
       {"max_pause_s", d.max_pause_s},
       {"resume_s", d.resume_s},

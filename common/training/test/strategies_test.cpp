@@ -326,6 +326,7 @@ TEST(FvlModel, Eq42PausesBothNodesBeyondTolerance) {
   auto s = MakeStrategy("fvl_model");
   StrategyParams p;
   p.f_tol_N = 3.0;
+  p.pause_dwell_ms = 0.0;
   for (Role role : {Role::kStudent, Role::kTrainer}) {
     Tick t(role);
     const bool student = role == Role::kStudent;
@@ -341,6 +342,7 @@ TEST(FvlModel, Eq42PausesBothNodesBeyondTolerance) {
 TEST(FvlModel, PlaysAgainOnlyBelowToleranceMinusHysteresis) {
   auto s = MakeStrategy("fvl_model");
   StrategyParams p;  // f_tol 3 N, hysteresis 0.5 N
+  p.pause_dwell_ms = 0.0;
   Tick st(Role::kStudent);
   st.Admittance(0.008);
   auto paused_at = [&](double e) {
@@ -356,6 +358,27 @@ TEST(FvlModel, PlaysAgainOnlyBelowToleranceMinusHysteresis) {
   p.play_hysteresis_N = 0.0;     // the thesis's rule read literally
   EXPECT_TRUE(paused_at(3.0));
   EXPECT_FALSE(paused_at(2.9));
+}
+
+TEST(FvlModel, ADecisionHoldsForTheDwellTimeWhileInTheTask) {
+  auto s = MakeStrategy("fvl_model");
+  StrategyParams p;  // dwell 100 ms
+  Tick st(Role::kStudent);
+  st.Admittance(0.008);
+  auto paused_at = [&](double e) {
+    st.Forces(40.0 - e, 40.0).Run(*s, p);
+    return st.fx.pause_model;
+  };
+  EXPECT_TRUE(paused_at(5.0));  // a switch is free at first
+  int held = 0;
+  while (held < 1000 && paused_at(0.0)) ++held;
+  EXPECT_EQ(held, 100);  // 100 ticks of 1 ms still paused, then play
+  int played = 0;
+  while (played < 1000 && !paused_at(5.0)) ++played;
+  EXPECT_EQ(played, 100);  // and 100 ticks of play before the next pause
+  // Out of the task (f_t below f_engage) or without a valid peer nothing is held.
+  st.Forces(40.0, 1.0).Run(*s, p);
+  EXPECT_FALSE(st.fx.pause_model);
 }
 
 TEST(FvlModel, ComparesForcesOnlyOnceTheTrainerIsInTheTask) {

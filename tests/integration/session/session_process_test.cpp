@@ -146,7 +146,8 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
       << console_out;
   for (const char* u : {"trainer", "student"}) {
     const auto j = nlohmann::json::parse(hvt::proc::ReadFile(d + "/" + u + ".json"));
-    EXPECT_EQ(j["loop_allocations"].get<uint64_t>(), 0u) << u;
+    EXPECT_EQ(j["loop_allocations"].get<uint64_t>(), 0u)
+        << u << ": " << j.value("loop_allocation_sites", nlohmann::json()).dump(1);
   }
   const Table t = ReadCsv(d + "/trainer.csv"), s = ReadCsv(d + "/student.csv");
   double z_max = 0, f_max = 0;

@@ -132,6 +132,11 @@ std::string Diag(const SessionRun& r) {
     o << s->value("user", std::string("?")) << ": peer_losses " << s->value("peer_losses", 0)
       << ", missed_deadlines " << s->value("missed_deadlines", 0) << ", loop_allocations "
       << s->value("loop_allocations", 0) << ", stale " << s->value("stale", 0) << "\n";
+    if (s->contains("loop_allocation_sites")) {
+      for (const auto& site : (*s)["loop_allocation_sites"]) {
+        o << "  allocation at " << site.get<std::string>() << "\n";
+      }
+    }
   }
   return o.str();
 }

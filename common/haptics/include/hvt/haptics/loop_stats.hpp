@@ -5,6 +5,8 @@
 #include <atomic>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "hvt/haptics/peer_validation.hpp"
 #include "hvt/rt/histogram.hpp"
@@ -27,10 +29,12 @@ struct LoopStats {
   rt::Histogram jitter;      ///< |period − nominal|
   rt::Histogram tick_work;   ///< compute time of one tick
   uint64_t ticks = 0;
-  uint64_t missed_deadlines = 0;     ///< periods over 2× nominal
-  uint64_t stale = 0;                ///< ticks with no new peer sample since the last tick
-  uint64_t fresh = 0;                ///< ticks that used a new peer sample
-  uint64_t loop_allocations = 0;     ///< heap allocations on the loop thread after warm-up
+  uint64_t missed_deadlines = 0;  ///< periods over 2× nominal
+  uint64_t stale = 0;             ///< ticks with no new peer sample since the last tick
+  uint64_t fresh = 0;             ///< ticks that used a new peer sample
+  uint64_t loop_allocations = 0;  ///< heap allocations on the loop thread after warm-up
+  /// Where the first of them came from (rt::AllocCounter::Sites()), filled when the loop ends.
+  std::vector<std::string> loop_allocation_sites;
   bool allocations_counted = false;  ///< the counting allocator was linked in
 
   uint64_t TotalRejected() const noexcept;

@@ -71,6 +71,10 @@ struct StrategyParams {
   /// decision flips every tick while the error rides on f_tol (found in the Chain test:
   /// hundreds of pause/play events a second).
   double play_hysteresis_N = 0.5;
+  /// FVL-model: a pause or play decision holds for at least this long while the model is in
+  /// the task with a valid peer (the error's tick-to-tick noise of ±0.7 N while drilling beat
+  /// the hysteresis alone) [ms].
+  double pause_dwell_ms = 100.0;
   /// FVL-model: forces are compared only while the trainer is in the task, |f_t| ≥ this [N]
   /// (before the model's collision its free-space force says nothing; pausing it there would
   /// hold it out of the task for good while a faster student already drills).
