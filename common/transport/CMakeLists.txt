@@ -20,5 +20,5 @@ if(HVT_WITH_CYCLONEDDS)
   endif()
 endif()
 
-hvt_add_test(transport_test SOURCES test/link_shaper_test.cpp
+hvt_add_test(transport_test SOURCES test/link_shaper_test.cpp test/vendor_test.cpp
   LIBS hvt::transport hvt::rt hvt::alloc_counter LABELS unit)

@@ -43,6 +43,7 @@ ConsoleApp::ConsoleApp(const ConsoleConfig& c, transport::Participant& p, std::o
         UserSeen& u = users_[std::string(core::TextView(m.user_name))];
         u.name = std::string(core::TextView(m.user_name));
         u.role = m.role;
+        u.vendor = m.vendor;
         if (u.samples > 0 && m.sequence_number > u.last_sequence + 1) {
           u.lost += m.sequence_number - u.last_sequence - 1;
         }
@@ -147,9 +148,10 @@ void ConsoleApp::Status() {
   out_ << "users: " << users.size() << ", trial " << trial_.load() << ", commands sent "
        << sent_.load() << ", refused " << refused_.load() << "\n";
   for (const auto& [name, u] : users) {
-    char b[160];
-    std::snprintf(b, sizeof b, "  %-15s %-7s samples %-8llu lost %-6llu one-way %.0f µs",
-                  name.c_str(), RoleName(u.role), static_cast<unsigned long long>(u.samples),
+    char b[192];
+    std::snprintf(b, sizeof b, "  %-15s %-7s %-10s samples %-8llu lost %-6llu one-way %.0f µs",
+                  name.c_str(), RoleName(u.role), transport::WireVendorName(u.vendor),
+                  static_cast<unsigned long long>(u.samples),
                   static_cast<unsigned long long>(u.lost), u.latency_us);
     out_ << b << "\n";
   }

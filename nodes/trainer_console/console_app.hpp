@@ -41,6 +41,7 @@ struct ProtocolProgress {
 struct UserSeen {
   std::string name;
   core::WireRole role = core::WireRole::kStudent;
+  uint8_t vendor = 0;  ///< the user's DDS (HapticState.vendor, transport::WireVendorName)
   uint64_t samples = 0, lost = 0, last_sequence = 0;
   double latency_us = 0.0;  ///< one-way, smoothed (same host: monotonic clocks agree)
 };

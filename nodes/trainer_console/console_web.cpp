@@ -127,6 +127,7 @@ std::string ConsoleWeb::StateJson() const {
     users.push_back(
         {{"name", name},
          {"role", RoleName(u.role)},
+         {"vendor", transport::WireVendorName(u.vendor)},
          {"samples", u.samples},
          {"lost", u.lost},
          {"loss_percent", u.samples + u.lost > 0 ? 100.0 * static_cast<double>(u.lost) /

@@ -117,6 +117,7 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   out_.role = config.role;
   out_.padding_bytes = config.payload_bytes;
   out_.incarnation = incarnation_;
+  out_.vendor = transport::WireVendor(participant.vendor());
   in_.dt_s = 1.0 / config.rate_hz;
   if (config.peer.empty() && MakeStrategyNeedsPeer(config.strategy)) {
     throw core::InputError("--strategy " + config.strategy +
@@ -370,10 +371,31 @@ void HapticLoop::Run() {
   }
   if (armed_) {
     rt::AllocCounter::DisarmThisThread();
-    stats_->loop_allocations = rt::AllocCounter::ArmedAllocations() - alloc_at_arm_;
+    const uint64_t all = rt::AllocCounter::ArmedAllocations() - alloc_at_arm_;
+    stats_->loop_allocations = all - std::min(all, stats_->match_allocations);
     if (stats_->loop_allocations > 0) stats_->loop_allocation_sites = rt::AllocCounter::Sites();
   }
   running_.store(false);
+}
+
+void HapticLoop::CountWriteAllocations(uint64_t n) noexcept {
+  // Cyclone allocates in the first write after a reader matched (a console or a logger
+  // joining, the peer's reader matching after its writer was heard): such writes — from the
+  // one before the match was signalled to kMatchWindowTicks after — are counted as
+  // match_allocations, not as the loop's. Every other allocation of the tick still counts.
+  constexpr uint64_t kMatchWindowTicks = 20;
+  LoopStats& s = *stats_;
+  const uint64_t events = state_writer_->MatchEvents();
+  if (events != match_events_seen_) {
+    match_events_seen_ = events;
+    match_window_end_tick_ = ticks_ + kMatchWindowTicks;
+    if (!last_write_excused_ && last_write_allocations_ > 0) {
+      s.match_allocations += last_write_allocations_;
+    }
+  }
+  last_write_allocations_ = n;
+  last_write_excused_ = ticks_ < match_window_end_tick_;
+  if (last_write_excused_) s.match_allocations += n;
 }
 
 bool HapticLoop::Tick(int64_t now) noexcept {
@@ -389,9 +411,10 @@ bool HapticLoop::Tick(int64_t now) noexcept {
       return !expected || (first_ns != 0 && now - first_ns >= settle_ns);
     };
     if ((heard(peer_reader_ != nullptr, first_peer_ns_) &&
-         heard(contact_reader_ != nullptr, first_contact_ns_)) ||
+         heard(config_.expects_contact, first_contact_ns_)) ||
         ticks_ >= static_cast<uint64_t>(config_.warmup_ticks) + kArmLatestTicks) {
       alloc_at_arm_ = rt::AllocCounter::ArmedAllocations();
+      if (state_writer_) match_events_seen_ = state_writer_->MatchEvents();
       rt::AllocCounter::ArmThisThread();
       armed_ = true;
     }
@@ -440,7 +463,9 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   if (state_async_) {
     state_async_->Post(out_);
   } else {
+    const uint64_t before = armed_ ? rt::AllocCounter::ArmedAllocations() : 0;
     state_writer_->Write(out_);
+    if (armed_) CountWriteAllocations(rt::AllocCounter::ArmedAllocations() - before);
   }
 
   // 3. Take the peer's latest state straight from DDS.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <limits>
 #include <thread>
@@ -180,6 +181,101 @@ TEST(HapticLoop, RejectsBadNames) {
   cfg.user = "a-name-that-is-far-too-long";
   cfg.peer = "";
   EXPECT_THROW(HapticLoop(cfg, *part, dev, scene), core::InputError);
+}
+
+// A state writer that, at its write number `at`, allocates (as Cyclone does in the first
+// write after a reader matched) and signals a match event at write `signal_at` (0 = never).
+class MatchingWriter final : public transport::RawWriter {
+ public:
+  MatchingWriter(std::unique_ptr<transport::RawWriter> inner, int at, int signal_at)
+      : inner_(std::move(inner)), at_(at), signal_at_(signal_at) {}
+  bool Write(const void* sample) noexcept override {
+    ++writes_;
+    if (writes_ == signal_at_) events_.fetch_add(1);
+    if (writes_ == at_) {
+      int* volatile p = new int(writes_);
+      delete p;
+    }
+    return inner_->Write(sample);
+  }
+  bool RealtimeSafe() const noexcept override { return true; }
+  int MatchedReaders() const override { return inner_->MatchedReaders(); }
+  uint64_t MatchEvents() const noexcept override { return events_.load(); }
+
+ private:
+  std::unique_ptr<transport::RawWriter> inner_;
+  int at_, signal_at_, writes_ = 0;
+  std::atomic<uint64_t> events_{0};
+};
+
+class MatchingParticipant final : public transport::Participant {
+ public:
+  MatchingParticipant(int at, int signal_at) : at_(at), signal_at_(signal_at) {
+    transport::TransportConfig c;
+    c.vendor = transport::Vendor::kInProcess;
+    c.domain_id = 40;
+    inner_ = transport::CreateParticipant(c);
+  }
+  transport::Vendor vendor() const noexcept override { return inner_->vendor(); }
+  std::unique_ptr<transport::RawWriter> CreateWriter(const transport::TopicSpec& topic,
+                                                     const transport::EndpointOptions& o) override {
+    auto w = inner_->CreateWriter(topic, o);
+    if (std::string(topic.name) != transport::kHapticStateTopic.name) return w;
+    return std::make_unique<MatchingWriter>(std::move(w), at_, signal_at_);
+  }
+  std::unique_ptr<transport::RawReader> CreateReader(const transport::TopicSpec& topic,
+                                                     transport::SampleCallback cb,
+                                                     const transport::EndpointOptions& o) override {
+    return inner_->CreateReader(topic, std::move(cb), o);
+  }
+
+ private:
+  std::unique_ptr<transport::Participant> inner_;
+  int at_, signal_at_;
+};
+
+struct SoloAllocations {
+  uint64_t loop_allocations, match_allocations;
+  std::vector<std::string> sites;
+};
+
+SoloAllocations RunSolo(int allocate_at, int signal_at) {
+  MatchingParticipant part(allocate_at, signal_at);
+  device::SimulatedDisplay dev(device::SimulatedDisplayConfig{});
+  scenes::FreeSpaceScene scene;
+  HapticLoopConfig cfg;
+  cfg.user = "solo";
+  cfg.warmup_ticks = 10;
+  cfg.duration_s = 0.4;
+  cfg.publish = HapticLoopConfig::Publish::kInline;
+  HapticLoop loop(cfg, part, dev, scene);
+  loop.Start();
+  loop.Join();
+  const LoopStats& s = loop.stats();
+  return {s.loop_allocations, s.match_allocations, s.loop_allocation_sites};
+}
+
+TEST(HapticLoop, AnAllocationInTheWriteAfterANewMatchIsCountedApart) {
+  ASSERT_TRUE(rt::AllocCounter::Available());
+  // Signalled before the write that allocates (the listener ran first)...
+  SoloAllocations s = RunSolo(200, 200);
+  EXPECT_EQ(s.match_allocations, 1u);
+  EXPECT_EQ(s.loop_allocations, 0u);
+  // ... or one write after it (the match was made before its listener ran).
+  s = RunSolo(200, 201);
+  EXPECT_EQ(s.match_allocations, 1u);
+  EXPECT_EQ(s.loop_allocations, 0u);
+}
+
+TEST(HapticLoop, AnAllocationInAWriteWithoutAMatchIsTheLoops) {
+  ASSERT_TRUE(rt::AllocCounter::Available());
+  SoloAllocations s = RunSolo(200, 0);  // no match at all
+  EXPECT_EQ(s.match_allocations, 0u);
+  EXPECT_EQ(s.loop_allocations, 1u);
+  EXPECT_FALSE(s.sites.empty());
+  s = RunSolo(300, 200);  // long after the match's window (20 ticks)
+  EXPECT_EQ(s.match_allocations, 0u);
+  EXPECT_EQ(s.loop_allocations, 1u);
 }
 
 TEST(HapticLoop, StopsAfterDuration) {

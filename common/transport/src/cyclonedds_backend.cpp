@@ -256,7 +256,10 @@ class CycloneStateRtWriter final : public RawWriter {
     if (type_ == nullptr) throw std::runtime_error("cyclonedds: cannot find the state sertype");
     scope_ = MakeScope(participant, o.partitions, true);
     std::unique_ptr<dds_qos_t, QosDeleter> q(MakeQos(s));
-    writer_ = dds_create_writer(scope_, topic, q.get(), nullptr);
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_publication_matched(l, &CycloneStateRtWriter::OnMatched);
+    writer_ = dds_create_writer(scope_, topic, q.get(), l);
+    dds_delete_listener(l);
     if (writer_ < 0) {
       ddsi_sertype_unref(const_cast<ddsi_sertype*>(type_));
       if (scope_ != participant) dds_delete(scope_);
@@ -316,8 +319,15 @@ class CycloneStateRtWriter final : public RawWriter {
     dds_get_publication_matched_status(writer_, &st);
     return static_cast<int>(st.current_count);
   }
+  uint64_t MatchEvents() const noexcept override {
+    return match_events_.load(std::memory_order_acquire);
+  }
 
  private:
+  static void OnMatched(dds_entity_t, const dds_publication_matched_status_t, void* self) {
+    static_cast<CycloneStateRtWriter*>(self)->match_events_.fetch_add(1, std::memory_order_release);
+  }
+  std::atomic<uint64_t> match_events_{0};
   uint32_t key_;
   const ddsi_sertype* type_ = nullptr;
   dds_entity_t scope_ = 0;

@@ -32,6 +32,13 @@ const char* VendorName(Vendor v) noexcept {
   return "?";
 }
 
+uint8_t WireVendor(Vendor v) noexcept { return static_cast<uint8_t>(static_cast<uint8_t>(v) + 1); }
+
+const char* WireVendorName(uint8_t code) noexcept {
+  if (code < 1 || code > 3) return "unknown";
+  return VendorName(static_cast<Vendor>(code - 1));
+}
+
 QosSettings EffectiveSettings(QosProfile p) {
   QosSettings s = SettingsOf(p);
   if (p == QosProfile::kState) {

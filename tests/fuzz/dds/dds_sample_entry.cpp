@@ -132,6 +132,7 @@ core::HapticStateMsg ReadHapticState(ByteReader& r) {
   m.incarnation = r.Raw<uint64_t>();
   m.coupling_energy_in = r.Double();
   m.coupling_energy_out = r.Double();
+  m.vendor = r.Raw<uint8_t>();
   return m;
 }
 

@@ -52,6 +52,9 @@ class Session:
     def __init__(self, build, out, dds, domain, duration):
         self.out, self.procs, self.build = out, [], build
         net = ["--dds", dds, "--domain", str(domain)]
+        # The trainer's node on the other vendor: a mixed deployment, shown in the DDS column.
+        self.vendors = {"student": dds,
+                        "trainer": "fastdds" if dds == "cyclonedds" else "cyclonedds"}
         nodes = os.path.join(build, "nodes")
         self.feedback = os.path.join(out, "feedback")
         os.makedirs(self.feedback, exist_ok=True)
@@ -62,12 +65,13 @@ class Session:
                                                  self.feedback, "--quiet"])
         time.sleep(1.0)  # the BVH build
         vr_url = wait_for("vr_server printed its URL", lambda: self.read(f"{out}/vr.url"))
-        node = [f"{nodes}/haptic_node/haptic_node", "--scene", "drilling", *net, "--session",
-                "--sound", "off", "--strategy", "control", "--duration", str(duration), "--quiet"]
-        self.spawn("trainer", node + ["--user", "trainer", "--role", "trainer", "--peer",
+        node = [f"{nodes}/haptic_node/haptic_node", "--scene", "drilling", "--domain",
+                str(domain), "--session", "--sound", "off", "--strategy", "control", "--duration",
+                str(duration), "--quiet"]
+        self.spawn("trainer", node + ["--dds", self.vendors["trainer"], "--user", "trainer", "--role", "trainer", "--peer",
                                       "student", "--operator", "trainer:seed=3", "--record",
                                       f"{out}/trainer.csv", "--stats-json", f"{out}/trainer.json"])
-        self.spawn("student", node + ["--user", "student", "--role", "student", "--peer",
+        self.spawn("student", node + ["--dds", self.vendors["student"], "--user", "student", "--role", "student", "--peer",
                                       "trainer", "--operator", "student:bias=-8,seed=5",
                                       "--record", f"{out}/student.csv", "--stats-json",
                                       f"{out}/student.json"])
@@ -208,6 +212,12 @@ def main():
                  lambda: d.execute_script(
                      "return [...document.querySelectorAll('#users tbody tr')]"
                      ".map(r => r.dataset.user).sort().join(',')") == "student,trainer")
+        shown = d.execute_script(
+            "return Object.fromEntries([...document.querySelectorAll('#users tbody tr')]"
+            ".map(r => [r.dataset.user, r.cells[2].textContent]))")
+        if shown != s.vendors:
+            fail(f"the DDS column shows {shown}, the nodes run {s.vendors}")
+        print(f"web_check: dashboard: users and their DDS {shown}")
         bench["web.page_load_ms"] = d.execute_script(
             "const n = performance.getEntriesByType('navigation')[0];"
             "return n.loadEventEnd - n.startTime;")

@@ -49,6 +49,7 @@ HapticStateMsg MakeState(std::string_view name, bool done) {
   m.incarnation = 0x8badf00ddeadbeefull;
   m.coupling_energy_in = 1.25;
   m.coupling_energy_out = 0.75;
+  m.vendor = 2;
   return m;
 }
 bool CheckState(const HapticStateMsg& m, std::string_view peer) {
@@ -61,7 +62,7 @@ bool CheckState(const HapticStateMsg& m, std::string_view peer) {
          m.padding_bytes == 100 && m.progress == 0.0125 && m.indicator_force == 41.5 &&
          m.force_indicator == 2 && m.acoustic_cue == 3 && m.end_position_warning &&
          m.scene_events == 5 && m.deflection == e.deflection && m.incarnation == e.incarnation &&
-         m.coupling_energy_in == 1.25 && m.coupling_energy_out == 0.75;
+         m.coupling_energy_in == 1.25 && m.coupling_energy_out == 0.75 && m.vendor == 2;
 }
 ContactMsg MakeContact(std::string_view name) {
   ContactMsg c;

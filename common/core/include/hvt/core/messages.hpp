@@ -63,6 +63,9 @@ struct HapticStateMsg {
   uint64_t incarnation = 0;          ///< random per process start; 0 = not set
   double coupling_energy_in = 0.0;   ///< [J] cumulative, into the user-user coupling (TDPA)
   double coupling_energy_out = 0.0;  ///< [J] cumulative, out of the coupling (TDPA)
+  /// The publisher's DDS: 0 unknown, 1 Fast DDS, 2 Cyclone DDS, 3 in-process
+  /// (transport::WireVendor / WireVendorName).
+  uint8_t vendor = 0;
 };
 
 struct ContactMsg {

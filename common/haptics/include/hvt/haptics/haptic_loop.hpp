@@ -186,6 +186,7 @@ class HapticLoop {
 
   /// One period. Real-time safe. Returns false when the configured duration is over.
   bool Tick(int64_t now_ns) noexcept;
+  void CountWriteAllocations(uint64_t n) noexcept;
 
   const LoopStats& stats() const noexcept { return *stats_; }
   /// The coupling's passivity controller; read it on the loop's thread or after Join().
@@ -255,6 +256,11 @@ class HapticLoop {
   int64_t start_ns_ = 0;
   uint64_t alloc_at_arm_ = 0;
   bool armed_ = false;
+  // Writes right after a new DDS match (Cyclone allocates in them): counted apart.
+  uint64_t match_events_seen_ = 0;
+  uint64_t match_window_end_tick_ = 0;
+  uint64_t last_write_allocations_ = 0;
+  bool last_write_excused_ = false;
   bool publisher_started_ = false;
   void Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept;
   void WatchPeer(int64_t now, bool fresh) noexcept;

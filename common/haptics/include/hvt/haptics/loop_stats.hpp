@@ -33,6 +33,9 @@ struct LoopStats {
   uint64_t stale = 0;             ///< ticks with no new peer sample since the last tick
   uint64_t fresh = 0;             ///< ticks that used a new peer sample
   uint64_t loop_allocations = 0;  ///< heap allocations on the loop thread after warm-up
+  /// Allocations in the state writes right after a new DDS match (Cyclone's, README "The
+  /// 1 kHz thread"), not in loop_allocations.
+  uint64_t match_allocations = 0;
   /// Where the first of them came from (rt::AllocCounter::Sites()), filled when the loop ends.
   std::vector<std::string> loop_allocation_sites;
   bool allocations_counted = false;  ///< the counting allocator was linked in

@@ -28,6 +28,10 @@ enum class Vendor : uint8_t { kFastDds, kCycloneDds, kInProcess };
 /// accepted values otherwise.
 Vendor ParseVendor(std::string_view name);
 const char* VendorName(Vendor v) noexcept;
+/// The vendor's code in HapticState.vendor (0 is "unknown": a publisher that did not set it).
+uint8_t WireVendor(Vendor v) noexcept;
+/// "fastdds", "cyclonedds", "inprocess", or "unknown" for a code of HapticState.vendor.
+const char* WireVendorName(uint8_t code) noexcept;
 /// The vendors compiled into this build.
 std::vector<Vendor> AvailableVendors();
 
@@ -98,6 +102,11 @@ class RawWriter {
   virtual std::string RealtimeNote() const { return "not real-time safe"; }
   /// Number of matched remote/local readers (not real-time safe).
   virtual int MatchedReaders() const = 0;
+  /// Publication-matched events so far (a reader matched or went away), counted by the
+  /// vendor's listener; real-time safe (one atomic load). Cyclone allocates in the first
+  /// write after a new match (README "The 1 kHz thread"): the loop reads this to tell those
+  /// writes apart. 0 on a writer that does not count them.
+  virtual uint64_t MatchEvents() const noexcept { return 0; }
 };
 
 class RawReader {

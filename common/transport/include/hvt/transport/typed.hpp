@@ -55,6 +55,8 @@ class Writer {
   bool RealtimeSafe() const noexcept { return raw_->RealtimeSafe(); }
   std::string RealtimeNote() const { return raw_->RealtimeNote(); }
   int MatchedReaders() const { return raw_->MatchedReaders(); }
+  /// See RawWriter::MatchEvents (real-time safe).
+  uint64_t MatchEvents() const noexcept { return raw_->MatchEvents(); }
 
  private:
   std::unique_ptr<RawWriter> raw_;
