@@ -192,6 +192,10 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   p["loop_allocations"] = jt["loop_allocations"].is_null() || js["loop_allocations"].is_null()
                               ? json()
                               : json(sum("loop_allocations"));
+  // Inside the vendor's state write (Cyclone's message pool), counted apart by the loop.
+  p["write_allocations"] = jt["write_allocations"].is_null() || js["write_allocations"].is_null()
+                               ? json()
+                               : json(sum("write_allocations"));
   rt::Histogram work = FromJson(jt["tick_work_us"]);
   work.Merge(FromJson(js["tick_work_us"]));
   p["tick_work_us"] = Figures(work, true);
@@ -215,13 +219,19 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
 
 // The figures a comparison row needs.
 json Summary(const json& p) {
-  return {
-      {"oneway_p50", p["oneway_us"]["p50"]},        {"oneway_p99", p["oneway_us"]["p99"]},
-      {"oneway_p999", p["oneway_us"]["p999"]},      {"oneway_max", p["oneway_us"]["max"]},
-      {"tick_work_p50", p["tick_work_us"]["p50"]},  {"tick_work_p99", p["tick_work_us"]["p99"]},
-      {"jitter_p99", p["period_jitter_us"]["p99"]}, {"jitter_max", p["period_jitter_us"]["max"]},
-      {"missed_deadlines", p["missed_deadlines"]},  {"lost", p["lost"]},
-      {"loop_allocations", p["loop_allocations"]},  {"publish", p["publish"]}};
+  return {{"oneway_p50", p["oneway_us"]["p50"]},
+          {"oneway_p99", p["oneway_us"]["p99"]},
+          {"oneway_p999", p["oneway_us"]["p999"]},
+          {"oneway_max", p["oneway_us"]["max"]},
+          {"tick_work_p50", p["tick_work_us"]["p50"]},
+          {"tick_work_p99", p["tick_work_us"]["p99"]},
+          {"jitter_p99", p["period_jitter_us"]["p99"]},
+          {"jitter_max", p["period_jitter_us"]["max"]},
+          {"missed_deadlines", p["missed_deadlines"]},
+          {"lost", p["lost"]},
+          {"loop_allocations", p["loop_allocations"]},
+          {"write_allocations", p["write_allocations"]},
+          {"publish", p["publish"]}};
 }
 
 // ddsperf prints, once a second, "50% X 90% Y 99% Z max W" of HALF the round trip.

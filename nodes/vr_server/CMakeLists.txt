@@ -11,7 +11,12 @@ add_library(hvt_vr_server_app STATIC vr_server_app.cpp)
 add_library(hvt_vr_web STATIC vr_web.cpp)
 target_include_directories(hvt_vr_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_vr_web PRIVATE ${HVT_WARNINGS})
-target_link_libraries(hvt_vr_web PUBLIC hvt_vr_server_app hvt::web hvt::scenes)
+# meshoptimizer (Debian's libmeshoptimizer-dev) reduces the meshes the view draws.
+find_path(MESHOPTIMIZER_INCLUDE_DIR meshoptimizer.h REQUIRED)
+find_library(MESHOPTIMIZER_LIBRARY meshoptimizer REQUIRED)
+target_include_directories(hvt_vr_web PRIVATE ${MESHOPTIMIZER_INCLUDE_DIR})
+target_link_libraries(hvt_vr_web PUBLIC hvt_vr_server_app hvt::web hvt::scenes hvt::training
+  PRIVATE ${MESHOPTIMIZER_LIBRARY})
 hvt_embed_asset(hvt_vr_web ${CMAKE_CURRENT_SOURCE_DIR}/web/view.html kVrViewHtml)
 target_include_directories(hvt_vr_server_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_vr_server_app PRIVATE ${HVT_WARNINGS})
@@ -23,3 +28,5 @@ hvt_add_executable(vr_server SOURCES main.cpp
 if(TARGET latency_bench)
   add_dependencies(latency_bench vr_server)  # latency_bench --vr-server runs it
 endif()
+
+hvt_add_test(vr_web_test SOURCES test/vr_web_test.cpp LIBS hvt_vr_web hvt::collision LABELS unit)

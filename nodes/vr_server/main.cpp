@@ -71,6 +71,12 @@ int main(int argc, char** argv) {
   app.add_option("--http-bind", http_bind, "address of the 3D view (0.0.0.0 opens it)")
       ->capture_default_str();
   app.add_option("--url-file", url_file, "also write the 3D view's URL here");
+  vr::ViewConfig view_config;
+  app.add_option("--view-triangles", view_config.max_view_triangles,
+                 "draw each object with at most this many triangles in the 3D view (collision "
+                 "keeps the full mesh; 0 = full meshes)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{10'000'000}))
+      ->capture_default_str();
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
   return cli::Guarded("vr_server", [&]() -> int {
@@ -113,7 +119,7 @@ int main(int argc, char** argv) {
       hc.port = http_port;
       hc.bind = http_bind;
       http = std::make_unique<web::Server>(hc);
-      view = std::make_unique<vr::VrWeb>(vr::ViewConfig{}, *server, *http);
+      view = std::make_unique<vr::VrWeb>(view_config, *server, *http);
       http->Start();
       view->Start();
       // The view only watches: its URL carries the token for symmetry with the console.

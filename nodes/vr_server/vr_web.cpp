@@ -1,5 +1,6 @@
 #include "vr_web.hpp"
 
+#include <meshoptimizer.h>
 #include <time.h>
 
 #include <chrono>
@@ -9,6 +10,7 @@
 
 #include "hvt/core/clock.hpp"
 #include "hvt/scenes/factory.hpp"
+#include "hvt/training/strategy.hpp"
 #include "hvt/web/frames.hpp"
 
 extern const char kVrViewHtml[];
@@ -37,6 +39,56 @@ json MeshJson(const collision::TriangleMesh& m) {
 
 }  // namespace
 
+collision::TriangleMesh DisplayMesh(const collision::TriangleMesh& m, std::size_t max_triangles) {
+  if (max_triangles == 0 || m.triangles.size() <= max_triangles || m.vertices_m.empty()) return m;
+  // meshoptimizer works on float positions relative to the mesh (so the error is relative).
+  const Eigen::AlignedBox3d box = m.Bounds();
+  const Eigen::Vector3d o = box.min();
+  std::vector<float> pos;
+  pos.reserve(m.vertices_m.size() * 3);
+  for (const auto& v : m.vertices_m) {
+    for (int k = 0; k < 3; ++k) pos.push_back(static_cast<float>(v[k] - o[k]));
+  }
+  std::vector<unsigned> idx;
+  idx.reserve(m.triangles.size() * 3);
+  for (const auto& f : m.triangles) {
+    for (int k = 0; k < 3; ++k) idx.push_back(static_cast<unsigned>(f[k]));
+  }
+  // Weld (an STL has three vertices of its own per triangle).
+  std::vector<unsigned> remap(m.vertices_m.size());
+  const std::size_t n = meshopt_generateVertexRemap(
+      remap.data(), idx.data(), idx.size(), pos.data(), m.vertices_m.size(), 3 * sizeof(float));
+  std::vector<float> welded(n * 3);
+  meshopt_remapIndexBuffer(idx.data(), idx.data(), idx.size(), remap.data());
+  meshopt_remapVertexBuffer(welded.data(), pos.data(), m.vertices_m.size(), 3 * sizeof(float),
+                            remap.data());
+  const std::size_t target = max_triangles * 3;
+  std::vector<unsigned> out(idx.size());
+  float error = 0.0f;
+  std::size_t count = meshopt_simplify(out.data(), idx.data(), idx.size(), welded.data(), n,
+                                       3 * sizeof(float), target, 0.05f, 0, &error);
+  if (count > target) {
+    count = meshopt_simplifySloppy(out.data(), idx.data(), idx.size(), welded.data(), n,
+                                   3 * sizeof(float), target, 0.05f, &error);
+  }
+  out.resize(count);
+  std::vector<float> kept(n * 3);
+  const std::size_t used = meshopt_optimizeVertexFetch(kept.data(), out.data(), out.size(),
+                                                       welded.data(), n, 3 * sizeof(float));
+  collision::TriangleMesh r;
+  r.vertices_m.reserve(used);
+  for (std::size_t i = 0; i < used; ++i) {
+    r.vertices_m.emplace_back(kept[3 * i] + o.x(), kept[3 * i + 1] + o.y(),
+                              kept[3 * i + 2] + o.z());
+  }
+  r.triangles.reserve(count / 3);
+  for (std::size_t i = 0; i + 2 < count; i += 3) {
+    r.triangles.emplace_back(static_cast<int>(out[i]), static_cast<int>(out[i + 1]),
+                             static_cast<int>(out[i + 2]));
+  }
+  return r;
+}
+
 VrWeb::VrWeb(const ViewConfig& c, const VrServer& server, web::Server& http)
     : c_(c), server_(server) {
   const scenes::SceneTraits t = scenes::TraitsOf(c_.scene);
@@ -59,8 +111,9 @@ std::string VrWeb::MeshesJson() const {
     const auto& o = w.Object(i);
     const Eigen::Matrix4d X = o.X_WO.matrix();
     std::vector<double> m(X.data(), X.data() + 16);  // column-major, as three.js fromArray
-    json j = MeshJson(w.ObjectMesh(i));
+    json j = MeshJson(DisplayMesh(w.ObjectMesh(i), c_.max_view_triangles));
     j["name"] = o.name;
+    j["full_triangles"] = w.ObjectMesh(i).triangles.size();
     j["X_WO"] = m;
     objects.push_back(j);
   }
@@ -77,22 +130,31 @@ std::string VrWeb::Frame() const {
                 static_cast<double>(core::MonotonicNs() + realtime_minus_monotonic_ns_) * 1e-6);
   out += b;
   bool first = true;
-  for (const core::HapticStateMsg& m : server_.LatestStates()) {
+  const auto& strategies = training::StrategyNames();
+  const auto states = server_.LatestStates();
+  // The trainer's avatar is part of the student's screen under FD only.
+  bool avatar = false;
+  for (const core::HapticStateMsg& m : states) {
+    avatar =
+        avatar || (m.role == core::WireRole::kStudent && training::ShowsTrainerAvatar(m.strategy));
+  }
+  for (const core::HapticStateMsg& m : states) {
+    const char* strategy = m.strategy < strategies.size() ? strategies[m.strategy].c_str() : "";
     const int n = std::snprintf(
         b, sizeof b,
-        "%s{\"u\":\"%s\",\"r\":\"%s\",\"st\":%.3f,\"p\":[%.5f,%.5f,%.5f],"
+        "%s{\"u\":\"%s\",\"r\":\"%s\",\"sg\":\"%s\",\"st\":%.3f,\"p\":[%.5f,%.5f,%.5f],"
         "\"q\":[%.5f,%.5f,%.5f,%.5f],\"s\":%u,\"depth\":%.5f,\"f\":%.3f,\"v\":%.5f,\"a\":%.4f,"
         "\"fi\":%u,\"w\":%s}",
         first ? "" : ",", std::string(core::TextView(m.user_name)).c_str(), RoleName(m.role),
-        static_cast<double>(m.send_time_ns + realtime_minus_monotonic_ns_) * 1e-6, m.position[0],
-        m.position[1], m.position[2], m.orientation[0], m.orientation[1], m.orientation[2],
-        m.orientation[3], m.scene_state, m.progress, m.indicator_force, m.indicator_velocity,
-        m.indicator_acceleration, static_cast<unsigned>(m.force_indicator),
+        strategy, static_cast<double>(m.send_time_ns + realtime_minus_monotonic_ns_) * 1e-6,
+        m.position[0], m.position[1], m.position[2], m.orientation[0], m.orientation[1],
+        m.orientation[2], m.orientation[3], m.scene_state, m.progress, m.indicator_force,
+        m.indicator_velocity, m.indicator_acceleration, static_cast<unsigned>(m.force_indicator),
         m.end_position_warning ? "true" : "false");
     if (n > 0 && n < static_cast<int>(sizeof b)) out.append(b, static_cast<std::size_t>(n));
     first = false;
   }
-  out += "]}";
+  out += avatar ? "],\"avatar\":true}" : "],\"avatar\":false}";
   return out;
 }
 

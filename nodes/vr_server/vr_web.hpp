@@ -23,7 +23,16 @@ namespace hvt::vr {
 struct ViewConfig {
   std::string scene = "drilling";  ///< for the indicators' band
   double rate_hz = 60.0;
+  /// Each object is drawn with at most this many triangles (meshoptimizer's simplification;
+  /// collision keeps the full mesh): software WebGL spends its frame on the vertices, 19 ms
+  /// for the 48 752-triangle skull against 0.3 ms without it. 0 = draw the full meshes.
+  std::size_t max_view_triangles = 12000;
 };
+
+/// A mesh reduced to at most `max_triangles` for display: vertices welded, simplified
+/// (meshopt_simplify, and meshopt_simplifySloppy when that cannot reach the target), unused
+/// vertices dropped. The mesh as it is when it already has no more (or max_triangles is 0).
+collision::TriangleMesh DisplayMesh(const collision::TriangleMesh& m, std::size_t max_triangles);
 
 class VrWeb {
  public:

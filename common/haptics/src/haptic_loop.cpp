@@ -372,19 +372,22 @@ void HapticLoop::Run() {
   if (armed_) {
     rt::AllocCounter::DisarmThisThread();
     const uint64_t all = rt::AllocCounter::ArmedAllocations() - alloc_at_arm_;
-    stats_->loop_allocations = all - std::min(all, stats_->match_allocations);
-    if (stats_->loop_allocations > 0) stats_->loop_allocation_sites = rt::AllocCounter::Sites();
+    stats_->loop_allocations = all - std::min(all, stats_->write_allocations);
+    if (all > 0) stats_->loop_allocation_sites = rt::AllocCounter::Sites();
   }
   running_.store(false);
 }
 
 void HapticLoop::CountWriteAllocations(uint64_t n) noexcept {
-  // Cyclone allocates in the first write after a reader matched (a console or a logger
-  // joining, the peer's reader matching after its writer was heard): such writes — from the
-  // one before the match was signalled to kMatchWindowTicks after — are counted as
-  // match_allocations, not as the loop's. Every other allocation of the tick still counts.
+  // Allocations inside the vendor's state write are counted apart (write_allocations): Cyclone
+  // takes a new message from the heap when its pool is empty — in the first write after a
+  // reader matched (a console or a logger joining, the peer's reader matching after its
+  // writer was heard) and when other threads' traffic has the pool's free messages in flight.
+  // Of them, those from the write before a match event to kMatchWindowTicks after are also
+  // match_allocations. Every allocation elsewhere in the tick is the loop's own.
   constexpr uint64_t kMatchWindowTicks = 20;
   LoopStats& s = *stats_;
+  s.write_allocations += n;
   const uint64_t events = state_writer_->MatchEvents();
   if (events != match_events_seen_) {
     match_events_seen_ = events;
@@ -459,6 +462,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   Put(out_.deflection, scene_out_.deflection_W);
   out_.coupling_energy_in = tdpa_.energy_in_J();
   out_.coupling_energy_out = tdpa_.energy_out_J();
+  out_.strategy = static_cast<uint8_t>(strategy_.active());
   out_.send_time_ns = core::MonotonicNs();
   if (state_async_) {
     state_async_->Post(out_);

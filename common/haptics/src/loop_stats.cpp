@@ -50,6 +50,8 @@ nlohmann::json LoopStats::ToJson() const {
   j["rejected"] = rej;
   j["rejected_total"] = TotalRejected();
   j["loop_allocations"] = allocations_counted ? nlohmann::json(loop_allocations) : nlohmann::json();
+  j["write_allocations"] =
+      allocations_counted ? nlohmann::json(write_allocations) : nlohmann::json();
   j["match_allocations"] =
       allocations_counted ? nlohmann::json(match_allocations) : nlohmann::json();
   if (!loop_allocation_sites.empty()) j["loop_allocation_sites"] = loop_allocation_sites;

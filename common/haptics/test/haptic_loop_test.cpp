@@ -235,14 +235,32 @@ class MatchingParticipant final : public transport::Participant {
 };
 
 struct SoloAllocations {
-  uint64_t loop_allocations, match_allocations;
+  uint64_t loop_allocations, write_allocations, match_allocations;
   std::vector<std::string> sites;
 };
 
-SoloAllocations RunSolo(int allocate_at, int signal_at) {
-  MatchingParticipant part(allocate_at, signal_at);
+/// Free space that allocates in its update number `at` (0 = never): the loop's own allocation.
+class AllocatingScene final : public scenes::Scene {
+ public:
+  explicit AllocatingScene(int at) : at_(at) {}
+  const char* Name() const noexcept override { return "allocating"; }
+  void Reset() noexcept override {}
+  void Update(const scenes::SceneInput&, scenes::SceneOutput& out) noexcept override {
+    if (++updates_ == at_) {
+      int* volatile p = new int(updates_);
+      delete p;
+    }
+    out = scenes::SceneOutput{};
+  }
+
+ private:
+  int at_, updates_ = 0;
+};
+
+SoloAllocations RunSolo(int write_allocates_at, int signal_at, int scene_allocates_at = 0) {
+  MatchingParticipant part(write_allocates_at, signal_at);
   device::SimulatedDisplay dev(device::SimulatedDisplayConfig{});
-  scenes::FreeSpaceScene scene;
+  AllocatingScene scene(scene_allocates_at);
   HapticLoopConfig cfg;
   cfg.user = "solo";
   cfg.warmup_ticks = 10;
@@ -252,30 +270,38 @@ SoloAllocations RunSolo(int allocate_at, int signal_at) {
   loop.Start();
   loop.Join();
   const LoopStats& s = loop.stats();
-  return {s.loop_allocations, s.match_allocations, s.loop_allocation_sites};
+  return {s.loop_allocations, s.write_allocations, s.match_allocations, s.loop_allocation_sites};
 }
 
-TEST(HapticLoop, AnAllocationInTheWriteAfterANewMatchIsCountedApart) {
+TEST(HapticLoop, AllocationsInsideTheVendorsWriteAreCountedApart) {
   ASSERT_TRUE(rt::AllocCounter::Available());
-  // Signalled before the write that allocates (the listener ran first)...
+  // After a match event signalled before the write that allocates (the listener ran first)...
   SoloAllocations s = RunSolo(200, 200);
+  EXPECT_EQ(s.write_allocations, 1u);
   EXPECT_EQ(s.match_allocations, 1u);
   EXPECT_EQ(s.loop_allocations, 0u);
   // ... or one write after it (the match was made before its listener ran).
   s = RunSolo(200, 201);
   EXPECT_EQ(s.match_allocations, 1u);
   EXPECT_EQ(s.loop_allocations, 0u);
-}
-
-TEST(HapticLoop, AnAllocationInAWriteWithoutAMatchIsTheLoops) {
-  ASSERT_TRUE(rt::AllocCounter::Available());
-  SoloAllocations s = RunSolo(200, 0);  // no match at all
+  // Without a match (the vendor's pool grew): a write allocation, not a match one.
+  s = RunSolo(200, 0);
+  EXPECT_EQ(s.write_allocations, 1u);
   EXPECT_EQ(s.match_allocations, 0u);
-  EXPECT_EQ(s.loop_allocations, 1u);
+  EXPECT_EQ(s.loop_allocations, 0u);
   EXPECT_FALSE(s.sites.empty());
   s = RunSolo(300, 200);  // long after the match's window (20 ticks)
   EXPECT_EQ(s.match_allocations, 0u);
+  EXPECT_EQ(s.write_allocations, 1u);
+}
+
+TEST(HapticLoop, AnAllocationElsewhereInTheTickIsTheLoops) {
+  ASSERT_TRUE(rt::AllocCounter::Available());
+  SoloAllocations s = RunSolo(0, 200, 200);  // the scene allocates, next to a match event
   EXPECT_EQ(s.loop_allocations, 1u);
+  EXPECT_EQ(s.write_allocations, 0u);
+  EXPECT_EQ(s.match_allocations, 0u);
+  ASSERT_FALSE(s.sites.empty());
 }
 
 TEST(HapticLoop, StopsAfterDuration) {

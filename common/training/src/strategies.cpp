@@ -362,6 +362,16 @@ std::unique_ptr<Strategy> Make(int i) {
 
 }  // namespace
 
+bool ShowsTrainerAvatar(std::string_view strategy) noexcept {
+  return strategy == "fd1" || strategy == "fd_model";
+}
+
+bool ShowsTrainerAvatar(int index) noexcept {
+  const auto& names = StrategyNames();
+  return index >= 0 && index < static_cast<int>(names.size()) &&
+         ShowsTrainerAvatar(std::string_view(names[static_cast<std::size_t>(index)]));
+}
+
 const std::vector<std::string>& StrategyNames() {
   static const std::vector<std::string> names(std::begin(kNames), std::end(kNames));
   return names;

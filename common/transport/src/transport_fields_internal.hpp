@@ -14,7 +14,8 @@
   X(measured_torque) X(commanded_force) X(passivity_energy) X(scene_state) X(peer_sequence) \
   X(progress) X(indicator_force) X(indicator_velocity) X(indicator_acceleration)            \
   X(force_indicator) X(acoustic_cue) X(end_position_warning) X(scene_events) X(deflection)  \
-  X(incarnation) X(coupling_energy_in) X(coupling_energy_out) X(vendor)
+  X(incarnation) X(coupling_energy_in) X(coupling_energy_out) X(vendor) \
+  X(strategy)
 
 #define HVT_FIELDS_CONTACT(X)                                                    \
   X(user_id) X(in_contact) X(object_id) X(entry_point) X(normal) X(axis) X(depth) \

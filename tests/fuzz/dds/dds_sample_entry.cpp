@@ -133,6 +133,7 @@ core::HapticStateMsg ReadHapticState(ByteReader& r) {
   m.coupling_energy_in = r.Double();
   m.coupling_energy_out = r.Double();
   m.vendor = r.Raw<uint8_t>();
+  m.strategy = r.Raw<uint8_t>();
   return m;
 }
 

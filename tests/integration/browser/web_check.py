@@ -328,6 +328,15 @@ def main():
         if a.bench_json:
             bench["web.vr_render_ms.p50"] = statistics.median(d.execute_script("return hvtView.render_ms"))
         print(f"web_check: 3D view: tool moved {moved * 1e3:.1f} mm in 3 s, {fps:.1f} frames/s")
+        # The trainer's avatar is on the student's screen under FD only.
+        if d.execute_script("return hvtView.avatar"):
+            fail("the 3D view draws the trainer's avatar under the control strategy")
+        code, body = post(s.console_url, "strategy fd1", token=token)
+        if code != 200:
+            fail(f"'strategy fd1' got {code} {body}")
+        wait_for("the 3D view draws the trainer's avatar under FD v1",
+                 lambda: d.execute_script("return hvtView.avatar && hvtView.strategy === 'fd1'"))
+        time.sleep(0.5)
         d.save_screenshot(os.path.join(out, "vr_view.png"))
         console_errors(d, "the 3D view")
 

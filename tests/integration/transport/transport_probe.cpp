@@ -50,6 +50,7 @@ HapticStateMsg MakeState(std::string_view name, bool done) {
   m.coupling_energy_in = 1.25;
   m.coupling_energy_out = 0.75;
   m.vendor = 2;
+  m.strategy = 7;
   return m;
 }
 bool CheckState(const HapticStateMsg& m, std::string_view peer) {
@@ -62,7 +63,8 @@ bool CheckState(const HapticStateMsg& m, std::string_view peer) {
          m.padding_bytes == 100 && m.progress == 0.0125 && m.indicator_force == 41.5 &&
          m.force_indicator == 2 && m.acoustic_cue == 3 && m.end_position_warning &&
          m.scene_events == 5 && m.deflection == e.deflection && m.incarnation == e.incarnation &&
-         m.coupling_energy_in == 1.25 && m.coupling_energy_out == 0.75 && m.vendor == 2;
+         m.coupling_energy_in == 1.25 && m.coupling_energy_out == 0.75 && m.vendor == 2 &&
+         m.strategy == 7;
 }
 ContactMsg MakeContact(std::string_view name) {
   ContactMsg c;

@@ -66,6 +66,9 @@ struct HapticStateMsg {
   /// The publisher's DDS: 0 unknown, 1 Fast DDS, 2 Cyclone DDS, 3 in-process
   /// (transport::WireVendor / WireVendorName).
   uint8_t vendor = 0;
+  /// The user's active training strategy: index in training::StrategyNames(), 255 = unknown
+  /// (the 3D view draws the trainer's avatar under FD only).
+  uint8_t strategy = 255;
 };
 
 struct ContactMsg {

@@ -33,10 +33,12 @@ struct LoopStats {
   uint64_t stale = 0;             ///< ticks with no new peer sample since the last tick
   uint64_t fresh = 0;             ///< ticks that used a new peer sample
   uint64_t loop_allocations = 0;  ///< heap allocations on the loop thread after warm-up
-  /// Allocations in the state writes right after a new DDS match (Cyclone's, README "The
-  /// 1 kHz thread"), not in loop_allocations.
+  /// Allocations inside the vendor's state write (Cyclone's message pool, README "The 1 kHz
+  /// thread"), not in loop_allocations; match_allocations are those right after a new match.
+  uint64_t write_allocations = 0;
   uint64_t match_allocations = 0;
-  /// Where the first of them came from (rt::AllocCounter::Sites()), filled when the loop ends.
+  /// Where the first counted allocations (write and loop) came from (rt::AllocCounter::Sites()),
+  /// filled when the loop ends.
   std::vector<std::string> loop_allocation_sites;
   bool allocations_counted = false;  ///< the counting allocator was linked in
 

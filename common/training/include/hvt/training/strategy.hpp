@@ -162,6 +162,11 @@ class Strategy {
 /// Accepted strategy names, in a fixed order: control, enhanced, hvo, fd1, fd2, fvl, hvo_model,
 /// fd_model, fvl_model, hvo_adaptive, fvl_adaptive.
 const std::vector<std::string>& StrategyNames();
+/// The student sees the trainer's avatar under this strategy: FD v1 and FD-model (thesis
+/// §4.2, §4.3: the student follows what the trainer does). A name, or an index of
+/// StrategyNames() (false when out of range).
+bool ShowsTrainerAvatar(std::string_view strategy) noexcept;
+bool ShowsTrainerAvatar(int index) noexcept;
 /// Throws core::InputError for an unknown name, listing the accepted ones.
 std::unique_ptr<Strategy> MakeStrategy(const std::string& name);
 
