@@ -83,6 +83,12 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     }
     // Let the reliable command and event topics match before the first trial.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // After trials of its own (a console's manual trial just stopped) the people withdraw
+    // first, as between the protocol's trials: a first trial started with the drill still in
+    // the bone began with sim_start and drill_start at t = 0.
+    if (c_.first_trial > 1) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(c_.settle_s));
+    }
   }
   int run = 0;
   auto cancelled = [&] { return c_.cancel != nullptr && c_.cancel->load(); };

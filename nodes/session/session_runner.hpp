@@ -24,7 +24,8 @@ struct RunnerConfig {
   uint32_t first_trial = 1;
   double start_wait_s = 10.0;      ///< wait this long for the student's node to appear
   double result_timeout_s = 10.0;  ///< wait this long for the TrialResult after the stop
-  double settle_s = 2.0;           ///< pause between trials (the people withdraw the tool)
+  /// Pause between trials, and before the first when first_trial > 1 (the people withdraw).
+  double settle_s = 2.0;
   /// After a trial's TrialResult, wait this long for eval_logger's correction of it (an
   /// overshoot just after T_simstop); the last result counts.
   double correction_grace_s = 0.5;
