@@ -44,6 +44,22 @@ TEST(IdentStability, FreeSpaceStateWithoutMassIsJudgedOnDampingAndStiffness) {  
   EXPECT_NE(layer.note.find("stable"), std::string::npos);
 }
 
+// A regression on x and 1 of n samples at 1 kHz along x(k), zero force and velocity.
+template <class X>
+Regression PositionOnly(int n, X x) {
+  Regression reg;
+  reg.names = {"x", "1"};
+  reg.X.resize(n, 2);
+  reg.y = Eigen::VectorXd::Zero(n);
+  reg.t = Eigen::VectorXd::LinSpaced(n, 0.0, (n - 1) * 1e-3);
+  reg.position.resize(n);
+  for (int k = 0; k < n; ++k) reg.position[k] = x(k);
+  reg.velocity = Eigen::VectorXd::Zero(n);
+  reg.X.col(0) = reg.position;
+  reg.X.col(1).setOnes();
+  return reg;
+}
+
 TEST(IdentSwitching, DirectionIsTheMotionAcrossTheBoundary) {
   // A bounce: down into the wall (contact from x = −0.0200), 3 mm deep, back up; the contact's
   // last sample is at −0.0206 on the way out (its boundary is placed before the tool is back at
@@ -51,16 +67,9 @@ TEST(IdentSwitching, DirectionIsTheMotionAcrossTheBoundary) {
   // rule (threshold vs the position at the segment's entry) called the exit "falling"; the motion
   // across the boundary is up: rising.
   const int n = 120;
-  Regression reg;
-  reg.names = {"x", "1"};
-  reg.X.resize(n, 2);
-  reg.y = Eigen::VectorXd::Zero(n);
-  reg.t = Eigen::VectorXd::LinSpaced(n, 0.0, (n - 1) * 1e-3);
-  reg.position.resize(n);
-  for (int k = 0; k < n; ++k) reg.position[k] = -0.023 + 7.5e-6 * (k - 60) * (k - 60);
-  reg.velocity = Eigen::VectorXd::Zero(n);  // the direction must not depend on it
-  reg.X.col(0) = reg.position;
-  reg.X.col(1).setOnes();
+  // The velocity is zero: the direction must not depend on it.
+  const Regression reg =
+      PositionOnly(n, [](int k) { return -0.023 + 7.5e-6 * (k - 60) * (k - 60); });
   std::vector<int> labels(n, 0);
   for (int k = 40; k <= 77; ++k) labels[static_cast<std::size_t>(k)] = 1;
   ASSERT_DOUBLE_EQ(reg.position[40], -0.0200);
@@ -89,21 +98,11 @@ TEST(IdentSwitching, ABounceAtTheBoundaryDoesNotTurnTheSidesTheSegmentsLieOn) {
   // segment lies below the threshold and the contact segment above it: a replay, which does
   // not repeat the bounce, enters the contact going up. So the switch is rising.
   const int n = 120;
-  Regression reg;
-  reg.names = {"x", "1"};
-  reg.X.resize(n, 2);
-  reg.y = Eigen::VectorXd::Zero(n);
-  reg.t = Eigen::VectorXd::LinSpaced(n, 0.0, (n - 1) * 1e-3);
-  reg.position.resize(n);
-  for (int k = 0; k < n; ++k) {
-    double x = 0.0203 * k / 56.0;
-    if (k >= 56 && k < 64) x = 0.0203 - 5e-5 * (k - 55);
-    if (k >= 64) x = 0.0199 + 0.0051 * (k - 63) / 56.0;
-    reg.position[k] = x;
-  }
-  reg.velocity = Eigen::VectorXd::Zero(n);
-  reg.X.col(0) = reg.position;
-  reg.X.col(1).setOnes();
+  const Regression reg = PositionOnly(n, [](int k) {
+    if (k >= 64) return 0.0199 + 0.0051 * (k - 63) / 56.0;
+    if (k >= 56) return 0.0203 - 5e-5 * (k - 55);
+    return 0.0203 * k / 56.0;
+  });
   std::vector<int> labels(n, 0);
   for (int k = 60; k < n; ++k) labels[static_cast<std::size_t>(k)] = 1;
   const Model m = AssembleModel(reg, "wkm", {State({0, 0}), State({-20000, 400})}, labels, labels,
