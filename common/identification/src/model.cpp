@@ -298,9 +298,15 @@ Model AssembleModel(const Regression& reg, const std::string& method,
     } else {
       c.variable = "none";
     }
+    // Repeated boundaries (a wall touched again and again) are one condition, their mean —
+    // but only where they are at the same place: a state left for the same target at 21.5 mm
+    // and again at 43.1 mm deep averaged to 32.3 mm, where the trial never switched, and the
+    // forward run stayed in the wrong state for a third of the trial (found by the Chain test).
+    constexpr double kSamePlace = 2e-3;  // [m]
     auto& list = m.states[static_cast<std::size_t>(a.state)].switch_to;
     auto it = std::find_if(list.begin(), list.end(), [&](const SwitchCondition& e) {
-      return e.to_state == c.to_state && e.rising == c.rising;
+      return e.to_state == c.to_state && e.rising == c.rising &&
+             (!m.has_position || std::abs(e.threshold - c.threshold) <= kSamePlace);
     });
     if (it == list.end()) {
       list.push_back(c);

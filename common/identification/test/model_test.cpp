@@ -116,6 +116,31 @@ TEST(IdentSwitching, ABounceAtTheBoundaryDoesNotTurnTheSidesTheSegmentsLieOn) {
   EXPECT_EQ(FollowCrossings(m, 0, c.threshold - 1e-4, c.threshold + 1e-4), 1);
 }
 
+TEST(IdentSwitching, BoundariesFarApartStaySeparateConditions) {
+  // A drill going in (0 → 60 mm), state 1 interrupted by single samples of state 0 at 20 mm
+  // and at 40 mm: both times 0 → 1 rising, but 20 mm apart — two conditions, not their mean
+  // at 30 mm, where the trial never switched.
+  const int n = 600;
+  const Regression reg = PositionOnly(n, [](int k) { return 1e-4 * k; });
+  std::vector<int> labels(n, 0);
+  for (int k = 150; k < n; ++k) labels[static_cast<std::size_t>(k)] = 1;
+  labels[200] = 0;  // x = 20 mm
+  labels[400] = 0;  // x = 40 mm
+  const Model m = AssembleModel(reg, "wkm", {State({0, 0}), State({1000, 0})}, labels, labels,
+                                RegressionConfig{});
+  const auto& to1 = m.states[0].switch_to;
+  ASSERT_EQ(to1.size(), 3u);  // at 15, 20 and 40 mm
+  for (const auto& c : to1) {
+    EXPECT_EQ(c.to_state, 1);
+    EXPECT_TRUE(c.rising);
+    EXPECT_EQ(c.count, 1);
+  }
+  EXPECT_NEAR(to1[1].threshold, 0.02, 1e-4);
+  EXPECT_NEAR(to1[2].threshold, 0.04, 1e-4);
+  // A forward step across 20 mm from state 0 goes to 1 (the mean, 30 mm, would not).
+  EXPECT_EQ(FollowCrossings(m, 0, 0.01999, 0.02011), 1);
+}
+
 TEST(IdentSegments, RunLengthsRoundTrip) {
   const std::vector<int> labels = {0, 0, 1, 1, 1, 2, 0};
   const auto segs = ToSegments(labels);
