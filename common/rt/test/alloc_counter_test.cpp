@@ -18,7 +18,7 @@ TEST(AllocCounter, CountsNewAndMallocOnArmedThreadOnly) {
     for (int i = 0; i < 100; ++i) std::make_unique<int>(i);
   });
   AllocCounter::ArmThisThread();
-  int* volatile p = new int(3);   // volatile: the compiler may not elide the pair
+  int* volatile p = new int(3);  // volatile: the compiler may not elide the pair
   void* volatile m = std::malloc(16);
   AllocCounter::DisarmThisThread();
   other.join();

@@ -186,9 +186,12 @@ void CheckHvo(const SessionRun& r) {
 }
 
 // FD v1: the student's display renders the trainer's force; the student sees the avatar.
-void CheckFd1(const SessionRun& r) {
-  SCOPED_TRACE("fd1");
-  const auto live = Live(r.student, StrategyIndex("fd1"));
+// The student's display renders the trainer's force f_t (FD v1, FD-model): over the live rows
+// where f_t ≥ 5 N (at least `min_rows`), |f_d + f_t| is below 0.5 N on average and f_t peaks
+// above `min_peak_N`.
+void ExpectStudentRendersTrainersForce(const SessionRun& r, const char* strategy, int min_rows,
+                                       double min_peak_N, const char* who) {
+  const auto live = Live(r.student, StrategyIndex(strategy));
   ASSERT_GT(live.size(), 2000u) << Diag(r);
   double err = 0, peak = 0;
   int n = 0;
@@ -199,9 +202,15 @@ void CheckFd1(const SessionRun& r) {
     peak = std::max(peak, f_t);
     ++n;
   }
-  ASSERT_GT(n, 1000) << "the trainer never pushed" << Diag(r);
-  EXPECT_GT(peak, 30.0) << Diag(r);  // the skilled trainer pushes in the 37–44 N band
+  ASSERT_GT(n, min_rows) << who << " never pushed" << Diag(r);
+  EXPECT_GT(peak, min_peak_N) << Diag(r);
   EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]" << Diag(r);
+}
+
+void CheckFd1(const SessionRun& r) {
+  SCOPED_TRACE("fd1");
+  // The skilled trainer pushes in the 37–44 N band.
+  ExpectStudentRendersTrainersForce(r, "fd1", 1000, 30.0, "the trainer");
 }
 
 // FD v2: f_s,ref = f0 + β·Δy, Δy the trainer's displacement across the task axis.
@@ -311,20 +320,7 @@ TEST(ModelStrategies, FdModelTheStudentFeelsTheModelsForce) {
   o.script = kTrialScript;
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
-  const auto live = Live(r.student, StrategyIndex("fd_model"));
-  ASSERT_GT(live.size(), 2000u) << Diag(r);
-  double err = 0, peak = 0;
-  int n = 0;
-  for (std::size_t i : live) {
-    const double f_t = r.student.at(i, "peer_fz");
-    if (f_t < 5.0) continue;
-    err += std::abs(r.student.at(i, "fdz") + f_t);
-    peak = std::max(peak, f_t);
-    ++n;
-  }
-  ASSERT_GT(n, 500) << "the model never pushed" << Diag(r);
-  EXPECT_GT(peak, 20.0) << Diag(r);
-  EXPECT_LT(err / n, 0.5) << "mean |f_d + f_t| on the student's display [N]" << Diag(r);
+  ExpectStudentRendersTrainersForce(r, "fd_model", 500, 20.0, "the model");
 }
 
 // A switch in the middle of a trial, sent by the console: bumpless on the student's display.

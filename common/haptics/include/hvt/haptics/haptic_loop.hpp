@@ -186,7 +186,6 @@ class HapticLoop {
 
   /// One period. Real-time safe. Returns false when the configured duration is over.
   bool Tick(int64_t now_ns) noexcept;
-  void CountWriteAllocations(uint64_t n) noexcept;
 
   const LoopStats& stats() const noexcept { return *stats_; }
   /// The coupling's passivity controller; read it on the loop's thread or after Join().
@@ -208,6 +207,8 @@ class HapticLoop {
   const HapticLoopConfig& config() const noexcept { return config_; }
 
  private:
+  /// Splits the allocations counted in one state write into write/match allocations.
+  void CountWriteAllocations(uint64_t n) noexcept;
   void Run();
   void OnPeerSample(const core::HapticStateMsg& m, int64_t arrival_ns) noexcept;
 
