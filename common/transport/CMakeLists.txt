@@ -21,4 +21,5 @@ if(HVT_WITH_CYCLONEDDS)
 endif()
 
 hvt_add_test(transport_test SOURCES test/link_shaper_test.cpp test/vendor_test.cpp
+  test/message_types_test.cpp
   LIBS hvt::transport hvt::rt hvt::alloc_counter LABELS unit)

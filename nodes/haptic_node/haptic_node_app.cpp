@@ -8,6 +8,7 @@
 
 #include "hvt/cli/cli.hpp"
 #include "hvt/core/error.hpp"
+#include "hvt/device/kinematics.hpp"
 #include "hvt/device/simulated_display.hpp"
 #include "hvt/haptics/cue_stream.hpp"
 #include "hvt/identification/model.hpp"
@@ -34,7 +35,7 @@ std::string Join(const std::vector<std::string>& v, const char* sep) {
   X(params) X(trainer_model) X(reference) X(accept_non_passive) X(model_velocity_mps) X(rate) \
   X(duration) X(payload) X(priority) X(cpu) X(warmup_ticks) X(seed) X(realtime) X(quiet)     \
   X(session) X(rt_dds) X(publish) X(stats_json) X(record) X(sound) X(peer_timeout_ms)         \
-  X(contact_timeout_ms) X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa)
+  X(contact_timeout_ms) X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa) X(kinematics)
 // clang-format on
 
 }  // namespace
@@ -138,6 +139,11 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
   app.add_option("--scene-config", c.scene_config,
                  "JSON file with the scene's parameters (unknown keys are refused; default: the "
                  "thesis values, see common/scenes/config/)");
+  app.add_option(
+      "--kinematics", c.kinematics,
+      "JSON file mapping this display into the scene (eq. 2.28-2.31): mount_rpy_deg, "
+      "offset_m, scale, tool_rpy_deg | calibrate_tool_rpy_deg (common/device/README.md); "
+      "default: the display's frame is the scene's");
   app.add_option("--strategy", c.strategy,
                  "training strategy at start-up (TrainingCommand switches it at run time): " +
                      Join(training::StrategyNames(), " | "))
@@ -274,7 +280,12 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
     dc.human = device::ParseOperator(c.op);
     device_ = std::make_unique<device::SimulatedDisplay>(dc);
   }
-  scene_ = scenes::MakeScene(c.scene, scene_cfg, dc.limits, c.scene_config);
+  if (!c.kinematics.empty()) {
+    // The loop, the peer and vr_server see the scene's frame (device/kinematics.hpp).
+    device_ = std::make_unique<device::MappedDevice>(std::move(device_),
+                                                     device::LoadKinematicsFile(c.kinematics));
+  }
+  scene_ = scenes::MakeScene(c.scene, scene_cfg, device_->limits(), c.scene_config);
 
   haptics::HapticLoopConfig lc;
   lc.user = c.user;
@@ -292,7 +303,7 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
   lc.publish = c.publish == "inline"   ? Publish::kInline
                : c.publish == "thread" ? Publish::kThread
                                        : Publish::kAuto;
-  lc.scene_device = dc.limits;
+  lc.scene_device = device_->limits();
   lc.expects_contact = traits.needs_contact;
   lc.peer_timeout_ms = c.peer_timeout_ms;
   lc.contact_timeout_ms = c.contact_timeout_ms;
@@ -373,7 +384,9 @@ nlohmann::json HapticNodeApp::Finish() {
   stats["training"]["commands_refused"] = control_->rejected();
   stats["training"]["cues_heard"] = control_->cues();
   stats["training"]["cues_sent"] = reporter_->cues_sent();
-  if (auto* m = dynamic_cast<training::TrainerModelDevice*>(device_.get())) {
+  device::Device* inner = device_.get();
+  if (auto* mapped = dynamic_cast<device::MappedDevice*>(inner)) inner = &mapped->inner();
+  if (auto* m = dynamic_cast<training::TrainerModelDevice*>(inner)) {
     stats["trainer_model"] = {{"clamped_ticks", m->clamped_ticks()},
                               {"paused_ticks_last_trial", m->paused_ticks()},
                               {"state", m->state()}};

@@ -44,6 +44,7 @@ struct HapticNodeConfig {
   double peer_timeout_ms = 20.0, contact_timeout_ms = 50.0;
   double link_delay_ms = 0.0, link_jitter_ms = 0.0, link_loss = 0.0;
   std::string tdpa = "on";
+  std::string kinematics;  ///< --kinematics FILE (device/kinematics.hpp); empty: identity
 };
 
 /// Registers every flag (and --config FILE) on `app`; `net` takes the transport flags.

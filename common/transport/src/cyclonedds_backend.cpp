@@ -61,28 +61,34 @@ struct WireScratch {
 #define HVT_TO(f) CopyField(g.f, p.f);
 #define HVT_FROM(f) CopyField(p.f, g.f);
 
-void ToWire(const core::HapticStateMsg& p, hvt_msg_HapticState& g, WireScratch& s) {
-  HVT_FIELDS_HAPTIC_STATE(HVT_TO)
+// One converter pair per row of HVT_MESSAGE_TYPES: the listed fields, then the type's extras.
+#define HVT_DECLARE_CONVERT(N, T_, Q_)                                \
+  void ToWire(const core::N##Msg& p, hvt_msg_##N& g, WireScratch& s); \
+  void FromWire(const hvt_msg_##N& g, core::N##Msg& p);
+HVT_MESSAGE_TYPES(HVT_DECLARE_CONVERT)
+#undef HVT_DECLARE_CONVERT
+
+// Extras: what a field list cannot say (sequences, bounded strings). None by default.
+template <class P, class G>
+void ToWireExtra(const P&, G&, WireScratch&) noexcept {}
+template <class G, class P>
+void FromWireExtra(const G&, P&) noexcept {}
+
+void ToWireExtra(const core::HapticStateMsg& p, hvt_msg_HapticState& g, WireScratch& s) {
   const uint32_t n = std::min<uint32_t>(p.padding_bytes, 4096);
   g.padding._maximum = n;
   g.padding._length = n;
   g.padding._buffer = n ? s.zeros.data() : nullptr;
   g.padding._release = false;
 }
-void FromWire(const hvt_msg_HapticState& g, core::HapticStateMsg& p) {
-  HVT_FIELDS_HAPTIC_STATE(HVT_FROM)
+void FromWireExtra(const hvt_msg_HapticState& g, core::HapticStateMsg& p) {
   p.padding_bytes = static_cast<uint16_t>(g.padding._length);
 }
-void ToWire(const core::ContactMsg& p, hvt_msg_Contact& g, WireScratch&) {
-  HVT_FIELDS_CONTACT(HVT_TO)
-}
-void FromWire(const hvt_msg_Contact& g, core::ContactMsg& p) { HVT_FIELDS_CONTACT(HVT_FROM) }
-void ToWire(const core::ObjectPoseMsg& p, hvt_msg_ObjectPose& g) { HVT_FIELDS_OBJECT_POSE(HVT_TO) }
+void ToWire(const core::ObjectPoseMsg& p, hvt_msg_ObjectPose& g) { HVT_FIELDS_ObjectPose(HVT_TO) }
 void FromWire(const hvt_msg_ObjectPose& g, core::ObjectPoseMsg& p) {
-  HVT_FIELDS_OBJECT_POSE(HVT_FROM)
+  HVT_FIELDS_ObjectPose(HVT_FROM)
 }
-void ToWire(const core::SceneStateMsg& p, hvt_msg_SceneState& g, WireScratch& s) {
-  HVT_FIELDS_SCENE_STATE(HVT_TO)
+void ToWireExtra(const core::SceneStateMsg& p, hvt_msg_SceneState& g, WireScratch& s) {
   const uint32_t no = std::min<uint32_t>(p.object_count, core::kMaxSceneObjects);
   for (uint32_t i = 0; i < no; ++i) ToWire(p.objects[i], s.objects[i]);
   g.objects = {no, no, s.objects, false};
@@ -93,43 +99,35 @@ void ToWire(const core::SceneStateMsg& p, hvt_msg_SceneState& g, WireScratch& s)
   }
   g.users = {nu, nu, s.users, false};
 }
-void FromWire(const hvt_msg_SceneState& g, core::SceneStateMsg& p) {
-  HVT_FIELDS_SCENE_STATE(HVT_FROM)
+void FromWireExtra(const hvt_msg_SceneState& g, core::SceneStateMsg& p) {
   p.object_count = std::min<uint32_t>(g.objects._length, core::kMaxSceneObjects);
   for (uint32_t i = 0; i < p.object_count; ++i) FromWire(g.objects._buffer[i], p.objects[i]);
   p.user_count = std::min<uint32_t>(g.users._length, core::kMaxSceneUsers);
   for (uint32_t i = 0; i < p.user_count; ++i) FromWire(g.users._buffer[i], p.users[i]);
 }
-void ToWire(const core::TrainingCommandMsg& p, hvt_msg_TrainingCommand& g, WireScratch&) {
-  HVT_FIELDS_TRAINING_COMMAND(HVT_TO)
-  CopyField(g.text, p.text);  // bounded string: inline char array
-}
-void FromWire(const hvt_msg_TrainingCommand& g, core::TrainingCommandMsg& p) {
-  HVT_FIELDS_TRAINING_COMMAND(HVT_FROM)
-  CopyField(p.text, g.text);
-  p.text.back() = 0;
-}
-void ToWire(const core::CueMsg& p, hvt_msg_Cue& g, WireScratch&) {
-  HVT_FIELDS_CUE(HVT_TO)
+// Bounded strings are inline char arrays in Cyclone's generated structs.
+void ToWireExtra(const core::TrainingCommandMsg& p, hvt_msg_TrainingCommand& g, WireScratch&) {
   CopyField(g.text, p.text);
 }
-void FromWire(const hvt_msg_Cue& g, core::CueMsg& p) {
-  HVT_FIELDS_CUE(HVT_FROM)
+void FromWireExtra(const hvt_msg_TrainingCommand& g, core::TrainingCommandMsg& p) {
   CopyField(p.text, g.text);
   p.text.back() = 0;
 }
-void ToWire(const core::TrialEventMsg& p, hvt_msg_TrialEvent& g, WireScratch&) {
-  HVT_FIELDS_TRIAL_EVENT(HVT_TO)
+void ToWireExtra(const core::CueMsg& p, hvt_msg_Cue& g, WireScratch&) { CopyField(g.text, p.text); }
+void FromWireExtra(const hvt_msg_Cue& g, core::CueMsg& p) {
+  CopyField(p.text, g.text);
+  p.text.back() = 0;
 }
-void FromWire(const hvt_msg_TrialEvent& g, core::TrialEventMsg& p) {
-  HVT_FIELDS_TRIAL_EVENT(HVT_FROM)
-}
-void ToWire(const core::TrialResultMsg& p, hvt_msg_TrialResult& g, WireScratch&) {
-  HVT_FIELDS_TRIAL_RESULT(HVT_TO)
-}
-void FromWire(const hvt_msg_TrialResult& g, core::TrialResultMsg& p) {
-  HVT_FIELDS_TRIAL_RESULT(HVT_FROM)
-}
+
+#define HVT_DEFINE_CONVERT(N, T_, Q_)                                  \
+  void ToWire(const core::N##Msg& p, hvt_msg_##N& g, WireScratch& s) { \
+    HVT_FIELDS_##N(HVT_TO) ToWireExtra(p, g, s);                       \
+  }                                                                    \
+  void FromWire(const hvt_msg_##N& g, core::N##Msg& p) {               \
+    HVT_FIELDS_##N(HVT_FROM) FromWireExtra(g, p);                      \
+  }
+HVT_MESSAGE_TYPES(HVT_DEFINE_CONVERT)
+#undef HVT_DEFINE_CONVERT
 #undef HVT_TO
 #undef HVT_FROM
 
@@ -498,27 +496,12 @@ class CycloneParticipant final : public Participant {
 #endif
     }
     switch (t.type) {
-      case MessageType::kHapticState:
-        return std::make_unique<CycloneWriter<core::HapticStateMsg, hvt_msg_HapticState>>(
-            participant_, topic, s, o, note);
-      case MessageType::kContact:
-        return std::make_unique<CycloneWriter<core::ContactMsg, hvt_msg_Contact>>(
-            participant_, topic, s, o, note);
-      case MessageType::kSceneState:
-        return std::make_unique<CycloneWriter<core::SceneStateMsg, hvt_msg_SceneState>>(
-            participant_, topic, s, o, note);
-      case MessageType::kTrainingCommand:
-        return std::make_unique<CycloneWriter<core::TrainingCommandMsg, hvt_msg_TrainingCommand>>(
-            participant_, topic, s, o, note);
-      case MessageType::kCue:
-        return std::make_unique<CycloneWriter<core::CueMsg, hvt_msg_Cue>>(participant_, topic, s, o,
-                                                                          note);
-      case MessageType::kTrialEvent:
-        return std::make_unique<CycloneWriter<core::TrialEventMsg, hvt_msg_TrialEvent>>(
-            participant_, topic, s, o, note);
-      case MessageType::kTrialResult:
-        return std::make_unique<CycloneWriter<core::TrialResultMsg, hvt_msg_TrialResult>>(
-            participant_, topic, s, o, note);
+#define HVT_WRITER_CASE(N, T_, Q_)                                                               \
+  case MessageType::k##N:                                                                        \
+    return std::make_unique<CycloneWriter<core::N##Msg, hvt_msg_##N>>(participant_, topic, s, o, \
+                                                                      note);
+      HVT_MESSAGE_TYPES(HVT_WRITER_CASE)
+#undef HVT_WRITER_CASE
     }
     throw std::logic_error("cyclonedds: unknown message type");
   }
@@ -529,27 +512,12 @@ class CycloneParticipant final : public Participant {
     const dds_entity_t topic = GetTopic(t);
     const dds_topic_descriptor_t* d = Descriptor(t.type);
     switch (t.type) {
-      case MessageType::kHapticState:
-        return std::make_unique<CycloneReader<core::HapticStateMsg, hvt_msg_HapticState>>(
-            participant_, topic, s, d, std::move(cb), o);
-      case MessageType::kContact:
-        return std::make_unique<CycloneReader<core::ContactMsg, hvt_msg_Contact>>(
-            participant_, topic, s, d, std::move(cb), o);
-      case MessageType::kSceneState:
-        return std::make_unique<CycloneReader<core::SceneStateMsg, hvt_msg_SceneState>>(
-            participant_, topic, s, d, std::move(cb), o);
-      case MessageType::kTrainingCommand:
-        return std::make_unique<CycloneReader<core::TrainingCommandMsg, hvt_msg_TrainingCommand>>(
-            participant_, topic, s, d, std::move(cb), o);
-      case MessageType::kCue:
-        return std::make_unique<CycloneReader<core::CueMsg, hvt_msg_Cue>>(participant_, topic, s, d,
-                                                                          std::move(cb), o);
-      case MessageType::kTrialEvent:
-        return std::make_unique<CycloneReader<core::TrialEventMsg, hvt_msg_TrialEvent>>(
-            participant_, topic, s, d, std::move(cb), o);
-      case MessageType::kTrialResult:
-        return std::make_unique<CycloneReader<core::TrialResultMsg, hvt_msg_TrialResult>>(
-            participant_, topic, s, d, std::move(cb), o);
+#define HVT_READER_CASE(N, T_, Q_)                                                               \
+  case MessageType::k##N:                                                                        \
+    return std::make_unique<CycloneReader<core::N##Msg, hvt_msg_##N>>(participant_, topic, s, d, \
+                                                                      std::move(cb), o);
+      HVT_MESSAGE_TYPES(HVT_READER_CASE)
+#undef HVT_READER_CASE
     }
     throw std::logic_error("cyclonedds: unknown message type");
   }
@@ -568,20 +536,11 @@ class CycloneParticipant final : public Participant {
   }
   static const dds_topic_descriptor_t* Descriptor(MessageType m) {
     switch (m) {
-      case MessageType::kHapticState:
-        return &hvt_msg_HapticState_desc;
-      case MessageType::kContact:
-        return &hvt_msg_Contact_desc;
-      case MessageType::kSceneState:
-        return &hvt_msg_SceneState_desc;
-      case MessageType::kTrainingCommand:
-        return &hvt_msg_TrainingCommand_desc;
-      case MessageType::kCue:
-        return &hvt_msg_Cue_desc;
-      case MessageType::kTrialEvent:
-        return &hvt_msg_TrialEvent_desc;
-      case MessageType::kTrialResult:
-        return &hvt_msg_TrialResult_desc;
+#define HVT_DESCRIPTOR_CASE(N, T_, Q_) \
+  case MessageType::k##N:              \
+    return &hvt_msg_##N##_desc;
+      HVT_MESSAGE_TYPES(HVT_DESCRIPTOR_CASE)
+#undef HVT_DESCRIPTOR_CASE
     }
     return nullptr;
   }

@@ -51,24 +51,30 @@ Duration_t ToDuration(int64_t ns) {
 #define HVT_TO(f) CopyField(g.f(), p.f);
 #define HVT_FROM(f) CopyField(p.f, g.f());
 
-void ToWire(const core::HapticStateMsg& p, hvt::msg::HapticState& g) {
-  HVT_FIELDS_HAPTIC_STATE(HVT_TO)
+// One converter pair per row of HVT_MESSAGE_TYPES: the listed fields, then the type's extras.
+#define HVT_DECLARE_CONVERT(N, T_, Q_)                \
+  void ToWire(const core::N##Msg& p, hvt::msg::N& g); \
+  void FromWire(const hvt::msg::N& g, core::N##Msg& p);
+HVT_MESSAGE_TYPES(HVT_DECLARE_CONVERT)
+#undef HVT_DECLARE_CONVERT
+
+// Extras: what a field list cannot say (sequences, bounded strings). None by default.
+template <class P, class G>
+void ToWireExtra(const P&, G&) noexcept {}
+template <class G, class P>
+void FromWireExtra(const G&, P&) noexcept {}
+
+void ToWireExtra(const core::HapticStateMsg& p, hvt::msg::HapticState& g) {
   if (g.padding().size() != p.padding_bytes) g.padding().resize(p.padding_bytes);
 }
-void FromWire(const hvt::msg::HapticState& g, core::HapticStateMsg& p) {
-  HVT_FIELDS_HAPTIC_STATE(HVT_FROM)
+void FromWireExtra(const hvt::msg::HapticState& g, core::HapticStateMsg& p) {
   p.padding_bytes = static_cast<uint16_t>(g.padding().size());
 }
-void ToWire(const core::ContactMsg& p, hvt::msg::Contact& g) { HVT_FIELDS_CONTACT(HVT_TO) }
-void FromWire(const hvt::msg::Contact& g, core::ContactMsg& p) { HVT_FIELDS_CONTACT(HVT_FROM) }
-void ToWire(const core::ObjectPoseMsg& p, hvt::msg::ObjectPose& g) {
-  HVT_FIELDS_OBJECT_POSE(HVT_TO)
-}
+void ToWire(const core::ObjectPoseMsg& p, hvt::msg::ObjectPose& g) { HVT_FIELDS_ObjectPose(HVT_TO) }
 void FromWire(const hvt::msg::ObjectPose& g, core::ObjectPoseMsg& p) {
-  HVT_FIELDS_OBJECT_POSE(HVT_FROM)
+  HVT_FIELDS_ObjectPose(HVT_FROM)
 }
-void ToWire(const core::SceneStateMsg& p, hvt::msg::SceneState& g) {
-  HVT_FIELDS_SCENE_STATE(HVT_TO)
+void ToWireExtra(const core::SceneStateMsg& p, hvt::msg::SceneState& g) {
   const std::size_t no = std::min<std::size_t>(p.object_count, core::kMaxSceneObjects);
   g.objects().resize(no);
   for (std::size_t i = 0; i < no; ++i) ToWire(p.objects[i], g.objects()[i]);
@@ -76,41 +82,31 @@ void ToWire(const core::SceneStateMsg& p, hvt::msg::SceneState& g) {
   g.users().resize(nu);
   for (std::size_t i = 0; i < nu; ++i) ToWire(p.users[i], g.users()[i]);
 }
-void FromWire(const hvt::msg::SceneState& g, core::SceneStateMsg& p) {
-  HVT_FIELDS_SCENE_STATE(HVT_FROM)
+void FromWireExtra(const hvt::msg::SceneState& g, core::SceneStateMsg& p) {
   p.object_count = static_cast<uint32_t>(std::min(g.objects().size(), core::kMaxSceneObjects));
   for (std::size_t i = 0; i < p.object_count; ++i) FromWire(g.objects()[i], p.objects[i]);
   p.user_count = static_cast<uint32_t>(std::min(g.users().size(), core::kMaxSceneUsers));
   for (std::size_t i = 0; i < p.user_count; ++i) FromWire(g.users()[i], p.users[i]);
 }
-void ToWire(const core::TrainingCommandMsg& p, hvt::msg::TrainingCommand& g) {
-  HVT_FIELDS_TRAINING_COMMAND(HVT_TO)
-  g.text() = p.text.data();  // bounded string: fixed_string, no heap
+// Bounded strings are fixed_string in Fast DDS's generated types (no heap).
+void ToWireExtra(const core::TrainingCommandMsg& p, hvt::msg::TrainingCommand& g) {
+  g.text() = p.text.data();
 }
-void FromWire(const hvt::msg::TrainingCommand& g, core::TrainingCommandMsg& p) {
-  HVT_FIELDS_TRAINING_COMMAND(HVT_FROM)
+void FromWireExtra(const hvt::msg::TrainingCommand& g, core::TrainingCommandMsg& p) {
   core::SetText(p.text, std::string_view(g.text().c_str(), g.text().size()));
 }
-void ToWire(const core::CueMsg& p, hvt::msg::Cue& g) {
-  HVT_FIELDS_CUE(HVT_TO)
-  g.text() = p.text.data();  // bounded string: fixed_string, no heap
-}
-void FromWire(const hvt::msg::Cue& g, core::CueMsg& p) {
-  HVT_FIELDS_CUE(HVT_FROM)
+void ToWireExtra(const core::CueMsg& p, hvt::msg::Cue& g) { g.text() = p.text.data(); }
+void FromWireExtra(const hvt::msg::Cue& g, core::CueMsg& p) {
   core::SetText(p.text, std::string_view(g.text().c_str(), g.text().size()));
 }
-void ToWire(const core::TrialEventMsg& p, hvt::msg::TrialEvent& g) {
-  HVT_FIELDS_TRIAL_EVENT(HVT_TO)
-}
-void FromWire(const hvt::msg::TrialEvent& g, core::TrialEventMsg& p) {
-  HVT_FIELDS_TRIAL_EVENT(HVT_FROM)
-}
-void ToWire(const core::TrialResultMsg& p, hvt::msg::TrialResult& g) {
-  HVT_FIELDS_TRIAL_RESULT(HVT_TO)
-}
-void FromWire(const hvt::msg::TrialResult& g, core::TrialResultMsg& p) {
-  HVT_FIELDS_TRIAL_RESULT(HVT_FROM)
-}
+
+#define HVT_DEFINE_CONVERT(N, T_, Q_)                                                              \
+  void ToWire(const core::N##Msg& p, hvt::msg::N& g) { HVT_FIELDS_##N(HVT_TO) ToWireExtra(p, g); } \
+  void FromWire(const hvt::msg::N& g, core::N##Msg& p) {                                           \
+    HVT_FIELDS_##N(HVT_FROM) FromWireExtra(g, p);                                                  \
+  }
+HVT_MESSAGE_TYPES(HVT_DEFINE_CONVERT)
+#undef HVT_DEFINE_CONVERT
 #undef HVT_TO
 #undef HVT_FROM
 
@@ -363,27 +359,12 @@ class FastParticipant final : public Participant {
       if (n.find_first_of("*?[") != std::string::npos) own_partition = false;
     }
     switch (t.type) {
-      case MessageType::kHapticState:
-        return std::make_unique<FastWriter<core::HapticStateMsg, hvt::msg::HapticState>>(
-            pub, topic, s, own, own_partition, secure_);
-      case MessageType::kContact:
-        return std::make_unique<FastWriter<core::ContactMsg, hvt::msg::Contact>>(pub, topic, s, own,
-                                                                                 own_partition);
-      case MessageType::kSceneState:
-        return std::make_unique<FastWriter<core::SceneStateMsg, hvt::msg::SceneState>>(
-            pub, topic, s, own, own_partition);
-      case MessageType::kTrainingCommand:
-        return std::make_unique<FastWriter<core::TrainingCommandMsg, hvt::msg::TrainingCommand>>(
-            pub, topic, s, own, own_partition);
-      case MessageType::kCue:
-        return std::make_unique<FastWriter<core::CueMsg, hvt::msg::Cue>>(pub, topic, s, own,
-                                                                         own_partition);
-      case MessageType::kTrialEvent:
-        return std::make_unique<FastWriter<core::TrialEventMsg, hvt::msg::TrialEvent>>(
-            pub, topic, s, own, own_partition);
-      case MessageType::kTrialResult:
-        return std::make_unique<FastWriter<core::TrialResultMsg, hvt::msg::TrialResult>>(
-            pub, topic, s, own, own_partition);
+#define HVT_WRITER_CASE(N, T_, Q_)                                                     \
+  case MessageType::k##N:                                                              \
+    return std::make_unique<FastWriter<core::N##Msg, hvt::msg::N>>(pub, topic, s, own, \
+                                                                   own_partition, secure_);
+      HVT_MESSAGE_TYPES(HVT_WRITER_CASE)
+#undef HVT_WRITER_CASE
     }
     throw std::logic_error("fastdds: unknown message type");
   }
@@ -395,27 +376,11 @@ class FastParticipant final : public Participant {
     const QosSettings s = EffectiveSettings(t.qos);
     dds::Subscriber* sub = Subscriber(o.partitions);
     switch (t.type) {
-      case MessageType::kHapticState:
-        return std::make_unique<FastReader<core::HapticStateMsg, hvt::msg::HapticState>>(
-            sub, topic, s, std::move(cb));
-      case MessageType::kContact:
-        return std::make_unique<FastReader<core::ContactMsg, hvt::msg::Contact>>(sub, topic, s,
-                                                                                 std::move(cb));
-      case MessageType::kSceneState:
-        return std::make_unique<FastReader<core::SceneStateMsg, hvt::msg::SceneState>>(
-            sub, topic, s, std::move(cb));
-      case MessageType::kTrainingCommand:
-        return std::make_unique<FastReader<core::TrainingCommandMsg, hvt::msg::TrainingCommand>>(
-            sub, topic, s, std::move(cb));
-      case MessageType::kCue:
-        return std::make_unique<FastReader<core::CueMsg, hvt::msg::Cue>>(sub, topic, s,
-                                                                         std::move(cb));
-      case MessageType::kTrialEvent:
-        return std::make_unique<FastReader<core::TrialEventMsg, hvt::msg::TrialEvent>>(
-            sub, topic, s, std::move(cb));
-      case MessageType::kTrialResult:
-        return std::make_unique<FastReader<core::TrialResultMsg, hvt::msg::TrialResult>>(
-            sub, topic, s, std::move(cb));
+#define HVT_READER_CASE(N, T_, Q_) \
+  case MessageType::k##N:          \
+    return std::make_unique<FastReader<core::N##Msg, hvt::msg::N>>(sub, topic, s, std::move(cb));
+      HVT_MESSAGE_TYPES(HVT_READER_CASE)
+#undef HVT_READER_CASE
     }
     throw std::logic_error("fastdds: unknown message type");
   }
@@ -423,20 +388,11 @@ class FastParticipant final : public Participant {
  private:
   dds::TypeSupport MakeType(MessageType m) {
     switch (m) {
-      case MessageType::kHapticState:
-        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::HapticStatePubSubType>());
-      case MessageType::kContact:
-        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::ContactPubSubType>());
-      case MessageType::kSceneState:
-        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::SceneStatePubSubType>());
-      case MessageType::kTrainingCommand:
-        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::TrainingCommandPubSubType>());
-      case MessageType::kCue:
-        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::CuePubSubType>());
-      case MessageType::kTrialEvent:
-        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::TrialEventPubSubType>());
-      case MessageType::kTrialResult:
-        return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::TrialResultPubSubType>());
+#define HVT_TYPE_CASE(N, T_, Q_) \
+  case MessageType::k##N:        \
+    return dds::TypeSupport(new RaceFreeKeyType<hvt::msg::N##PubSubType>());
+      HVT_MESSAGE_TYPES(HVT_TYPE_CASE)
+#undef HVT_TYPE_CASE
     }
     throw std::logic_error("fastdds: unknown message type");
   }

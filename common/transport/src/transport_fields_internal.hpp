@@ -1,6 +1,7 @@
 #pragma once
 // Internal to the transport backends: the field lists of every message, written once and
-// expanded by each backend's converter, so the mapping plain ↔ generated cannot drift
+// expanded by each backend's converter (HVT_FIELDS_<Name> for every row of HVT_MESSAGE_TYPES,
+// topics.hpp), so the mapping plain ↔ generated cannot drift
 // between vendors. Fields needing special handling (sequences, strings) are not listed.
 
 #include <array>
@@ -8,7 +9,7 @@
 #include <type_traits>
 
 // clang-format off
-#define HVT_FIELDS_HAPTIC_STATE(X)                                                          \
+#define HVT_FIELDS_HapticState(X)                                                          \
   X(user_id) X(user_name) X(role) X(device_mode) X(sequence_number) X(send_time_ns)         \
   X(position) X(orientation) X(linear_velocity) X(angular_velocity) X(measured_force)       \
   X(measured_torque) X(commanded_force) X(passivity_energy) X(scene_state) X(peer_sequence) \
@@ -17,26 +18,26 @@
   X(incarnation) X(coupling_energy_in) X(coupling_energy_out) X(vendor) \
   X(strategy)
 
-#define HVT_FIELDS_CONTACT(X)                                                    \
+#define HVT_FIELDS_Contact(X)                                                    \
   X(user_id) X(in_contact) X(object_id) X(entry_point) X(normal) X(axis) X(depth) \
   X(pose_sequence) X(pose_send_time_ns) X(send_time_ns)
 
-#define HVT_FIELDS_OBJECT_POSE(X) X(object_id) X(position) X(orientation)
+#define HVT_FIELDS_ObjectPose(X) X(object_id) X(position) X(orientation)
 
-#define HVT_FIELDS_SCENE_STATE(X) X(sequence_number) X(send_time_ns) X(scene_name) X(scene_state)
+#define HVT_FIELDS_SceneState(X) X(sequence_number) X(send_time_ns) X(scene_name) X(scene_state)
 
-#define HVT_FIELDS_TRAINING_COMMAND(X)                                               \
+#define HVT_FIELDS_TrainingCommand(X)                                               \
   X(sequence_number) X(send_time_ns) X(kind) X(target_user) X(scenario) X(strategy) \
   X(parameter) X(value) X(trial)
 
-#define HVT_FIELDS_CUE(X) \
+#define HVT_FIELDS_Cue(X) \
   X(sequence_number) X(send_time_ns) X(target_user) X(kind) X(code) X(intensity)
 
-#define HVT_FIELDS_TRIAL_EVENT(X)                                                             \
+#define HVT_FIELDS_TrialEvent(X)                                                             \
   X(sequence_number) X(send_time_ns) X(user_name) X(trial) X(kind) X(trial_time) X(position) \
   X(force)
 
-#define HVT_FIELDS_TRIAL_RESULT(X)                                                    \
+#define HVT_FIELDS_TrialResult(X)                                                    \
   X(sequence_number) X(send_time_ns) X(user_name) X(trial) X(success) X(skill_level) \
   X(features) X(distance) X(t_sim_start) X(t_drill_start) X(t_sim_stop)
 // clang-format on

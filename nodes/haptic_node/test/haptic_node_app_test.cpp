@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "hvt/core/error.hpp"
@@ -128,6 +131,50 @@ TEST(HapticNodeApp, TwoNodesRunATrialAndSwitchStrategyThroughTrainingCommand) {
   EXPECT_GT(js["received"].get<uint64_t>(), 500u);
   ASSERT_FALSE(js["loop_allocations"].is_null());
   EXPECT_EQ(js["loop_allocations"].get<uint64_t>(), 0u);
+}
+
+// --kinematics: a display mounted turned 90° about z. The person pushes along the display's x;
+// the loop, its record and its published state see the motion along the scene's y.
+TEST(HapticNodeApp, AMountedDisplayMovesTheToolInTheScenesFrame) {
+  const std::string dir = ::testing::TempDir();
+  const std::string kin = dir + "/kinematics_test.json", rec = dir + "/kinematics_test.csv";
+  std::ofstream(kin) << R"({"mount_rpy_deg": [0, 0, 90]})";
+  cli::TransportOptions net;
+  auto part = InProcess("mounted");
+  HapticNodeConfig c;
+  c.user = "mounted";
+  c.op = "force:force=10,axis=x,ramp=0.1";
+  c.duration = 1.0;
+  c.warmup_ticks = 100;
+  c.kinematics = kin;
+  c.record = rec;
+  c.sound = "off";
+  {
+    HapticNodeApp app(c, net, part.get(), nullptr);
+    app.Start();
+    const nlohmann::json js = app.Finish();
+    EXPECT_EQ(js["loop_allocations"].get<uint64_t>(), 0u);
+  }
+  std::ifstream f(rec);
+  std::string header, line, last;
+  std::getline(f, header);
+  ASSERT_EQ(header.rfind("t_ns,seq,x,y,z,", 0), 0u) << header;
+  while (std::getline(f, line)) last = line;
+  ASSERT_FALSE(last.empty()) << "no rows in " << rec;
+  std::vector<double> v;
+  std::stringstream ss(last);
+  for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+  const double x = v[2], y = v[3], fx = v[8], fy = v[9];
+  EXPECT_GT(y, 0.01) << "the tool did not move along the scene's y";
+  EXPECT_LT(std::abs(x), 1e-3 * std::abs(y)) << x;
+  EXPECT_NEAR(fy, 10.0, 0.5);  // the person's 10 N along the display's x, seen as the scene's y
+  EXPECT_LT(std::abs(fx), 0.05 * std::abs(fy));  // the sensor's noise only
+
+  c.kinematics = dir + "/missing_kinematics.json";
+  EXPECT_NE(ErrorOf([&] {
+              HapticNodeApp bad(c, net, part.get(), nullptr);
+            }).find("--kinematics: cannot read"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ namespace {
 
 double Seed(std::string_view name) { return static_cast<double>(UserId(name) % 1000) / 7.0; }
 
-HapticStateMsg MakeState(std::string_view name, bool done) {
+HapticStateMsg MakeHapticState(std::string_view name, bool done = false) {
   HapticStateMsg m;
   const double s = Seed(name);
   m.user_id = UserId(name);
@@ -53,8 +53,8 @@ HapticStateMsg MakeState(std::string_view name, bool done) {
   m.strategy = 7;
   return m;
 }
-bool CheckState(const HapticStateMsg& m, std::string_view peer) {
-  const HapticStateMsg e = MakeState(peer, false);
+bool CheckHapticStateFields(const HapticStateMsg& m, std::string_view peer) {
+  const HapticStateMsg e = MakeHapticState(peer, false);
   return m.user_id == e.user_id && NameView(m.user_name) == peer && m.role == e.role &&
          m.device_mode == e.device_mode && m.sequence_number == 42 && m.position == e.position &&
          m.orientation == e.orientation && m.linear_velocity == e.linear_velocity &&
@@ -65,6 +65,9 @@ bool CheckState(const HapticStateMsg& m, std::string_view peer) {
          m.scene_events == 5 && m.deflection == e.deflection && m.incarnation == e.incarnation &&
          m.coupling_energy_in == 1.25 && m.coupling_energy_out == 0.75 && m.vendor == 2 &&
          m.strategy == 7;
+}
+bool CheckHapticState(const HapticStateMsg& m, std::string_view peer) {
+  return NameView(m.user_name) == peer && CheckHapticStateFields(m, peer);
 }
 ContactMsg MakeContact(std::string_view name) {
   ContactMsg c;
@@ -83,7 +86,7 @@ bool CheckContact(const ContactMsg& c, std::string_view peer) {
          c.entry_point == e.entry_point && c.normal == e.normal && c.depth == e.depth &&
          c.pose_sequence == 99;
 }
-SceneStateMsg MakeScene(std::string_view name) {
+SceneStateMsg MakeSceneState(std::string_view name) {
   SceneStateMsg s;
   s.sequence_number = 5;
   s.scene_name = MakeName(name);
@@ -91,17 +94,17 @@ SceneStateMsg MakeScene(std::string_view name) {
   s.objects[1].object_id = 11;
   s.objects[1].position = {1, 2, 3};
   s.user_count = 1;
-  s.users[0] = MakeState(name, false);
+  s.users[0] = MakeHapticState(name, false);
   s.users[0].padding_bytes = 0;
   return s;
 }
-bool CheckScene(const SceneStateMsg& s, std::string_view peer) {
+bool CheckSceneState(const SceneStateMsg& s, std::string_view peer) {
   return NameView(s.scene_name) == peer && s.sequence_number == 5 && s.object_count == 2 &&
          s.objects[1].object_id == 11 && s.objects[1].position == Vec3{1, 2, 3} &&
          s.user_count == 1 && NameView(s.users[0].user_name) == peer &&
-         s.users[0].position == MakeState(peer, false).position;
+         s.users[0].position == MakeHapticState(peer, false).position;
 }
-TrainingCommandMsg MakeCommand(std::string_view name) {
+TrainingCommandMsg MakeTrainingCommand(std::string_view name) {
   TrainingCommandMsg c;
   c.sequence_number = 8;
   c.kind = CommandKind::kSetStrategy;
@@ -114,7 +117,7 @@ TrainingCommandMsg MakeCommand(std::string_view name) {
   SetText(c.text, std::string("model path for ") + std::string(name) + " with a long text");
   return c;
 }
-bool CheckCommand(const TrainingCommandMsg& c, std::string_view peer) {
+bool CheckTrainingCommand(const TrainingCommandMsg& c, std::string_view peer) {
   return c.sequence_number == 8 && c.kind == CommandKind::kSetStrategy &&
          NameView(c.target_user) == peer && NameView(c.scenario) == "drilling" &&
          NameView(c.strategy) == "fvl" && TextView(c.parameter) == "gamma" && c.value == -0.75 &&
@@ -135,7 +138,7 @@ bool CheckCue(const CueMsg& c, std::string_view peer) {
   return NameView(c.target_user) == peer && c.kind == CueKind::kAcoustic && c.code == 3 &&
          c.intensity == 0.5 && TextView(c.text) == "apply less force";
 }
-TrialEventMsg MakeEvent(std::string_view name) {
+TrialEventMsg MakeTrialEvent(std::string_view name) {
   TrialEventMsg e;
   e.user_name = MakeName(name);
   e.trial = 4;
@@ -145,11 +148,11 @@ TrialEventMsg MakeEvent(std::string_view name) {
   e.force = 37.5;
   return e;
 }
-bool CheckEvent(const TrialEventMsg& e, std::string_view peer) {
+bool CheckTrialEvent(const TrialEventMsg& e, std::string_view peer) {
   return NameView(e.user_name) == peer && e.trial == 4 && e.kind == TrialEventKind::kDrillStart &&
          e.trial_time == 3.25 && e.position == Vec3{0, 0, 0.153} && e.force == 37.5;
 }
-TrialResultMsg MakeResult(std::string_view name) {
+TrialResultMsg MakeTrialResult(std::string_view name) {
   TrialResultMsg r;
   r.user_name = MakeName(name);
   r.trial = 9;
@@ -159,7 +162,7 @@ TrialResultMsg MakeResult(std::string_view name) {
   r.distance = 0.125;
   return r;
 }
-bool CheckResult(const TrialResultMsg& r, std::string_view peer) {
+bool CheckTrialResult(const TrialResultMsg& r, std::string_view peer) {
   return NameView(r.user_name) == peer && r.trial == 9 && r.success && r.skill_level == 91.5 &&
          r.features == std::array<double, 7>{1, 2, 3, 4, 5, 6, 7} && r.distance == 0.125;
 }
@@ -178,6 +181,45 @@ struct Probe {
   std::string peer_name;
   std::atomic<bool> ok{false};
   std::unique_ptr<transport::LatestReader<T>> reader;
+};
+
+// One probe per row of the message-type table (transport/topics.hpp): a new type is probed
+// once it has its Make<Name> and Check<Name>.
+struct Probes {
+  Probes(transport::Participant& p, const std::string& peer)
+      :
+#define HVT_PROBE_INIT(N, T_, Q_) N(p, transport::k##N##Topic, Check##N, peer),
+        HVT_MESSAGE_TYPES(HVT_PROBE_INIT)
+#undef HVT_PROBE_INIT
+            peer_name(peer) {
+  }
+#define HVT_PROBE_MEMBER(N, T_, Q_) Probe<N##Msg> N;
+  HVT_MESSAGE_TYPES(HVT_PROBE_MEMBER)
+#undef HVT_PROBE_MEMBER
+  std::string peer_name;
+
+  void WriteAll(std::string_view name, bool done) {
+    HapticState.writer.Write(MakeHapticState(name, done));
+#define HVT_PROBE_WRITE(N, T_, Q_)                                          \
+  if (transport::MessageType::k##N != transport::MessageType::kHapticState) \
+    N.writer.Write(Make##N(name));
+    HVT_MESSAGE_TYPES(HVT_PROBE_WRITE)
+#undef HVT_PROBE_WRITE
+  }
+  bool AllOk() const {
+    return true
+#define HVT_PROBE_OK(N, T_, Q_) &&N.ok.load()
+        HVT_MESSAGE_TYPES(HVT_PROBE_OK)
+#undef HVT_PROBE_OK
+            ;
+  }
+  std::string Summary() const {
+    std::string out;
+#define HVT_PROBE_SUMMARY(N, T_, Q_) out += std::string(#N "=") + (N.ok.load() ? "1 " : "0 ");
+    HVT_MESSAGE_TYPES(HVT_PROBE_SUMMARY)
+#undef HVT_PROBE_SUMMARY
+    return out;
+  }
 };
 
 }  // namespace
@@ -204,50 +246,29 @@ int main(int argc, char** argv) {
     cfg.participant_name = "probe_" + name;
     auto part = transport::CreateParticipant(cfg);
 
-    Probe<HapticStateMsg> state(
-        *part, transport::kHapticStateTopic,
-        [](const HapticStateMsg& m, std::string_view p) {
-          return NameView(m.user_name) == p && CheckState(m, p);
-        },
-        peer);
+    Probes probes(*part, peer);
     std::atomic<bool> peer_done{false};
     transport::LatestReader<HapticStateMsg> done_reader(
         *part, transport::kHapticStateTopic, [&](const HapticStateMsg& m, int64_t) {
           if (NameView(m.user_name) == peer && m.scene_state == 1) peer_done.store(true);
           return false;
         });
-    Probe<ContactMsg> contact(*part, transport::kContactTopic, CheckContact, peer);
-    Probe<SceneStateMsg> scene(*part, transport::kSceneStateTopic, CheckScene, peer);
-    Probe<TrainingCommandMsg> command(*part, transport::kTrainingCommandTopic, CheckCommand, peer);
-    Probe<CueMsg> cue(*part, transport::kCueTopic, CheckCue, peer);
-    Probe<TrialEventMsg> event(*part, transport::kTrialEventTopic, CheckEvent, peer);
-    Probe<TrialResultMsg> result(*part, transport::kTrialResultTopic, CheckResult, peer);
 
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     bool self_done = false;
     auto linger_until = std::chrono::steady_clock::time_point::max();
     while (std::chrono::steady_clock::now() < deadline) {
-      state.writer.Write(MakeState(name, self_done));
-      contact.writer.Write(MakeContact(name));
-      scene.writer.Write(MakeScene(name));
-      command.writer.Write(MakeCommand(name));
-      cue.writer.Write(MakeCue(name));
-      event.writer.Write(MakeEvent(name));
-      result.writer.Write(MakeResult(name));
-      self_done =
-          state.ok && contact.ok && scene.ok && command.ok && cue.ok && event.ok && result.ok;
+      probes.WriteAll(name, self_done);
+      self_done = probes.AllOk();
       if (self_done && peer_done && linger_until == std::chrono::steady_clock::time_point::max()) {
         linger_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
       }
       if (std::chrono::steady_clock::now() > linger_until) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::printf(
-        "%s(%s): HapticState=%d Contact=%d SceneState=%d TrainingCommand=%d Cue=%d "
-        "TrialEvent=%d TrialResult=%d peer_done=%d\n",
-        name.c_str(), dds.c_str(), state.ok.load(), contact.ok.load(), scene.ok.load(),
-        command.ok.load(), cue.ok.load(), event.ok.load(), result.ok.load(), peer_done.load());
+    std::printf("%s(%s): %speer_done=%d\n", name.c_str(), dds.c_str(), probes.Summary().c_str(),
+                peer_done.load());
     return self_done && peer_done ? 0 : 1;
   } catch (const InputError& e) {
     std::fprintf(stderr, "transport_probe: %s\n", e.what());

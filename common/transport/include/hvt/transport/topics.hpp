@@ -1,22 +1,12 @@
 #pragma once
 /// Every topic name and QoS profile of the system, in one place (DESIGN.md "Transport").
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
 
 namespace hvt::transport {
-
-/// The message types that can travel. Each maps to one IDL struct (hvt::msg::<Type>).
-enum class MessageType : uint8_t {
-  kHapticState,
-  kContact,
-  kSceneState,
-  kTrainingCommand,
-  kCue,
-  kTrialEvent,
-  kTrialResult
-};
 
 /// Named QoS profiles. The numbers are the same on both vendors.
 enum class QosProfile : uint8_t {
@@ -57,24 +47,68 @@ constexpr QosSettings SettingsOf(QosProfile p) {
 /// the former DDS deadline of N ms and an automatic liveliness lease of 20·N ms.
 QosSettings EffectiveSettings(QosProfile p);
 
+/// The one table of message types (X-macro): X(Name, topic name, QoS profile). Each row is a
+/// plain struct core::<Name>Msg (hvt/core/messages.hpp), an IDL struct hvt::msg::<Name>
+/// (idl/hvt_types.idl), its field list HVT_FIELDS_<Name> (src/transport_fields_internal.hpp),
+/// MessageType::k<Name> and the topic k<Name>Topic. The enum, the topics, the type traits,
+/// both vendors' backends and the transport probe expand this table, so a new message type is
+/// one row here plus its struct in the IDL and in messages.hpp, its field list, and its probe
+/// values.
+// clang-format off
+#define HVT_MESSAGE_TYPES(X)                                  \
+  X(HapticState,     "hvt_haptic_state",     kState)          \
+  X(Contact,         "hvt_contact",          kState)          \
+  X(SceneState,      "hvt_scene_state",      kScene)          \
+  X(TrainingCommand, "hvt_training_command", kCommand)        \
+  X(Cue,             "hvt_cue",              kCommand)        \
+  X(TrialEvent,      "hvt_trial_event",      kCommand)        \
+  X(TrialResult,     "hvt_trial_result",     kCommand)
+// clang-format on
+
+/// The message types that can travel. Each maps to one IDL struct (hvt::msg::<Type>).
+enum class MessageType : uint8_t {
+#define HVT_MESSAGE_ENUM(Name, topic, qos) k##Name,
+  HVT_MESSAGE_TYPES(HVT_MESSAGE_ENUM)
+#undef HVT_MESSAGE_ENUM
+};
+
+/// How many rows the table has.
+inline constexpr std::size_t kMessageTypeCount = 0
+#define HVT_MESSAGE_COUNT(Name, topic, qos) +1
+    HVT_MESSAGE_TYPES(HVT_MESSAGE_COUNT)
+#undef HVT_MESSAGE_COUNT
+    ;
+
+/// The type's name as in the IDL ("HapticState"); "?" for a value outside the table.
+constexpr const char* MessageTypeName(MessageType t) noexcept {
+  switch (t) {
+#define HVT_MESSAGE_NAME(Name, topic, qos) \
+  case MessageType::k##Name:               \
+    return #Name;
+    HVT_MESSAGE_TYPES(HVT_MESSAGE_NAME)
+#undef HVT_MESSAGE_NAME
+  }
+  return "?";
+}
+
 struct TopicSpec {
   const char* name;
   MessageType type;
   QosProfile qos;
 };
 
-inline constexpr TopicSpec kHapticStateTopic{"hvt_haptic_state", MessageType::kHapticState,
-                                             QosProfile::kState};
-inline constexpr TopicSpec kContactTopic{"hvt_contact", MessageType::kContact, QosProfile::kState};
-inline constexpr TopicSpec kSceneStateTopic{"hvt_scene_state", MessageType::kSceneState,
-                                            QosProfile::kScene};
-inline constexpr TopicSpec kTrainingCommandTopic{
-    "hvt_training_command", MessageType::kTrainingCommand, QosProfile::kCommand};
-inline constexpr TopicSpec kCueTopic{"hvt_cue", MessageType::kCue, QosProfile::kCommand};
-inline constexpr TopicSpec kTrialEventTopic{"hvt_trial_event", MessageType::kTrialEvent,
-                                            QosProfile::kCommand};
-inline constexpr TopicSpec kTrialResultTopic{"hvt_trial_result", MessageType::kTrialResult,
-                                             QosProfile::kCommand};
+/// k<Name>Topic for every row of HVT_MESSAGE_TYPES.
+#define HVT_MESSAGE_TOPIC(Name, topic, qos) \
+  inline constexpr TopicSpec k##Name##Topic{topic, MessageType::k##Name, QosProfile::qos};
+HVT_MESSAGE_TYPES(HVT_MESSAGE_TOPIC)
+#undef HVT_MESSAGE_TOPIC
+
+/// Every topic, in table order.
+inline constexpr TopicSpec kAllTopics[] = {
+#define HVT_MESSAGE_TOPIC_REF(Name, topic, qos) k##Name##Topic,
+    HVT_MESSAGE_TYPES(HVT_MESSAGE_TOPIC_REF)
+#undef HVT_MESSAGE_TOPIC_REF
+};
 
 /// State-topic partitions. Each user's HapticState writer publishes in StatePartition(user);
 /// a user's peer reader subscribes to StatePartition(peer), so no process ever matches its own

@@ -21,18 +21,12 @@ namespace hvt::transport {
 /// Maps each plain message struct to its MessageType.
 template <class T>
 struct MessageTraits;
-#define HVT_MESSAGE_TRAITS(Plain, Type)                     \
-  template <>                                               \
-  struct MessageTraits<core::Plain> {                       \
-    static constexpr MessageType kType = MessageType::Type; \
+#define HVT_MESSAGE_TRAITS(Name, topic, qos)                   \
+  template <>                                                  \
+  struct MessageTraits<core::Name##Msg> {                      \
+    static constexpr MessageType kType = MessageType::k##Name; \
   };
-HVT_MESSAGE_TRAITS(HapticStateMsg, kHapticState)
-HVT_MESSAGE_TRAITS(ContactMsg, kContact)
-HVT_MESSAGE_TRAITS(SceneStateMsg, kSceneState)
-HVT_MESSAGE_TRAITS(TrainingCommandMsg, kTrainingCommand)
-HVT_MESSAGE_TRAITS(CueMsg, kCue)
-HVT_MESSAGE_TRAITS(TrialEventMsg, kTrialEvent)
-HVT_MESSAGE_TRAITS(TrialResultMsg, kTrialResult)
+HVT_MESSAGE_TYPES(HVT_MESSAGE_TRAITS)
 #undef HVT_MESSAGE_TRAITS
 
 template <class T>

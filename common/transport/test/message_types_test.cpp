@@ -1,0 +1,75 @@
+// The message-type table (topics.hpp, HVT_MESSAGE_TYPES) and what expands it: the enum, the
+// topics, the type traits and every backend. A row the backends cannot create, or a sample that
+// does not come back, fails here for the vendor that lacks it.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <set>
+#include <string>
+
+#include "hvt/transport/typed.hpp"
+
+namespace hvt::transport {
+namespace {
+
+#define HVT_TRAITS_MATCH(N, T_, Q_)                                           \
+  static_assert(MessageTraits<core::N##Msg>::kType == MessageType::k##N, #N); \
+  static_assert(k##N##Topic.type == MessageType::k##N, #N);
+HVT_MESSAGE_TYPES(HVT_TRAITS_MATCH)
+#undef HVT_TRAITS_MATCH
+
+TEST(MessageTypes, EveryRowHasOneEnumValueOneTopicAndItsName) {
+  ASSERT_EQ(std::size(kAllTopics), kMessageTypeCount);
+  std::set<std::string> topics, names;
+  for (std::size_t i = 0; i < kMessageTypeCount; ++i) {
+    const TopicSpec& t = kAllTopics[i];
+    EXPECT_EQ(static_cast<std::size_t>(t.type), i) << t.name;
+    EXPECT_TRUE(topics.insert(t.name).second) << "topic name twice: " << t.name;
+    EXPECT_TRUE(names.insert(MessageTypeName(t.type)).second) << MessageTypeName(t.type);
+    EXPECT_STRNE(MessageTypeName(t.type), "?");
+    EXPECT_EQ(std::string(t.name).rfind("hvt_", 0), 0u) << t.name;
+  }
+  EXPECT_STREQ(MessageTypeName(MessageType::kHapticState), "HapticState");
+  EXPECT_STREQ(MessageTypeName(static_cast<MessageType>(kMessageTypeCount)), "?");
+  EXPECT_EQ(kHapticStateTopic.qos, QosProfile::kState);
+  EXPECT_EQ(kTrainingCommandTopic.qos, QosProfile::kCommand);
+}
+
+// Writes a sample of type T from one participant until the other's reader has it (a second
+// participant: Cyclone's state readers ignore their own participant's writers).
+template <class T>
+bool RoundTrips(Participant& from, Participant& to, const TopicSpec& topic) {
+  Writer<T> writer(from, topic);
+  QueueReader<T> reader(to, topic);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    writer.Write(T{});
+    if (reader.Pop(std::chrono::milliseconds(20))) return true;
+  }
+  return false;
+}
+
+class EveryVendor : public ::testing::TestWithParam<Vendor> {};
+
+TEST_P(EveryVendor, CreatesAWriterAndAReaderOfEveryRowAndASampleComesBack) {
+  TransportConfig c;
+  c.vendor = GetParam();
+  c.domain_id = 231 + static_cast<int>(GetParam());
+  c.participant_name = "message_types_test";
+  auto from = CreateParticipant(c);
+  c.participant_name = "message_types_test_reader";
+  auto to = CreateParticipant(c);
+#define HVT_ROUND_TRIP(N, T_, Q_)                                \
+  EXPECT_TRUE(RoundTrips<core::N##Msg>(*from, *to, k##N##Topic)) \
+      << #N << " on " << VendorName(c.vendor);
+  HVT_MESSAGE_TYPES(HVT_ROUND_TRIP)
+#undef HVT_ROUND_TRIP
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, EveryVendor,
+                         ::testing::Values(Vendor::kFastDds, Vendor::kCycloneDds,
+                                           Vendor::kInProcess),
+                         [](const auto& info) { return std::string(VendorName(info.param)); });
+
+}  // namespace
+}  // namespace hvt::transport
