@@ -604,6 +604,8 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   r.force_error_N = fx_.force_error_N;
   r.progress = scene_out_.progress_m;
   r.task_axis = static_cast<uint8_t>(task_axis_index_);
+  r.kp_estimate = fx_.kp_estimate;
+  r.gain_scale = fx_.gain_scale;
   record_.TryPush(r);
 
   ++ticks_;
@@ -679,6 +681,7 @@ void HapticLoop::ApplyStrategy(int64_t now) noexcept {
   fx_.correction_W.setZero();
   fx_.force_error_N = 0.0;
   fx_.kp_estimate = 0.0;
+  fx_.gain_scale = 1.0;
   const Eigen::Vector3d v_scene = scene_out_.v_d_W;
   // In a session nothing trains between trials (the people withdraw and wait).
   if (!config_.session || trial_running_) strategy_.Apply(strategy_in_, scene_out_, fx_);

@@ -323,6 +323,74 @@ TEST(ModelStrategies, FdModelTheStudentFeelsTheModelsForce) {
   ExpectStudentRendersTrainersForce(r, "fd_model", 500, 20.0, "the model");
 }
 
+// The adaptive trainer (§4.3.5) with the model as the trainer, one trial each in one session.
+// HVO-adaptive: the model's node estimates the student's K_p (eq. 4.4) and escalates its cues;
+// a student 8 N short of the trainer, beyond much_factor × the 3 N threshold, hears "apply much
+// larger force". FVL-adaptive: while paused, the student's correction is γ̄·(f_t − f_s) with
+// γ̄/γ = K_p,ref/K_p (eq. 4.5) bounded by adapt_max, as the record's gain_scale says.
+TEST(ModelStrategies, AdaptiveTrainerEstimatesKpEscalatesCuesAndScalesTheCorrection) {
+  Options o;
+  o.strategy = "control";
+  o.trainer_extra = ModelTrainer();
+  o.script = "wait 4\n";
+  for (const char* name : {"hvo_adaptive", "fvl_adaptive"}) {
+    o.script += std::string("strategy ") + name + "\nwait 1\nstart\nwait 6\nstop\nwait 1.5\n";
+  }
+  o.script += "quit\n";
+  o.duration_s = 4 + 2 * 8.5 + 1;
+  const SessionRun r = RunSession(o);
+  ExpectNoLoopAllocation(r);
+  const hvt::training::StrategyParams p;
+  {
+    SCOPED_TRACE("hvo_adaptive");
+    const auto live = Live(r.trainer, StrategyIndex("hvo_adaptive"));
+    ASSERT_GT(live.size(), 2000u) << Diag(r);
+    int estimated = 0, much = 0;
+    for (std::size_t i : live) {
+      if (r.trainer.at(i, "kp_estimate") > 0) ++estimated;
+      const int cue = static_cast<int>(r.trainer.at(i, "cue_sent"));
+      if (cue == hvt::training::kCueApplyMuchLarger || cue == hvt::training::kCueApplyMuchLess) {
+        ++much;
+      }
+    }
+    EXPECT_GT(estimated, 0) << "the model's node never estimated K_p" << Diag(r);
+    EXPECT_GT(much, 0) << "no escalated cue was sent" << Diag(r);
+    int heard_much = 0;
+    for (std::size_t i : Live(r.student, StrategyIndex("hvo_adaptive"))) {
+      const int cue = static_cast<int>(r.student.at(i, "cue_heard"));
+      if (cue == hvt::training::kCueApplyMuchLarger || cue == hvt::training::kCueApplyMuchLess) {
+        ++heard_much;
+      }
+    }
+    EXPECT_GT(heard_much, 0) << "no escalated cue reached the student" << Diag(r);
+  }
+  {
+    SCOPED_TRACE("fvl_adaptive");
+    const auto live = Live(r.student, StrategyIndex("fvl_adaptive"));
+    ASSERT_GT(live.size(), 2000u) << Diag(r);
+    int paused = 0, checked = 0;
+    double err = 0, scale_min = 1e9, scale_max = 0;
+    for (std::size_t i : live) {
+      const double scale = r.student.at(i, "gain_scale");
+      scale_min = std::min(scale_min, scale);
+      scale_max = std::max(scale_max, scale);
+      EXPECT_GE(scale, 1.0 / p.adapt_max - 1e-9);
+      EXPECT_LE(scale, p.adapt_max + 1e-9);
+      if (r.student.at(i, "paused") != 1) continue;
+      ++paused;
+      if (r.student.at(i, "causality") != 1) continue;  // drilling: velocity correction
+      const double e = r.student.at(i, "force_error");
+      err += std::abs(r.student.at(i, "corr_z") - scale * p.gamma2_mps_per_N * e);
+      ++checked;
+    }
+    EXPECT_GT(paused, 0) << "the model never paused" << Diag(r);
+    if (checked > 0) {
+      EXPECT_LT(err / checked, 1e-6) << "mean |T_c − γ̄₂·(f_t − f_s)| [m/s]" << Diag(r);
+    }
+    EXPECT_GT(scale_max - scale_min, 0.0) << "γ̄/γ never adapted" << Diag(r);
+  }
+}
+
 // A switch in the middle of a trial, sent by the console: bumpless on the student's display.
 TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
   Options o;

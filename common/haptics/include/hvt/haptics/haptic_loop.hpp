@@ -165,6 +165,8 @@ struct TickRecord {
   double force_error_N;   ///< f_t − f_s as the strategy saw it
   double progress;        ///< the scene's task coordinate [m] (drilling depth, HapticState)
   uint8_t task_axis;      ///< the scene's task axis: 0 x, 1 y, 2 z (scenes::SceneTraits)
+  double kp_estimate;     ///< adaptive trainer: the student's K_p estimate (eq. 4.4; 0 none)
+  double gain_scale;      ///< FVL-adaptive: γ̄/γ = K_p,ref/K_p as applied (eq. 4.5; 1 otherwise)
 };
 
 class HapticLoop {
