@@ -35,7 +35,8 @@ std::string Join(const std::vector<std::string>& v, const char* sep) {
   X(params) X(trainer_model) X(reference) X(accept_non_passive) X(model_velocity_mps) X(rate) \
   X(duration) X(payload) X(priority) X(cpu) X(warmup_ticks) X(seed) X(realtime) X(quiet)     \
   X(session) X(rt_dds) X(publish) X(stats_json) X(record) X(sound) X(peer_timeout_ms)         \
-  X(contact_timeout_ms) X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa) X(kinematics)
+  X(contact_timeout_ms) X(link_delay_ms) X(link_jitter_ms) X(link_loss) X(tdpa) X(kinematics)     \
+  X(virtual_coupling)
 // clang-format on
 
 }  // namespace
@@ -60,6 +61,42 @@ training::StrategyParams ParseParams(const std::vector<std::string>& params) {
     if (!training::SetParameter(p, name, value)) training::ValidateParameter(name, value);
   }
   return p;
+}
+
+scenes::CoupledProxyConfig ParseVirtualCoupling(const std::string& spec) {
+  scenes::CoupledProxyConfig c;
+  if (spec == "on") return c;
+  const std::string accepted = "off, on, or k=K,b=B,m=M (N/m, Ns/m, kg)";
+  std::size_t pos = 0;
+  while (pos <= spec.size()) {
+    const std::size_t comma = std::min(spec.find(',', pos), spec.size());
+    const std::string kv = spec.substr(pos, comma - pos);
+    const std::size_t eq = kv.find('=');
+    const std::string key = kv.substr(0, eq);
+    double* field = key == "k"   ? &c.coupling.k_Npm
+                    : key == "b" ? &c.coupling.b_Nspm
+                    : key == "m" ? &c.proxy_mass_kg
+                                 : nullptr;
+    if (eq == std::string::npos || field == nullptr) {
+      throw core::InputError("--virtual-coupling '" + spec + "': '" + kv + "' not understood; " +
+                             accepted);
+    }
+    try {
+      std::size_t used = 0;
+      *field = std::stod(kv.substr(eq + 1), &used);
+      if (used != kv.size() - eq - 1) throw std::invalid_argument(kv);
+    } catch (const std::exception&) {
+      throw core::InputError("--virtual-coupling '" + spec + "': '" + kv.substr(eq + 1) +
+                             "' is not a number");
+    }
+    pos = comma + 1;
+  }
+  try {
+    scenes::CoupledProxy check(c);  // validates the values
+  } catch (const core::InputError& e) {
+    throw core::InputError("--virtual-coupling '" + spec + "': " + e.what());
+  }
+  return c;
 }
 
 void ApplyConfigJson(const nlohmann::json& j, const std::string& source, HapticNodeConfig& c) {
@@ -215,6 +252,10 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
                  "probability of dropping a received peer sample [0, 1]")
       ->check(cli::FiniteRange(0.0, 1.0))
       ->capture_default_str();
+  app.add_option("--virtual-coupling", c.virtual_coupling,
+                 "virtual coupling between the display and impedance scenes (thesis Fig. 2.8): "
+                 "off, on (k=2000 N/m, b=60 Ns/m, proxy m=1 kg), or k=K,b=B,m=M")
+      ->capture_default_str();
   app.add_option("--tdpa", c.tdpa, "time-domain passivity control of the user-user coupling")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
@@ -316,6 +357,8 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
   // TDPA guards the user-user coupling of two-user scenes; a single-user scene renders its own
   // law untouched.
   lc.tdpa.enable = c.tdpa == "on" && traits.two_user;
+  lc.virtual_coupling = c.virtual_coupling != "off";
+  if (lc.virtual_coupling) lc.coupled_proxy = ParseVirtualCoupling(c.virtual_coupling);
   lc.strategy = c.strategy;
   lc.strategy_params = params;
   lc.model_trainer = !c.trainer_model.empty();

@@ -45,6 +45,7 @@ struct HapticNodeConfig {
   double link_delay_ms = 0.0, link_jitter_ms = 0.0, link_loss = 0.0;
   std::string tdpa = "on";
   std::string kinematics;  ///< --kinematics FILE (device/kinematics.hpp); empty: identity
+  std::string virtual_coupling = "off";  ///< --virtual-coupling off|on|k=K,b=B,m=M
 };
 
 /// Registers every flag (and --config FILE) on `app`; `net` takes the transport flags.
@@ -58,6 +59,9 @@ nlohmann::json ToJson(const HapticNodeConfig& c);
 /// The strategy parameters of `c.params` ("NAME=VALUE"). Throws core::InputError naming the
 /// parameter and its accepted range.
 training::StrategyParams ParseParams(const std::vector<std::string>& params);
+/// --virtual-coupling "on" or "k=K,b=B,m=M" (any subset). Throws core::InputError naming the
+/// part and the accepted forms.
+scenes::CoupledProxyConfig ParseVirtualCoupling(const std::string& spec);
 
 class HapticNodeApp {
  public:

@@ -60,6 +60,7 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
       control_(64),
       incarnation_(config.incarnation != 0 ? config.incarnation : RandomIncarnation()),
       vr_control_(config.vr_control, config.scene_device),
+      proxy_(config.coupled_proxy),
       strategy_(config.strategy, config.strategy_params) {
   if (config.user.empty() || config.user.size() >= core::kNameLength) {
     throw core::InputError("--user must have 1 to 15 characters, got '" + config.user + "'");
@@ -522,7 +523,28 @@ bool HapticLoop::Tick(int64_t now) noexcept {
 
   // 5. Scene, then VR-independent control (SPEC §3): the inner loop always gets x_d.
   scene_out_.events = scenes::kEventNone;
+  // With the virtual coupling, an impedance scene touches the proxy, not the display (the
+  // causality of the previous tick decides; in admittance rows the proxy follows the display).
+  const bool via_proxy = config_.virtual_coupling && proxy_started_ &&
+                         scene_out_.causality == scenes::Causality::kImpedance;
+  if (config_.virtual_coupling && !proxy_started_) {
+    proxy_.Follow(in_.self);
+    proxy_started_ = true;
+  }
+  if (via_proxy) {
+    device_state_ = in_.self;
+    in_.self = proxy_.SceneState(device_state_);
+  }
   scene_.Update(in_, scene_out_);
+  if (via_proxy) in_.self = device_state_;
+  if (config_.virtual_coupling) {
+    if (via_proxy && scene_out_.causality == scenes::Causality::kImpedance) {
+      scene_out_.f_d_W = proxy_.Step(in_.self, scene_out_.f_d_W, in_.dt_s);
+      scene_out_.stored_energy_J += proxy_.StoredEnergy(in_.self.p_W);
+    } else {
+      proxy_.Follow(in_.self);
+    }
+  }
   ApplyStrategy(now);  // after the scene, before the coupling's passivity port (DESIGN.md)
   if (peer_reader_) {
     // Time-domain passivity control of the user–user coupling on this node's port.
@@ -623,6 +645,7 @@ void HapticLoop::ApplyControl(const LoopControl& c, int64_t now) noexcept {
       in_.t_s = 0.0;
       scene_.Reset();
       strategy_.Reset();
+      proxy_.Follow(in_.self);
       strategy_in_.self_origin_W = in_.self.p_W;
       strategy_in_.peer_origin_W = in_.peer.p_W;
       paused_ticks_ = 0;
@@ -724,6 +747,11 @@ nlohmann::json HapticLoop::StatsJson() const {
   j["name_clashes"] = name_clashes_.load();
   j["contact_losses"] = contact_losses_;
   j["publish"] = state_async_ ? "thread" : "inline";
+  if (config_.virtual_coupling) {
+    j["virtual_coupling"] = {{"k_Npm", config_.coupled_proxy.coupling.k_Npm},
+                             {"b_Nspm", config_.coupled_proxy.coupling.b_Nspm},
+                             {"proxy_mass_kg", config_.coupled_proxy.proxy_mass_kg}};
+  }
   if (state_writer_) j["publish_writer"] = state_writer_->RealtimeNote();
   if (peer_reader_) {
     j["tdpa"] = {{"enable", config_.tdpa.enable},

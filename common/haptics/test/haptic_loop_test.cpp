@@ -12,6 +12,7 @@
 #include "hvt/device/simulated_display.hpp"
 #include "hvt/rt/alloc_counter.hpp"
 #include "hvt/scenes/free_space.hpp"
+#include "hvt/scenes/wall.hpp"
 
 namespace hvt::haptics {
 namespace {
@@ -302,6 +303,61 @@ TEST(HapticLoop, AnAllocationElsewhereInTheTickIsTheLoops) {
   EXPECT_EQ(s.write_allocations, 0u);
   EXPECT_EQ(s.match_allocations, 0u);
   ASSERT_FALSE(s.sites.empty());
+}
+
+// --virtual-coupling: a person pushing 10 N down onto a flat wall. Both ways the display
+// comes to rest where the rendered force balances the hand's; with the coupling the wall is
+// felt through the coupling spring in series, so the display sinks f/k_c deeper.
+struct WallPush {
+  double depth_m = 0, force_N = 0;
+  uint64_t allocations = 0;
+};
+WallPush PushIntoAWall(bool virtual_coupling, int domain) {
+  transport::TransportConfig tc;
+  tc.vendor = transport::Vendor::kInProcess;
+  tc.domain_id = domain;
+  auto part = transport::CreateParticipant(tc);
+  device::SimulatedDisplayConfig dc;
+  dc.human = device::ParseOperator("force:force=10,axis=-z,ramp=0.2");
+  device::SimulatedDisplay dev(dc);
+  scenes::WallConfig wc;
+  wc.step_heights_m = {0.0};
+  wc.origin_W = {0, 0, -0.02};
+  scenes::WallScene wall(wc, dc.limits);
+  HapticLoopConfig c;
+  c.user = "pusher";
+  c.warmup_ticks = 10;
+  c.publish = HapticLoopConfig::Publish::kInline;
+  c.virtual_coupling = virtual_coupling;
+  c.scene_device = dc.limits;
+  HapticLoop loop(c, *part, dev, wall);
+  rt::AllocCounter::ArmThisThread();
+  const uint64_t before = rt::AllocCounter::ArmedAllocations();
+  int64_t t = core::MonotonicNs();
+  for (int i = 0; i < 4000; ++i) loop.Tick(t += 1'000'000);
+  WallPush r;
+  r.allocations = rt::AllocCounter::ArmedAllocations() - before;
+  rt::AllocCounter::DisarmThisThread();
+  core::ToolState s;
+  dev.Read(s);
+  r.depth_m = -0.01 - s.p_W.z();  // the sphere's (r = 1 cm) overlap with the wall at z = −2 cm
+  TickRecord rec{}, last{};
+  while (loop.record().TryPop(rec)) last = rec;
+  r.force_N = last.f_d[2];  // the force rendered on the display (the coupling's, if on)
+  return r;
+}
+
+TEST(HapticLoop, TheVirtualCouplingPutsItsSpringInSeriesWithAnImpedanceScene) {
+  const WallPush plain = PushIntoAWall(false, 61);
+  const WallPush coupled = PushIntoAWall(true, 62);
+  const scenes::WallConfig wc;
+  const scenes::CoupledProxyConfig pc;
+  EXPECT_NEAR(plain.force_N, 10.0, 0.5);
+  EXPECT_NEAR(coupled.force_N, 10.0, 0.5);
+  EXPECT_NEAR(plain.depth_m, 10.0 / wc.k_s_Npm, 2e-4);
+  EXPECT_NEAR(coupled.depth_m, 10.0 / wc.k_s_Npm + 10.0 / pc.coupling.k_Npm, 5e-4);
+  EXPECT_EQ(plain.allocations, 0u);
+  EXPECT_EQ(coupled.allocations, 0u);
 }
 
 TEST(HapticLoop, StopsAfterDuration) {

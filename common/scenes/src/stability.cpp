@@ -104,4 +104,36 @@ double VirtualCoupling::StoredEnergy(const Eigen::Vector3d& x_device,
   return 0.5 * config_.k_Npm * (x_proxy - x_device).squaredNorm();
 }
 
+CoupledProxy::CoupledProxy(const CoupledProxyConfig& config)
+    : config_(config), coupling_(config.coupling) {
+  if (!(config.proxy_mass_kg >= 0.01 && config.proxy_mass_kg <= 100.0)) {
+    throw core::InputError("virtual coupling: field 'proxy_mass_kg' must be in [0.01, 100] kg");
+  }
+}
+
+void CoupledProxy::Follow(const core::ToolState& device) noexcept {
+  x_p_ = device.p_W;
+  v_p_ = device.v_W;
+}
+
+const core::ToolState& CoupledProxy::SceneState(const core::ToolState& device) noexcept {
+  scene_state_ = device;
+  scene_state_.p_W = x_p_;
+  scene_state_.v_W = v_p_;
+  return scene_state_;
+}
+
+Eigen::Vector3d CoupledProxy::Step(const core::ToolState& device, const Eigen::Vector3d& f_scene_N,
+                                   double dt_s) noexcept {
+  const double m = config_.proxy_mass_kg, k = config_.coupling.k_Npm, b = config_.coupling.b_Nspm;
+  v_p_ = (m * v_p_ + dt_s * (f_scene_N + k * (device.p_W - x_p_) + b * device.v_W)) /
+         (m + dt_s * b + dt_s * dt_s * k);
+  x_p_ += dt_s * v_p_;
+  return coupling_.ForceOnDevice(device.p_W, device.v_W, x_p_, v_p_);
+}
+
+double CoupledProxy::StoredEnergy(const Eigen::Vector3d& x_device) const noexcept {
+  return coupling_.StoredEnergy(x_device, x_p_) + 0.5 * config_.proxy_mass_kg * v_p_.squaredNorm();
+}
+
 }  // namespace hvt::scenes

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "hvt/core/error.hpp"
@@ -165,6 +166,66 @@ TEST(VirtualCoupling, SpringDamperBetweenDeviceAndProxy) {
   EXPECT_NEAR(f.z(), 10.0 - 10.0, 1e-12);
   EXPECT_NEAR(vc.StoredEnergy(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0.02, 0)), 0.2, 1e-12);
   EXPECT_THROW(VirtualCoupling({-1.0, 0.0}), core::InputError);
+}
+
+// The proxy against a wall at z = 0 of stiffness k_w, the display held at depth d: the display
+// feels the series stiffness k_c·k_w/(k_c + k_w), not the wall's.
+double WallForce(double k_w, const Eigen::Vector3d& x) { return x.z() < 0 ? -k_w * x.z() : 0.0; }
+
+TEST(CoupledProxy, TheDisplayFeelsTheSeriesStiffnessOfCouplingAndWall) {
+  for (const double k_w : {5e3, 5e4, 5e5}) {
+    CoupledProxy proxy({{2000.0, 60.0}, 1.0});
+    core::ToolState dev;
+    proxy.Follow(dev);
+    dev.p_W = {0, 0, -0.005};
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 5000; ++i) {
+      const core::ToolState& seen = proxy.SceneState(dev);
+      f = proxy.Step(dev, {0, 0, WallForce(k_w, seen.p_W)}, 1e-3);
+    }
+    const double k_series = 2000.0 * k_w / (2000.0 + k_w);
+    EXPECT_NEAR(f.z(), k_series * 0.005, 1e-6 * k_series) << "k_w " << k_w;
+    EXPECT_LT(f.z(), 2000.0 * 0.005) << "never stiffer than the coupling";
+  }
+}
+
+TEST(CoupledProxy, InFreeSpaceTheProxyFollowsAndTheForceVanishesAtConstantVelocity) {
+  CoupledProxy proxy({});
+  core::ToolState dev;
+  proxy.Follow(dev);
+  dev.v_W = {0.05, 0, 0};
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 3000; ++i) {
+    dev.p_W += 1e-3 * dev.v_W;
+    f = proxy.Step(dev, Eigen::Vector3d::Zero(), 1e-3);
+  }
+  EXPECT_LT(f.norm(), 1e-6);
+  EXPECT_NEAR(proxy.x_p().x(), dev.p_W.x(), 1e-6);
+  EXPECT_NEAR(proxy.StoredEnergy(dev.p_W), 0.5 * 1.0 * 0.05 * 0.05, 1e-6);  // only its motion
+}
+
+// A display oscillating into a very stiff wall: the coupling stays bounded and the proxy never
+// sinks deeper than the display (the wall holds it), and its energy stays finite.
+TEST(CoupledProxy, StaysBoundedAgainstAVeryStiffWall) {
+  CoupledProxy proxy({});
+  core::ToolState dev;
+  proxy.Follow(dev);
+  double worst = 0.0;
+  for (int i = 0; i < 10000; ++i) {
+    const double t = i * 1e-3;
+    dev.p_W = {0, 0, -0.01 * (1 - std::cos(2 * M_PI * 2 * t))};
+    dev.v_W = {0, 0, -0.01 * 2 * M_PI * 2 * std::sin(2 * M_PI * 2 * t)};
+    const core::ToolState& seen = proxy.SceneState(dev);
+    const Eigen::Vector3d f = proxy.Step(dev, {0, 0, WallForce(1e6, seen.p_W)}, 1e-3);
+    worst = std::max(worst, f.norm());
+    EXPECT_GT(proxy.x_p().z(), -2e-4);  // the wall holds the proxy near its surface
+  }
+  EXPECT_LT(worst, 2000.0 * 0.02 + 60.0 * 0.13 + 1.0);  // ≤ k_c·depth + b_c·|v|
+}
+
+TEST(CoupledProxy, RefusesAnInvalidConfiguration) {
+  EXPECT_THROW(CoupledProxy({{2000.0, 60.0}, 0.0}), core::InputError);
+  EXPECT_THROW(CoupledProxy({{-1.0, 60.0}, 1.0}), core::InputError);
 }
 
 }  // namespace

@@ -69,6 +69,21 @@ TEST(HapticNodeConfig, ParamsAreNameValuePairsWithinRange) {
   EXPECT_EQ(ParseParams({"f_tol_N=4"}).f_tol_N, 4.0);
 }
 
+TEST(HapticNodeConfig, VirtualCouplingIsOnOrKeyValuePairsWithinRange) {
+  const scenes::CoupledProxyConfig on = ParseVirtualCoupling("on");
+  EXPECT_EQ(on.coupling.k_Npm, scenes::CoupledProxyConfig{}.coupling.k_Npm);
+  const scenes::CoupledProxyConfig c = ParseVirtualCoupling("k=5000,m=2.5");
+  EXPECT_EQ(c.coupling.k_Npm, 5000.0);
+  EXPECT_EQ(c.proxy_mass_kg, 2.5);
+  EXPECT_EQ(c.coupling.b_Nspm, scenes::CoupledProxyConfig{}.coupling.b_Nspm);
+  EXPECT_NE(ErrorOf([] { ParseVirtualCoupling("stiff"); }).find("off, on, or k=K,b=B,m=M"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { ParseVirtualCoupling("k=fast"); }).find("'fast' is not a number"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { ParseVirtualCoupling("m=0"); }).find("proxy_mass_kg"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ParseVirtualCoupling("k=-1"); }).find("k_Npm"), std::string::npos);
+}
+
 TEST(HapticNodeApp, RefusesAMultiUserStrategyWithoutAPeerAndAModelForAStudent) {
   cli::TransportOptions net;
   auto part = InProcess("t");

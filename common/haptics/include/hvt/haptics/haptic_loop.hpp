@@ -80,6 +80,11 @@ struct HapticLoopConfig {
   /// Passivity control of the user–user coupling (--tdpa on|off), applied to the scene's
   /// output whenever a peer is configured: impedance f_d, admittance v_d (coupling/README.md).
   coupling::TdpaConfig tdpa;
+  /// Virtual coupling between the display and impedance scenes (--virtual-coupling): the scene
+  /// touches a proxy hung on the display by a spring–damper (scenes::CoupledProxy). Off: the
+  /// scene touches the display's measured state, as before.
+  bool virtual_coupling = false;
+  scenes::CoupledProxyConfig coupled_proxy;
   // ---- Training (SPEC §6, common/training) ----
   /// The strategy active at start-up (training::StrategyNames()); TrainingCommand changes it.
   std::string strategy = "control";
@@ -250,6 +255,9 @@ class HapticLoop {
   device::DeviceCommand cmd_{};
   scenes::VrIndependentControl vr_control_;
   scenes::PassivityMonitor passivity_;
+  scenes::CoupledProxy proxy_;
+  bool proxy_started_ = false;
+  core::ToolState device_state_;  ///< the display's state while the scene sees the proxy's
   Eigen::Vector3d x_d_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_d_ = Eigen::Vector3d::Zero();
   uint64_t last_peer_version_ = 0;

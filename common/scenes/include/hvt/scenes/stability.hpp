@@ -102,4 +102,50 @@ class VirtualCoupling {
   VirtualCouplingConfig config_;
 };
 
+/// The virtual coupling wired between the display and an impedance scene (thesis §2.2.4,
+/// Fig. 2.8; Colgate et al. 1995). The scene touches a proxy — a virtual tool of mass m_p —
+/// instead of the display; the proxy hangs on the display through the coupling spring–damper
+/// (k_c, b_c), and the display gets the coupling's force. Against a scene stiffness k_w the
+/// display feels the series stiffness k_c·k_w/(k_c + k_w) ≤ k_c, whatever k_w: Colgate's bound
+/// (eq. 2.20) then only has to hold for k_c. Each tick (semi-implicit Euler, the coupling's
+/// spring and damper implicit, so any k_c, b_c ≥ 0 is stable):
+///   v_p ← (m_p v_p + dt (f_scene + k_c (x − x_p) + b_c v)) / (m_p + dt b_c + dt² k_c),
+///   x_p ← x_p + dt v_p,   f_device = k_c (x_p − x) + b_c (v_p − v).
+/// The scene's own force is explicit in the proxy: its damping must satisfy b_s·dt < 2·m_p
+/// (the default 1 kg: b_s < 2000 Ns/m at 1 kHz; the push-buttons' 5000 Ns/m needs m_p ≥ 2.5 kg).
+/// In admittance rows (drilling in contact) the proxy follows the display (Follow), so a
+/// switch of causality is bumpless. Real-time safe after construction.
+struct CoupledProxyConfig {
+  VirtualCouplingConfig coupling{2000.0, 60.0};  ///< k_c [N/m], b_c [Ns/m] (ζ ≈ 0.67 at 1 kg)
+  double proxy_mass_kg = 1.0;                    ///< m_p [kg]
+};
+
+class CoupledProxy {
+ public:
+  /// Throws core::InputError naming the field (k_c, b_c ≥ 0; m_p in [0.01, 100] kg).
+  explicit CoupledProxy(const CoupledProxyConfig& config);
+
+  /// The proxy at the display's state (trial start, admittance rows). Real-time safe.
+  void Follow(const core::ToolState& device) noexcept;
+  /// The state the scene sees: the display's, with position and velocity the proxy's.
+  const core::ToolState& SceneState(const core::ToolState& device) noexcept;
+  /// Moves the proxy one tick under the scene's force and the coupling; returns the force on
+  /// the display [N]. Real-time safe.
+  Eigen::Vector3d Step(const core::ToolState& device, const Eigen::Vector3d& f_scene_N,
+                       double dt_s) noexcept;
+  /// Energy in the coupling spring and the proxy's motion [J] (for the passivity monitor).
+  double StoredEnergy(const Eigen::Vector3d& x_device) const noexcept;
+
+  const Eigen::Vector3d& x_p() const noexcept { return x_p_; }
+  const Eigen::Vector3d& v_p() const noexcept { return v_p_; }
+  const CoupledProxyConfig& config() const noexcept { return config_; }
+
+ private:
+  CoupledProxyConfig config_;
+  VirtualCoupling coupling_;
+  Eigen::Vector3d x_p_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_p_ = Eigen::Vector3d::Zero();
+  core::ToolState scene_state_;
+};
+
 }  // namespace hvt::scenes
