@@ -105,6 +105,7 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
     in_trial_ = true;
     pushing_ = false;
     done_ = false;
+    held_in_trial_ = false;
     p_start_W_ = s.p_W;
     t_start_ = s.t_s;
   }
@@ -118,7 +119,11 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
     off -= ax * ax.dot(off);
     return arm.stiffness_N_per_m * off - arm.damping_Ns_per_m * s.v_W;
   }
-  holding_ = c_.hold || std::abs(s.f_render_W.dot(ax)) > c_.hold_force_N;
+  // Once he has held still in a trial (the student's force on his hand: HVO, FD v2, FVL), he
+  // is the observer for the rest of it and keeps holding when that force vanishes (the student
+  // stopped or finished), instead of starting to drill himself into free space.
+  held_in_trial_ = held_in_trial_ || c_.hold || std::abs(s.f_render_W.dot(ax)) > c_.hold_force_N;
+  holding_ = held_in_trial_;
   const Eigen::Vector3d line_W = p_start_W_ + c_.observe_axis * dy_m_;
   if (holding_) {
     // HVO: he holds his device still and lets the student's force press on his hand.

@@ -447,6 +447,31 @@ TEST(SimulatedTrainer, HoldsStillInHvo) {
   }
 }
 
+// FD v2 / FVL: the student's force on his hand made him hold still; when it vanishes (the
+// student stopped), he keeps holding — he does not start drilling into free space — and in the
+// next trial, with nothing on his hand, he performs again.
+TEST(SimulatedTrainer, KeepsHoldingWhenTheStudentsForceVanishesUntilTheTrialEnds) {
+  DrillRig r("trainer:seed=2");
+  r.cmd.f_render_W = Eigen::Vector3d(0, 0, -30.0);
+  r.StartTrial(1);
+  r.Run(2.0);
+  ASSERT_TRUE(r.display.human().trainer()->holding());
+  core::ToolState s;
+  r.display.Read(s);
+  const double z = s.p_W.z();
+  r.cmd.f_render_W.setZero();  // the student let go
+  r.Run(3.0);
+  EXPECT_TRUE(r.display.human().trainer()->holding());
+  EXPECT_FALSE(r.display.human().trainer()->pushing());
+  r.display.Read(s);
+  EXPECT_LT(std::abs(s.p_W.z() - z), 0.045) << "he moved off along the task axis";
+  EXPECT_FALSE(r.contact);
+  r.StartTrial(2);
+  r.Run(4.0);
+  EXPECT_FALSE(r.display.human().trainer()->holding());
+  EXPECT_TRUE(r.display.human().trainer()->pushing()) << "a new trial: he performs again";
+}
+
 TEST(SimulatedTrainer, StopsDrillingWhenTheScreenSaysTheEndPointIsReached) {
   DrillRig r("trainer:seed=2");
   r.StartTrial(1);

@@ -260,8 +260,6 @@ TEST_P(Strategies, HvoFd1FvlFd2OneTrialEachInOneSession) {
   o.trainer_dds = GetParam().trainer;
   o.student_dds = GetParam().student;
   o.script = "wait 4\n";
-  // FD v2 last: its simulated trainer, who drills on while he should hold still, ends at his
-  // display's end stop (README, Noticed).
   for (const char* name : {"hvo", "fd1", "fvl", "fd2"}) {
     o.script += std::string("strategy ") + name + "\nwait 1\nstart\nwait 6\nstop\nwait 1.5\n";
   }

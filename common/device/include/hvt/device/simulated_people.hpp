@@ -295,7 +295,8 @@ class SimulatedTrainer {
   std::normal_distribution<double> normal_{0.0, 1.0};
   bool started_ = false, in_trial_ = false, ever_running_ = false, pushing_ = false;
   bool holding_ = false;
-  bool done_ = false;  ///< this trial's end point reached: he stops drilling
+  bool held_in_trial_ = false;  ///< he held still in this trial: he stays the observer
+  bool done_ = false;           ///< this trial's end point reached: he stops drilling
   uint32_t trial_ = 0;
   Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d home_W_ = Eigen::Vector3d::Zero();  ///< where the session started
