@@ -152,6 +152,12 @@ int main(int argc, char** argv) {
     cli::CheckWritable(stats_json, "--stats-json");
     // The database is opened (and checked) before anything subscribes.
     auto store = std::make_unique<eval_logger::Store>(db, eval_logger::Store::Mode::kWrite);
+    if (store->migrated_from() != 0) {
+      std::fprintf(stderr,
+                   "eval_logger: %s: schema version %d migrated to %d (columns added to "
+                   "haptic_state: vendor, strategy; every recorded row kept)\n",
+                   db.c_str(), store->migrated_from(), eval_logger::kSchemaVersion);
+    }
     auto participant = transport::CreateParticipant(tc);
     auto logger = std::make_unique<eval_logger::Logger>(lc, std::move(store), *participant);
     std::signal(SIGINT, OnSignal);

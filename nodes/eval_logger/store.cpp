@@ -26,7 +26,7 @@ CREATE TABLE haptic_state(
   passivity_energy REAL, scene_state INTEGER, peer_seq INTEGER, progress REAL,
   indicator_force REAL, indicator_velocity REAL, indicator_acceleration REAL,
   force_indicator INTEGER, acoustic_cue INTEGER, end_warning INTEGER, scene_events INTEGER,
-  coupling_in REAL, coupling_out REAL, flags INTEGER NOT NULL);
+  coupling_in REAL, coupling_out REAL, flags INTEGER NOT NULL, vendor INTEGER, strategy INTEGER);
 CREATE INDEX haptic_state_user_time ON haptic_state(user_name, send_ns);
 CREATE TABLE contact(
   id INTEGER PRIMARY KEY, user_id INTEGER NOT NULL, send_ns INTEGER NOT NULL,
@@ -169,7 +169,8 @@ Store::Store(const std::string& path, Mode mode) : path_(path) {
       throw DatabaseError("--db: '" + path + "' is corrupt (quick_check: " + first +
                           "); left untouched");
     }
-    if (!tables.rows.empty() && (v != kSchemaVersion || schema != kSchemaName)) {
+    // Version 1 lacks only haptic_state.vendor and .strategy: read as it is, migrated below.
+    if (!tables.rows.empty() && ((v != kSchemaVersion && v != 1) || schema != kSchemaName)) {
       throw DatabaseError("--db: '" + path + "' has schema '" +
                           (schema.empty() ? "unknown" : schema) + "' version " + std::to_string(v) +
                           "; this build reads '" + kSchemaName + "' version " +
@@ -194,7 +195,12 @@ Store::Store(const std::string& path, Mode mode) : path_(path) {
     }
     Exec("PRAGMA synchronous=NORMAL");
     const QueryResult tables = Query(db_, "SELECT name FROM sqlite_master WHERE type='table'");
-    if (tables.rows.empty()) CreateSchema();
+    if (tables.rows.empty()) {
+      CreateSchema();
+    } else {
+      const int v = std::stoi(Query(db_, "PRAGMA user_version").rows.at(0).at(0));
+      if (v < kSchemaVersion) MigrateFrom(v);
+    }
   } catch (const std::exception& e) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -222,6 +228,19 @@ void Store::CreateSchema() {
   Exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   Exec(("INSERT INTO meta VALUES('schema','" + std::string(kSchemaName) + "')").c_str());
   Exec("COMMIT");
+}
+
+void Store::MigrateFrom(int version) {
+  // 1 → 2: the publisher's DDS vendor and active strategy of every HapticState (NULL in the
+  // rows recorded before). Only columns are added; one transaction, so a crash leaves v1.
+  Exec("BEGIN IMMEDIATE");
+  if (version == 1) {
+    Exec("ALTER TABLE haptic_state ADD COLUMN vendor INTEGER");
+    Exec("ALTER TABLE haptic_state ADD COLUMN strategy INTEGER");
+  }
+  Exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
+  Exec("COMMIT");
+  migrated_from_ = version;
 }
 
 sqlite3_stmt* Store::PrepareInsert(const char* table) {
@@ -295,7 +314,9 @@ void Store::Insert(const Stamped<core::HapticStateMsg>& s, uint32_t flags) {
       .U(m.scene_events)
       .D(m.coupling_energy_in)
       .D(m.coupling_energy_out)
-      .U(flags);
+      .U(flags)
+      .U(m.vendor)
+      .U(m.strategy);
   Step(ins_state_, "haptic_state");
 }
 

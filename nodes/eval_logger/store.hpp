@@ -15,8 +15,9 @@
 
 namespace hvt::eval_logger {
 
-/// PRAGMA user_version of the schema this build writes and reads.
-inline constexpr int kSchemaVersion = 1;
+/// PRAGMA user_version of the schema this build writes and reads. Version 1 (without
+/// haptic_state.vendor and .strategy) is read as it is and migrated when opened for writing.
+inline constexpr int kSchemaVersion = 2;
 /// meta.value of key 'schema'.
 inline constexpr const char* kSchemaName = "hvt.eval_logger";
 
@@ -75,7 +76,9 @@ class Store {
   enum class Mode { kWrite, kRead };
   /// Opens or creates `path`. Checks, before anything is written: an existing non-empty file
   /// must be an SQLite database that passes quick_check and carries schema kSchemaName version
-  /// kSchemaVersion (or be an empty SQLite database). Throws DatabaseError (file untouched) for
+  /// kSchemaVersion (or be an empty SQLite database); version 1 is read as it is and, for
+  /// kWrite, migrated in one transaction by adding columns (migrated_from() says so; nothing
+  /// recorded changes). Throws DatabaseError (file untouched) for
   /// another schema/version, a non-SQLite or corrupt file; core::InputError when the path
   /// cannot be created or written (kWrite) or does not exist (kRead).
   Store(const std::string& path, Mode mode);
@@ -119,6 +122,8 @@ class Store {
   const std::string& path() const { return path_; }
   /// Rows inserted since construction.
   uint64_t rows_inserted() const { return rows_; }
+  /// The schema version this file had when opened, if this Store migrated it; 0 otherwise.
+  int migrated_from() const { return migrated_from_; }
 
  private:
   sqlite3_stmt* Prepare(const char* sql);
@@ -127,7 +132,10 @@ class Store {
   void Step(sqlite3_stmt* st, const char* what);
   void CreateSchema();
 
+  void MigrateFrom(int version);
+
   std::string path_;
+  int migrated_from_ = 0;
   sqlite3* db_ = nullptr;
   std::vector<sqlite3_stmt*> statements_;
   sqlite3_stmt *ins_state_ = nullptr, *ins_contact_ = nullptr, *ins_scene_ = nullptr,

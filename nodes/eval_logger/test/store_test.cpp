@@ -48,6 +48,58 @@ TEST(EvalLoggerStore, ReopensItsOwnDatabaseAndKeepsTheRows) {
   EXPECT_EQ(Scalar(s.db(), "SELECT seq FROM haptic_state"), "7");
 }
 
+TEST(EvalLoggerStore, StoresThePublishersVendorAndStrategy) {
+  Store s(TempPath("vendor.db"), Store::Mode::kWrite);
+  s.Begin();
+  Stamped<core::HapticStateMsg> m;
+  m.msg.user_name = core::MakeName("a");
+  m.msg.vendor = 2;
+  m.msg.strategy = 5;
+  s.Insert(m, 0);
+  s.Commit();
+  EXPECT_EQ(Scalar(s.db(), "SELECT vendor || ',' || strategy FROM haptic_state"), "2,5");
+}
+
+// A version-1 file (before vendor and strategy): read as it is, and migrated in place when
+// opened for writing — its rows kept, the new columns NULL in them.
+TEST(EvalLoggerStore, MigratesAVersion1FileByAddingColumnsAndKeepsItsRows) {
+  const std::string path = TempPath("v1.db");
+  {
+    Store s(path, Store::Mode::kWrite);
+    s.Begin();
+    Stamped<core::HapticStateMsg> m;
+    m.msg.user_name = core::MakeName("old");
+    m.msg.sequence_number = 11;
+    s.Insert(m, 0);
+    s.Commit();
+    ASSERT_EQ(sqlite3_exec(s.db(),
+                           "ALTER TABLE haptic_state DROP COLUMN strategy; ALTER TABLE "
+                           "haptic_state DROP COLUMN vendor; PRAGMA user_version=1;",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+  }
+  {
+    Store r(path, Store::Mode::kRead);
+    EXPECT_EQ(r.migrated_from(), 0);
+    EXPECT_EQ(Scalar(r.db(), "PRAGMA user_version"), "1");
+    EXPECT_EQ(Scalar(r.db(), "SELECT seq FROM haptic_state"), "11");
+  }
+  Store s(path, Store::Mode::kWrite);
+  EXPECT_EQ(s.migrated_from(), 1);
+  EXPECT_EQ(Scalar(s.db(), "PRAGMA user_version"), std::to_string(kSchemaVersion));
+  s.Begin();
+  Stamped<core::HapticStateMsg> m;
+  m.msg.user_name = core::MakeName("new");
+  m.msg.sequence_number = 12;
+  m.msg.vendor = 1;
+  s.Insert(m, 0);
+  s.Commit();
+  EXPECT_EQ(Scalar(s.db(),
+                   "SELECT group_concat(user_name || ':' || seq || ':' || ifnull(vendor, 'null'))"
+                   " FROM haptic_state"),
+            "old:11:null,new:12:1");
+}
+
 TEST(EvalLoggerStore, RefusesAnotherSchemaVersionAndLeavesTheFileUntouched) {
   const std::string path = TempPath("v7.db");
   MakeForeignDatabase(path, 7);
