@@ -400,6 +400,7 @@ int Main(int argc, char** argv) {
     }
     scenes::TraitsOf(w.scene);  // an unknown scene is named before anything starts
     cli::CheckWritable(url_file, "--url-file");
+    web::CheckCanListen(sc.bind, sc.port);  // a busy port: one line, before DDS prints any
     auto participant = transport::CreateParticipant(tc);
     ConsoleApp console(c, *participant, std::cout);
     web::Server server(sc);

@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
     const double build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
+    if (http_port > 0) web::CheckCanListen(http_bind, http_port);  // busy: one line, exit 2
     auto participant = transport::CreateParticipant(tc);
     vr::VrServerConfig vc;
     vc.scene_rate_hz = scene_rate;

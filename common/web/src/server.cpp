@@ -1,7 +1,12 @@
 #include "hvt/web/server.hpp"
 
+#include <arpa/inet.h>
 #include <civetweb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -276,6 +281,25 @@ Channel& Server::WebSocket(const std::string& path, std::size_t capacity) {
   r->channel = &ref;
   routes_.push_back(std::move(r));
   return ref;
+}
+
+void CheckCanListen(const std::string& bind, int port) {
+  if (port == 0) return;
+  const std::string where = bind + ":" + std::to_string(port);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  if (inet_pton(AF_INET, bind.c_str(), &addr.sin_addr) != 1) return;  // civetweb decides
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) throw core::InputError("--http: cannot listen on " + where + ": no socket");
+  const int one = 1;
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);  // as civetweb binds
+  const int rc = ::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr);
+  const int err = errno;
+  close(fd);
+  if (rc != 0) {
+    throw core::InputError("--http: cannot listen on " + where + ": " + std::strerror(err));
+  }
 }
 
 void Server::Start() {

@@ -105,6 +105,18 @@ TEST(WebServer, ABusyPortIsNamedInTheError) {
   ServerConfig bad;
   bad.port = 70000;
   EXPECT_THROW(Server{bad}, hvt::core::InputError);
+  // The check a process runs before it starts anything else says the same.
+  try {
+    hvt::web::CheckCanListen("127.0.0.1", a.port());
+    FAIL() << "a busy port passed the check";
+  } catch (const hvt::core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("127.0.0.1:" + std::to_string(a.port())),
+              std::string::npos)
+        << e.what();
+  }
+  a.Stop();
+  EXPECT_NO_THROW(hvt::web::CheckCanListen("127.0.0.1", c.port)) << "free again after Stop";
+  EXPECT_NO_THROW(hvt::web::CheckCanListen("127.0.0.1", 0));
 }
 
 struct WsClient {

@@ -130,6 +130,12 @@ class Server {
   std::atomic<uint64_t> refused_{0}, rejected_{0};
 };
 
+/// Throws core::InputError ("--http: cannot listen on ADDR:PORT: reason") when `bind:port`
+/// cannot be bound now (port in use, address not on this host). A process calls it before it
+/// starts anything else, so a busy port is one line and exit 2, with nothing printed before.
+/// Port 0 and a bind address that is not IPv4 (civetweb decides at Start) pass.
+void CheckCanListen(const std::string& bind, int port);
+
 /// A fresh random token (32 hex digits from /dev/urandom).
 std::string RandomToken();
 /// The MIME type of a file name by its extension ("application/octet-stream" if unknown).
