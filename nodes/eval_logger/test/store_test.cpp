@@ -16,6 +16,19 @@ using testing::TempPath;
 
 std::string Scalar(sqlite3* db, const std::string& sql) { return Query(db, sql).rows.at(0).at(0); }
 
+// One HapticState row of `user`, in its own transaction.
+void InsertState(Store& s, const char* user, uint64_t seq, uint8_t vendor = 0,
+                 uint8_t strategy = 0) {
+  s.Begin();
+  Stamped<core::HapticStateMsg> m;
+  m.msg.user_name = core::MakeName(user);
+  m.msg.sequence_number = seq;
+  m.msg.vendor = vendor;
+  m.msg.strategy = strategy;
+  s.Insert(m, 0);
+  s.Commit();
+}
+
 void MakeForeignDatabase(const std::string& path, int version) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
@@ -37,12 +50,7 @@ TEST(EvalLoggerStore, ReopensItsOwnDatabaseAndKeepsTheRows) {
   const std::string path = TempPath("reopen.db");
   {
     Store s(path, Store::Mode::kWrite);
-    s.Begin();
-    Stamped<core::HapticStateMsg> m;
-    m.msg.user_name = core::MakeName("a");
-    m.msg.sequence_number = 7;
-    s.Insert(m, 0);
-    s.Commit();
+    InsertState(s, "a", 7);
   }
   Store s(path, Store::Mode::kWrite);
   EXPECT_EQ(Scalar(s.db(), "SELECT seq FROM haptic_state"), "7");
@@ -50,13 +58,7 @@ TEST(EvalLoggerStore, ReopensItsOwnDatabaseAndKeepsTheRows) {
 
 TEST(EvalLoggerStore, StoresThePublishersVendorAndStrategy) {
   Store s(TempPath("vendor.db"), Store::Mode::kWrite);
-  s.Begin();
-  Stamped<core::HapticStateMsg> m;
-  m.msg.user_name = core::MakeName("a");
-  m.msg.vendor = 2;
-  m.msg.strategy = 5;
-  s.Insert(m, 0);
-  s.Commit();
+  InsertState(s, "a", 1, 2, 5);
   EXPECT_EQ(Scalar(s.db(), "SELECT vendor || ',' || strategy FROM haptic_state"), "2,5");
 }
 
@@ -66,12 +68,7 @@ TEST(EvalLoggerStore, MigratesAVersion1FileByAddingColumnsAndKeepsItsRows) {
   const std::string path = TempPath("v1.db");
   {
     Store s(path, Store::Mode::kWrite);
-    s.Begin();
-    Stamped<core::HapticStateMsg> m;
-    m.msg.user_name = core::MakeName("old");
-    m.msg.sequence_number = 11;
-    s.Insert(m, 0);
-    s.Commit();
+    InsertState(s, "old", 11);
     ASSERT_EQ(sqlite3_exec(s.db(),
                            "ALTER TABLE haptic_state DROP COLUMN strategy; ALTER TABLE "
                            "haptic_state DROP COLUMN vendor; PRAGMA user_version=1;",
@@ -87,13 +84,7 @@ TEST(EvalLoggerStore, MigratesAVersion1FileByAddingColumnsAndKeepsItsRows) {
   Store s(path, Store::Mode::kWrite);
   EXPECT_EQ(s.migrated_from(), 1);
   EXPECT_EQ(Scalar(s.db(), "PRAGMA user_version"), std::to_string(kSchemaVersion));
-  s.Begin();
-  Stamped<core::HapticStateMsg> m;
-  m.msg.user_name = core::MakeName("new");
-  m.msg.sequence_number = 12;
-  m.msg.vendor = 1;
-  s.Insert(m, 0);
-  s.Commit();
+  InsertState(s, "new", 12, 1);
   EXPECT_EQ(Scalar(s.db(),
                    "SELECT group_concat(user_name || ':' || seq || ':' || ifnull(vendor, 'null'))"
                    " FROM haptic_state"),
