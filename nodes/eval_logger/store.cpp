@@ -176,6 +176,19 @@ Store::Store(const std::string& path, Mode mode) : path_(path) {
                           "; this build reads '" + kSchemaName + "' version " +
                           std::to_string(kSchemaVersion) + "; left untouched");
     }
+    // Our name and version, but a table missing (a file cut short, edited by hand): refused
+    // here, not as an SQL error at the first insert.
+    if (!tables.rows.empty()) {
+      for (const char* t : {"meta", "haptic_state", "contact", "scene_state", "training_command",
+                            "cue", "trial_event", "trial_result", "sequence_gap", "trial"}) {
+        bool found = false;
+        for (const auto& row : tables.rows) found = found || row.at(0) == t;
+        if (!found) {
+          throw DatabaseError("--db: '" + path + "' has schema '" + schema + "' version " +
+                              std::to_string(v) + " but no table '" + t + "'; left untouched");
+        }
+      }
+    }
   }
   const int flags =
       mode == Mode::kRead ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;

@@ -104,6 +104,28 @@ TEST(EvalLoggerStore, RefusesAnotherSchemaVersionAndLeavesTheFileUntouched) {
   EXPECT_EQ(Bytes(path), before);
 }
 
+TEST(EvalLoggerStore, RefusesOurSchemaWithATableMissingAndLeavesTheFileUntouched) {
+  const std::string path = TempPath("cut.db");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_exec(
+      db,
+      ("CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT); INSERT INTO meta "
+       "VALUES('schema','" +
+       std::string(kSchemaName) + "'); PRAGMA user_version=" + std::to_string(kSchemaVersion) + ";")
+          .c_str(),
+      nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  const std::string before = Bytes(path);
+  try {
+    Store s(path, Store::Mode::kWrite);
+    FAIL() << "opened";
+  } catch (const DatabaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("no table 'haptic_state'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Bytes(path), before);
+}
+
 TEST(EvalLoggerStore, RefusesAnUnversionedForeignDatabase) {
   const std::string path = TempPath("v0.db");
   MakeForeignDatabase(path, 0);

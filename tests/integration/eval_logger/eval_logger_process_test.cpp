@@ -172,7 +172,7 @@ TEST(EvalLoggerKill, KillNineMidTrialLosesAtMostTheLastBatch) {
 
   // Opens cleanly and is intact.
   EXPECT_EQ(Scalar(db, "PRAGMA integrity_check"), "ok");
-  EXPECT_EQ(Scalar(db, "PRAGMA user_version"), "1");
+  EXPECT_EQ(Scalar(db, "PRAGMA user_version"), "2");  // eval_logger's kSchemaVersion
   for (const char* user : {"stud", "trainer"}) {
     const std::string w = std::string(" WHERE user_name='") + user + "'";
     const int64_t stored = Int(db, "SELECT COUNT(*) FROM haptic_state" + w);
@@ -296,7 +296,7 @@ std::string MakeOtherVersion() {
   sqlite3_open(p.c_str(), &h);
   sqlite3_exec(h,
                "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT); INSERT INTO meta "
-               "VALUES('schema','hvt.eval_logger'); PRAGMA user_version=2;",
+               "VALUES('schema','hvt.eval_logger'); PRAGMA user_version=99;",
                nullptr, nullptr, nullptr);
   sqlite3_close(h);
   return p;
@@ -324,7 +324,7 @@ std::string MakeText() {
 INSTANTIATE_TEST_SUITE_P(
     Errors, EvalLoggerBadDatabase,
     ::testing::Values(Bad{"Unwritable", {"--db", "/nonexistent/folder/s.db"}, "cannot write"},
-                      Bad{"OtherSchemaVersion", {"--db", MakeOtherVersion()}, "version 2"},
+                      Bad{"OtherSchemaVersion", {"--db", MakeOtherVersion()}, "version 99"},
                       Bad{"Corrupt", {"--db", MakeCorrupt()}, "corrupt"},
                       Bad{"NotSqlite", {"--db", MakeText()}, "not an SQLite database"}),
     [](const auto& info) { return std::string(info.param.name); });
