@@ -140,6 +140,9 @@ json PeerKill(const Run& r, const std::string& scene, const std::string& trainer
   const Record rec = ReadRecord(r.Path("student.csv"));
   json j = PeerLossFigures(rec, rec.Col(axis));
   j["warning_lines"] = r.CountLines("student", "peer 'trainer' lost");
+  // Losses the node declared: the kill's, plus one for every stall of the VM longer than the
+  // peer timeout before it (each one line, ramped out and back in).
+  j["peer_losses"] = json::parse(proc::ReadFile(r.Path("student.json")))["peer_losses"];
   return j;
 }
 

@@ -35,7 +35,12 @@ void CheckPeerLoss(const json& s, const char* what) {
   EXPECT_LE(s["peer_force_zero_ms"].get<double>(), 30.0 + gap);
   EXPECT_EQ(s["max_force_after_zero_N"].get<double>(), 0.0);
   EXPECT_LT(s["position_excursion_m"].get<double>(), 0.05) << "the device ran away";
-  EXPECT_EQ(s["warning_lines"].get<int>(), 1) << "one warning line per loss";
+  // One line per loss the node declared. The kill is one; a stall of the loaded VM longer than
+  // the peer timeout before it is another, declared and ramped back in as the protocol says
+  // (seen: a 23 ms tick 0.6 s before the kill), so the count is not pinned to 1.
+  EXPECT_GE(s["peer_losses"].get<int>(), 1) << "the kill was not declared a loss";
+  EXPECT_EQ(s["warning_lines"].get<int>(), s["peer_losses"].get<int>())
+      << "one warning line per loss";
 }
 
 void CheckAll(const json& j) {
