@@ -77,6 +77,10 @@ int main(int argc, char** argv) {
                  "keeps the full mesh; 0 = full meshes)")
       ->check(CLI::Range(std::size_t{0}, std::size_t{10'000'000}))
       ->capture_default_str();
+  app.add_option("--view-tool-triangles", view_config.max_view_tool_triangles,
+                 "draw the tool with at most this many triangles in the 3D view (0 = full mesh)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{10'000'000}))
+      ->capture_default_str();
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
   return cli::Guarded("vr_server", [&]() -> int {

@@ -117,7 +117,8 @@ std::string VrWeb::MeshesJson() const {
     j["X_WO"] = m;
     objects.push_back(j);
   }
-  json tool = MeshJson(w.ToolMesh());
+  json tool = MeshJson(DisplayMesh(w.ToolMesh(), c_.max_view_tool_triangles));
+  tool["full_triangles"] = w.ToolMesh().triangles.size();
   return json{
       {"objects", objects}, {"tool", tool}, {"scene", c_.scene}, {"band", {band_min_, band_max_}}}
       .dump();

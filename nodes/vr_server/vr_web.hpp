@@ -25,8 +25,12 @@ struct ViewConfig {
   double rate_hz = 60.0;
   /// Each object is drawn with at most this many triangles (meshoptimizer's simplification;
   /// collision keeps the full mesh): software WebGL spends its frame on the vertices, 19 ms
-  /// for the 48 752-triangle skull against 0.3 ms without it. 0 = draw the full meshes.
-  std::size_t max_view_triangles = 12000;
+  /// for the 48 752-triangle skull against 0.3 ms without it; 8 000 drew 4 frames/s more than
+  /// 12 000 in the session on this machine's two cores. 0 = draw the full meshes.
+  std::size_t max_view_triangles = 8000;
+  /// The same for the tool, drawn once per user: the 4 288-triangle drill at 1 500 keeps its
+  /// outline within a millimetre and gives the frame back 2–3 ms on software WebGL.
+  std::size_t max_view_tool_triangles = 1500;
 };
 
 /// A mesh reduced to at most `max_triangles` for display: vertices welded, simplified

@@ -11,9 +11,10 @@ namespace {
 TEST(DisplayMesh, TheSkullIsReducedToTheBudgetAndKeepsItsShape) {
   const collision::TriangleMesh full = collision::MakeSkullMesh();
   ASSERT_GT(full.triangles.size(), 40000u);
-  const collision::TriangleMesh d = DisplayMesh(full, 12000);
-  EXPECT_LE(d.triangles.size(), 12000u);
-  EXPECT_GE(d.triangles.size(), 6000u) << "simplified far below the budget";
+  const std::size_t budget = ViewConfig{}.max_view_triangles;
+  const collision::TriangleMesh d = DisplayMesh(full, budget);
+  EXPECT_LE(d.triangles.size(), budget);
+  EXPECT_GE(d.triangles.size(), budget / 2) << "simplified far below the budget";
   for (const auto& t : d.triangles) {
     for (int k = 0; k < 3; ++k) {
       ASSERT_GE(t[k], 0);
@@ -27,6 +28,17 @@ TEST(DisplayMesh, TheSkullIsReducedToTheBudgetAndKeepsItsShape) {
   for (const auto& v : d.vertices_m) {
     ASSERT_TRUE(a.exteriorDistance(v) < 1e-6) << v.transpose();
   }
+}
+
+TEST(DisplayMesh, TheDrillIsReducedToTheToolBudgetAndKeepsItsOutline) {
+  const collision::TriangleMesh full = collision::MakeDrillMesh();
+  ASSERT_EQ(full.triangles.size(), 4288u);  // Table 2.3
+  const collision::TriangleMesh d = DisplayMesh(full, ViewConfig{}.max_view_tool_triangles);
+  EXPECT_LE(d.triangles.size(), 1500u);
+  EXPECT_GE(d.triangles.size(), 750u) << "simplified far below the budget";
+  const Eigen::AlignedBox3d a = full.Bounds(), b = d.Bounds();
+  EXPECT_LT((a.min() - b.min()).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((a.max() - b.max()).cwiseAbs().maxCoeff(), 1e-3);
 }
 
 TEST(DisplayMesh, AMeshWithinTheBudgetOrABudgetOfZeroIsLeftAsItIs) {

@@ -325,20 +325,39 @@ def main():
             fail(f"the student's tool did not move in the 3D view ({moved * 1e3:.3f} mm in 3 s)")
         fps = (r1 - r0) / (time.monotonic() - t0)
         bench["web.vr_view_fps"] = fps
+        ratio = d.execute_script("return hvtView.pixel_ratio")
+        bench["web.vr_view_pixel_ratio"] = ratio
         if a.bench_json:
             bench["web.vr_render_ms.p50"] = statistics.median(d.execute_script("return hvtView.render_ms"))
-        print(f"web_check: 3D view: tool moved {moved * 1e3:.1f} mm in 3 s, {fps:.1f} frames/s")
+        print(f"web_check: 3D view: tool moved {moved * 1e3:.1f} mm in 3 s, {fps:.1f} frames/s "
+              f"at pixel ratio {ratio}")
         # The trainer's avatar is on the student's screen under FD only.
         if d.execute_script("return hvtView.avatar"):
             fail("the 3D view draws the trainer's avatar under the control strategy")
+        legend = lambda: d.find_element("id", "legendTrainer").text
+        if "outline" not in legend():
+            fail(f"under control the legend names the trainer's tool as '{legend()}'")
         code, body = post(s.console_url, "strategy fd1", token=token)
         if code != 200:
             fail(f"'strategy fd1' got {code} {body}")
         wait_for("the 3D view draws the trainer's avatar under FD v1",
                  lambda: d.execute_script("return hvtView.avatar && hvtView.strategy === 'fd1'"))
+        if "avatar" not in legend():
+            fail(f"under FD v1 the legend names the trainer's tool as '{legend()}'")
         time.sleep(0.5)
         d.save_screenshot(os.path.join(out, "vr_view.png"))
         console_errors(d, "the 3D view")
+        if a.bench_json:  # the same view held at full resolution, for comparison
+            sep = "&" if "?" in s.vr_url else "?"
+            d.get(f"{s.vr_url}{sep}pixel_ratio=1")
+            wait_for("the full-resolution 3D view has its meshes",
+                     lambda: d.execute_script("return hvtView.meshes") >= 2)
+            time.sleep(1.0)
+            r0, t0 = d.execute_script("return hvtView.renders"), time.monotonic()
+            time.sleep(3.0)
+            bench["web.vr_view_fps_full_resolution"] = (
+                (d.execute_script("return hvtView.renders") - r0) / (time.monotonic() - t0))
+            console_errors(d, "the full-resolution 3D view")
 
         # --- A session protocol from the console (one multi-user trial) ---------------------
         post(s.console_url, "stop", token=token)
