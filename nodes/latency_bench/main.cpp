@@ -91,6 +91,7 @@ std::vector<Variant> RtModes() {
           {"fifo_all", true, true, 1, 0, {}, ""},
           {"fifo_all_same_cpu", true, true, 1, 1, {}, ""},
           {"fifo_all_unpinned", true, true, -1, -1, {}, ""},
+          {"fifo_loop_unpinned_cfs_dds", true, false, -1, -1, {}, ""},
           {"cfs_all", false, false, -1, -1, {}, ""}};
 }
 
@@ -463,7 +464,8 @@ int main(int argc, char** argv) {
                "liveliness (100 ms) on both vendors: deadline_liveliness in the JSON");
   app.add_flag("--rt-modes", o.rt_modes,
                "also run each pair under each scheduling/pinning choice (loop FIFO with DDS "
-               "threads CFS, all FIFO, same CPU, unpinned, all CFS): rt_modes in the JSON");
+               "threads CFS, all FIFO, same CPU, unpinned, loop FIFO unpinned with DDS threads "
+               "CFS, all CFS): rt_modes in the JSON");
   app.add_flag("--compare-publish", o.compare_publish,
                "also run each pair with haptic_node --publish thread (the former hand-off "
                "writer): publish_thread in the JSON");
