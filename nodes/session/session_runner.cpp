@@ -66,6 +66,7 @@ void SessionRunner::Send(core::CommandKind kind, uint32_t trial, const std::stri
 }
 
 int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial) {
+  auto cancelled = [&] { return c_.cancel != nullptr && c_.cancel->load(); };
   // The student's node must be there before the first command (its TrainingControl takes
   // commands published before it started as history, never as a trial start).
   {
@@ -74,6 +75,7 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     int64_t arrival = 0;
     uint64_t version = 0;
     while (!student_state_->TryTake(s, arrival, version) || version == 0) {
+      if (cancelled()) return 0;
       if (Clock::now() > deadline) {
         throw core::InputError("no HapticState from student '" + c_.student + "' within " +
                                core::FormatNumber(c_.start_wait_s) +
@@ -91,7 +93,6 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     }
   }
   int run = 0;
-  auto cancelled = [&] { return c_.cancel != nullptr && c_.cancel->load(); };
   while ((c_.trials == 0 || run < c_.trials) && !cancelled()) {
     TrialOutcome o;
     o.plan = protocol_.Next();

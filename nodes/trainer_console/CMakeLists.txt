@@ -11,3 +11,5 @@ hvt_add_executable(trainer_console SOURCES main.cpp LIBS hvt_console_app)
 
 hvt_add_test(console_commands_test SOURCES test/console_commands_test.cpp LIBS hvt_console_app
   LABELS unit)
+hvt_add_test(console_app_test SOURCES test/console_app_test.cpp LIBS hvt_console_app
+  LABELS unit)

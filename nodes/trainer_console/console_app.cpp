@@ -184,13 +184,20 @@ std::string ConsoleApp::Execute(const ConsoleCommand& c) {
   core::SetText(m.target_user, c.user);
   switch (c.kind) {
     case ConsoleCommand::Kind::kStart:
-      trial_ = c.trial != 0 ? c.trial : trial_.load() + 1;
-      m.kind = core::CommandKind::kStartTrial;
-      m.trial = trial_;
-      break;
     case ConsoleCommand::Kind::kStop:
-      m.kind = core::CommandKind::kStopTrial;
+      // The protocol's runner starts and stops its own trials: a second voice would start a
+      // trial the protocol does not score, or stop the one it is waiting for.
+      if (Protocol().running)
+        return "a protocol is running: it starts and stops the trials; "
+               "end_protocol first";
+      if (c.kind == ConsoleCommand::Kind::kStart) {
+        trial_ = c.trial != 0 ? c.trial : trial_.load() + 1;
+        m.kind = core::CommandKind::kStartTrial;
+      } else {
+        m.kind = core::CommandKind::kStopTrial;
+      }
       m.trial = trial_;
+      manual_trial_open_ = c.kind == ConsoleCommand::Kind::kStart;
       break;
     case ConsoleCommand::Kind::kStrategy:
       m.kind = core::CommandKind::kSetStrategy;
@@ -247,6 +254,18 @@ std::string ConsoleApp::StartProtocol(const ConsoleCommand& c) {
     if (progress_.running) return "a protocol is running; end_protocol first";
   }
   if (protocol_thread_.joinable()) protocol_thread_.join();
+  if (manual_trial_open_) {  // a trial started by hand is stopped first, and says so
+    core::TrainingCommandMsg m;
+    m.sequence_number = ++seq_;
+    m.kind = core::CommandKind::kStopTrial;
+    m.trial = trial_;
+    m.send_time_ns = core::MonotonicNs();
+    if (!commands_->Write(m)) return "the open trial's stop could not be written";
+    ++sent_;
+    manual_trial_open_ = false;
+    std::lock_guard<std::mutex> lock(mu_);
+    out_ << "trial " << trial_.load() << " stopped: the protocol runs its own trials" << std::endl;
+  }
   session::RunnerConfig rc;
   rc.protocol.kind = session::ParseProtocol(c.name);
   if (!c.strategy.empty()) {

@@ -89,6 +89,7 @@ class ConsoleApp {
   uint64_t events_seen_total_ = 0;
   std::mutex exec_mu_;  // Execute: the terminal and the browsers' requests, one at a time
   uint64_t seq_ = 0;
+  bool manual_trial_open_ = false;  // under exec_mu_: `start` sent, no `stop` yet
   std::atomic<uint64_t> sent_{0}, refused_{0};
   std::atomic<uint32_t> trial_{0};
   bool stop_ = false;
