@@ -326,7 +326,26 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
     device_ = std::make_unique<device::MappedDevice>(std::move(device_),
                                                      device::LoadKinematicsFile(c.kinematics));
   }
-  scene_ = scenes::MakeScene(c.scene, scene_cfg, device_->limits(), c.scene_config);
+  // With the virtual coupling the scene touches the proxy, not the display: its stability is
+  // checked against the proxy (b_md = 2·m_p/T), and the coupling's against the display.
+  const bool coupled = c.virtual_coupling != "off";
+  const scenes::CoupledProxyConfig proxy =
+      coupled ? ParseVirtualCoupling(c.virtual_coupling) : scenes::CoupledProxyConfig{};
+  if (coupled) {
+    scenes::CheckCouplingOnDisplay(proxy, device_->limits());
+    try {
+      scene_ = scenes::MakeScene(c.scene, scene_cfg,
+                                 scenes::ProxyAsDisplay(device_->limits(), proxy), c.scene_config);
+    } catch (const core::InputError& e) {
+      const std::string what = e.what();
+      if (what.find("eq. 2.20") == std::string::npos) throw;
+      throw core::InputError(what + " (--virtual-coupling: the scene touches the proxy, m = " +
+                             core::FormatNumber(proxy.proxy_mass_kg) +
+                             " kg, so its b_md is 2*m/T; a larger m=M renders it)");
+    }
+  } else {
+    scene_ = scenes::MakeScene(c.scene, scene_cfg, device_->limits(), c.scene_config);
+  }
 
   haptics::HapticLoopConfig lc;
   lc.user = c.user;
@@ -357,8 +376,8 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
   // TDPA guards the user-user coupling of two-user scenes; a single-user scene renders its own
   // law untouched.
   lc.tdpa.enable = c.tdpa == "on" && traits.two_user;
-  lc.virtual_coupling = c.virtual_coupling != "off";
-  if (lc.virtual_coupling) lc.coupled_proxy = ParseVirtualCoupling(c.virtual_coupling);
+  lc.virtual_coupling = coupled;
+  lc.coupled_proxy = proxy;
   lc.strategy = c.strategy;
   lc.strategy_params = params;
   lc.model_trainer = !c.trainer_model.empty();

@@ -132,6 +132,18 @@ Eigen::Vector3d CoupledProxy::Step(const core::ToolState& device, const Eigen::V
   return coupling_.ForceOnDevice(device.p_W, device.v_W, x_p_, v_p_);
 }
 
+core::DeviceLimits ProxyAsDisplay(const core::DeviceLimits& display,
+                                  const CoupledProxyConfig& config) noexcept {
+  core::DeviceLimits d = display;
+  d.b_md_Nspm = 2.0 * config.proxy_mass_kg / display.period_s();
+  return d;
+}
+
+void CheckCouplingOnDisplay(const CoupledProxyConfig& config, const core::DeviceLimits& display) {
+  CheckColgate(config.coupling.k_Npm, "k", config.coupling.b_Nspm, "b", display,
+               "virtual coupling");
+}
+
 double CoupledProxy::StoredEnergy(const Eigen::Vector3d& x_device) const noexcept {
   return coupling_.StoredEnergy(x_device, x_p_) + 0.5 * config_.proxy_mass_kg * v_p_.squaredNorm();
 }

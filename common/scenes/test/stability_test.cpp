@@ -159,6 +159,47 @@ TEST(Passivity, StoredEnergyCountsAgainstTheMargin) {
   EXPECT_TRUE(monitor.passive());
 }
 
+TEST(CoupledProxy, TheSceneIsStableOnTheProxyExactlyWithinColgatesBoundForBmdTwoMOverT) {
+  // The proxy is a mass integrated semi-implicitly under the scene's force: stable iff
+  // b_s + k_s*T/2 < 2*m/T (Jury), the form of eq. 2.20 with b_md = 2*m/T.
+  core::DeviceLimits display;  // 1 kHz
+  CoupledProxyConfig cfg;
+  cfg.coupling = {0.0, 0.0};  // the bare proxy: the coupling only adds implicit stiffness
+  cfg.proxy_mass_kg = 1.0;
+  const core::DeviceLimits seen = ProxyAsDisplay(display, cfg);
+  EXPECT_DOUBLE_EQ(seen.b_md_Nspm, 2000.0);
+  EXPECT_DOUBLE_EQ(seen.max_force_N, display.max_force_N);
+  const double b_s = 500.0, k_limit = 2.0 * (seen.b_md_Nspm - b_s) / display.period_s();
+  auto peak_after = [&](double k_s) {
+    CoupledProxy proxy(cfg);
+    core::ToolState device;
+    device.p_W = Eigen::Vector3d(1e-3, 0, 0);
+    proxy.Follow(device);
+    device.p_W.setZero();
+    double peak = 0.0;
+    for (int i = 0; i < 4000; ++i) {
+      const core::ToolState& s = proxy.SceneState(device);
+      const Eigen::Vector3d f = -k_s * s.p_W - b_s * s.v_W;  // a wall spring-damper at 0
+      proxy.Step(device, f, display.period_s());
+      if (i > 3000) peak = std::max(peak, proxy.x_p().norm());
+    }
+    return peak;
+  };
+  EXPECT_TRUE(EvaluateColgate(0.95 * k_limit, b_s, seen).stable);
+  EXPECT_LT(peak_after(0.95 * k_limit), 1e-3);  // decays
+  EXPECT_FALSE(EvaluateColgate(1.05 * k_limit, b_s, seen).stable);
+  EXPECT_GT(peak_after(1.05 * k_limit), 1.0);  // diverges
+}
+
+TEST(CoupledProxy, TheCouplingIsCheckedOnTheDisplay) {
+  core::DeviceLimits display;
+  display.b_md_Nspm = 2.0;  // a backdrivable impedance display
+  CoupledProxyConfig cfg;   // k_c 2000 N/m, b_c 60 Ns/m
+  EXPECT_THROW(CheckCouplingOnDisplay(cfg, display), core::InputError);
+  cfg.coupling = {2000.0, 0.5};  // 1 + 0.5 < 2
+  EXPECT_NO_THROW(CheckCouplingOnDisplay(cfg, display));
+}
+
 TEST(VirtualCoupling, SpringDamperBetweenDeviceAndProxy) {
   VirtualCoupling vc({1000.0, 10.0});
   const Eigen::Vector3d f = vc.ForceOnDevice(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 1),

@@ -150,6 +150,39 @@ TEST(HapticNodeApp, TwoNodesRunATrialAndSwitchStrategyThroughTrainingCommand) {
 
 // --kinematics: a display mounted turned 90° about z. The person pushes along the display's x;
 // the loop, its record and its published state see the motion along the scene's y.
+TEST(HapticNodeApp, TheVirtualCouplingChecksTheSceneOnTheProxyAndItselfOnTheDisplay) {
+  // A 1e7 N/m wall at 500 Hz needs b_md > 1e7 * 0.002 / 2 = 10 000 Ns/m (eq. 2.20): too stiff
+  // for the simulated display (6 000 Ns/m) and for the default 1 kg proxy (2*m/T = 1 000);
+  // a 30 kg proxy (30 000) renders it, the display then feeling only the coupling.
+  const std::string cfg = ::testing::TempDir() + "/stiff_wall.json";
+  std::ofstream(cfg) << R"({"k_s_Npm": 1e7, "b_s_Nspm": 0})";
+  cli::TransportOptions net;
+  auto part = InProcess("coupled");
+  HapticNodeConfig c;
+  c.user = "coupled";
+  c.scene = "wall";
+  c.scene_config = cfg;
+  c.rate = 500.0;
+  c.duration = 0.1;
+  c.sound = "off";
+  auto error = [&](const std::string& coupling) {
+    c.virtual_coupling = coupling;
+    return ErrorOf([&] { HapticNodeApp a(c, net, part.get(), nullptr); });
+  };
+  const std::string off = error("off");
+  EXPECT_NE(off.find("eq. 2.20"), std::string::npos) << off;
+  EXPECT_NE(off.find("k_s_Npm"), std::string::npos) << off;
+  EXPECT_EQ(off.find("--virtual-coupling"), std::string::npos) << off;
+  const std::string on = error("on");
+  EXPECT_NE(on.find("b_md = 1000 Ns/m"), std::string::npos) << on;
+  EXPECT_NE(on.find("the scene touches the proxy, m = 1 kg"), std::string::npos) << on;
+  EXPECT_EQ(error("m=30"), "");
+  // The coupling itself on the display: 1e7 N/m at 500 Hz is as unstable there as the wall.
+  const std::string stiff = error("k=1e7,m=30");
+  EXPECT_NE(stiff.find("virtual coupling: unstable"), std::string::npos) << stiff;
+  EXPECT_NE(stiff.find("field 'k'"), std::string::npos) << stiff;
+}
+
 TEST(HapticNodeApp, AMountedDisplayMovesTheToolInTheScenesFrame) {
   const std::string dir = ::testing::TempDir();
   const std::string kin = dir + "/kinematics_test.json", rec = dir + "/kinematics_test.csv";

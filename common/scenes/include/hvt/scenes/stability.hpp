@@ -120,6 +120,18 @@ struct CoupledProxyConfig {
   double proxy_mass_kg = 1.0;                    ///< m_p [kg]
 };
 
+/// The display a scene sees through the coupling: the proxy, a mass m_p integrated
+/// semi-implicitly under the scene's force. For a scene law k_s, b_s that integration is stable
+/// (Jury) iff b_s + k_s·T/2 < 2·m_p/T — Colgate's eq. 2.20 with b_md = 2·m_p/T — so the scene's
+/// constructor checks its stiffness against the returned limits (the other fields are the
+/// display's). With the defaults (1 kg, 1 kHz): b_md = 2 000 Ns/m, walls up to 4e6 N/m.
+core::DeviceLimits ProxyAsDisplay(const core::DeviceLimits& display,
+                                  const CoupledProxyConfig& config) noexcept;
+
+/// Colgate's condition for the coupling itself on the display (k_c, b_c against the display's
+/// b_md); throws core::InputError naming k and b, as the scenes do for their own laws.
+void CheckCouplingOnDisplay(const CoupledProxyConfig& config, const core::DeviceLimits& display);
+
 class CoupledProxy {
  public:
   /// Throws core::InputError naming the field (k_c, b_c ≥ 0; m_p in [0.01, 100] kg).
