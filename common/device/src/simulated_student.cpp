@@ -335,8 +335,22 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
     p_start_W_ = s.p_W;
     t_start_ = s.t_s;
     trace_.pushing = false;
+    end_seen_s_ = -1.0;
   }
   trace_.passive = P && P->avatar;
+  // He recognises the end point when his screen says so (T_simstop), after his dead time τ,
+  // stops pushing and holds the tool where it is until the trial ends. (Before, he drilled on
+  // until the session stopped the trial: in a trial the trainer stops by hand, into the
+  // overshoot.)
+  if (P && P->end_point_reached && end_seen_s_ < 0.0) end_seen_s_ = s.t_s;
+  if (end_seen_s_ >= 0.0 && s.t_s >= end_seen_s_ + c_.tau_s) {
+    trace_.pushing = false;
+    trace_.thrust_N = 0.0;
+    u_last_N_ = 0.0;
+    Eigen::Vector3d off = p_start_W_ - s.p_W;
+    off -= ax * ax.dot(off);
+    return arm.stiffness_N_per_m * off - arm.damping_Ns_per_m * s.v_W;
+  }
 
   // Arm around an intended position: the trial start (passive, off-axis) or the moving
   // approach target.

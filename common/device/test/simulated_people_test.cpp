@@ -188,6 +188,34 @@ TEST(SimulatedStudent, ApproachesThenDrillsAtHisPlan) {
   EXPECT_GT(r.in_band(), 0.95);
 }
 
+TEST(SimulatedStudent, StopsPushingADeadTimeAfterTheScreenSaysTheEndPointAndHolds) {
+  DrillRig r("student:plan=40,tremor=0,seed=3");
+  r.StartTrial(1);
+  r.Run(4.0);
+  ASSERT_TRUE(r.contact);
+  ASSERT_TRUE(r.student().trace().pushing);
+  EXPECT_NEAR(r.thrust_N, 40.0, 1.0);
+  r.cmd.shown.end_point_reached = true;  // T_simstop: the screen says "done"
+  const double tau = r.student().config().tau_s;
+  r.Run(tau - 0.02);
+  EXPECT_TRUE(r.student().trace().pushing) << "he reacts after his dead time, not before";
+  EXPECT_GT(r.thrust_N, 30.0);
+  r.Run(0.5);
+  EXPECT_FALSE(r.student().trace().pushing);
+  EXPECT_LT(std::abs(r.thrust_N), 2.0) << "he holds the tool without pushing";
+  const double z = r.x_lock.z();
+  r.Run(2.0);
+  EXPECT_LT(r.x_lock.z() - z, 1e-4) << "the drill stays at the end point (v = Λ f²)";
+  // The next trial he drills again.
+  r.StopTrial();
+  r.cmd.shown.end_point_reached = false;
+  r.Run(0.5);
+  r.StartTrial(2);
+  r.Run(4.0);
+  EXPECT_TRUE(r.student().trace().pushing);
+  EXPECT_NEAR(r.thrust_N, 40.0, 2.0);
+}
+
 TEST(SimulatedStudent, VisualIndicatorBringsHimIntoTheBandWithinATrial) {
   DrillRig alone("student:plan=30,tremor=0.5,seed=3");
   DrillRig shown("student:plan=30,tremor=0.5,seed=3");

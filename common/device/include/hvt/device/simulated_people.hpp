@@ -240,6 +240,7 @@ class SimulatedStudent {
   Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d home_W_ = Eigen::Vector3d::Zero();  ///< where the session started
   double t_start_ = 0.0, t_contact_ = 0.0, f_contact_ = 0.0;
+  double end_seen_s_ = -1.0;  ///< when his screen first said "end point reached" (< 0: not yet)
   double next_tick_s_ = 0.0;
   uint64_t verbal_seq_ = 0;
   double verbal_value_N_ = 0.0, verbal_until_s_ = -1.0;
