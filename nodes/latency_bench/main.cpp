@@ -236,8 +236,8 @@ json Summary(const json& p) {
 }
 
 // ddsperf prints, once a second, "50% X 90% Y 99% Z max W" of HALF the round trip.
-json RunDdsperf(const Options& o, int domain) {
-  Progress(o, "baseline: ddsperf ping/pong, " + Seconds(o.duration_s) + " ...");
+json RunDdsperf(const Options& o, int domain, const std::string& when) {
+  Progress(o, "baseline: ddsperf ping/pong " + when + ", " + Seconds(o.duration_s) + " ...");
   transport::TransportConfig tc;
   const std::string uri = "CYCLONEDDS_URI=" + transport::CycloneDdsConfigXml(tc);
   const std::string d = std::to_string(static_cast<int>(std::ceil(o.duration_s)) + 1);
@@ -409,12 +409,17 @@ void PrintTable(const json& r) {
   }
   if (r.contains("baseline")) {
     const auto& b = r["baseline"];
+    const json& d = b["ddsperf_rtt_us"];
+    if (d.contains("before")) {
+      std::printf("baseline: ddsperf RTT p50 %.1f before / %.1f after the pairs, p99 %.1f / %.1f\n",
+                  d["before"]["p50"].get<double>(), d["after"]["p50"].get<double>(),
+                  d["before"]["p99"].get<double>(), d["after"]["p99"].get<double>());
+    }
     std::printf(
         "baseline: ddsperf RTT p50 %.1f p99 %.1f µs; cyclictest wake-up p50 %.1f p99 %.1f max %.1f "
         "µs, %llu of %llu over 1 ms\n",
-        b["ddsperf_rtt_us"]["p50"].get<double>(), b["ddsperf_rtt_us"]["p99"].get<double>(),
-        b["cyclictest_us"]["p50"].get<double>(), b["cyclictest_us"]["p99"].get<double>(),
-        b["cyclictest_us"]["max"].get<double>(),
+        d["p50"].get<double>(), d["p99"].get<double>(), b["cyclictest_us"]["p50"].get<double>(),
+        b["cyclictest_us"]["p99"].get<double>(), b["cyclictest_us"]["max"].get<double>(),
         static_cast<unsigned long long>(b["cyclictest_us"]["over_1ms"].get<uint64_t>()),
         static_cast<unsigned long long>(b["cyclictest_us"]["samples"].get<uint64_t>()));
   }
@@ -456,7 +461,9 @@ int main(int argc, char** argv) {
   app.add_option("--pairs", pairs_csv,
                  "comma-separated trainer_student vendor pairs (default: fastdds_fastdds,"
                  "cyclonedds_cyclonedds,fastdds_cyclonedds)");
-  app.add_flag("--baseline", o.baseline, "also run ddsperf ping/pong and cyclictest");
+  app.add_flag("--baseline", o.baseline,
+               "also run ddsperf ping/pong (before and after the pairs; the ratios use the mean) "
+               "and cyclictest");
   app.add_flag("--no-rt", no_rt, "run the nodes without --rt (SCHED_OTHER, unpinned)");
   app.add_flag("--publish-inline", o.publish_inline, "nodes call DDS write() on the loop thread");
   app.add_flag("--compare-deadline", o.compare_deadline,
@@ -537,10 +544,17 @@ int main(int argc, char** argv) {
     int domain = 60 + static_cast<int>(getpid() % 50);
     Variant def;
     def.realtime = o.realtime;
+    // ddsperf's floor moves between minutes on a shared VM (57 and 99 µs RTT p50 in two
+    // invocations minutes apart): the baseline brackets the default pairs, one run before and
+    // one after, and the ratios use their mean.
+    json ddsperf_before;
+    if (o.baseline) ddsperf_before = RunDdsperf(o, domain++, "before the pairs");
     for (const std::string& p : o.pairs) {
       const auto us = p.find('_');
       r["pairs"][p] = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, def);
     }
+    json ddsperf_after;
+    if (o.baseline) ddsperf_after = RunDdsperf(o, domain++, "after the pairs");
     if (!o.secure_dir.empty()) {
       // Same vendor only: secure Fast DDS <-> Cyclone DDS handshakes fail (cyclonedds #701).
       Variant secure = def;
@@ -632,7 +646,17 @@ int main(int argc, char** argv) {
       AddTarget(r, "contact latency p99 us, 2 users at 1 kHz (<= 300)", worst, 300);
     }
     if (o.baseline) {
-      r["baseline"]["ddsperf_rtt_us"] = RunDdsperf(o, domain++);
+      json rtt;
+      for (const char* k : {"p50", "p99"}) {
+        rtt[k] = 0.5 * (ddsperf_before[k].get<double>() + ddsperf_after[k].get<double>());
+      }
+      rtt["max"] =
+          std::max(ddsperf_before["max"].get<double>(), ddsperf_after["max"].get<double>());
+      rtt["method"] = ddsperf_before["method"].get<std::string>() +
+                      "; the mean of one run before and one after the default pairs";
+      rtt["before"] = ddsperf_before;
+      rtt["after"] = ddsperf_after;
+      r["baseline"]["ddsperf_rtt_us"] = rtt;
       r["baseline"]["cyclictest_us"] = RunCyclictest(o);
       const double half50 = r["baseline"]["ddsperf_rtt_us"]["p50"].get<double>() / 2;
       const double half99 = r["baseline"]["ddsperf_rtt_us"]["p99"].get<double>() / 2;
