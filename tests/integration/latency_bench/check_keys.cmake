@@ -22,4 +22,19 @@ string(JSON allocs GET "${j}" pairs cyclonedds_cyclonedds loop_allocations)
 if(NOT allocs EQUAL 0)
   message(FATAL_ERROR "loop allocations: ${allocs}")
 endif()
+# --baseline: ddsperf brackets the pairs (before, after), cyclictest, the target ratios.
+execute_process(COMMAND ${BENCH} --duration 1 --pairs cyclonedds_cyclonedds --no-rt --quiet
+                        --baseline --json ${OUT}.baseline.json
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "latency_bench --baseline failed (${rc}): ${out} ${err}")
+endif()
+file(READ ${OUT}.baseline.json j)
+foreach(path "baseline;ddsperf_rtt_us;p50" "baseline;ddsperf_rtt_us;before;p50"
+    "baseline;ddsperf_rtt_us;after;p50" "baseline;cyclictest_us;over_1ms" "ratio_p50" "ratio_p99")
+  string(JSON v ERROR_VARIABLE e GET "${j}" ${path})
+  if(e)
+    message(FATAL_ERROR "--baseline: missing key ${path}: ${e}")
+  endif()
+endforeach()
 message(STATUS "latency_bench smoke: all keys present")
