@@ -62,6 +62,12 @@ void AddTrialOptions(CLI::App* cmd, TrialSource& s, const std::string& input_fla
                   "record without a session's trials is read whole)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
+  cmd->add_option("--until", s.options.until,
+                  "with --record: task_end = the rows up to the end of the task (the record's "
+                  "events: end point, overshoot or time limit; what follows is the hand holding "
+                  "or withdrawing until the trial stopped); stop = every row of the trial")
+      ->check(CLI::IsMember({"task_end", "stop"}))
+      ->capture_default_str();
   cmd->add_option("--axis", s.options.axis,
                   "with --record: task axis x, y or z; auto = the record's task_axis column if "
                   "it has one, else z (drilling, buttons, wall)")
@@ -95,6 +101,11 @@ id::CsvTable LoadTrial(const TrialSource& s, const std::string& time_column, con
     out << "skillid: record " << s.record << ": axis " << tr.axis << " (position "
         << tr.position_column << ", velocity " << tr.velocity_column << ", force "
         << tr.force_column << "), time from " << tr.time_column << " in s from the trial start\n";
+    if (tr.rows_after_task_end > 0) {
+      out << "skillid: record " << s.record << ": up to the end of the task (row "
+          << tr.task_end_row << " of the trial); the " << tr.rows_after_task_end
+          << " rows after it left out (--until stop keeps them)\n";
+    }
     return tr.table;
   }
   id::CsvTable table = id::ReadCsvFile(s.input);

@@ -98,7 +98,22 @@ CsvTable SelectTrial(const CsvTable& record, int wanted, int* chosen) {
 RecordTrial TrialFromRecord(const CsvTable& whole, const RecordOptions& options) {
   const std::string& src = whole.source;
   RecordTrial out;
-  const CsvTable record = SelectTrial(whole, options.trial, &out.trial);
+  if (options.until != "task_end" && options.until != "stop") {
+    throw InputError("--until: '" + options.until + "' (accepted: task_end, stop)");
+  }
+  CsvTable record = SelectTrial(whole, options.trial, &out.trial);
+  if (const int ie = record.Find("events"); options.until == "task_end" && ie >= 0) {
+    constexpr uint32_t kTaskEnd = 4u | 8u | 16u;  // end point, overshoot, time limit
+    const auto& ev = record.columns[static_cast<std::size_t>(ie)];
+    for (std::size_t r = 0; r < ev.size(); ++r) {
+      if (ev[r] >= 0.0 && (static_cast<uint32_t>(ev[r]) & kTaskEnd) != 0) {
+        out.task_end_row = r + 1;
+        out.rows_after_task_end = ev.size() - (r + 1);
+        for (auto& c : record.columns) c.resize(r + 1);
+        break;
+      }
+    }
+  }
   std::string axis = options.axis;
   if (axis == "auto") {
     axis = "z";

@@ -50,6 +50,31 @@ TEST(IdentRecord, PicksTheAxisColumnsAndTimeInSecondsFromTheStart) {
   EXPECT_EQ(tt.time_column, "seq");
 }
 
+TEST(IdentRecord, EndsAtTheEndOfTheTaskUnlessAskedForEveryRow) {
+  // Row 3 raises the end point (events bit 4, T_simstop) together with drilling (2); rows 4-5
+  // are the hand holding still until the trial is stopped.
+  const CsvTable rec = ParseCsv(
+      "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,events\n"
+      "0,1,0,0,0.10,0,0,1,0,0,40,0\n1000000,2,0,0,0.11,0,0,1,0,0,40,2\n"
+      "2000000,3,0,0,0.12,0,0,1,0,0,40,6\n3000000,4,0,0,0.12,0,0,0,0,0,0,0\n"
+      "4000000,5,0,0,0.12,0,0,0,0,0,0,0\n",
+      "rec.csv");
+  const RecordTrial cut = TrialFromRecord(rec, {});
+  EXPECT_EQ(cut.table.rows(), 3u);
+  EXPECT_EQ(cut.task_end_row, 3u);
+  EXPECT_EQ(cut.rows_after_task_end, 2u);
+  RecordOptions all;
+  all.until = "stop";
+  const RecordTrial whole = TrialFromRecord(rec, all);
+  EXPECT_EQ(whole.table.rows(), 5u);
+  EXPECT_EQ(whole.rows_after_task_end, 0u);
+  // A record whose task never ended (or without events) is read as it is.
+  EXPECT_EQ(TrialFromRecord(ParseCsv(kRecordText, "rec.csv"), {}).table.rows(), 4u);
+  all.until = "end";
+  EXPECT_EQ(Message([&] { TrialFromRecord(rec, all); }),
+            "--until: 'end' (accepted: task_end, stop)");
+}
+
 TEST(IdentRecord, AutoAxisComesFromTheTaskAxisColumn) {
   const CsvTable rec = ParseCsv(
       "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,task_axis\n"

@@ -10,7 +10,7 @@ execute_process(COMMAND ${SETUP} ${KEYS} trainer student RESULT_VARIABLE rc ERRO
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "security-setup failed (${rc}): ${err}")
 endif()
-execute_process(COMMAND ${BENCH} --duration 2 --pairs ${VENDOR}_${VENDOR} --no-rt --quiet
+execute_process(COMMAND ${BENCH} --duration 5 --pairs ${VENDOR}_${VENDOR} --no-rt --quiet
                         --secure ${KEYS} --json ${OUT}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

@@ -28,6 +28,11 @@ struct RecordOptions {
   /// `trial_running`): only the rows while that trial ran. 0 = the first trial that ran; a
   /// record in which no trial ran (the node was never started by a session) is read whole.
   int trial = 0;
+  /// "task_end": the rows up to the first that raised the end of the task (`events` bit 4 end
+  /// point T_simstop, 8 overshoot, 16 time limit); what follows is the person holding or
+  /// withdrawing until the trial is stopped, not the skill — and a still hand makes identical
+  /// rows that no local model can be fitted to. "stop": every row until the trial stopped.
+  std::string until = "task_end";
 };
 
 /// The trial read from a record, and what was chosen.
@@ -37,6 +42,9 @@ struct RecordTrial {
   std::string time_column;  ///< the record's time column that was converted
   std::string position_column, velocity_column, force_column;  ///< record columns used
   int trial = 0;  ///< the trial read (0: the whole record, no trial ran)
+  /// With until "task_end": the 1-based row (of the trial) that ended the task, 0 if none did,
+  /// and how many rows after it were left out.
+  std::size_t task_end_row = 0, rows_after_task_end = 0;
 };
 
 /// True if the table has the record's time and sequence columns (t_ns, seq).
