@@ -237,10 +237,14 @@ std::string ConsoleApp::Execute(const ConsoleCommand& c) {
     default:
       return "";
   }
+  return Send(m) ? "" : "the command could not be written";
+}
+
+bool ConsoleApp::Send(core::TrainingCommandMsg& m) {
   m.send_time_ns = core::MonotonicNs();
-  if (!commands_->Write(m)) return "the command could not be written";
+  if (!commands_->Write(m)) return false;
   ++sent_;
-  return "";
+  return true;
 }
 
 ProtocolProgress ConsoleApp::Protocol() const {
@@ -259,9 +263,7 @@ std::string ConsoleApp::StartProtocol(const ConsoleCommand& c) {
     m.sequence_number = ++seq_;
     m.kind = core::CommandKind::kStopTrial;
     m.trial = trial_;
-    m.send_time_ns = core::MonotonicNs();
-    if (!commands_->Write(m)) return "the open trial's stop could not be written";
-    ++sent_;
+    if (!Send(m)) return "the open trial's stop could not be written";
     manual_trial_open_ = false;
     std::lock_guard<std::mutex> lock(mu_);
     out_ << "trial " << trial_.load() << " stopped: the protocol runs its own trials" << std::endl;

@@ -72,6 +72,8 @@ class ConsoleApp {
   bool WaitEvent(core::TrialEventKind k, double seconds, const std::string& user = "");
   void Status();
   std::string StartProtocol(const ConsoleCommand& c);
+  /// Stamps and writes a command (under exec_mu_); false if it could not be written.
+  bool Send(core::TrainingCommandMsg& m);
   ConsoleConfig c_;
   transport::Participant& participant_;
   std::ostream& out_;
