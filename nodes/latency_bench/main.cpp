@@ -83,17 +83,30 @@ struct Variant {
   std::vector<std::string> env;          // e.g. HVT_STATE_DEADLINE_MS=5
   std::string publish;                   // haptic_node --publish ("" = its default, auto)
   std::string secure_dir;                // --secure DIR on every process of the pair ("" = plain)
+  // --vr-server: vr_server --rt (its DDS threads SCHED_FIFO 70) when the nodes' DDS threads
+  // are SCHED_FIFO; false keeps it under CFS whatever the nodes do.
+  bool vr_server_rt = true;
 };
 
 // The --rt-modes comparison: scheduling and pinning choices, one run of each pair each.
-std::vector<Variant> RtModes() {
-  return {{"fifo_loop_cfs_dds", true, false, 1, 0, {}, ""},
-          {"fifo_all", true, true, 1, 0, {}, ""},
-          {"fifo_all_same_cpu", true, true, 1, 1, {}, ""},
-          {"fifo_all_unpinned", true, true, -1, -1, {}, ""},
-          {"fifo_loop_unpinned_cfs_dds", true, false, -1, -1, {}, ""},
-          {"cfs_all", false, false, -1, -1, {}, ""}};
+// With --vr-server also the default with vr_server left under CFS.
+std::vector<Variant> RtModes(bool vr_server) {
+  std::vector<Variant> v = {{"fifo_loop_cfs_dds", true, false, 1, 0, {}, "", "", true},
+                            {"fifo_all", true, true, 1, 0, {}, "", "", true},
+                            {"fifo_all_same_cpu", true, true, 1, 1, {}, "", "", true},
+                            {"fifo_all_unpinned", true, true, -1, -1, {}, "", "", true},
+                            {"fifo_loop_unpinned_cfs_dds", true, false, -1, -1, {}, "", "", true},
+                            {"cfs_all", false, false, -1, -1, {}, "", "", true}};
+  if (vr_server) {
+    Variant cfs_server{"fifo_all_vr_server_cfs", true, true, 1, 0, {}, "", "", true};
+    cfs_server.vr_server_rt = false;
+    v.push_back(cfs_server);
+  }
+  return v;
 }
+
+proc::Child StartCyclictest(const Options& o, const std::string& log);
+json FinishCyclictest(const Options& o, proc::Child& c, const std::string& log);
 
 json RunPair(const Options& o, const std::string& a, const std::string& b, int domain,
              const Variant& var) {
@@ -134,6 +147,7 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
                                    tag + "_vr_server.json",
                                    "--quiet"};
     if (!var.secure_dir.empty()) sv.insert(sv.end(), {"--secure", var.secure_dir});
+    if (var.realtime && var.dds_fifo && var.vr_server_rt) sv.push_back("--rt");
     server = proc::Spawn(sv, tag + "_vr_server.log");
     usleep(1'000'000);  // BVH build and discovery before the nodes start
   }
@@ -141,6 +155,11 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
                   " (trainer) <-> " + b + " (student)" +
                   (var.name.empty() ? "" : " [" + var.name + "]") + ", " + Seconds(o.duration_s) +
                   " ...");
+  // --baseline: cyclictest beside the default pairs, so their missed deadlines are compared
+  // with the machine's late wake-ups in the same seconds (a VM's stalls come and go).
+  const bool during = o.baseline && var.name.empty() && var.secure_dir.empty();
+  proc::Child cyclictest;
+  if (during) cyclictest = StartCyclictest(o, tag + "_cyclictest.log");
   proc::Child t =
       proc::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, var.cpu_trainer),
                   tag + "_trainer.log", var.env);
@@ -171,6 +190,7 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   jitter.Merge(FromJson(js["period_jitter_us"]));
 
   json p;
+  if (during) p["cyclictest_during_us"] = FinishCyclictest(o, cyclictest, tag + "_cyclictest.log");
   if (o.vr_server) {
     rt::Histogram contact = FromJson(jt["contact_latency_us"]);
     contact.Merge(FromJson(js["contact_latency_us"]));
@@ -220,7 +240,7 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
 
 // The figures a comparison row needs.
 json Summary(const json& p) {
-  return {{"oneway_p50", p["oneway_us"]["p50"]},
+  json s = {{"oneway_p50", p["oneway_us"]["p50"]},
           {"oneway_p99", p["oneway_us"]["p99"]},
           {"oneway_p999", p["oneway_us"]["p999"]},
           {"oneway_max", p["oneway_us"]["max"]},
@@ -233,6 +253,12 @@ json Summary(const json& p) {
           {"loop_allocations", p["loop_allocations"]},
           {"write_allocations", p["write_allocations"]},
           {"publish", p["publish"]}};
+  if (p.contains("contact_latency_us")) {
+    for (const char* k : {"p50", "p99", "max"}) {
+      s[std::string("contact_") + k] = p["contact_latency_us"][k];
+    }
+  }
+  return s;
 }
 
 // ddsperf prints, once a second, "50% X 90% Y 99% Z max W" of HALF the round trip.
@@ -281,14 +307,18 @@ json RunDdsperf(const Options& o, int domain, const std::string& when) {
   return j;
 }
 
-json RunCyclictest(const Options& o) {
-  Progress(o, "baseline: cyclictest, " + Seconds(o.duration_s) + " ...");
-  const std::string log = o.workdir + "/cyclictest.log";
+// cyclictest at the loops' rate and priority for the run's duration, its output to `log`.
+proc::Child StartCyclictest(const Options& o, const std::string& log) {
   const int interval_us = static_cast<int>(std::lround(1e6 / o.rate_hz));
-  proc::Child c =
-      proc::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us), "-D",
-                   std::to_string(static_cast<int>(std::ceil(o.duration_s))), "-q", "-h", "5000"},
-                  log);
+  return proc::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us), "-D",
+                      std::to_string(static_cast<int>(std::ceil(o.duration_s))), "-q", "-h",
+                      "5000"},
+                     log);
+}
+
+// Waits for a StartCyclictest child and reads its histogram.
+json FinishCyclictest(const Options& o, proc::Child& c, const std::string& log) {
+  const int interval_us = static_cast<int>(std::lround(1e6 / o.rate_hz));
   const int rc = proc::WaitFor(c, o.duration_s + 20);
   const std::string out = proc::ReadFile(log);
   rt::Histogram h;
@@ -322,6 +352,14 @@ json RunCyclictest(const Options& o) {
   j["samples"] = h.count();
   j["method"] = "cyclictest -m -t1 -p80 -i " + std::to_string(interval_us) + " -D S -q -h 5000";
   return j;
+}
+
+// The machine's own wake-up figures, alone after the pairs.
+json RunCyclictest(const Options& o) {
+  Progress(o, "baseline: cyclictest, " + Seconds(o.duration_s) + " ...");
+  const std::string log = o.workdir + "/cyclictest.log";
+  proc::Child c = StartCyclictest(o, log);
+  return FinishCyclictest(o, c, log);
 }
 
 json Machine() {
@@ -364,6 +402,15 @@ void PrintTable(const json& r) {
   }
   std::printf(
       "(all figures µs; one-way = send → hand-over in the peer process, both directions merged)\n");
+  for (const auto& [name, p] : r["pairs"].items()) {
+    if (!p.contains("cyclictest_during_us")) continue;
+    const json& c = p["cyclictest_during_us"];
+    std::printf("cyclictest beside %s: wake-up p50 %.1f p99 %.1f max %.1f µs, %llu of %llu over 1 ms\n",
+                name.c_str(), c["p50"].get<double>(), c["p99"].get<double>(),
+                c["max"].get<double>(),
+                static_cast<unsigned long long>(c["over_1ms"].get<uint64_t>()),
+                static_cast<unsigned long long>(c["samples"].get<uint64_t>()));
+  }
   if (r.contains("contact_latency_us")) {
     for (const auto& [name, p] : r["pairs"].items()) {
       std::printf(
@@ -381,11 +428,16 @@ void PrintTable(const json& r) {
     std::printf("%s (one-way p50/p99/p99.9, tick work p50/p99, jitter p99, missed):\n", section);
     for (const auto& [k, per] : r[section].items()) {
       for (const auto& [k2, f] : per.items()) {
-        std::printf("  %-24s %-36s %7.1f %7.1f %7.1f | %6.1f %6.1f | %6.1f | %llu\n", k.c_str(),
+        std::printf("  %-24s %-36s %7.1f %7.1f %7.1f | %6.1f %6.1f | %6.1f | %llu", k.c_str(),
                     k2.c_str(), f["oneway_p50"].get<double>(), f["oneway_p99"].get<double>(),
                     f["oneway_p999"].get<double>(), f["tick_work_p50"].get<double>(),
                     f["tick_work_p99"].get<double>(), f["jitter_p99"].get<double>(),
                     static_cast<unsigned long long>(f["missed_deadlines"].get<uint64_t>()));
+        if (f.contains("contact_p50")) {
+          std::printf(" | contact p50 %.1f p99 %.1f", f["contact_p50"].get<double>(),
+                      f["contact_p99"].get<double>());
+        }
+        std::printf("\n");
       }
     }
   }
@@ -617,7 +669,7 @@ int main(int argc, char** argv) {
       }
     }
     if (o.rt_modes) {
-      for (const Variant& v : RtModes()) {
+      for (const Variant& v : RtModes(o.vr_server)) {
         for (const std::string& p : o.pairs) {
           const auto us = p.find('_');
           r["rt_modes"][v.name][p] =
@@ -678,15 +730,18 @@ int main(int argc, char** argv) {
         AddTarget(r, "same-vendor one-way p50 us (<= 40)", worst50, 40);
         AddTarget(r, "same-vendor one-way p99 us (<= 150)", worst99, 150);
       }
-      const auto& ct = r["baseline"]["cyclictest_us"];
       for (const std::string& p : o.pairs) {
         const auto& pr = r["pairs"][p];
         AddTarget(r, p + " jitter p99 us (<= 100)", pr["period_jitter_us"]["p99"].get<double>(),
                   100);
+        AddTarget(r, p + " one-way p99.9 us (<= 1000)", pr["oneway_us"]["p999"].get<double>(),
+                  1000);
+        // cyclictest beside the pair, one wake-up per tick of one loop: scaled to both loops.
+        const auto& ct = pr["cyclictest_during_us"];
         const double allowed = ct["over_1ms"].get<double>() * pr["ticks"].get<double>() /
                                std::max(1.0, ct["samples"].get<double>());
-        AddTarget(r, p + " missed deadlines (<= cyclictest)", pr["missed_deadlines"].get<double>(),
-                  allowed);
+        AddTarget(r, p + " missed deadlines (<= cyclictest beside it)",
+                  pr["missed_deadlines"].get<double>(), allowed);
         const bool same = p.substr(0, p.find('_')) == p.substr(p.find('_') + 1);
         if (!same && slower_same_p50 > 0) {
           r["mixed_ratio_p50"] = pr["oneway_us"]["p50"].get<double>() / slower_same_p50;

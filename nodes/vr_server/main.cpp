@@ -13,6 +13,7 @@
 #include "hvt/collision/generated_meshes.hpp"
 #include "hvt/collision/triangle_mesh.hpp"
 #include "hvt/core/clock.hpp"
+#include "hvt/rt/realtime.hpp"
 #include "hvt/transport/transport.hpp"
 #include "vr_server_app.hpp"
 #include "vr_web.hpp"
@@ -35,8 +36,8 @@ int main(int argc, char** argv) {
   std::string skull_path, drill_path, bv = "obbrss", stats_json;
   std::vector<double> offset;
   double scale = 1.0, gap = 0.02, duration = 0, scene_rate = 60;
-  bool quiet = false;
-  int http_port = -1;
+  bool quiet = false, realtime = false;
+  int http_port = -1, priority = 70;
   std::string http_bind = "127.0.0.1", url_file;
   cli::TransportOptions net;
   net.AddTo(app);
@@ -65,6 +66,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--stats-json", stats_json, "write per-user figures to this JSON file on exit");
   app.add_flag("--quiet", quiet, "print nothing but errors");
+  app.add_flag("--rt", realtime,
+               "the DDS threads that answer poses SCHED_FIFO (--priority) + mlockall; the HTTP "
+               "threads stay under CFS (warns and continues if not permitted)");
+  app.add_option("--priority", priority,
+                 "SCHED_FIFO priority with --rt (the nodes' loops run at 80, their DDS threads "
+                 "at 70)")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
   app.add_option("--http", http_port,
                  "serve the 3D view on this port (0 = a free one; the URL is printed)")
       ->check(CLI::Range(0, 65535));
@@ -117,6 +126,16 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     server->Start();
+    if (realtime) {
+      // After Start(), so the vendor's receive threads and the scene thread exist; before the
+      // HTTP server, whose threads the main thread (left under CFS) creates.
+      rt::LockMemory("vr_server");
+      const int raised = rt::RaiseOtherThreads(priority, "vr_server", /*skip_caller=*/true);
+      if (!quiet && raised > 0) {
+        std::fprintf(stderr, "vr_server: rt: %d threads SCHED_FIFO %d, memory locked\n", raised,
+                     priority);
+      }
+    }
     std::unique_ptr<web::Server> http;
     std::unique_ptr<vr::VrWeb> view;
     if (http_port >= 0) {

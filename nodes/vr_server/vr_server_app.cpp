@@ -188,6 +188,10 @@ nlohmann::json VrServer::StatsJson() const {
   j["contact_write_allocations"] = rt::AllocCounter::Available()
                                        ? nlohmann::json(contact_write_allocations_.load())
                                        : nlohmann::json();
+  // Only the Contact write arms the counter in this process: where its allocations came from.
+  if (contact_write_allocations_.load() > 0) {
+    j["contact_write_allocation_sites"] = rt::AllocCounter::Sites();
+  }
   j["refused_users"] = refused_users_;
   nlohmann::json users = nlohmann::json::object();
   for (const auto& [id, u] : users_) {

@@ -56,14 +56,23 @@ std::string ApplyRealtime(const RealtimeOptions& opt, const char* who) {
   return summary;
 }
 
-int RaiseOtherThreads(int priority, const char* who) {
+bool LockMemory(const char* who) {
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return true;
+  std::fprintf(stderr, "%s: --rt: cannot lock memory (%s); continuing\n", who,
+               std::strerror(errno));
+  return false;
+}
+
+int RaiseOtherThreads(int priority, const char* who, bool skip_caller) {
   DIR* d = opendir("/proc/self/task");
   if (!d) return 0;
+  const auto self = static_cast<pid_t>(syscall(SYS_gettid));
   int raised = 0;
   bool warned = false;
   while (dirent* e = readdir(d)) {
     if (e->d_name[0] == '.') continue;
     const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (skip_caller && tid == self) continue;
     if (sched_getscheduler(tid) != SCHED_OTHER) continue;
     sched_param sp{};
     sp.sched_priority = priority;

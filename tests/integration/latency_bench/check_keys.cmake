@@ -37,4 +37,19 @@ foreach(path "baseline;ddsperf_rtt_us;p50" "baseline;ddsperf_rtt_us;before;p50"
     message(FATAL_ERROR "--baseline: missing key ${path}: ${e}")
   endif()
 endforeach()
+# --vr-server: vr_server answers both users' poses; the contact round trip is reported.
+execute_process(COMMAND ${BENCH} --duration 1 --pairs cyclonedds_cyclonedds --no-rt --quiet
+                        --vr-server --json ${OUT}.vr.json
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "latency_bench --vr-server failed (${rc}): ${out} ${err}")
+endif()
+file(READ ${OUT}.vr.json j)
+foreach(path "contact_latency_us;p99" "pairs;cyclonedds_cyclonedds;contact_latency_us;p50"
+    "pairs;cyclonedds_cyclonedds;vr_server;query_us;p99")
+  string(JSON v ERROR_VARIABLE e GET "${j}" ${path})
+  if(e)
+    message(FATAL_ERROR "--vr-server: missing key ${path}: ${e}")
+  endif()
+endforeach()
 message(STATUS "latency_bench smoke: all keys present")

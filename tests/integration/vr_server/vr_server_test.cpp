@@ -32,8 +32,9 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
   const int domain = 210 + getpid() % 20;
   // Runs until SIGTERM: the test sends a fixed number of poses after discovery, however long
   // that takes on a loaded machine, and asserts counts, never times.
+  // --rt as latency_bench runs it: the receive threads that answer poses SCHED_FIFO.
   proc::Child server = proc::Spawn({HVT_VR_SERVER, "--domain", std::to_string(domain), "--duration",
-                                    "0", "--stats-json", Tmp("vr.json")},
+                                    "0", "--stats-json", Tmp("vr.json"), "--rt"},
                                    Tmp("vr.log"));
   transport::TransportConfig tc;
   tc.vendor = transport::Vendor::kCycloneDds;
@@ -97,6 +98,11 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // last contacts in flight
   kill(server.pid, SIGTERM);
   ASSERT_EQ(proc::WaitFor(server, 20), 0) << proc::ReadFile(Tmp("vr.log"));
+  // Raised, or one line saying why not (a container without CAP_SYS_NICE).
+  const std::string log = proc::ReadFile(Tmp("vr.log"));
+  EXPECT_TRUE(log.find("threads SCHED_FIFO 70, memory locked") != std::string::npos ||
+              log.find("cannot raise") != std::string::npos)
+      << log;
   const auto j = nlohmann::json::parse(proc::ReadFile(Tmp("vr.json")));
   const auto& u = j["users"]["fuzz"];
   // 5 of 8 poses are invalid and 1 of 8 goes backwards; matched before the first, so only

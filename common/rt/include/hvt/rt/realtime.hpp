@@ -22,12 +22,17 @@ struct RealtimeOptions {
 /// Returns a one-line summary ("rt: SCHED_FIFO 80, memory locked, cpu 1").
 std::string ApplyRealtime(const RealtimeOptions& opt, const char* who);
 
+/// mlockall(MCL_CURRENT | MCL_FUTURE): no page fault on a real-time path. Prints one line
+/// (prefixed with `who`) and returns false when not permitted.
+bool LockMemory(const char* who);
+
 /// Gives every thread of this process that still runs under SCHED_OTHER the policy
 /// SCHED_FIFO at `priority` — used with --rt for the DDS vendors' receive and event threads,
 /// which otherwise wait behind ordinary load before handing a sample over. Threads created
 /// later by a SCHED_FIFO thread inherit its policy. Returns how many threads were raised;
-/// prints one line and returns 0 when not permitted.
-int RaiseOtherThreads(int priority, const char* who);
+/// prints one line and returns 0 when not permitted. `skip_caller`: leave the calling thread
+/// as it is (vr_server's main thread, which goes on to start the HTTP threads under CFS).
+int RaiseOtherThreads(int priority, const char* who, bool skip_caller = false);
 
 /// Periodic wake-ups on absolute CLOCK_MONOTONIC deadlines (clock_nanosleep TIMER_ABSTIME),
 /// so jitter never accumulates. Real-time safe.
