@@ -241,18 +241,18 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
 // The figures a comparison row needs.
 json Summary(const json& p) {
   json s = {{"oneway_p50", p["oneway_us"]["p50"]},
-          {"oneway_p99", p["oneway_us"]["p99"]},
-          {"oneway_p999", p["oneway_us"]["p999"]},
-          {"oneway_max", p["oneway_us"]["max"]},
-          {"tick_work_p50", p["tick_work_us"]["p50"]},
-          {"tick_work_p99", p["tick_work_us"]["p99"]},
-          {"jitter_p99", p["period_jitter_us"]["p99"]},
-          {"jitter_max", p["period_jitter_us"]["max"]},
-          {"missed_deadlines", p["missed_deadlines"]},
-          {"lost", p["lost"]},
-          {"loop_allocations", p["loop_allocations"]},
-          {"write_allocations", p["write_allocations"]},
-          {"publish", p["publish"]}};
+            {"oneway_p99", p["oneway_us"]["p99"]},
+            {"oneway_p999", p["oneway_us"]["p999"]},
+            {"oneway_max", p["oneway_us"]["max"]},
+            {"tick_work_p50", p["tick_work_us"]["p50"]},
+            {"tick_work_p99", p["tick_work_us"]["p99"]},
+            {"jitter_p99", p["period_jitter_us"]["p99"]},
+            {"jitter_max", p["period_jitter_us"]["max"]},
+            {"missed_deadlines", p["missed_deadlines"]},
+            {"lost", p["lost"]},
+            {"loop_allocations", p["loop_allocations"]},
+            {"write_allocations", p["write_allocations"]},
+            {"publish", p["publish"]}};
   if (p.contains("contact_latency_us")) {
     for (const char* k : {"p50", "p99", "max"}) {
       s[std::string("contact_") + k] = p["contact_latency_us"][k];
@@ -310,10 +310,10 @@ json RunDdsperf(const Options& o, int domain, const std::string& when) {
 // cyclictest at the loops' rate and priority for the run's duration, its output to `log`.
 proc::Child StartCyclictest(const Options& o, const std::string& log) {
   const int interval_us = static_cast<int>(std::lround(1e6 / o.rate_hz));
-  return proc::Spawn({"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us), "-D",
-                      std::to_string(static_cast<int>(std::ceil(o.duration_s))), "-q", "-h",
-                      "5000"},
-                     log);
+  return proc::Spawn(
+      {"cyclictest", "-m", "-t1", "-p80", "-i", std::to_string(interval_us), "-D",
+       std::to_string(static_cast<int>(std::ceil(o.duration_s))), "-q", "-h", "5000"},
+      log);
 }
 
 // Waits for a StartCyclictest child and reads its histogram.
@@ -405,11 +405,11 @@ void PrintTable(const json& r) {
   for (const auto& [name, p] : r["pairs"].items()) {
     if (!p.contains("cyclictest_during_us")) continue;
     const json& c = p["cyclictest_during_us"];
-    std::printf("cyclictest beside %s: wake-up p50 %.1f p99 %.1f max %.1f µs, %llu of %llu over 1 ms\n",
-                name.c_str(), c["p50"].get<double>(), c["p99"].get<double>(),
-                c["max"].get<double>(),
-                static_cast<unsigned long long>(c["over_1ms"].get<uint64_t>()),
-                static_cast<unsigned long long>(c["samples"].get<uint64_t>()));
+    std::printf(
+        "cyclictest beside %s: wake-up p50 %.1f p99 %.1f max %.1f µs, %llu of %llu over 1 ms\n",
+        name.c_str(), c["p50"].get<double>(), c["p99"].get<double>(), c["max"].get<double>(),
+        static_cast<unsigned long long>(c["over_1ms"].get<uint64_t>()),
+        static_cast<unsigned long long>(c["samples"].get<uint64_t>()));
   }
   if (r.contains("contact_latency_us")) {
     for (const auto& [name, p] : r["pairs"].items()) {
