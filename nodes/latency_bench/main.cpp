@@ -270,12 +270,21 @@ json RunDdsperf(const Options& o, int domain, const std::string& when) {
   const std::string rate = std::to_string(static_cast<int>(o.rate_hz)) + "Hz";
   const std::string log_pong = o.workdir + "/ddsperf_pong.log",
                     log_ping = o.workdir + "/ddsperf_ping.log";
-  proc::Child pong = proc::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "pong"},
-                                 log_pong, {uri});
+  // With --rt the pairs' loops are pinned apart (trainer CPU 1, student CPU 0), so every hop
+  // crosses CPUs: ddsperf's pong and ping are pinned the same way. Unpinned, the scheduler put
+  // them on one CPU or on two from one invocation to the next, and the floor flipped between
+  // ≈ 41 and ≈ 68 µs half round trip (measured 10 s each on the 2-core VM).
+  auto pinned = [&](int cpu, std::vector<std::string> argv) {
+    if (o.realtime) argv.insert(argv.begin(), {"taskset", "-c", std::to_string(cpu)});
+    return argv;
+  };
+  proc::Child pong = proc::Spawn(
+      pinned(1, {"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "pong"}), log_pong, {uri});
   usleep(300000);
-  proc::Child ping = proc::Spawn({"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "ping",
-                                  rate, "size", std::to_string(std::max(0, o.payload - 32))},
-                                 log_ping, {uri});
+  proc::Child ping =
+      proc::Spawn(pinned(0, {"ddsperf", "-u", "-i", std::to_string(domain), "-D", d, "ping", rate,
+                             "size", std::to_string(std::max(0, o.payload - 32))}),
+                  log_ping, {uri});
   proc::WaitFor(ping, o.duration_s + 20);
   proc::WaitFor(pong, 5);
   const std::string out = proc::ReadFile(log_ping);
@@ -302,8 +311,10 @@ json RunDdsperf(const Options& o, int domain, const std::string& when) {
   j["max"] = 2 * *std::max_element(mx.begin(), mx.end());
   j["seconds"] = p50.size();
   j["roundtrips"] = cnt;
-  j["method"] =
-      "ddsperf -u ping " + rate + " size N / pong; RTT = 2 x printed; median of per-second figures";
+  j["method"] = "ddsperf -u ping " + rate + " size N / pong" +
+                std::string(o.realtime ? " (ping on CPU 0, pong on CPU 1, as the pairs' loops)"
+                                       : " (unpinned)") +
+                "; RTT = 2 x printed; median of per-second figures";
   return j;
 }
 

@@ -139,8 +139,11 @@ void VrServer::OnPose(const core::HapticStateMsg& m, int64_t arrival_ns) {
   if (st == collision::ContactStatus::kContactStarted) ++u->contacts_started;
   // The Contact goes out inline from this receive thread (two hops, one query per round trip).
   // Proof that the write allocates nothing once warm: counted around the write only (an
-  // over-count if two receive threads write at once, never an under-count).
-  const bool counted = contact_writes_.fetch_add(1, std::memory_order_relaxed) >= kWriteWarmup;
+  // over-count if two receive threads write at once, never an under-count). Warm per user: the
+  // first Contact to a user adds its instance to the writer's history (Fast DDS allocates a
+  // map node there, find_or_add_key), and a user may join long after the first.
+  contact_writes_.fetch_add(1, std::memory_order_relaxed);
+  const bool counted = u->contacts_written++ >= kWriteWarmup;
   const uint64_t before = counted ? rt::AllocCounter::ArmedAllocations() : 0;
   if (counted) rt::AllocCounter::ArmThisThread();
   contact_writer_->Write(out);

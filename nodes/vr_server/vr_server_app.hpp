@@ -54,6 +54,7 @@ class VrServer {
     uint64_t incarnation = 0;
     uint64_t restarts = 0;  ///< new incarnations after the first
     uint64_t poses = 0, invalid = 0, out_of_order = 0, contacts_started = 0;
+    uint64_t contacts_written = 0;  ///< only its receive thread writes it
   };
   // Runs on the transport's receive thread: one contact query per new pose.
   void OnPose(const core::HapticStateMsg& m, int64_t arrival_ns);
@@ -64,8 +65,9 @@ class VrServer {
   mutable std::mutex mu_;  // users_ (receive thread vs scene thread); never held across DDS writes
   std::map<uint32_t, std::unique_ptr<User>> users_;
   uint64_t refused_users_ = 0;
-  rt::Histogram query_time_;                     // pose hand-over → Contact written
-  static constexpr uint64_t kWriteWarmup = 200;  // Contact writes before counting allocations
+  rt::Histogram query_time_;  // pose hand-over → Contact written
+  // Contact writes to each user before its writes' allocations are counted.
+  static constexpr uint64_t kWriteWarmup = 200;
   std::atomic<uint64_t> contact_writes_{0};
   std::atomic<uint64_t> contact_write_allocations_{0};
   std::unique_ptr<transport::Writer<core::ContactMsg>> contact_writer_;
