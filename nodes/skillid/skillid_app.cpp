@@ -197,6 +197,11 @@ void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
   out << "skillid: " << m.method << ", " << m.num_states()
       << " states, mean |e| = " << m.mean_abs_error << " N (3.22), log-likelihood " << m.loglik
       << " -> " << a.out << '\n';
+  if (m.details.is_object() && m.details.value("ridged_local_datasets", 0) > 0) {
+    out << "skillid: " << m.details["ridged_local_datasets"].get<int>() << " of " << reg.rows()
+        << " local datasets were near-singular (the hand held still within them) and were "
+           "fitted with a ridge term\n";
+  }
 }
 
 void RunSimulate(const std::string& model_path, const TrialSource& source,

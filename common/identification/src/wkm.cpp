@@ -190,6 +190,7 @@ struct LocalFailure {
   int row = -1;          // 0-based sample
   int column = -1;       // regressor index
   bool scatter = false;  // Q singular (regressor does not vary) rather than XᵀX
+  bool ridged = false;   // fitted with the ridge term (row, column, scatter say why)
 };
 
 // log det and singularity test of a symmetric positive matrix by Jacobi-scaled LDLᵀ.
@@ -220,6 +221,25 @@ bool ScaledLdlt(const Mat& m, double rcond, Eigen::LDLT<Mat>* ldlt, Vec* dinv, d
   }
   for (Eigen::Index i = 0; i < k; ++i) ld += std::log(diag[i]);
   *logdet = ld;
+  return true;
+}
+
+// ScaledLdlt of m; if m is near-singular but has a positive diagonal, of m + ridge·diag(m)
+// instead (its scaled pivots are then ≥ ridge / (1 + ridge)), which replaces m. Returns false
+// with *weakest set when even that fails; *ridged says whether the ridge was needed.
+bool ScaledLdltOrRidge(Mat& m, double rcond, double ridge, Eigen::LDLT<Mat>* ldlt, Vec* dinv,
+                       double* logdet, int* weakest, bool* ridged) {
+  if (ScaledLdlt(m, rcond, ldlt, dinv, logdet, weakest)) return true;
+  if (!(ridge > 0.0)) return false;
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    if (!(m(i, i) > 0.0) || !std::isfinite(m(i, i))) return false;  // a zero column: no ridge
+  }
+  Mat r = m;
+  r.diagonal() *= 1.0 + ridge;
+  int unused = -1;
+  if (!ScaledLdlt(r, rcond, ldlt, dinv, logdet, &unused)) return false;
+  m = r;
+  *ridged = true;
   return true;
 }
 
@@ -378,11 +398,18 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
       double ld_s = 0.0;
       int weakest = -1;
       LocalFailure& f = fail[static_cast<std::size_t>(j)];
-      if (!ScaledLdlt(s, config.rcond, &ldlt_s, &dinv_s, &ld_s, &weakest)) {
+      bool ridged = false;
+      if (!ScaledLdltOrRidge(s, config.rcond, config.ridge, &ldlt_s, &dinv_s, &ld_s, &weakest,
+                             &ridged)) {
         f.row = j;
         f.column = weakest;
         continue;
       }
+      if (ridged) {
+        f.column = weakest;
+        f.ridged = true;
+      }
+      const bool s_ridged = ridged;
       const Vec theta = dinv_s.asDiagonal() * ldlt_s.solve(dinv_s.asDiagonal() * b);
       const double yy = sum[lay.yy];
       double tb = 0.0;  // θᵀXᵀy (a plain loop: GCC 12 misreads Eigen's packet dot here)
@@ -401,12 +428,20 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
         }
       }
       double ld_q = 0.0;
-      if (q > 0 && !ScaledLdlt(qm, config.rcond, &ldlt_q, &dinv_q, &ld_q, &weakest)) {
+      ridged = false;
+      if (q > 0 && !ScaledLdltOrRidge(qm, config.rcond, config.ridge, &ldlt_q, &dinv_q, &ld_q,
+                                      &weakest, &ridged)) {
         f.row = j;
         f.column = nc[static_cast<std::size_t>(weakest)];
         f.scatter = true;
+        f.ridged = false;
         continue;
       }
+      if (ridged && !s_ridged) {
+        f.column = nc[static_cast<std::size_t>(weakest)];
+        f.scatter = true;
+      }
+      f.ridged = f.ridged || ridged;
       // W = R⁻¹: V⁻¹ = XᵀX / σ² needs no inverse; Q⁻¹ from its factorisation.
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> wvj(
           wv.row(j).data(), p, p);
@@ -425,6 +460,19 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
       }
       for (int a = 0; a < q; ++a) lm.xi(j, p + a) = mean[a];
     }
+  }
+  // A few near-singular neighbourhoods (a pause) are fitted with the ridge; many mean the data
+  // are singular, and the first of them is reported as if there were no ridge.
+  const LocalFailure* first_ridged = nullptr;
+  for (int j = 0; j < n; ++j) {
+    const LocalFailure& f = fail[static_cast<std::size_t>(j)];
+    if (!f.ridged) continue;
+    ++lm.ridged;
+    if (first_ridged == nullptr) first_ridged = &f;
+  }
+  if (first_ridged != nullptr && lm.ridged > config.max_ridged_fraction * n) {
+    LocalFailure& f = fail[static_cast<std::size_t>(first_ridged - fail.data())];
+    f.row = static_cast<int>(first_ridged - fail.data());
   }
   for (int j = 0; j < n; ++j) {
     const LocalFailure& f = fail[static_cast<std::size_t>(j)];
@@ -657,6 +705,7 @@ Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, cons
       {"neighbors", config.neighbors},
       {"neighborhood", config.neighborhood == Neighborhood::kRegressorSpace ? "knn" : "time"},
       {"intensity_window", h},
+      {"ridged_local_datasets", lm.ridged},
       {"refine_boundaries", config.refine_boundaries},
       {"seed", config.seed}};
   return m;

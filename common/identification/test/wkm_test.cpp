@@ -4,6 +4,7 @@
 
 #include <Eigen/QR>
 #include <algorithm>
+#include <cstdlib>
 #include <numeric>
 
 #include "arx_common.hpp"
@@ -142,6 +143,42 @@ TEST(IdentWkm, SingularLocalDatasetNamesRowAndRegressor) {
     const std::string m = e.what();
     EXPECT_NE(m.find("still.csv: row 1: the local dataset"), std::string::npos) << m;
     EXPECT_NE(m.find("regressor '"), std::string::npos) << m;
+  }
+}
+
+TEST(IdentWkm, AShortPauseIsFittedWithARidgeAndCounted) {
+  // x holds still for 12 of 400 samples (a hand resting for 12 ms): the local datasets there
+  // are singular, as in the test above, but they are 3 % of the samples, within
+  // max_ridged_fraction: fitted with the ridge term, counted, and every model stays finite.
+  CsvTable t;
+  t.source = "pause.csv";
+  t.header = {"x", "f"};
+  t.columns.assign(2, {});
+  for (int k = 0; k < 400; ++k) {
+    const double x = k < 200 ? 0.05 + 0.001 * k : (k < 212 ? 0.25 : 0.25 + 0.001 * (k - 211));
+    t.columns[0].push_back(x);
+    t.columns[1].push_back(1.0 + 2.0 * x + 0.01 * (k % 7));
+  }
+  RegressionConfig rc;
+  rc.regressors = {"x", "1"};
+  const Regression r = BuildRegression(t, rc);
+  WkmConfig c;
+  c.neighbors = 10;
+  const LocalModels lm = BuildLocalModels(r, c);
+  EXPECT_GE(lm.ridged, 1);
+  EXPECT_LE(lm.ridged, 20);
+  EXPECT_TRUE(lm.theta.allFinite());
+  EXPECT_TRUE(lm.z.allFinite());
+  // Without the ridge the same data are singular, naming a row of the pause.
+  c.ridge = 0.0;
+  try {
+    BuildLocalModels(r, c);
+    FAIL();
+  } catch (const SingularDataError& e) {
+    const std::string m = e.what();
+    const int row = std::atoi(m.c_str() + m.find("row ") + 4);
+    EXPECT_GE(row, 195) << m;
+    EXPECT_LE(row, 218) << m;
   }
 }
 

@@ -38,6 +38,12 @@ struct WkmConfig {
   int intensity_window = 0;      ///< h of (3.24) for the segments; 0: auto (n/140); 1: none
   double cost_tolerance = 1e-6;  ///< relative: a restart "reached the minimum" within it
   double rcond = 1e-10;          ///< singularity threshold of a local dataset (scaled pivots)
+  /// A near-singular local dataset (a hand held still: its position collinear with the
+  /// constant within the neighbourhood) is fitted with a ridge term of this size on its
+  /// Jacobi-scaled normal equations, as long as at most `max_ridged_fraction` of the samples
+  /// need one; more, and the data are singular (SingularDataError, as without it).
+  double ridge = 1e-6;
+  double max_ridged_fraction = 0.05;
   /// After the intensity filter, refine segment boundaries and refit (RefineBoundaries); false
   /// gives the thesis' plain Step 3 (θ_i by LS on the clusters of the features).
   bool refine_boundaries = true;
@@ -57,11 +63,13 @@ struct LocalModels {
   Eigen::VectorXd sigma2;  ///< σ̂_j² (scaled units)
   /// θ̂_j in the units of the regression (unscaled), rows.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> theta;
+  int ridged = 0;  ///< local datasets fitted with WkmConfig::ridge (near-singular)
 };
 
 /// Step 1. Throws core::InputError if c is outside p+1..n (naming --neighbors), or
 /// SingularDataError naming the first sample (1-based row) whose local dataset is singular and
-/// the regressor that does not vary or is collinear.
+/// the regressor that does not vary or is collinear: a local dataset that stays singular with
+/// the ridge term, or more than max_ridged_fraction of them needing it.
 LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config);
 
 /// Step 2 result.
