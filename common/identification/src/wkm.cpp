@@ -463,16 +463,14 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
   }
   // A few near-singular neighbourhoods (a pause) are fitted with the ridge; many mean the data
   // are singular, and the first of them is reported as if there were no ridge.
-  const LocalFailure* first_ridged = nullptr;
+  int first_ridged = -1;
   for (int j = 0; j < n; ++j) {
-    const LocalFailure& f = fail[static_cast<std::size_t>(j)];
-    if (!f.ridged) continue;
+    if (!fail[static_cast<std::size_t>(j)].ridged) continue;
     ++lm.ridged;
-    if (first_ridged == nullptr) first_ridged = &f;
+    if (first_ridged < 0) first_ridged = j;
   }
-  if (first_ridged != nullptr && lm.ridged > config.max_ridged_fraction * n) {
-    LocalFailure& f = fail[static_cast<std::size_t>(first_ridged - fail.data())];
-    f.row = static_cast<int>(first_ridged - fail.data());
+  if (first_ridged >= 0 && lm.ridged > config.max_ridged_fraction * n) {
+    fail[static_cast<std::size_t>(first_ridged)].row = first_ridged;
   }
   for (int j = 0; j < n; ++j) {
     const LocalFailure& f = fail[static_cast<std::size_t>(j)];
