@@ -24,6 +24,7 @@ hvt_add_test(identification_test
   SOURCES
     test/analysis_test.cpp
     test/csv_test.cpp
+    test/drilling_record_test.cpp
     test/kmeans_test.cpp
     test/model_test.cpp
     test/pushbutton_test.cpp

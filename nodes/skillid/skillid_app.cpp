@@ -152,7 +152,7 @@ struct IdentifyArgs {
   std::string states = "3", topology = "left-right", neighborhood = "knn", switching = "viterbi";
   std::string time_column = "t", position_column = "x";
   int neighbors = -1, window = 0, restarts = -1, iterations = 100, derivative_window = 20;
-  int max_states = 6;
+  int max_states = 6, min_segment = 0;
   uint64_t seed = 1;
   double epsilon = 3.0, epsilon_err = 3.5;
   bool no_refine = false, quiet = false;
@@ -174,6 +174,7 @@ void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
   c.wkm.neighborhood =
       a.neighborhood == "time" ? id::Neighborhood::kTimeWindow : id::Neighborhood::kRegressorSpace;
   c.wkm.refine_boundaries = !a.no_refine;
+  c.wkm.min_segment = c.kmeans.min_segment = a.min_segment;
   c.ssimp.topology = a.topology == "ergodic" ? id::Topology::kErgodic : id::Topology::kLeftRight;
   c.ssimp.switching =
       a.switching == "min-error" ? id::Switching::kMinimumError : id::Switching::kViterbi;
@@ -410,6 +411,12 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
       ->capture_default_str();
   identify->add_flag("--no-refine", ia.no_refine,
                      "WKM: plain thesis Step 3 (no boundary refinement)");
+  identify
+      ->add_option("--min-segment", ia.min_segment,
+                   "boundary refinement dissolves a state's visit shorter than this [samples] "
+                   "into its neighbour (0 = the differentiator's half window)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   identify->add_flag("--quiet", ia.quiet, "no progress line on stderr");
   identify->add_option("--out", ia.out, "model JSON to write")->required();
 

@@ -163,7 +163,8 @@ Model IdentifyKMeans(const Regression& reg, const RegressionConfig& rc, int s,
     seg = km.labels;  // a state won no intensity window: keep the unfiltered labels
   }
   if (config.refine_boundaries) {
-    seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states);
+    seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states,
+                           MinSegment(config.min_segment, rc));
     fit = seg;
   } else {
     states = FitStates(reg, km.labels, s);

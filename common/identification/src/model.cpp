@@ -147,8 +147,51 @@ bool EveryStateFittable(const std::vector<int>& labels, int s, int p) {
   return std::all_of(count.begin(), count.end(), [&](int c) { return c >= p; });
 }
 
+namespace {
+
+// Dissolves the segments shorter than `min_length` samples into a neighbour: the one whose state
+// fits the segment's samples better (r2 = squared residual of every state on every sample), and
+// merges the neighbours if they are then one state. A segment is kept if dissolving it would
+// leave its state with fewer than p samples. Returns true if a segment was dissolved.
+bool DissolveShortSegments(std::vector<Segment>* segs, const Eigen::MatrixXd& r2, int min_length,
+                           int s, int p) {
+  std::vector<int> count(static_cast<std::size_t>(s), 0);
+  for (const Segment& g : *segs) count[static_cast<std::size_t>(g.state)] += g.end - g.start + 1;
+  bool dissolved = false;
+  for (std::size_t g = 0; g < segs->size() && segs->size() > 1;) {
+    Segment& seg = (*segs)[g];
+    const int len = seg.end - seg.start + 1;
+    if (len >= min_length || count[static_cast<std::size_t>(seg.state)] - len < p) {
+      ++g;
+      continue;
+    }
+    auto cost = [&](std::size_t h) { return r2.block(seg.start, (*segs)[h].state, len, 1).sum(); };
+    const bool to_left = g > 0 && (g + 1 == segs->size() || cost(g - 1) <= cost(g + 1));
+    const std::size_t into = to_left ? g - 1 : g + 1;
+    count[static_cast<std::size_t>(seg.state)] -= len;
+    count[static_cast<std::size_t>((*segs)[into].state)] += len;
+    if (to_left) {
+      (*segs)[into].end = seg.end;
+    } else {
+      (*segs)[into].start = seg.start;
+    }
+    segs->erase(segs->begin() + static_cast<std::ptrdiff_t>(g));
+    // The neighbours of the dissolved segment may now be one state: one segment.
+    const std::size_t left = g > 0 ? g - 1 : 0;
+    if (left + 1 < segs->size() && (*segs)[left].state == (*segs)[left + 1].state) {
+      (*segs)[left].end = (*segs)[left + 1].end;
+      segs->erase(segs->begin() + static_cast<std::ptrdiff_t>(left + 1));
+    }
+    dissolved = true;
+    g = 0;  // lengths changed: scan again from the start
+  }
+  return dissolved;
+}
+
+}  // namespace
+
 std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels, int s,
-                                  int max_rounds, std::vector<StateModel>* states) {
+                                  int max_rounds, std::vector<StateModel>* states, int min_length) {
   const Eigen::Index n = reg.rows();
   *states = FitStates(reg, labels, s);
   Eigen::VectorXd ra(n), rb(n);
@@ -189,6 +232,9 @@ std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels
         b.start = best_k;
       }
     }
+    if (DissolveShortSegments(&segs, r2, min_length, s, static_cast<int>(reg.cols()))) {
+      moved = true;
+    }
     if (!moved) break;
     std::vector<int> next = FromSegments(segs, static_cast<int>(n));
     try {
@@ -200,6 +246,10 @@ std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels
     labels = std::move(next);
   }
   return labels;
+}
+
+int MinSegment(int min_segment, const RegressionConfig& config) {
+  return min_segment > 0 ? min_segment : std::max(1, config.derivative.half_window);
 }
 
 double MeanAbsError(const Model& model, const Regression& reg, const std::vector<int>& labels) {

@@ -688,7 +688,8 @@ Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, cons
     seg = cl.labels;  // a state won no intensity window: keep the unfiltered labels
   }
   if (config.refine_boundaries) {
-    seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states);
+    seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states,
+                           MinSegment(config.min_segment, rc));
     fit = seg;
   } else {
     states = FitStates(reg, cl.labels, s);
@@ -705,6 +706,7 @@ Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, cons
       {"intensity_window", h},
       {"ridged_local_datasets", lm.ridged},
       {"refine_boundaries", config.refine_boundaries},
+      {"min_segment", MinSegment(config.min_segment, rc)},
       {"seed", config.seed}};
   return m;
 }

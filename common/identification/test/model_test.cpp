@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -207,6 +208,34 @@ TEST(IdentModelJson, LoadReportsNonJsonFile) {
   EXPECT_THROW(LoadModel(path), core::InputError);
   std::remove(path.c_str());
   EXPECT_THROW(LoadModel("/nonexistent/m.json"), core::InputError);
+}
+
+// Two springs, f = 100 x in the first half and f = −50 x + 1 in the second; the initial labels
+// have a spurious visit of state 1 (3 samples) inside the first half. Refinement shrinks it to
+// one sample, which it cannot remove, and that visit's boundaries would be switching
+// conditions at the wrong place; below min_length samples it is dissolved.
+TEST(IdentRefineBoundaries, DissolvesAVisitShorterThanTheMinimum) {
+  const int n = 400;
+  Regression reg = PositionOnly(n, [](int k) { return 1e-4 * k; });
+  for (int k = 0; k < n; ++k) {
+    const double x = reg.position[k];
+    reg.y[k] = k < 200 ? 100.0 * x : -50.0 * x + 1.0;
+  }
+  std::vector<int> labels(n, 0), truth(n, 0);
+  for (int k = 200; k < n; ++k) labels[k] = truth[k] = 1;
+  for (int k = 100; k < 103; ++k) labels[k] = 1;
+  std::vector<StateModel> states;
+  const std::vector<int> kept = RefineBoundaries(reg, labels, 2, 20, &states, 1);
+  EXPECT_EQ(ToSegments(kept).size(), 4u) << "min_length 1: the visit stays (one sample at least)";
+  const std::vector<int> refined = RefineBoundaries(reg, labels, 2, 20, &states, 20);
+  EXPECT_EQ(refined, truth);
+  EXPECT_NEAR(states[0].theta[0], 100.0, 1e-6);
+  EXPECT_NEAR(states[1].theta[0], -50.0, 1e-6);
+  // A state whose only visit is short is kept: dissolving it would leave it unfittable.
+  std::vector<int> lone(n, 0);
+  for (int k = 100; k < 103; ++k) lone[k] = 1;
+  const std::vector<int> lone_refined = RefineBoundaries(reg, lone, 2, 20, &states, 20);
+  EXPECT_GE(std::count(lone_refined.begin(), lone_refined.end(), 1), 2);
 }
 
 }  // namespace

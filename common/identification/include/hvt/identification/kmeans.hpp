@@ -19,6 +19,9 @@ struct KMeansConfig {
   int intensity_window = 1;        ///< h for the segments (1: none, 0: auto n/140)
   bool refine_boundaries = false;  ///< RefineBoundaries after clustering (off: the baseline)
   int refine_rounds = 20;
+  /// Refinement dissolves segments shorter than this [samples]; 0: auto = the differentiator's
+  /// half window (a boundary is not located more finely than that).
+  int min_segment = 0;
 };
 
 /// Result of clustering rows of `features` (n × d).

@@ -104,11 +104,21 @@ bool EveryStateFittable(const std::vector<int>& labels, int s, int p);
 /// Boundary refinement (project addition, off in the thesis' plain Step 3): alternately fits θ per
 /// state by LS on `labels` and moves every boundary between consecutive segments to the sample
 /// that minimises the squared error of the two adjacent states' models, until no boundary moves
-/// or `max_rounds`. Segments keep at least one sample, so the run-length structure (the states'
-/// order in time) is unchanged. Returns the refined labels and the θ fitted on them in `states`.
-/// Stops early (keeping the last good labels) if a state gets too few samples to fit.
+/// or `max_rounds`. A boundary never crosses its neighbour, but a segment it shrinks below
+/// `min_length` samples is dissolved into the neighbour whose state fits those samples better
+/// (unless its state would be left with too few samples to fit): a visit of a few samples is the
+/// refinement's artifact, not a state the trial was in, and its boundaries would become
+/// switching conditions the forward run takes at the wrong place. Otherwise the run-length
+/// structure (the states' order in time) is unchanged. Returns the refined labels and the θ
+/// fitted on them in `states`. Stops early (keeping the last good labels) if a state gets too
+/// few samples to fit.
 std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels, int s,
-                                  int max_rounds, std::vector<StateModel>* states);
+                                  int max_rounds, std::vector<StateModel>* states,
+                                  int min_length = 1);
+
+/// RefineBoundaries' min_length for a configured `min_segment`: itself if > 0, else the
+/// differentiator's half window.
+int MinSegment(int min_segment, const RegressionConfig& config);
 
 /// Completes a model: relabels states by first appearance in `segment_labels`, fills segments,
 /// switching conditions, stability, (3.22) ē over `fit_labels`, and the Gaussian log-likelihood

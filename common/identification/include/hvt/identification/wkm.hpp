@@ -48,6 +48,9 @@ struct WkmConfig {
   /// gives the thesis' plain Step 3 (θ_i by LS on the clusters of the features).
   bool refine_boundaries = true;
   int refine_rounds = 20;
+  /// Refinement dissolves segments shorter than this [samples]; 0: auto = the differentiator's
+  /// half window (a boundary is not located more finely than that).
+  int min_segment = 0;
 };
 
 /// Step 1 output: features and precomputed Mahalanobis terms for every sample.
