@@ -246,6 +246,8 @@ json VrServerKill(const Run& r) {
   j["restart_pickup_ms"] = back < rec.rows.size() ? Ms(rec.rows[back][t] - t_restart) : -1.0;
   j["lost_lines"] = r.CountLines("student", "vr_server lost (no Contact");
   j["back_lines"] = r.CountLines("student", "vr_server back:");
+  j["contact_losses"] =
+      json::parse(proc::ReadFile(r.Path("student.json"))).value("contact_losses", -1);
   return j;
 }
 

@@ -62,8 +62,12 @@ void CheckAll(const json& j) {
   EXPECT_GT(v["drilled_while_lost_m"].get<double>(), 0.001)
       << "drilling continues on its own depth integration while vr_server is lost";
   EXPECT_GE(v["restart_pickup_ms"].get<double>(), 0.0) << "a restarted vr_server is picked up";
-  EXPECT_EQ(v["lost_lines"].get<int>(), 1);
-  EXPECT_EQ(v["back_lines"].get<int>(), 1);
+  // One line per loss the node declared and one when it is back. The kill is one loss; a
+  // stall of the loaded VM longer than the contact timeout is another (seen: vr_server silent
+  // for 101 ms 2.5 s before the kill, lost and back within 52 ms), so the count is not pinned.
+  EXPECT_GE(v["contact_losses"].get<int>(), 1) << "the kill was not declared a loss";
+  EXPECT_EQ(v["lost_lines"].get<int>(), v["contact_losses"].get<int>()) << "one line per loss";
+  EXPECT_EQ(v["back_lines"].get<int>(), v["lost_lines"].get<int>()) << "every loss came back";
 
   const json& d = sc["duplicate"];
   EXPECT_GE(d["peer_duplicates"].get<int>(), 1);

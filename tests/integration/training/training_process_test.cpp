@@ -213,13 +213,27 @@ void CheckFd1(const SessionRun& r) {
   ExpectStudentRendersTrainersForce(r, "fd1", 1000, 30.0, "the trainer");
 }
 
+// The trainer's position where the strategy measures Δy from: the peer position the loop held
+// when the trial started (the first row of the trial), not the first live row. After a peer
+// loss the coupling ramps back in over hundreds of ms, and a trial started during that ramp has
+// its first live row later, with the trainer already moved (9.4 mm once, on a loaded machine).
+double PeerYAtTrialStart(const Table& t, int strategy) {
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    if (t.at(i, "trial_running") == 1 && static_cast<int>(t.at(i, "strategy")) == strategy) {
+      return t.at(i, "peer_y");
+    }
+  }
+  ADD_FAILURE() << "no row of a trial with strategy " << strategy;
+  return 0.0;
+}
+
 // FD v2: f_s,ref = f0 + β·Δy, Δy the trainer's displacement across the task axis.
 void CheckFd2(const SessionRun& r) {
   SCOPED_TRACE("fd2");
   const auto live = Live(r.student, StrategyIndex("fd2"));
   ASSERT_GT(live.size(), 2000u) << Diag(r);
   const hvt::training::StrategyParams p;
-  const double y0 = r.student.at(live.front(), "peer_y");  // the trainer at the trial start
+  const double y0 = PeerYAtTrialStart(r.student, StrategyIndex("fd2"));
   double err = 0, dy_max = 0;
   for (std::size_t i : live) {
     const double dy = r.student.at(i, "peer_y") - y0;
@@ -236,7 +250,7 @@ void CheckFvl(const SessionRun& r) {
   const auto live = Live(r.student, StrategyIndex("fvl"));
   ASSERT_GT(live.size(), 2000u) << Diag(r);
   const hvt::training::StrategyParams p;
-  const double y0 = r.student.at(live.front(), "peer_y");
+  const double y0 = PeerYAtTrialStart(r.student, StrategyIndex("fvl"));
   // While drilling (admittance) v_c = γ·Δy [m/s]; in free space (impedance) f_c = γ_f·Δy [N].
   double err = 0, corr_max = 0;
   int n = 0;
