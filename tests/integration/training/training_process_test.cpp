@@ -434,17 +434,24 @@ TEST(StrategySwitch, MidTrialFromTheConsoleIsBumpless) {
   auto fd = [&](std::size_t i) {
     return t.at(i, "causality") == 0 ? -t.at(i, "fdz") : t.at(i, "fz");
   };
-  double largest_before = 0;
-  for (std::size_t i = sw - 100; i < sw; ++i) {
-    largest_before = std::max(largest_before, std::abs(fd(i) - fd(i - 1)));
-  }
-  const double step = std::abs(fd(sw) - fd(sw - 1));
-  // FD v2 renders ≈ 40 N where control rendered 0: the blend spreads it over 200 ms, so the
-  // step at the switching tick is no larger than the tick-to-tick changes before it (sensor
-  // noise and tremor) — with a floor of the blend's own per-tick share.
+  // The switch is from control (admittance: the force on the hand is the hand's own, fz) to
+  // FD v2 (impedance, ≈ 40 N). The runner starts the blend from −f_meas, the reaction that holds
+  // the hand where it is, so the step the hand feels at the switching tick is its own force's
+  // change over that tick plus the display's share, fd(sw) − fz(sw) = w·(f_new − f_meas) with w
+  // the blend's smoothstep weight after one tick. Only the share is the display's; the hand's
+  // own change is sensor noise and tremor (on a loaded VM a late tick doubles it, and it beat
+  // the largest of the 100 changes before it once: 0.593 against 0.587 N).
+  // The weight after one 1 ms tick of the 200 ms blend is 7.5e-5: the share stays below 0.01 N
+  // for any |f_new − f_meas| up to 100 N (plus the record's 6 significant digits); without
+  // the blend it would be the whole difference, ≈ 3 N here.
   const hvt::training::StrategyParams p;
-  const double blend_share = 1.2 * (p.f0_N + 20.0) / p.blend_ms;  // per 1 ms tick
-  EXPECT_LE(step, std::max(largest_before, blend_share)) << "force step at the switch [N]";
+  const double x1 = 1.0 / p.blend_ms;  // one tick of the blend
+  const double share_max = (3.0 * x1 * x1 - 2.0 * x1 * x1 * x1) * 100.0 + 1e-3;
+  const double step = fd(sw) - fd(sw - 1);
+  const double own = t.at(sw, "fz") - t.at(sw - 1, "fz");
+  EXPECT_LE(std::abs(step - own), share_max)
+      << "the display's share of the force step at the switch [N] (step " << step
+      << " N, the hand's own change " << own << " N)";
   // …and the new strategy is in force once the blend is over.
   const std::size_t after = sw + 400;
   ASSERT_LT(after, t.rows.size());
