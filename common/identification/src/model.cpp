@@ -150,8 +150,8 @@ bool EveryStateFittable(const std::vector<int>& labels, int s, int p) {
 namespace {
 
 // Dissolves the segments shorter than `min_length` samples into a neighbour: the one whose state
-// fits the segment's samples better (r2 = squared residual of every state on every sample), and
-// merges the neighbours if they are then one state. A segment is kept if dissolving it would
+// fits the segment's samples better (r2 = squared residual of every state on every sample); runs
+// of one state are then merged by ToSegments. A segment is kept if dissolving it would
 // leave its state with fewer than p samples. Returns true if a segment was dissolved.
 bool DissolveShortSegments(std::vector<Segment>* segs, const Eigen::MatrixXd& r2, int min_length,
                            int s, int p) {
@@ -167,21 +167,12 @@ bool DissolveShortSegments(std::vector<Segment>* segs, const Eigen::MatrixXd& r2
     }
     auto cost = [&](std::size_t h) { return r2.block(seg.start, (*segs)[h].state, len, 1).sum(); };
     const bool to_left = g > 0 && (g + 1 == segs->size() || cost(g - 1) <= cost(g + 1));
-    const std::size_t into = to_left ? g - 1 : g + 1;
+    const int into = (*segs)[to_left ? g - 1 : g + 1].state;
     count[static_cast<std::size_t>(seg.state)] -= len;
-    count[static_cast<std::size_t>((*segs)[into].state)] += len;
-    if (to_left) {
-      (*segs)[into].end = seg.end;
-    } else {
-      (*segs)[into].start = seg.start;
-    }
-    segs->erase(segs->begin() + static_cast<std::ptrdiff_t>(g));
-    // The neighbours of the dissolved segment may now be one state: one segment.
-    const std::size_t left = g > 0 ? g - 1 : 0;
-    if (left + 1 < segs->size() && (*segs)[left].state == (*segs)[left + 1].state) {
-      (*segs)[left].end = (*segs)[left + 1].end;
-      segs->erase(segs->begin() + static_cast<std::ptrdiff_t>(left + 1));
-    }
+    count[static_cast<std::size_t>(into)] += len;
+    seg.state = into;
+    // Runs of one state are one segment (the neighbours may now be the same state).
+    *segs = ToSegments(FromSegments(*segs, segs->back().end + 1));
     dissolved = true;
     g = 0;  // lengths changed: scan again from the start
   }

@@ -33,7 +33,7 @@ Replay IdentifyAndReplay(int min_segment) {
   in.t = reg.t;
   in.velocity = reg.velocity;
   in.position = reg.position;
-  in.acceleration = reg.X.col(0);
+  in.acceleration = reg.X.col(reg.Find(kAcceleration));
   r.forward_mae = (Simulate(r.model, in).force - reg.y).array().abs().mean();
   return r;
 }
