@@ -32,6 +32,11 @@ bool Finite(const core::ContactMsg& m) {
 bool Finite(const core::TrialEventMsg& m) {
   return std::isfinite(m.trial_time) && Finite(m.position) && std::isfinite(m.force);
 }
+/// The row flag a message starts with: kFlagNonFinite if any value is NaN/inf.
+template <typename Msg>
+uint32_t NonFiniteFlag(const Msg& m) {
+  return Finite(m) ? 0u : static_cast<uint32_t>(kFlagNonFinite);
+}
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return kNaN;
@@ -234,12 +239,12 @@ void Logger::Tick(bool final) {
     }
     store_->Insert(s, flags);
   }
-  for (const auto& s : b_contact_) store_->Insert(s, Finite(s.msg) ? 0 : kFlagNonFinite);
+  for (const auto& s : b_contact_) store_->Insert(s, NonFiniteFlag(s.msg));
   for (const auto& s : b_scene_) store_->Insert(s);
   for (const auto& s : b_command_) store_->Insert(s);
   for (const auto& s : b_cue_) store_->Insert(s);
   for (const auto& s : b_event_) {
-    uint32_t flags = Finite(s.msg) ? 0 : kFlagNonFinite;
+    uint32_t flags = NonFiniteFlag(s.msg);
     const std::string user(core::NameView(s.msg.user_name));
     auto it = last_event_seq_.find(user);
     if (it != last_event_seq_.end() && s.msg.sequence_number <= it->second) {

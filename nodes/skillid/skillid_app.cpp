@@ -303,20 +303,7 @@ void RunReport(const std::string& model_path, const TrialSource& source,
   }
   out << "\nmodel error on " << input_path << " (" << n << " samples):\n";
   if (reg.velocity.size() == n && reg.t.size() == n) {
-    id::SimulationInput in;
-    in.t = reg.t;
-    in.velocity = reg.velocity;
-    if (reg.position.size() == n) in.position = reg.position;
-    const int ia = reg.Find(id::kAcceleration);
-    if (ia >= 0) in.acceleration = reg.X.col(ia);
-    for (std::size_t c = 0; c < m.regressors.size(); ++c) {
-      const std::string& name = m.regressors[c];
-      if (name != id::kAcceleration && name != id::kVelocity && name != id::kPosition &&
-          name != id::kConstant) {
-        in.extra[name] = reg.X.col(static_cast<Eigen::Index>(c));
-      }
-    }
-    const id::SimulationResult sim = id::Simulate(m, in);
+    const id::SimulationResult sim = id::Simulate(m, id::SimulationInputFromRegression(reg, m));
     const Eigen::ArrayXd e = (sim.force - reg.y).array();
     out << "  run forward with switching: mean |e| = " << e.abs().mean()
         << " N, rms = " << std::sqrt(e.square().mean()) << " N, max |e| = " << e.abs().maxCoeff()

@@ -206,6 +206,31 @@ SimulationInput SimulationInputFromCsv(const CsvTable& table, const Model& model
   return in;
 }
 
+SimulationInput SimulationInputFromRegression(const Regression& reg, const Model& model) {
+  const Eigen::Index n = reg.rows();
+  if (reg.t.size() != n || reg.velocity.size() != n) {
+    throw InputError(reg.source + ": no time or velocity to run the model forward along");
+  }
+  SimulationInput in;
+  in.t = reg.t;
+  in.velocity = reg.velocity;
+  if (reg.position.size() == n) in.position = reg.position;
+  const int ia = reg.Find(kAcceleration);
+  if (ia >= 0) in.acceleration = reg.X.col(ia);
+  for (const auto& name : model.regressors) {
+    if (name == kAcceleration || name == kVelocity || name == kPosition || name == kConstant) {
+      continue;
+    }
+    const int c = reg.Find(name);
+    if (c < 0) {
+      throw InputError(reg.source + ": the model's regressor '" + name +
+                       "' is not among the regression's columns");
+    }
+    in.extra[name] = reg.X.col(c);
+  }
+  return in;
+}
+
 Model ReorderStates(const Model& model, const std::vector<int>& order) {
   const int s = model.num_states();
   if (static_cast<int>(order.size()) != s) {

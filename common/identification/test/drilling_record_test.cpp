@@ -29,12 +29,10 @@ Replay IdentifyAndReplay(int min_segment) {
   const Regression reg =
       BuildRegression(TrialFromRecord(ReadCsvFile(kRecord), RecordOptions{}).table, ic.regression);
   Replay r{Identify(reg, ic), 0.0};
-  SimulationInput in;
-  in.t = reg.t;
-  in.velocity = reg.velocity;
-  in.position = reg.position;
-  in.acceleration = reg.X.col(reg.Find(kAcceleration));
-  r.forward_mae = (Simulate(r.model, in).force - reg.y).array().abs().mean();
+  r.forward_mae = (Simulate(r.model, SimulationInputFromRegression(reg, r.model)).force - reg.y)
+                      .array()
+                      .abs()
+                      .mean();
   return r;
 }
 

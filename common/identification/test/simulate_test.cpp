@@ -224,5 +224,40 @@ TEST(IdentSimulate, ReferenceWithoutVelocityDerivesItFromPosition) {
   }
 }
 
+TEST(IdentSimulate, InputFromRegressionTakesTheSignalsAndTheModelsOwnRegressorsByName) {
+  CsvTable table;
+  table.source = "rec.csv";
+  table.header = {"t", "x", "u", "f"};
+  table.columns.assign(4, {});
+  for (int k = 0; k < 100; ++k) {
+    table.columns[0].push_back(k * 1e-3);
+    table.columns[1].push_back(0.01 * k * 1e-3);
+    table.columns[2].push_back(3.0 + k);
+    table.columns[3].push_back(1.0);
+  }
+  RegressionConfig rc;
+  rc.regressors = {"u", "xdd", "xd", "x"};  // u first: found by name, not by position
+  const Regression reg = BuildRegression(table, rc);
+  Model m = TwoLayerModel();
+  m.regressors = {"xd", "x", "u"};
+  const SimulationInput in = SimulationInputFromRegression(reg, m);
+  EXPECT_EQ(in.t, reg.t);
+  EXPECT_EQ(in.velocity, reg.velocity);
+  EXPECT_EQ(in.position, reg.position);
+  EXPECT_EQ(in.acceleration, reg.X.col(reg.Find("xdd")));
+  ASSERT_EQ(in.extra.count("u"), 1u);
+  EXPECT_EQ(in.extra.at("u")[7], 10.0);
+  EXPECT_EQ(in.extra.size(), 1u);
+
+  m.regressors = {"xd", "w"};
+  try {
+    SimulationInputFromRegression(reg, m);
+    ADD_FAILURE() << "no error";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("rec.csv: the model's regressor 'w'"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace hvt::identification

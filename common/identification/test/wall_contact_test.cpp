@@ -126,10 +126,7 @@ TEST(IdentWallContact, ForwardRunFollowsItsOwnRecording) {
   EXPECT_LT(m.mean_abs_error, 0.5);
 
   // Forward along the recorded trajectory (what `skillid report` does).
-  SimulationInput in;
-  in.t = id.reg.t;
-  in.velocity = id.reg.velocity;
-  in.position = id.reg.position;
+  const SimulationInput in = SimulationInputFromRegression(id.reg, m);
   const SimulationResult run = Simulate(m, in);
   const double forward = MeanAbs(run.force, id.reg.y);
   RecordProperty("ident_mae_N", std::to_string(m.mean_abs_error));

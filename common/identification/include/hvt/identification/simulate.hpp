@@ -102,6 +102,12 @@ SimulationInput SimulationInputFromCsv(const CsvTable& table, const Model& model
                                        const std::string& velocity_column = "xd",
                                        const std::string& position_column = "x");
 
+/// The trajectory a Regression was built from, as a SimulationInput (the forward run of
+/// `skillid report`): its time, velocity and position, its "xdd" column if it has one, and every
+/// non-standard regressor of the model by name. Throws core::InputError naming the source if the
+/// regression has no time or velocity, or lacks one of the model's non-standard regressors.
+SimulationInput SimulationInputFromRegression(const Regression& reg, const Model& model);
+
 /// The same impedances in another order (thesis §3.5.2: the button-1 trainer reused for buttons
 /// whose layers come in another order). `order[m]` is the old state that becomes state m; the
 /// model must be a left-to-right chain of position conditions 0→1→…; new state m is entered at
