@@ -11,6 +11,13 @@ namespace hvt::identification {
 
 using core::InputError;
 
+namespace {
+// xdd, xd, x and 1 come from the trajectory itself; any other regressor is an extra signal.
+bool FromTrajectory(const std::string& name) {
+  return name == kAcceleration || name == kVelocity || name == kPosition || name == kConstant;
+}
+}  // namespace
+
 bool Crosses(const SwitchCondition& c, double x_before, double x_after) noexcept {
   if (c.variable != "position") return false;
   return c.rising ? (x_before < c.threshold && x_after >= c.threshold)
@@ -198,9 +205,7 @@ SimulationInput SimulationInputFromCsv(const CsvTable& table, const Model& model
   }
   if (table.Find(kAcceleration) >= 0) in.acceleration = vec(kAcceleration);
   for (const auto& name : model.regressors) {
-    if (name == kAcceleration || name == kVelocity || name == kPosition || name == kConstant) {
-      continue;
-    }
+    if (FromTrajectory(name)) continue;
     in.extra[name] = vec(name);
   }
   return in;
@@ -218,9 +223,7 @@ SimulationInput SimulationInputFromRegression(const Regression& reg, const Model
   const int ia = reg.Find(kAcceleration);
   if (ia >= 0) in.acceleration = reg.X.col(ia);
   for (const auto& name : model.regressors) {
-    if (name == kAcceleration || name == kVelocity || name == kPosition || name == kConstant) {
-      continue;
-    }
+    if (FromTrajectory(name)) continue;
     const int c = reg.Find(name);
     if (c < 0) {
       throw InputError(reg.source + ": the model's regressor '" + name +
