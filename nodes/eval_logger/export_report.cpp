@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "hvt/core/input_file.hpp"
 #include "hvt/evaluation/distance.hpp"
 #include "hvt/identification/ssimp.hpp"
 #include "hvt/plot/svg_plot.hpp"
@@ -175,6 +176,20 @@ std::size_t Export(const ExportOptions& o) {
   Store store(o.db_path, Store::Mode::kRead);
   sqlite3* db = store.db();
   const std::string user_t = o.user.empty() ? "" : " AND t.user_name=" + Quote(o.user);
+  if (!o.user.empty()) {
+    const QueryResult found =
+        Query(db, "SELECT EXISTS(SELECT 1 FROM haptic_state WHERE user_name=" + Quote(o.user) +
+                      ") OR EXISTS(SELECT 1 FROM trial WHERE user_name=" + Quote(o.user) + ")");
+    if (found.rows[0][0] == "0") {
+      const QueryResult users = Query(
+          db, "SELECT DISTINCT user_name FROM haptic_state UNION SELECT user_name FROM trial");
+      std::string names;
+      for (const auto& row : users.rows) names += (names.empty() ? "" : ", ") + core::Printable(row[0]);
+      throw core::InputError("--user '" + core::Printable(o.user) + "': no such user in '" +
+                             o.db_path + "'" +
+                             (names.empty() ? " (it has no users)" : " (users: " + names + ")"));
+    }
+  }
   std::string states, contacts, events, trials;
   if (o.trial) {
     const std::string t = std::to_string(*o.trial);

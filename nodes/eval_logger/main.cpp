@@ -14,6 +14,7 @@
 #include "eval_logger_app.hpp"
 #include "export_report.hpp"
 #include "hvt/cli/cli.hpp"
+#include "hvt/core/input_file.hpp"
 #include "hvt/cli/transport_options.hpp"
 #include "hvt/transport/typed.hpp"
 
@@ -23,13 +24,13 @@ void OnSignal(int) { g_stop = 1; }
 
 // --reference FILE: {"features": [F_w, F_dr, v_w, v_dr, T_w, T_cor, T_dr]}.
 hvt::evaluation::FeatureVector LoadReference(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw hvt::core::InputError("--reference: cannot read '" + path + "'");
+  const std::string text = hvt::core::ReadTextFile(path, "--reference");
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(f);
+    j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
-    throw hvt::core::InputError("--reference: '" + path + "' is not JSON: " + e.what());
+    throw hvt::core::InputError("--reference: '" + path +
+                                "' is not JSON: " + hvt::core::Printable(e.what(), 200));
   }
   if (!j.is_object() || !j.contains("features") || !j["features"].is_array() ||
       j["features"].size() != 7) {

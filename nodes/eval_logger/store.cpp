@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -78,6 +79,11 @@ bool FileNonEmpty(const std::string& path, bool* exists) {
   return *exists && st.st_size > 0;
 }
 
+bool FileExists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+
 class Binder {
  public:
   /// `with_id`: the first parameter is the INTEGER PRIMARY KEY, bound NULL (= next rowid).
@@ -127,7 +133,18 @@ Store::Store(const std::string& path, Mode mode) : path_(path) {
     throw core::InputError("--db: '" + path + "' does not exist");
   }
   if (nonempty) {
-    // Never modify a file that is not ours: look at it read-only first.
+    // Never modify a file that is not ours: look at it read-only first. SQLite creates the
+    // -wal/-shm files of a WAL-mode file even for a read-only look; a refusal removes those
+    // this look created, so the folder is as it was.
+    struct SideFiles {
+      std::string path;
+      bool had_wal, had_shm, keep = false;
+      ~SideFiles() {
+        if (keep) return;
+        if (!had_wal) std::remove((path + "-wal").c_str());
+        if (!had_shm) std::remove((path + "-shm").c_str());
+      }
+    } side{path, FileExists(path + "-wal"), FileExists(path + "-shm")};
     char header[16] = {};
     std::ifstream f(path, std::ios::binary);
     f.read(header, sizeof header);
@@ -189,6 +206,7 @@ Store::Store(const std::string& path, Mode mode) : path_(path) {
         }
       }
     }
+    side.keep = true;  // ours: opened for real below
   }
   const int flags =
       mode == Mode::kRead ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;

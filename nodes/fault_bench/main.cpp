@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
   for (const auto& n : faultbench::ScenarioNames()) names += (names.empty() ? "" : ",") + n;
   app.add_option("--scenarios", only, "comma-separated subset of: " + names);
   app.add_option("--workdir", o.workdir,
-                 "folder for logs and records (default: a new temp folder)");
+                 "existing folder for logs and records (default: a new temp folder)")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--json", json_path, "write every figure to this JSON file");
   app.add_flag("--quiet", o.quiet, "no progress lines");
   double soak_s = 0.0;

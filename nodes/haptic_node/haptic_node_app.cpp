@@ -1,13 +1,17 @@
 #include "haptic_node_app.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <map>
 #include <csignal>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
 #include "hvt/cli/cli.hpp"
+#include "hvt/cli/json_config.hpp"
 #include "hvt/core/error.hpp"
+#include "hvt/core/input_file.hpp"
 #include "hvt/device/kinematics.hpp"
 #include "hvt/device/simulated_display.hpp"
 #include "hvt/haptics/cue_stream.hpp"
@@ -100,29 +104,34 @@ scenes::CoupledProxyConfig ParseVirtualCoupling(const std::string& spec) {
 }
 
 void ApplyConfigJson(const nlohmann::json& j, const std::string& source, HapticNodeConfig& c) {
-  if (!j.is_object()) throw core::InputError(source + ": expected a JSON object");
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const std::string& k = it.key();
-    bool known = false;
-    try {
-#define X(f)                \
-  if (k == #f) {            \
-    it.value().get_to(c.f); \
-    known = true;           \
-  }
-      HVT_NODE_FIELDS(X)
+  // Through the flags' own options and validators (one code path): a value the command line
+  // refuses is refused in the file too, naming the file and the key.
+  static const std::vector<cli::ConfigKey> kKeys = [] {
+    // The keys are HapticNodeConfig's field names; most are the flag with '_' for '-'.
+    const std::map<std::string, std::string> renamed = {
+        {"op", "operator"},           {"params", "param"},
+        {"model_velocity_mps", "model-velocity"}, {"realtime", "rt"},
+        {"peer_timeout_ms", "peer-timeout"},     {"contact_timeout_ms", "contact-timeout"}};
+    std::vector<cli::ConfigKey> keys;
+#define X(f) keys.push_back({#f, ""});
+    HVT_NODE_FIELDS(X)
 #undef X
-    } catch (const nlohmann::json::exception& e) {
-      throw core::InputError(source + ": field '" + k + "': " + e.what());
+    for (cli::ConfigKey& k : keys) {
+      const auto r = renamed.find(k.key);
+      k.flag = r != renamed.end() ? r->second : k.key;
+      std::replace(k.flag.begin(), k.flag.end(), '_', '-');
     }
-    if (!known) {
-      std::string keys;
-#define X(f) keys += std::string(keys.empty() ? "" : ", ") + #f;
-      HVT_NODE_FIELDS(X)
-#undef X
-      throw core::InputError(source + ": unknown key '" + k + "'; accepted: " + keys);
-    }
-  }
+    return keys;
+  }();
+  CLI::App app{"", "haptic_node"};
+  cli::TransportOptions net;
+  net.dds = c.dds;
+  net.domain = c.domain;
+  std::string ignored;
+  AddFlags(app, c, net, ignored);
+  cli::ApplyJsonConfig(app, j, source, kKeys);
+  c.dds = net.dds;
+  c.domain = net.domain;
 }
 
 nlohmann::json ToJson(const HapticNodeConfig& c) {
@@ -138,10 +147,12 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
   app.add_option("--config", config_file,
                  "JSON file of settings (keys = flag names with '_'; unknown keys are refused); "
                  "flags given on the command line override it");
-  app.add_option("--user", c.user, "this user's name (1-15 characters)");
+  app.add_option("--user", c.user, std::string("this user's name (") + core::kUserNameRule + ")")
+      ->check(cli::UserName());
   app.add_option("--role", c.role, "student | trainer (the trainer is user 2, SPEC §6)")
       ->check(CLI::IsMember({"student", "trainer"}));
-  app.add_option("--peer", c.peer, "the other user's name; its state is taken directly from DDS");
+  app.add_option("--peer", c.peer, "the other user's name; its state is taken directly from DDS")
+      ->check(cli::UserName(true));
   net.AddTo(app);
   app.add_option("--rate", c.rate, "loop rate [Hz]")
       ->check(cli::FiniteRange(10.0, 10000.0, "Hz"))
@@ -205,6 +216,7 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
                "a session runner or trainer_console starts the trials: the simulated person "
                "waits for the first (without it he performs on his own from the start)");
   app.add_option("--seed", c.seed, "seed of the simulated sensor noise and people")
+      ->check(cli::NonNegativeInteger())
       ->capture_default_str();
   app.add_flag("--rt", c.realtime,
                "SCHED_FIFO + mlockall + CPU affinity (warns and continues if not permitted)");
@@ -265,7 +277,15 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
 HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOptions& net,
                              transport::Participant* participant, std::FILE* log)
     : c_(c), log_(c.quiet ? nullptr : log) {
-  if (c.user.empty()) throw core::InputError("--user is required (1-15 characters)");
+  if (c.user.empty()) {
+    throw core::InputError(std::string("--user is required (") + core::kUserNameRule + ")");
+  }
+  for (const auto& [flag, name] : {std::pair{"--user", c.user}, std::pair{"--peer", c.peer}}) {
+    if (!name.empty() && !core::IsValidUserName(name)) {
+      throw core::InputError(std::string(flag) + ": '" + core::Printable(name) +
+                             "' is not a user name; accepted: " + core::kUserNameRule);
+    }
+  }
   if (c.role != "student" && c.role != "trainer") {
     throw core::InputError("--role must be student or trainer, got '" + c.role + "'");
   }
@@ -281,6 +301,12 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
     throw core::InputError("--reference needs --trainer-model");
   }
   const transport::TransportConfig tc = net.ToConfig("haptic_node_" + c.user, c.user);
+  if (!tc.security_dir.empty() && tc.security_identity != c.user) {
+    // security-setup's permissions let an identity publish state only as its own user.
+    throw core::InputError("--secure-identity '" + core::Printable(tc.security_identity) +
+                           "' may not publish as --user '" + c.user +
+                           "': under --secure a haptic node's identity is its user name");
+  }
   cli::CheckWritable(c.stats_json, "--stats-json");
   const training::StrategyParams params = ParseParams(c.params);
 
@@ -477,14 +503,8 @@ int Main(int argc, char** argv) {
   return cli::Guarded("haptic_node", [&]() -> int {
     if (!config_file.empty()) {
       // The file first, then every flag given on the command line again over it.
-      std::ifstream f(config_file);
-      if (!f) throw core::InputError("--config: cannot read '" + config_file + "'");
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(f);
-      } catch (const nlohmann::json::exception& e) {
-        throw core::InputError(config_file + ": not valid JSON: " + e.what());
-      }
+      const nlohmann::json j =
+          cli::ParseJsonObject(core::ReadTextFile(config_file, "--config"), config_file);
       HapticNodeConfig from_file;
       ApplyConfigJson(j, config_file, from_file);
       if (j.contains("dds")) net.dds = from_file.dds;
@@ -497,7 +517,9 @@ int Main(int argc, char** argv) {
       c = from_file;
       net = net2;
     }
-    if (c.user.empty()) throw core::InputError("--user is required (1-15 characters)");
+    if (c.user.empty()) {
+    throw core::InputError(std::string("--user is required (") + core::kUserNameRule + ")");
+  }
     HapticNodeApp node(c, net);
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);

@@ -40,8 +40,9 @@ const char* EndName(core::TrialEventKind k) {
 
 SessionRunner::SessionRunner(const RunnerConfig& c, transport::Participant& p, std::ostream& out)
     : c_(c), out_(out), protocol_(c.protocol) {
-  if (c.student.empty() || c.student.size() >= core::kNameLength) {
-    throw core::InputError("--student must have 1 to 15 characters");
+  if (!core::IsValidUserName(c.student)) {
+    throw core::InputError("--student: '" + core::Printable(c.student) +
+                           "' is not a user name; accepted: " + core::kUserNameRule);
   }
   commands_ = std::make_unique<transport::Writer<core::TrainingCommandMsg>>(
       p, transport::kTrainingCommandTopic);
@@ -187,10 +188,11 @@ int Main(int argc, char** argv) {
   run->add_option("--strategy", c.protocol.strategy, "the group's strategy in training trials")
       ->check(CLI::IsMember(training::StrategyNames()))
       ->capture_default_str();
-  run->add_option("--student", c.student, "the student's user name")->capture_default_str();
-  run->add_option("--trials", c.trials, "stop after N trials (0 = as the protocol decides)")
-      ->check(CLI::Range(0, 1000))
+  run->add_option("--student", c.student, "the student's user name")
+      ->check(cli::UserName())
       ->capture_default_str();
+  run->add_option("--trials", c.trials, "stop after N trials (default: as the protocol decides)")
+      ->check(cli::IntRange(1, 1000));
   run->add_option("--max-trials", c.protocol.max_trials, "the protocol's maximum")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
@@ -220,6 +222,7 @@ int Main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   study->add_option("--seed", sc.seed, "seed of the population and the trainers")
+      ->check(cli::NonNegativeInteger())
       ->capture_default_str();
   study->add_option("--out", sc.out_dir, "folder for the tables and pictures")->required();
   study->add_option("--threads", sc.threads, "students simulated in parallel")

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -18,10 +19,12 @@
 #include "hvt/core/error.hpp"
 #include "hvt/evaluation/distance.hpp"
 #include "hvt/evaluation/features.hpp"
+#include "hvt/identification/model.hpp"
 #include "hvt/plot/svg_plot.hpp"
 #include "hvt/scenes/factory.hpp"
 #include "hvt/scenes/scene.hpp"
 #include "hvt/training/strategy.hpp"
+#include "hvt/training/trainer_model_device.hpp"
 #include "vr_server_app.hpp"
 
 namespace hvt::session {
@@ -304,7 +307,25 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
     }
   }
   if (c.out_dir.empty()) throw core::InputError("--out DIR is required");
-  std::filesystem::create_directories(c.out_dir);
+  // Every input is checked before anything is created: a refusal changes nothing on disk.
+  identification::LoadModel(c.trainer_model);  // InputError naming the file
+  if (!c.trainer_reference.empty()) training::LoadReference(c.trainer_reference);
+  {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path out(c.out_dir);
+    if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
+      throw core::InputError("--out: '" + c.out_dir + "' exists and is not a folder");
+    }
+    const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+    if (!fs::is_directory(parent, ec)) {
+      throw core::InputError("--out: the folder '" + parent.string() + "' that would hold '" +
+                             c.out_dir + "' does not exist (only the last folder is created)");
+    }
+    if (!fs::exists(out, ec) && !fs::create_directory(out, ec)) {
+      throw core::InputError("--out: cannot create '" + c.out_dir + "': " + ec.message());
+    }
+  }
   {
     std::ofstream probe(c.out_dir + "/results.csv");
     if (!probe) throw core::InputError("--out: cannot write into '" + c.out_dir + "'");
@@ -334,9 +355,18 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
   std::mutex out_mu;
   std::size_t done = 0;
   const auto t0 = std::chrono::steady_clock::now();
+  std::exception_ptr failure;  // the first student that threw (under out_mu)
   auto worker = [&] {
     for (std::size_t j; (j = next.fetch_add(1)) < jobs.size();) {
-      results[j] = RunStudent(jobs[j].g, jobs[j].index, c, p_t);
+      try {
+        results[j] = RunStudent(jobs[j].g, jobs[j].index, c, p_t);
+      } catch (...) {
+        // Never std::terminate from a worker: the first error ends the study with one line.
+        std::lock_guard<std::mutex> lock(out_mu);
+        if (!failure) failure = std::current_exception();
+        next.store(jobs.size());
+        return;
+      }
       std::lock_guard<std::mutex> lock(out_mu);
       ++done;
       const auto& r = results[j];
@@ -351,6 +381,7 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
     pool.emplace_back(worker);
   }
   for (auto& th : pool) th.join();
+  if (failure) std::rethrow_exception(failure);
   const double total_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -3,7 +3,7 @@
 add_library(hvt_skillid_app STATIC skillid_app.cpp)
 target_include_directories(hvt_skillid_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_skillid_app PRIVATE ${HVT_WARNINGS})
-target_link_libraries(hvt_skillid_app PUBLIC hvt::identification PRIVATE CLI11::CLI11)
+target_link_libraries(hvt_skillid_app PUBLIC hvt::identification PRIVATE CLI11::CLI11 hvt::cli)
 
 hvt_add_executable(skillid SOURCES main.cpp LIBS hvt_skillid_app)
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "hvt/cli/cli.hpp"
 #include "hvt/core/error.hpp"
 #include "hvt/identification/identify.hpp"
 #include "hvt/identification/record.hpp"
@@ -366,6 +367,7 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
                    "random restarts (default kmeans 20, wkm 50, ssimp 10)")
       ->check(CLI::PositiveNumber);
   identify->add_option("--seed", ia.seed, "random seed (results are deterministic)")
+      ->check(cli::NonNegativeInteger())
       ->capture_default_str();
   identify->add_option("--topology", ia.topology, "SS-Imp topology")
       ->check(CLI::IsMember({"left-right", "ergodic"}))

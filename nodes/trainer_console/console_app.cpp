@@ -395,6 +395,7 @@ int Main(int argc, char** argv) {
   app.add_option("--http-bind", sc.bind,
                  "address to listen on (0.0.0.0 opens it to the network; commands still "
                  "need the token)")
+      ->check(cli::Ipv4Address())
       ->capture_default_str();
   app.add_option("--url-file", url_file, "also write the dashboard's URL (with token) here");
   app.add_option("--feedback", w.feedback_dir, "eval_logger's --feedback DIR, shown per trial")
@@ -403,6 +404,7 @@ int Main(int argc, char** argv) {
   app.add_option("--scene", w.scene, "the session's scene (force band on the plots)")
       ->capture_default_str();
   app.add_option("--student", c.student, "the student's user name (target of cues)")
+      ->check(cli::UserName())
       ->capture_default_str();
   app.add_option("--settle", c.settle_s, "protocol: pause between trials [s]")
       ->check(cli::FiniteRange(0.0, 60.0, "s"))

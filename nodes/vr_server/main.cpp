@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
                  "serve the 3D view on this port (0 = a free one; the URL is printed)")
       ->check(CLI::Range(0, 65535));
   app.add_option("--http-bind", http_bind, "address of the 3D view (0.0.0.0 opens it)")
+      ->check(cli::Ipv4Address())
       ->capture_default_str();
   app.add_option("--url-file", url_file, "also write the 3D view's URL here");
   vr::ViewConfig view_config;

@@ -10,6 +10,16 @@ Name MakeName(std::string_view s) noexcept {
 
 std::string_view NameView(const Name& n) noexcept { return TextView(n); }
 
+bool IsValidUserName(std::string_view name) noexcept {
+  if (name.empty() || name.size() >= kNameLength) return false;
+  for (char c : name) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
 uint32_t UserId(std::string_view name) noexcept {
   uint32_t h = 2166136261u;
   for (unsigned char c : name) {

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "hvt/core/error.hpp"
+#include "hvt/core/input_file.hpp"
 
 namespace hvt::device {
 namespace {
@@ -81,13 +82,12 @@ KinematicsConfig ParseKinematicsConfig(const nlohmann::json& j, const std::strin
 }
 
 KinematicsConfig LoadKinematicsFile(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw core::InputError("--kinematics: cannot read '" + path + "'");
+  const std::string text = core::ReadTextFile(path, "--kinematics");
   nlohmann::json j;
   try {
-    f >> j;
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    throw core::InputError("--kinematics " + path + ": not JSON: " + e.what());
+    throw core::InputError("--kinematics " + path + ": not JSON: " + core::Printable(e.what(), 200));
   }
   return ParseKinematicsConfig(j, path);
 }

@@ -23,6 +23,37 @@ double ParseNumber(const std::string& spec, const std::string& key, const std::s
   }
 }
 
+// A person's hand pushes at most a few hundred newtons (the simulated display saturates at
+// 170 N); rates and times beyond these are typing errors, not experiments.
+constexpr double kMaxHandForce_N = 500.0;
+
+void CheckPlausible(const std::string& spec, const std::string& key, double v) {
+  static const char* const kForceKeys[] = {"amplitude", "tremor", "bias",     "plan",
+                                           "target",    "band_min", "band_max", "drift",
+                                           "trial_sd",  "prior_sd", "max_correction"};
+  bool force = key.find("force") != std::string::npos;
+  for (const char* k : kForceKeys) force = force || key == k;
+  if (force && std::abs(v) > kMaxHandForce_N) {
+    throw core::InputError("--operator '" + spec + "': key '" + key + "' = " +
+                           core::FormatNumber(v) + " N is beyond what a hand can push; accepted: " +
+                           "|" + key + "| <= " + core::FormatNumber(kMaxHandForce_N) + " N");
+  }
+  const bool frequency = key.find("frequency") != std::string::npos;
+  if (frequency && (v < 0.0 || v > 100.0)) {
+    throw core::InputError("--operator '" + spec + "': key '" + key + "' = " +
+                           core::FormatNumber(v) + " Hz is outside [0, 100] Hz");
+  }
+  if ((key == "ramp" || key == "start" || key == "ts" || key == "tau" || key == "drift_time") &&
+      (v < 0.0 || v > 86400.0)) {
+    throw core::InputError("--operator '" + spec + "': key '" + key + "' = " +
+                           core::FormatNumber(v) + " s is outside [0, 86400] s");
+  }
+  if (key == "speed" && std::abs(v) > 10.0) {
+    throw core::InputError("--operator '" + spec + "': key 'speed' = " + core::FormatNumber(v) +
+                           " m/s is outside [0, 10] m/s");
+  }
+}
+
 Eigen::Vector3d ParseAxis(const std::string& spec, const std::string& v) {
   if (v == "x") return Eigen::Vector3d::UnitX();
   if (v == "y") return Eigen::Vector3d::UnitY();
@@ -177,6 +208,7 @@ OperatorConfig ParseOperator(const std::string& spec) {
       } else if (auto in = keys.num.find(key); in != keys.num.end()) {
         *in->second = ParseNumber(spec, key, value);
         if (in->second == &plan_N) plan_given = true;
+        CheckPlausible(spec, key, *in->second);
       } else {
         throw core::InputError("--operator '" + spec + "': unknown key '" + key + "' for " + name +
                                " (accepted: " + keys.Accepted() + ")");

@@ -102,8 +102,8 @@ std::string DescribeEvent(const LoopEvent& e, const HapticLoopConfig& c) {
       return b;
     case LoopEventKind::kNameClash:
       std::snprintf(b, sizeof b,
-                    "%s: t=%.3f s: error: another node also publishes as user '%s'; peers will "
-                    "refuse both: stop one of them",
+                    "%s: t=%.3f s: error: another node is live as user '%s'; this node stops "
+                    "coupling and the peer refuses both until one of them stops",
                     u, e.t_s, u);
       return b;
     case LoopEventKind::kContactLost:

@@ -1,6 +1,7 @@
 #include "hvt/haptics/haptic_loop.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -88,6 +89,10 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   in_range(config.contact_ramp_down_ms, 1.0, 1000.0, "contact ramp down", "ms");
   in_range(config.contact_ramp_up_ms, 1.0, 5000.0, "contact ramp up", "ms");
   in_range(config.absent_warning_s, 0.1, 3600.0, "absent warning", "s");
+  if (config.presence_period_ms != 0.0) {
+    in_range(config.presence_period_ms, 5.0, 1000.0, "presence period", "ms");
+  }
+  in_range(config.twin_hold_ms, 2.0 * config.presence_period_ms, 60000.0, "twin hold", "ms");
   const double period_ms = 1e3 / config.rate_hz;
   if (config.peer_timeout_ms < 2.0 * period_ms || config.contact_timeout_ms < 2.0 * period_ms) {
     throw core::InputError(
@@ -99,6 +104,7 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
   peer_timeout_ns_ = static_cast<int64_t>(config.peer_timeout_ms * 1e6);
   contact_timeout_ns_ = static_cast<int64_t>(config.contact_timeout_ms * 1e6);
   absent_warning_ns_ = static_cast<int64_t>(config.absent_warning_s * 1e9);
+  twin_hold_ns_ = static_cast<int64_t>(config.twin_hold_ms * 1e6);
   // Ramps are in loop time (per elapsed ns, not per tick), so a late tick never stretches them.
   peer_up_per_ns_ = 1e-6 / config.peer_ramp_up_ms;
   peer_down_per_ns_ = 1e-6 / config.peer_ramp_down_ms;
@@ -184,6 +190,21 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
         },
         peer);
   }
+  if (config.presence_period_ms > 0.0) {
+    transport::EndpointOptions presence;
+    presence.partitions = {transport::PresencePartition(config.user)};
+    presence_writer_ = std::make_unique<transport::Writer<core::HapticStateMsg>>(
+        participant, transport::kHapticStateTopic, presence);
+    presence_reader_ = std::make_unique<transport::LatestReader<core::HapticStateMsg>>(
+        participant, transport::kHapticStateTopic,
+        [this](const core::HapticStateMsg& m, int64_t) {
+          if (m.user_id == user_id_ && m.incarnation != incarnation_) {
+            name_clashes_.fetch_add(1, std::memory_order_relaxed);
+          }
+          return false;  // only counted: the loop reads name_clashes_
+        },
+        presence);
+  }
   contact_reader_ = std::make_unique<transport::LatestReader<core::ContactMsg>>(
       participant, transport::kContactTopic, [this](const core::ContactMsg& c, int64_t arrival_ns) {
         if (c.user_id != user_id_) return false;
@@ -200,6 +221,11 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
 HapticLoop::~HapticLoop() {
   RequestStop();
   if (thread_.joinable()) thread_.join();
+  {
+    std::lock_guard<std::mutex> lock(presence_mu_);
+  }
+  presence_cv_.notify_all();
+  if (presence_thread_.joinable()) presence_thread_.join();
   if (state_async_) state_async_->Stop();
 }
 
@@ -254,12 +280,17 @@ void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
     seen_duplicates_ = n;
     Emit(LoopEventKind::kPeerDuplicate, now, n);
   }
-  if (const uint64_t n = name_clashes_.load(std::memory_order_relaxed);
-      n != 0 && seen_clashes_ == 0) {
-    seen_clashes_ = n;  // reported once
-    Emit(LoopEventKind::kNameClash, now, n);
+  // Twin watch: while another node is heard under this name, no coupling (ramped out like a
+  // lost peer); reported once per episode.
+  if (const uint64_t n = name_clashes_.load(std::memory_order_relaxed); n != seen_clashes_) {
+    seen_clashes_ = n;
+    last_twin_ns_ = now;
+    if (!twin_) Emit(LoopEventKind::kNameClash, now, n);
+    twin_ = true;
+  } else if (twin_ && now - last_twin_ns_ > twin_hold_ns_) {
+    twin_ = false;
   }
-  peer_gain_ = Ramp(peer_gain_, alive, peer_up_per_ns_, peer_down_per_ns_,
+  peer_gain_ = Ramp(peer_gain_, alive && !twin_, peer_up_per_ns_, peer_down_per_ns_,
                     last_peer_watch_ns_ == 0 ? 0 : now - last_peer_watch_ns_);
   last_peer_watch_ns_ = now;
   in_.peer_gain = peer_gain_;
@@ -332,7 +363,26 @@ const char* LoopEventName(LoopEventKind k) noexcept {
 void HapticLoop::Start() {
   running_.store(true);
   StartPublisher();
+  if (presence_writer_) presence_thread_ = std::thread([this] { RunPresence(); });
   thread_ = std::thread([this] { Run(); });
+}
+
+void HapticLoop::RunPresence() {
+  // Not the loop thread: a plain write every presence period until the loop stops.
+  core::HapticStateMsg m{};
+  m.user_id = user_id_;
+  m.user_name = core::MakeName(config_.user);
+  m.role = config_.role;
+  m.incarnation = incarnation_;
+  const auto period = std::chrono::microseconds(
+      static_cast<int64_t>(std::llround(config_.presence_period_ms * 1000.0)));
+  std::unique_lock<std::mutex> lock(presence_mu_);
+  while (!stop_.load(std::memory_order_relaxed)) {
+    ++m.sequence_number;
+    m.send_time_ns = core::MonotonicNs();
+    presence_writer_->Write(m);
+    presence_cv_.wait_for(lock, period, [this] { return stop_.load(); });
+  }
 }
 
 void HapticLoop::StartPublisher() {

@@ -1,11 +1,14 @@
 #include "hvt/identification/csv.hpp"
 
+#include "hvt/core/input_file.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "hvt/core/error.hpp"
+#include "hvt/core/input_file.hpp"
 
 namespace hvt::identification {
 namespace {
@@ -34,15 +37,7 @@ void SplitLine(std::string_view line, std::vector<std::string_view>* cells) {
   }
 }
 
-std::string Printable(std::string_view s) {
-  std::string out;
-  for (char ch : s.substr(0, 40)) {
-    const auto u = static_cast<unsigned char>(ch);
-    out += (u >= 0x20 && u < 0x7f) ? ch : '?';
-  }
-  if (s.size() > 40) out += "...";
-  return out;
-}
+using core::Printable;
 
 }  // namespace
 
@@ -57,7 +52,7 @@ const std::vector<double>& CsvTable::Column(std::string_view name) const {
   const int i = Find(name);
   if (i < 0) {
     std::string names;
-    for (const auto& h : header) names += (names.empty() ? "" : ",") + h;
+    for (const auto& h : header) names += (names.empty() ? "" : ",") + Printable(h);
     throw InputError(source + ": missing column '" + std::string(name) + "' (columns: " + names +
                      ")");
   }
@@ -141,11 +136,8 @@ CsvTable ParseCsv(std::string_view text, const std::string& source) {
 }
 
 CsvTable ReadCsvFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ParseCsv(ss.str(), path);
+  // A directory, a binary file or an unreadable path is one line, never raw bytes.
+  return ParseCsv(core::ReadTextFile(path, "CSV file"), path);
 }
 
 void WriteCsvFile(const std::string& path, const CsvTable& table) {

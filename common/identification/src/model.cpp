@@ -6,6 +6,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "hvt/core/input_file.hpp"
+
 namespace hvt::identification {
 namespace {
 
@@ -629,17 +631,13 @@ Model ParseModelText(std::string_view text, const std::string& source) {
   try {
     j = Json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(source + ": not valid JSON (" + std::string(e.what()) + ")");
+    throw InputError(source + ": not valid JSON (" + core::Printable(e.what(), 200) + ")");
   }
   return FromJson(j, source);
 }
 
 Model LoadModel(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open model file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseModelText(text.str(), path);
+  return ParseModelText(core::ReadTextFile(path, "model file"), path);
 }
 
 }  // namespace hvt::identification

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "hvt/core/error.hpp"
+#include "hvt/core/input_file.hpp"
 #include "hvt/scenes/deformable_box.hpp"
 #include "hvt/scenes/drilling.hpp"
 #include "hvt/scenes/free_space.hpp"
@@ -150,11 +151,7 @@ nlohmann::json ParseSceneConfigText(std::string_view text, const std::string& so
 }
 
 nlohmann::json LoadSceneConfigFile(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw core::InputError(path + ": cannot open scene config file");
-  std::ostringstream text;
-  text << f.rdbuf();
-  return ParseSceneConfigText(text.str(), path);
+  return ParseSceneConfigText(core::ReadTextFile(path, "scene config file"), path);
 }
 
 std::unique_ptr<Scene> MakeSceneFromFile(const std::string& name, const std::string& path,

@@ -6,8 +6,12 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "hvt/proc/process.hpp"
 
@@ -207,11 +211,123 @@ INSTANTIATE_TEST_SUITE_P(
                 {"--user", "a", "--role", "student", "--peer", "b", "--duration", "5",
                  "--stats-json", "/nonexistent-dir/s.json"},
                 "--stats-json"},
+        BadArgs{"UserInvalidUtf8",
+                {"--user", "tr\xff", "--role", "student", "--peer", "b"},
+                "not a user name"},
+        BadArgs{"UserWithSpace", {"--user", "a b", "--role", "student", "--peer", "b"}, "--user"},
+        BadArgs{"PeerWithQuote", {"--user", "a", "--role", "student", "--peer", "b\""}, "--peer"},
+        BadArgs{"SeedNegative",
+                {"--user", "a", "--role", "student", "--peer", "b", "--seed", "-5"},
+                "--seed"},
+        BadArgs{"OperatorForceBeyondAHand",
+                {"--user", "a", "--role", "student", "--peer", "b", "--operator",
+                 "force:force=1e9"},
+                "beyond what a hand can push"},
+        BadArgs{"ConfigDurationNegative",
+                {"--config", HVT_TESTDATA "/node_duration_negative.json"},
+                "key 'duration'"},
+        BadArgs{"ConfigDurationHuge",
+                {"--config", HVT_TESTDATA "/node_duration_huge.json"},
+                "key 'duration'"},
+        BadArgs{"ConfigRateAsText", {"--config", HVT_TESTDATA "/node_rate_text.json"}, "key 'rate'"},
+        BadArgs{"ConfigIsADirectory", {"--config", HVT_TESTDATA}, "is a directory"},
+        BadArgs{"ConfigIsBinary", {"--config", HVT_HAPTIC_NODE}, "is not a text file"},
+        BadArgs{"ConfigMissing", {"--config", "/nonexistent/node.json"}, "/nonexistent/node.json"},
+        BadArgs{"ReferenceIsBinary",
+                {"--user", "a", "--role", "trainer", "--peer", "b", "--trainer-model",
+                 HVT_MODELS_DIR "/drilling_trainer.json", "--reference", HVT_HAPTIC_NODE},
+                "is not a text file"},
         BadArgs{"RecordUnwritable",
                 {"--user", "a", "--role", "student", "--peer", "b", "--duration", "5", "--record",
                  "/nonexistent-dir/r.csv"},
                 "--record"}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// Columns of a --record CSV by name.
+std::vector<std::map<std::string, double>> ReadRecord(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::vector<std::string> names;
+  std::getline(f, line);
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) names.push_back(line);
+  std::vector<std::map<std::string, double>> rows;
+  while (std::getline(f, line)) {
+    std::map<std::string, double> row;
+    std::stringstream ss(line);
+    for (std::size_t i = 0; i < names.size() && std::getline(ss, line, ','); ++i) {
+      row[names[i]] = std::strtod(line.c_str(), nullptr);
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+struct TwinVendors {
+  const char* first;
+  const char* second;
+};
+void PrintTo(const TwinVendors& v, std::ostream* os) { *os << v.first << "_" << v.second; }
+
+class Twins : public ::testing::TestWithParam<TwinVendors> {};
+
+// Two nodes started under the same --user hear each other (each only reads its peer's state
+// partition, so this is the presence partition): each prints one line, and from the tick it
+// knows, renders no coupling (peer_gain 0) while the twin is live; the peer refuses both.
+TEST_P(Twins, BothStopCouplingAndSayItOnceWhileThePeerRefusesBoth) {
+  const TwinVendors v = GetParam();
+  const int domain = 100 + static_cast<int>(getpid() % 40);
+  const std::string tag = std::string(v.first) + "_" + v.second;
+  auto node = [&](const char* user, const char* role, const char* peer, const char* dds,
+                  const std::string& leaf) {
+    return std::vector<std::string>{Node(),     "--user",   user,     "--role",
+                                    role,       "--peer",   peer,     "--dds",
+                                    dds,        "--domain", std::to_string(domain),
+                                    "--duration", "5",      "--stats-json",
+                                    TempPath(leaf + ".json"), "--record",
+                                    TempPath(leaf + ".csv")};
+  };
+  hvt::proc::Child s = hvt::proc::Spawn(node("student", "student", "trainer", v.first, "s" + tag),
+                                        TempPath("s" + tag + ".log"));
+  hvt::proc::Child a = hvt::proc::Spawn(node("trainer", "trainer", "student", v.first, "a" + tag),
+                                        TempPath("a" + tag + ".log"));
+  hvt::proc::Child b = hvt::proc::Spawn(node("trainer", "trainer", "student", v.second, "b" + tag),
+                                        TempPath("b" + tag + ".log"));
+  for (auto* c : {&s, &a, &b}) ASSERT_EQ(hvt::proc::WaitFor(*c, 40), 0);
+  const json js = json::parse(hvt::proc::ReadFile(TempPath("s" + tag + ".json")));
+  EXPECT_GT(js["peer_duplicates"].get<uint64_t>(), 0u) << "the student refuses both";
+  for (const std::string twin : {"a" + tag, "b" + tag}) {
+    SCOPED_TRACE(twin);
+    const std::string out = hvt::proc::ReadFile(TempPath(twin + ".log"));
+    const std::string said = "another node is live as user 'trainer'";
+    ASSERT_NE(out.find(said), std::string::npos) << out;
+    EXPECT_EQ(out.find(said), out.rfind(said)) << "said once: " << out;
+    const json j = json::parse(hvt::proc::ReadFile(TempPath(twin + ".json")));
+    EXPECT_GT(j["name_clashes"].get<uint64_t>(), 0u);
+    // t of the clash line, in the record's t_s (no trial runs: time since the loop started).
+    const auto at = out.rfind("t=", out.find(said));
+    ASSERT_NE(at, std::string::npos) << out;
+    const double t_clash = std::strtod(out.c_str() + at + 2, nullptr);
+    const auto rows = ReadRecord(TempPath(twin + ".csv"));
+    ASSERT_FALSE(rows.empty());
+    const double t_end = rows.back().at("t_s");
+    // The other twin may stop up to the hold (1 s) earlier and the coupling then comes back.
+    ASSERT_LT(t_clash + 0.05, t_end - 1.0) << "the twins met too late to check: " << out;
+    std::size_t checked = 0;
+    for (const auto& r : rows) {
+      const double t = r.at("t_s");
+      if (t < t_clash + 0.05 || t > t_end - 1.0) continue;  // ramped out within 30 ms
+      ASSERT_EQ(r.at("peer_gain"), 0.0) << "coupling rendered at t=" << t;
+      ++checked;
+    }
+    EXPECT_GT(checked, 100u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    VendorMatrix, Twins,
+    ::testing::Values(TwinVendors{"fastdds", "fastdds"}, TwinVendors{"cyclonedds", "cyclonedds"},
+                      TwinVendors{"fastdds", "cyclonedds"}),
+    [](const auto& info) { return std::string(info.param.first) + "_" + info.param.second; });
 
 TEST(HapticNode, HelpExplainsAndExitsZero) {
   std::string out;

@@ -52,10 +52,10 @@ std::string RunSetup(const std::string& dir, const std::vector<std::string>& nam
                  : "security-setup exit " + std::to_string(rc) + ": " + hvt::proc::ReadFile(log);
 }
 
-// The shared keys: one CA pair, identities alice and bob (the secure pair).
+// The shared keys: one CA pair, identities alice and bob (the secure pair) and carol.
 const std::string& Keys() {
   static const std::string dir = TempDir() + "/keys";
-  static const std::string error = RunSetup(dir, {"alice", "bob"});
+  static const std::string error = RunSetup(dir, {"alice", "bob", "carol"});
   if (!error.empty()) ADD_FAILURE() << error;
   return dir;
 }
@@ -137,6 +137,29 @@ TEST_P(SecurePair, SameVendorPairExchangesHapticState) {
   const auto ra = Finish(a), rb = Finish(b);
   EXPECT_GT(From(ra, "bob"), 100u) << hvt::proc::ReadFile(a.log);
   EXPECT_GT(From(rb, "alice"), 100u) << hvt::proc::ReadFile(b.log);
+}
+
+// A valid certificate of another identity cannot publish as a user: carol's identity posing
+// as bob (--as bob) gets its state writer refused by the permissions (hvt_haptic_state only in
+// hvt.user.carol and hvt.presence.carol), and alice accepts 0 samples as bob, while carol's own
+// state (the same certificate) reaches alice.
+TEST_P(SecurePair, ValidIdentityCannotPublishAsAnotherUser) {
+  const int domain = Domain(4);
+  Probe a = Start("alice", GetParam(), domain, Keys());
+  Probe c = Start("carol", GetParam(), domain, Keys());
+  std::vector<std::string> argv = {HVT_SECURE_PROBE, "--name",  "carol",
+                                   "--as",           "bob",     "--dds",
+                                   GetParam(),       "--domain", std::to_string(domain),
+                                   "--duration",     "5",       "--secure",
+                                   Keys()};
+  Probe impostor{"carol_as_bob", {}, TempDir() + "/carol_as_bob_" + std::to_string(domain) + ".log"};
+  impostor.child = hvt::proc::Spawn(argv, impostor.log);
+  const auto ra = Finish(a), rc = Finish(c), ri = Finish(impostor);
+  EXPECT_GT(From(ra, "carol"), 100u) << hvt::proc::ReadFile(a.log);
+  EXPECT_EQ(From(ra, "bob"), 0u) << hvt::proc::ReadFile(impostor.log);
+  EXPECT_GT(From(rc, "alice"), 100u);
+  EXPECT_NE(hvt::proc::ReadFile(impostor.log).find("\"writer\":\"refused\""), std::string::npos)
+      << hvt::proc::ReadFile(impostor.log);
 }
 
 std::vector<const char*> SameVendors() {
@@ -247,6 +270,9 @@ INSTANTIATE_TEST_SUITE_P(
                   "identities/zed/cert.pem"},
         BadSecure{
             "IdentityWithoutSecure", {"--user", "alice", "--secure-identity", "alice"}, "--secure"},
+        BadSecure{"IdentityOfAnotherUser",
+                  {"--user", "alice", "--secure", "KEYS", "--secure-identity", "bob"},
+                  "may not publish as --user 'alice'"},
         BadSecure{"CycloneMissingFolder",
                   {"--user", "alice", "--dds", "cyclonedds", "--secure", "/nonexistent/keys"},
                   "security-setup"},

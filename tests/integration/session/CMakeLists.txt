@@ -8,6 +8,6 @@ target_compile_definitions(session_process_test PRIVATE
 target_link_libraries(session_process_test PRIVATE hvt::proc nlohmann_json::nlohmann_json
   GTest::gtest GTest::gtest_main)
 add_dependencies(session_process_test haptic_node vr_server trainer_console session eval_logger
-  skillid)
+  skillid fault_bench)
 gtest_discover_tests(session_process_test
   PROPERTIES LABELS integration TIMEOUT 240 RESOURCE_LOCK dds_loopback DISCOVERY_TIMEOUT 60)

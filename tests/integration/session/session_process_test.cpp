@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "../record_table.hpp"
 #include "hvt/proc/process.hpp"
@@ -188,5 +190,88 @@ TEST(Study, WritesTheTablesAndPicturesOfEveryGroup) {
       2);
   EXPECT_NE(hvt::proc::ReadFile(d + "/bad.log").find("accepted: control"), std::string::npos);
 }
+
+struct Refusal {
+  const char* name;
+  std::vector<std::string> args;  // DIR = a fresh folder of this case, BIN/ = the build's nodes
+  const char* must_mention;
+  const char* must_not_exist;  // under DIR, after the refusal ("" = nothing to check)
+};
+void PrintTo(const Refusal& r, std::ostream* os) { *os << r.name; }
+
+class Refusals : public ::testing::TestWithParam<Refusal> {};
+
+// Every refusal is one line and exit code 2, and creates nothing (item 5 of the hardening).
+TEST_P(Refusals, OneLineExitCode2AndNothingCreated) {
+  const std::string d = TempDir();
+  std::ofstream(d + "/a_file") << "x\n";
+  std::ofstream(d + "/bad_model.json") << "{\"format\": \xff}\n";
+  std::vector<std::string> argv;
+  for (std::string a : GetParam().args) {
+    for (const std::string key : {"DIR", "BIN/"}) {
+      const auto at = a.find(key);
+      if (at == std::string::npos) continue;
+      a.replace(at, key.size(), key == "DIR" ? d : std::string(HVT_BUILD_DIR) + "/nodes/");
+    }
+    argv.push_back(a);
+  }
+  const int rc = RunProcess(argv, d + "/out.log", 60);
+  const std::string out = hvt::proc::ReadFile(d + "/out.log");
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find(GetParam().must_mention), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  if (*GetParam().must_not_exist != '\0') {
+    const std::string p = d + "/" + GetParam().must_not_exist;
+    EXPECT_NE(access(p.c_str(), F_OK), 0) << p << " was created";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cli, Refusals,
+    ::testing::Values(
+        Refusal{"StudyMissingModel",
+                {"BIN/session/session", "study", "--trainer-model", "/nonexistent.json", "--out",
+                 "DIR/new"},
+                "/nonexistent.json",
+                "new"},
+        Refusal{"StudyMalformedModel",
+                {"BIN/session/session", "study", "--trainer-model", "DIR/bad_model.json", "--out",
+                 "DIR/new"},
+                "bad_model.json",
+                "new"},
+        Refusal{"StudyNegativeSeed",
+                {"BIN/session/session", "study", "--seed", "-5", "--out", "DIR/new"},
+                "--seed",
+                "new"},
+        Refusal{"StudyOutIsAFile",
+                {"BIN/session/session", "study", "--out", "DIR/a_file"},
+                "is not a folder",
+                ""},
+        Refusal{"StudyOutInAMissingFolder",
+                {"BIN/session/session", "study", "--out", "DIR/missing/new"},
+                "does not exist",
+                "missing"},
+        Refusal{"RunZeroTrials",
+                {"BIN/session/session", "run", "--trials", "0"},
+                "--trials",
+                ""},
+        Refusal{"RunBadStudentName",
+                {"BIN/session/session", "run", "--student", "st\xffudent"},
+                "--student",
+                ""},
+        Refusal{"FaultBenchMissingWorkdir",
+                {"BIN/fault_bench/fault_bench", "--workdir", "/nonexistent/dir"},
+                "--workdir",
+                ""},
+        Refusal{"VrServerBadBind",
+                {"BIN/vr_server/vr_server", "--http", "0", "--http-bind", "999.1.1.1"},
+                "--http-bind",
+                ""},
+        Refusal{"ConsoleBadBind",
+                {"BIN/trainer_console/trainer_console", "--http", "0", "--http-bind",
+                 "999.1.1.1"},
+                "--http-bind",
+                ""}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

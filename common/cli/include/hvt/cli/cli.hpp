@@ -3,6 +3,7 @@
 /// stderr line and exit code 2, and a guard that maps core::InputError to exit code 2 and any
 /// other exception to exit code 1 — never a crash, never a stack trace.
 
+#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +17,8 @@
 #include <string>
 
 #include "hvt/core/error.hpp"
+#include "hvt/core/input_file.hpp"
+#include "hvt/core/messages.hpp"
 
 namespace hvt::cli {
 
@@ -50,6 +53,64 @@ inline CLI::Validator DurationSeconds(double min_s, double max_s = 30.0 * 86400.
         if (!std::isfinite(v) || v < min_s || v > max_s) {
           return "'" + in + "' is not a usable duration; accepted: " + range;
         }
+        return "";
+      },
+      range);
+}
+
+/// A user name (core::IsValidUserName): 1-15 characters of [A-Za-z0-9_-]. `allow_empty`
+/// for an optional name (--peer: none = a node alone).
+inline CLI::Validator UserName(bool allow_empty = false) {
+  return CLI::Validator(
+      [allow_empty](std::string& in) -> std::string {
+        if (in.empty() && allow_empty) return "";
+        if (core::IsValidUserName(in)) return "";
+        return "'" + core::Printable(in) + "' is not a user name; accepted: " +
+               core::kUserNameRule;
+      },
+      "NAME");
+}
+
+/// An IPv4 address in dotted form that this process may listen on (0.0.0.0 = every
+/// interface); inet_pton decides, so 999.1.1.1 and names are refused.
+inline CLI::Validator Ipv4Address() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        in_addr a{};
+        if (inet_pton(AF_INET, in.c_str(), &a) == 1) return "";
+        return "'" + core::Printable(in) +
+               "' is not an IPv4 address; accepted: a dotted address such as 127.0.0.1, or "
+               "0.0.0.0 for every interface";
+      },
+      "ADDR");
+}
+
+/// A non-negative decimal integer (for unsigned options such as --seed: CLI11 would wrap
+/// "-5" around to 18446744073709551611).
+inline CLI::Validator NonNegativeInteger() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        if (in.empty() || in.find_first_not_of("0123456789") != std::string::npos) {
+          return "'" + core::Printable(in) + "' is not a non-negative integer";
+        }
+        return "";
+      },
+      "UINT");
+}
+
+/// An integer in [lo, hi], refusing what is not a decimal integer.
+inline CLI::Validator IntRange(long long lo, long long hi, const std::string& meaning = "") {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]" +
+                            (meaning.empty() ? "" : " (" + meaning + ")");
+  return CLI::Validator(
+      [lo, hi, range](std::string& in) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(in.c_str(), &end, 10);
+        if (end == in.c_str() || *end != '\0' || errno == ERANGE) {
+          return "'" + core::Printable(in) + "' is not an integer; accepted: " + range;
+        }
+        if (v < lo || v > hi) return in + " is outside " + range;
         return "";
       },
       range);

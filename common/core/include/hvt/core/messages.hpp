@@ -17,9 +17,16 @@ inline constexpr std::size_t kNameLength = 16;
 using Name = std::array<char, kNameLength>;
 
 /// Copies at most kNameLength-1 characters of `s` (longer names are refused by the callers
-/// that take user input: see ValidateUserName).
+/// that take user input: see IsValidUserName).
 Name MakeName(std::string_view s) noexcept;
 std::string_view NameView(const Name& n) noexcept;
+
+/// A user name the product accepts: 1 to kNameLength-1 (15) characters, each of
+/// [A-Za-z0-9_-]. Names from the command line outside this are refused (exit 2); names
+/// received over DDS outside it are marked invalid wherever they are shown. Real-time safe.
+bool IsValidUserName(std::string_view name) noexcept;
+/// The accepted form, for error messages.
+inline constexpr const char* kUserNameRule = "1-15 characters of A-Z a-z 0-9 _ -";
 
 /// FNV-1a of a user name: the DDS key of HapticState/Contact.
 uint32_t UserId(std::string_view name) noexcept;

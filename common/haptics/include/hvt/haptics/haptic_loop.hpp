@@ -12,6 +12,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "hvt/core/messages.hpp"
@@ -73,6 +75,15 @@ struct HapticLoopConfig {
   bool expects_contact = false;
   /// This process's incarnation id; 0 = draw a random one (the normal case).
   uint64_t incarnation = 0;
+  /// Twin watch: a thread started by Start() publishes this node's name and incarnation every
+  /// presence_period_ms in PresencePartition(user), and a reader there hears any other live
+  /// node under the same name (each node's state reader only hears its peer's partition, so
+  /// twins would otherwise never see each other). While a twin was heard within the last
+  /// twin_hold_ms the node renders no coupling (the peer's gain ramps to zero, as after a
+  /// loss) and reports kNameClash once per episode. Detection ≤ presence_period_ms after
+  /// discovery (both vendors: well under 500 ms on loopback).
+  double presence_period_ms = 50.0;
+  double twin_hold_ms = 1000.0;
   /// Delay, jitter and loss put on received peer state before the scene sees it (tests and
   /// experiments; --link-delay-ms, --link-jitter-ms, --link-loss). Default: none.
   /// sample_rate_hz is set from rate_hz.
@@ -208,6 +219,8 @@ class HapticLoop {
   const training::StrategyRunner& strategy() const noexcept { return strategy_; }
   /// Ticks the trainer model was held in the current (or last) trial.
   uint64_t paused_ticks() const noexcept { return paused_ticks_; }
+  /// True while another live node publishes under this node's name (the coupling is off).
+  bool twin_detected() const noexcept { return twin_; }
   /// Every figure of the run as JSON (see LoopStats::ToJson).
   nlohmann::json StatsJson() const;
   uint64_t incarnation() const noexcept { return incarnation_; }
@@ -235,7 +248,15 @@ class HapticLoop {
 
   // Receive-thread state of the peer filter.
   PeerTracker tracker_;
-  std::atomic<uint64_t> name_clashes_{0};
+  std::atomic<uint64_t> name_clashes_{0};  ///< samples of another incarnation under our name
+  // Twin watch (see HapticLoopConfig::presence_period_ms): its own writer and reader, in a
+  // partition that neither the state writer nor any state reader is in.
+  void RunPresence();
+  std::unique_ptr<transport::Writer<core::HapticStateMsg>> presence_writer_;
+  std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> presence_reader_;
+  std::thread presence_thread_;
+  std::mutex presence_mu_;
+  std::condition_variable presence_cv_;
 
   std::unique_ptr<transport::Writer<core::HapticStateMsg>> state_writer_;      // inline
   std::unique_ptr<transport::AsyncWriter<core::HapticStateMsg>> state_async_;  // default
@@ -289,6 +310,9 @@ class HapticLoop {
   bool warned_no_peer_ = false, warned_no_contact_ = false;
   double peer_gain_ = 0.0, contact_gain_ = 0.0;
   uint64_t seen_restarts_ = 0, seen_duplicates_ = 0, seen_clashes_ = 0;
+  int64_t twin_hold_ns_ = 0;
+  int64_t last_twin_ns_ = 0;  ///< tick at which the clash count last grew (0 = never)
+  bool twin_ = false;         ///< a twin was heard within twin_hold_ms
   uint64_t peer_losses_ = 0, contact_losses_ = 0;
   // Training (loop thread).
   void ApplyControl(const LoopControl& c, int64_t now) noexcept;

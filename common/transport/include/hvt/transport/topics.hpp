@@ -119,5 +119,13 @@ inline constexpr const char* kAllStatePartitions = "hvt.user.*";
 inline std::string StatePartition(std::string_view user) {
   return std::string("hvt.user.") + std::string(user);
 }
+/// A haptic node's presence (its name and incarnation on the state topic, a few times a
+/// second, from a non-real-time thread) goes to PresencePartition(user), where the node also
+/// listens: a second live node under the same name is heard there (twin watch). No state
+/// reader matches it (kAllStatePartitions is hvt.user.*), and under DDS Security each identity
+/// may publish state only in its own user's two partitions (launch-scripts/security-setup).
+inline std::string PresencePartition(std::string_view user) {
+  return std::string("hvt.presence.") + std::string(user);
+}
 
 }  // namespace hvt::transport
