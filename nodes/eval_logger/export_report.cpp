@@ -184,7 +184,8 @@ std::size_t Export(const ExportOptions& o) {
       const QueryResult users = Query(
           db, "SELECT DISTINCT user_name FROM haptic_state UNION SELECT user_name FROM trial");
       std::string names;
-      for (const auto& row : users.rows) names += (names.empty() ? "" : ", ") + core::Printable(row[0]);
+      for (const auto& row : users.rows)
+        names += (names.empty() ? "" : ", ") + core::Printable(row[0]);
       throw core::InputError("--user '" + core::Printable(o.user) + "': no such user in '" +
                              o.db_path + "'" +
                              (names.empty() ? " (it has no users)" : " (users: " + names + ")"));

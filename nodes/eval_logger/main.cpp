@@ -14,8 +14,8 @@
 #include "eval_logger_app.hpp"
 #include "export_report.hpp"
 #include "hvt/cli/cli.hpp"
-#include "hvt/core/input_file.hpp"
 #include "hvt/cli/transport_options.hpp"
+#include "hvt/core/input_file.hpp"
 #include "hvt/transport/typed.hpp"
 
 namespace {

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <map>
 #include <csignal>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -108,10 +108,12 @@ void ApplyConfigJson(const nlohmann::json& j, const std::string& source, HapticN
   // refuses is refused in the file too, naming the file and the key.
   static const std::vector<cli::ConfigKey> kKeys = [] {
     // The keys are HapticNodeConfig's field names; most are the flag with '_' for '-'.
-    const std::map<std::string, std::string> renamed = {
-        {"op", "operator"},           {"params", "param"},
-        {"model_velocity_mps", "model-velocity"}, {"realtime", "rt"},
-        {"peer_timeout_ms", "peer-timeout"},     {"contact_timeout_ms", "contact-timeout"}};
+    const std::map<std::string, std::string> renamed = {{"op", "operator"},
+                                                        {"params", "param"},
+                                                        {"model_velocity_mps", "model-velocity"},
+                                                        {"realtime", "rt"},
+                                                        {"peer_timeout_ms", "peer-timeout"},
+                                                        {"contact_timeout_ms", "contact-timeout"}};
     std::vector<cli::ConfigKey> keys;
 #define X(f) keys.push_back({#f, ""});
     HVT_NODE_FIELDS(X)
@@ -518,8 +520,8 @@ int Main(int argc, char** argv) {
       net = net2;
     }
     if (c.user.empty()) {
-    throw core::InputError(std::string("--user is required (") + core::kUserNameRule + ")");
-  }
+      throw core::InputError(std::string("--user is required (") + core::kUserNameRule + ")");
+    }
     HapticNodeApp node(c, net);
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);

@@ -1,9 +1,10 @@
+#include "hvt/cli/cli.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
-#include "hvt/cli/cli.hpp"
 #include "hvt/cli/json_config.hpp"
 
 namespace hvt::cli {
@@ -25,9 +26,11 @@ void AddFlags(CLI::App& app, Settings& s) {
   app.add_option("--param", s.params);
 }
 
-const std::vector<ConfigKey> kKeys = {
-    {"user", "user"}, {"duration", "duration"}, {"payload", "payload"},
-    {"quiet", "quiet"}, {"params", "param"}};
+const std::vector<ConfigKey> kKeys = {{"user", "user"},
+                                      {"duration", "duration"},
+                                      {"payload", "payload"},
+                                      {"quiet", "quiet"},
+                                      {"params", "param"}};
 
 std::string Refusal(const nlohmann::json& j) {
   Settings s;
@@ -68,8 +71,8 @@ TEST(JsonConfig, FalseLeavesAFlagOff) {
 }
 
 TEST(JsonConfig, ValuesGoThroughTheFlagsValidatorsNamingFileAndKey) {
-  for (const nlohmann::json& bad : {nlohmann::json{{"duration", -5}},
-                                    nlohmann::json{{"duration", 1e300}}}) {
+  for (const nlohmann::json& bad :
+       {nlohmann::json{{"duration", -5}}, nlohmann::json{{"duration", 1e300}}}) {
     const std::string m = Refusal(bad);
     EXPECT_NE(m.find("node.json: key 'duration'"), std::string::npos) << m;
   }

@@ -45,8 +45,8 @@ void CheckPath(const std::string& path, const std::string& what) {
   struct stat st {};
   if (path.empty()) throw InputError(what + ": empty file name");
   if (::stat(path.c_str(), &st) != 0) {
-    throw InputError(what + ": cannot read '" + Printable(path, 200) + "': " +
-                     std::strerror(errno));
+    throw InputError(what + ": cannot read '" + Printable(path, 200) +
+                     "': " + std::strerror(errno));
   }
   if (S_ISDIR(st.st_mode)) {
     throw InputError(what + ": '" + Printable(path, 200) + "' is a directory, not a file");
@@ -56,8 +56,7 @@ void CheckPath(const std::string& path, const std::string& what) {
   }
 }
 
-void CheckText(const std::string& path, const std::string& what, std::string_view head,
-               bool cut) {
+void CheckText(const std::string& path, const std::string& what, std::string_view head, bool cut) {
   if (!LooksLikeText(head, cut)) {
     throw InputError(what + ": '" + Printable(path, 200) +
                      "' is not a text file (it starts with \"" + Printable(head) + "\")");
@@ -80,8 +79,8 @@ std::string ReadTextFile(const std::string& path, const std::string& what) {
   CheckPath(path, what);
   std::ifstream f(path, std::ios::binary);
   if (!f) {
-    throw InputError(what + ": cannot read '" + Printable(path, 200) + "': " +
-                     std::strerror(errno));
+    throw InputError(what + ": cannot read '" + Printable(path, 200) +
+                     "': " + std::strerror(errno));
   }
   std::ostringstream s;
   s << f.rdbuf();
@@ -96,8 +95,8 @@ void CheckTextFile(const std::string& path, const std::string& what) {
   CheckPath(path, what);
   std::ifstream f(path, std::ios::binary);
   if (!f) {
-    throw InputError(what + ": cannot read '" + Printable(path, 200) + "': " +
-                     std::strerror(errno));
+    throw InputError(what + ": cannot read '" + Printable(path, 200) +
+                     "': " + std::strerror(errno));
   }
   std::string head(kSniffBytes, '\0');
   f.read(head.data(), static_cast<std::streamsize>(head.size()));

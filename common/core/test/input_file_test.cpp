@@ -58,7 +58,9 @@ TEST(ReadTextFile, RefusesAMissingFile) {
 }
 
 TEST(ReadTextFile, RefusesABinaryFileShowingAtMost40PrintableCharacters) {
-  std::string bytes = "\x7f" "ELF\x02\x01\x01";
+  std::string bytes =
+      "\x7f"
+      "ELF\x02\x01\x01";
   bytes += std::string(3, '\0');
   for (int i = 0; i < 2000; ++i) bytes += static_cast<char>(i * 37);
   const std::string path = Write("binary.bin", bytes);

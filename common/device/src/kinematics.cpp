@@ -87,7 +87,8 @@ KinematicsConfig LoadKinematicsFile(const std::string& path) {
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    throw core::InputError("--kinematics " + path + ": not JSON: " + core::Printable(e.what(), 200));
+    throw core::InputError("--kinematics " + path +
+                           ": not JSON: " + core::Printable(e.what(), 200));
   }
   return ParseKinematicsConfig(j, path);
 }

@@ -28,29 +28,32 @@ double ParseNumber(const std::string& spec, const std::string& key, const std::s
 constexpr double kMaxHandForce_N = 500.0;
 
 void CheckPlausible(const std::string& spec, const std::string& key, double v) {
-  static const char* const kForceKeys[] = {"amplitude", "tremor", "bias",     "plan",
-                                           "target",    "band_min", "band_max", "drift",
+  static const char* const kForceKeys[] = {"amplitude", "tremor",   "bias",          "plan",
+                                           "target",    "band_min", "band_max",      "drift",
                                            "trial_sd",  "prior_sd", "max_correction"};
   bool force = key.find("force") != std::string::npos;
   for (const char* k : kForceKeys) force = force || key == k;
   if (force && std::abs(v) > kMaxHandForce_N) {
-    throw core::InputError("--operator '" + spec + "': key '" + key + "' = " +
-                           core::FormatNumber(v) + " N is beyond what a hand can push; accepted: " +
-                           "|" + key + "| <= " + core::FormatNumber(kMaxHandForce_N) + " N");
+    throw core::InputError("--operator '" + spec + "': key '" + key +
+                           "' = " + core::FormatNumber(v) +
+                           " N is beyond what a hand can push; accepted: " + "|" + key +
+                           "| <= " + core::FormatNumber(kMaxHandForce_N) + " N");
   }
+  // Negative times and rates: the operators' own checks name them.
   const bool frequency = key.find("frequency") != std::string::npos;
-  if (frequency && (v < 0.0 || v > 100.0)) {
-    throw core::InputError("--operator '" + spec + "': key '" + key + "' = " +
-                           core::FormatNumber(v) + " Hz is outside [0, 100] Hz");
+  if (frequency && v > 100.0) {
+    throw core::InputError("--operator '" + spec + "': key '" + key +
+                           "' = " + core::FormatNumber(v) + " Hz is beyond 100 Hz");
   }
-  if ((key == "ramp" || key == "start" || key == "ts" || key == "tau" || key == "drift_time") &&
-      (v < 0.0 || v > 86400.0)) {
-    throw core::InputError("--operator '" + spec + "': key '" + key + "' = " +
-                           core::FormatNumber(v) + " s is outside [0, 86400] s");
+  const bool time = key == "ramp" || key == "start" || key == "ts" || key == "tau" ||
+                    key == "drift_time" || key == "observe_lag";
+  if (time && v > 86400.0) {
+    throw core::InputError("--operator '" + spec + "': key '" + key +
+                           "' = " + core::FormatNumber(v) + " s is beyond a day (86400 s)");
   }
   if (key == "speed" && std::abs(v) > 10.0) {
     throw core::InputError("--operator '" + spec + "': key 'speed' = " + core::FormatNumber(v) +
-                           " m/s is outside [0, 10] m/s");
+                           " m/s is beyond 10 m/s");
   }
 }
 

@@ -221,9 +221,7 @@ HapticLoop::HapticLoop(const HapticLoopConfig& config, transport::Participant& p
 HapticLoop::~HapticLoop() {
   RequestStop();
   if (thread_.joinable()) thread_.join();
-  {
-    std::lock_guard<std::mutex> lock(presence_mu_);
-  }
+  { std::lock_guard<std::mutex> lock(presence_mu_); }
   presence_cv_.notify_all();
   if (presence_thread_.joinable()) presence_thread_.join();
   if (state_async_) state_async_->Stop();

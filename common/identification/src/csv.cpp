@@ -1,7 +1,5 @@
 #include "hvt/identification/csv.hpp"
 
-#include "hvt/core/input_file.hpp"
-
 #include <charconv>
 #include <cmath>
 #include <fstream>

@@ -52,13 +52,28 @@ TEST(HapticNodeConfig, JsonRefusesUnknownKeysAndRoundTrips) {
     HapticNodeConfig x;
     ApplyConfigJson({{"usr", "anna"}}, "node.json", x);
   });
-  EXPECT_NE(m.find("node.json: unknown key 'usr'"), std::string::npos) << m;
+  EXPECT_NE(m.find("node.json: key 'usr' is unknown"), std::string::npos) << m;
   EXPECT_NE(m.find("user"), std::string::npos) << m;
   EXPECT_NE(ErrorOf([] {
               HapticNodeConfig x;
               ApplyConfigJson({{"rate", "fast"}}, "node.json", x);
-            }).find("field 'rate'"),
+            }).find("key 'rate'"),
             std::string::npos);
+}
+
+TEST(HapticNodeConfig, JsonValuesPassTheFlagsOwnChecks) {
+  for (const nlohmann::json& bad :
+       {nlohmann::json{{"duration", -5}}, nlohmann::json{{"duration", 1e300}},
+        nlohmann::json{{"rate", 0}}, nlohmann::json{{"peer_timeout_ms", 1e9}},
+        nlohmann::json{{"user", "tr\xc3\xa4iner"}}, nlohmann::json{{"seed", -5}},
+        nlohmann::json{{"tdpa", "maybe"}}, nlohmann::json{{"quiet", "yes"}}}) {
+    const std::string m = ErrorOf([&] {
+      HapticNodeConfig x;
+      ApplyConfigJson(bad, "node.json", x);
+    });
+    EXPECT_NE(m.find("node.json: key '" + bad.begin().key() + "'"), std::string::npos)
+        << bad.dump() << ": " << m;
+  }
 }
 
 TEST(HapticNodeConfig, ParamsAreNameValuePairsWithinRange) {

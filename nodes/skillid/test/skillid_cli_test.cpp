@@ -114,12 +114,14 @@ TEST(SkillidCli, MissingFileNamesTheFile) {
 }
 
 TEST(SkillidCli, BinaryOrFolderInputIsOneLineWithoutRawBytes) {
-  std::string bytes = "\x7f" "ELF\x02\x01";
+  std::string bytes =
+      "\x7f"
+      "ELF\x02\x01";
   for (int i = 0; i < 600; ++i) bytes += static_cast<char>((i * 131) % 256);
   for (int i = 0; i < 8; ++i) bytes += "\n\x01\x02,\x03";
   const std::string bin = Write("trial.bin", bytes);
   const std::string out = " --out " + Dir() + "/m.json";
-  for (const std::string& flag : {"--input ", "--record "}) {
+  for (const char* flag : {"--input ", "--record "}) {
     const Result r = RunBinary(std::string(kIdentify) + flag + bin + out);
     ExpectUsageError(r, "is not a text file");
     for (char c : r.err) EXPECT_TRUE(c == '\n' || (c >= 0x20 && c < 0x7f)) << r.err;

@@ -219,17 +219,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{"SeedNegative",
                 {"--user", "a", "--role", "student", "--peer", "b", "--seed", "-5"},
                 "--seed"},
-        BadArgs{"OperatorForceBeyondAHand",
-                {"--user", "a", "--role", "student", "--peer", "b", "--operator",
-                 "force:force=1e9"},
-                "beyond what a hand can push"},
+        BadArgs{
+            "OperatorForceBeyondAHand",
+            {"--user", "a", "--role", "student", "--peer", "b", "--operator", "force:force=1e9"},
+            "beyond what a hand can push"},
         BadArgs{"ConfigDurationNegative",
                 {"--config", HVT_TESTDATA "/node_duration_negative.json"},
                 "key 'duration'"},
         BadArgs{"ConfigDurationHuge",
                 {"--config", HVT_TESTDATA "/node_duration_huge.json"},
                 "key 'duration'"},
-        BadArgs{"ConfigRateAsText", {"--config", HVT_TESTDATA "/node_rate_text.json"}, "key 'rate'"},
+        BadArgs{
+            "ConfigRateAsText", {"--config", HVT_TESTDATA "/node_rate_text.json"}, "key 'rate'"},
         BadArgs{"ConfigIsADirectory", {"--config", HVT_TESTDATA}, "is a directory"},
         BadArgs{"ConfigIsBinary", {"--config", HVT_HAPTIC_NODE}, "is not a text file"},
         BadArgs{"ConfigMissing", {"--config", "/nonexistent/node.json"}, "/nonexistent/node.json"},
@@ -279,11 +280,22 @@ TEST_P(Twins, BothStopCouplingAndSayItOnceWhileThePeerRefusesBoth) {
   const std::string tag = std::string(v.first) + "_" + v.second;
   auto node = [&](const char* user, const char* role, const char* peer, const char* dds,
                   const std::string& leaf) {
-    return std::vector<std::string>{Node(),     "--user",   user,     "--role",
-                                    role,       "--peer",   peer,     "--dds",
-                                    dds,        "--domain", std::to_string(domain),
-                                    "--duration", "5",      "--stats-json",
-                                    TempPath(leaf + ".json"), "--record",
+    return std::vector<std::string>{Node(),
+                                    "--user",
+                                    user,
+                                    "--role",
+                                    role,
+                                    "--peer",
+                                    peer,
+                                    "--dds",
+                                    dds,
+                                    "--domain",
+                                    std::to_string(domain),
+                                    "--duration",
+                                    "5",
+                                    "--stats-json",
+                                    TempPath(leaf + ".json"),
+                                    "--record",
                                     TempPath(leaf + ".csv")};
   };
   hvt::proc::Child s = hvt::proc::Spawn(node("student", "student", "trainer", v.first, "s" + tag),
@@ -295,7 +307,7 @@ TEST_P(Twins, BothStopCouplingAndSayItOnceWhileThePeerRefusesBoth) {
   for (auto* c : {&s, &a, &b}) ASSERT_EQ(hvt::proc::WaitFor(*c, 40), 0);
   const json js = json::parse(hvt::proc::ReadFile(TempPath("s" + tag + ".json")));
   EXPECT_GT(js["peer_duplicates"].get<uint64_t>(), 0u) << "the student refuses both";
-  for (const std::string twin : {"a" + tag, "b" + tag}) {
+  for (const std::string& twin : {"a" + tag, "b" + tag}) {
     SCOPED_TRACE(twin);
     const std::string out = hvt::proc::ReadFile(TempPath(twin + ".log"));
     const std::string said = "another node is live as user 'trainer'";
@@ -323,11 +335,13 @@ TEST_P(Twins, BothStopCouplingAndSayItOnceWhileThePeerRefusesBoth) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    VendorMatrix, Twins,
-    ::testing::Values(TwinVendors{"fastdds", "fastdds"}, TwinVendors{"cyclonedds", "cyclonedds"},
-                      TwinVendors{"fastdds", "cyclonedds"}),
-    [](const auto& info) { return std::string(info.param.first) + "_" + info.param.second; });
+INSTANTIATE_TEST_SUITE_P(VendorMatrix, Twins,
+                         ::testing::Values(TwinVendors{"fastdds", "fastdds"},
+                                           TwinVendors{"cyclonedds", "cyclonedds"},
+                                           TwinVendors{"fastdds", "cyclonedds"}),
+                         [](const auto& info) {
+                           return std::string(info.param.first) + "_" + info.param.second;
+                         });
 
 TEST(HapticNode, HelpExplainsAndExitsZero) {
   std::string out;

@@ -75,8 +75,8 @@ int main(int argc, char** argv) {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    std::string out = "{\"name\":\"" + name + "\",\"as\":\"" + as + "\",\"vendor\":\"" +
-                      net.dds + "\",\"secure\":" + (net.secure_dir.empty() ? "false" : "true") +
+    std::string out = "{\"name\":\"" + name + "\",\"as\":\"" + as + "\",\"vendor\":\"" + net.dds +
+                      "\",\"secure\":" + (net.secure_dir.empty() ? "false" : "true") +
                       ",\"writer\":\"" + (writer ? "ok" : "refused") +
                       "\",\"matched_readers\":" + std::to_string(matched) + ",\"received\":{";
     {
@@ -90,7 +90,8 @@ int main(int argc, char** argv) {
     }
     out += "}}";
     std::printf("%s\n", out.c_str());
-    if (!refused.empty()) std::fprintf(stderr, "secure_probe: writer refused: %s\n", refused.c_str());
+    if (!refused.empty())
+      std::fprintf(stderr, "secure_probe: writer refused: %s\n", refused.c_str());
     return 0;
   });
 }

@@ -147,12 +147,21 @@ TEST_P(SecurePair, ValidIdentityCannotPublishAsAnotherUser) {
   const int domain = Domain(4);
   Probe a = Start("alice", GetParam(), domain, Keys());
   Probe c = Start("carol", GetParam(), domain, Keys());
-  std::vector<std::string> argv = {HVT_SECURE_PROBE, "--name",  "carol",
-                                   "--as",           "bob",     "--dds",
-                                   GetParam(),       "--domain", std::to_string(domain),
-                                   "--duration",     "5",       "--secure",
+  std::vector<std::string> argv = {HVT_SECURE_PROBE,
+                                   "--name",
+                                   "carol",
+                                   "--as",
+                                   "bob",
+                                   "--dds",
+                                   GetParam(),
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--duration",
+                                   "5",
+                                   "--secure",
                                    Keys()};
-  Probe impostor{"carol_as_bob", {}, TempDir() + "/carol_as_bob_" + std::to_string(domain) + ".log"};
+  Probe impostor{
+      "carol_as_bob", {}, TempDir() + "/carol_as_bob_" + std::to_string(domain) + ".log"};
   impostor.child = hvt::proc::Spawn(argv, impostor.log);
   const auto ra = Finish(a), rc = Finish(c), ri = Finish(impostor);
   EXPECT_GT(From(ra, "carol"), 100u) << hvt::proc::ReadFile(a.log);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -208,10 +209,11 @@ TEST_P(Refusals, OneLineExitCode2AndNothingCreated) {
   std::ofstream(d + "/bad_model.json") << "{\"format\": \xff}\n";
   std::vector<std::string> argv;
   for (std::string a : GetParam().args) {
-    for (const std::string key : {"DIR", "BIN/"}) {
+    for (const char* key : {"DIR", "BIN/"}) {
       const auto at = a.find(key);
       if (at == std::string::npos) continue;
-      a.replace(at, key.size(), key == "DIR" ? d : std::string(HVT_BUILD_DIR) + "/nodes/");
+      a.replace(at, std::strlen(key),
+                std::string(key) == "DIR" ? d : std::string(HVT_BUILD_DIR) + "/nodes/");
     }
     argv.push_back(a);
   }
@@ -251,10 +253,7 @@ INSTANTIATE_TEST_SUITE_P(
                 {"BIN/session/session", "study", "--out", "DIR/missing/new"},
                 "does not exist",
                 "missing"},
-        Refusal{"RunZeroTrials",
-                {"BIN/session/session", "run", "--trials", "0"},
-                "--trials",
-                ""},
+        Refusal{"RunZeroTrials", {"BIN/session/session", "run", "--trials", "0"}, "--trials", ""},
         Refusal{"RunBadStudentName",
                 {"BIN/session/session", "run", "--student", "st\xffudent"},
                 "--student",
@@ -268,8 +267,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "--http-bind",
                 ""},
         Refusal{"ConsoleBadBind",
-                {"BIN/trainer_console/trainer_console", "--http", "0", "--http-bind",
-                 "999.1.1.1"},
+                {"BIN/trainer_console/trainer_console", "--http", "0", "--http-bind", "999.1.1.1"},
                 "--http-bind",
                 ""}),
     [](const auto& info) { return std::string(info.param.name); });

@@ -65,8 +65,7 @@ inline CLI::Validator UserName(bool allow_empty = false) {
       [allow_empty](std::string& in) -> std::string {
         if (in.empty() && allow_empty) return "";
         if (core::IsValidUserName(in)) return "";
-        return "'" + core::Printable(in) + "' is not a user name; accepted: " +
-               core::kUserNameRule;
+        return "'" + core::Printable(in) + "' is not a user name; accepted: " + core::kUserNameRule;
       },
       "NAME");
 }

@@ -9,11 +9,11 @@
 /// best-effort write and a wait-free ring drained by a recorder thread.
 
 #include <atomic>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <condition_variable>
-#include <mutex>
 #include <thread>
 
 #include "hvt/core/messages.hpp"
