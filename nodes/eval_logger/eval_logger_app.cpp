@@ -168,10 +168,44 @@ void Logger::Stop() {
   if (checkpoint_thread_.joinable()) checkpoint_thread_.join();
 }
 
+void Logger::Restore() {
+  for (const Store::LastSample& l : store_->LastSamples()) {
+    seq_[l.user_id] = {l.incarnation, l.seq, true};
+    stored_role_[l.user_name] = l.role;
+    ++restored_users_;
+  }
+  const std::vector<Store::StoredEvent> events = store_->Events();
+  const uint64_t late = late_events_, duplicate = duplicate_events_,
+                 out_of_order = out_of_order_events_;
+  for (const Store::StoredEvent& e : events) {
+    const core::TrialEventMsg& m = e.event.msg;
+    const std::string user(core::NameView(m.user_name));
+    stored_events_.insert({user, m.sequence_number, m.send_time_ns, static_cast<uint32_t>(m.kind)});
+    if (!(e.flags & kFlagOutOfOrder)) last_event_seq_[user] = m.sequence_number;
+    // Applied as the writer thread applied it: trials already evaluated ignore it (closed_),
+    // an open trial gets its marks and flags back. A trial whose closing event was committed
+    // but not yet evaluated when the process died is evaluated now.
+    HandleEvent(m);
+    ++restored_events_;
+  }
+  // What the first run counted is in its own --stats-json; this run counts what it receives.
+  late_events_ = late;
+  duplicate_events_ = duplicate;
+  out_of_order_events_ = out_of_order;
+  restored_open_trials_ = open_.size();
+}
+
+bool Logger::Replayed(const core::TrialEventMsg& ev) const {
+  return !stored_events_.empty() &&
+         stored_events_.count({std::string(core::NameView(ev.user_name)), ev.sequence_number,
+                               ev.send_time_ns, static_cast<uint32_t>(ev.kind)}) > 0;
+}
+
 void Logger::Run() {
   const auto period = std::chrono::duration<double, std::milli>(config_.batch_period_ms);
   auto next = std::chrono::steady_clock::now();
   try {
+    Restore();
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     for (;;) {
       bool stop;
@@ -273,6 +307,10 @@ void Logger::Tick(bool final) {
     if (s.msg.kind == Kind::kSimStop) {
       event_wait_ms_.push_back((core::MonotonicNs() - s.arrival_ns) * 1e-6);  // queue + batch
       event_transit_ms_.push_back((s.arrival_ns - s.msg.send_time_ns) * 1e-6);
+    }
+    if (Replayed(s.msg)) {
+      ++replayed_events_;  // stored again (flag 2), applied already by Restore
+      continue;
     }
     HandleEvent(s.msg);
   }
@@ -462,7 +500,9 @@ void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
       store_->TrialSamples(t.user, t.start_ns, to_ns, config_.drill_axis);
   TrialRow row;
   row.user_name = t.user;
-  row.role = users_.count(t.user) ? users_[t.user].role : 0;
+  row.role = users_.count(t.user)         ? users_[t.user].role
+             : stored_role_.count(t.user) ? stored_role_[t.user]
+                                          : 0;
   row.trial = t.trial;
   row.start_ns = t.start_ns;
   row.stop_ns = to_ns;
@@ -548,6 +588,10 @@ nlohmann::json Logger::StatsJson() const {
   j["trials_closed"] = trials_closed_;
   j["results_published"] = results_published_;
   j["late_events"] = late_events_;
+  j["restored"] = {{"users", restored_users_},
+                   {"events", restored_events_},
+                   {"open_trials", restored_open_trials_},
+                   {"replayed_events", replayed_events_}};
   j["corrected_results"] = corrected_results_;
   j["duplicate_events"] = duplicate_events_;
   j["out_of_order_events"] = out_of_order_events_;

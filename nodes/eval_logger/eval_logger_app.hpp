@@ -119,6 +119,12 @@ class Logger {
   };
 
   void Run();
+  /// On a file written before (a restarted logger): the last stored sequence number of every
+  /// user and incarnation (so that the downtime becomes a sequence gap) and the stored events
+  /// applied again (so that the trials still open come back with their marks and flags).
+  void Restore();
+  /// A TrialEvent already stored before this logger started (a transient-local replay).
+  bool Replayed(const core::TrialEventMsg& ev) const;
   void Tick(bool final);
   void HandleEvent(const core::TrialEventMsg& ev);
   void Open(const core::TrialEventMsg& ev, uint32_t flags);
@@ -167,6 +173,11 @@ class Logger {
   };
   std::map<std::string, ClosedTrial> last_closed_;  // by user: for a late EV_OVERSHOOT
   std::map<std::string, uint64_t> last_event_seq_;
+  std::map<std::string, uint32_t> stored_role_;  // by user name: role in the stored samples
+  // (user, seq, send time, kind) of every event stored before this logger started.
+  std::set<std::tuple<std::string, uint64_t, int64_t, uint32_t>> stored_events_;
+  uint64_t restored_users_ = 0, restored_events_ = 0, restored_open_trials_ = 0;
+  uint64_t replayed_events_ = 0;
   std::vector<double> result_latency_ms_, commit_ms_, evaluate_ms_, event_wait_ms_,
       event_transit_ms_;
   std::atomic<double> checkpoint_max_ms_{0.0};

@@ -469,8 +469,9 @@ std::vector<evaluation::Sample> Store::TrialSamples(const std::string& user, int
                                                     int64_t to_ns, const core::Vec3& axis) {
   if (!sel_samples_) {
     sel_samples_ = Prepare(
-        "SELECT send_ns, fx, fy, fz, vx, vy, vz, progress, scene_state FROM haptic_state "
-        "WHERE user_name=? AND send_ns BETWEEN ? AND ? ORDER BY send_ns");
+        "SELECT h.send_ns, fx, fy, fz, vx, vy, vz, progress, scene_state, EXISTS(SELECT 1 FROM "
+        "sequence_gap g WHERE g.user_name=h.user_name AND g.send_ns=h.send_ns) FROM "
+        "haptic_state h WHERE h.user_name=? AND h.send_ns BETWEEN ? AND ? ORDER BY h.send_ns");
   }
   Binder b(sel_samples_, false);
   b.T(user).I(from_ns).I(to_ns);
@@ -484,6 +485,7 @@ std::vector<evaluation::Sample> Store::TrialSamples(const std::string& user, int
                           Col(sel_samples_, 6) * axis[2];
     s.depth_m = Col(sel_samples_, 7);
     s.scene_state = static_cast<uint32_t>(sqlite3_column_int64(sel_samples_, 8));
+    s.lost_before = sqlite3_column_int64(sel_samples_, 9) != 0;
     out.push_back(s);
   }
   sqlite3_reset(sel_samples_);
@@ -497,6 +499,62 @@ uint64_t Store::MissingSamples(const std::string& user, int64_t from_ns, int64_t
                                   SqlQuote(user) + " AND send_ns BETWEEN " +
                                   std::to_string(from_ns) + " AND " + std::to_string(to_ns));
   return std::stoull(r.rows.at(0).at(0));
+}
+
+std::vector<Store::LastSample> Store::LastSamples() {
+  std::vector<LastSample> out;
+  sqlite3_stmt* next =
+      Prepare("SELECT user_name FROM haptic_state WHERE user_name > ? ORDER BY user_name LIMIT 1");
+  sqlite3_stmt* last = Prepare(
+      "SELECT user_id, role, incarnation, seq FROM haptic_state WHERE user_name=? AND "
+      "(flags & 2)=0 ORDER BY send_ns DESC, id DESC LIMIT 1");
+  std::string user;  // '' sorts before every name
+  for (;;) {
+    Binder(next, false).T(user);
+    if (sqlite3_step(next) != SQLITE_ROW) break;
+    const unsigned char* t = sqlite3_column_text(next, 0);
+    user = t ? reinterpret_cast<const char*>(t) : "";
+    sqlite3_reset(next);
+    Binder(last, false).T(user);
+    if (sqlite3_step(last) == SQLITE_ROW) {
+      LastSample l;
+      l.user_name = user;
+      l.user_id = static_cast<uint32_t>(sqlite3_column_int64(last, 0));
+      l.role = static_cast<uint32_t>(sqlite3_column_int64(last, 1));
+      l.incarnation = static_cast<uint64_t>(sqlite3_column_int64(last, 2));
+      l.seq = static_cast<uint64_t>(sqlite3_column_int64(last, 3));
+      out.push_back(l);
+    }
+    sqlite3_reset(last);
+  }
+  sqlite3_reset(next);
+  return out;
+}
+
+std::vector<Store::StoredEvent> Store::Events() {
+  sqlite3_stmt* st = Prepare(
+      "SELECT seq, send_ns, arrival_ns, user_name, trial, kind, trial_time, px, py, pz, force, "
+      "flags FROM trial_event ORDER BY id");
+  Binder(st, false);
+  std::vector<StoredEvent> out;
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    StoredEvent e;
+    core::TrialEventMsg& m = e.event.msg;
+    m.sequence_number = static_cast<uint64_t>(sqlite3_column_int64(st, 0));
+    m.send_time_ns = sqlite3_column_int64(st, 1);
+    e.event.arrival_ns = sqlite3_column_int64(st, 2);
+    const unsigned char* t = sqlite3_column_text(st, 3);
+    m.user_name = core::MakeName(t ? reinterpret_cast<const char*>(t) : "");
+    m.trial = static_cast<uint32_t>(sqlite3_column_int64(st, 4));
+    m.kind = static_cast<core::TrialEventKind>(sqlite3_column_int64(st, 5));
+    m.trial_time = Col(st, 6);
+    m.position = {Col(st, 7), Col(st, 8), Col(st, 9)};
+    m.force = Col(st, 10);
+    e.flags = static_cast<uint32_t>(sqlite3_column_int64(st, 11));
+    out.push_back(e);
+  }
+  sqlite3_reset(st);
+  return out;
 }
 
 std::vector<evaluation::FeatureVector> Store::TrialVectors(uint32_t role, bool finished_only,

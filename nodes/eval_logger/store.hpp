@@ -107,9 +107,28 @@ class Store {
   void DeleteTrial(const std::string& user, uint32_t trial, int64_t start_ns);
 
   /// Samples of `user` with send_ns in [from_ns, to_ns], projected on `axis`, t relative to
-  /// `from_ns`. NULL (stored NaN) reads back as NaN.
+  /// `from_ns`. NULL (stored NaN) reads back as NaN. `lost_before` is set on the samples a
+  /// sequence_gap row names (the sample after the gap).
   std::vector<evaluation::Sample> TrialSamples(const std::string& user, int64_t from_ns,
                                                int64_t to_ns, const core::Vec3& axis);
+  /// What a restarted logger needs of a file it wrote before (see README "Restart").
+  struct LastSample {
+    std::string user_name;
+    uint32_t user_id = 0;
+    uint32_t role = 0;
+    uint64_t incarnation = 0;
+    uint64_t seq = 0;  ///< of the last stored sample not flagged out of order
+  };
+  /// Per user name, its last stored in-order sample (found through the (user_name, send_ns)
+  /// index: no scan of the table).
+  std::vector<LastSample> LastSamples();
+  /// Every stored TrialEvent in the order it was stored, with its row flags.
+  struct StoredEvent {
+    Stamped<core::TrialEventMsg> event;
+    uint32_t flags = 0;
+  };
+  std::vector<StoredEvent> Events();
+
   /// p vectors (5.13) of stored trials: of users with `role`, finished (T_simstop) and without
   /// overshoot when `finished_only`; at most the first `first_n` trials per user (0 = all).
   std::vector<evaluation::FeatureVector> TrialVectors(uint32_t role, bool finished_only,

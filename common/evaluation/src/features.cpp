@@ -54,17 +54,21 @@ TrialMetrics EvaluateTrial(std::vector<Sample> samples, const TrialMarks& marks,
   Validate(config);
   TrialMetrics m;
   Features& f = m.features;
+  std::stable_sort(samples.begin(), samples.end(),
+                   [](const Sample& a, const Sample& b) { return a.t_s < b.t_s; });
   std::vector<Sample> ok;
   ok.reserve(samples.size());
+  bool lost = false;  // a skipped sample's lost_before passes to the next finite one
   for (const Sample& s : samples) {
+    lost = lost || s.lost_before;
     if (Finite(s)) {
       ok.push_back(s);
+      ok.back().lost_before = lost;
+      lost = false;
     } else {
       ++f.non_finite;
     }
   }
-  std::stable_sort(ok.begin(), ok.end(),
-                   [](const Sample& a, const Sample& b) { return a.t_s < b.t_s; });
   const auto drilling = [&](uint32_t st) {
     return std::find(config.drilling_states.begin(), config.drilling_states.end(), st) !=
            config.drilling_states.end();
@@ -107,6 +111,7 @@ TrialMetrics EvaluateTrial(std::vector<Sample> samples, const TrialMarks& marks,
   t1 = std::max(t1, *t0);
 
   Acc whole, cor, dr, wrong;
+  double dr_lost = 0.0;  // lost time inside the drilling period
   for (std::size_t i = 0; i < ok.size(); ++i) {
     const Sample& s = ok[i];
     if (s.t_s < *t0 || s.t_s >= t1) continue;
@@ -118,6 +123,12 @@ TrialMetrics EvaluateTrial(std::vector<Sample> samples, const TrialMarks& marks,
     const bool correct = s.thrust_N >= config.f_min_N && s.thrust_N <= config.f_max_N;
     (correct ? cor : wrong).Add(s.thrust_N, s.feed_velocity_mps, dt);
     if (drilling(s.scene_state)) dr.Add(s.thrust_N, s.feed_velocity_mps, dt);
+    if (i + 1 < ok.size() && ok[i + 1].lost_before) {
+      // Samples were lost up to the next one: that time passed (the node stamps both sides).
+      const double lost = std::max(0.0, std::min(next, t1) - s.t_s - dt);
+      f.T_lost += lost;
+      if (drilling(s.scene_state) && drilling(ok[i + 1].scene_state)) dr_lost += lost;
+    }
   }
   f.F_w = whole.MeanF();
   f.v_w = whole.MeanV();
@@ -129,11 +140,12 @@ TrialMetrics EvaluateTrial(std::vector<Sample> samples, const TrialMarks& marks,
   f.v_wrong = wrong.MeanV();
   f.T_w = t1 - *t0;
   f.T_cor = cor.t;
-  f.T_dr = dr.t;
+  f.T_dr = dr.t + dr_lost;
   f.T_wrong = wrong.t;
 
   // eq. 5.3: share of the available time [t0, limit] with correct force.
-  const double available = config.time_limit_s - *t0;
+  // Lost time is neither correct nor wrong: L is the share of the observed available time.
+  const double available = config.time_limit_s - *t0 - f.T_lost;
   double L = 0.0;
   if (!m.overshoot && available > 0) {
     double correct_time = f.T_cor;

@@ -150,6 +150,35 @@ TEST(EvaluationFeatures, RecordingGapsAreNotCountedAsTime) {
   EXPECT_NEAR(m.features.T_cor, 8.0 + 0.009, kTol);
 }
 
+TEST(EvaluationFeatures, KnownLossesCountInTheDurationsButNotAsCorrectForce) {
+  std::vector<Sample> v = ConstructedTrial();
+  v.erase(v.begin() + 4000, v.begin() + 6000);  // 2 s of correct force lost (sequence gap)
+  v[4000].lost_before = true;                   // the sample at 6.000 s comes after the gap
+  const TrialMetrics m = EvaluateTrial(v, Marks(), EvaluationConfig{});
+  const Features& f = m.features;
+  // The sample at 3.999 s covers 10 ms as always; the remaining 1.991 s up to 6.000 s is lost.
+  EXPECT_NEAR(f.T_lost, 1.991, kTol);
+  EXPECT_NEAR(f.T_cor, 8.009, kTol);  // unknown force is not correct force...
+  EXPECT_NEAR(f.T_cor + f.T_wrong + f.T_lost, f.T_w, kTol);
+  EXPECT_NEAR(f.T_w, 13.0, kTol);   // ...but the time passed: the events bound the duration
+  EXPECT_NEAR(f.T_dr, 12.0, kTol);  // drilling on both sides of the gap: drilling throughout
+  EXPECT_NEAR(f.F_cor, 40.0, kTol);
+  EXPECT_NEAR(f.F_dr, (40.0 * 8.009 + 50.0 * 2) / 10.009, kTol);  // received samples only
+  // L: the share of the observed available time [2 s, 60 s] minus the lost 1.991 s.
+  EXPECT_NEAR(m.skill_level_percent, 100.0 * (8.009 + 45.0) / (58.0 - 1.991), 1e-6);
+}
+
+TEST(EvaluationFeatures, ALostMarkOnASkippedNonFiniteSamplePassesToTheNextOne) {
+  std::vector<Sample> v = ConstructedTrial();
+  v.erase(v.begin() + 4000, v.begin() + 6000);
+  v[4000].lost_before = true;
+  v[4000].thrust_N = std::numeric_limits<double>::quiet_NaN();  // skipped
+  const Features f = EvaluateTrial(v, Marks(), EvaluationConfig{}).features;
+  EXPECT_EQ(f.non_finite, 1);
+  EXPECT_NEAR(f.T_lost, 1.992, kTol);  // up to the sample at 6.001 s
+  EXPECT_NEAR(f.T_dr, 12.0, kTol);
+}
+
 TEST(EvaluationFeatures, OrderOfSamplesDoesNotMatter) {
   std::vector<Sample> v = ConstructedTrial();
   std::reverse(v.begin(), v.end());

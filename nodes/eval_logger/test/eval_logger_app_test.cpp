@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <thread>
 
 #include "export_report.hpp"
 #include "hvt/core/clock.hpp"
@@ -21,6 +22,32 @@ namespace {
 using testing::Bytes;
 using testing::TempPath;
 using Kind = core::TrialEventKind;
+
+// Sample k (t = k ms after `base_ns`) of the constructed trial of features_test: drilling
+// force `drill_N` from 3 to 13 s, 50 N from 13 to 15 s.
+core::HapticStateMsg ConstructedSample(const std::string& user, core::WireRole role, int k,
+                                       uint64_t seq, int64_t base_ns, double drill_N = 40) {
+  core::HapticStateMsg m;
+  m.user_id = core::UserId(user);
+  m.user_name = core::MakeName(user);
+  m.role = role;
+  m.incarnation = 5;
+  m.sequence_number = seq;
+  m.send_time_ns = base_ns + k * 1'000'000LL;
+  if (k >= 2000 && k < 3000) {
+    m.scene_state = 1;
+    m.measured_force[2] = 20;
+  } else if (k >= 3000 && k < 13000) {
+    m.scene_state = 2;
+    m.measured_force[2] = drill_N;
+    m.linear_velocity[2] = 0.010;
+  } else if (k >= 13000 && k < 15000) {
+    m.scene_state = 2;
+    m.measured_force[2] = 50;
+    m.linear_velocity[2] = 0.014;
+  }
+  return m;
+}
 
 class Session {
  public:
@@ -66,37 +93,28 @@ class Session {
                std::pair<int, int> skip = {0, 0}) {
     auto& w = StateWriter(user);
     for (int k = 0; k < static_cast<int>(until_s * 1000); ++k) {
-      core::HapticStateMsg m;
-      m.user_id = core::UserId(user);
-      m.user_name = core::MakeName(user);
-      m.role = role;
-      m.incarnation = 5;
-      m.sequence_number = ++seq_[user];
-      if (static_cast<int>(m.sequence_number) >= skip.first &&
-          static_cast<int>(m.sequence_number) < skip.second) {
-        continue;
-      }
-      m.send_time_ns = base_ns_ + k * 1'000'000LL;
-      if (k >= 2000 && k < 3000) {
-        m.scene_state = 1;
-        m.measured_force[2] = 20;
-      } else if (k >= 3000 && k < 13000) {
-        m.scene_state = 2;
-        m.measured_force[2] = drill_N;
-        m.linear_velocity[2] = 0.010;
-      } else if (k >= 13000 && k < 15000) {
-        m.scene_state = 2;
-        m.measured_force[2] = 50;
-        m.linear_velocity[2] = 0.014;
-      }
-      w.Write(m);
+      const uint64_t seq = ++seq_[user];
+      if (static_cast<int>(seq) >= skip.first && static_cast<int>(seq) < skip.second) continue;
+      w.Write(ConstructedSample(user, role, k, seq, base_ns_, drill_N));
     }
   }
+  // Samples k in [from_k, to_k) with sequence numbers from `first_seq` (k = from_k).
+  void SampleRange(const std::string& user, core::WireRole role, int from_k, int to_k,
+                   uint64_t first_seq) {
+    auto& w = StateWriter(user);
+    for (int k = from_k; k < to_k; ++k) {
+      w.Write(ConstructedSample(user, role, k, first_seq + (k - from_k), base_ns_));
+    }
+  }
+  void SetEventSeq(uint64_t n) { event_seq_ = n; }
   // Sample times lie up to 15 s in the future: the next trial starts after them.
   void NewTrialBase() { base_ns_ += 20'000'000'000LL; }
   int64_t base() const { return base_ns_; }
   void SetBase(int64_t ns) { base_ns_ = ns; }
-  std::optional<core::TrialResultMsg> Result() { return results_->Pop(std::chrono::seconds(5)); }
+  std::optional<core::TrialResultMsg> Result(
+      std::chrono::milliseconds wait = std::chrono::seconds(5)) {
+    return results_->Pop(wait);
+  }
   Logger& logger() { return *logger_; }
 
  private:
@@ -348,6 +366,154 @@ TEST(EvalLoggerApp, ExportsCsvAndMatAndWritesTheReport) {
   EXPECT_NE(Bytes(ro.out + "/model_distance.csv").find("no finished trainer trial"),
             std::string::npos);
   EXPECT_EQ(Bytes(db), before);  // export and report never write the database
+}
+
+// What a first logger had committed when it was killed: the events and samples of a trial
+// up to `until_k` (ms), no trial row. Written through a Store of its own, as that logger did.
+void WriteKilledRun(const std::string& db, int64_t base_ns, int until_k,
+                    const std::vector<std::pair<Kind, double>>& events) {
+  Store st(db, Store::Mode::kWrite);
+  st.Begin();
+  uint64_t seq = 0;
+  for (const auto& [kind, t_s] : events) {
+    Stamped<core::TrialEventMsg> e;
+    e.msg.sequence_number = ++seq;
+    e.msg.user_name = core::MakeName("stud");
+    e.msg.trial = 7;
+    e.msg.kind = kind;
+    e.msg.trial_time = t_s;
+    e.msg.send_time_ns = base_ns + static_cast<int64_t>(std::llround(t_s * 1e9));
+    e.arrival_ns = e.msg.send_time_ns + 100'000;
+    st.Insert(e, 0);
+  }
+  for (int k = 0; k < until_k; ++k) {
+    Stamped<core::HapticStateMsg> m{
+        ConstructedSample("stud", core::WireRole::kStudent, k, k + 1, base_ns), 0};
+    m.arrival_ns = m.msg.send_time_ns + 100'000;
+    st.Insert(m, 0);
+  }
+  st.Commit();
+}
+
+std::string Dump(const std::string& db, const std::string& sql) {
+  Store st(db, Store::Mode::kRead);
+  std::string out;
+  for (const auto& row : Query(st.db(), sql).rows) {
+    for (const auto& c : row) out += c + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+TEST(EvalLoggerRestart, TheDowntimeIsASequenceGapAndTheOpenTrialKeepsItsEvents) {
+  const std::string db = TempPath("restart.db");
+  const int64_t base = core::MonotonicNs();
+  // The first logger stored trial 7 up to 6 s (seq 1…6000), OVERSHOOT included, and died.
+  WriteKilledRun(db, base, 6000,
+                 {{Kind::kTrialStart, 0.0},
+                  {Kind::kSimStart, 2.0},
+                  {Kind::kDrillStart, 3.0},
+                  {Kind::kOvershoot, 5.5}});
+  const std::string samples_before = Dump(db, "SELECT * FROM haptic_state ORDER BY id");
+  const std::string events_before = Dump(db, "SELECT * FROM trial_event ORDER BY id");
+  ASSERT_EQ(std::count(samples_before.begin(), samples_before.end(), '\n'), 6000);
+  {
+    // Restarted 1.2 s later: the node went on counting (seq 7201 is the sample at 7.2 s).
+    Session s(db);
+    s.SetBase(base);
+    s.Event("stud", 7, Kind::kTrialStart, 0.0);  // a transient-local replay of a stored event
+    s.SetEventSeq(10);
+    s.SampleRange("stud", core::WireRole::kStudent, 7200, 16000, 7201);
+    s.Event("stud", 7, Kind::kSimStop, 15.0);
+    const auto r = s.Result();
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->trial, 7u);
+    EXPECT_EQ(r->skill_level, 0.0);  // the OVERSHOOT received before the kill still counts
+    EXPECT_FALSE(r->success);
+    EXPECT_DOUBLE_EQ(r->t_sim_start, 2.0);
+    EXPECT_DOUBLE_EQ(r->t_drill_start, 3.0);
+    // T_dr from DRILL_START (3 s) to SIM_STOP (15 s), the lost 1.2 s included; T_w likewise.
+    EXPECT_NEAR(r->features[6], 12.0, 1e-3);
+    EXPECT_NEAR(r->features[4], 13.0, 1e-3);
+    // T_cor: 3–6 s (the last sample covers 10 ms) and 7.2–13 s at 40 N; lost time is not correct.
+    EXPECT_NEAR(r->features[5], 8.809, 1e-4);
+    s.logger().Stop();
+    const auto j = s.logger().StatsJson();
+    EXPECT_EQ(j["users"]["stud"]["missing_samples"], 1200);
+    EXPECT_EQ(j["lost_samples"], 1200);
+    EXPECT_EQ(j["restored"]["open_trials"], 1);
+    EXPECT_EQ(j["restored"]["events"], 4);
+    EXPECT_EQ(j["restored"]["replayed_events"], 1);
+    EXPECT_EQ(j["duplicate_events"], 0);
+  }
+  Store st(db, Store::Mode::kRead);
+  const QueryResult gap =
+      Query(st.db(), "SELECT user_name, incarnation, trial, after_seq, missing FROM sequence_gap");
+  ASSERT_EQ(gap.rows.size(), 1u);
+  EXPECT_EQ(gap.rows[0], (std::vector<std::string>{"stud", "5", "7", "6000", "1200"}));
+  const QueryResult t = Query(st.db(),
+                              "SELECT closed_by, flags, missing_samples, overshoot, T_dr, T_w, "
+                              "T_simstart FROM trial");
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.rows[0][0], "sim_stop");
+  const uint32_t flags = std::stoul(t.rows[0][1]);
+  EXPECT_TRUE(flags & kTrialSequenceGaps);
+  EXPECT_FALSE(flags & kTrialMissingStart);    // TRIAL_START was stored before the kill
+  EXPECT_FALSE(flags & kTrialDuplicateEvent);  // its replay is not a duplicate
+  EXPECT_EQ(t.rows[0][2], "1200");
+  EXPECT_EQ(t.rows[0][3], "1");
+  EXPECT_NEAR(std::stod(t.rows[0][4]), 12.0, 1e-3);
+  // Nothing the first logger stored was lost or changed.
+  EXPECT_EQ(Dump(db, "SELECT * FROM haptic_state WHERE id<=6000 ORDER BY id"), samples_before);
+  EXPECT_EQ(Dump(db, "SELECT * FROM trial_event WHERE id<=4 ORDER BY id"), events_before);
+  EXPECT_EQ(Query(st.db(), "SELECT COUNT(*) FROM haptic_state").rows[0][0],
+            std::to_string(6000 + 8800));
+  EXPECT_EQ(Query(st.db(), "PRAGMA integrity_check").rows[0][0], "ok");
+}
+
+TEST(EvalLoggerRestart, ATrialClosedButNotEvaluatedBeforeTheKillIsEvaluatedOnceOnRestart) {
+  const std::string db = TempPath("restart_closed.db");
+  const int64_t base = core::MonotonicNs();
+  WriteKilledRun(db, base, 16000,
+                 {{Kind::kTrialStart, 0.0}, {Kind::kSimStart, 2.0}, {Kind::kSimStop, 15.0}});
+  {
+    Session s(db);  // nothing is sent: the stored SIM_STOP closes the trial
+    const auto r = s.Result();
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->trial, 7u);
+    EXPECT_NEAR(r->skill_level, 100.0 * 55.0 / 58.0, 1e-3);
+  }
+  {
+    Session s(db);  // a third start: already evaluated, nothing published again
+    EXPECT_FALSE(s.Result(std::chrono::milliseconds(300)));
+    s.logger().Stop();
+    EXPECT_EQ(s.logger().StatsJson()["restored"]["open_trials"], 0);
+  }
+  const QueryResult t = Trials(db);
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.rows[0][2], "sim_stop");
+  EXPECT_EQ(t.rows[0][3], "0");  // no flag: every event and sample was there
+}
+
+TEST(EvalLoggerRestart, ANodeRestartedDuringTheDowntimeIsANewIncarnationNotAGap) {
+  const std::string db = TempPath("restart_incarnation.db");
+  const int64_t base = core::MonotonicNs();
+  WriteKilledRun(db, base, 1000, {});
+  {
+    Session s(db);
+    core::HapticStateMsg m = ConstructedSample("stud", core::WireRole::kStudent, 2000, 1, base);
+    m.incarnation = 6;  // counts from 1 again
+    s.StateWriter("stud").Write(m);
+    m.sequence_number = 2;
+    m.send_time_ns += 1'000'000;
+    s.StateWriter("stud").Write(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    s.logger().Stop();
+    EXPECT_EQ(s.logger().StatsJson()["users"]["stud"]["missing_samples"], 0);
+  }
+  Store st(db, Store::Mode::kRead);
+  EXPECT_EQ(Query(st.db(), "SELECT COUNT(*) FROM sequence_gap").rows[0][0], "0");
+  EXPECT_EQ(Query(st.db(), "SELECT COUNT(*) FROM haptic_state WHERE flags&2").rows[0][0], "0");
 }
 
 }  // namespace

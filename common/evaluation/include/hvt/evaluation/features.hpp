@@ -21,6 +21,9 @@ struct Sample {
   double feed_velocity_mps = 0.0;  ///< linear velocity · drill axis [m/s]
   double depth_m = 0.0;            ///< progress past the entry point [m]
   uint32_t scene_state = 0;        ///< drilling: 0 free, 1 contact, 2 drilling, 3 end, 4 past
+  /// Samples were lost between the previous received sample and this one (a sequence gap
+  /// the recorder saw): that interval is time that passed, not a pause of the recording.
+  bool lost_before = false;
 };
 
 /// The trial's events (TrialEvent) as times since the trial start; absent = not seen.
@@ -48,7 +51,7 @@ struct EvaluationConfig {
   /// Scene states that count as the drilling period (drilling, end-point window, past it).
   std::vector<uint32_t> drilling_states = {2, 3, 4};
   /// A sample stands for the time until the next one, at most this long [s] (a gap in the
-  /// recording is not counted as time with the last force).
+  /// recording is not counted as time with the last force; see Sample::lost_before).
   double max_sample_period_s = 0.01;
   WholeMeaning whole_meaning = WholeMeaning::kWhole;
 };
@@ -65,6 +68,10 @@ struct Features {
   double T_w = 0, T_cor = 0, T_dr = 0;  ///< durations [s]: whole, correct force, drilling
   double T_simstart = 0, T_drillstart = 0, T_simstop = 0;  ///< event times [s]
   double F_wrong = 0, v_wrong = 0, T_wrong = 0;            ///< over samples outside the band
+  /// Time inside the evaluated duration whose samples were lost (Sample::lost_before) [s]:
+  /// counted in T_w, and in T_dr where the samples on both sides are drilling; in neither
+  /// T_cor nor T_wrong (the force is unknown) and left out of L's available time.
+  double T_lost = 0;
   int samples = 0;     ///< samples inside the evaluated duration
   int non_finite = 0;  ///< samples skipped because a value was NaN/inf
 };
@@ -87,7 +94,10 @@ struct TrialMetrics {
 /// past the time limit). L (5.3) = percentage of the available time [T_simstart, time limit]
 /// spent with correct force, where a trial finished early (T_simstop before the limit) counts
 /// its remaining time as correct; overshooting the end point ⇒ L = 0. Samples with a
-/// non-finite value are skipped and counted, never used.
+/// non-finite value are skipped and counted, never used. Known losses (Sample::lost_before):
+/// the means integrate the received samples only; the lost time counts in T_w, in T_dr when
+/// the samples on both sides are drilling, and L is the share of the observed available time
+/// (available − T_lost).
 TrialMetrics EvaluateTrial(std::vector<Sample> samples, const TrialMarks& marks,
                            const EvaluationConfig& config);
 
