@@ -5,7 +5,9 @@
 //
 // Trial of T seconds (τ = trial time): 0–0.1T free space, 0.1T SIM_START and contact (20 N),
 // 0.2T DRILL_START, drilling to 0.85T (trainer 40 N; student 40 N, then 50 N in the second
-// half), 0.85T SIM_STOP, free space to T, TRIAL_STOP.
+// half), 0.85T SIM_STOP, free space to T, TRIAL_STOP; with --overshoot-at X an OVERSHOOT at
+// X·T. An event's trial_time is the time since its trial's TRIAL_START on the clock that
+// stamps send_time_ns (as the haptic node stamps them), so events and samples agree.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   double rate = 1000, seconds = 5, trial_seconds = 2, match_wait = 30, result_wait = 5, settle = 1;
   bool contacts = false;
   int nan_every = 0;
+  double overshoot_at = 0;
   std::string out;
   app.add_option("--users", users, "NAME:ROLE (student|trainer), repeat")->delimiter(',');
   app.add_option("--rate", rate, "samples per second per user")
@@ -56,6 +59,9 @@ int main(int argc, char** argv) {
                  "the match before the remote reader has matched it back)");
   app.add_flag("--contacts", contacts, "one Contact per user and tick too");
   app.add_option("--nan-every", nan_every, "every N-th sample carries a NaN force (0 = none)");
+  app.add_option("--overshoot-at", overshoot_at,
+                 "an OVERSHOOT event at this fraction of every trial (0 = none)")
+      ->check(cli::FiniteRange(0, 1));
   app.add_option("--out", out, "write what was sent as JSON");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   return cli::Guarded("eval_feed", [&]() -> int {
@@ -113,6 +119,7 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     uint64_t event_seq = 0, contacts_sent = 0, events_sent = 0;
     uint32_t trials = 0;
+    int64_t trial_start_ns = 0;  // send time of the current trial's TRIAL_START
     auto event = [&](const User& u, uint32_t trial, core::TrialEventKind kind, double tt,
                      int64_t now) {
       core::TrialEventMsg e;
@@ -129,6 +136,9 @@ int main(int argc, char** argv) {
       event_w.Write(e);
       ++events_sent;
     };
+    // One incarnation per process, as a haptic node draws one: a feed started again on the
+    // same database counts afresh instead of looking like duplicates of the earlier one.
+    const uint64_t incarnation = static_cast<uint64_t>(core::MonotonicNs()) | 1u;
     int64_t k = 0;
     for (; k < ticks && !g_stop; ++k) {
       // After a stall (a loaded machine) catch up at 4× the rate, never in one burst that
@@ -145,7 +155,8 @@ int main(int argc, char** argv) {
       const int64_t in_trial = k % trial_ticks;
       const uint32_t trial = static_cast<uint32_t>(k / trial_ticks) + 1;
       const double phase = static_cast<double>(in_trial) / trial_ticks;
-      const double tt = in_trial / rate;
+      if (in_trial == 0) trial_start_ns = now;
+      const double tt = (now - trial_start_ns) * 1e-9;
       const bool complete_trial = (k / trial_ticks + 1) * trial_ticks <= ticks;
       for (User& u : us) {
         if (complete_trial) {
@@ -153,6 +164,10 @@ int main(int argc, char** argv) {
           if (in_trial == 0) event(u, trial, K::kTrialStart, 0.0, now);
           if (in_trial == trial_ticks / 10) event(u, trial, K::kSimStart, tt, now);
           if (in_trial == trial_ticks / 5) event(u, trial, K::kDrillStart, tt, now);
+          if (overshoot_at > 0 &&
+              in_trial == static_cast<int64_t>(std::llround(trial_ticks * overshoot_at))) {
+            event(u, trial, K::kOvershoot, tt, now);
+          }
           if (in_trial == trial_ticks * 85 / 100) event(u, trial, K::kSimStop, tt, now);
           if (in_trial == trial_ticks - 1) event(u, trial, K::kTrialStop, tt, now);
         }
@@ -160,7 +175,7 @@ int main(int argc, char** argv) {
         m.user_id = core::UserId(u.name);
         m.user_name = core::MakeName(u.name);
         m.role = u.role;
-        m.incarnation = 42;
+        m.incarnation = incarnation;
         m.sequence_number = ++u.seq;
         m.send_time_ns = now;
         uint32_t state = 0;

@@ -197,6 +197,156 @@ TEST(EvalLoggerKill, KillNineMidTrialLosesAtMostTheLastBatch) {
   EXPECT_EQ(proc::WaitFor(again, 30), 0) << proc::ReadFile(Tmp("kill_again.log"));
 }
 
+// kill -9 mid-trial and a restart on the same file (one vendor for both processes): the
+// restarted logger reads back each user's last stored sequence number and the open trial's
+// stored events. The downtime is a sequence_gap row per user, the trial is flagged and counts
+// the lost samples, TRIAL_START and the OVERSHOOT sent before the kill are still applied, and
+// T_dr spans the gap (DRILL_START to SIM_STOP, the events' timestamps).
+class EvalLoggerRestart : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EvalLoggerRestart, KillNineAndRestartReportsTheMissedSamplesAndKeepsTheOpenTrial) {
+  const std::string dds = GetParam();
+  const std::string domain = std::to_string(Domain());
+  const std::string tag = "restart_" + dds;
+  const std::string db = Tmp(tag + ".db");
+  proc::Child first = proc::Spawn({HVT_EVAL_LOGGER, "run", "--db", db, "--dds", dds, "--domain",
+                                   domain, "--batch-ms", "50", "--quiet"},
+                                  Tmp(tag + "_logger1.log"));
+  // Trials of 10 s: SIM_START 1 s, DRILL_START 2 s, OVERSHOOT 3 s, SIM_STOP 8.5 s.
+  proc::Child feed = proc::Spawn(
+      {HVT_EVAL_FEED, "--dds", dds, "--domain", domain, "--users", "stud:student,trainer:trainer",
+       "--seconds", "20", "--trial-seconds", "10", "--overshoot-at", "0.3", "--result-wait", "10",
+       "--out", Tmp(tag + "_sent.json")},
+      Tmp(tag + "_feed.log"));
+  // Kill once both users' OVERSHOOT of trial 1 is committed (mid-drilling).
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool overshoot_stored = false;
+  while (!overshoot_stored && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    overshoot_stored =
+        access(db.c_str(), F_OK) == 0 &&
+        Scalar(db, "SELECT COUNT(*) FROM trial_event WHERE kind=5 AND trial=1") == "2";
+  }
+  ASSERT_TRUE(overshoot_stored) << proc::ReadFile(Tmp(tag + "_feed.log"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const int64_t kill_ns = core::MonotonicNs();
+  ASSERT_EQ(kill(first.pid, SIGKILL), 0);
+  EXPECT_EQ(proc::WaitFor(first, 10), 128 + SIGKILL);
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM trial"), 0);  // trial 1 was open
+  const int64_t stored_before = Int(db, "SELECT COUNT(*) FROM haptic_state");
+  const int64_t max_id_before = Int(db, "SELECT MAX(id) FROM haptic_state");
+  const std::string sum_before =
+      Scalar(db, "SELECT SUM(seq), SUM(send_ns % 1000003), TOTAL(fz) FROM haptic_state");
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const int64_t restart_ns = core::MonotonicNs();
+  proc::Child second =
+      proc::Spawn({HVT_EVAL_LOGGER, "run", "--db", db, "--dds", dds, "--domain", domain,
+                   "--batch-ms", "50", "--quiet", "--stats-json", Tmp(tag + "_stats.json")},
+                  Tmp(tag + "_logger2.log"));
+  ASSERT_EQ(proc::WaitFor(feed, 120), 0) << proc::ReadFile(Tmp(tag + "_feed.log"));
+  usleep(300'000);
+  kill(second.pid, SIGTERM);
+  ASSERT_EQ(proc::WaitFor(second, 30), 0) << proc::ReadFile(Tmp(tag + "_logger2.log"));
+  const auto stats = nlohmann::json::parse(proc::ReadFile(Tmp(tag + "_stats.json")));
+
+  EXPECT_EQ(Scalar(db, "PRAGMA integrity_check"), "ok");
+  // What the first logger stored is still there, unchanged.
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM haptic_state WHERE id<=" + std::to_string(max_id_before)),
+            stored_before);
+  EXPECT_EQ(Scalar(db,
+                   "SELECT SUM(seq), SUM(send_ns % 1000003), TOTAL(fz) FROM haptic_state WHERE "
+                   "id<=" +
+                       std::to_string(max_id_before)),
+            sum_before);
+  EXPECT_EQ(stats["restored"]["open_trials"], 2);
+  for (const char* user : {"stud", "trainer"}) {
+    SCOPED_TRACE(user);
+    const std::string u = std::string("user_name='") + user + "'";
+    const int64_t stored = Int(db, "SELECT COUNT(*) FROM haptic_state WHERE " + u);
+    const int64_t lost = Int(db, "SELECT COALESCE(SUM(missing),0) FROM sequence_gap WHERE " + u);
+    const int64_t first_seq = Int(db, "SELECT MIN(seq) FROM haptic_state WHERE " + u);
+    const int64_t last_seq = Int(db, "SELECT MAX(seq) FROM haptic_state WHERE " + u);
+    // Every sample from the first to the last one received is stored or reported lost.
+    EXPECT_EQ(stored + lost, last_seq - first_seq + 1);
+    // The downtime is one sequence_gap row: the sample before it was stored by the first
+    // logger (sent before the kill), the sample after it was sent after the restart.
+    const std::string gap = "FROM sequence_gap WHERE " + u + " AND send_ns > " +
+                            std::to_string(restart_ns) + " ORDER BY missing DESC LIMIT 1";
+    ASSERT_GE(Int(db, "SELECT COUNT(*) FROM sequence_gap WHERE " + u + " AND send_ns > " +
+                          std::to_string(restart_ns)),
+              1)
+        << "no sequence_gap row for the downtime";
+    const int64_t after_seq = Int(db, "SELECT after_seq " + gap);
+    const int64_t missing = Int(db, "SELECT missing " + gap);
+    const int64_t gap_send_ns = Int(db, "SELECT send_ns " + gap);
+    const std::string before =
+        "FROM haptic_state WHERE " + u + " AND seq=" + std::to_string(after_seq);
+    EXPECT_LT(Int(db, "SELECT send_ns " + before), kill_ns);
+    EXPECT_LE(Int(db, "SELECT id " + before), max_id_before);
+    EXPECT_EQ(Int(db, "SELECT MIN(seq) FROM haptic_state WHERE " + u + " AND seq>" +
+                          std::to_string(after_seq)),
+              after_seq + missing + 1);
+    EXPECT_EQ(Int(db, "SELECT trial " + gap), 1);  // the trial open at the restart
+    std::printf("%s %s: restart gap of %lld samples (%.3f s of send time), %lld lost in all\n",
+                dds.c_str(), user, static_cast<long long>(missing),
+                (gap_send_ns - Int(db, "SELECT send_ns " + before)) * 1e-9,
+                static_cast<long long>(lost));
+    EXPECT_EQ(stats["users"][user]["missing_samples"].get<int64_t>(),
+              Int(db, "SELECT COALESCE(SUM(missing),0) FROM sequence_gap WHERE " + u +
+                          " AND arrival_ns > " + std::to_string(restart_ns)));
+    // Trial 1: evaluated once, closed by its SIM_STOP, flagged and counting the lost samples.
+    const std::string t = "FROM trial WHERE " + u + " AND trial=1";
+    ASSERT_EQ(Int(db, "SELECT COUNT(*) " + t), 1);
+    EXPECT_EQ(Scalar(db, "SELECT closed_by " + t), "sim_stop");
+    const int64_t flags = Int(db, "SELECT flags " + t);
+    EXPECT_TRUE(flags & 128) << flags;  // samples lost
+    EXPECT_FALSE(flags & 2) << flags;   // TRIAL_START seen (stored before the kill)
+    EXPECT_FALSE(flags & 4) << flags;   // transient-local replays are not duplicates
+    EXPECT_GE(Int(db, "SELECT missing_samples " + t), missing);
+    EXPECT_EQ(Int(db, "SELECT overshoot " + t), 1);  // the OVERSHOOT received before the kill
+    EXPECT_EQ(std::stod(Scalar(db, "SELECT skill_level " + t)), 0.0);
+    EXPECT_LT(
+        Int(db, "SELECT MIN(arrival_ns) FROM trial_event WHERE " + u + " AND trial=1 AND kind=5"),
+        kill_ns);
+    // T_dr spans the gap: the publisher drills from its DRILL_START tick to its SIM_STOP tick
+    // (same clock as the samples), so T_dr = T_simstop − T_drillstart less only the time of
+    // publisher stalls between consecutive samples (no sample lost) beyond the 10 ms a sample
+    // may stand for. Those stalls are computed from the stored rows; a lost interval (a
+    // sequence gap, the restart's included) is not subtracted: it counts as drilling.
+    const double t_dr = std::stod(Scalar(db, "SELECT T_dr " + t));
+    const double span = std::stod(Scalar(db, "SELECT T_simstop - T_drillstart " + t));
+    const std::string ev = "FROM trial_event WHERE " + u + " AND trial=1 AND kind=";
+    const int64_t drill_ns = Int(db, "SELECT MIN(send_ns) " + ev + "2");
+    const int64_t stop_ns = Int(db, "SELECT MIN(send_ns) " + ev + "3");
+    const double stalls = std::stod(
+        Scalar(db,
+               "SELECT TOTAL(MAX(0, d - 10000000)) * 1e-9 FROM (SELECT send_ns - "
+               "LAG(send_ns) OVER w AS d, seq - LAG(seq) OVER w AS ds FROM "
+               "haptic_state WHERE " +
+                   u + " AND send_ns BETWEEN " + std::to_string(drill_ns) + " AND " +
+                   std::to_string(stop_ns) + " WINDOW w AS (ORDER BY send_ns)) WHERE ds=1"));
+    std::printf(
+        "%s %s: T_dr %.4f s, T_simstop - T_drillstart %.4f s, publisher stalls %.4f s, "
+        "T_w %s s\n",
+        dds.c_str(), user, t_dr, span, stalls, Scalar(db, "SELECT T_w " + t).c_str());
+    EXPECT_LE(t_dr, span + 0.002);
+    EXPECT_NEAR(t_dr, span - stalls, 0.02);  // the gap alone is > 1 s
+    // The trial that ran wholly after the restart is evaluated as usual.
+    EXPECT_EQ(Scalar(db, "SELECT closed_by FROM trial WHERE " + u + " AND trial=2"), "sim_stop");
+  }
+}
+
+std::vector<const char*> Vendors() {
+  std::vector<const char*> v;
+  for (transport::Vendor a : transport::AvailableVendors()) {
+    if (a != transport::Vendor::kInProcess) v.push_back(transport::VendorName(a));
+  }
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, EvalLoggerRestart, ::testing::ValuesIn(Vendors()),
+                         [](const auto& info) { return std::string(info.param); });
+
 #if defined(HVT_HAPTIC_NODE) && defined(HVT_VR_SERVER)
 // The real publishers: vr_server and a drilling haptic_node (scripted 42 N operator) feed the
 // logger; the node's TrialEvents (collision, drill start, end point …) delimit the trial.
