@@ -6,8 +6,9 @@
 // Trial of T seconds (τ = trial time): 0–0.1T free space, 0.1T SIM_START and contact (20 N),
 // 0.2T DRILL_START, drilling to 0.85T (trainer 40 N; student 40 N, then 50 N in the second
 // half), 0.85T SIM_STOP, free space to T, TRIAL_STOP; with --overshoot-at X an OVERSHOOT at
-// X·T. An event's trial_time is the time since its trial's TRIAL_START on the clock that
-// stamps send_time_ns (as the haptic node stamps them), so events and samples agree.
+// X·T (and with --layer-events N, N EV_LAYER_CHANGE events after it, one per tick). An event's
+// trial_time is the time since its trial's TRIAL_START on the clock that stamps send_time_ns (as
+// the haptic node stamps them), so events and samples agree.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   bool contacts = false;
   int nan_every = 0;
   double overshoot_at = 0;
+  int layer_events = 0;
   std::string out;
   app.add_option("--users", users, "NAME:ROLE (student|trainer), repeat")->delimiter(',');
   app.add_option("--rate", rate, "samples per second per user")
@@ -62,6 +64,11 @@ int main(int argc, char** argv) {
   app.add_option("--overshoot-at", overshoot_at,
                  "an OVERSHOOT event at this fraction of every trial (0 = none)")
       ->check(cli::FiniteRange(0, 1));
+  app.add_option("--layer-events", layer_events,
+                 "with --overshoot-at: this many EV_LAYER_CHANGE events after each OVERSHOOT, one "
+                 "per tick (informational; they push the trial's earlier events out of the "
+                 "writer's transient-local history, keep-last 64, as a long session does)")
+      ->check(CLI::Range(0, 10000));
   app.add_option("--out", out, "write what was sent as JSON");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   return cli::Guarded("eval_feed", [&]() -> int {
@@ -164,9 +171,13 @@ int main(int argc, char** argv) {
           if (in_trial == 0) event(u, trial, K::kTrialStart, 0.0, now);
           if (in_trial == trial_ticks / 10) event(u, trial, K::kSimStart, tt, now);
           if (in_trial == trial_ticks / 5) event(u, trial, K::kDrillStart, tt, now);
-          if (overshoot_at > 0 &&
-              in_trial == static_cast<int64_t>(std::llround(trial_ticks * overshoot_at))) {
+          const int64_t overshoot_tick = std::llround(trial_ticks * overshoot_at);
+          if (overshoot_at > 0 && in_trial == overshoot_tick) {
             event(u, trial, K::kOvershoot, tt, now);
+          }
+          if (overshoot_at > 0 && in_trial > overshoot_tick &&
+              in_trial <= overshoot_tick + layer_events) {
+            event(u, trial, K::kLayerChange, tt, now);
           }
           if (in_trial == trial_ticks * 85 / 100) event(u, trial, K::kSimStop, tt, now);
           if (in_trial == trial_ticks - 1) event(u, trial, K::kTrialStop, tt, now);

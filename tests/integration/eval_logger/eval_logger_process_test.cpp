@@ -212,11 +212,14 @@ TEST_P(EvalLoggerRestart, KillNineAndRestartReportsTheMissedSamplesAndKeepsTheOp
   proc::Child first = proc::Spawn({HVT_EVAL_LOGGER, "run", "--db", db, "--dds", dds, "--domain",
                                    domain, "--batch-ms", "50", "--quiet"},
                                   Tmp(tag + "_logger1.log"));
-  // Trials of 10 s: SIM_START 1 s, DRILL_START 2 s, OVERSHOOT 3 s, SIM_STOP 8.5 s.
+  // Trials of 10 s: SIM_START 1 s, DRILL_START 2 s, OVERSHOOT 3 s, SIM_STOP 8.5 s. The 2 × 40
+  // layer events after the OVERSHOOT push the trial's first events out of the writer's
+  // transient-local history (keep-last 64): the restarted logger cannot have them replayed
+  // and must read them back from the file.
   proc::Child feed = proc::Spawn(
       {HVT_EVAL_FEED, "--dds", dds, "--domain", domain, "--users", "stud:student,trainer:trainer",
-       "--seconds", "20", "--trial-seconds", "10", "--overshoot-at", "0.3", "--result-wait", "10",
-       "--out", Tmp(tag + "_sent.json")},
+       "--seconds", "20", "--trial-seconds", "10", "--overshoot-at", "0.3", "--layer-events", "40",
+       "--result-wait", "10", "--out", Tmp(tag + "_sent.json")},
       Tmp(tag + "_feed.log"));
   // Kill once both users' OVERSHOOT of trial 1 is committed (mid-drilling).
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -229,6 +232,13 @@ TEST_P(EvalLoggerRestart, KillNineAndRestartReportsTheMissedSamplesAndKeepsTheOp
   }
   ASSERT_TRUE(overshoot_stored) << proc::ReadFile(Tmp(tag + "_feed.log"));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Every layer event of trial 1 was sent (stored, even) before the kill.
+  const auto layers_stored = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (Scalar(db, "SELECT COUNT(*) FROM trial_event WHERE kind=8 AND trial=1") != "80" &&
+         std::chrono::steady_clock::now() < layers_stored) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(Scalar(db, "SELECT COUNT(*) FROM trial_event WHERE kind=8 AND trial=1"), "80");
   const int64_t kill_ns = core::MonotonicNs();
   ASSERT_EQ(kill(first.pid, SIGKILL), 0);
   EXPECT_EQ(proc::WaitFor(first, 10), 128 + SIGKILL);
