@@ -71,8 +71,6 @@ CREATE TABLE trial(
 CREATE INDEX trial_user ON trial(user_name, trial);
 )SQL";
 
-std::string Text(std::string_view s) { return std::string(s); }
-
 bool FileNonEmpty(const std::string& path, bool* exists) {
   struct stat st;
   *exists = ::stat(path.c_str(), &st) == 0;

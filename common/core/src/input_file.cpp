@@ -76,7 +76,7 @@ std::string Printable(std::string_view s, std::size_t max) {
 }
 
 std::string ReadTextFile(const std::string& path, const std::string& what) {
-  CheckPath(path, what);
+  CheckTextFile(path, what);  // the first 64 KiB only: a large binary file is not read whole
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     throw InputError(what + ": cannot read '" + Printable(path, 200) +
@@ -85,10 +85,7 @@ std::string ReadTextFile(const std::string& path, const std::string& what) {
   std::ostringstream s;
   s << f.rdbuf();
   if (f.bad()) throw InputError(what + ": cannot read '" + Printable(path, 200) + "'");
-  std::string content = s.str();
-  const bool cut = content.size() > kSniffBytes;
-  CheckText(path, what, std::string_view(content).substr(0, kSniffBytes), cut);
-  return content;
+  return s.str();
 }
 
 void CheckTextFile(const std::string& path, const std::string& what) {

@@ -350,6 +350,17 @@ TEST(EvalLoggerApp, ExportsCsvAndMatAndWritesTheReport) {
   Mat_Close(mat);
   eo.trial = 9;
   EXPECT_THROW(Export(eo), core::InputError);
+  eo.trial = 2;
+  eo.user = "nobody";
+  try {
+    Export(eo);
+    ADD_FAILURE() << "exported a user the database does not hold";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--user 'nobody': no such user"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("(users: stud)"), std::string::npos) << e.what();
+  }
+  eo.user.clear();
 
   ReportOptions ro;
   ro.db_path = db;

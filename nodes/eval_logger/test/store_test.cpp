@@ -1,6 +1,7 @@
 #include "store.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <fstream>
@@ -162,6 +163,11 @@ TEST(EvalLoggerStore, RefusesACorruptDatabaseAndLeavesItUntouched) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
   EXPECT_THROW(Store(path, Store::Mode::kWrite), DatabaseError);
   EXPECT_EQ(Bytes(path), bytes);
+  // The refusal leaves the folder as it was: no -wal/-shm beside the file (SQLite creates
+  // them even for the read-only look at a WAL-mode file).
+  struct stat st;
+  EXPECT_NE(::stat((path + "-wal").c_str(), &st), 0) << "a -wal file was left behind";
+  EXPECT_NE(::stat((path + "-shm").c_str(), &st), 0) << "a -shm file was left behind";
 }
 
 TEST(EvalLoggerStore, UnwritablePathIsAnInputError) {

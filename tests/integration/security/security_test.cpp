@@ -139,38 +139,6 @@ TEST_P(SecurePair, SameVendorPairExchangesHapticState) {
   EXPECT_GT(From(rb, "alice"), 100u) << hvt::proc::ReadFile(b.log);
 }
 
-// A valid certificate of another identity cannot publish as a user: carol's identity posing
-// as bob (--as bob) gets its state writer refused by the permissions (hvt_haptic_state only in
-// hvt.user.carol and hvt.presence.carol), and alice accepts 0 samples as bob, while carol's own
-// state (the same certificate) reaches alice.
-TEST_P(SecurePair, ValidIdentityCannotPublishAsAnotherUser) {
-  const int domain = Domain(4);
-  Probe a = Start("alice", GetParam(), domain, Keys());
-  Probe c = Start("carol", GetParam(), domain, Keys());
-  std::vector<std::string> argv = {HVT_SECURE_PROBE,
-                                   "--name",
-                                   "carol",
-                                   "--as",
-                                   "bob",
-                                   "--dds",
-                                   GetParam(),
-                                   "--domain",
-                                   std::to_string(domain),
-                                   "--duration",
-                                   "5",
-                                   "--secure",
-                                   Keys()};
-  Probe impostor{
-      "carol_as_bob", {}, TempDir() + "/carol_as_bob_" + std::to_string(domain) + ".log"};
-  impostor.child = hvt::proc::Spawn(argv, impostor.log);
-  const auto ra = Finish(a), rc = Finish(c), ri = Finish(impostor);
-  EXPECT_GT(From(ra, "carol"), 100u) << hvt::proc::ReadFile(a.log);
-  EXPECT_EQ(From(ra, "bob"), 0u) << hvt::proc::ReadFile(impostor.log);
-  EXPECT_GT(From(rc, "alice"), 100u);
-  EXPECT_NE(hvt::proc::ReadFile(impostor.log).find("\"writer\":\"refused\""), std::string::npos)
-      << hvt::proc::ReadFile(impostor.log);
-}
-
 std::vector<const char*> SameVendors() {
   std::vector<const char*> v;
   if (HVT_HAVE_FASTDDS_TESTS) v.push_back("fastdds");
@@ -179,6 +147,56 @@ std::vector<const char*> SameVendors() {
 }
 INSTANTIATE_TEST_SUITE_P(Vendor, SecurePair, ::testing::ValuesIn(SameVendors()),
                          [](const auto& info) { return std::string(info.param); });
+
+// A valid certificate of another identity cannot publish as a user: carol's identity posing
+// as bob (--as bob) gets its state writer refused by the permissions (hvt_haptic_state only in
+// hvt.user.carol and hvt.presence.carol), and alice accepts 0 samples as bob, while carol's own
+// state (the same certificate) reaches alice. Cyclone DDS enforces the partitions of a grant;
+// Fast DDS 2.9.1 does not (pinned below).
+struct Impostor {
+  std::map<std::string, uint64_t> alice, carol;
+  std::string impostor_log;
+};
+
+Impostor RunImpostor(const char* vendor, int domain) {
+  Probe a = Start("alice", vendor, domain, Keys());
+  Probe c = Start("carol", vendor, domain, Keys());
+  const std::vector<std::string> argv = {
+      HVT_SECURE_PROBE,       "--name",     "carol", "--as",     "bob", "--dds", vendor, "--domain",
+      std::to_string(domain), "--duration", "5",     "--secure", Keys()};
+  Probe impostor{
+      "carol_as_bob", {}, TempDir() + "/carol_as_bob_" + std::to_string(domain) + ".log"};
+  impostor.child = hvt::proc::Spawn(argv, impostor.log);
+  Impostor r;
+  r.alice = Finish(a);
+  r.carol = Finish(c);
+  Finish(impostor);
+  r.impostor_log = hvt::proc::ReadFile(impostor.log);
+  return r;
+}
+
+TEST_F(Security, ValidIdentityCannotPublishAsAnotherUserCyclonedds) {
+  if (!HVT_HAVE_CYCLONEDDS_TESTS) GTEST_SKIP() << "needs Cyclone DDS";
+  const Impostor r = RunImpostor("cyclonedds", Domain(4));
+  EXPECT_GT(From(r.alice, "carol"), 100u);
+  EXPECT_GT(From(r.carol, "alice"), 100u);
+  EXPECT_EQ(From(r.alice, "bob"), 0u) << r.impostor_log;
+  EXPECT_NE(r.impostor_log.find("\"writer\":\"refused\""), std::string::npos) << r.impostor_log;
+}
+
+// Pins today's limitation (README "Security"): Fast DDS 2.9.1's access control checks a
+// writer's topic against the grant but not its partitions (Permissions::check_create_datawriter
+// and check_remote_datawriter), so under Fast DDS a valid certificate can still publish state
+// as another user; haptic_node itself refuses --secure-identity ≠ --user (HapticNodeSecureUsage).
+// If this fails because the impostor is refused, Fast DDS enforces partitions now: update the
+// README and fold this into the Cyclone test.
+TEST_F(Security, FastddsAccessControlDoesNotCheckPartitions) {
+  if (!HVT_HAVE_FASTDDS_TESTS) GTEST_SKIP() << "needs Fast DDS";
+  const Impostor r = RunImpostor("fastdds", Domain(5));
+  EXPECT_GT(From(r.alice, "carol"), 100u);
+  EXPECT_NE(r.impostor_log.find("\"writer\":\"ok\""), std::string::npos) << r.impostor_log;
+  EXPECT_GT(From(r.alice, "bob"), 0u) << r.impostor_log;
+}
 
 class Intruders : public Security, public ::testing::WithParamInterface<Vendors> {};
 
