@@ -3,8 +3,9 @@ find_path(CIVETWEB_INCLUDE_DIR civetweb.h REQUIRED)
 find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
 hvt_add_library(web SOURCES src/server.cpp)
 target_include_directories(hvt_web PRIVATE ${CIVETWEB_INCLUDE_DIR})
-target_link_libraries(hvt_web PUBLIC hvt::core Threads::Threads
-  PRIVATE ${CIVETWEB_LIBRARY} nlohmann_json::nlohmann_json)
+# nlohmann is public: hvt/web/json.hpp (Dump, Quote) is how every page's JSON is written.
+target_link_libraries(hvt_web PUBLIC hvt::core Threads::Threads nlohmann_json::nlohmann_json
+  PRIVATE ${CIVETWEB_LIBRARY})
 
 hvt_add_test(web_test SOURCES test/server_test.cpp LIBS hvt::web ${CIVETWEB_LIBRARY}
   LABELS unit)

@@ -13,3 +13,5 @@ hvt_add_test(console_commands_test SOURCES test/console_commands_test.cpp LIBS h
   LABELS unit)
 hvt_add_test(console_app_test SOURCES test/console_app_test.cpp LIBS hvt_console_app
   LABELS unit)
+hvt_add_test(console_web_test SOURCES test/console_web_test.cpp LIBS hvt_console_app
+  LABELS unit)

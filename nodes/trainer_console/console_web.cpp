@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "hvt/core/clock.hpp"
@@ -41,6 +42,77 @@ std::vector<std::string> Pictures(const std::string& dir) {
 
 }  // namespace
 
+json UsersJson(const std::map<std::string, UserSeen>& seen) {
+  json users = json::array();
+  for (const auto& [name, u] : seen) {
+    users.push_back(
+        {{"name", web::ShownName(name)},
+         {"name_valid", web::ValidName(name)},
+         {"role", RoleName(u.role)},
+         {"vendor", transport::WireVendorName(u.vendor)},
+         {"samples", u.samples},
+         {"lost", u.lost},
+         {"loss_percent", u.samples + u.lost > 0 ? 100.0 * static_cast<double>(u.lost) /
+                                                       static_cast<double>(u.samples + u.lost)
+                                                 : 0.0},
+         {"latency_us", std::isfinite(u.latency_us) ? json(u.latency_us) : json()}});
+  }
+  return users;
+}
+
+json ResultsJson(const std::vector<core::TrialResultMsg>& seen) {
+  json results = json::array();
+  for (const auto& r : seen) {
+    const std::string user(core::TextView(r.user_name));
+    results.push_back({{"user", web::ShownName(user)},
+                       {"user_valid", web::ValidName(user)},
+                       {"trial", r.trial},
+                       {"L", std::isfinite(r.skill_level) ? json(r.skill_level) : json()},
+                       {"D_ts", std::isfinite(r.distance) ? json(r.distance) : json()},
+                       {"success", r.success}});
+  }
+  return results;
+}
+
+json EventsJson(const std::vector<core::TrialEventMsg>& seen) {
+  json events = json::array();
+  for (const auto& e : seen) {
+    const std::string user(core::TextView(e.user_name));
+    events.push_back({{"user", web::ShownName(user)},
+                      {"user_valid", web::ValidName(user)},
+                      {"trial", e.trial},
+                      {"kind", EventName(e.kind)},
+                      {"t", std::isfinite(e.trial_time) ? json(e.trial_time) : json()},
+                      {"F", std::isfinite(e.force) ? json(e.force) : json()}});
+  }
+  return events;
+}
+
+std::string SampleFrame(const core::HapticStateMsg& m, uint32_t trial,
+                        int64_t realtime_minus_monotonic_ns) {
+  // t: the sample's send time on the wall clock [ms] (the browser compares it with its own);
+  // x: depth / travel [m], v: velocity indicator [m/s], f: force indicator [N]. The name is
+  // quoted by web::Quote (escaped, never raw bytes in the frame).
+  char b[512];
+  const int n = std::snprintf(
+      b, sizeof b,
+      "\"r\":\"%s\",\"t\":%.3f,\"trial\":%u,\"s\":%u,\"x\":%.6f,\"v\":%.6f,\"a\":%.4f,"
+      "\"f\":%.3f,\"fi\":%u,\"w\":%s,\"p\":[%.5f,%.5f,%.5f],\"fm\":[%.3f,%.3f,%.3f]}",
+      RoleName(m.role), static_cast<double>(m.send_time_ns + realtime_minus_monotonic_ns) * 1e-6,
+      trial, m.scene_state, m.progress, m.indicator_velocity, m.indicator_acceleration,
+      m.indicator_force, static_cast<unsigned>(m.force_indicator),
+      m.end_position_warning ? "true" : "false", m.position[0], m.position[1], m.position[2],
+      m.measured_force[0], m.measured_force[1], m.measured_force[2]);
+  if (n <= 0 || n >= static_cast<int>(sizeof b)) return {};
+  // A non-finite double prints as nan/inf, which is not JSON: such a frame is not sent.
+  if (std::strstr(b, "nan") != nullptr || std::strstr(b, "inf") != nullptr) return {};
+  std::string out = "{\"u\":";
+  out += web::Quote(web::ShownName(std::string(core::TextView(m.user_name))));
+  out += ',';
+  out.append(b, static_cast<std::size_t>(n));
+  return out;
+}
+
 ConsoleWeb::ConsoleWeb(const WebConfig& c, ConsoleApp& app, web::Server& server)
     : c_(c), app_(app), server_(server) {
   const scenes::SceneTraits t = scenes::TraitsOf(c_.scene);
@@ -53,7 +125,8 @@ ConsoleWeb::ConsoleWeb(const WebConfig& c, ConsoleApp& app, web::Server& server)
   server.Get("/api/state",
              [this](const web::Request&) { return web::Response::Json(StateJson()); });
   server.Post("/api/command", [this](const web::Request& q) { return Command(q); });
-  if (!c_.feedback_dir.empty()) server.Directory("/feedback/", c_.feedback_dir);
+  // eval_logger's pictures are data: the token, as for the API.
+  if (!c_.feedback_dir.empty()) server.Directory("/feedback/", c_.feedback_dir, true);
   live_ = &server.WebSocket("/ws", 32);  // ≈ ½ s of frames: plots want the newest
   app_.SetSampleSink(
       [this](const core::HapticStateMsg& m, int64_t arrival_ns) { OnSample(m, arrival_ns); });
@@ -69,21 +142,9 @@ void ConsoleWeb::OnSample(const core::HapticStateMsg& m, int64_t arrival_ns) {
     if (m.send_time_ns - last < min_gap_ns_) return;
     last = m.send_time_ns;
   }
-  // t: the sample's send time on the wall clock [ms] (the browser compares it with its own);
-  // x: depth / travel [m], v: velocity indicator [m/s], f: force indicator [N].
-  char b[512];
-  const int n = std::snprintf(
-      b, sizeof b,
-      "{\"u\":\"%s\",\"r\":\"%s\",\"t\":%.3f,\"trial\":%u,\"s\":%u,\"x\":%.6f,\"v\":%.6f,"
-      "\"a\":%.4f,\"f\":%.3f,\"fi\":%u,\"w\":%s,\"p\":[%.5f,%.5f,%.5f],\"fm\":[%.3f,%.3f,%.3f]}",
-      std::string(core::TextView(m.user_name)).c_str(), RoleName(m.role),
-      static_cast<double>(m.send_time_ns + realtime_minus_monotonic_ns_) * 1e-6, app_.trial(),
-      m.scene_state, m.progress, m.indicator_velocity, m.indicator_acceleration, m.indicator_force,
-      static_cast<unsigned>(m.force_indicator), m.end_position_warning ? "true" : "false",
-      m.position[0], m.position[1], m.position[2], m.measured_force[0], m.measured_force[1],
-      m.measured_force[2]);
-  if (n > 0 && n < static_cast<int>(sizeof b)) {
-    live_->Push(std::string(b, static_cast<std::size_t>(n)));
+  std::string frame = SampleFrame(m, app_.trial(), realtime_minus_monotonic_ns_);
+  if (!frame.empty()) {
+    live_->Push(std::move(frame));
     frames_.fetch_add(1, std::memory_order_relaxed);
   }
   (void)arrival_ns;
@@ -113,7 +174,7 @@ web::Response ConsoleWeb::Command(const web::Request& q) {
     refused_.fetch_add(1, std::memory_order_relaxed);
     return web::Response::Error(409, why);
   }
-  return web::Response::Json(json{{"ok", true}, {"trial", app_.trial()}}.dump());
+  return web::Response::Json(web::Dump(json{{"ok", true}, {"trial", app_.trial()}}));
 }
 
 std::string ConsoleWeb::StateJson() const {
@@ -122,38 +183,9 @@ std::string ConsoleWeb::StateJson() const {
   j["sent"] = app_.sent();
   j["refused"] = app_.refused() + refused_.load() + server_.rejected();
   j["refused_without_token"] = server_.refused();
-  json users = json::array();
-  for (const auto& [name, u] : app_.Users()) {
-    users.push_back(
-        {{"name", name},
-         {"role", RoleName(u.role)},
-         {"vendor", transport::WireVendorName(u.vendor)},
-         {"samples", u.samples},
-         {"lost", u.lost},
-         {"loss_percent", u.samples + u.lost > 0 ? 100.0 * static_cast<double>(u.lost) /
-                                                       static_cast<double>(u.samples + u.lost)
-                                                 : 0.0},
-         {"latency_us", u.latency_us}});
-  }
-  j["users"] = users;
-  json results = json::array();
-  for (const auto& r : app_.Results()) {
-    results.push_back({{"user", std::string(core::TextView(r.user_name))},
-                       {"trial", r.trial},
-                       {"L", r.skill_level},
-                       {"D_ts", std::isfinite(r.distance) ? json(r.distance) : json()},
-                       {"success", r.success}});
-  }
-  j["results"] = results;
-  json events = json::array();
-  for (const auto& e : app_.Events(30)) {
-    events.push_back({{"user", std::string(core::TextView(e.user_name))},
-                      {"trial", e.trial},
-                      {"kind", EventName(e.kind)},
-                      {"t", e.trial_time},
-                      {"F", e.force}});
-  }
-  j["events"] = events;
+  j["users"] = UsersJson(app_.Users());
+  j["results"] = ResultsJson(app_.Results());
+  j["events"] = EventsJson(app_.Events(30));
   j["strategies"] = training::StrategyNames();
   j["parameters"] = training::ParameterNames();
   json cues = json::array();
@@ -180,7 +212,7 @@ std::string ConsoleWeb::StateJson() const {
                      {"done", !pp.running},
                      {"reason", pp.reason}};
   }
-  return j.dump();
+  return web::Dump(j);
 }
 
 }  // namespace hvt::console

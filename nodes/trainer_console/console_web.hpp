@@ -2,6 +2,10 @@
 /// trainer_console's browser dashboard (`--http PORT`): the trainer's page, served by the
 /// console itself through hvt::web (civetweb).
 ///
+/// Every route but the page and chart.js needs the token (the page passes the one in its own
+/// URL); every string from DDS reaches the JSON through web::Dump, a user name outside
+/// [A-Za-z0-9_-] shown escaped (web::ShownName) and flagged "name_valid": false.
+///
 ///   GET  /                 the dashboard (compiled in; chart.js from Debian's libjs-chart.js)
 ///   GET  /api/state        users present (name, role, one-way latency, loss), trial, the
 ///                          TrialResults and recent TrialEvents, strategies, parameters, cues,
@@ -19,11 +23,22 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "console_app.hpp"
+#include "hvt/web/json.hpp"
 #include "hvt/web/server.hpp"
 
 namespace hvt::console {
+
+/// The dashboard's JSON of what arrived over DDS (any bytes in any string field): the users
+/// present, the results, the events; and one live frame of a sample.
+nlohmann::json UsersJson(const std::map<std::string, UserSeen>& users);
+nlohmann::json ResultsJson(const std::vector<core::TrialResultMsg>& results);
+nlohmann::json EventsJson(const std::vector<core::TrialEventMsg>& events);
+/// `{"u":…,"r":…,…}`: the sample's send time on the wall clock by `realtime_minus_monotonic_ns`.
+std::string SampleFrame(const core::HapticStateMsg& m, uint32_t trial,
+                        int64_t realtime_minus_monotonic_ns);
 
 struct WebConfig {
   std::string scene = "drilling";  ///< for the force band on the plots

@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
       view = std::make_unique<vr::VrWeb>(view_config, *server, *http);
       http->Start();
       view->Start();
-      // The view only watches: its URL carries the token for symmetry with the console.
+      // The view's data (/api/meshes, /ws) needs the token its URL carries.
       std::printf("vr_server: 3D view at %s\n", http->Url("/").c_str());
       std::fflush(stdout);
       if (!url_file.empty()) std::ofstream(url_file) << http->Url("/") << "\n";

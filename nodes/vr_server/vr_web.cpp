@@ -12,6 +12,7 @@
 #include "hvt/scenes/factory.hpp"
 #include "hvt/training/strategy.hpp"
 #include "hvt/web/frames.hpp"
+#include "hvt/web/json.hpp"
 
 extern const char kVrViewHtml[];
 
@@ -119,20 +120,23 @@ std::string VrWeb::MeshesJson() const {
   }
   json tool = MeshJson(DisplayMesh(w.ToolMesh(), c_.max_view_tool_triangles));
   tool["full_triangles"] = w.ToolMesh().triangles.size();
-  return json{
-      {"objects", objects}, {"tool", tool}, {"scene", c_.scene}, {"band", {band_min_, band_max_}}}
-      .dump();
+  return web::Dump(json{
+      {"objects", objects}, {"tool", tool}, {"scene", c_.scene}, {"band", {band_min_, band_max_}}});
 }
 
 std::string VrWeb::Frame() const {
+  return PosesFrame(server_.LatestStates(), core::MonotonicNs(), realtime_minus_monotonic_ns_);
+}
+
+std::string PosesFrame(const std::vector<core::HapticStateMsg>& states, int64_t now_ns,
+                       int64_t realtime_minus_monotonic_ns) {
   std::string out = "{\"t\":";
   char b[640];
   std::snprintf(b, sizeof b, "%.3f,\"users\":[",
-                static_cast<double>(core::MonotonicNs() + realtime_minus_monotonic_ns_) * 1e-6);
+                static_cast<double>(now_ns + realtime_minus_monotonic_ns) * 1e-6);
   out += b;
   bool first = true;
   const auto& strategies = training::StrategyNames();
-  const auto states = server_.LatestStates();
   // The trainer's avatar is part of the student's screen under FD only.
   bool avatar = false;
   for (const core::HapticStateMsg& m : states) {
@@ -141,18 +145,26 @@ std::string VrWeb::Frame() const {
   }
   for (const core::HapticStateMsg& m : states) {
     const char* strategy = m.strategy < strategies.size() ? strategies[m.strategy].c_str() : "";
+    // The name is quoted by web::Quote (escaped, never raw bytes in the frame).
+    const std::string name = web::Quote(web::ShownName(std::string(core::TextView(m.user_name))));
     const int n = std::snprintf(
         b, sizeof b,
-        "%s{\"u\":\"%s\",\"r\":\"%s\",\"sg\":\"%s\",\"st\":%.3f,\"p\":[%.5f,%.5f,%.5f],"
+        "%s{\"u\":%s,\"r\":\"%s\",\"sg\":\"%s\",\"st\":%.3f,\"p\":[%.5f,%.5f,%.5f],"
         "\"q\":[%.5f,%.5f,%.5f,%.5f],\"s\":%u,\"depth\":%.5f,\"f\":%.3f,\"v\":%.5f,\"a\":%.4f,"
         "\"fi\":%u,\"w\":%s}",
-        first ? "" : ",", std::string(core::TextView(m.user_name)).c_str(), RoleName(m.role),
-        strategy, static_cast<double>(m.send_time_ns + realtime_minus_monotonic_ns_) * 1e-6,
-        m.position[0], m.position[1], m.position[2], m.orientation[0], m.orientation[1],
-        m.orientation[2], m.orientation[3], m.scene_state, m.progress, m.indicator_force,
-        m.indicator_velocity, m.indicator_acceleration, static_cast<unsigned>(m.force_indicator),
+        first ? "" : ",", name.c_str(), RoleName(m.role), strategy,
+        static_cast<double>(m.send_time_ns + realtime_minus_monotonic_ns) * 1e-6, m.position[0],
+        m.position[1], m.position[2], m.orientation[0], m.orientation[1], m.orientation[2],
+        m.orientation[3], m.scene_state, m.progress, m.indicator_force, m.indicator_velocity,
+        m.indicator_acceleration, static_cast<unsigned>(m.force_indicator),
         m.end_position_warning ? "true" : "false");
-    if (n > 0 && n < static_cast<int>(sizeof b)) out.append(b, static_cast<std::size_t>(n));
+    // A non-finite double prints as nan/inf, which is not JSON: that user is left out.
+    bool finite = std::isfinite(m.progress) && std::isfinite(m.indicator_force) &&
+                  std::isfinite(m.indicator_velocity) && std::isfinite(m.indicator_acceleration);
+    for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(m.position[k]);
+    for (int k = 0; k < 4; ++k) finite = finite && std::isfinite(m.orientation[k]);
+    if (n <= 0 || n >= static_cast<int>(sizeof b) || !finite) continue;
+    out.append(b, static_cast<std::size_t>(n));
     first = false;
   }
   out += avatar ? "],\"avatar\":true}" : "],\"avatar\":false}";

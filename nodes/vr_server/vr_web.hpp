@@ -2,6 +2,9 @@
 /// vr_server's 3D view (`--http PORT`): the scene as the users see it, served by the process
 /// that owns it, through hvt::web (civetweb).
 ///
+/// Every route but the page and three.js needs the token (the page passes the one in its own
+/// URL).
+///
 ///   GET /             the view (compiled in; three.js from Debian's libjs-three)
 ///   GET /api/meshes   the scene's meshes once: every object in its pose, the tool, the band
 ///   WS  /ws           every user's tool pose and screen state at `rate_hz` (60 Hz), small
@@ -14,6 +17,7 @@
 #include <atomic>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "hvt/web/server.hpp"
 #include "vr_server_app.hpp"
@@ -37,6 +41,11 @@ struct ViewConfig {
 /// (meshopt_simplify, and meshopt_simplifySloppy when that cannot reach the target), unused
 /// vertices dropped. The mesh as it is when it already has no more (or max_triangles is 0).
 collision::TriangleMesh DisplayMesh(const collision::TriangleMesh& m, std::size_t max_triangles);
+
+/// One WebSocket frame of every user's tool pose and screen state at `now_ns`. A user name
+/// from DDS may hold any bytes: it is shown escaped (web::ShownName) inside a quoted string.
+std::string PosesFrame(const std::vector<core::HapticStateMsg>& states, int64_t now_ns,
+                       int64_t realtime_minus_monotonic_ns);
 
 class VrWeb {
  public:

@@ -2,18 +2,21 @@
 
 #include <arpa/inet.h>
 #include <civetweb.h>
+#include <dirent.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "hvt/core/error.hpp"
+#include "hvt/web/json.hpp"
 
 namespace hvt::web {
 
@@ -23,6 +26,7 @@ struct Server::Route {
   Handler handler;
   std::string content_type, content;  // asset
   std::string dir;                    // directory
+  bool needs_token = false;
   Channel* channel = nullptr;
   Server* server = nullptr;
 };
@@ -31,10 +35,16 @@ namespace {
 
 int OnRequest(mg_connection* conn, void* cbdata) {
   auto* r = static_cast<Server::Route*>(cbdata);
-  return r->server->Serve(conn, *r);
+  return r->server->ServeGuarded(conn, *r);
 }
 
-int OnWsConnect(const mg_connection*, void*) { return 0; }  // accept every browser
+int OnWsConnect(const mg_connection* conn, void* cbdata) {
+  try {
+    return static_cast<Server::Route*>(cbdata)->server->AcceptWebSocket(conn) ? 0 : 1;
+  } catch (...) {
+    return 1;  // refuse, never throw into civetweb
+  }
+}
 void OnWsReady(mg_connection* conn, void* cbdata);
 int OnWsData(mg_connection*, int bits, char*, size_t, void*) {
   // Browsers only listen; a close frame ends the connection, anything else is ignored.
@@ -58,6 +68,10 @@ const char* StatusText(int s) {
       return "Conflict";
     case 413:
       return "Payload Too Large";
+    case 500:
+      return "Internal Server Error";
+    case 503:
+      return "Service Unavailable";
     default:
       return s < 400 ? "OK" : s < 500 ? "Bad Request" : "Internal Server Error";
   }
@@ -98,7 +112,7 @@ Response Response::Json(const std::string& body, int status) {
 }
 
 Response Response::Error(int status, const std::string& message) {
-  return Json(nlohmann::json{{"error", message}}.dump(), status);
+  return Json(Dump(nlohmann::json{{"error", message}}), status);
 }
 
 std::string RandomToken() {
@@ -219,7 +233,67 @@ void OnWsReady(mg_connection* conn, void* cbdata) {
 }
 
 void OnWsClose(const mg_connection* conn, void* cbdata) {
-  static_cast<Server::Route*>(cbdata)->channel->Remove(conn);
+  auto* r = static_cast<Server::Route*>(cbdata);
+  r->channel->Remove(conn);
+  r->server->WebSocketClosed(conn);
+}
+
+/// Every accepted TCP socket of this process on local port `local_port`: fd and peer.
+struct Accepted {
+  int fd;
+  std::string address;  // the peer's, as text
+  int port;             // the peer's
+};
+std::vector<Accepted> AcceptedSockets(int local_port) {
+  std::vector<Accepted> r;
+  DIR* d = opendir("/proc/self/fd");
+  if (d == nullptr) return r;
+  while (const dirent* e = readdir(d)) {
+    if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
+    const int fd = std::atoi(e->d_name);
+    sockaddr_storage peer{}, local{};
+    socklen_t pl = sizeof peer, ll = sizeof local;
+    if (getsockname(fd, reinterpret_cast<sockaddr*>(&local), &ll) != 0) continue;
+    if (getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &pl) != 0) continue;
+    char text[INET6_ADDRSTRLEN] = {};
+    if (peer.ss_family == AF_INET && local.ss_family == AF_INET) {
+      const auto* p = reinterpret_cast<const sockaddr_in*>(&peer);
+      if (ntohs(reinterpret_cast<const sockaddr_in*>(&local)->sin_port) != local_port) continue;
+      inet_ntop(AF_INET, &p->sin_addr, text, sizeof text);
+      r.push_back({fd, text, ntohs(p->sin_port)});
+    } else if (peer.ss_family == AF_INET6 && local.ss_family == AF_INET6) {
+      const auto* p = reinterpret_cast<const sockaddr_in6*>(&peer);
+      if (ntohs(reinterpret_cast<const sockaddr_in6*>(&local)->sin6_port) != local_port) continue;
+      inet_ntop(AF_INET6, &p->sin6_addr, text, sizeof text);
+      r.push_back({fd, text, ntohs(p->sin6_port)});
+    }
+  }
+  closedir(d);
+  return r;
+}
+
+/// Is `host` (a Host header: NAME[:PORT]) this server as a browser names it: an IP literal or
+/// localhost, at `port`?
+bool OwnHost(const std::string& host, int port) {
+  std::string name, p;
+  if (!host.empty() && host.front() == '[') {  // [IPv6]:PORT
+    const std::size_t close = host.find(']');
+    if (close == std::string::npos) return false;
+    name = host.substr(1, close - 1);
+    if (close + 1 < host.size()) {
+      if (host[close + 1] != ':') return false;
+      p = host.substr(close + 2);
+    }
+    in6_addr a6{};
+    if (inet_pton(AF_INET6, name.c_str(), &a6) != 1) return false;
+  } else {
+    const std::size_t colon = host.find(':');
+    name = host.substr(0, colon);
+    if (colon != std::string::npos) p = host.substr(colon + 1);
+    in_addr a4{};
+    if (name != "localhost" && inet_pton(AF_INET, name.c_str(), &a4) != 1) return false;
+  }
+  return (p.empty() ? std::string("80") : p) == std::to_string(port);
 }
 
 }  // namespace
@@ -263,11 +337,12 @@ void Server::Asset(const std::string& path, std::string content_type, std::strin
   routes_.push_back(std::move(r));
 }
 
-void Server::Directory(const std::string& prefix, const std::string& dir) {
+void Server::Directory(const std::string& prefix, const std::string& dir, bool needs_token) {
   auto r = std::make_unique<Route>();
   r->kind = Route::Kind::kDirectory;
   r->path = prefix;
   r->dir = dir;
+  r->needs_token = needs_token;
   routes_.push_back(std::move(r));
 }
 
@@ -305,6 +380,8 @@ void CheckCanListen(const std::string& bind, int port) {
 void Server::Start() {
   const std::string listen = c_.bind + ":" + std::to_string(c_.port);
   const std::string threads = std::to_string(c_.threads);
+  const std::string request_timeout = std::to_string(c_.request_timeout_ms);
+  const std::string keep_alive_timeout = std::to_string(c_.keep_alive_timeout_ms);
   const char* options[] = {"listening_ports",
                            listen.c_str(),
                            "num_threads",
@@ -312,17 +389,31 @@ void Server::Start() {
                            "enable_directory_listing",
                            "no",
                            "request_timeout_ms",
-                           "10000",
+                           request_timeout.c_str(),
+                           "enable_keep_alive",
+                           "no",
+                           "keep_alive_timeout_ms",
+                           keep_alive_timeout.c_str(),
                            "websocket_timeout_ms",
                            "3600000",
                            nullptr};
   mg_callbacks cb;
   std::memset(&cb, 0, sizeof cb);
   cb.log_message = [](const mg_connection*, const char*) { return 1; };  // we report ourselves
+  cb.init_connection = [](const mg_connection* conn, void** data) {
+    *data = nullptr;
+    try {
+      static_cast<Server*>(mg_get_user_data(mg_get_context(conn)))->LimitClients();
+    } catch (...) {
+      // never throw into civetweb; the header timeout still bounds the connection
+    }
+    return 0;
+  };
   char err[256] = {};
   mg_init_data init;
   std::memset(&init, 0, sizeof init);
   init.callbacks = &cb;
+  init.user_data = this;
   init.configuration_options = options;
   mg_error_data ed;
   std::memset(&ed, 0, sizeof ed);
@@ -362,6 +453,40 @@ std::string Server::Url(const std::string& path) const {
   return "http://" + host + ":" + std::to_string(port_) + path + "?token=" + c_.token;
 }
 
+bool Server::TokenOk(const std::string& given) const noexcept {
+  const std::string& t = c_.token;
+  unsigned diff = given.size() == t.size() ? 0u : 1u;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    diff |= static_cast<unsigned char>(t[i]) ^
+            static_cast<unsigned char>(i < given.size() ? given[i] : '\0');
+  }
+  return diff == 0;
+}
+
+namespace {
+
+std::string GivenToken(const mg_connection* conn, const std::string& query) {
+  if (const char* header = mg_get_header(conn, "X-Token")) return header;
+  Request q;
+  q.query = query;
+  return q.Query("token");
+}
+
+}  // namespace
+
+int Server::ServeGuarded(mg_connection* conn, const Route& r) {
+  try {
+    return Serve(conn, r);
+  } catch (const std::exception& e) {
+    rejected_.fetch_add(1, std::memory_order_relaxed);
+    Send(conn, Response::Error(500, std::string("the server failed on this request: ") + e.what()));
+  } catch (...) {
+    rejected_.fetch_add(1, std::memory_order_relaxed);
+    Send(conn, Response::Error(500, "the server failed on this request"));
+  }
+  return 500;
+}
+
 int Server::Serve(mg_connection* conn, const Route& r) {
   const mg_request_info* ri = mg_get_request_info(conn);
   Request q;
@@ -369,6 +494,13 @@ int Server::Serve(mg_connection* conn, const Route& r) {
   q.path = ri->local_uri != nullptr ? ri->local_uri : "";
   q.query = ri->query_string != nullptr ? ri->query_string : "";
   const bool get = q.method == "GET" || q.method == "HEAD";
+  auto refuse = [&] {
+    refused_.fetch_add(1, std::memory_order_relaxed);
+    Send(conn, Response::Error(403,
+                               "this needs the token printed at start-up (?token= or the "
+                               "X-Token header)"));
+    return 403;
+  };
   switch (r.kind) {
     case Route::Kind::kAsset:
       if (!get) break;
@@ -376,8 +508,10 @@ int Server::Serve(mg_connection* conn, const Route& r) {
       return 200;
     case Route::Kind::kDirectory: {
       if (!get) break;
+      if (r.needs_token && !TokenOk(GivenToken(conn, q.query))) return refuse();
       const std::string rel = q.path.substr(std::min(q.path.size(), r.path.size()));
-      if (rel.empty() || rel.find("..") != std::string::npos || rel.front() == '/') {
+      if (rel.empty() || rel.find("..") != std::string::npos || rel.front() == '/' ||
+          rel.find('\0') != std::string::npos) {
         Send(conn, Response::Error(404, "no such file: " + q.path));
         return 404;
       }
@@ -394,17 +528,12 @@ int Server::Serve(mg_connection* conn, const Route& r) {
     }
     case Route::Kind::kGet:
       if (!get) break;
+      if (!TokenOk(GivenToken(conn, q.query))) return refuse();
       Send(conn, r.handler(q));
       return 200;
     case Route::Kind::kPost: {
       if (q.method != "POST") break;
-      const char* header = mg_get_header(conn, "X-Token");
-      const std::string given = header != nullptr ? std::string(header) : q.Query("token");
-      if (given != c_.token) {
-        refused_.fetch_add(1, std::memory_order_relaxed);
-        Send(conn, Response::Error(403, "this command needs the token printed at start-up"));
-        return 403;
-      }
+      if (!TokenOk(GivenToken(conn, q.query))) return refuse();
       if (!ReadBody(conn, q.body)) {
         rejected_.fetch_add(1, std::memory_order_relaxed);
         Send(conn, Response::Error(413, "the request body exceeds 64 KiB"));
@@ -419,6 +548,72 @@ int Server::Serve(mg_connection* conn, const Route& r) {
   rejected_.fetch_add(1, std::memory_order_relaxed);
   Send(conn, Response::Error(405, q.method + " is not accepted at " + q.path));
   return 405;
+}
+
+bool Server::AcceptWebSocket(const mg_connection* conn) {
+  const mg_request_info* ri = mg_get_request_info(conn);
+  if (!TokenOk(GivenToken(conn, ri->query_string != nullptr ? ri->query_string : ""))) {
+    refused_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  // A browser always names the page's origin; it must be this server as the page was loaded
+  // from it (a client that is not a browser sends none, and has shown the token).
+  if (const char* origin = mg_get_header(conn, "Origin")) {
+    const char* host = mg_get_header(conn, "Host");
+    const std::string o = origin;
+    if (host == nullptr || o != "http://" + std::string(host) || !OwnHost(host, port_)) {
+      rejected_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+  }
+  std::lock_guard<std::mutex> lock(limit_mu_);
+  if (static_cast<int>(websockets_.size()) >= c_.max_websockets) {
+    rejected_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  websockets_.insert(conn);
+  return true;
+}
+
+void Server::WebSocketClosed(const mg_connection* conn) {
+  std::lock_guard<std::mutex> lock(limit_mu_);
+  websockets_.erase(conn);
+}
+
+void Server::LimitClients() {
+  if (c_.max_per_client <= 0) return;
+  // civetweb names no address or descriptor before a request has been read (its request info
+  // is empty in init_connection), and a connection that sends nothing never gets there: so
+  // the limit is taken from the kernel's view of this port, every time a connection opens.
+  std::lock_guard<std::mutex> lock(limit_mu_);
+  std::map<std::string, std::vector<Accepted>> by_client;
+  std::set<std::pair<int, std::string>> still_cut;
+  for (Accepted& a : AcceptedSockets(port_)) {
+    auto key = std::make_pair(a.fd, a.address + ":" + std::to_string(a.port));
+    if (cut_.count(key) != 0) {  // closed by us already, civetweb has not noticed yet
+      still_cut.insert(std::move(key));
+      continue;
+    }
+    by_client[a.address].push_back(std::move(a));
+  }
+  cut_.swap(still_cut);
+  static const char kBusy[] =
+      "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\n"
+      "Content-Length: 51\r\nConnection: close\r\n\r\n"
+      "{\"error\":\"too many connections from this address\"}\n";
+  for (auto& [address, open] : by_client) {
+    if (static_cast<int>(open.size()) <= c_.max_per_client) continue;
+    // Keep the oldest (a lower descriptor was opened earlier or reused first); close the rest
+    // now, whether a worker holds them or they wait in civetweb's queue.
+    std::sort(open.begin(), open.end(),
+              [](const Accepted& x, const Accepted& y) { return x.fd < y.fd; });
+    for (std::size_t k = static_cast<std::size_t>(c_.max_per_client); k < open.size(); ++k) {
+      (void)!send(open[k].fd, kBusy, sizeof kBusy - 1, MSG_NOSIGNAL | MSG_DONTWAIT);
+      shutdown(open[k].fd, SHUT_RDWR);
+      over_limit_.fetch_add(1, std::memory_order_relaxed);
+      cut_.insert({open[k].fd, open[k].address + ":" + std::to_string(open[k].port)});
+    }
+  }
 }
 
 }  // namespace hvt::web

@@ -166,7 +166,9 @@ def post(url, body, token=None):
 
 
 def state(url):
-    with urllib.request.urlopen(url.split("?")[0] + "api/state", timeout=5) as r:
+    """GET /api/state with the token of the page's URL (the API refuses without it)."""
+    base, _, query = url.partition("?")
+    with urllib.request.urlopen(base + "api/state?" + query, timeout=5) as r:
         return json.loads(r.read())
 
 

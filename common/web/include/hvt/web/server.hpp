@@ -3,9 +3,22 @@
 /// WebSocket through civetweb (Debian's libcivetweb), never hand-written HTTP parsing.
 ///
 ///  * Listens on 127.0.0.1 unless told otherwise (`--http-bind`); port 0 picks a free port.
-///  * Every POST needs the server's token (a random 128-bit hex string printed at start-up in
-///    the URL), as `?token=` or the `X-Token` header: nobody else on the network can drive a
-///    person's haptic display. A request without it gets 403 and is counted.
+///  * Every route with data needs the server's token (a random 128-bit hex string printed at
+///    start-up in the URL), as `?token=` or the `X-Token` header: every Get and Post route and
+///    every WebSocket (pages and directories stay public; a page shows nothing without the
+///    token in its own URL, which its script passes on). A request without it gets 403 and is
+///    counted: nobody else on the network can read or drive a person's haptic display.
+///  * A WebSocket also needs an `Origin` (when the browser sends one) naming the served host
+///    itself (`http://HOST:PORT` with HOST an IP literal or localhost, equal to the `Host`
+///    header): another site's page cannot open it. At most `max_websockets` are open at once;
+///    more are refused.
+///  * Every answer is written by one code path: strings from outside go through web::Dump
+///    (json.hpp; invalid UTF-8 becomes U+FFFD) and a handler that throws is answered 500 with a
+///    JSON error, the process lives.
+///  * Holding connections cannot take the server away: a request's headers must arrive within
+///    `request_timeout_ms`; one source address holds at most `max_per_client` connections (more
+///    are answered 503 and closed as they arrive, before a worker waits on them); `threads`
+///    workers exceed what the limits let clients hold, so a command is still served.
 ///  * A WebSocket channel is one-way (server → browsers). Producers (DDS receive threads)
 ///    only append to a bounded queue that drops its oldest frame when full; one sender thread
 ///    per channel writes to the browsers, so a slow browser never blocks a producer.
@@ -23,6 +36,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 struct mg_context;
@@ -34,7 +48,13 @@ struct ServerConfig {
   std::string bind = "127.0.0.1";
   int port = 0;       ///< 0: a free port (see Server::port())
   std::string token;  ///< empty: a fresh random one
-  int threads = 6;    ///< civetweb worker threads (each WebSocket holds one)
+  /// civetweb worker threads: every connection holds one while its headers arrive, every
+  /// WebSocket holds one while open.
+  int threads = 64;
+  int max_per_client = 16;          ///< connections at once from one source address
+  int max_websockets = 4;           ///< WebSockets open at once (all channels)
+  int request_timeout_ms = 2000;    ///< a request's headers and body must arrive within this
+  int keep_alive_timeout_ms = 500;  ///< (keep-alive is off: every answer closes)
 };
 
 struct Request {
@@ -95,13 +115,14 @@ class Server {
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
 
-  /// Routes (before Start). A POST route checks the token before the handler runs.
+  /// Routes (before Start). Both check the token before the handler runs.
   void Get(const std::string& path, Handler h);
   void Post(const std::string& path, Handler h);
   /// A compiled-in asset at `path`.
   void Asset(const std::string& path, std::string content_type, std::string content);
   /// Files under `dir` at URL prefix `prefix` (e.g. "/js/three/" → /usr/share/javascript/three).
-  void Directory(const std::string& prefix, const std::string& dir);
+  /// With `needs_token`, a file is only served with the token (data, not a library).
+  void Directory(const std::string& prefix, const std::string& dir, bool needs_token = false);
   /// A WebSocket at `path` (owned by the server).
   Channel& WebSocket(const std::string& path, std::size_t capacity = 64);
 
@@ -114,12 +135,21 @@ class Server {
   std::string Url(const std::string& path = "/") const;
   /// Requests refused for want of the token (403).
   uint64_t refused() const noexcept { return refused_.load(); }
-  /// Requests refused otherwise by the server (405 wrong method, 413 body over 64 KiB).
+  /// Requests refused otherwise by the server (405 wrong method, 413 body over 64 KiB, a
+  /// WebSocket with a foreign Origin or over the limit, 500 a handler that threw).
   uint64_t rejected() const noexcept { return rejected_.load(); }
+  /// Connections closed at once because their source address held max_per_client already.
+  uint64_t over_limit() const noexcept { return over_limit_.load(); }
+  /// Does `given` equal the token (constant time)?
+  bool TokenOk(const std::string& given) const noexcept;
 
   // civetweb callbacks (internal).
   struct Route;
   int Serve(mg_connection* conn, const Route& r);
+  int ServeGuarded(mg_connection* conn, const Route& r);
+  bool AcceptWebSocket(const mg_connection* conn);
+  void WebSocketClosed(const mg_connection* conn);
+  void LimitClients();
 
  private:
   ServerConfig c_;
@@ -127,7 +157,10 @@ class Server {
   int port_ = 0;
   std::vector<std::unique_ptr<Route>> routes_;
   std::map<std::string, std::unique_ptr<Channel>> channels_;
-  std::atomic<uint64_t> refused_{0}, rejected_{0};
+  std::atomic<uint64_t> refused_{0}, rejected_{0}, over_limit_{0};
+  std::mutex limit_mu_;                        // the two below (civetweb's threads)
+  std::set<std::pair<int, std::string>> cut_;  // sockets closed over the limit (fd, peer)
+  std::set<const mg_connection*> websockets_;  // accepted, not yet closed
 };
 
 /// Throws core::InputError ("--http: cannot listen on ADDR:PORT: reason") when `bind:port`
