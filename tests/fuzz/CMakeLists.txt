@@ -6,7 +6,8 @@
 # sub-build of this source tree (fuzzers only, no DDS vendor) and builds hvt_fuzzers once, and
 # fuzz_libfuzzer_<name>, which run each target for a few seconds on a copy of its corpus.
 # Both skip (ctest SKIP, "HVT_SKIP:") when clang++ or its libFuzzer runtime is missing.
-foreach(lib hvt_scenes hvt_identification hvt_collision hvt_haptics vr_server_pose)
+foreach(lib hvt_scenes hvt_identification hvt_collision hvt_haptics vr_server_pose
+    hvt_console_app hvt_vr_web)
   if(NOT TARGET ${lib})
     message(STATUS "fuzz targets: ${lib} is not built (HVT_SKIP); skipped")
     return()
@@ -18,11 +19,12 @@ add_library(hvt_fuzz_entries STATIC
   scenes/scene_config_entry.cpp
   identification/model_entry.cpp
   collision/mesh_entry.cpp
-  dds/dds_sample_entry.cpp)
+  dds/dds_sample_entry.cpp
+  web/web_entry.cpp)
 target_include_directories(hvt_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_fuzz_entries PRIVATE ${HVT_WARNINGS})
 target_link_libraries(hvt_fuzz_entries PUBLIC hvt::scenes hvt::identification hvt::collision
-  hvt::haptics vr_server_pose)
+  hvt::haptics vr_server_pose hvt_console_app hvt_vr_web)
 
 hvt_add_test(fuzz_inputs_test SOURCES fuzz_inputs_test.cpp LIBS hvt_fuzz_entries LABELS unit
   TIMEOUT 120)
@@ -37,7 +39,9 @@ set(HVT_FUZZERS
   "model|identification/model_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/identification/testdata"
   "scene_config|scenes/scene_config_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/scenes/testdata"
   "mesh|collision/mesh_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/collision/testdata"
-  "dds_sample|dds/dds_sample_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/dds/testdata")
+  "dds_sample|dds/dds_sample_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/dds/testdata"
+  "web_request|web/web_request_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/web/testdata/request"
+  "web_dds|web/web_dds_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/web/testdata/dds")
 set(HVT_FUZZ_SECONDS 5 CACHE STRING "Run time of each libFuzzer ctest [s]")
 
 if(HVT_BUILD_FUZZERS)

@@ -35,4 +35,18 @@ int FuzzMeshFile(const uint8_t* data, std::size_t size);
 /// (vr::AnswerPose): an invalid pose is never answered, a valid one gets a finite answer.
 int FuzzDdsSample(const uint8_t* data, std::size_t size);
 
+/// The trainer console's web server (its real routes, ConsoleWeb on an in-process bus, on a
+/// real port): byte 0 picks how the rest is sent — raw bytes, the path and query, a command's
+/// body, the headers of a state request, WebSocket frames after a handshake with the token, or
+/// raw bytes after the handshake. A JSON answer must parse; afterwards the server must still
+/// answer GET /api/state with the token, 200 and JSON. Returns 0 when the request was answered
+/// 2xx/101, 1 otherwise.
+int FuzzWebRequest(const uint8_t* data, std::size_t size);
+
+/// Any bytes in the DDS strings that reach the pages' JSON (HapticState, TrialEvent and
+/// TrialResult user names, with garbage numbers): the console's users/results/events JSON,
+/// its live frame and vr_server's pose frame must parse, every name shown in plain ASCII
+/// ([A-Za-z0-9_-] and \xNN escapes). Returns 0 for a valid name, 1 for one shown escaped.
+int FuzzWebDdsStrings(const uint8_t* data, std::size_t size);
+
 }  // namespace hvt::fuzz

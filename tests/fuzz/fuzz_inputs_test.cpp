@@ -129,5 +129,56 @@ TEST(DdsSampleFuzz, RandomBytesOfEveryLength) {
   }
 }
 
+const std::vector<std::string> kWebTokens = {"%ff",
+                                             "%c3%28",
+                                             "%00",
+                                             "\xff",
+                                             "\xc3\x28",
+                                             "\xed\xa0\x80",
+                                             std::string("\0", 1),
+                                             "\r\n",
+                                             "\r\n\r\n",
+                                             "?token=fuzztoken",
+                                             "&token=",
+                                             "X-Token: fuzztoken\r\n",
+                                             "Origin: http://evil.example\r\n",
+                                             "Content-Length: 99999999\r\n",
+                                             "Transfer-Encoding: chunked\r\n",
+                                             "../",
+                                             "/api/state",
+                                             "/api/command",
+                                             "/ws",
+                                             "/js/chart.js/",
+                                             "/feedback/",
+                                             " HTTP/1.1",
+                                             "POST ",
+                                             "DELETE ",
+                                             "\"",
+                                             "<",
+                                             "\\"};
+
+TEST(WebRequestFuzz, HostileRequestsAreAnsweredAndTheConsoleLives) {
+  const auto corpus = ReadCorpus(kData + "/web/testdata/request");
+  ASSERT_GE(corpus.size(), 10u);
+  const MutationStats st = RunCorpusAndMutations(FuzzWebRequest, corpus, kWebTokens, 1500, 20076);
+  EXPECT_GE(st.seeds_accepted, 2) << "the state request and a command are answered 2xx";
+  EXPECT_GT(st.rejected, 100);
+}
+
+TEST(WebDdsStringsFuzz, AnyBytesInADdsNameKeepTheJsonValid) {
+  const auto corpus = ReadCorpus(kData + "/web/testdata/dds");
+  ASSERT_GE(corpus.size(), 4u);
+  const MutationStats st =
+      RunCorpusAndMutations(FuzzWebDdsStrings, corpus, kWebTokens, 5000, 20077);
+  EXPECT_GE(st.seeds_accepted, 1) << "a valid user name is shown as it is";
+  EXPECT_GT(st.rejected, 100);
+  std::mt19937_64 rng(20078);
+  for (int i = 0; i < 2000; ++i) {
+    std::string s(rng() % 300, '\0');
+    for (char& ch : s) ch = static_cast<char>(rng() & 0xff);
+    Feed(FuzzWebDdsStrings, s);
+  }
+}
+
 }  // namespace
 }  // namespace hvt::fuzz
