@@ -209,8 +209,15 @@ void Channel::Run() {
     // Newly connected browsers first get their first frame (meshes, the table so far).
     for (mg_connection* c : fresh_) {
       if (first_) {
-        const std::string frame = first_();
-        mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, frame.data(), frame.size());
+        std::string frame;
+        try {
+          frame = first_();
+        } catch (...) {
+          frame.clear();  // nothing first for this browser; never end the sender thread
+        }
+        if (!frame.empty()) {
+          mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, frame.data(), frame.size());
+        }
       }
       clients_.insert(c);
     }
@@ -229,13 +236,21 @@ void Channel::Run() {
 namespace {
 
 void OnWsReady(mg_connection* conn, void* cbdata) {
-  static_cast<Server::Route*>(cbdata)->channel->Add(conn);
+  try {
+    static_cast<Server::Route*>(cbdata)->channel->Add(conn);
+  } catch (...) {
+    // not added (out of memory): the browser gets no frames; never throw into civetweb
+  }
 }
 
 void OnWsClose(const mg_connection* conn, void* cbdata) {
   auto* r = static_cast<Server::Route*>(cbdata);
-  r->channel->Remove(conn);
-  r->server->WebSocketClosed(conn);
+  try {
+    r->server->WebSocketClosed(conn);  // first: a listener gone means its slot is free
+    r->channel->Remove(conn);
+  } catch (...) {
+    // erase does not throw; a lock could only fail on a broken mutex
+  }
 }
 
 /// Every accepted TCP socket of this process on local port `local_port`: fd and peer.
