@@ -6,14 +6,16 @@
 ///  * Dump(j): nlohmann's dump with error_handler replace (invalid UTF-8 → U+FFFD), never
 ///    throws for a string's bytes.
 ///  * Quote(s): s as a JSON string literal (quotes included), for frames formatted by hand.
-///  * ValidName / ShownName: a user name from DDS is valid when it is 1–63 bytes of
-///    [A-Za-z0-9_-]; any other is shown with every other byte as \xNN (plain ASCII, safe in
-///    HTML and JSON) and flagged by the caller.
+///  * ValidName / ShownName: a user name from DDS is valid under the product's rule
+///    (core::IsValidUserName: 1-15 bytes of [A-Za-z0-9_-]); any other is shown with every
+///    other byte as \xNN (plain ASCII, safe in HTML and JSON) and flagged by the caller.
 ///  * Printable(s): s for a log line, control and non-ASCII bytes as \xNN, cut at `max`.
 
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+
+#include "hvt/core/messages.hpp"
 
 namespace hvt::web {
 
@@ -28,13 +30,8 @@ inline bool NameByte(char c) noexcept {
          c == '-';
 }
 
-inline bool ValidName(std::string_view s) noexcept {
-  if (s.empty() || s.size() > 63) return false;
-  for (char c : s) {
-    if (!NameByte(c)) return false;
-  }
-  return true;
-}
+/// The product's user-name rule (core::IsValidUserName: 1-15 characters of [A-Za-z0-9_-]).
+inline bool ValidName(std::string_view s) noexcept { return core::IsValidUserName(s); }
 
 namespace detail {
 inline void AppendHex(std::string& out, unsigned char c) {
