@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "../record_table.hpp"
 #include "hvt/proc/process.hpp"
 
 namespace {
@@ -244,25 +245,6 @@ INSTANTIATE_TEST_SUITE_P(
                 "--record"}),
     [](const auto& info) { return std::string(info.param.name); });
 
-// Columns of a --record CSV by name.
-std::vector<std::map<std::string, double>> ReadRecord(const std::string& path) {
-  std::ifstream f(path);
-  std::string line;
-  std::vector<std::string> names;
-  std::getline(f, line);
-  for (std::stringstream ss(line); std::getline(ss, line, ',');) names.push_back(line);
-  std::vector<std::map<std::string, double>> rows;
-  while (std::getline(f, line)) {
-    std::map<std::string, double> row;
-    std::stringstream ss(line);
-    for (std::size_t i = 0; i < names.size() && std::getline(ss, line, ','); ++i) {
-      row[names[i]] = std::strtod(line.c_str(), nullptr);
-    }
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
 struct TwinVendors {
   const char* first;
   const char* second;
@@ -319,16 +301,16 @@ TEST_P(Twins, BothStopCouplingAndSayItOnceWhileThePeerRefusesBoth) {
     const auto at = out.rfind("t=", out.find(said));
     ASSERT_NE(at, std::string::npos) << out;
     const double t_clash = std::strtod(out.c_str() + at + 2, nullptr);
-    const auto rows = ReadRecord(TempPath(twin + ".csv"));
-    ASSERT_FALSE(rows.empty());
-    const double t_end = rows.back().at("t_s");
+    const hvt::testing::Table rec = hvt::testing::ReadCsv(TempPath(twin + ".csv"));
+    ASSERT_FALSE(rec.rows.empty());
+    const double t_end = rec.at(rec.rows.size() - 1, "t_s");
     // The other twin may stop up to the hold (1 s) earlier and the coupling then comes back.
     ASSERT_LT(t_clash + 0.05, t_end - 1.0) << "the twins met too late to check: " << out;
     std::size_t checked = 0;
-    for (const auto& r : rows) {
-      const double t = r.at("t_s");
+    for (std::size_t i = 0; i < rec.rows.size(); ++i) {
+      const double t = rec.at(i, "t_s");
       if (t < t_clash + 0.05 || t > t_end - 1.0) continue;  // ramped out within 30 ms
-      ASSERT_EQ(r.at("peer_gain"), 0.0) << "coupling rendered at t=" << t;
+      ASSERT_EQ(rec.at(i, "peer_gain"), 0.0) << "coupling rendered at t=" << t;
       ++checked;
     }
     EXPECT_GT(checked, 100u);
