@@ -70,6 +70,14 @@ struct Run {
     kill(c.pid, SIGKILL);
     proc::WaitFor(c, 5);
   }
+  /// SIGSTOP, `seconds`, SIGCONT: the whole process (loop, DDS threads) stalls and resumes.
+  /// Returns the SIGCONT time on CLOCK_MONOTONIC (the records' clock).
+  static int64_t Stall(proc::Child& c, double seconds) {
+    kill(c.pid, SIGSTOP);
+    Sleep(seconds);
+    kill(c.pid, SIGCONT);
+    return core::MonotonicNs();
+  }
   std::size_t CountLines(const std::string& leaf, const std::string& needle) const {
     std::istringstream in(proc::ReadFile(Path(leaf + ".log")));
     std::size_t n = 0;
@@ -84,6 +92,75 @@ double Ms(double dt_ns) { return dt_ns * 1e-6; }
 
 double Norm3(const std::vector<double>& r, std::size_t i) {
   return std::sqrt(r[i] * r[i] + r[i + 1] * r[i + 1] + r[i + 2] * r[i + 2]);
+}
+
+constexpr double kRecoupleWindowS = 3.0;  // the window after a return
+constexpr double kRecoupleTargetN = 1.0;  // largest single-tick step of the display force
+
+/// First row at or after `after_ns` where `col` is 0, then the first row after it where `col`
+/// is 1 again: the return of the peer (peer_valid) or of vr_server (contact_fresh). Throws
+/// when there is none.
+std::size_t ReturnRow(const Record& rec, const std::string& col, int64_t after_ns,
+                      const std::string& what) {
+  const std::size_t t = rec.Col("t_ns"), c = rec.Col(col);
+  bool gone = false;
+  for (std::size_t i = 0; i < rec.rows.size(); ++i) {
+    if (static_cast<int64_t>(rec.rows[i][t]) < after_ns) continue;
+    if (rec.rows[i][c] == 0) gone = true;
+    if (gone && rec.rows[i][c] == 1) return i;
+  }
+  throw std::runtime_error(what + ": no return (" + col + " never went 0 then 1)");
+}
+
+/// Change of the display force between two rows [N]: what the node commanded its display to
+/// render (f_render, impedance rows); in admittance rows the display renders the coupling by
+/// its motion and the hand feels it as the measured interaction force (f).
+double DisplayForceStep(const Record& rec, const std::vector<double>& a,
+                        const std::vector<double>& b) {
+  const std::size_t ca = rec.Col("causality");
+  auto col = [&](const std::vector<double>& r) {
+    return r[ca] == 1 ? rec.Col("fx") : rec.Col("f_render_x");
+  };
+  const std::size_t i = col(a), k = col(b);
+  double sq = 0.0;
+  for (int d = 0; d < 3; ++d) sq += (b[k + d] - a[i + d]) * (b[k + d] - a[i + d]);
+  return std::sqrt(sq);
+}
+
+/// fault.recouple_max_step_N: the largest change of the display force between two
+/// consecutive ticks in the 3 s after the return at row `back`, with where it happened.
+json RecoupleFigures(const Record& rec, std::size_t back, const std::string& what) {
+  const std::size_t t = rec.Col("t_ns"), gain = rec.Col("peer_gain");
+  const double t0 = rec.rows[back][t];
+  const double end = t0 + kRecoupleWindowS * 1e9;
+  if (rec.rows.back()[t] < end) {
+    throw std::runtime_error(what + ": the record ends " +
+                             std::to_string((end - rec.rows.back()[t]) * 1e-9) +
+                             " s before the end of the window after the return");
+  }
+  double max_step = 0.0, at_ms = 0.0, at_gain = 0.0;
+  std::size_t rows = 0;
+  for (std::size_t i = back == 0 ? 1 : back; i < rec.rows.size() && rec.rows[i][t] <= end; ++i) {
+    const double step = DisplayForceStep(rec, rec.rows[i - 1], rec.rows[i]);
+    ++rows;
+    if (step > max_step) {
+      max_step = step;
+      at_ms = Ms(rec.rows[i][t] - t0);
+      at_gain = rec.rows[i][gain];
+    }
+  }
+  json j;
+  j["recouple_max_step_N"] = max_step;
+  j["recouple_target_N"] = kRecoupleTargetN;
+  j["recouple_step_met"] = max_step <= kRecoupleTargetN;
+  j["recouple_max_step_at_ms"] = at_ms;
+  j["recouple_max_step_peer_gain"] = at_gain;
+  j["recouple_rows"] = rows;
+  return j;
+}
+
+void Merge(json& into, const json& from) {
+  for (auto& [k, v] : from.items()) into[k] = v;
 }
 
 /// Loss, force fade and excursion around the last fresh peer sample before a kill.
@@ -149,7 +226,7 @@ json PeerKill(const Run& r, const std::string& scene, const std::string& trainer
 json Restart(const Run& r) {
   const std::string op = "track:to=0.05,speed=0.05,axis=x";
   proc::Child s = r.Spawn(
-      r.Node("student", "student", "trainer", r.o.student_dds, "spring", "idle", 6.5, "student"),
+      r.Node("student", "student", "trainer", r.o.student_dds, "spring", "idle", 9.0, "student"),
       "student");
   proc::Child t1 = r.Spawn(
       r.Node("trainer", "trainer", "student", r.o.trainer_dds, "spring", op, 20.0, "trainer1"),
@@ -159,7 +236,7 @@ json Restart(const Run& r) {
   Run::Kill9(t1);
   Sleep(0.5);
   proc::Child t2 = r.Spawn(
-      r.Node("trainer", "trainer", "student", r.o.trainer_dds, "spring", op, 3.0, "trainer2"),
+      r.Node("trainer", "trainer", "student", r.o.trainer_dds, "spring", op, 6.0, "trainer2"),
       "trainer2");
   r.Finish(t2, "trainer2");
   r.Finish(s, "student");
@@ -207,6 +284,8 @@ json Restart(const Run& r) {
   j["peer_restarts"] = stats["peer_restarts"];
   j["sequence_backwards"] = stats["rejected"]["sequence_backwards"];
   j["restart_lines"] = r.CountLines("student", "restarted (incarnation");
+  j["tdpa_rebases"] = stats["tdpa"]["rebases"];
+  Merge(j, RecoupleFigures(rec, back, "restart"));
   return j;
 }
 
@@ -214,14 +293,14 @@ json VrServerKill(const Run& r) {
   proc::Child vr = r.Spawn(r.VrServer(30.0), "vr1");
   Sleep(1.0);  // BVH build
   proc::Child s = r.Spawn(r.Node("student", "student", "trainer", r.o.student_dds, "drilling",
-                                 "force:force=42,ramp=1,start=1.5", 9.0, "student"),
+                                 "force:force=42,ramp=1,start=1.5", 12.0, "student"),
                           "student");
   Sleep(5.0);  // drilling has started (collision ≈ 2.5 s after start)
   const int64_t t_kill = core::MonotonicNs();
   Run::Kill9(vr);
   Sleep(1.0);
   const int64_t t_restart = core::MonotonicNs();
-  proc::Child vr2 = r.Spawn(r.VrServer(6.0), "vr2");
+  proc::Child vr2 = r.Spawn(r.VrServer(9.0), "vr2");
   r.Finish(s, "student");
   r.Finish(vr2, "vr2");
   const Record rec = ReadRecord(r.Path("student.csv"));
@@ -248,26 +327,82 @@ json VrServerKill(const Run& r) {
   j["back_lines"] = r.CountLines("student", "vr_server back:");
   j["contact_losses"] =
       json::parse(proc::ReadFile(r.Path("student.json"))).value("contact_losses", -1);
+  if (back < rec.rows.size()) Merge(j, RecoupleFigures(rec, back, "vr_server_kill"));
+  return j;
+}
+
+/// A stall of the peer (SIGSTOP for 200 ms, then SIGCONT): the student loses it, and it
+/// comes back with its counters where they were.
+json PeerStall(const Run& r, const std::string& scene, const std::string& trainer_op,
+               const std::string& student_op) {
+  proc::Child s = r.Spawn(
+      r.Node("student", "student", "trainer", r.o.student_dds, scene, student_op, 7.5, "student"),
+      "student");
+  proc::Child t = r.Spawn(
+      r.Node("trainer", "trainer", "student", r.o.trainer_dds, scene, trainer_op, 8.0, "trainer"),
+      "trainer");
+  Sleep(3.0);
+  const int64_t t_stop = core::MonotonicNs();
+  const int64_t t_cont = Run::Stall(t, 0.2);
+  r.Finish(s, "student");
+  r.Finish(t, "trainer");
+  const Record rec = ReadRecord(r.Path("student.csv"));
+  const std::size_t back = ReturnRow(rec, "peer_valid", t_stop, r.name);
+  const json stats = json::parse(proc::ReadFile(r.Path("student.json")));
+  json j;
+  j["stalled_ms"] = Ms(static_cast<double>(t_cont - t_stop));
+  j["back_after_cont_ms"] = Ms(rec.rows[back][rec.Col("t_ns")] - static_cast<double>(t_cont));
+  j["peer_losses"] = stats["peer_losses"];
+  j["tdpa_rebases"] = stats["tdpa"]["rebases"];
+  Merge(j, RecoupleFigures(rec, back, r.name));
+  return j;
+}
+
+/// A stall of vr_server while the student drills: contacts stop for 200 ms, then resume.
+json VrServerStall(const Run& r) {
+  proc::Child vr = r.Spawn(r.VrServer(30.0), "vr");
+  Sleep(1.0);  // BVH build
+  proc::Child s = r.Spawn(r.Node("student", "student", "trainer", r.o.student_dds, "drilling",
+                                 "force:force=42,ramp=1,start=1.5", 9.5, "student"),
+                          "student");
+  Sleep(5.0);  // drilling
+  const int64_t t_stop = core::MonotonicNs();
+  const int64_t t_cont = Run::Stall(vr, 0.2);
+  r.Finish(s, "student");
+  kill(vr.pid, SIGTERM);
+  proc::WaitFor(vr, 10);
+  const Record rec = ReadRecord(r.Path("student.csv"));
+  const std::size_t back = ReturnRow(rec, "contact_fresh", t_stop, r.name);
+  json j;
+  j["stalled_ms"] = Ms(static_cast<double>(t_cont - t_stop));
+  j["scene_state_at_return"] = rec.rows[back][rec.Col("scene_state")];
+  j["contact_losses"] =
+      json::parse(proc::ReadFile(r.Path("student.json"))).value("contact_losses", -1);
+  Merge(j, RecoupleFigures(rec, back, r.name));
   return j;
 }
 
 json Duplicate(const Run& r) {
+  // Two trainers under one name; the second ends after 4 s (the duplicate ends), the first
+  // stays and is coupled again once the duplicate hold is over.
   proc::Child s = r.Spawn(
-      r.Node("student", "student", "trainer", r.o.student_dds, "spring", "idle", 4.0, "student"),
+      r.Node("student", "student", "trainer", r.o.student_dds, "spring", "idle", 8.5, "student"),
       "student");
   proc::Child a = r.Spawn(r.Node("trainer", "trainer", "student", r.o.trainer_dds, "spring",
-                                 "track:to=0.05,speed=0.05,axis=x", 4.0, "trainer_a"),
+                                 "track:to=0.05,speed=0.05,axis=x", 8.5, "trainer_a"),
                           "trainer_a");
   proc::Child b = r.Spawn(
       r.Node("trainer", "trainer", "student", r.o.student_dds, "spring", "idle", 4.0, "trainer_b"),
       "trainer_b");
-  r.Finish(a, "trainer_a");
   r.Finish(b, "trainer_b");
+  r.Finish(a, "trainer_a");
   r.Finish(s, "student");
   const Record rec = ReadRecord(r.Path("student.csv"));
-  const std::size_t valid = rec.Col("peer_valid"), fp = rec.Col("f_peer_x");
-  std::size_t rendered = 0;
-  for (std::size_t i = 2000; i < rec.rows.size(); ++i) {
+  const Record rec_b = ReadRecord(r.Path("trainer_b.csv"));
+  const std::size_t valid = rec.Col("peer_valid"), fp = rec.Col("f_peer_x"), t = rec.Col("t_ns");
+  const double b_end = rec_b.rows.back()[rec_b.Col("t_ns")];
+  std::size_t rendered = 0;  // from 2 s on while both were live
+  for (std::size_t i = 2000; i < rec.rows.size() && rec.rows[i][t] <= b_end; ++i) {
     if (rec.rows[i][valid] == 1 || Norm3(rec.rows[i], fp) > 0.0) ++rendered;
   }
   const json stats = json::parse(proc::ReadFile(r.Path("student.json")));
@@ -276,6 +411,9 @@ json Duplicate(const Run& r) {
   j["rejected_duplicate"] = stats["rejected"]["duplicate_user"];
   j["ticks_rendered_after_2s"] = rendered;
   j["duplicate_lines"] = r.CountLines("student", "two nodes are live");
+  const std::size_t back = ReturnRow(rec, "peer_valid", static_cast<int64_t>(b_end), r.name);
+  j["back_after_end_ms"] = Ms(rec.rows[back][t] - b_end);
+  Merge(j, RecoupleFigures(rec, back, r.name));
   return j;
 }
 
@@ -382,8 +520,9 @@ json RunSoak(const Options& o, double seconds, bool realtime) {
 }
 
 const std::vector<std::string>& ScenarioNames() {
-  static const std::vector<std::string> n = {"spring_kill",    "load_kill", "restart",
-                                             "vr_server_kill", "duplicate", "never"};
+  static const std::vector<std::string> n = {"spring_kill",    "load_kill",  "restart",
+                                             "vr_server_kill", "duplicate",  "never",
+                                             "spring_stall",   "load_stall", "vr_server_stall"};
   return n;
 }
 
@@ -401,6 +540,12 @@ json RunScenario(const std::string& name, const Options& o) {
   if (name == "vr_server_kill") return VrServerKill(r);
   if (name == "duplicate") return Duplicate(r);
   if (name == "never") return Never(r);
+  if (name == "spring_stall") {
+    return PeerStall(r, "spring", "track:to=0.05,speed=0.05,axis=x",
+                     "track:to=0,speed=0.01,axis=x");
+  }
+  if (name == "load_stall") return PeerStall(r, "load", "force:force=20,ramp=0.2,axis=y", "idle");
+  if (name == "vr_server_stall") return VrServerStall(r);
   throw std::invalid_argument("unknown scenario " + name);
 }
 

@@ -18,9 +18,10 @@ int main(int argc, char** argv) {
       "fault_bench: runs haptic_node and vr_server as processes on loopback and injects faults\n"
       "(kill -9 of the trainer during spring and load coupling, a restarted trainer, two nodes\n"
       "under one user name, a peer that never appears, kill -9 and restart of vr_server while\n"
-      "drilling). Reports fault.peer_loss_detect_ms, fault.peer_force_zero_ms,\n"
-      "fault.peer_resume_ms and the figures of every scenario, measured from the student's\n"
-      "trial record (tick times on CLOCK_MONOTONIC).",
+      "drilling, a 200 ms SIGSTOP/SIGCONT stall of the trainer (spring, load) and of vr_server).\n"
+      "Reports fault.peer_loss_detect_ms, fault.peer_force_zero_ms, fault.peer_resume_ms,\n"
+      "fault.recouple_max_step_N per scenario with a return (target 1 N) and the figures of\n"
+      "every scenario, measured from the student's trial record (CLOCK_MONOTONIC tick times).",
       "fault_bench"};
   faultbench::Options o;
   std::string json_path, only;
@@ -104,12 +105,12 @@ int main(int argc, char** argv) {
         {"fault.peer_loss_detect_ms", "spring_kill", "peer_loss_detect_ms", 20.0},
         {"fault.peer_force_zero_ms", "spring_kill", "peer_force_zero_ms", 50.0},
         {"fault.peer_resume_ms", "restart", "peer_resume_ms", 100.0}};
-    std::printf("%-28s %10s %10s  %s\n", "target", "measured", "limit", "");
+    std::printf("%-44s %10s %10s  %s\n", "target", "measured", "limit", "");
     for (const auto& t : targets) {
       if (!sc.contains(t.scenario)) continue;
       const double v = sc[t.scenario][t.field].get<double>();
       out[t.key] = v;
-      std::printf("%-28s %10.1f %10.1f  %s\n", t.key, v, t.limit, v <= t.limit ? "met" : "NOT MET");
+      std::printf("%-44s %10.1f %10.1f  %s\n", t.key, v, t.limit, v <= t.limit ? "met" : "NOT MET");
     }
     if (sc.contains("load_kill")) {
       out["fault.load.peer_force_zero_ms"] = sc["load_kill"]["peer_force_zero_ms"];
@@ -118,6 +119,22 @@ int main(int argc, char** argv) {
     if (sc.contains("vr_server_kill")) {
       out["fault.contact_loss_detect_ms"] = sc["vr_server_kill"]["contact_loss_detect_ms"];
     }
+    // Every scenario with a return of the peer or of vr_server (restart, stall, end of a
+    // duplicate): the largest single-tick step of the student's display force in the 3 s
+    // after the return, each against its own target.
+    bool recouple_met = true;
+    for (const auto& n : run) {
+      if (!sc[n].contains("recouple_max_step_N")) continue;
+      const double v = sc[n]["recouple_max_step_N"].get<double>();
+      const double limit = sc[n]["recouple_target_N"].get<double>();
+      out["fault.recouple_max_step_N"][n] = v;
+      out["fault.recouple_max_step_N.target"][n] = limit;
+      recouple_met = recouple_met && v <= limit;
+      const std::string key = "fault.recouple_max_step_N[" + n + "]";
+      std::printf("%-44s %10.3f %10.1f  %s\n", key.c_str(), v, limit,
+                  v <= limit ? "met" : "NOT MET");
+    }
+    if (out.contains("fault.recouple_max_step_N")) out["fault.recouple_met"] = recouple_met;
     if (!json_path.empty()) {
       std::ofstream f(json_path);
       f << out.dump(2) << "\n";

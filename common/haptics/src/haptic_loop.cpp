@@ -628,6 +628,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   r.task_axis = static_cast<uint8_t>(task_axis_index_);
   r.kp_estimate = fx_.kp_estimate;
   r.gain_scale = fx_.gain_scale;
+  Put(r.f_render, cmd_.f_render_W);
   record_.TryPush(r);
 
   ++ticks_;

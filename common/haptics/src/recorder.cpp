@@ -14,7 +14,7 @@ const char* TrialRecorder::Header() {
          "peer_fx,peer_fy,peer_fz,scene_state,events,causality,peer_fresh,in_contact,depth,"
          "passivity_J,cue,peer_valid,peer_gain,f_peer_x,f_peer_y,f_peer_z,contact_fresh,"
          "t_s,trial,trial_running,strategy,paused,cue_heard,cue_sent,corr_x,corr_y,corr_z,"
-         "force_error,progress,task_axis,kp_estimate,gain_scale";
+         "force_error,progress,task_axis,kp_estimate,gain_scale,f_render_x,f_render_y,f_render_z";
 }
 
 TrialRecorder::TrialRecorder(const std::string& path, rt::SpscRing<TickRecord>& ring,
@@ -62,7 +62,8 @@ void TrialRecorder::Drain() {
     std::fprintf(file_,
                  "%lld,%llu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.9g,"
                  "%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%u,%.9g,%.9g,%u,%u,%.6g,"
-                 "%.9g,%.9g,%.9g,%u,%.6f,%u,%u,%u,%u,%u,%u,%.6g,%.6g,%.6g,%.6g,%.9g,%u,%.6g,%.6g\n",
+                 "%.9g,%.9g,%.9g,%u,%.6f,%u,%u,%u,%u,%u,%u,%.6g,%.6g,%.6g,%.6g,%.9g,%u,%.6g,%.6g,%."
+                 "9g,%.9g,%.9g\n",
                  static_cast<long long>(r.t_ns), static_cast<unsigned long long>(r.sequence),
                  r.p[0], r.p[1], r.p[2], r.v[0], r.v[1], r.v[2], r.f_meas[0], r.f_meas[1],
                  r.f_meas[2], r.f_d[0], r.f_d[1], r.f_d[2], r.v_d[0], r.v_d[1], r.v_d[2],
@@ -75,7 +76,7 @@ void TrialRecorder::Drain() {
                  static_cast<unsigned>(r.paused), static_cast<unsigned>(r.cue_heard),
                  static_cast<unsigned>(r.cue_sent), r.correction[0], r.correction[1],
                  r.correction[2], r.force_error_N, r.progress, static_cast<unsigned>(r.task_axis),
-                 r.kp_estimate, r.gain_scale);
+                 r.kp_estimate, r.gain_scale, r.f_render[0], r.f_render[1], r.f_render[2]);
   }
 }
 

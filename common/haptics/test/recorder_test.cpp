@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "hvt/core/error.hpp"
@@ -29,6 +30,28 @@ TEST(TrialRecorder, WritesOneRowPerRecordAndSurvivesTheRingGoingFirst) {
   int lines = 0;
   while (std::getline(f, line)) ++lines;
   EXPECT_EQ(lines, 301);  // header + rows
+  std::remove(path.c_str());
+}
+
+TEST(TrialRecorder, EveryRowHasOneFieldPerHeaderColumn) {
+  const std::string path = "/tmp/hvt_recorder_cols_" + std::to_string(getpid()) + ".csv";
+  rt::SpscRing<TickRecord> ring(16);
+  {
+    TrialRecorder rec(path, ring);
+    TickRecord r{};
+    r.f_render[0] = 1.25;
+    r.f_render[2] = -3.5;
+    ASSERT_TRUE(ring.TryPush(r));
+    rec.Stop();
+  }
+  std::ifstream f(path);
+  std::string header, row;
+  std::getline(f, header);
+  std::getline(f, row);
+  auto count = [](const std::string& s) { return std::count(s.begin(), s.end(), ',') + 1; };
+  EXPECT_EQ(count(row), count(header));
+  EXPECT_NE(header.find(",f_render_x,f_render_y,f_render_z"), std::string::npos);
+  EXPECT_NE(row.find(",1.25,0,-3.5"), std::string::npos) << row;
   std::remove(path.c_str());
 }
 

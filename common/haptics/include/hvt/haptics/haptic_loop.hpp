@@ -172,6 +172,7 @@ struct TickRecord {
   uint8_t task_axis;      ///< the scene's task axis: 0 x, 1 y, 2 z (scenes::SceneTraits)
   double kp_estimate;     ///< adaptive trainer: the student's K_p estimate (eq. 4.4; 0 none)
   double gain_scale;      ///< FVL-adaptive: γ̄/γ = K_p,ref/K_p as applied (eq. 4.5; 1 otherwise)
+  double f_render[3];     ///< the force commanded to the display (DeviceCommand::f_render_W) [N]
 };
 
 class HapticLoop {
