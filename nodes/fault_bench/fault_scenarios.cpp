@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "hvt/core/clock.hpp"
 #include "hvt/proc/process.hpp"
@@ -112,25 +113,39 @@ std::size_t ReturnRow(const Record& rec, const std::string& col, int64_t after_n
   throw std::runtime_error(what + ": no return (" + col + " never went 0 then 1)");
 }
 
-/// Change of the display force between two rows [N]: what the node commanded its display to
-/// render (f_render, impedance rows); in admittance rows the display renders the coupling by
-/// its motion and the hand feels it as the measured interaction force (f).
-double DisplayForceStep(const Record& rec, const std::vector<double>& a,
-                        const std::vector<double>& b) {
-  const std::size_t ca = rec.Col("causality");
-  auto col = [&](const std::vector<double>& r) {
-    return r[ca] == 1 ? rec.Col("fx") : rec.Col("f_render_x");
-  };
-  const std::size_t i = col(a), k = col(b);
-  double sq = 0.0;
-  for (int d = 0; d < 3; ++d) sq += (b[k + d] - a[i + d]) * (b[k + d] - a[i + d]);
-  return std::sqrt(sq);
+/// Largest change between two consecutive rows in [from_ns, to_ns) of the 3-vector whose x
+/// column is `col` [N], and the row where it happened (rows.size() if none).
+std::pair<double, std::size_t> MaxStep(const Record& rec, std::size_t col, double from_ns,
+                                       double to_ns) {
+  const std::size_t t = rec.Col("t_ns");
+  double max_step = 0.0;
+  std::size_t at = rec.rows.size();
+  for (std::size_t i = 1; i < rec.rows.size(); ++i) {
+    if (rec.rows[i][t] < from_ns || rec.rows[i - 1][t] < from_ns) continue;
+    if (rec.rows[i][t] > to_ns) break;
+    double sq = 0.0;
+    for (std::size_t d = 0; d < 3; ++d) {
+      const double df = rec.rows[i][col + d] - rec.rows[i - 1][col + d];
+      sq += df * df;
+    }
+    if (std::sqrt(sq) > max_step) {
+      max_step = std::sqrt(sq);
+      at = i;
+    }
+  }
+  return {max_step, at};
 }
 
-/// fault.recouple_max_step_N: the largest change of the display force between two
-/// consecutive ticks in the 3 s after the return at row `back`, with where it happened.
-json RecoupleFigures(const Record& rec, std::size_t back, const std::string& what) {
+/// fault.recouple_max_step_N: the largest change of the display force — what the node
+/// commanded its display to render, the record's f_render — between two consecutive ticks in
+/// the 3 s after the return at row `back`, with where it happened. The same over the 3 s
+/// before the fault (at `fault_ns`; 0 = none) is the baseline of an undisturbed coupling.
+/// f_peer (the peer-dependent force; in admittance rows the force-equivalent that drives
+/// v_d, the peer's measured force included) is reported beside, with its own baseline.
+json RecoupleFigures(const Record& rec, std::size_t back, const std::string& what,
+                     int64_t fault_ns) {
   const std::size_t t = rec.Col("t_ns"), gain = rec.Col("peer_gain");
+  const std::size_t fr = rec.Col("f_render_x"), fp = rec.Col("f_peer_x");
   const double t0 = rec.rows[back][t];
   const double end = t0 + kRecoupleWindowS * 1e9;
   if (rec.rows.back()[t] < end) {
@@ -138,24 +153,19 @@ json RecoupleFigures(const Record& rec, std::size_t back, const std::string& wha
                              std::to_string((end - rec.rows.back()[t]) * 1e-9) +
                              " s before the end of the window after the return");
   }
-  double max_step = 0.0, at_ms = 0.0, at_gain = 0.0;
-  std::size_t rows = 0;
-  for (std::size_t i = back == 0 ? 1 : back; i < rec.rows.size() && rec.rows[i][t] <= end; ++i) {
-    const double step = DisplayForceStep(rec, rec.rows[i - 1], rec.rows[i]);
-    ++rows;
-    if (step > max_step) {
-      max_step = step;
-      at_ms = Ms(rec.rows[i][t] - t0);
-      at_gain = rec.rows[i][gain];
-    }
-  }
+  const auto [max_step, at] = MaxStep(rec, fr, t0, end);
   json j;
   j["recouple_max_step_N"] = max_step;
   j["recouple_target_N"] = kRecoupleTargetN;
   j["recouple_step_met"] = max_step <= kRecoupleTargetN;
-  j["recouple_max_step_at_ms"] = at_ms;
-  j["recouple_max_step_peer_gain"] = at_gain;
-  j["recouple_rows"] = rows;
+  j["recouple_max_step_at_ms"] = at < rec.rows.size() ? Ms(rec.rows[at][t] - t0) : 0.0;
+  j["recouple_max_step_peer_gain"] = at < rec.rows.size() ? rec.rows[at][gain] : 0.0;
+  j["recouple_max_step_f_peer_N"] = MaxStep(rec, fp, t0, end).first;
+  if (fault_ns > 0) {
+    const double f = static_cast<double>(fault_ns);
+    j["baseline_max_step_N"] = MaxStep(rec, fr, f - kRecoupleWindowS * 1e9, f).first;
+    j["baseline_max_step_f_peer_N"] = MaxStep(rec, fp, f - kRecoupleWindowS * 1e9, f).first;
+  }
   return j;
 }
 
@@ -285,7 +295,7 @@ json Restart(const Run& r) {
   j["sequence_backwards"] = stats["rejected"]["sequence_backwards"];
   j["restart_lines"] = r.CountLines("student", "restarted (incarnation");
   j["tdpa_rebases"] = stats["tdpa"]["rebases"];
-  Merge(j, RecoupleFigures(rec, back, "restart"));
+  Merge(j, RecoupleFigures(rec, back, "restart", kill_ns));
   return j;
 }
 
@@ -327,7 +337,7 @@ json VrServerKill(const Run& r) {
   j["back_lines"] = r.CountLines("student", "vr_server back:");
   j["contact_losses"] =
       json::parse(proc::ReadFile(r.Path("student.json"))).value("contact_losses", -1);
-  if (back < rec.rows.size()) Merge(j, RecoupleFigures(rec, back, "vr_server_kill"));
+  if (back < rec.rows.size()) Merge(j, RecoupleFigures(rec, back, "vr_server_kill", t_kill));
   return j;
 }
 
@@ -354,7 +364,7 @@ json PeerStall(const Run& r, const std::string& scene, const std::string& traine
   j["back_after_cont_ms"] = Ms(rec.rows[back][rec.Col("t_ns")] - static_cast<double>(t_cont));
   j["peer_losses"] = stats["peer_losses"];
   j["tdpa_rebases"] = stats["tdpa"]["rebases"];
-  Merge(j, RecoupleFigures(rec, back, r.name));
+  Merge(j, RecoupleFigures(rec, back, r.name, t_stop));
   return j;
 }
 
@@ -378,7 +388,7 @@ json VrServerStall(const Run& r) {
   j["scene_state_at_return"] = rec.rows[back][rec.Col("scene_state")];
   j["contact_losses"] =
       json::parse(proc::ReadFile(r.Path("student.json"))).value("contact_losses", -1);
-  Merge(j, RecoupleFigures(rec, back, r.name));
+  Merge(j, RecoupleFigures(rec, back, r.name, t_stop));
   return j;
 }
 
@@ -413,7 +423,7 @@ json Duplicate(const Run& r) {
   j["duplicate_lines"] = r.CountLines("student", "two nodes are live");
   const std::size_t back = ReturnRow(rec, "peer_valid", static_cast<int64_t>(b_end), r.name);
   j["back_after_end_ms"] = Ms(rec.rows[back][t] - b_end);
-  Merge(j, RecoupleFigures(rec, back, r.name));
+  Merge(j, RecoupleFigures(rec, back, r.name, 0));  // the duplicate was live from the start
   return j;
 }
 

@@ -34,20 +34,52 @@ CouplingTdpa::CouplingTdpa(const TdpaConfig& config) : config_(config) {
 }
 
 void CouplingTdpa::Reset(double initial_energy_J) noexcept {
+  // The peer's latest counters (if any) are kept as the window's base: a node that starts
+  // while its peer has been coupled before (a restart) credits only what enters from now on,
+  // never the peer's cumulative history.
+  e_in_ = e_out_ = dissipated_ = 0.0;
+  Rebase(initial_energy_J);
+}
+
+void CouplingTdpa::Rebase(double initial_energy_J) noexcept {
   e0_ = std::isfinite(initial_energy_J) ? std::max(0.0, initial_energy_J) : 0.0;
-  e_in_ = e_out_ = peer_in_ = peer_out_ = dissipated_ = alpha_ = 0.0;
+  base_in_ = e_in_;
+  base_out_ = e_out_;
+  peer_base_in_ = peer_in_;
+  peer_base_out_ = peer_out_;
+  peer_credit_in_ = peer_credit_out_ = 0.0;
+  alpha_ = 0.0;
+  ++rebases_;
 }
 
 void CouplingTdpa::OnPeerEnergy(double e_in_J, double e_out_J) noexcept {
   if (!std::isfinite(e_in_J) || !std::isfinite(e_out_J) || e_in_J < 0.0 || e_out_J < 0.0) return;
+  if (e_in_J < peer_in_ || e_out_J < peer_out_) {
+    // The peer's counters went back: a restarted peer (its counters start again at 0) that
+    // reached this budget before the loop re-based it. Keep what the old counters credited in
+    // this window and count the new ones from their first value: nothing is credited twice,
+    // and the budget never drops (no PC step).
+    peer_credit_in_ += peer_in_ - peer_base_in_;
+    peer_credit_out_ += peer_out_ - peer_base_out_;
+    peer_base_in_ = e_in_J;
+    peer_base_out_ = e_out_J;
+    ++peer_restarts_;
+  }
   peer_in_ = e_in_J;
   peer_out_ = e_out_J;
 }
 
 double CouplingTdpa::Budget(double e_in_J, double e_out_J) const noexcept {
-  if (config_.mode == TdpaMode::kShared) return e0_ + e_in_J - e_out_J + peer_in_ - peer_out_;
+  // Everything since the last Reset/Rebase: own energies from the own counters' values then,
+  // the peer's from its counters' values then (plus earlier counter segments of this window).
+  const double in = e_in_J - base_in_, out = e_out_J - base_out_;
+  const double peer_in = peer_credit_in_ + (peer_in_ - peer_base_in_);
+  if (config_.mode == TdpaMode::kShared) {
+    const double peer_out = peer_credit_out_ + (peer_out_ - peer_base_out_);
+    return e0_ + in - out + peer_in - peer_out;
+  }
   const double s = config_.own_share;
-  return e0_ + s * e_in_J + (1.0 - s) * peer_in_ - e_out_J;
+  return e0_ + s * in + (1.0 - s) * peer_in - out;
 }
 
 double CouplingTdpa::Observe(double power_W, double effort_sq, double gain_max,

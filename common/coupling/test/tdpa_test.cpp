@@ -171,7 +171,7 @@ TEST(CouplingTdpa, InitialEnergyIsABudget) {
   EXPECT_EQ(pc.energy_in_J(), 0.0);  // E_0 is local, never sent as input
 }
 
-TEST(CouplingTdpa, InvalidPeerEnergiesAreIgnoredAndARestartReplaces) {
+TEST(CouplingTdpa, InvalidPeerEnergiesAreIgnoredAndARestartStartsANewSegment) {
   CouplingTdpa pc;
   pc.OnPeerEnergy(3.0, 1.0);
   pc.OnPeerEnergy(std::numeric_limits<double>::quiet_NaN(), 0.0);
@@ -179,8 +179,37 @@ TEST(CouplingTdpa, InvalidPeerEnergiesAreIgnoredAndARestartReplaces) {
   pc.OnPeerEnergy(-1.0, 0.0);
   EXPECT_EQ(pc.peer_energy_in_J(), 3.0);
   EXPECT_EQ(pc.peer_energy_out_J(), 1.0);
-  pc.OnPeerEnergy(0.1, 0.0);  // restarted peer
+  EXPECT_NEAR(pc.observed_J(), 1.5, 1e-12);  // (1 − ½)·3 J of the peer's input
+  pc.OnPeerEnergy(0.1, 0.0);                 // restarted peer: its counters start again
   EXPECT_EQ(pc.peer_energy_in_J(), 0.1);
+  EXPECT_EQ(pc.peer_counter_restarts(), 1u);
+  // The budget keeps the old counters' credit (no drop, so no PC step) and adds the new
+  // counters' increase from their first value on.
+  EXPECT_NEAR(pc.observed_J(), 1.5, 1e-12);
+  pc.OnPeerEnergy(0.5, 0.0);
+  EXPECT_NEAR(pc.observed_J(), 1.7, 1e-12);
+}
+
+TEST(CouplingTdpa, RebaseStartsAFreshWindowAndKeepsThePublishedCountersMonotonic) {
+  CouplingTdpa pc;
+  // A held spring at v ≈ 0 (α_max·v = 1 N of 10 N): the clamp carries a deficit in W_i.
+  for (int k = 0; k < 5000; ++k) pc.FilterForce(10.0 * kX, 0.001 * kX, kDt);
+  ASSERT_LT(pc.observed_J(), -0.01) << "the clamp must carry a deficit for this test";
+  pc.OnPeerEnergy(2.0, 0.0);
+  pc.FilterForce(10.0 * kX, 0.001 * kX, kDt);
+  const double in = pc.energy_in_J(), out = pc.energy_out_J();
+  pc.Rebase(0.25);
+  EXPECT_EQ(pc.energy_in_J(), in);  // what the peer sees never goes back
+  EXPECT_EQ(pc.energy_out_J(), out);
+  EXPECT_EQ(pc.alpha(), 0.0);
+  EXPECT_NEAR(pc.observed_J(), 0.25, 1e-12);  // only the fresh share E_0,i
+  // The peer's counters are credited from their value at the re-base on.
+  pc.OnPeerEnergy(2.4, 0.0);
+  EXPECT_NEAR(pc.observed_J(), 0.25 + 0.2, 1e-12);
+  // The new window gives back its share at once, unfiltered (no step at the re-coupling).
+  for (int k = 0; k < 400; ++k) EXPECT_EQ(pc.FilterForce(10.0 * kX, 0.1 * kX, kDt), 10.0 * kX);
+  EXPECT_NEAR(pc.observed_J(), 0.05, 1e-9);
+  EXPECT_EQ(pc.rebases(), 2u);  // the constructor's Reset and this one
 }
 
 TEST(CouplingTdpa, RejectsInvalidBounds) {
@@ -198,9 +227,10 @@ TEST(CouplingTdpa, NeverAllocates) {
   const uint64_t before = rt::AllocCounter::ArmedAllocations();
   rt::AllocCounter::ArmThisThread();
   for (int k = 0; k < 1000; ++k) {
-    pc.OnPeerEnergy(0.001 * k, 0.002 * k);
+    pc.OnPeerEnergy(0.001 * (k % 300), 0.002 * (k % 300));  // with counter restarts
     pc.FilterForce(kX, 0.1 * kX, kDt);
     pc.FilterVelocity(kX, kX, kDt);
+    if (k % 250 == 0) pc.Rebase(0.1);
   }
   rt::AllocCounter::DisarmThisThread();
   EXPECT_EQ(rt::AllocCounter::ArmedAllocations() - before, 0u);
@@ -321,6 +351,112 @@ TEST(CouplingTdpa, SharedPoolIsBoundedOnlyByOneWindowAndCanSustainAnOscillation)
   }
   EXPECT_GT(worst_amplitude, 0.05);  // grew from 0.05
   EXPECT_LT(worst_w, -2.0 * 2.5);    // created far more than the E_0 = 2.5 J it started with
+}
+
+// ---------------------------------------------------------------------------------------------
+// Re-coupling. The same two-port couples, is lost (no samples, each node fades the spring out
+// and observes nothing: the loop's in_.peer_gain = 0), the hand moves node 0 while it is
+// decoupled, then the nodes see each other again `lag` ticks apart — each re-bases its budget
+// with a fresh E_0,i (half the spring energy it sees) and couples again. `restart`: node 1 is a
+// new process (a new CouplingTdpa whose counters start at 0) that node 0 may hear before or
+// after node 0's own re-base. From the re-base on, the energy through the ports since each
+// node's own re-base is W_r(t) ≥ −(E_0,0 + E_0,1) up to what a clamped PC carries.
+struct RecoupleRun {
+  double worst = 1e9;            // min over t ≥ first re-base of W_r + ΣE_0 − Σ min(W_i, 0)
+  double min_w_r = 0.0;          // min over t of W_r
+  double e0 = 0.0;               // ΣE_0 of the new window
+  double final_amplitude = 0.0;  // half peak-to-peak elongation in the last second [m]
+};
+
+RecoupleRun RunRecouple(int delay_ticks, double loss, int lag, bool restart, uint64_t seed,
+                        double m = 5.0, double b = 5.0) {
+  CouplingTdpa node[2] = {CouplingTdpa(), CouplingTdpa()};
+  const double k = 2000.0;
+  double x[2] = {0.05, 0.0}, v[2] = {0.0, 0.0};
+  for (CouplingTdpa& t : node) t.Reset(0.25 * k * x[0] * x[0]);
+  constexpr int kN = 9000, kLost = 2500, kBack = 3000;
+  const int back[2] = {kBack, kBack + lag};
+  static double hx[2][kN], hin[2][kN], hout[2][kN];
+  int latest[2] = {-1, -1};
+  bool rebased[2] = {false, false};
+  double base_in[2] = {0, 0}, base_out[2] = {0, 0};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  RecoupleRun r;
+  double e_min = 1e9, e_max = -1e9;
+  for (int n = 0; n < kN; ++n) {
+    if (n == kLost + 200) x[0] += 0.03;  // the hand moves while decoupled
+    for (int i = 0; i < 2; ++i) {
+      hx[i][n] = x[i];
+      hin[i][n] = node[i].energy_in_J();
+      hout[i][n] = node[i].energy_out_J();
+    }
+    for (int i = 0; i < 2; ++i) {
+      const int j = 1 - i, sent = n - delay_ticks;
+      const bool link_up = n < kLost || sent >= kBack - 20;  // samples sent while lost never arrive
+      if (sent >= 0 && link_up && u(rng) >= loss) latest[i] = sent;
+      // As in the loop: back at the first sample sent after the loss, not before `back[i]`.
+      const bool returned = n >= back[i] && latest[i] >= kBack - 20;
+      const bool coupled = n < kLost || returned;
+      double f = 0.0;
+      if (coupled && latest[i] >= 0) {
+        const double xj = hx[j][latest[i]];
+        node[i].OnPeerEnergy(hin[j][latest[i]], hout[j][latest[i]]);
+        if (returned && !rebased[i]) {
+          rebased[i] = true;
+          if (restart && i == 1) {
+            node[1] = CouplingTdpa();  // the new process, which hears node 0's counters
+            node[1].OnPeerEnergy(hin[j][latest[i]], hout[j][latest[i]]);
+            node[1].Reset(0.25 * k * (x[1] - xj) * (x[1] - xj));
+          } else {
+            node[i].Rebase(0.25 * k * (x[i] - xj) * (x[i] - xj));
+          }
+          r.e0 += 0.25 * k * (x[i] - xj) * (x[i] - xj);
+          base_in[i] = node[i].energy_in_J();
+          base_out[i] = node[i].energy_out_J();
+        }
+        f = node[i].FilterForce(-k * (x[i] - xj) * kX, v[i] * kX, kDt).x();
+      }
+      v[i] += kDt * (f - b * v[i]) / m;
+      x[i] += kDt * v[i];
+    }
+    if (!rebased[0] && !rebased[1]) continue;
+    double w_r = 0.0, deficits = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      if (!rebased[i]) continue;
+      w_r += (node[i].energy_in_J() - base_in[i]) - (node[i].energy_out_J() - base_out[i]);
+      deficits += std::min(0.0, node[i].observed_J());
+    }
+    r.min_w_r = std::min(r.min_w_r, w_r);
+    r.worst = std::min(r.worst, w_r + r.e0 - deficits);
+    if (n >= kN - 1000) {
+      e_min = std::min(e_min, x[0] - x[1]);
+      e_max = std::max(e_max, x[0] - x[1]);
+    }
+  }
+  r.final_amplitude = 0.5 * (e_max - e_min);
+  return r;
+}
+
+TEST(CouplingTdpa, RebaseKeepsThePassivityBoundFromTheRecouplingOn) {
+  for (bool restart : {false, true}) {
+    for (int delay : {0, 10, 25, 50}) {
+      for (double loss : {0.0, 0.1}) {
+        for (int lag : {0, 7, 60}) {
+          for (double mass : {5.0, 2.0}) {
+            const RecoupleRun r = RunRecouple(delay, loss, lag, restart, 11, mass, mass);
+            SCOPED_TRACE(testing::Message()
+                         << (restart ? "restart" : "return") << ", delay " << delay << ", loss "
+                         << loss << ", lag " << lag << ", " << mass << " kg");
+            ASSERT_GT(r.e0, 0.1) << "the spring must hold energy at the re-coupling";
+            // W_r ≥ −E_0 of the new window (plus what a clamped PC still carries).
+            EXPECT_GE(r.worst, -1e-9);
+            EXPECT_GT(r.min_w_r, -r.e0 - 0.2);
+          }
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

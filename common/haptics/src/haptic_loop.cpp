@@ -236,9 +236,13 @@ void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
   if (alive != peer_alive_) {
     if (alive) {
       Emit(LoopEventKind::kPeerBack, now, peer_losses_);  // 0: the first appearance
+      // A return (after a loss, a stall or the end of a duplicate) is a new coupling: the
+      // passivity budget starts a fresh window this tick (Tick, step 5).
+      if (peer_losses_ > 0) recouple_ = true;
     } else {
       ++peer_losses_;
       Emit(LoopEventKind::kPeerLost, now, peer_losses_);
+      link_->Flush();  // nothing held from before the loss is released after it
     }
     peer_alive_ = alive;
   }
@@ -482,6 +486,9 @@ bool HapticLoop::Tick(int64_t now) noexcept {
     // shaper releases, so delay, jitter and loss act on everything derived from the peer.
     if (peer_reader_->TryTake(peer_rx_, arrival, version) && version != last_peer_version_) {
       last_peer_version_ = version;
+      // A new incarnation: what the link still holds of the old one is never released.
+      if (peer_rx_.incarnation != offered_incarnation_) link_->Flush();
+      offered_incarnation_ = peer_rx_.incarnation;
       link_->Offer(peer_rx_, now);
     }
     if (link_->Release(now, peer_msg_)) {
@@ -491,6 +498,7 @@ bool HapticLoop::Tick(int64_t now) noexcept {
       s.age_at_use.Record(core::MonotonicNs() - peer_msg_.send_time_ns);
       ToToolState(peer_msg_, in_.peer);
       in_.peer_valid = true;
+      if (tdpa_started_ && peer_msg_.incarnation != coupled_incarnation_) recouple_ = true;
       in_.peer_incarnation = peer_msg_.incarnation;
       out_.peer_sequence = peer_msg_.sequence_number;
     } else if (last_peer_version_ != 0) {
@@ -551,6 +559,17 @@ bool HapticLoop::Tick(int64_t now) noexcept {
     if (!tdpa_started_ && in_.peer_valid) {
       tdpa_.Reset(0.5 * scene_out_.stored_energy_J);  // this node's share of E_0
       tdpa_started_ = true;
+      recouple_ = false;
+      coupled_incarnation_ = in_.peer_incarnation;
+    } else if (recouple_ && fresh) {
+      // Re-coupling (the peer back, or a new incarnation): a fresh budget window from the
+      // scene's stored energy now. The published counters stay monotonic; the peer's are
+      // credited from this sample on, so neither side loses or double-counts a joule, and a
+      // deficit carried from the old coupling cannot make the PC damp the returning hand.
+      tdpa_.Rebase(0.5 * scene_out_.stored_energy_J);
+      recouple_ = false;
+      coupled_incarnation_ = in_.peer_incarnation;
+      ++recouplings_;
     }
     if (in_.peer_gain <= 0.0) {
       // Peer lost and the coupling faded out: no coupling force, no energy to passivate, and
@@ -756,6 +775,8 @@ nlohmann::json HapticLoop::StatsJson() const {
   if (state_writer_) j["publish_writer"] = state_writer_->RealtimeNote();
   if (peer_reader_) {
     j["tdpa"] = {{"enable", config_.tdpa.enable},
+                 {"rebases", recouplings_},
+                 {"peer_counter_restarts", tdpa_.peer_counter_restarts()},
                  {"energy_in_J", tdpa_.energy_in_J()},
                  {"energy_out_J", tdpa_.energy_out_J()},
                  {"observed_J", tdpa_.observed_J()},

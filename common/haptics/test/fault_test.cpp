@@ -164,6 +164,66 @@ TEST(Faults, RestartedPeerIsAcceptedWithin100ms) {
   EXPECT_TRUE(p.student->Saw(LoopEventKind::kPeerRestarted));
 }
 
+/// Largest change of the commanded display force between two consecutive ticks from `from`
+/// on, within `ticks` records [N].
+double MaxStep(const std::vector<TickRecord>& rec, size_t from, size_t ticks) {
+  double m = 0.0;
+  for (size_t i = std::max<size_t>(from, 1); i < rec.size() && i < from + ticks; ++i) {
+    double sq = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double d = rec[i].f_render[k] - rec[i - 1].f_render[k];
+      sq += d * d;
+    }
+    m = std::max(m, std::sqrt(sq));
+  }
+  return m;
+}
+
+size_t FirstValidFrom(const std::vector<TickRecord>& rec, size_t from) {
+  for (size_t i = from; i < rec.size(); ++i) {
+    if (rec[i].peer_valid) return i;
+  }
+  return rec.size();
+}
+
+// A stalled trainer (its loop and its samples stop for 200 ms, as under SIGSTOP) comes back
+// with its energy counters where they were: the student re-bases its passivity budget and the
+// force comes back without a step.
+TEST(Faults, StalledPeerReturnsWithARebasedBudgetAndNoForceStep) {
+  SpringPair p(309);
+  p.Run(2500);
+  ASSERT_GT(Norm3(p.student->records.back().f_render), 1.0) << "no pull before the stall";
+  p.Run(200, /*trainer_alive=*/false);
+  ASSERT_EQ(p.student->records.back().peer_gain, 0.0);
+  const size_t stall_end = p.student->records.size();
+  p.Run(3000);
+  const size_t back = FirstValidFrom(p.student->records, stall_end);
+  ASSERT_LT(back, p.student->records.size());
+  EXPECT_EQ(p.student->loop->StatsJson()["tdpa"]["rebases"], 1u);
+  EXPECT_LE(MaxStep(p.student->records, back, 3000), 1.0);
+  EXPECT_GT(Norm3(p.student->records.back().f_render), 1.0) << "coupled again";
+}
+
+// A restarted trainer (a new incarnation whose energy counters start again at 0): the student
+// re-bases on the new incarnation instead of losing the old one's credit at once.
+TEST(Faults, RestartedPeerIsCoupledWithARebasedBudgetAndNoForceStep) {
+  SpringPair p(310);
+  p.Run(2500);
+  ASSERT_GT(p.student->loop->tdpa().peer_energy_in_J(), 0.01) << "the trainer put energy in";
+  p.Run(100, false);
+  p.trainer.reset();
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  p.trainer = std::make_unique<Node>(*p.part, "trainer", "student", "spring",
+                                     "track:to=0.05,speed=0.05,axis=x", 2);
+  const size_t restart_at = p.student->records.size();
+  p.Run(3000);
+  const size_t back = FirstValidFrom(p.student->records, restart_at);
+  ASSERT_LT(back, p.student->records.size());
+  EXPECT_EQ(p.student->loop->StatsJson()["tdpa"]["rebases"], 1u);
+  EXPECT_LE(MaxStep(p.student->records, back, 3000), 1.0);
+  EXPECT_GT(Norm3(p.student->records.back().f_render), 1.0) << "coupled again";
+}
+
 TEST(Faults, TwoNodesUnderThePeersNameAreRefusedAndReported) {
   SpringPair p(304);
   p.Run(500);

@@ -116,6 +116,25 @@ TEST(HapticLoop, LoopBodyNeverAllocatesAfterWarmup) {
   EXPECT_EQ(rt::AllocCounter::ArmedAllocations() - before, 0u);
 }
 
+TEST(HapticLoop, LoopBodyNeverAllocatesThroughAPeerLossAndReturn) {
+  // The re-coupling path (link flush at the loss, budget re-base at the return) is loop code.
+  ASSERT_TRUE(rt::AllocCounter::Available());
+  Pair p(6);
+  p.Run(20);
+  const uint64_t before = rt::AllocCounter::ArmedAllocations();
+  rt::AllocCounter::ArmThisThread();
+  int64_t t = core::MonotonicNs();
+  for (int i = 0; i < 1200; ++i) {
+    t += 1'000'000;
+    if (i < 500 || i >= 700) p.loop_a->Tick(t);  // the trainer stalls for 200 ticks
+    p.loop_b->Tick(t);
+  }
+  rt::AllocCounter::DisarmThisThread();
+  EXPECT_EQ(rt::AllocCounter::ArmedAllocations() - before, 0u);
+  EXPECT_EQ(p.loop_b->StatsJson()["peer_losses"], 1u);
+  EXPECT_EQ(p.loop_b->StatsJson()["tdpa"]["rebases"], 1u);
+}
+
 TEST(HapticLoop, AllocationGuardWouldCatchAnAllocation) {
   // The guard is live: an allocation inside the armed region is counted.
   const uint64_t before = rt::AllocCounter::ArmedAllocations();

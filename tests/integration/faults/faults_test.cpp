@@ -12,14 +12,25 @@ namespace {
 
 using nlohmann::json;
 
-json RunBench(const std::string& trainer, const std::string& student, int domain) {
+json RunBench(const std::string& trainer, const std::string& student, int domain,
+              const std::string& scenarios = "") {
   char tmpl[] = "/tmp/hvt_faults_test.XXXXXX";
   const std::string dir = mkdtemp(tmpl);
-  hvt::proc::Child c = hvt::proc::Spawn(
-      {HVT_FAULT_BENCH, "--trainer-dds", trainer, "--student-dds", student, "--domain",
-       std::to_string(domain), "--workdir", dir, "--json", dir + "/faults.json", "--quiet"},
-      dir + "/bench.log");
-  const int rc = hvt::proc::WaitFor(c, 240);
+  std::vector<std::string> args = {HVT_FAULT_BENCH,
+                                   "--trainer-dds",
+                                   trainer,
+                                   "--student-dds",
+                                   student,
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--workdir",
+                                   dir,
+                                   "--json",
+                                   dir + "/faults.json",
+                                   "--quiet"};
+  if (!scenarios.empty()) args.insert(args.end(), {"--scenarios", scenarios});
+  hvt::proc::Child c = hvt::proc::Spawn(args, dir + "/bench.log");
+  const int rc = hvt::proc::WaitFor(c, 280);
   EXPECT_EQ(rc, 0) << hvt::proc::ReadFile(dir + "/bench.log");
   if (rc != 0) return json();
   return json::parse(hvt::proc::ReadFile(dir + "/faults.json"));
@@ -41,6 +52,41 @@ void CheckPeerLoss(const json& s, const char* what) {
   EXPECT_GE(s["peer_losses"].get<int>(), 1) << "the kill was not declared a loss";
   EXPECT_EQ(s["warning_lines"].get<int>(), s["peer_losses"].get<int>())
       << "one warning line per loss";
+}
+
+// After any return of the peer or of vr_server (restart, 200 ms stall, end of a duplicate,
+// restarted vr_server) the coupling starts fresh: the passivity budget is re-based and the
+// force comes back through the ramps, so no single tick changes the display force by more
+// than 1 N in the 3 s after the return (the student's record, tick by tick).
+void CheckRecouple(const json& s, const char* what) {
+  SCOPED_TRACE(what);
+  ASSERT_TRUE(s.contains("recouple_max_step_N")) << s.dump();
+  EXPECT_LE(s["recouple_max_step_N"].get<double>(), 1.0) << s.dump();
+}
+
+void CheckStall(const json& s, const char* what) {
+  SCOPED_TRACE(what);
+  EXPECT_GE(s["peer_losses"].get<int>(), 1) << "a 200 ms stall is a loss (20 ms timeout)";
+  EXPECT_GE(s["tdpa_rebases"].get<int>(), 1) << "the return must re-base the budget";
+  CheckRecouple(s, what);
+}
+
+// The scenarios with a return, on one vendor pair.
+const char* const kRecoupleScenarios =
+    "restart,duplicate,vr_server_kill,spring_stall,load_stall,vr_server_stall";
+
+void CheckReturns(const json& j) {
+  ASSERT_TRUE(j.contains("scenarios"));
+  const json& sc = j["scenarios"];
+  CheckRecouple(sc["restart"], "restart");
+  EXPECT_GE(sc["restart"]["tdpa_rebases"].get<int>(), 1) << "a new incarnation re-bases";
+  CheckRecouple(sc["duplicate"], "duplicate end");
+  CheckRecouple(sc["vr_server_kill"], "vr_server restarted");
+  CheckStall(sc["spring_stall"], "spring stall");
+  CheckStall(sc["load_stall"], "load stall");
+  CheckRecouple(sc["vr_server_stall"], "vr_server stall");
+  EXPECT_GE(sc["vr_server_stall"]["contact_losses"].get<int>(), 1);
+  EXPECT_EQ(j["fault.recouple_met"], true);
 }
 
 void CheckAll(const json& j) {
@@ -75,9 +121,13 @@ void CheckAll(const json& j) {
   EXPECT_GE(d["duplicate_lines"].get<int>(), 1);
 
   EXPECT_EQ(sc["never"]["warning_lines"].get<int>(), 1);
+  CheckReturns(j);
 }
 
 TEST(Faults, CycloneDdsPair) { CheckAll(RunBench("cyclonedds", "cyclonedds", 91)); }
 TEST(Faults, MixedVendors) { CheckAll(RunBench("fastdds", "cyclonedds", 92)); }
+TEST(Faults, FastDdsPairRecouplesWithoutAForceStep) {
+  CheckReturns(RunBench("fastdds", "fastdds", 93, kRecoupleScenarios));
+}
 
 }  // namespace

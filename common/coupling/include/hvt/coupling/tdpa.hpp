@@ -88,14 +88,32 @@ class CouplingTdpa {
   /// Throws core::InputError (see ValidateTdpaConfig).
   explicit CouplingTdpa(const TdpaConfig& config = {});
 
-  /// Zero energies, no peer values yet. `initial_energy_J` ≥ 0 is this node's share E_0,i of
-  /// the energy the scene holds at the start and may give back (half of the load's potential
-  /// energy, say); 0 for a spring that starts relaxed. Real-time safe.
+  /// Zero own energies; the peer's latest counters (0 before the first OnPeerEnergy) are the
+  /// base its input is credited from, so a restarted node never credits what its peer had
+  /// accumulated before. `initial_energy_J` ≥ 0 is this node's share E_0,i of the energy the
+  /// scene holds at the start and may give back (half of the load's potential energy, say); 0
+  /// for a spring that starts relaxed. Real-time safe.
   void Reset(double initial_energy_J = 0.0) noexcept;
+
+  /// Starts a new budget window at a re-coupling (the peer back after a loss, a new peer
+  /// incarnation): W_i counts only what happens from now on,
+  ///   W_i = E_0,i + w·[E_in_i − E_in_i(now)] + (1 − w)·[E_in_j − E_in_j,latest] − [E_out_i −
+  ///   E_out_i(now)],
+  /// with `initial_energy_J` the fresh share E_0,i of what the scene stores NOW. A deficit the
+  /// old window carried is dropped (it belonged to the coupling that ended), the PC gain is 0.
+  /// The published counters (energy_in_J/energy_out_J) stay cumulative and monotonic, so the
+  /// peer — re-based or not — never sees them go back. Call it after OnPeerEnergy of the
+  /// first sample of the new window. Bound: if both ports exchanged nothing between their
+  /// last sample before the window and their own re-base (the loop fades the coupling out and
+  /// stops observing while the peer is lost), W(t) − W(re-base) ≥ −(E_0,1 + E_0,2) from then
+  /// on; in any case the windows credit disjoint stretches of each counter, so over the whole
+  /// run W ≥ −Σ E_0 minus the deficits dropped. Real-time safe.
+  void Rebase(double initial_energy_J) noexcept;
 
   /// The peer's cumulative energies from its latest received sample, any age. Non-finite or
   /// negative values are ignored (the sample is invalid); a value lower than the previous one
-  /// means a restarted peer and replaces it. Real-time safe.
+  /// means a restarted peer: its new counters are credited from that value on and what the old
+  /// ones credited in this window is kept (the budget never drops). Real-time safe.
   void OnPeerEnergy(double e_in_J, double e_out_J) noexcept;
 
   /// Impedance port: coupling force f_W on this device at the device's velocity v_W [m/s]
@@ -122,6 +140,9 @@ class CouplingTdpa {
   /// The damping α [Ns/m] (impedance) or admittance β [m/(s·N)] of the last tick.
   double alpha() const noexcept { return alpha_; }
   const TdpaConfig& config() const noexcept { return config_; }
+  /// Windows started (Reset and Rebase calls) and peer counter restarts seen by OnPeerEnergy.
+  uint64_t rebases() const noexcept { return rebases_; }
+  uint64_t peer_counter_restarts() const noexcept { return peer_restarts_; }
 
  private:
   /// Books P·dt (power into the coupling) and returns the PC gain for this tick given the
@@ -132,7 +153,11 @@ class CouplingTdpa {
   TdpaConfig config_;
   double e0_ = 0.0;
   double e_in_ = 0.0, e_out_ = 0.0;
-  double peer_in_ = 0.0, peer_out_ = 0.0;
+  double peer_in_ = 0.0, peer_out_ = 0.0;                ///< latest raw peer counters
+  double base_in_ = 0.0, base_out_ = 0.0;                ///< own counters at the window's start
+  double peer_base_in_ = 0.0, peer_base_out_ = 0.0;      ///< peer counters at the segment's start
+  double peer_credit_in_ = 0.0, peer_credit_out_ = 0.0;  ///< earlier segments of the window
+  uint64_t rebases_ = 0, peer_restarts_ = 0;
   double dissipated_ = 0.0;
   double alpha_ = 0.0;
 };

@@ -250,6 +250,10 @@ class HapticLoop {
   std::unique_ptr<transport::LinkShaper<core::HapticStateMsg>> link_;
   coupling::CouplingTdpa tdpa_;
   bool tdpa_started_ = false;
+  bool recouple_ = false;             ///< re-base the budget at the next fresh sample
+  uint64_t coupled_incarnation_ = 0;  ///< the peer incarnation of the budget's window
+  uint64_t offered_incarnation_ = 0;  ///< of the last sample offered to the link shaper
+  uint64_t recouplings_ = 0;          ///< budget re-bases (returns and new incarnations)
   core::ContactMsg contact_msg_{};
   scenes::SceneInput in_{};
   scenes::SceneOutput scene_out_{};

@@ -88,6 +88,10 @@ class LinkShaper {
     offered_ = dropped_ = overflowed_ = released_ = superseded_ = 0;
   }
 
+  /// Empties the link (held samples are never released) but keeps the counters and the RNG:
+  /// a lost or restarted peer starts on an empty link. Real-time safe.
+  void Flush() noexcept { head_ = count_ = 0; }
+
   /// One newly received sample, `arrival_ns` on the caller's clock. Returns false when the
   /// sample was dropped (loss). A full link drops its oldest held sample (counted in
   /// overflowed()). Real-time safe.
