@@ -566,7 +566,11 @@ bool HapticLoop::Tick(int64_t now) noexcept {
       // scene's stored energy now. The published counters stay monotonic; the peer's are
       // credited from this sample on, so neither side loses or double-counts a joule, and a
       // deficit carried from the old coupling cannot make the PC damp the returning hand.
-      tdpa_.Rebase(0.5 * scene_out_.stored_energy_J);
+      // E_0,i is the WHOLE energy this node's scene stores at its port, not half: the ramp-in
+      // (peer_gain 0 → 1) builds that energy up at this port, and a hand that relaxes the
+      // spring while the peer holds still takes all of it out here (with half, the PC would
+      // cut the force halfway through: seen after a duplicate, 2.6 N in one tick).
+      tdpa_.Rebase(scene_out_.stored_energy_J);
       recouple_ = false;
       coupled_incarnation_ = in_.peer_incarnation;
       ++recouplings_;
