@@ -1,7 +1,8 @@
 // fault_bench — what a person holding a haptic display gets when something fails: the peer
 // killed (spring and load coupling), the peer restarted, two nodes under one name, a peer that
-// never appears, vr_server killed and restarted during drilling. Real processes on loopback;
-// every figure comes from the nodes' own trial records. Prints a table, writes --json.
+// never appears, vr_server killed and restarted during drilling, the trainer and vr_server
+// stalled 200 ms (SIGSTOP/SIGCONT). Real processes on loopback; every figure comes from the
+// nodes' own trial records. Prints a table, writes --json.
 #include <unistd.h>
 
 #include <cstdio>

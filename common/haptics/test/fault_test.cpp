@@ -224,6 +224,36 @@ TEST(Faults, RestartedPeerIsCoupledWithARebasedBudgetAndNoForceStep) {
   EXPECT_GT(Norm3(p.student->records.back().f_render), 1.0) << "coupled again";
 }
 
+// The end of a duplicate: the trainer pulled 5 cm while the student refused both twins, so
+// the spring is stretched when the student couples again. The ramp-in builds that energy up at
+// the student's port; its fresh budget holds all of it, and relaxing the spring is not cut
+// by the PC halfway (with half of it per node: 2.6 N in one tick, Fast DDS processes).
+TEST(Faults, PeerBackAfterADuplicateIsCoupledWithoutAForceStep) {
+  SpringPair p(311);
+  p.Run(300);
+  {
+    Node twin(*p.part, "trainer", "student", "spring", "idle", 2);
+    for (int i = 0; i < 1500; ++i) {
+      p.t += kTick;
+      p.trainer->loop->Tick(p.t);
+      twin.loop->Tick(p.t);
+      p.student->loop->Tick(p.t);
+    }
+  }
+  p.student->Collect();
+  ASSERT_TRUE(p.student->Saw(LoopEventKind::kPeerDuplicate));
+  ASSERT_EQ(p.student->records.back().peer_gain, 0.0);
+  // The duplicate hold runs on the samples' arrival clock (real time).
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  const size_t end_at = p.student->records.size();
+  p.Run(3500);
+  const size_t back = FirstValidFrom(p.student->records, end_at);
+  ASSERT_LT(back, p.student->records.size());
+  EXPECT_GE(p.student->loop->StatsJson()["tdpa"]["rebases"], 1u);
+  EXPECT_GT(p.student->records[back].peer_p[0], 0.02) << "the trainer pulled meanwhile";
+  EXPECT_LE(MaxStep(p.student->records, back, 3000), 1.0);
+}
+
 TEST(Faults, TwoNodesUnderThePeersNameAreRefusedAndReported) {
   SpringPair p(304);
   p.Run(500);
