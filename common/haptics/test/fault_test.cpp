@@ -225,9 +225,9 @@ TEST(Faults, RestartedPeerIsCoupledWithARebasedBudgetAndNoForceStep) {
 }
 
 // The end of a duplicate: the trainer pulled 5 cm while the student refused both twins, so
-// the spring is stretched when the student couples again. The ramp-in builds that energy up at
-// the student's port; its fresh budget holds all of it, and relaxing the spring is not cut
-// by the PC halfway (with half of it per node: 2.6 N in one tick, Fast DDS processes).
+// the spring is stretched when the student couples again; the force must ramp back in without
+// a step. (The half-share variant of the re-base, 2.6 N in one tick with Fast DDS processes,
+// passes here too: the process test Faults.FastDdsPair… is the one that caught it.)
 TEST(Faults, PeerBackAfterADuplicateIsCoupledWithoutAForceStep) {
   SpringPair p(311);
   p.Run(300);
