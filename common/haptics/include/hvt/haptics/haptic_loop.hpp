@@ -183,6 +183,7 @@ struct TickRecord {
   uint8_t task_axis;      ///< the scene's task axis: 0 x, 1 y, 2 z (scenes::SceneTraits)
   double kp_estimate;     ///< adaptive trainer: the student's K_p estimate (eq. 4.4; 0 none)
   double gain_scale;      ///< FVL-adaptive: γ̄/γ = K_p,ref/K_p as applied (eq. 4.5; 1 otherwise)
+  double f_render[3];     ///< the force commanded to the display (DeviceCommand::f_render_W) [N]
 };
 
 class HapticLoop {
@@ -270,6 +271,10 @@ class HapticLoop {
   std::unique_ptr<transport::LinkShaper<core::HapticStateMsg>> link_;
   coupling::CouplingTdpa tdpa_;
   bool tdpa_started_ = false;
+  bool recouple_ = false;             ///< re-base the budget at the next fresh sample
+  uint64_t coupled_incarnation_ = 0;  ///< the peer incarnation of the budget's window
+  uint64_t offered_incarnation_ = 0;  ///< of the last sample offered to the link shaper
+  uint64_t recouplings_ = 0;          ///< budget re-bases (returns and new incarnations)
   core::ContactMsg contact_msg_{};
   scenes::SceneInput in_{};
   scenes::SceneOutput scene_out_{};
