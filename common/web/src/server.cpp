@@ -623,9 +623,10 @@ void Server::LimitClients() {
     std::sort(open.begin(), open.end(),
               [](const Accepted& x, const Accepted& y) { return x.fd < y.fd; });
     for (std::size_t k = static_cast<std::size_t>(c_.max_per_client); k < open.size(); ++k) {
+      // Counted before the client can see the answer, so over_limit() never lags it.
+      over_limit_.fetch_add(1, std::memory_order_relaxed);
       (void)!send(open[k].fd, kBusy, sizeof kBusy - 1, MSG_NOSIGNAL | MSG_DONTWAIT);
       shutdown(open[k].fd, SHUT_RDWR);
-      over_limit_.fetch_add(1, std::memory_order_relaxed);
       cut_.insert({open[k].fd, open[k].address + ":" + std::to_string(open[k].port)});
     }
   }
