@@ -23,3 +23,7 @@ endif()
 hvt_add_test(transport_test SOURCES test/link_shaper_test.cpp test/vendor_test.cpp
   test/message_types_test.cpp
   LIBS hvt::transport hvt::rt hvt::alloc_counter LABELS unit)
+if(TARGET transport_test)
+  target_compile_definitions(transport_test PRIVATE
+    HVT_SECURITY_SETUP="${PROJECT_SOURCE_DIR}/launch-scripts/security-setup")
+endif()

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 
@@ -17,6 +19,22 @@ namespace {
   static_assert(k##N##Topic.type == MessageType::k##N, #N);
 HVT_MESSAGE_TYPES(HVT_TRAITS_MATCH)
 #undef HVT_TRAITS_MATCH
+
+// launch-scripts/security-setup lists the topics other than HapticState by name (its grants
+// restrict HapticState to the user's own partitions): a new row of the table must be there too,
+// or a secure node could not publish it.
+TEST(MessageTypes, SecuritySetupGrantsEveryOtherTopic) {
+  std::ifstream f(HVT_SECURITY_SETUP);
+  ASSERT_TRUE(f) << HVT_SECURITY_SETUP;
+  std::string script((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const auto line = script.find("for t in hvt_");
+  ASSERT_NE(line, std::string::npos) << "the other-topics loop of security-setup";
+  const std::string list = script.substr(line, script.find(';', line) - line) + " ";
+  for (const TopicSpec& t : kAllTopics) {
+    const bool listed = list.find(std::string(" ") + t.name + " ") != std::string::npos;
+    EXPECT_EQ(listed, t.type != MessageType::kHapticState) << t.name << " in: " << list;
+  }
+}
 
 TEST(MessageTypes, EveryRowHasOneEnumValueOneTopicAndItsName) {
   ASSERT_EQ(std::size(kAllTopics), kMessageTypeCount);
