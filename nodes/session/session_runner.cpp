@@ -1,11 +1,13 @@
 #include "session_runner.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "hvt/cli/cli.hpp"
 #include "hvt/cli/transport_options.hpp"
@@ -54,6 +56,67 @@ SessionRunner::SessionRunner(const RunnerConfig& c, transport::Participant& p, s
   opt.partitions = {transport::StatePartition(c.student)};
   student_state_ = std::make_unique<transport::LatestReader<core::HapticStateMsg>>(
       p, transport::kHapticStateTopic, nullptr, opt);
+  if (!c.trainer.empty()) {
+    if (!core::IsValidUserName(c.trainer)) {
+      throw core::InputError("--trainer: '" + core::Printable(c.trainer) +
+                             "' is not a user name; accepted: " + core::kUserNameRule);
+    }
+    if (c.trainer == c.student) throw core::InputError("--trainer must differ from --student");
+    opt.partitions = {transport::StatePartition(c.trainer)};
+    trainer_state_ = std::make_unique<transport::LatestReader<core::HapticStateMsg>>(
+        p, transport::kHapticStateTopic, nullptr, opt);
+  }
+  StartGate check(c.start);  // core::InputError for a nonsense rest speed or time
+}
+
+bool SessionRunner::AwaitStartState(uint32_t trial) {
+  // A trial starts from the task's start state: a trial started with the drill still in the
+  // bone began with sim_start and drill_start at t = 0 and scored a stub (README "Sessions").
+  struct Watched {
+    const std::string* name;
+    const transport::LatestReader<core::HapticStateMsg>* reader;
+    StartGate gate;
+  };
+  std::vector<Watched> users;
+  users.push_back({&c_.student, student_state_.get(), StartGate(c_.start)});
+  if (trainer_state_) users.push_back({&c_.trainer, trainer_state_.get(), StartGate(c_.start)});
+  const auto t0 = Clock::now();
+  const auto deadline = After(c_.start.timeout_s);
+  for (;;) {
+    bool all = true;
+    const double t = std::chrono::duration<double>(Clock::now() - t0).count();
+    for (auto& u : users) {
+      core::HapticStateMsg s;
+      int64_t arrival = 0;
+      uint64_t version = 0;
+      const bool present = u.reader->TryTake(s, arrival, version) && version > 0;
+      // The trainer is waited for only when his node is there (a student may train alone).
+      if (!present) {
+        if (u.name == &c_.student) all = false;
+        continue;
+      }
+      const double v = std::sqrt(s.linear_velocity[0] * s.linear_velocity[0] +
+                                 s.linear_velocity[1] * s.linear_velocity[1] +
+                                 s.linear_velocity[2] * s.linear_velocity[2]);
+      u.gate.Observe(t, s.scene_state, v);
+      all = all && u.gate.ready();
+    }
+    if (all) return true;
+    if (c_.cancel != nullptr && c_.cancel->load()) return false;
+    if (Clock::now() > deadline) {
+      for (const auto& u : users) {
+        if (u.gate.observed() && !u.gate.ready()) {
+          throw std::runtime_error("trial " + std::to_string(trial) + " not started: " + *u.name +
+                                   "'s tool is not out of contact and at rest after " +
+                                   core::FormatNumber(c_.start.timeout_s) + " s: " + u.gate.Why());
+        }
+      }
+      throw std::runtime_error("trial " + std::to_string(trial) +
+                               " not started: no HapticState from '" + c_.student + "' for " +
+                               core::FormatNumber(c_.start.timeout_s) + " s");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
 }
 
 void SessionRunner::Send(core::CommandKind kind, uint32_t trial, const std::string& strategy) {
@@ -104,6 +167,11 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     // The trial's number on the wire: the protocol's trial, after the trials the session has
     // already run (nodes do not start a trial number they have run: it is history).
     const uint32_t n = c_.first_trial - 1 + static_cast<uint32_t>(o.plan.trial);
+    if (!AwaitStartState(n)) {
+      out_ << "session: cancelled before trial " << n << " after " << run << " scored trials"
+           << std::endl;
+      break;
+    }
     Send(core::CommandKind::kSetStrategy, n, o.plan.strategy);
     Send(core::CommandKind::kStartTrial, n, o.plan.strategy);
     // The task ends the trial: end point, overshoot or the time limit (one more second of
@@ -191,6 +259,15 @@ int Main(int argc, char** argv) {
   run->add_option("--student", c.student, "the student's user name")
       ->check(cli::UserName())
       ->capture_default_str();
+  run->add_option("--trainer", c.trainer,
+                  "the trainer's user name: when his node is present, his tool must be out of "
+                  "contact and at rest before a trial starts too (\"\" = the student alone)")
+      ->capture_default_str();
+  run->add_option("--start-timeout", c.start.timeout_s,
+                  "before a trial, wait this long for every tool to be out of contact and at "
+                  "rest (|v| < 5 mm/s for 0.2 s), then refuse the trial [s]")
+      ->check(cli::FiniteRange(0.5, 600.0, "s"))
+      ->capture_default_str();
   run->add_option("--trials", c.trials, "stop after N trials (default: as the protocol decides)")
       ->check(cli::IntRange(1, 1000));
   run->add_option("--max-trials", c.protocol.max_trials, "the protocol's maximum")
@@ -205,7 +282,9 @@ int Main(int argc, char** argv) {
   run->add_option("--start-wait", c.start_wait_s, "wait for the student's node [s]")
       ->check(cli::FiniteRange(0.1, 600.0, "s"))
       ->capture_default_str();
-  run->add_option("--settle", c.settle_s, "pause between trials (the student withdraws) [s]")
+  run->add_option(
+         "--settle", c.settle_s,
+         "least pause between trials (the people withdraw; the trial then waits for rest) [s]")
       ->check(cli::FiniteRange(0.0, 60.0, "s"))
       ->capture_default_str();
   net.AddTo(*run);

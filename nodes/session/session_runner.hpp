@@ -11,6 +11,7 @@
 #include <string>
 
 #include "hvt/session/protocol.hpp"
+#include "hvt/session/start_gate.hpp"
 #include "hvt/transport/typed.hpp"
 
 namespace hvt::session {
@@ -18,14 +19,20 @@ namespace hvt::session {
 struct RunnerConfig {
   ProtocolConfig protocol;
   std::string student = "student";
+  /// The trainer's user name: when its node is present, its tool must be out of contact and
+  /// at rest before a trial starts too. "" = only the student is waited for.
+  std::string trainer = "trainer";
   int trials = 0;  ///< stop after this many trials (0 = the protocol decides)
   /// The wire number of the protocol's first trial (a console that already ran trials in
   /// this session starts the protocol after them).
   uint32_t first_trial = 1;
   double start_wait_s = 10.0;      ///< wait this long for the student's node to appear
   double result_timeout_s = 10.0;  ///< wait this long for the TrialResult after the stop
-  /// Pause between trials, and before the first when first_trial > 1 (the people withdraw).
+  /// Pause between trials, and before the first when first_trial > 1 (the people withdraw);
+  /// after it the runner waits until every present user's tool is out of contact and at rest
+  /// (`start`), and refuses the trial after start.timeout_s with one line naming the user.
   double settle_s = 2.0;
+  StartGateConfig start;
   /// After a trial's TrialResult, wait this long for eval_logger's correction of it (an
   /// overshoot just after T_simstop); the last result counts.
   double correction_grace_s = 0.5;
@@ -48,12 +55,15 @@ class SessionRunner {
   SessionRunner(const RunnerConfig& c, transport::Participant& participant, std::ostream& out);
   /// Runs the session; `on_trial` (may be empty) after every trial. Returns the number of
   /// trials run. Throws core::InputError when the student never appears, std::runtime_error
-  /// when a TrialResult does not come (eval_logger missing).
+  /// when a TrialResult does not come (eval_logger missing) or when a user's tool is not out
+  /// of contact and at rest within start.timeout_s before a trial.
   int Run(const std::function<void(const TrialOutcome&)>& on_trial = {});
   const Protocol& protocol() const noexcept { return protocol_; }
 
  private:
   void Send(core::CommandKind kind, uint32_t trial, const std::string& strategy);
+  /// Waits until every present user's tool is out of contact and at rest. False: cancelled.
+  bool AwaitStartState(uint32_t trial);
   RunnerConfig c_;
   std::ostream& out_;
   Protocol protocol_;
@@ -61,6 +71,7 @@ class SessionRunner {
   std::unique_ptr<transport::QueueReader<core::TrialEventMsg>> events_;
   std::unique_ptr<transport::QueueReader<core::TrialResultMsg>> results_;
   std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> student_state_;
+  std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> trainer_state_;
   uint64_t seq_ = 0;
 };
 

@@ -13,10 +13,18 @@ Eigen::Vector3d WithdrawForce(const Eigen::Vector3d& home, const Eigen::Vector3d
   // person pulls the tool out calmly. (4× the stiffness, damped for the display's 23 kg and
   // bounded at the strongest push, made the hand and the admittance ring at ±120 N between
   // trials, seen on the trainer's dashboard.)
+  //
+  // Along the hole first: while the tool is more than kOutOfHoleM ahead of home along the task
+  // axis it is pulled straight back along the axis and held on its line across it (a drill is
+  // pulled out of its hole, not levered sideways); then the spring takes it home.
   constexpr double kFeltMassKg = 5.0;
+  constexpr double kOutOfHoleM = 0.005;
   const double k = arm.stiffness_N_per_m;
   const double d = 2.0 * std::sqrt(k * kFeltMassKg);
-  Eigen::Vector3d f = k * (home - p) - d * v;
+  Eigen::Vector3d to_home = home - p;
+  const double along = arm.axis.dot(to_home);  // < 0: ahead of home, in the work piece
+  if (along < -kOutOfHoleM) to_home = arm.axis * along;
+  Eigen::Vector3d f = k * to_home - d * v;
   const double n = f.norm();
   const double f_max = arm.max_force_N / 3.0;
   if (n > f_max) f *= f_max / n;

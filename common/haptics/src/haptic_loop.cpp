@@ -637,7 +637,9 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   ClampToLimits();
   vr_control_.Step(in_.self, scene_out_, in_.dt_s, x_d_, v_d_);
   passivity_.Step(in_, scene_out_);  // eq. 2.27 plus the scene's stored energy
-  if (scene_out_.events != scenes::kEventNone) {
+  // In a session a scene's events belong to the running trial: between trials (withdrawing,
+  // the time limit of the last trial's clock) they are no trial's events.
+  if (scene_out_.events != scenes::kEventNone && (!config_.session || trial_running_)) {
     for (uint32_t bit = 1; bit != 0 && bit <= scene_out_.events; bit <<= 1) {
       if (scene_out_.events & bit) Emit(LoopEventKind::kSceneEvent, now, bit);
     }

@@ -167,8 +167,16 @@ void TrainerModelDevice::Write(const device::DeviceCommand& cmd) noexcept {
     paused_ = 0;
   }
   if (cmd.shown.session && !cmd.shown.trial_running) {
-    // A session starts the trials: between them the model holds (a person would wait).
-    v_ = 0.0;
+    // A session starts the trials: between them the model is back at its start, out of the
+    // hole and at rest (a person withdraws and waits), so the next trial starts from the
+    // task's start state and not from where the last one ended (which made the next trial's
+    // collision and drill start fire at t = 0 from the old contact).
+    if (x_ != x0_ || v_ != 0.0 || f_ != 0.0) {
+      runner_.Reset(x0_);
+      x_ = x0_;
+      v_ = v_prev_ = 0.0;
+      f_ = 0.0;
+    }
     return;
   }
   if (cmd.shown.pause) {

@@ -158,7 +158,9 @@ struct ArmConfig {
 
 /// Between trials a person withdraws the tool to `home` (where the session started, out of the
 /// hole): the arm's spring, critically damped for the 5 kg the hand feels in free space,
-/// bounded by a third of max_force. Real-time safe.
+/// bounded by a third of max_force. While the tool is more than 5 mm ahead of home along
+/// `arm.axis` (unit length) it is pulled back along the axis only (out of the hole along the
+/// hole), then to home. Real-time safe.
 Eigen::Vector3d WithdrawForce(const Eigen::Vector3d& home, const Eigen::Vector3d& p,
                               const Eigen::Vector3d& v, const ArmConfig& arm) noexcept;
 
