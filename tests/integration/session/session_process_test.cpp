@@ -42,11 +42,11 @@ TEST(Demo, RunsATrainingSessionAndPrintsEveryTrialsSkillAndDistance) {
   const std::string d = TempDir();
   const int rc = RunProcess({"/usr/bin/env", "HVT_BUILD_DIR=" + std::string(HVT_BUILD_DIR), "bash",
                              std::string(HVT_SOURCE_DIR) + "/launch-scripts/demo", "--no-build",
-                             "--trials", "2", "--out", d},
-                            d + "/demo.log", 180);
+                             "--trials", "3", "--out", d},
+                            d + "/demo.log", 240);
   const std::string out = hvt::proc::ReadFile(d + "/demo.log");
   ASSERT_EQ(rc, 0) << out;
-  for (int n = 1; n <= 2; ++n) {
+  for (int n = 1; n <= 3; ++n) {
     const std::regex line("trial +" + std::to_string(n) +
                           " +training +fvl_model +L = +[0-9.]+ %  D_ts = [0-9.]+ ");
     EXPECT_TRUE(std::regex_search(out, line)) << "trial " << n << ":\n" << out;
@@ -58,6 +58,35 @@ TEST(Demo, RunsATrainingSessionAndPrintsEveryTrialsSkillAndDistance) {
   double z_max = 0;
   for (std::size_t i = 0; i < t.rows.size(); ++i) z_max = std::max(z_max, t.at(i, "z"));
   EXPECT_GT(z_max, 0.021) << "the model never reached the bone (its surface is at 2 cm)";
+
+  // Every trial is a real trial, read from what the logger stored: it starts in free space at
+  // depth 0 (the tool out of the bone and at rest), the collision comes later, and no trial is
+  // a stub of the first (trials after the first once started 25 mm inside the bone and lasted
+  // 2.7 s against 6.4 s).
+  ASSERT_EQ(RunProcess({Bin("eval_logger"), "export", "--db", d + "/session.db", "--user",
+                        "student", "--format", "csv", "--out", d + "/export"},
+                       d + "/export.log", 60),
+            0)
+      << hvt::proc::ReadFile(d + "/export.log");
+  const Table trials = ReadCsv(d + "/export/trial.csv");
+  const Table states = ReadCsv(d + "/export/haptic_state.csv");
+  ASSERT_EQ(trials.rows.size(), 3u) << hvt::proc::ReadFile(d + "/export/trial.csv");
+  const double first_s = (trials.at(0, "stop_ns") - trials.at(0, "start_ns")) * 1e-9;
+  for (std::size_t i = 0; i < trials.rows.size(); ++i) {
+    const int n = static_cast<int>(trials.at(i, "trial"));
+    const double start = trials.at(i, "start_ns"), stop = trials.at(i, "stop_ns");
+    EXPECT_GT(trials.at(i, "T_simstart"), 0.2) << "trial " << n << " began in contact";
+    EXPECT_GE((stop - start) * 1e-9, 0.5 * first_s) << "trial " << n << " is a stub";
+    int first = 0;
+    for (std::size_t r = 0; r < states.rows.size(); ++r) {
+      const double t = states.at(r, "send_ns");
+      if (t < start || t > start + 100e6) continue;
+      ++first;
+      EXPECT_EQ(states.at(r, "scene_state"), 0) << "trial " << n << " at " << (t - start) * 1e-9;
+      EXPECT_EQ(states.at(r, "progress"), 0) << "trial " << n << " at " << (t - start) * 1e-9;
+    }
+    EXPECT_GT(first, 50) << "trial " << n << ": its first 100 ms were not stored";
+  }
 }
 
 TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
