@@ -644,3 +644,29 @@ TEST(SimulatedOperator, StepIsForceForTheStatelessOperators) {
 
 }  // namespace
 }  // namespace hvt::device
+
+namespace hvt::device {
+namespace {
+
+TEST(WithdrawForce, PullsOutAlongTheHoleFirstThenHome) {
+  ArmConfig arm;  // axis +z, 800 N/m, strongest push 120 N
+  const Eigen::Vector3d home(0.0, 0.0, 0.0);
+  // 25 mm deep in the bone and 4 cm off home across the axis: straight back along the axis,
+  // nothing across it (a drill is not levered sideways out of its hole).
+  Eigen::Vector3d f =
+      WithdrawForce(home, Eigen::Vector3d(0.04, 0.0, 0.025), Eigen::Vector3d::Zero(), arm);
+  EXPECT_LT(f.z(), 0.0);
+  EXPECT_EQ(f.x(), 0.0);
+  EXPECT_EQ(f.y(), 0.0);
+  EXPECT_LE(f.norm(), arm.max_force_N / 3.0 + 1e-9);
+  // Out of the hole (within 5 mm of home along the axis): the spring takes him home.
+  f = WithdrawForce(home, Eigen::Vector3d(0.04, 0.0, 0.004), Eigen::Vector3d::Zero(), arm);
+  EXPECT_LT(f.x(), 0.0);
+  EXPECT_LT(f.z(), 0.0);
+  // Behind home along the axis: straight home too.
+  f = WithdrawForce(home, Eigen::Vector3d(0.0, 0.0, -0.02), Eigen::Vector3d::Zero(), arm);
+  EXPECT_GT(f.z(), 0.0);
+}
+
+}  // namespace
+}  // namespace hvt::device

@@ -396,3 +396,69 @@ TEST(HapticLoop, StopsAfterDuration) {
 
 }  // namespace
 }  // namespace hvt::haptics
+
+namespace hvt::haptics {
+namespace {
+
+/// Free space that raises a collision every tick (a scene whose tool never left the bone).
+class AlwaysColliding final : public scenes::Scene {
+ public:
+  const char* Name() const noexcept override { return "colliding"; }
+  void Reset() noexcept override {}
+  void Update(const scenes::SceneInput&, scenes::SceneOutput& out) noexcept override {
+    out = scenes::SceneOutput{};
+    out.events = scenes::kEventCollision;
+  }
+};
+
+TEST(HapticLoop, InASessionSceneEventsBelongToTheRunningTrialOnly) {
+  transport::TransportConfig tc;
+  tc.vendor = transport::Vendor::kInProcess;
+  tc.domain_id = 731;
+  auto part = transport::CreateParticipant(tc);
+  device::SimulatedDisplayConfig dc;
+  dc.human = device::ParseOperator("idle");
+  device::SimulatedDisplay dev(dc);
+  AlwaysColliding scene;
+  HapticLoopConfig c;
+  c.user = "student";
+  c.warmup_ticks = 10;
+  c.session = true;
+  c.publish = HapticLoopConfig::Publish::kInline;
+  HapticLoop loop(c, *part, dev, scene);
+  int64_t t = core::MonotonicNs();
+  auto run = [&](int n) {
+    for (int i = 0; i < n; ++i) loop.Tick(t += 1'000'000);
+  };
+  auto scene_events = [&](uint32_t& trial) {
+    int n = 0;
+    LoopEvent e;
+    while (loop.events().TryPop(e)) {
+      if (e.kind != LoopEventKind::kSceneEvent) continue;
+      ++n;
+      trial = e.trial;
+    }
+    return n;
+  };
+  uint32_t trial = 0;
+  run(100);
+  EXPECT_EQ(scene_events(trial), 0) << "before the first trial";
+  LoopControl start;
+  start.kind = LoopControl::Kind::kStartTrial;
+  start.trial = 1;
+  ASSERT_TRUE(loop.control().TryPush(start));
+  run(50);
+  EXPECT_GE(scene_events(trial), 40);
+  EXPECT_EQ(trial, 1u);
+  LoopControl stop;
+  stop.kind = LoopControl::Kind::kStopTrial;
+  stop.trial = 1;
+  ASSERT_TRUE(loop.control().TryPush(stop));
+  run(2);
+  scene_events(trial);  // the tick that applied the stop
+  run(100);
+  EXPECT_EQ(scene_events(trial), 0) << "between trials nothing is trial 1's";
+}
+
+}  // namespace
+}  // namespace hvt::haptics

@@ -196,3 +196,33 @@ TEST(LoadReference, ErrorsNameFileRowAndColumn) {
 
 }  // namespace
 }  // namespace hvt::training
+
+namespace hvt::training {
+namespace {
+
+TEST(TrainerModelDevice, ReturnsToItsStartAtRestBetweenTheTrialsOfASession) {
+  // A session's next trial starts from the task's start state: the model must not wait
+  // where the last trial ended (in the bone), or the next trial's collision fires at t = 0.
+  const TrainerModelDeviceConfig c = ButtonConfig();
+  TrainerModelDevice d(PushButtonTrainerModel(), c);
+  device::DeviceCommand run = Cmd(1);
+  run.shown.session = true;
+  run.shown.trial_running = true;
+  core::ToolState s;
+  for (int i = 0; i < 1500; ++i) d.Write(run);
+  d.Read(s);
+  ASSERT_GT((s.p_W - c.start_W).norm(), 0.01) << "the model moved in its trial";
+  device::DeviceCommand between = run;
+  between.shown.trial_running = false;  // stopped: trial 1 is over, trial 2 not yet started
+  d.Write(between);
+  d.Read(s);
+  EXPECT_LT((s.p_W - c.start_W).norm(), 1e-12);
+  EXPECT_EQ(s.v_W.norm(), 0.0);
+  EXPECT_EQ(s.f_meas_W.norm(), 0.0);
+  for (int i = 0; i < 100; ++i) d.Write(between);
+  d.Read(s);
+  EXPECT_LT((s.p_W - c.start_W).norm(), 1e-12) << "it stays there until the next trial";
+}
+
+}  // namespace
+}  // namespace hvt::training
