@@ -202,6 +202,42 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   EXPECT_GT(corr, 0.0) << "no correction while paused";
 }
 
+// A trial starts only from the task's start state: a student whose hand pushes the drill into
+// the bone from the start (a constant 40 N, never withdrawing) is never started into a trial;
+// the runner says who and why, and nothing is scored.
+TEST(SessionRun, RefusesATrialWhileTheStudentsToolIsNotOutOfTheBoneAndAtRest) {
+  const std::string d = TempDir();
+  const std::string domain = std::to_string(140 + getpid() % 30);
+  const std::vector<std::string> net = {"--dds", "cyclonedds", "--domain", domain};
+  auto with = [&](std::vector<std::string> a) {
+    a.insert(a.end(), net.begin(), net.end());
+    return a;
+  };
+  hvt::proc::Child vr =
+      hvt::proc::Spawn(with({Bin("vr_server"), "--duration", "60", "--quiet"}), d + "/vr.log");
+  usleep(1'000'000);
+  hvt::proc::Child student = hvt::proc::Spawn(
+      with({Bin("haptic_node"), "--user", "student", "--scene", "drilling", "--operator",
+            "force:force=40,ramp=0.3", "--session", "--sound", "off", "--duration", "60"}),
+      d + "/student.log");
+  const int rc = RunProcess(with({Bin("session"), "run", "--protocol", "control", "--trials", "2",
+                                  "--start-timeout", "2"}),
+                            d + "/session.log", 60);
+  const std::string out = hvt::proc::ReadFile(d + "/session.log");
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("session: trial 1 not started: student's tool is not out of contact and at "
+                     "rest after 2 s: "),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  for (hvt::proc::Child* c : {&student, &vr}) {
+    kill(c->pid, SIGINT);
+    hvt::proc::WaitFor(*c, 15);
+  }
+  const std::string node = hvt::proc::ReadFile(d + "/student.log");
+  EXPECT_EQ(node.find("trial 1 started"), std::string::npos) << "no start was sent:\n" << node;
+}
+
 TEST(Study, WritesTheTablesAndPicturesOfEveryGroup) {
   const std::string d = TempDir();
   ASSERT_EQ(RunProcess({Bin("session"), "study", "--groups", "control,hvo-model", "--students", "2",
@@ -282,6 +318,10 @@ INSTANTIATE_TEST_SUITE_P(
                 {"BIN/session/session", "study", "--out", "DIR/missing/new"},
                 "does not exist",
                 "missing"},
+        Refusal{"RunBadTrainerName",
+                {"BIN/session/session", "run", "--trainer", "tr ainer"},
+                "--trainer",
+                ""},
         Refusal{"RunZeroTrials", {"BIN/session/session", "run", "--trials", "0"}, "--trials", ""},
         Refusal{"RunBadStudentName",
                 {"BIN/session/session", "run", "--student", "st\xffudent"},
