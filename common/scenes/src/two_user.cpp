@@ -67,7 +67,9 @@ void PullSpringScene::Update(const SceneInput& in, SceneOutput& out) noexcept {
       SaturatedSpringEnergy(config_.k_Npm, std::abs(dx1 - dx2), device_.max_force_N);
   out.progress_m = dx2 - dx1;  // elongation
   out.indicator_force_N = std::abs(f);
-  out.state = in.peer_valid ? 1u : 0u;
+  // No discrete state: 0 always (a session's start gate reads state 0 as "out of contact";
+  // the coupling to the peer is not a contact, and peer validity has its own flags).
+  out.state = 0u;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -69,8 +69,10 @@ struct SceneOutput {
   Causality causality = Causality::kImpedance;
   Eigen::Vector3d f_d_W = Eigen::Vector3d::Zero();  ///< impedance: force on the tool [N]
   Eigen::Vector3d v_d_W = Eigen::Vector3d::Zero();  ///< admittance: desired velocity [m/s]
-  bool lock_rotation = false;    ///< velocity fixing (eq. 2.32): rotations blocked
-  uint32_t state = 0;            ///< scene's discrete state (e.g. 0 free, 1 contact, 2 drilling)
+  bool lock_rotation = false;  ///< velocity fixing (eq. 2.32): rotations blocked
+  /// Scene's discrete state (e.g. 0 free, 1 contact, 2 drilling). 0 must mean "out of
+  /// contact, the task's start state": a session starts a trial only then (StartGate).
+  uint32_t state = 0;
   uint32_t events = kEventNone;  ///< SceneEvent flags raised in this tick
   double stored_energy_J = 0.0;  ///< energy stored by the scene (springs), for passivity
   /// The part of the force acting on this user that depends on the peer [N] (two-user scenes:
