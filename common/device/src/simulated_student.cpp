@@ -292,7 +292,21 @@ void SimulatedStudent::ReactionTick(const Sensation& s, double u_N) noexcept {
   }
 }
 
+Eigen::Vector3d LimitHandForceRate(Eigen::Vector3d& f_out, const Eigen::Vector3d& f_intent,
+                                   double dt_s) noexcept {
+  Eigen::Vector3d df = f_intent - f_out;
+  if (!df.allFinite()) return f_out;
+  const double max = kMaxHandForceRateNps * std::max(0.0, dt_s), n = df.norm();
+  if (n > max) df *= max / n;
+  f_out += df;
+  return f_out;
+}
+
 Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
+  return LimitHandForceRate(f_out_W_, Intent(s), s.dt_s);
+}
+
+Eigen::Vector3d SimulatedStudent::Intent(const Sensation& s) noexcept {
   const Presentation* P = s.shown;
   const bool running = P && P->trial_running;
   const uint32_t trial = P ? P->trial : 0;
@@ -334,10 +348,20 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
     in_trial_ = true;
     p_start_W_ = s.p_W;
     t_start_ = s.t_s;
+    approach_s0_ = ax.dot(s.p_W);
+    approach_t0_ = s.t_s;
     trace_.pushing = false;
+    was_passive_ = false;
     end_seen_s_ = -1.0;
   }
   trace_.passive = P && P->avatar;
+  if (was_passive_ && !trace_.passive) {
+    // The avatar went away mid-trial (a switch from FD): he performs again from where he is,
+    // not from the trial start (its approach target ran on while he held still).
+    approach_s0_ = ax.dot(s.p_W);
+    approach_t0_ = s.t_s;
+    trace_.pushing = false;
+  }
   // He recognises the end point when his screen says so (T_simstop), after his dead time τ,
   // stops pushing and holds the tool where it is until the trial ends. (Before, he drilled on
   // until the session stopped the trial: in a trial the trainer stops by hand, into the
@@ -354,8 +378,8 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
 
   // Arm around an intended position: the trial start (passive, off-axis) or the moving
   // approach target.
-  const double s0 = ax.dot(p_start_W_);
-  const double tau = s.t_s - t_start_;
+  const double s0 = approach_s0_;
+  const double tau = s.t_s - approach_t0_;
   double s_target = s0 + arm.speed_mps * tau, v_target = arm.speed_mps;
   if (s_target >= s0 + arm.reach_m) {
     s_target = s0 + arm.reach_m;
@@ -364,12 +388,23 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
   Eigen::Vector3d f;
   double u = 0.0;
   if (trace_.passive) {
-    // FD: watches the trainer's avatar and holds his hand still against the device.
+    // FD: watches the trainer's avatar and holds his hand still against the device, where it
+    // is when the avatar appears (trial start, or mid-trial at a switch), starting from the
+    // force he applies then and matching the force he feels (integral of the position error).
+    if (!was_passive_) {
+      p_hold_W_ = s.p_W;
+      hold_bias_N_ = ax.dot(f_out_W_);
+    }
     trace_.pushing = false;
-    f = arm.stiffness_N_per_m * (p_start_W_ - s.p_W) - arm.damping_Ns_per_m * s.v_W;
+    const double e_ax = ax.dot(p_hold_W_ - s.p_W);
+    hold_bias_N_ =
+        std::clamp(hold_bias_N_ + s.dt_s * arm.stiffness_N_per_m / kHoldIntegralTimeS * e_ax,
+                   -arm.max_force_N, arm.max_force_N);
+    f = ax * hold_bias_N_ + arm.stiffness_N_per_m * (p_hold_W_ - s.p_W) -
+        arm.damping_Ns_per_m * s.v_W;
     u = f.dot(ax);
   } else if (!trace_.pushing) {
-    const Eigen::Vector3d x_t = p_start_W_ + ax * (s_target - s0);
+    Eigen::Vector3d x_t = p_start_W_ + ax * (s_target - ax.dot(p_start_W_));
     f = arm.stiffness_N_per_m * (x_t - s.p_W) + arm.damping_Ns_per_m * (ax * v_target - s.v_W);
     const double n = f.norm();
     if (n > arm.max_force_N) f *= arm.max_force_N / n;
@@ -378,13 +413,24 @@ Eigen::Vector3d SimulatedStudent::Step(const Sensation& s) noexcept {
       trace_.pushing = true;  // the tool stopped although he pushes: the work piece
       t_contact_ = s.t_s;
       f_contact_ = u;
+      push_deepest_ = ax.dot(s.p_W);
     }
   }
+  was_passive_ = trace_.passive;
   if (trace_.pushing) {
     const double r = arm.ramp_s > 0.0 ? std::min(1.0, (s.t_s - t_contact_) / arm.ramp_s) : 1.0;
     const double tremor =
         c_.tremor_N * std::sin(2.0 * kPi * c_.tremor_frequency_hz * s.t_s + tremor_phase_);
     u = f_contact_ + (planned_N() - f_contact_) * r + trace_.correction_N + tremor;
+    // Pushed back by the display (FD v2 presses harder than he pushes), his arm resists being
+    // moved behind the deepest point of this push like a spring: he is not thrown out of the
+    // hole.
+    const double s_now = ax.dot(s.p_W);
+    push_deepest_ = std::max(push_deepest_, s_now);
+    const double back = push_deepest_ - s_now;
+    if (back > 0.0) {
+      u += arm.stiffness_N_per_m * back - arm.damping_Ns_per_m * std::min(0.0, ax.dot(s.v_W));
+    }
     u = std::clamp(u, 0.0, arm.max_force_N);
     // Off the axis the arm holds the line of the trial start.
     Eigen::Vector3d d = p_start_W_ - s.p_W;

@@ -56,6 +56,10 @@ SimulatedTrainer::SimulatedTrainer(const TrainerConfig& c) : c_(c), rng_(c.seed)
 }
 
 Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
+  return LimitHandForceRate(f_out_W_, Intent(s), s.dt_s);
+}
+
+Eigen::Vector3d SimulatedTrainer::Intent(const Sensation& s) noexcept {
   const Presentation* P = s.shown;
   const bool running = P && P->trial_running;
   const uint32_t trial = P ? P->trial : 0;
@@ -79,9 +83,12 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
   aim_N_ = c_.force_N + trial_offset_N_ + drift_N_;
 
   // Watching the student's force plot (FD v2, FVL): displace along the observation axis by
-  // k·(correct − student thrust) while the student is drilling; otherwise come back to 0.
+  // k·(correct − student thrust) while the student is drilling and he is the observer (holding
+  // still with the student's force on his hand); otherwise come back to 0. While he performs
+  // (FD v1) he does not displace: the drilling scene holds his tool on the hole's axis, and a
+  // displacement built up against it sprang free across the axis when a switch let go of it.
   double dy_target = 0.0;
-  if (P && P->peer_valid) {
+  if (P && P->peer_valid && running && held_in_trial_ && !done_) {
     const double n = P->task_axis_W.norm();
     const Eigen::Vector3d task = n > 1e-9 ? Eigen::Vector3d(P->task_axis_W / n) : ax;
     const double thrust = P->peer_force_W.dot(task);
@@ -97,6 +104,7 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
   if (!active) {
     in_trial_ = false;
     pushing_ = false;
+    was_holding_ = false;
     // Between trials he withdraws the tool to where he started the session (out of the hole
     // drilled), then rests there: a firm arm spring, bounded by his strength.
     return WithdrawForce(home_W_, s.p_W, s.v_W, arm);
@@ -106,6 +114,7 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
     pushing_ = false;
     done_ = false;
     held_in_trial_ = false;
+    was_holding_ = false;
     p_start_W_ = s.p_W;
     t_start_ = s.t_s;
   }
@@ -126,9 +135,22 @@ Eigen::Vector3d SimulatedTrainer::Step(const Sensation& s) noexcept {
   holding_ = held_in_trial_;
   const Eigen::Vector3d line_W = p_start_W_ + c_.observe_axis * dy_m_;
   if (holding_) {
-    // HVO: he holds his device still and lets the student's force press on his hand.
+    // HVO, FD v2, FVL: he holds his device still and lets the student's force press on his
+    // hand: along the task axis where it is when he starts holding (the trial start, or
+    // mid-trial at a switch, not back at the trial start), from the force he applies then and
+    // matching the force he feels (integral of the position error); across it on his line.
+    if (!was_holding_) {
+      was_holding_ = true;
+      p_hold_W_ = s.p_W;
+      hold_bias_N_ = ax.dot(f_out_W_);
+    }
     pushing_ = false;
-    return arm.stiffness_N_per_m * (line_W - s.p_W) - arm.damping_Ns_per_m * s.v_W;
+    const Eigen::Vector3d target = line_W + ax * ax.dot(p_hold_W_ - line_W);
+    const double e_ax = ax.dot(target - s.p_W);
+    hold_bias_N_ = std::clamp(hold_bias_N_ + h * arm.stiffness_N_per_m / kHoldIntegralTimeS * e_ax,
+                              -arm.max_force_N, arm.max_force_N);
+    return ax * hold_bias_N_ + arm.stiffness_N_per_m * (target - s.p_W) -
+           arm.damping_Ns_per_m * s.v_W;
   }
   Eigen::Vector3d d = line_W - s.p_W;
   d -= ax * ax.dot(d);

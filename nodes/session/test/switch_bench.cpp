@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<std::pair<std::string, std::string>> pairs = {
-      {"control", "fd1"}, {"fd1", "fvl"},  {"fvl", "control"}, {"control", "fd2"},
-      {"hvo", "fvl"},     {"control", ""}, {"fvl", ""},        {"fd1", ""}};
+      {"control", "fd1"}, {"fd1", "fvl"}, {"fvl", "control"}, {"control", "fd2"}, {"hvo", "fvl"},
+      {"control", ""},    {"fvl", ""},    {"fd1", ""},        {"fd2", ""},        {"hvo", ""}};
   nlohmann::json js;
   int domain = 3100;
   for (const auto& [from, to] : pairs) {

@@ -13,6 +13,7 @@
 #include "haptic_node_app.hpp"
 #include "hvt/collision/generated_meshes.hpp"
 #include "hvt/core/clock.hpp"
+#include "hvt/device/simulated_display.hpp"
 #include "hvt/scenes/scene.hpp"
 #include "hvt/transport/transport.hpp"
 #include "vr_server_app.hpp"
@@ -21,13 +22,13 @@ namespace hvt::session::test {
 
 struct SwitchResult {
   std::string from, to;
-  bool switched = false;      ///< the student's record shows the new strategy mid-trial
-  double max_df_before_N = 0;  ///< largest per-tick |Δ hand force| before the switch [N]
-  double max_df_after_N = 0;   ///< … at and after the switch, to the trial's end [N]
-  double max_df_after_t_s = 0;  ///< trial time of that largest change [s]
-  bool overshoot = false;       ///< the scene reported an overshoot (failed trial)
-  double max_depth_m = 0;       ///< deepest drilling progress of the student [m]
-  double max_feed_after_mps = 0;  ///< largest student tool speed along the axis after [m/s]
+  bool switched = false;            ///< the student's record shows the new strategy mid-trial
+  double max_df_before_N = 0;       ///< largest per-tick |Δ hand force| before the switch [N]
+  double max_df_after_N = 0;        ///< … at and after the switch, to the trial's end [N]
+  double max_df_after_t_s = 0;      ///< trial time of that largest change [s]
+  bool overshoot = false;           ///< the scene reported an overshoot (failed trial)
+  double max_depth_m = 0;           ///< deepest drilling progress of the student [m]
+  double max_feed_after_mps = 0;    ///< largest student tool speed along the axis after [m/s]
   double min_thrust_after_N = 1e9;  ///< smallest student hand force along the axis after [N]
   /// Trainer's tool off the task axis, relative to the trial start and to the switch [m].
   double trainer_cross_from_start_m = 0, trainer_cross_from_switch_m = 0;
@@ -85,6 +86,8 @@ inline SwitchResult RunSwitch(const std::string& from, const std::string& to, do
   cli::TransportOptions net;
   auto student = std::make_unique<haptic_node::HapticNodeApp>(s, net, part.get(), nullptr);
   auto trainer = std::make_unique<haptic_node::HapticNodeApp>(t, net, part.get(), nullptr);
+  auto* hand = dynamic_cast<device::SimulatedDisplay*>(&student->device());
+  if (!hand) return {};
   int64_t now = core::MonotonicNs();
   auto tick = [&](int n) {
     for (int i = 0; i < n; ++i) {
@@ -146,7 +149,7 @@ inline SwitchResult RunSwitch(const std::string& from, const std::string& to, do
       if (!r.trial_running || r.trial != 1) continue;
       t_trial = r.t_trial_s;
       out.trial_s = t_trial;
-      const Eigen::Vector3d f(r.f_meas[0], r.f_meas[1], r.f_meas[2]);
+      const Eigen::Vector3d f = hand->human_force_W();
       const Eigen::Vector3d p(r.p[0], r.p[1], r.p[2]);
       if (!after && to_index >= 0 && r.strategy == to_index) {
         after = true;

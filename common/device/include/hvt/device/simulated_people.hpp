@@ -120,6 +120,14 @@ inline constexpr double kGlanceS = 0.2;
 /// perception (two-sided false alarms ≈ 6e-5 of glances: about one per 1 h of pushing; each
 /// one would integrate into his correction, so the criterion is strict).
 inline constexpr double kHapticDetectSigma = 4.0;
+/// An arm is a low-pass system: the force a simulated person's hand applies changes by at most
+/// this rate, whatever his intent or the display does (≈ 1.5 N per 1 ms tick; a switch of the
+/// training strategy must never hand him a step) [N/s].
+inline constexpr double kMaxHandForceRateNps = 1500.0;
+/// Holding the hand still against a force (FD: the student watching; HVO/FD v2/FVL: the
+/// trainer observing), the person matches the force he feels: his push along the task axis
+/// integrates the position error with this time constant on top of the arm's stiffness [s].
+inline constexpr double kHoldIntegralTimeS = 0.3;
 /// Longest dead time a student may have (size of the preallocated delay line) [s].
 inline constexpr double kMaxDeadTimeS = 1.0;
 /// The reaction model (eq. 4.8) runs at this rate, whatever the display's substeps [s].
@@ -200,7 +208,8 @@ class SimulatedStudent {
  public:
   /// Throws core::InputError for values out of range (tau > kMaxDeadTimeS, negative times).
   explicit SimulatedStudent(const StudentConfig& c);
-  /// Force the hand applies during this substep [N]. Real-time safe.
+  /// Force the hand applies during this substep [N]; changes by at most
+  /// kMaxHandForceRateNps·dt per call. Real-time safe.
   Eigen::Vector3d Step(const Sensation& s) noexcept;
 
   /// Learned shift of the plan x = x_f + x_s [N].
@@ -222,6 +231,7 @@ class SimulatedStudent {
   void BeginTrial(const Sensation& s) noexcept;
   void EndTrial() noexcept;
   void ReactionTick(const Sensation& s, double u_N) noexcept;
+  Eigen::Vector3d Intent(const Sensation& s) noexcept;
   double Noise(Channel c) noexcept;
 
   StudentConfig c_;
@@ -247,6 +257,15 @@ class SimulatedStudent {
   std::array<double, kChannelCount> glance_noise_{};
   double next_glance_s_ = 0.0;
   double u_last_N_ = 0.0;
+  // The hand's force as applied (rate-limited, kMaxHandForceRateNps) [N].
+  Eigen::Vector3d f_out_W_ = Eigen::Vector3d::Zero();
+  // FD hold: where he holds still, and the push along the axis that matches the felt force.
+  bool was_passive_ = false;
+  Eigen::Vector3d p_hold_W_ = Eigen::Vector3d::Zero();
+  double hold_bias_N_ = 0.0;
+  // Approach origin (trial start, or where he resumed after a hold) and the deepest point of
+  // this push (his arm resists being pushed back behind it).
+  double approach_s0_ = 0.0, approach_t0_ = 0.0, push_deepest_ = 0.0;
   // Per-trial sums for e(n).
   std::array<double, kChannelCount> sum_{};
   std::array<double, kChannelCount> sum_sigma_{};
@@ -284,6 +303,7 @@ struct TrainerConfig {
 class SimulatedTrainer {
  public:
   explicit SimulatedTrainer(const TrainerConfig& c);
+  /// Force his hand applies [N]; changes by at most kMaxHandForceRateNps·dt per call.
   Eigen::Vector3d Step(const Sensation& s) noexcept;
   double aim_N() const noexcept { return aim_N_; }
   double dy_m() const noexcept { return dy_m_; }
@@ -291,6 +311,8 @@ class SimulatedTrainer {
   bool pushing() const noexcept { return pushing_; }
 
  private:
+  Eigen::Vector3d Intent(const Sensation& s) noexcept;
+
   TrainerConfig c_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
@@ -305,7 +327,16 @@ class SimulatedTrainer {
   double trial_offset_N_ = 0.0, drift_N_ = 0.0, aim_N_ = 0.0;
   double dy_m_ = 0.0;
   double tremor_phase_ = 0.0;
+  Eigen::Vector3d f_out_W_ = Eigen::Vector3d::Zero();   ///< hand force as applied [N]
+  Eigen::Vector3d p_hold_W_ = Eigen::Vector3d::Zero();  ///< where he holds still
+  double hold_bias_N_ = 0.0;  ///< his push along the axis that matches the felt force [N]
+  bool was_holding_ = false;
 };
+
+/// The arm's low-pass: moves `f_out` towards `f_intent` by at most kMaxHandForceRateNps·dt.
+/// Returns the new f_out. Real-time safe.
+Eigen::Vector3d LimitHandForceRate(Eigen::Vector3d& f_out, const Eigen::Vector3d& f_intent,
+                                   double dt_s) noexcept;
 
 // ---------------------------------------------------------------------------------------------
 // Population.
