@@ -160,7 +160,9 @@ class Fd2 final : public Strategy {
       if (p.trainer_feels_student) RenderStudentForce(in, out);
       return;
     }
-    const double f = PeerGain(in) * (p.f0_N + p.beta_N_per_m * ObservedDy(in));
+    // f_s,ref ≥ 0: the reference presses the student along the task axis and never reverses
+    // into a pull (a large Δy once rendered −32.7 N).
+    const double f = PeerGain(in) * std::max(0.0, p.f0_N + p.beta_N_per_m * ObservedDy(in));
     RenderBalanceForce(f, TaskAxis(in), out);
   }
 };
@@ -307,7 +309,11 @@ class FvlModel final : public Strategy {
       if (kp > 0.0) scale = std::clamp(p.kp_ref / kp, 1.0 / p.adapt_max, p.adapt_max);  // 4.5
       fx.gain_scale = scale;
     }
-    if (in.role != Role::kStudent || !pause) return;
+    // eq. 4.3: T_c = γ·(f_t − f_s) whenever |f_t − f_s| ≥ f_tol while the trainer is in the
+    // task — independent of the pause decision above, whose hysteresis, dwell and
+    // max_pause_s/resume_s only decide when the model's reference stops (eq. 4.2).
+    const bool correct = engaged && std::abs(f.e) >= p.f_tol_N;
+    if (in.role != Role::kStudent || !correct) return;
     const Eigen::Vector3d a = TaskAxis(in);
     const double g = PeerGain(in);
     if (out.causality == Causality::kAdmittance) {

@@ -47,6 +47,10 @@ bool StrategyRunner::Select(int index, const StrategyParams& params) noexcept {
   carry_pending_ = blending() && have_last_;
   previous_ = active_;
   previous_params_ = params_;
+  prev_origin_from_switch_ = origin_from_switch_;
+  prev_origin_self_ = origin_self_;
+  prev_origin_peer_ = origin_peer_;
+  origin_pending_ = true;  // the new strategy's origins: the positions at its first tick
   active_ = index;
   params_ = params;
   all_[static_cast<std::size_t>(active_)]->Reset();
@@ -64,12 +68,25 @@ void StrategyRunner::Reset() noexcept {
   previous_ = -1;
   blend_left_s_ = blend_total_s_ = 0.0;
   carry_pending_ = have_last_ = false;
+  origin_pending_ = origin_from_switch_ = prev_origin_from_switch_ = false;
   carry_f_.setZero();
   carry_v_.setZero();
 }
 
-void StrategyRunner::Apply(const StrategyInput& in, scenes::SceneOutput& out,
+void StrategyRunner::Apply(const StrategyInput& in_trial, scenes::SceneOutput& out,
                            StrategyEffects& fx) noexcept {
+  if (origin_pending_ && in_trial.scene) {
+    origin_pending_ = false;
+    origin_from_switch_ = true;
+    origin_self_ = in_trial.scene->self.p_W;
+    origin_peer_ = in_trial.scene->peer.p_W;
+  }
+  in_active_ = in_trial;
+  if (origin_from_switch_) {
+    in_active_.self_origin_W = origin_self_;
+    in_active_.peer_origin_W = origin_peer_;
+  }
+  const StrategyInput& in = in_active_;
   if (!blending() || previous_ < 0) {
     all_[static_cast<std::size_t>(active_)]->Apply(params_, in, out, fx);
     last_f_ = out.f_d_W;
@@ -80,7 +97,13 @@ void StrategyRunner::Apply(const StrategyInput& in, scenes::SceneOutput& out,
   // Both run on the scene's output; the new one's effects are reported.
   scratch_ = out;
   scratch_fx_ = fx;
-  all_[static_cast<std::size_t>(previous_)]->Apply(previous_params_, in, scratch_, scratch_fx_);
+  in_previous_ = in_trial;
+  if (prev_origin_from_switch_) {
+    in_previous_.self_origin_W = prev_origin_self_;
+    in_previous_.peer_origin_W = prev_origin_peer_;
+  }
+  all_[static_cast<std::size_t>(previous_)]->Apply(previous_params_, in_previous_, scratch_,
+                                                   scratch_fx_);
   all_[static_cast<std::size_t>(active_)]->Apply(params_, in, out, fx);
   if (scratch_.causality != out.causality && in.scene) {
     // The old output in the new causality, from what the device measures now: an admittance

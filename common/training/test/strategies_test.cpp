@@ -197,6 +197,23 @@ TEST(Fd2, ReferenceForceIsF0PlusBetaTimesTrainersPerpendicularDisplacement) {
   EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -3.0);  // off: his scene unchanged
 }
 
+TEST(Fd2, ReferenceForceNeverReverses) {
+  // f_s,ref = f0 + β·Δy ≥ 0: a trainer displaced far to the negative side (Δy = −15 cm would
+  // give 40.5 − 75 = −34.5 N) presses with 0 N, never pulls the student's tool out.
+  auto s = MakeStrategy("fd2");
+  StrategyParams p;
+  Tick st(Role::kStudent);
+  st.scene.peer.p_W = Eigen::Vector3d(0.0, -0.15, 0.0);
+  st.Forces(40.0, 0).Impedance(-40.0).Run(*s, p);
+  EXPECT_EQ(st.out.f_d_W.z(), 0.0);
+  st.scene.peer.p_W = Eigen::Vector3d(0.0, -0.081, 0.0);  // f0 + β·Δy = 0 at −8.1 cm
+  st.Run(*s, p);
+  EXPECT_EQ(st.out.f_d_W.z(), 0.0);
+  st.scene.peer.p_W = Eigen::Vector3d(0.0, -0.06, 0.0);
+  st.Run(*s, p);
+  EXPECT_NEAR(st.out.f_d_W.z(), -(40.5 - 30.0), 1e-12);
+}
+
 TEST(Fd2AndFvl, TrainerFeelsTheStudentWhenAsked) {
   for (const char* name : {"fd2", "fvl"}) {
     auto s = MakeStrategy(name);
@@ -419,6 +436,37 @@ TEST(FvlModel, Eq43CorrectionIsGammaTimesForceError) {
   tr.Forces(40.0, 33.0).Admittance(0.01).Run(*s, p);
   EXPECT_TRUE(tr.fx.pause_model);
   EXPECT_DOUBLE_EQ(tr.out.v_d_W.z(), 0.01);
+}
+
+TEST(FvlModel, Eq43CorrectsWheneverTheErrorIsBeyondTolInTheTask) {
+  // T_c follows eq. 4.3 whenever |e| ≥ f_tol while the trainer is in the task, also where the
+  // pause decision (eq. 4.2) is held by its dwell, its hysteresis or the resume after
+  // max_pause_s; below f_tol T_c = 0 even while the pause holds.
+  auto s = MakeStrategy("fvl_model");
+  StrategyParams p;  // f_tol 3 N, hysteresis 0.5 N, dwell 100 ms, max_pause 2 s, resume 0.5 s
+  Tick st(Role::kStudent);
+  auto tc = [&](double e) {
+    st.Forces(40.0 - e, 40.0).Admittance(0.0).Run(*s, p);
+    return st.fx.correction_W.z();
+  };
+  EXPECT_NEAR(tc(5.0), 2e-4 * 5.0, 1e-15);
+  EXPECT_TRUE(st.fx.pause_model);
+  EXPECT_EQ(tc(2.8), 0.0);  // still paused (hysteresis, dwell), but |e| < f_tol: no T_c
+  EXPECT_TRUE(st.fx.pause_model);
+  // Run into the resume after max_pause_s: the model plays, the correction stays on.
+  int ticks = 0;
+  while (st.fx.pause_model && ticks < 5000) {
+    tc(5.0);
+    ++ticks;
+  }
+  ASSERT_LT(ticks, 5000);
+  EXPECT_FALSE(st.fx.pause_model);
+  EXPECT_NEAR(tc(5.0), 2e-4 * 5.0, 1e-15);
+  EXPECT_FALSE(st.fx.pause_model);  // playing (resume), corrected all the same
+  EXPECT_NEAR(tc(-4.0), -2e-4 * 4.0, 1e-15);
+  // Out of the task (f_t below f_engage): no correction.
+  st.Forces(40.0, 1.0).Admittance(0.0).Run(*s, p);
+  EXPECT_EQ(st.fx.correction_W.z(), 0.0);
 }
 
 TEST(FvlModel, AccumulatesPausedTimePerTrial) {

@@ -64,6 +64,7 @@ struct SwitchResult {
 SwitchResult RunSwitch(const char* from, const char* to, bool impedance, double blend_ms) {
   StrategyParams p;
   p.blend_ms = blend_ms;
+  p.f0_N = 50.5;  // fd2 enters mid-trial with Δy = 0 (from the switch): f_s,ref = f0
   StrategyRunner r(from, p);
   Session s(impedance);
   std::vector<double> y;
@@ -84,7 +85,8 @@ SwitchResult RunSwitch(const char* from, const char* to, bool impedance, double 
 }
 
 TEST(StrategyRunner, SwitchControlToFd2IsBumpless) {
-  // fd2 presses f0 + β·Δy = 50.5 N against the hand where the scene rendered ≈ 40 N.
+  // fd2 presses f0 = 50.5 N (Δy is 0 at the switch) against the hand where the scene
+  // rendered ≈ 40 N.
   const SwitchResult r = RunSwitch("control", "fd2", true, 200.0);
   EXPECT_LE(r.at_switch, r.before_max);
   EXPECT_LE(r.blend_max, 1.5 * r.before_max);
@@ -107,6 +109,7 @@ TEST(StrategyRunner, SwitchFromAdmittanceToImpedanceStartsFromTheReaction) {
   // Drilling in contact (admittance, v = Λf²) → fd2 (impedance): the force on the hand is the
   // reaction −f_meas before the switch and must not drop to the scene's f_d = 0.
   StrategyParams p;
+  p.f0_N = 50.5;  // Δy is measured from the switch: f_s,ref = f0 after it
   StrategyRunner r("control", p);
   Session s(false);
   std::vector<double> f;
@@ -126,6 +129,44 @@ TEST(StrategyRunner, SwitchFromAdmittanceToImpedanceStartsFromTheReaction) {
   EXPECT_LE(std::abs(f[1000] - f[999]), before);
   EXPECT_LE(after, 1.5 * before);
   EXPECT_NEAR(f.back(), -50.5, 0.5);
+}
+
+TEST(StrategyRunner, AStrategyEnteringMidTrialMeasuresDyFromTheSwitch) {
+  // The trainer is 2 cm off his trial-start position on the observation axis when FVL is
+  // switched on mid-trial: Δy counts from the switch (v_c = 0 there), not from the trial start
+  // (v_c = γ·2 cm at once). A strategy selected before the trial starts measures from the
+  // trial start.
+  StrategyParams p;
+  p.blend_ms = 0.0;
+  StrategyRunner r("control", p);
+  Tick t(Role::kStudent);
+  t.in.peer_origin_W.setZero();
+  t.scene.peer.p_W = Eigen::Vector3d(0.0, 0.02, 0.0);
+  t.Forces(40.0, 41.0).Admittance(0.005);
+  r.Apply(t.in, t.out, t.fx);
+  ASSERT_TRUE(r.Select(r.IndexOf("fvl"), p));
+  t.Admittance(0.005);
+  t.fx = {};
+  r.Apply(t.in, t.out, t.fx);
+  EXPECT_TRUE(r.origin_from_switch());
+  EXPECT_EQ(t.fx.correction_W.z(), 0.0);
+  EXPECT_DOUBLE_EQ(t.out.v_d_W.z(), 0.005);
+  t.scene.peer.p_W.y() = 0.03;  // 1 cm further after the switch
+  t.Admittance(0.005);
+  r.Apply(t.in, t.out, t.fx);
+  EXPECT_NEAR(t.fx.correction_W.z(), p.gamma_per_s * 0.01, 1e-12);
+  // A new trial: Reset, Δy from the trial's origin again.
+  r.Reset();
+  EXPECT_FALSE(r.origin_from_switch());
+  t.Admittance(0.005);
+  r.Apply(t.in, t.out, t.fx);
+  EXPECT_NEAR(t.fx.correction_W.z(), p.gamma_per_s * 0.03, 1e-12);
+  // Selected between trials, then the trial starts (Reset): from the trial start.
+  r.Select(r.IndexOf("fd2"), p);
+  r.Reset();
+  t.Admittance(0.005);
+  r.Apply(t.in, t.out, t.fx);
+  EXPECT_NEAR(t.out.f_d_W.z(), -(p.f0_N + p.beta_N_per_m * 0.03), 1e-12);
 }
 
 TEST(StrategyRunner, SwitchDuringABlendIsBumpless) {

@@ -177,6 +177,10 @@ std::unique_ptr<Strategy> MakeStrategy(const std::string& name);
 /// causalities differ, the old output is first expressed in the new causality from the
 /// measured state (admittance → impedance: f_d,old = −f_meas, the reaction that held the hand;
 /// impedance → admittance: v_d,old = v). A switch during a blend starts from the last output.
+/// A strategy entering mid-trial starts from the current state: its origins (self_origin_W,
+/// peer_origin_W, from which FD v2 and FVL measure the trainer's Δy) are the positions at the
+/// switch, so Δy = 0 there; a strategy selected before the trial starts, or running since the
+/// trial start, measures from the trial start.
 class StrategyRunner {
  public:
   /// Builds every strategy; `initial` must be a StrategyNames() entry (throws otherwise).
@@ -199,6 +203,9 @@ class StrategyRunner {
   bool blending() const noexcept { return blend_left_s_ > 0.0; }
   /// The strategy `index` (nullptr if out of range), e.g. to read paused_s().
   const Strategy* strategy(int index) const noexcept;
+  /// The active strategy entered mid-trial and measures Δy from the positions at the switch.
+  bool origin_from_switch() const noexcept { return origin_from_switch_; }
+  const Eigen::Vector3d& switch_peer_origin_W() const noexcept { return origin_peer_; }
 
  private:
   std::vector<std::unique_ptr<Strategy>> all_;
@@ -211,6 +218,12 @@ class StrategyRunner {
   Eigen::Vector3d last_f_ = Eigen::Vector3d::Zero(), last_v_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d carry_f_ = Eigen::Vector3d::Zero(), carry_v_ = Eigen::Vector3d::Zero();
   bool have_last_ = false, carry_pending_ = false;
+  // Origins of the active / previous strategy when it entered mid-trial (bumpless Δy).
+  bool origin_pending_ = false, origin_from_switch_ = false, prev_origin_from_switch_ = false;
+  Eigen::Vector3d origin_self_ = Eigen::Vector3d::Zero(), origin_peer_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d prev_origin_self_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d prev_origin_peer_ = Eigen::Vector3d::Zero();
+  StrategyInput in_active_, in_previous_;
 };
 
 }  // namespace hvt::training
