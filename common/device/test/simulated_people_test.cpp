@@ -444,12 +444,15 @@ TEST(SimulatedTrainer, DrillsAtTheBandCentreWithNaturalVariability) {
 }
 
 TEST(SimulatedTrainer, DisplacesAlongTheObservationAxisByTheStudentsError) {
+  // FD v2 / FVL: the student's force on his hand makes him the observer.
   DrillRig r("trainer:seed=4,observe=y,observe_gain=0.002,observe_lag=0.25");
+  r.cmd.f_render_W = Eigen::Vector3d(0, 0, -30.5);
   r.StartTrial(1);
   r.cmd.shown.peer_valid = true;
   r.cmd.shown.peer_force_W = Eigen::Vector3d(0, 0, 30.5);  // the student plots 10 N low
   r.Run(3.0);
   const SimulatedTrainer& t = *r.display.human().trainer();
+  ASSERT_TRUE(t.holding());
   EXPECT_NEAR(t.dy_m(), 0.002 * 10.0, 1e-4);
   core::ToolState s;
   r.display.Read(s);
@@ -457,6 +460,41 @@ TEST(SimulatedTrainer, DisplacesAlongTheObservationAxisByTheStudentsError) {
   r.cmd.shown.peer_force_W = Eigen::Vector3d(0, 0, 90.0);
   r.Run(3.0);
   EXPECT_NEAR(t.dy_m(), -0.05, 1e-4);  // clamped to observe_max
+}
+
+TEST(SimulatedTrainer, DoesNotDisplaceWhilePerforming) {
+  // FD v1: nothing on his hand, he drills; the student's plot does not move him off his line
+  // (a displacement built up against the drilling scene sprang free at a switch).
+  DrillRig r("trainer:seed=4,observe=y,observe_gain=0.002,observe_lag=0.25");
+  r.StartTrial(1);
+  r.cmd.shown.peer_valid = true;
+  r.cmd.shown.peer_force_W = Eigen::Vector3d(0, 0, 30.5);
+  r.Run(3.0);
+  const SimulatedTrainer& t = *r.display.human().trainer();
+  EXPECT_FALSE(t.holding());
+  EXPECT_EQ(t.dy_m(), 0.0);
+}
+
+TEST(SimulatedPeople, TheHandsForceChangesAtMostByTheArmsRate) {
+  // An arm is a low-pass system: whatever the display does (here the student's force on the
+  // trainer's hand appears as a 60 N step mid-trial) the hand's force changes by at most
+  // kMaxHandForceRateNps per second.
+  for (const char* spec : {"trainer:seed=2", "student"}) {
+    DrillRig r(spec);
+    r.StartTrial(1);
+    r.Run(1.0);
+    r.cmd.f_render_W = Eigen::Vector3d(0, 0, -60.0);
+    r.cmd.shown.avatar = true;  // the student: FD's avatar appears, he holds still
+    Eigen::Vector3d last = r.display.human_force_W();
+    double max_df = 0.0;
+    for (int i = 0; i < 2000; ++i) {
+      r.Run(1e-3);
+      max_df = std::max(max_df, (r.display.human_force_W() - last).norm());
+      last = r.display.human_force_W();
+    }
+    EXPECT_LE(max_df, kMaxHandForceRateNps * 1e-3 + 1e-9) << spec;
+    EXPECT_GT(max_df, 0.0) << spec;
+  }
 }
 
 TEST(SimulatedTrainer, HoldsStillInHvo) {
