@@ -13,3 +13,7 @@ target_compile_definitions(hvt_session_runner PRIVATE
 # Mid-trial strategy switches on the real loop objects (docs/measurements/switches.md).
 hvt_add_executable(switch_bench SOURCES test/switch_bench.cpp LIBS hvt_session_runner)
 target_include_directories(switch_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+hvt_add_test(switches_test SOURCES test/switches_test.cpp LIBS hvt_session_runner LABELS unit)
+if(TARGET switches_test)
+  target_include_directories(switches_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+endif()

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
     o["overshoot"] = r.overshoot;
     o["max_depth_m"] = r.max_depth_m;
     o["max_feed_after_mps"] = r.max_feed_after_mps;
+    o["max_feed_after_t_s"] = r.max_feed_after_t_s;
     o["min_thrust_after_N"] = r.min_thrust_after_N;
     o["min_pressed_after_N"] = r.min_pressed_after_N < 1e8 ? r.min_pressed_after_N : 0.0;
     o["student_retract_m"] = r.student_retract_m;

@@ -29,6 +29,7 @@ struct SwitchResult {
   bool overshoot = false;           ///< the scene reported an overshoot (failed trial)
   double max_depth_m = 0;           ///< deepest drilling progress of the student [m]
   double max_feed_after_mps = 0;    ///< largest student tool speed along the axis after [m/s]
+  double max_feed_after_t_s = 0;    ///< …at this trial time [s]
   double min_thrust_after_N = 1e9;  ///< smallest student hand force along the axis after [N]
   /// Trainer's tool off the task axis, relative to the trial start and to the switch [m].
   double trainer_cross_from_start_m = 0, trainer_cross_from_switch_m = 0;
@@ -171,7 +172,10 @@ inline SwitchResult RunSwitch(const std::string& from, const std::string& to, do
       have_prev = true;
       out.max_depth_m = std::max(out.max_depth_m, r.progress);
       if (after) {
-        out.max_feed_after_mps = std::max(out.max_feed_after_mps, std::abs(r.v[2]));
+        if (std::abs(r.v[2]) > out.max_feed_after_mps) {
+          out.max_feed_after_mps = std::abs(r.v[2]);
+          out.max_feed_after_t_s = t_trial;
+        }
         out.min_thrust_after_N = std::min(out.min_thrust_after_N, r.f_meas[2]);
         out.student_retract_m = std::max(out.student_retract_m, -a.dot(p - s_sw));
         if (r.causality == static_cast<uint8_t>(scenes::Causality::kImpedance)) {
