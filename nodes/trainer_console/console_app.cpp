@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <fstream>
 #include <iostream>
@@ -51,6 +52,11 @@ ConsoleApp::ConsoleApp(const ConsoleConfig& c, transport::Participant& p, std::o
         const double lat = static_cast<double>(arrival_ns - m.send_time_ns) * 1e-3;
         u.latency_us = u.samples == 0 ? lat : 0.99 * u.latency_us + 0.01 * lat;
         ++u.samples;
+        u.last_arrival_ns = arrival_ns;
+        auto g = gates_.try_emplace(u.name, c_.gate).first;
+        const auto& v = m.linear_velocity;
+        g->second.Observe(static_cast<double>(arrival_ns) * 1e-9, m.scene_state,
+                          std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
         if (sink_) sink_(m, arrival_ns);
         return false;  // the table is all the console keeps
       },
@@ -177,7 +183,85 @@ bool ConsoleApp::WaitEvent(core::TrialEventKind k, double seconds, const std::st
   });
 }
 
+std::string ConsoleApp::AwaitStartState(const ConsoleCommand& c, uint32_t trial) {
+  const std::vector<std::string>& named = c.users.empty() ? c_.users : c.users;
+  const std::string what = "start " + std::to_string(trial);
+  const int64_t window_ns = static_cast<int64_t>(c_.present_within_s * 1e9);
+  auto present = [&](const UserSeen& u, int64_t now) {
+    return u.samples > 0 && now - u.last_arrival_ns <= window_ns;
+  };
+  using Clock = std::chrono::steady_clock;
+  auto until = [](double s) {
+    return Clock::now() + std::chrono::microseconds(static_cast<int64_t>(s * 1e6));
+  };
+  bool said = false;
+  // 1. The users named (or any one user) are present.
+  for (const auto deadline = until(c_.start_wait_s);;) {
+    std::string missing;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      const int64_t now = core::MonotonicNs();
+      if (named.empty()) {
+        bool any = false;
+        for (const auto& [name, u] : users_) any = any || present(u, now);
+        if (!any) missing = "a user";
+      }
+      for (const auto& n : named) {
+        const auto it = users_.find(n);
+        if (it == users_.end() || !present(it->second, now)) {
+          missing += (missing.empty() ? "'" : ", '") + n + "'";
+        }
+      }
+      if (!missing.empty() && !said) {
+        out_ << what << ": waiting for " << (named.empty() ? "a user" : missing) << " (up to "
+             << c_.start_wait_s << " s)" << std::endl;
+        said = true;
+      }
+    }
+    if (missing.empty()) break;
+    if (Clock::now() >= deadline) {
+      return what + ": no HapticState from " + (named.empty() ? "any user" : missing) + " within " +
+             core::FormatNumber(c_.start_wait_s) + " s (--start-wait)";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // 2. Every present user's tool is out of contact and at rest (session::StartGate).
+  said = false;
+  for (const auto deadline = until(c_.gate.timeout_s);;) {
+    std::string user, why;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      const int64_t now = core::MonotonicNs();
+      for (const auto& [name, u] : users_) {
+        if (!present(u, now)) continue;
+        const auto g = gates_.find(name);
+        if (g == gates_.end() || !g->second.ready()) {
+          user = name;
+          why = g == gates_.end() ? "nothing received" : g->second.Why();
+          break;
+        }
+      }
+      if (!user.empty() && !said) {
+        out_ << what << ": waiting for '" << user << "' to be out of contact and at rest (" << why
+             << ")" << std::endl;
+        said = true;
+      }
+    }
+    if (user.empty()) return "";
+    if (Clock::now() >= deadline) {
+      return what + ": '" + user + "' is not out of contact and at rest after " +
+             core::FormatNumber(c_.gate.timeout_s) + " s (--rest-wait): " + why;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
 std::string ConsoleApp::Execute(const ConsoleCommand& c) {
+  if (c.kind == ConsoleCommand::Kind::kStart && !Protocol().running) {
+    // Wait outside exec_mu_: the dashboard's cues and strategy switches still go out meanwhile.
+    const uint32_t next = c.trial != 0 ? c.trial : trial_.load() + 1;
+    if (std::string why = AwaitStartState(c, next); !why.empty()) return why;
+  }
   std::lock_guard<std::mutex> exec(exec_mu_);
   core::TrainingCommandMsg m;
   m.sequence_number = ++seq_;
@@ -375,7 +459,8 @@ int Main(int argc, char** argv) {
       "  force band, strategy and parameters, cue buttons, trial start/stop, the session\n"
       "  protocol's progress, the TrialResults and eval_logger's feedback pictures. Commands\n"
       "  need the token printed in the URL at start-up.\n"
-      "  Terminal (--no-http): line commands on stdin (start [N], stop, strategy NAME [USER],\n"
+      "  Terminal (--no-http): line commands on stdin (start [N] [USER...], stop, strategy NAME "
+      "[USER],\n"
       "  param NAME VALUE [USER], cue WHAT [USER], protocol NAME [STRATEGY], end_protocol,\n"
       "  wait S, wait_event KIND [S [USER]], shutdown [USER], status, quit).\n"
       "Both send TrainingCommand / Cue (reliable) and show every TrialEvent and TrialResult.",
@@ -408,6 +493,19 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--settle", c.settle_s, "protocol: pause between trials [s]")
       ->check(cli::FiniteRange(0.0, 60.0, "s"))
+      ->capture_default_str();
+  app.add_option("--users", c.users,
+                 "the users a `start` naming none waits for (default: any one user)")
+      ->delimiter(',')
+      ->check(cli::UserName());
+  app.add_option("--start-wait", c.start_wait_s,
+                 "a `start` waits this long for its users' HapticState, then is refused [s]")
+      ->check(cli::FiniteRange(0.0, 600.0, "s"))
+      ->capture_default_str();
+  app.add_option("--rest-wait", c.gate.timeout_s,
+                 "then this long for every present user's tool to be out of contact and at "
+                 "rest (|v| < 5 mm/s for 0.2 s), then is refused [s]")
+      ->check(cli::FiniteRange(0.0, 600.0, "s"))
       ->capture_default_str();
   app.add_option("--duration", duration, "browser mode: run time [s]; 0 = until SIGINT/SIGTERM")
       ->check(cli::DurationSeconds(0.01))

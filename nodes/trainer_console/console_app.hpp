@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "console_commands.hpp"
+#include "hvt/session/start_gate.hpp"
 #include "hvt/transport/typed.hpp"
 
 namespace hvt::console {
@@ -25,6 +26,15 @@ struct ConsoleConfig {
   std::string student = "student";  ///< default target of cues and the protocol's student
   double settle_s = 2.0;            ///< protocol: pause between trials
   double result_timeout_s = 10.0;   ///< protocol: wait this long for eval_logger's TrialResult
+  /// `start`: the users it waits for when the line names none (empty: any one user).
+  std::vector<std::string> users;
+  /// `start`: wait this long for the users to be present (their HapticState received) [s].
+  double start_wait_s = 10.0;
+  /// `start`: then wait up to gate.timeout_s until every present user's tool is out of
+  /// contact and at rest (scene_state 0, |v| < gate.max_speed_mps for gate.rest_s).
+  session::StartGateConfig gate{0.005, 0.2, 10.0};
+  /// A user is present while his last HapticState is at most this old [s].
+  double present_within_s = 1.0;
 };
 
 /// A protocol the console runs (`protocol NAME [STRATEGY]`), as the dashboard shows it.
@@ -43,7 +53,8 @@ struct UserSeen {
   core::WireRole role = core::WireRole::kStudent;
   uint8_t vendor = 0;  ///< the user's DDS (HapticState.vendor, transport::WireVendorName)
   uint64_t samples = 0, lost = 0, last_sequence = 0;
-  double latency_us = 0.0;  ///< one-way, smoothed (same host: monotonic clocks agree)
+  double latency_us = 0.0;      ///< one-way, smoothed (same host: monotonic clocks agree)
+  int64_t last_arrival_ns = 0;  ///< core::MonotonicNs of the last HapticState
 };
 
 class ConsoleApp {
@@ -72,6 +83,9 @@ class ConsoleApp {
   bool WaitEvent(core::TrialEventKind k, double seconds, const std::string& user = "");
   void Status();
   std::string StartProtocol(const ConsoleCommand& c);
+  /// `start`: waits until the users are present and every present user's tool is out of
+  /// contact and at rest. Returns "" or the one-line reason the start is refused.
+  std::string AwaitStartState(const ConsoleCommand& c, uint32_t trial);
   /// Stamps and writes a command (under exec_mu_); false if it could not be written.
   bool Send(core::TrainingCommandMsg& m);
   ConsoleConfig c_;
@@ -85,6 +99,7 @@ class ConsoleApp {
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::map<std::string, UserSeen> users_;
+  std::map<std::string, session::StartGate> gates_;  // per user, fed from HapticState
   std::deque<core::TrialEventMsg> seen_events_;
   std::vector<core::TrialResultMsg> seen_results_;
   std::function<void(const core::HapticStateMsg&, int64_t)> sink_;

@@ -1,9 +1,12 @@
 #include "console_commands.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <sstream>
 #include <vector>
 
 #include "hvt/core/error.hpp"
+#include "hvt/core/input_file.hpp"
 #include "hvt/session/protocol.hpp"
 #include "hvt/training/strategy.hpp"
 
@@ -66,13 +69,21 @@ std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& er
   };
   if (verb == "start") {
     c.kind = ConsoleCommand::Kind::kStart;
-    if (w.size() > 2) return fail("start takes at most one trial number: start [N]");
-    if (w.size() == 2) {
-      double n = 0;
+    std::size_t i = 1;
+    double n = 0;
+    if (w.size() > 1 && (Number(w[1], n) || std::isdigit(static_cast<unsigned char>(w[1][0])))) {
       if (!Number(w[1], n) || n < 1 || n > 1e6 || n != static_cast<uint32_t>(n)) {
         return fail("start: trial number must be a whole number ≥ 1, got '" + w[1] + "'");
       }
       c.trial = static_cast<uint32_t>(n);
+      i = 2;
+    }
+    for (; i < w.size(); ++i) {  // the users the start waits for
+      if (!core::IsValidUserName(w[i])) {
+        return fail("start: '" + core::Printable(w[i]) + "' is not a user name (" +
+                    core::kUserNameRule + "); usage: start [N] [USER...]");
+      }
+      if (std::find(c.users.begin(), c.users.end(), w[i]) == c.users.end()) c.users.push_back(w[i]);
     }
     return c;
   }

@@ -2,7 +2,9 @@
 /// The trainer console's line commands (terminal mode, scripts): parsed and validated here,
 /// before anything leaves as a TrainingCommand or Cue. A refused line is never forwarded.
 ///
-///   start [N]                 start trial N (default: the next one)
+///   start [N] [USER...]       start trial N (default: the next one) once every USER (default:
+///                             the console's --users, else any one user) is present and every
+///                             present user's tool is out of contact and at rest (bounded)
 ///   stop                      stop the running trial
 ///   strategy NAME [USER]      switch the training strategy (every user, or USER)
 ///   param NAME VALUE [USER]   set a strategy parameter
@@ -27,6 +29,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "hvt/core/messages.hpp"
 
@@ -49,13 +52,14 @@ struct ConsoleCommand {
     kQuit
   };
   Kind kind = Kind::kNone;
-  std::string name;      ///< strategy / parameter / protocol name
-  std::string strategy;  ///< protocol: the group's strategy ("" = the protocol's default)
-  std::string user;      ///< target user ("" = every user; cue: the default student;
-                         ///< wait_event: the event's user, "" = any)
-  double value = 0.0;    ///< parameter value / seconds to wait
-  uint32_t trial = 0;    ///< start: 0 = the next trial
-  uint32_t cue = 0;      ///< cue code
+  std::string name;                ///< strategy / parameter / protocol name
+  std::string strategy;            ///< protocol: the group's strategy ("" = the protocol's default)
+  std::vector<std::string> users;  ///< start: the users it waits for (none: the default)
+  std::string user;                ///< target user ("" = every user; cue: the default student;
+                                   ///< wait_event: the event's user, "" = any)
+  double value = 0.0;              ///< parameter value / seconds to wait
+  uint32_t trial = 0;              ///< start: 0 = the next trial
+  uint32_t cue = 0;                ///< cue code
   core::TrialEventKind event = core::TrialEventKind::kTrialStart;
 };
 

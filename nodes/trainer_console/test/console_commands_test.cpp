@@ -25,6 +25,9 @@ TEST(ConsoleCommands, ParsesEveryCommand) {
   EXPECT_EQ(Ok("# a comment").kind, K::kNone);
   EXPECT_EQ(Ok("start").trial, 0u);
   EXPECT_EQ(Ok("start 7").trial, 7u);
+  EXPECT_EQ(Ok("start 7 trainer student").users, (std::vector<std::string>{"trainer", "student"}));
+  EXPECT_EQ(Ok("start student").trial, 0u);
+  EXPECT_EQ(Ok("start student").users, std::vector<std::string>{"student"});
   EXPECT_EQ(Ok("stop").kind, K::kStop);
   const auto s = Ok("strategy fvl_model student");
   EXPECT_EQ(s.kind, K::kStrategy);
@@ -68,6 +71,8 @@ TEST(ConsoleCommands, RefusesWithTheAcceptedValues) {
   EXPECT_NE(Refused("cue louder").find("much_larger"), std::string::npos);
   EXPECT_NE(Refused("start 0").find("≥ 1"), std::string::npos);
   EXPECT_NE(Refused("start 1.5").find("whole"), std::string::npos);
+  EXPECT_NE(Refused("start 2x").find("whole"), std::string::npos);
+  EXPECT_NE(Refused("start 1 b@d").find("'b@d' is not a user name"), std::string::npos);
   EXPECT_NE(Refused("wait -1").find("wait SECONDS"), std::string::npos);
   EXPECT_NE(Refused("wait_event explode").find("sim_stop"), std::string::npos);
   EXPECT_NE(Refused("wait_event sim_stop 4 student extra").find("usage"), std::string::npos);
