@@ -60,6 +60,72 @@ TEST(Demo, RunsATrainingSessionAndPrintsEveryTrialsSkillAndDistance) {
   EXPECT_GT(z_max, 0.021) << "the model never reached the bone (its surface is at 2 cm)";
 }
 
+// The console's `start` names its users: sent before the student's node exists, it waits for
+// him and the trial starts; for a user who never comes it is refused in one line, no trial.
+TEST(Console, AStartWaitsForALateUserAndIsRefusedForOneWhoNeverComes) {
+  const std::string d = TempDir();
+  const std::string domain = std::to_string(180 + (getpid() + 17) % 40);
+  std::ofstream(d + "/script.txt") << "start 1 student\nwait_event trial_start 20 student\n"
+                                      "start 2 student ghost\nshutdown\nquit\n";
+  hvt::proc::Child console =
+      hvt::proc::Spawn({"/bin/sh", "-c",
+                        Bin("trainer_console") + " --no-http --dds cyclonedds --domain " + domain +
+                            " --start-wait 15 < " + d + "/script.txt"},
+                       d + "/console.log");
+  // The student's node starts only once the console says it waits for him: he is late.
+  for (int i = 0; i < 600; ++i) {
+    if (hvt::proc::ReadFile(d + "/console.log").find("start 1: waiting for 'student'") !=
+        std::string::npos) {
+      break;
+    }
+    usleep(50'000);
+  }
+  ASSERT_NE(hvt::proc::ReadFile(d + "/console.log").find("start 1: waiting for 'student'"),
+            std::string::npos)
+      << hvt::proc::ReadFile(d + "/console.log");
+  hvt::proc::Child node = hvt::proc::Spawn({Bin("haptic_node"),
+                                            "--user",
+                                            "student",
+                                            "--role",
+                                            "student",
+                                            "--scene",
+                                            "none",
+                                            "--operator",
+                                            "idle",
+                                            "--session",
+                                            "--sound",
+                                            "off",
+                                            "--duration",
+                                            "150",
+                                            "--record",
+                                            d + "/student.csv",
+                                            "--quiet",
+                                            "--dds",
+                                            "cyclonedds",
+                                            "--domain",
+                                            domain},
+                                           d + "/student.log");
+  EXPECT_EQ(hvt::proc::WaitFor(node, 170), 0) << hvt::proc::ReadFile(d + "/student.log");
+  EXPECT_EQ(hvt::proc::WaitFor(console, 10), 2) << "the refused start is the script's error";
+  const std::string out = hvt::proc::ReadFile(d + "/console.log");
+  EXPECT_EQ(out.find("timeout"), std::string::npos) << out;
+  EXPECT_NE(out.find("student         trial 1   trial_start"), std::string::npos) << out;
+  // One line, naming the user who never came; the present student is not named.
+  std::istringstream lines(out);
+  int refused = 0;
+  for (std::string l; std::getline(lines, l);) {
+    if (l.rfind("refused:", 0) != 0) continue;
+    ++refused;
+    EXPECT_EQ(l, "refused: start 2: no HapticState from 'ghost' within 15 s (--start-wait)");
+  }
+  EXPECT_EQ(refused, 1) << out;
+  // Trial 1 ran on the student's node, trial 2 never did.
+  const Table t = ReadCsv(d + "/student.csv");
+  double trial_max = 0;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) trial_max = std::max(trial_max, t.at(i, "trial"));
+  EXPECT_EQ(trial_max, 1.0) << "trial 1 started, trial 2 was refused";
+}
+
 TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   const std::string d = TempDir();
   const std::string domain = std::to_string(180 + getpid() % 40);
@@ -78,7 +144,7 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   // 1. Record a (simulated) trainer's drilling trial.
   {
     hvt::proc::Child console =
-        script("record.txt", "wait 2\nstart 1\nwait_event sim_stop 30\nstop\nquit\n");
+        script("record.txt", "start 1 trainer\nwait_event sim_stop 30\nstop\nquit\n");
     hvt::proc::Child vr = hvt::proc::Spawn(
         with({Bin("vr_server"), "--duration", "16", "--quiet"}, net), d + "/vr1.log");
     usleep(1'000'000);
@@ -117,9 +183,9 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   // 3. The model as the trainer (FVL-model pause/play) with a simulated student. The trial
   // lasts until the student's task is done (the model may finish first, or wait in pauses),
   // then the console ends the nodes; their --duration is only the bound.
-  hvt::proc::Child console =
-      script("train.txt",
-             "wait 2.5\nstart 1\nwait_event sim_stop 55 student\nstop\nwait 1\nshutdown\nquit\n");
+  hvt::proc::Child console = script(
+      "train.txt",
+      "start 1 trainer student\nwait_event sim_stop 55 student\nstop\nwait 1\nshutdown\nquit\n");
   hvt::proc::Child vr = hvt::proc::Spawn(
       with({Bin("vr_server"), "--duration", "70", "--quiet"}, net), d + "/vr2.log");
   usleep(1'000'000);
@@ -140,7 +206,8 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
                                               "--operator", "student:bias=-8,seed=5"});
   ASSERT_EQ(hvt::proc::WaitFor(trainer, 80), 0) << hvt::proc::ReadFile(d + "/trainer.log");
   ASSERT_EQ(hvt::proc::WaitFor(student, 10), 0) << hvt::proc::ReadFile(d + "/student.log");
-  hvt::proc::WaitFor(console, 10);
+  EXPECT_EQ(hvt::proc::WaitFor(console, 10), 0)
+      << "a start refused, or an event timed out: " << hvt::proc::ReadFile(d + "/train.txt.log");
   kill(vr.pid, SIGTERM);
   hvt::proc::WaitFor(vr, 10);
   const std::string console_out = hvt::proc::ReadFile(d + "/train.txt.log");
