@@ -32,7 +32,7 @@ struct ConsoleConfig {
   double start_wait_s = 10.0;
   /// `start`: then wait up to gate.timeout_s until every present user's tool is out of
   /// contact and at rest (scene_state 0, |v| < gate.max_speed_mps for gate.rest_s).
-  session::StartGateConfig gate{0.005, 0.2, 10.0};
+  session::StartGateConfig gate;  // 30 s, as the session runner
   /// A user is present while his last HapticState is at most this old [s].
   double present_within_s = 1.0;
 };

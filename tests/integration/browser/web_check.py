@@ -154,12 +154,12 @@ def console_errors(d, page):
         fail(f"browser console errors on {page}: {bad}")
 
 
-def post(url, body, token=None):
+def post(url, body, token=None, timeout=5):
     base = url.split("?")[0]
     q = f"?token={token}" if token else ""
     req = urllib.request.Request(base + "api/command" + q, data=body.encode(), method="POST")
     try:
-        with urllib.request.urlopen(req, timeout=5) as r:
+        with urllib.request.urlopen(req, timeout=timeout) as r:
             return r.status, json.loads(r.read())
     except urllib.error.HTTPError as e:
         return e.code, json.loads(e.read() or b"{}")
@@ -304,8 +304,10 @@ def main():
             fail(f"the console refused {st['refused'] - 4} of the page's commands")
 
         # --- The 3D view, during trial 2 --------------------------------------------------
-        for line in ("strategy control", "start"):  # the student drills on his own
-            code, body = post(s.console_url, line, token=token)
+        # The student drills on his own. The start is answered once both people have withdrawn
+        # from trial 1's hole and rest (the console's start gate: at most 10 + 30 s).
+        for line in ("strategy control", "start"):
+            code, body = post(s.console_url, line, token=token, timeout=60)
             if code != 200:
                 break
         if code != 200:

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -106,6 +107,7 @@ SessionRun RunSession(const Options& o) {
   EXPECT_EQ(hvt::proc::WaitFor(trainer, o.duration_s + 40), 0)
       << hvt::proc::ReadFile(d + "/trainer.log");
   hvt::proc::WaitFor(console, 30);
+  kill(server.pid, SIGTERM);  // the nodes are done (a shutdown may end them before its bound)
   hvt::proc::WaitFor(server, 30);
   r.console_out = hvt::proc::ReadFile(d + "/console.log");
   r.student = ReadCsv(d + "/student.csv");
@@ -114,6 +116,10 @@ SessionRun RunSession(const Options& o) {
   r.trainer_stats = json::parse(hvt::proc::ReadFile(d + "/trainer.json"));
   return r;
 }
+
+// The longest a console's `start` waits for every tool out of contact and at rest (its
+// --rest-wait default) [s].
+constexpr double kRestWait = 30;
 
 const char* kTrialScript =
     "wait 4\n"
@@ -277,8 +283,10 @@ TEST_P(Strategies, HvoFd1FvlFd2OneTrialEachInOneSession) {
   for (const char* name : {"hvo", "fd1", "fvl", "fd2"}) {
     o.script += std::string("strategy ") + name + "\nwait 1\nstart\nwait 6\nstop\nwait 1.5\n";
   }
-  o.script += "quit\n";
-  o.duration_s = 4 + 4 * 8.5 + 1;
+  // Each later start waits until both people have withdrawn and rest (the console's start
+  // gate, at most kRestWait); the nodes' --duration is only the bound, shutdown ends them.
+  o.script += "shutdown\nquit\n";
+  o.duration_s = 4 + 4 * 8.5 + 3 * kRestWait + 1;
   const SessionRun r = RunSession(o);
   ExpectNoLoopAllocation(r);
   CheckHvo(r);
@@ -335,25 +343,26 @@ TEST(ModelStrategies, FdModelTheStudentFeelsTheModelsForce) {
   ExpectStudentRendersTrainersForce(r, "fd_model", 500, 20.0, "the model");
 }
 
-// The adaptive trainer (§4.3.5) with the model as the trainer, one trial each in one session.
+// The adaptive trainer (§4.3.5) with the model as the trainer, one trial each in its own
+// session (a later trial would wait for the model to leave the bone: the console's start gate).
 // HVO-adaptive: the model's node estimates the student's K_p (eq. 4.4) and escalates its cues;
 // a student 8 N short of the trainer, beyond much_factor × the 3 N threshold, hears "apply much
 // larger force". FVL-adaptive: while paused, the student's correction is γ̄·(f_t − f_s) with
 // γ̄/γ = K_p,ref/K_p (eq. 4.5) bounded by adapt_max, as the record's gain_scale says.
 TEST(ModelStrategies, AdaptiveTrainerEstimatesKpEscalatesCuesAndScalesTheCorrection) {
-  Options o;
-  o.strategy = "control";
-  o.trainer_extra = ModelTrainer();
-  o.script = "wait 4\n";
-  for (const char* name : {"hvo_adaptive", "fvl_adaptive"}) {
-    o.script += std::string("strategy ") + name + "\nwait 1\nstart\nwait 6\nstop\nwait 1.5\n";
-  }
-  o.script += "quit\n";
-  o.duration_s = 4 + 2 * 8.5 + 1;
-  const SessionRun r = RunSession(o);
-  ExpectNoLoopAllocation(r);
+  auto run = [](const std::string& name) {
+    Options o;
+    o.strategy = "control";
+    o.trainer_extra = ModelTrainer();
+    o.script = "wait 4\nstrategy " + name + "\nwait 1\nstart\nwait 6\nstop\nwait 1.5\nquit\n";
+    o.duration_s = 4 + 8.5 + 1;
+    const SessionRun r = RunSession(o);
+    ExpectNoLoopAllocation(r);
+    return r;
+  };
   const hvt::training::StrategyParams p;
   {
+    const SessionRun r = run("hvo_adaptive");
     SCOPED_TRACE("hvo_adaptive");
     const auto live = Live(r.trainer, StrategyIndex("hvo_adaptive"));
     ASSERT_GT(live.size(), 2000u) << Diag(r);
@@ -377,6 +386,7 @@ TEST(ModelStrategies, AdaptiveTrainerEstimatesKpEscalatesCuesAndScalesTheCorrect
     EXPECT_GT(heard_much, 0) << "no escalated cue reached the student" << Diag(r);
   }
   {
+    const SessionRun r = run("fvl_adaptive");
     SCOPED_TRACE("fvl_adaptive");
     const auto live = Live(r.student, StrategyIndex("fvl_adaptive"));
     ASSERT_GT(live.size(), 2000u) << Diag(r);
