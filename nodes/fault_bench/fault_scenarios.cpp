@@ -365,6 +365,28 @@ json PeerStall(const Run& r, const std::string& scene, const std::string& traine
   j["peer_losses"] = stats["peer_losses"];
   j["tdpa_rebases"] = stats["tdpa"]["rebases"];
   Merge(j, RecoupleFigures(rec, back, r.name, t_stop));
+  // The stalled node itself: the first tick after its gap, and its display force over the
+  // 3 s from there (everything the peer did meanwhile arrives at once).
+  const Record own = ReadRecord(r.Path("trainer.csv"));
+  const std::size_t tn = own.Col("t_ns");
+  std::size_t resumed = own.rows.size();
+  for (std::size_t i = 1; i < own.rows.size(); ++i) {
+    if (own.rows[i][tn] > static_cast<double>(t_stop) &&
+        own.rows[i][tn] - own.rows[i - 1][tn] > 0.1e9) {
+      resumed = i;
+      break;
+    }
+  }
+  if (resumed == own.rows.size()) {
+    throw std::runtime_error(r.name + ": the stalled node's record has no gap of 100 ms");
+  }
+  const double t_res = own.rows[resumed][tn];
+  j["stalled_node_gap_ms"] = Ms(t_res - own.rows[resumed - 1][tn]);
+  j["stalled_node_max_step_N"] =
+      MaxStep(own, own.Col("f_render_x"), own.rows[resumed - 1][tn], t_res + kRecoupleWindowS * 1e9)
+          .first;
+  const json own_stats = json::parse(proc::ReadFile(r.Path("trainer.json")));
+  j["stalled_node_self_stalls"] = own_stats.value("self_stalls", 0);
   return j;
 }
 

@@ -251,6 +251,19 @@ void HapticLoop::Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept
 }
 
 void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
+  // This node itself stood still longer than the peer timeout (SIGSTOP, a swapped-out or
+  // descheduled process): whatever the peer did meanwhile arrives in one sample, so resuming
+  // with the coupling at full gain stepped the display force (1.4 N after 200 ms). Treated as
+  // a loss and a return: the coupling fades in again from 0 with a fresh passivity window.
+  if (peer_alive_ && last_peer_watch_ns_ != 0 && now - last_peer_watch_ns_ > peer_timeout_ns_) {
+    ++peer_losses_;
+    ++self_stalls_;
+    Emit(LoopEventKind::kPeerLost, now, peer_losses_);
+    link_->Flush();
+    peer_alive_ = false;
+    peer_gain_ = 0.0;
+    last_peer_watch_ns_ = now;  // the ramp-in starts now, not 200 ms ago
+  }
   if (fresh) last_peer_fresh_ns_ = now;
   if (fresh && first_peer_ns_ == 0) first_peer_ns_ = now;
   // Lost at the first tick that finds no fresh sample within the last peer_timeout (the tick
@@ -816,6 +829,7 @@ nlohmann::json HapticLoop::StatsJson() const {
   j["events_dropped"] = events_.dropped();
   j["incarnation"] = incarnation_;
   j["peer_losses"] = peer_losses_;
+  j["self_stalls"] = self_stalls_;  // of them: this node stood still > peer timeout
   j["peer_restarts"] = tracker_.restarts();
   j["peer_duplicates"] = tracker_.duplicates_detected();
   j["name_clashes"] = name_clashes_.load();

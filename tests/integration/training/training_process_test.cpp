@@ -402,6 +402,9 @@ TEST(ModelStrategies, AdaptiveTrainerEstimatesKpEscalatesCuesAndScalesTheCorrect
       ++paused;
       if (r.student.at(i, "causality") != 1) continue;  // drilling: velocity correction
       const double e = r.student.at(i, "force_error");
+      // eq. 4.3 corrects while |e| ≥ f_tol; inside the play hysteresis the model is still
+      // paused but T_c is 0 (common/training/README.md).
+      if (std::abs(e) < p.f_tol_N) continue;
       err += std::abs(r.student.at(i, "corr_z") - scale * p.gamma2_mps_per_N * e);
       ++checked;
     }

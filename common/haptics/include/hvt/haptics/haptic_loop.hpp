@@ -319,6 +319,7 @@ class HapticLoop {
   int64_t last_twin_ns_ = 0;  ///< tick at which the clash count last grew (0 = never)
   bool twin_ = false;         ///< a twin was heard within twin_hold_ms
   uint64_t peer_losses_ = 0, contact_losses_ = 0;
+  uint64_t self_stalls_ = 0;  ///< losses declared because this node itself stood still
   // Training (loop thread).
   void ApplyControl(const LoopControl& c, int64_t now) noexcept;
   void ApplyStrategy(int64_t now) noexcept;
