@@ -5,7 +5,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET GLOBAL sqlite3)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)
 
-add_library(hvt_eval_logger_app STATIC store.cpp eval_logger_app.cpp export_report.cpp)
+add_library(hvt_eval_logger_app STATIC store.cpp eval_logger_app.cpp export_report.cpp
+  recompute.cpp)
 target_include_directories(hvt_eval_logger_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_eval_logger_app PRIVATE ${HVT_WARNINGS})
 target_link_libraries(hvt_eval_logger_app PUBLIC hvt::evaluation hvt::plot hvt::transport PkgConfig::SQLITE3

@@ -71,6 +71,14 @@ void Validate(const LoggerConfig& c) {
     throw core::InputError("weights '" + c.weights + "'; accepted: table52 | first-trials");
   }
   if (c.first_trials < 1) throw core::InputError("first trials must be >= 1");
+  if (!(c.completion_wait_ms >= 0.0 && c.completion_wait_ms <= 10000.0)) {
+    throw core::InputError("completion wait " + core::FormatNumber(c.completion_wait_ms) +
+                           " ms; accepted: [0, 10000] ms");
+  }
+  if (!(c.start_in_contact_s >= 0.0 && c.start_in_contact_s <= 10.0)) {
+    throw core::InputError("start-in-contact window " + core::FormatNumber(c.start_in_contact_s) +
+                           " s; accepted: [0, 10] s");
+  }
   const double n = std::sqrt(c.drill_axis[0] * c.drill_axis[0] + c.drill_axis[1] * c.drill_axis[1] +
                              c.drill_axis[2] * c.drill_axis[2]);
   if (!(std::abs(n - 1.0) < 1e-6)) throw core::InputError("drill axis must be a unit vector");
@@ -172,6 +180,7 @@ void Logger::Restore() {
   for (const Store::LastSample& l : store_->LastSamples()) {
     seq_[l.user_id] = {l.incarnation, l.seq, true};
     stored_role_[l.user_name] = l.role;
+    arrived_[l.user_name] = {l.incarnation, l.seq, l.send_ns};
     ++restored_users_;
   }
   const std::vector<Store::StoredEvent> events = store_->Events();
@@ -252,6 +261,13 @@ void Logger::Tick(bool final) {
       flags |= kFlagNonFinite;
       ++us.non_finite;
       ++non_finite_samples_;
+    }
+    Arrived& a = arrived_[user];
+    if (a.incarnation != m.incarnation) a = {m.incarnation, 0, INT64_MIN};
+    a.max_seq = std::max<uint64_t>(a.max_seq, m.sequence_number);
+    a.max_send_ns = std::max<int64_t>(a.max_send_ns, m.send_time_ns);
+    for (Pending& p : pending_) {
+      if (p.trial.user == user && m.send_time_ns < p.to_ns) ++p.late_samples;
     }
     UserSeq& q = seq_[m.user_id];
     if (!q.any || q.incarnation != m.incarnation) {
@@ -335,6 +351,46 @@ void Logger::Tick(bool final) {
       Close(user, "logger_stop", 0);
     }
   }
+  EvaluatePending(final);
+}
+
+int64_t Logger::WindowEnd(const OpenTrial& t) const {
+  const double end_s = t.marks.sim_stop_s ? *t.marks.sim_stop_s
+                       : t.marks.closed_s ? *t.marks.closed_s
+                                          : config_.evaluation.time_limit_s;
+  return t.start_ns + Ns(std::min(end_s, config_.evaluation.time_limit_s)) + 1;
+}
+
+bool Logger::Complete(const Pending& p) const {
+  auto it = arrived_.find(p.trial.user);
+  if (it == arrived_.end()) return false;
+  // Every sample sent in the window (send_ns < to_ns), and every sample up to the tick that
+  // raised the closing event: a user's samples arrive in the order they were sent (a lost
+  // one is a sequence gap, flag 128, not a wait).
+  return it->second.max_send_ns >= p.to_ns - 1 && it->second.max_seq >= p.trial.stop_sample_seq;
+}
+
+void Logger::EvaluatePending(bool all) {
+  const auto now = std::chrono::steady_clock::now();
+  const auto wait = std::chrono::duration<double, std::milli>(config_.completion_wait_ms);
+  for (std::size_t i = 0; i < pending_.size();) {
+    const bool complete = Complete(pending_[i]);
+    if (!complete && !all && now - pending_[i].since < wait) {
+      ++i;
+      continue;
+    }
+    Pending p = std::move(pending_[i]);
+    pending_.erase(pending_.begin() + static_cast<std::ptrdiff_t>(i));
+    completion_wait_ms_.push_back(std::chrono::duration<double, std::milli>(now - p.since).count());
+    late_samples_ += p.late_samples;
+    late_samples_max_ = std::max(late_samples_max_, p.late_samples);
+    if (!complete) ++incomplete_trials_;
+    last_closed_[p.trial.user] = {p.trial, p.closed_by};
+    Evaluate(std::move(p.trial), p.closed_by, complete ? 0u : kTrialSamplesIncomplete);
+  }
+  if (completion_wait_ms_.size() > 100000) {
+    completion_wait_ms_.erase(completion_wait_ms_.begin(), completion_wait_ms_.begin() + 50000);
+  }
 }
 
 bool Logger::IsClosed(const std::string& user, const core::TrialEventMsg& ev) const {
@@ -365,6 +421,12 @@ void Logger::HandleEvent(const core::TrialEventMsg& ev) {
     // Drilling past the end point after T_simstop fails the trial (5.3): the result already
     // published is corrected once. Any other event of a closed trial is late (or a replay of
     // transient-local history after a restart): stored, not applied.
+    for (Pending& p : pending_) {
+      if (p.trial.user == user && p.trial.trial == ev.trial && ev.kind == Kind::kOvershoot) {
+        p.trial.marks.overshoot = true;  // not evaluated yet: evaluated once, with it
+        return;
+      }
+    }
     auto last = last_closed_.find(user);
     if (ev.kind == Kind::kOvershoot && last != last_closed_.end() &&
         last->second.trial.trial == ev.trial && !last->second.trial.marks.overshoot) {
@@ -428,6 +490,7 @@ void Logger::HandleEvent(const core::TrialEventMsg& ev) {
     t.flags |= kTrialOutOfOrder;
   }
   t.last_trial_time = std::max(t.last_trial_time, tt);
+  if (closing) t.stop_sample_seq = ev.sample_sequence;
   switch (ev.kind) {
     case Kind::kSimStart:
       t.marks.sim_start_s = tt;
@@ -463,8 +526,14 @@ void Logger::Close(const std::string& user, const std::string& closed_by, uint32
   open_.erase(it);
   t.flags |= extra_flags;
   closed_.insert({t.user, t.trial, t.start_ns});
-  last_closed_[t.user] = {t, closed_by};
-  Evaluate(std::move(t), closed_by);
+  // Evaluated once its samples are in (EvaluatePending, at the end of this batch or a later
+  // one): a sample sent before the closing event may arrive after it.
+  Pending p;
+  p.to_ns = WindowEnd(t);
+  p.trial = std::move(t);
+  p.closed_by = closed_by;
+  p.since = std::chrono::steady_clock::now();
+  pending_.push_back(std::move(p));
 }
 
 evaluation::FeatureVector Logger::Weights() {
@@ -490,14 +559,12 @@ evaluation::FeatureVector Logger::Weights() {
   }
 }
 
-void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
+void Logger::Evaluate(OpenTrial t, const std::string& closed_by, uint32_t extra_flags) {
   const auto t_eval = std::chrono::steady_clock::now();
-  const double end_s = t.marks.sim_stop_s ? *t.marks.sim_stop_s
-                       : t.marks.closed_s ? *t.marks.closed_s
-                                          : config_.evaluation.time_limit_s;
-  const int64_t to_ns = t.start_ns + Ns(std::min(end_s, config_.evaluation.time_limit_s)) + 1;
+  const int64_t to_ns = WindowEnd(t);
   std::vector<evaluation::Sample> samples =
       store_->TrialSamples(t.user, t.start_ns, to_ns, config_.drill_axis);
+  const bool in_contact = StartedInContact(samples, t.marks, config_.start_in_contact_s);
   TrialRow row;
   row.user_name = t.user;
   row.role = users_.count(t.user)         ? users_[t.user].role
@@ -511,7 +578,9 @@ void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
   row.missing_samples = store_->MissingSamples(t.user, t.start_ns, to_ns);
   row.sim_stop_send_ns = t.sim_stop_send_ns;
   row.metrics = evaluation::EvaluateTrial(std::move(samples), t.marks, config_.evaluation);
-  row.flags = t.flags;
+  row.flags = t.flags | extra_flags;
+  if (in_contact) row.flags |= kTrialStartedInContact;
+  if (row.role != static_cast<uint32_t>(core::WireRole::kStudent)) row.flags |= kTrialTrainer;
   if (!row.metrics.finished) row.flags |= kTrialNoSimStop;
   if (row.missing_samples > 0) row.flags |= kTrialSequenceGaps;
   if (row.metrics.features.non_finite > 0) row.flags |= kTrialNonFinite;
@@ -538,13 +607,14 @@ void Logger::Evaluate(OpenTrial t, const std::string& closed_by) {
   r.sequence_number = ++result_seq_;
   r.user_name = core::MakeName(t.user);
   r.trial = t.trial;
-  r.success = row.metrics.skillful;
+  r.success = Judged(row.flags) && row.metrics.skillful;
   r.skill_level = row.metrics.skill_level_percent;
   r.features = row.p;
   r.distance = row.distance;
   r.t_sim_start = row.metrics.features.T_simstart;
   r.t_drill_start = row.metrics.features.T_drillstart;
   r.t_sim_stop = row.metrics.features.T_simstop;
+  r.flags = row.flags;
   r.send_time_ns = core::MonotonicNs();
   result_writer_->Write(r);
   evaluate_ms_.push_back(
@@ -593,6 +663,16 @@ nlohmann::json Logger::StatsJson() const {
                    {"open_trials", restored_open_trials_},
                    {"replayed_events", replayed_events_}};
   j["corrected_results"] = corrected_results_;
+  // Samples of a closed trial's window stored after its closing event was handled, and how
+  // long the trials waited for them (LoggerConfig::completion_wait_ms).
+  j["completion"] = {{"late_samples", late_samples_},
+                     {"late_samples_max_per_trial", late_samples_max_},
+                     {"incomplete_trials", incomplete_trials_},
+                     {"wait_ms",
+                      {{"p50", Percentile(completion_wait_ms_, 0.5)},
+                       {"p99", Percentile(completion_wait_ms_, 0.99)},
+                       {"max", Percentile(completion_wait_ms_, 1.0)},
+                       {"count", completion_wait_ms_.size()}}}};
   j["duplicate_events"] = duplicate_events_;
   j["out_of_order_events"] = out_of_order_events_;
   j["non_finite_samples"] = non_finite_samples_;

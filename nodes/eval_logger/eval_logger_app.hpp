@@ -7,7 +7,9 @@
 // swaps the queues out every batch period (≤ 100 ms), inserts the batch in one transaction
 // with prepared statements, commits, then runs the trial logic on the committed data.
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -40,6 +42,13 @@ struct LoggerConfig {
   int first_trials = 1;
   /// Trainer reference p_t (5.13); empty = mean of the finished trainer trials in the database.
   std::optional<evaluation::FeatureVector> reference;
+  /// A closed trial is evaluated once the user's samples up to the closing event's tick
+  /// (TrialEvent.sample_sequence) and up to the end of the window (send time) are stored;
+  /// after this long without them it is evaluated with what is stored, flag 1024 [ms].
+  double completion_wait_ms = 200.0;
+  /// A trial whose evaluated start (T_simstart) is earlier than this, or whose samples in
+  /// [0, this) are not in free space (scene_state ≠ 0), started in contact: flag 512 [s].
+  double start_in_contact_s = 0.05;
 };
 
 /// Throws core::InputError naming the field for a bad configuration.
@@ -112,6 +121,21 @@ class Logger {
     int64_t sim_stop_send_ns = 0;
     double last_trial_time = 0.0;
     std::set<uint32_t> seen;
+    uint64_t stop_sample_seq = 0;  ///< closing event's TrialEvent.sample_sequence (0: none)
+  };
+  /// What has been stored of a user's samples (current incarnation).
+  struct Arrived {
+    uint64_t incarnation = 0;
+    uint64_t max_seq = 0;
+    int64_t max_send_ns = INT64_MIN;
+  };
+  /// A closed trial waiting for its last samples (see LoggerConfig::completion_wait_ms).
+  struct Pending {
+    OpenTrial trial;
+    std::string closed_by;
+    int64_t to_ns = 0;                            ///< window end (send time)
+    std::chrono::steady_clock::time_point since;  ///< when it was closed
+    uint64_t late_samples = 0;                    ///< samples of its window stored after that
   };
   struct UserStats {
     uint64_t samples = 0, missing = 0, gaps = 0, out_of_order = 0, non_finite = 0;
@@ -130,7 +154,12 @@ class Logger {
   void Open(const core::TrialEventMsg& ev, uint32_t flags);
   bool IsClosed(const std::string& user, const core::TrialEventMsg& ev) const;
   void Close(const std::string& user, const std::string& closed_by, uint32_t extra_flags);
-  void Evaluate(OpenTrial t, const std::string& closed_by);
+  /// Window end (send time, exclusive) of a closed trial.
+  int64_t WindowEnd(const OpenTrial& t) const;
+  bool Complete(const Pending& p) const;
+  /// Evaluates the pending trials whose samples are in (or all of them when `all`).
+  void EvaluatePending(bool all);
+  void Evaluate(OpenTrial t, const std::string& closed_by, uint32_t extra_flags = 0);
   evaluation::FeatureVector Weights();
 
   LoggerConfig config_;
@@ -172,6 +201,10 @@ class Logger {
     std::string closed_by;
   };
   std::map<std::string, ClosedTrial> last_closed_;  // by user: for a late EV_OVERSHOOT
+  std::map<std::string, Arrived> arrived_;          // by user name
+  std::vector<Pending> pending_;
+  std::vector<double> completion_wait_ms_;
+  uint64_t late_samples_ = 0, late_samples_max_ = 0, incomplete_trials_ = 0;
   std::map<std::string, uint64_t> last_event_seq_;
   std::map<std::string, uint32_t> stored_role_;  // by user name: role in the stored samples
   // (user, seq, send time, kind) of every event stored before this logger started.

@@ -3,6 +3,7 @@
 //   eval_logger run --db F [--dds ...]
 //   eval_logger export --db F [--trial N] [--user U] --format csv|mat --out PATH
 //   eval_logger report --db F --out DIR
+//   eval_logger recompute --db F [--reference P.json] [the run's evaluation flags]
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -17,6 +18,7 @@
 #include "hvt/cli/transport_options.hpp"
 #include "hvt/core/input_file.hpp"
 #include "hvt/transport/typed.hpp"
+#include "recompute.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -102,6 +104,11 @@ int main(int argc, char** argv) {
                   "the band)")
       ->check(CLI::IsMember({"whole", "wrong"}))
       ->capture_default_str();
+  run->add_option("--completion-wait-ms", lc.completion_wait_ms,
+                  "evaluate a closed trial once its samples up to the stop are stored, waiting at "
+                  "most this long (then flag 1024)")
+      ->check(cli::FiniteRange(0, 10000, "ms"))
+      ->capture_default_str();
   run->add_option("--stats-json", stats_json, "write the logger's figures to this file on exit");
   std::string feedback;
   run->add_option("--feedback", feedback,
@@ -131,6 +138,30 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 8))
       ->capture_default_str();
 
+  eval_logger::RecomputeOptions rc_opt;
+  std::string rc_reference, rc_whole = "whole";
+  CLI::App* recompute = app.add_subcommand(
+      "recompute",
+      "evaluate every stored trial again from the stored rows and compare with what was stored "
+      "(exit 0: all equal, 1: a difference, listed)");
+  recompute->add_option("--db", rc_opt.db_path, "database")->required();
+  recompute->add_option("--reference", rc_reference, "the run's --reference (default: as run)");
+  recompute->add_option("--time-limit", rc_opt.evaluation.time_limit_s, "the run's --time-limit")
+      ->check(cli::FiniteRange(0.1, 3600, "s"))
+      ->capture_default_str();
+  recompute->add_option("--f-min", rc_opt.evaluation.f_min_N, "the run's --f-min")
+      ->check(cli::FiniteRange(0, 1000, "N"))
+      ->capture_default_str();
+  recompute->add_option("--f-max", rc_opt.evaluation.f_max_N, "the run's --f-max")
+      ->check(cli::FiniteRange(0, 1000, "N"))
+      ->capture_default_str();
+  recompute->add_option("--skillful", rc_opt.evaluation.skillful_percent, "the run's --skillful")
+      ->check(cli::FiniteRange(0, 100, "%"))
+      ->capture_default_str();
+  recompute->add_option("--whole", rc_whole, "the run's --whole")
+      ->check(CLI::IsMember({"whole", "wrong"}))
+      ->capture_default_str();
+
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
 
   return cli::Guarded("eval_logger", [&]() -> int {
@@ -144,6 +175,25 @@ int main(int argc, char** argv) {
       const std::size_t n = eval_logger::Report(ro);
       std::printf("eval_logger: report of %zu trials in %s\n", n, ro.out.c_str());
       return 0;
+    }
+    if (recompute->parsed()) {
+      if (!rc_reference.empty()) rc_opt.reference = LoadReference(rc_reference);
+      rc_opt.evaluation.whole_meaning =
+          rc_whole == "wrong" ? evaluation::WholeMeaning::kWrong : evaluation::WholeMeaning::kWhole;
+      const auto trials = eval_logger::Recompute(rc_opt);
+      std::size_t differ = 0;
+      for (const auto& t : trials) {
+        std::printf("%s trial %u flags %u: L %.9g %s, D_ts %.9g: %s", t.user.c_str(), t.trial,
+                    t.flags, t.L, t.differences.empty() ? "as stored" : "", t.distance,
+                    t.differences.empty() ? "equal" : "DIFFERS:");
+        for (const auto& d : t.differences) std::printf(" %s", d.c_str());
+        std::printf("\n");
+        if (!t.differences.empty()) ++differ;
+      }
+      std::printf(
+          "eval_logger: recomputed %zu trials from the stored rows: %zu equal, %zu differ\n",
+          trials.size(), trials.size() - differ, differ);
+      return differ == 0 ? 0 : 1;
     }
     if (!reference.empty()) lc.reference = LoadReference(reference);
     lc.evaluation.whole_meaning =

@@ -463,7 +463,7 @@ void Store::InsertTrial(const TrialRow& t) {
       .I(f.non_finite)
       .U(t.missing_samples)
       .D(t.metrics.skill_level_percent)
-      .U(t.metrics.skillful ? 1 : 0)
+      .D(Judged(t.flags) ? (t.metrics.skillful ? 1.0 : 0.0) : kNaN)  // NULL: not judged
       .U(t.metrics.overshoot ? 1 : 0)
       .U(t.metrics.finished ? 1 : 0)
       .D(t.distance)
@@ -522,7 +522,7 @@ std::vector<Store::LastSample> Store::LastSamples() {
   sqlite3_stmt* next =
       Prepare("SELECT user_name FROM haptic_state WHERE user_name > ? ORDER BY user_name LIMIT 1");
   sqlite3_stmt* last = Prepare(
-      "SELECT user_id, role, incarnation, seq FROM haptic_state WHERE user_name=? AND "
+      "SELECT user_id, role, incarnation, seq, send_ns FROM haptic_state WHERE user_name=? AND "
       "(flags & 2)=0 ORDER BY send_ns DESC, id DESC LIMIT 1");
   std::string user;  // '' sorts before every name
   for (;;) {
@@ -539,6 +539,7 @@ std::vector<Store::LastSample> Store::LastSamples() {
       l.role = static_cast<uint32_t>(sqlite3_column_int64(last, 1));
       l.incarnation = static_cast<uint64_t>(sqlite3_column_int64(last, 2));
       l.seq = static_cast<uint64_t>(sqlite3_column_int64(last, 3));
+      l.send_ns = sqlite3_column_int64(last, 4);
       out.push_back(l);
     }
     sqlite3_reset(last);
@@ -639,6 +640,20 @@ QueryResult Query(sqlite3* db, const std::string& sql) {
   sqlite3_finalize(st);
   if (!err.empty()) throw std::runtime_error(err);
   return r;
+}
+
+bool StartedInContact(const std::vector<evaluation::Sample>& samples,
+                      const evaluation::TrialMarks& marks, double within_s) {
+  if (marks.sim_start_s && *marks.sim_start_s < within_s) return true;
+  for (const evaluation::Sample& s : samples) {
+    if (s.t_s >= 0.0 && s.t_s < within_s && s.scene_state != 0) return true;
+  }
+  if (!marks.sim_start_s) {
+    for (const evaluation::Sample& s : samples) {
+      if (s.scene_state != 0) return s.t_s < within_s;
+    }
+  }
+  return false;
 }
 
 }  // namespace hvt::eval_logger

@@ -38,7 +38,22 @@ enum TrialFlags : uint32_t {
   kTrialNoContact = 64,         ///< never touched the bone
   kTrialSequenceGaps = 128,     ///< samples of this user were lost during the trial
   kTrialLoggerTimeLimit = 256,  ///< closed by the logger's watchdog (no event at all)
+  kTrialStartedInContact = core::kTrialFlagStartedInContact,    ///< 512: not a valid trial
+  kTrialSamplesIncomplete = core::kTrialFlagSamplesIncomplete,  ///< 1024: evaluated after the wait
+  kTrialTrainer = core::kTrialFlagTrainer,  ///< 2048: a trainer's / model's trial (not judged)
 };
+
+/// A trial judged as a trainee's (skillful yes/no, TrialResult.success): neither started in
+/// contact nor a trainer's / trainer model's own trial.
+inline bool Judged(uint32_t trial_flags) {
+  return (trial_flags & (kTrialStartedInContact | kTrialTrainer)) == 0;
+}
+
+/// A trial that started in contact: its evaluated start (EV_SIM_START, else the first sample
+/// out of free space) is before `within_s`, or a sample in [0, within_s) is not in free space
+/// (scene_state ≠ 0). `samples` as Store::TrialSamples gives them.
+bool StartedInContact(const std::vector<evaluation::Sample>& samples,
+                      const evaluation::TrialMarks& marks, double within_s);
 
 /// Thrown for a database that is not ours (another schema version, not SQLite, corrupt); the
 /// file is never modified. Derives from InputError: exit code 2.
@@ -118,6 +133,7 @@ class Store {
     uint32_t role = 0;
     uint64_t incarnation = 0;
     uint64_t seq = 0;  ///< of the last stored sample not flagged out of order
+    int64_t send_ns = 0;
   };
   /// Per user name, its last stored in-order sample (found through the (user_name, send_ns)
   /// index: no scan of the table).

@@ -212,6 +212,7 @@ void EventReporter::Publish(core::TrialEventKind kind, const LoopEvent& e) {
   msg_.trial_time = e.t_s;
   msg_.position = {e.position[0], e.position[1], e.position[2]};
   msg_.force = e.force_N;
+  msg_.sample_sequence = e.sequence;
   if (writer_->Write(msg_)) published_.fetch_add(1);
 }
 

@@ -247,6 +247,7 @@ void HapticLoop::Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept
   e.detail = detail;
   Put(e.position, in_.self.p_W);
   e.force_N = in_.self.f_meas_W.norm();
+  e.sequence = out_.sequence_number;
   events_.TryPush(e);  // a full ring drops and counts (never blocks the loop)
 }
 

@@ -35,11 +35,11 @@
 
 #define HVT_FIELDS_TrialEvent(X)                                                             \
   X(sequence_number) X(send_time_ns) X(user_name) X(trial) X(kind) X(trial_time) X(position) \
-  X(force)
+  X(force) X(sample_sequence)
 
 #define HVT_FIELDS_TrialResult(X)                                                    \
   X(sequence_number) X(send_time_ns) X(user_name) X(trial) X(success) X(skill_level) \
-  X(features) X(distance) X(t_sim_start) X(t_drill_start) X(t_sim_stop)
+  X(features) X(distance) X(t_sim_start) X(t_drill_start) X(t_sim_stop) X(flags)
 // clang-format on
 
 namespace hvt::transport::internal {

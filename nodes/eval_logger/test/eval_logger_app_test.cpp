@@ -14,6 +14,7 @@
 
 #include "export_report.hpp"
 #include "hvt/core/clock.hpp"
+#include "recompute.hpp"
 #include "test_util.hpp"
 
 namespace hvt::eval_logger {
@@ -77,8 +78,10 @@ class Session {
     }
     return *w;
   }
-  void Event(const std::string& user, uint32_t trial, Kind kind, double t_s) {
+  void Event(const std::string& user, uint32_t trial, Kind kind, double t_s,
+             uint64_t sample_sequence = 0) {
     core::TrialEventMsg e;
+    e.sample_sequence = sample_sequence;
     e.sequence_number = ++event_seq_;
     e.user_name = core::MakeName(user);
     e.trial = trial;
@@ -141,10 +144,10 @@ TEST(EvalLoggerApp, EvaluatesATrialFromTheStoredSamplesAndPublishesTheResult) {
   const std::string db = TempPath("one.db");
   Session s(db);
   s.Event("stud", 1, Kind::kTrialStart, 0.0);
-  s.Samples("stud", core::WireRole::kStudent, 15.0);
+  s.Samples("stud", core::WireRole::kStudent, 15.001);  // up to the stop's instant
   s.Event("stud", 1, Kind::kSimStart, 2.0);
   s.Event("stud", 1, Kind::kDrillStart, 3.0);
-  s.Event("stud", 1, Kind::kSimStop, 15.0);
+  s.Event("stud", 1, Kind::kSimStop, 15.0, 15000);
   const auto r = s.Result();
   ASSERT_TRUE(r);
   EXPECT_EQ(core::NameView(r->user_name), "stud");
@@ -161,6 +164,124 @@ TEST(EvalLoggerApp, EvaluatesATrialFromTheStoredSamplesAndPublishesTheResult) {
   ASSERT_EQ(t.rows.size(), 1u);
   EXPECT_EQ(t.rows[0][2], "sim_stop");
   EXPECT_EQ(t.rows[0][3], "0");
+}
+
+// The 2nd…15th s of samples arrive 80 ms after SIM_STOP (sent before it, delivered after):
+// the logger waits for them, so the stored result is the one its stored rows give.
+TEST(EvalLoggerApp, WaitsForTheSamplesSentBeforeTheStopEventAndIsRecomputable) {
+  const std::string db = TempPath("late.db");
+  Session s(db);
+  s.Event("stud", 1, Kind::kTrialStart, 0.0);
+  s.SampleRange("stud", core::WireRole::kStudent, 0, 10000, 1);
+  s.Event("stud", 1, Kind::kSimStart, 2.0);
+  s.Event("stud", 1, Kind::kDrillStart, 3.0);
+  s.Event("stud", 1, Kind::kSimStop, 15.0, 15001);
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));  // ≥ 8 batches of 10 ms
+  s.SampleRange("stud", core::WireRole::kStudent, 10000, 15010, 10001);
+  const auto r = s.Result();
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->skill_level, 100.0 * 55.0 / 58.0, 1e-3);  // as if they had come in time
+  EXPECT_NEAR(r->features[5], 10.0, 1e-3);                 // T_cor
+  EXPECT_EQ(r->flags, 0u);
+  s.logger().Stop();
+  const nlohmann::json st = s.logger().StatsJson();
+  // k = 10000 … 15000 lie in the window [start, start + 15 s]; they were stored after the close.
+  EXPECT_EQ(st["completion"]["late_samples"].get<int>(), 5001);
+  EXPECT_EQ(st["completion"]["incomplete_trials"].get<int>(), 0);
+  RecomputeOptions o;
+  o.db_path = db;
+  const auto again = Recompute(o);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_TRUE(again[0].differences.empty()) << again[0].differences.front();
+  EXPECT_DOUBLE_EQ(again[0].L, r->skill_level);
+}
+
+// Without the wait (0 ms) the result misses the late samples: flagged 1024, and recompute finds
+// the stored result is not what the stored rows give (the test of the test).
+TEST(EvalLoggerApp, TheWaitIsBoundedAndATrialEvaluatedWithoutItsSamplesIsFlagged) {
+  const std::string db = TempPath("nowait.db");
+  LoggerConfig c;
+  c.completion_wait_ms = 0;
+  Session s(db, c);
+  s.Event("stud", 1, Kind::kTrialStart, 0.0);
+  s.SampleRange("stud", core::WireRole::kStudent, 0, 10000, 1);
+  s.Event("stud", 1, Kind::kSimStart, 2.0);
+  s.Event("stud", 1, Kind::kSimStop, 15.0, 15001);
+  const auto r = s.Result();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(r->flags & core::kTrialFlagSamplesIncomplete);
+  s.SampleRange("stud", core::WireRole::kStudent, 10000, 15010, 10001);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  s.logger().Stop();
+  EXPECT_EQ(s.logger().StatsJson()["completion"]["incomplete_trials"].get<int>(), 1);
+  RecomputeOptions o;
+  o.db_path = db;
+  const auto again = Recompute(o);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_FALSE(again[0].differences.empty());
+  EXPECT_GT(again[0].L, again[0].L_stored);
+}
+
+// A trial whose collision comes at once (the tool was in the bone at the start) is flagged 512
+// and not judged: TrialResult.success false, trial.skillful NULL; L is still computed.
+TEST(EvalLoggerApp, ATrialThatStartsInContactIsFlaggedAndNotJudged) {
+  const std::string db = TempPath("contact.db");
+  Session s(db);
+  s.Event("stud", 1, Kind::kTrialStart, 0.0);
+  s.Samples("stud", core::WireRole::kStudent, 15.001);
+  s.Event("stud", 1, Kind::kSimStart, 0.01);
+  s.Event("stud", 1, Kind::kSimStop, 15.0);
+  const auto r = s.Result();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(r->flags & core::kTrialFlagStartedInContact);
+  EXPECT_FALSE(r->success);
+  EXPECT_GT(r->skill_level, 0.0);
+  // The same through the samples: scene_state ≠ 0 from the first sample, no SIM_START.
+  s.NewTrialBase();
+  s.Event("stud", 2, Kind::kTrialStart, 0.0);
+  auto& w = s.StateWriter("stud");
+  for (int k = 0; k < 3001; ++k) {
+    core::HapticStateMsg m = ConstructedSample("stud", core::WireRole::kStudent, k + 3000,
+                                               15002 + k, s.base() - 3'000'000'000LL);
+    w.Write(m);
+  }
+  s.Event("stud", 2, Kind::kSimStop, 3.0, 18002);
+  const auto r2 = s.Result();
+  ASSERT_TRUE(r2);
+  EXPECT_TRUE(r2->flags & core::kTrialFlagStartedInContact);
+  EXPECT_DOUBLE_EQ(r2->t_sim_start, 0.0);
+  s.logger().Stop();
+  Store st(db, Store::Mode::kRead);
+  const QueryResult q =
+      Query(st.db(), "SELECT flags & 512, skillful IS NULL FROM trial ORDER BY id");
+  ASSERT_EQ(q.rows.size(), 2u);
+  for (const auto& row : q.rows) {
+    EXPECT_EQ(row[0], "512");
+    EXPECT_EQ(row[1], "1");
+  }
+}
+
+// The trainer's own trials are stored and evaluated (they are the reference) but labelled
+// (flag 2048) and not judged as a trainee's.
+TEST(EvalLoggerApp, TheTrainersTrialsAreLabelledNotJudged) {
+  const std::string db = TempPath("trainer_label.db");
+  Session s(db);
+  s.Event("trainer", 1, Kind::kTrialStart, 0.0);
+  s.Samples("trainer", core::WireRole::kTrainer, 15.001);
+  s.Event("trainer", 1, Kind::kSimStart, 2.0);
+  s.Event("trainer", 1, Kind::kSimStop, 15.0);
+  const auto r = s.Result();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->flags, core::kTrialFlagTrainer);
+  EXPECT_FALSE(r->success);
+  EXPECT_NEAR(r->skill_level, 100.0 * 55.0 / 58.0, 1e-3);
+  s.logger().Stop();
+  Store st(db, Store::Mode::kRead);
+  const QueryResult q = Query(st.db(), "SELECT role, flags, skillful IS NULL FROM trial");
+  ASSERT_EQ(q.rows.size(), 1u);
+  EXPECT_EQ(q.rows[0][0], "1");
+  EXPECT_EQ(q.rows[0][1], "2048");
+  EXPECT_EQ(q.rows[0][2], "1");
 }
 
 TEST(EvalLoggerApp, TrainerTrialsAreTheReferenceOfTheStudentsDistance) {

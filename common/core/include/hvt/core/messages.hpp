@@ -175,6 +175,8 @@ struct TrialEventMsg {
   double trial_time = 0.0;
   Vec3 position{};
   double force = 0.0;
+  /// HapticState.sequence_number of the tick that raised the event (0: not from a loop).
+  uint64_t sample_sequence = 0;
 };
 
 struct TrialResultMsg {
@@ -189,7 +191,14 @@ struct TrialResultMsg {
   double t_sim_start = 0.0;
   double t_drill_start = 0.0;
   double t_sim_stop = 0.0;
+  uint32_t flags = 0;  ///< trial.flags (kTrialFlag* below; eval_logger README)
 };
+
+/// Bits of TrialResultMsg::flags / eval_logger's trial.flags that a consumer of results
+/// needs (the others: nodes/eval_logger/README.md).
+inline constexpr uint32_t kTrialFlagStartedInContact = 512;    ///< not a valid trial
+inline constexpr uint32_t kTrialFlagSamplesIncomplete = 1024;  ///< evaluated after the wait
+inline constexpr uint32_t kTrialFlagTrainer = 2048;  ///< a trainer's / model's reference trial
 
 /// Copies a NUL-terminated text into a fixed char array, truncating.
 template <std::size_t N>

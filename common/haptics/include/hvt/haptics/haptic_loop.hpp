@@ -150,6 +150,8 @@ struct LoopEvent {
   uint64_t detail = 0;  ///< scene event bit / peer incarnation / samples received
   double position[3] = {0, 0, 0};
   double force_N = 0.0;  ///< thrust / force magnitude at the event
+  /// HapticState.sequence_number of the last sample published up to this event's tick.
+  uint64_t sequence = 0;
 };
 
 /// One sample of the trial record (drained off the loop by the recorder).
