@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
   int nan_every = 0;
   double overshoot_at = 0;
   int layer_events = 0;
+  int hold_before_stop = 0, hold_after_stop = 80;
+  uint32_t in_contact_from = 0;
   std::string out;
   app.add_option("--users", users, "NAME:ROLE (student|trainer), repeat")->delimiter(',');
   app.add_option("--rate", rate, "samples per second per user")
@@ -69,6 +71,18 @@ int main(int argc, char** argv) {
                  "per tick (informational; they push the trial's earlier events out of the "
                  "writer's transient-local history, keep-last 64, as a long session does)")
       ->check(CLI::Range(0, 10000));
+  app.add_option("--hold-before-stop", hold_before_stop,
+                 "hold back every user's samples from this many ticks before SIM_STOP until "
+                 "--hold-after-stop ticks after it, then send them in order (samples sent before "
+                 "the stop event that arrive after it, as on a loaded network)")
+      ->check(CLI::Range(0, 100000));
+  app.add_option("--hold-after-stop", hold_after_stop,
+                 "with --hold-before-stop: release the held samples this many ticks after "
+                 "SIM_STOP")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--in-contact-from-trial", in_contact_from,
+                 "trials from this one on start in contact: 20 N and scene_state 1 from their "
+                 "first tick, SIM_START at trial time 0 (0 = none)");
   app.add_option("--out", out, "write what was sent as JSON");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   return cli::Guarded("eval_feed", [&]() -> int {
@@ -78,6 +92,7 @@ int main(int argc, char** argv) {
       core::WireRole role;
       std::unique_ptr<transport::Writer<core::HapticStateMsg>> writer;
       uint64_t seq = 0;
+      std::vector<core::HapticStateMsg> held;
     };
     std::vector<User> us;
     for (const std::string& u : users) {
@@ -124,12 +139,13 @@ int main(int argc, char** argv) {
     const int64_t trial_ticks = std::max<int64_t>(10, static_cast<int64_t>(trial_seconds * rate));
     const auto period = std::chrono::duration<double>(1.0 / rate);
     const auto t0 = std::chrono::steady_clock::now();
-    uint64_t event_seq = 0, contacts_sent = 0, events_sent = 0;
+    uint64_t event_seq = 0, contacts_sent = 0, events_sent = 0, held_samples = 0;
     uint32_t trials = 0;
     int64_t trial_start_ns = 0;  // send time of the current trial's TRIAL_START
     auto event = [&](const User& u, uint32_t trial, core::TrialEventKind kind, double tt,
                      int64_t now) {
       core::TrialEventMsg e;
+      e.sample_sequence = u.seq + 1;  // this tick's sample, sent after its events
       e.sequence_number = ++event_seq;
       e.send_time_ns = now;
       e.user_name = core::MakeName(u.name);
@@ -169,7 +185,10 @@ int main(int argc, char** argv) {
         if (complete_trial) {
           using K = core::TrialEventKind;
           if (in_trial == 0) event(u, trial, K::kTrialStart, 0.0, now);
-          if (in_trial == trial_ticks / 10) event(u, trial, K::kSimStart, tt, now);
+          const bool in_contact = in_contact_from > 0 && trial >= in_contact_from;
+          if (in_trial == (in_contact ? 0 : trial_ticks / 10)) {
+            event(u, trial, K::kSimStart, tt, now);
+          }
           if (in_trial == trial_ticks / 5) event(u, trial, K::kDrillStart, tt, now);
           const int64_t overshoot_tick = std::llround(trial_ticks * overshoot_at);
           if (overshoot_at > 0 && in_trial == overshoot_tick) {
@@ -191,7 +210,9 @@ int main(int argc, char** argv) {
         m.send_time_ns = now;
         uint32_t state = 0;
         double f = 0, v = 0;
-        if (phase >= 0.1 && phase < 0.2) {
+        const bool starts_in_contact =
+            in_contact_from > 0 && complete_trial && trial >= in_contact_from;
+        if ((phase >= 0.1 || starts_in_contact) && phase < 0.2) {
           state = 1;
           f = 20;
         } else if (phase >= 0.2 && phase < 0.85) {
@@ -205,7 +226,16 @@ int main(int argc, char** argv) {
         m.position = {0, 0, 0.01 * phase};
         m.progress = state == 2 ? 0.05 * (phase - 0.2) : 0.0;
         if (nan_every > 0 && m.sequence_number % nan_every == 0) m.measured_force[2] = std::nan("");
-        u.writer->Write(m);
+        const int64_t stop_tick = trial_ticks * 85 / 100;
+        if (hold_before_stop > 0 && complete_trial && in_trial >= stop_tick - hold_before_stop &&
+            in_trial < stop_tick + hold_after_stop) {
+          u.held.push_back(m);
+        } else {
+          for (const auto& h : u.held) u.writer->Write(h);
+          held_samples += u.held.size();
+          u.held.clear();
+          u.writer->Write(m);
+        }
         if (contacts) {
           core::ContactMsg c;
           c.user_id = m.user_id;
@@ -219,6 +249,11 @@ int main(int argc, char** argv) {
         }
       }
       if (complete_trial && in_trial == trial_ticks - 1) ++trials;
+    }
+    for (User& u : us) {
+      for (const auto& h : u.held) u.writer->Write(h);
+      held_samples += u.held.size();
+      u.held.clear();
     }
     const double publish_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -234,6 +269,7 @@ int main(int argc, char** argv) {
     for (const User& u : us)
       j["users"][u.name] = {{"first_seq", 1}, {"last_seq", u.seq}, {"sent", u.seq}};
     j["contacts_sent"] = contacts_sent;
+    j["held_samples"] = held_samples;
     j["events_sent"] = events_sent;
     j["trials"] = trials;
     j["publish_seconds"] = publish_s;

@@ -119,12 +119,79 @@ TEST_P(EvalLoggerVendors, StoresEverySampleAndPublishesEveryTrialResult) {
             90.0);
   EXPECT_LT(std::stod(Scalar(db, "SELECT MAX(skill_level) FROM trial WHERE user_name='stud'")),
             90.0);
+  // The trainer's rows are stored and labelled as the trainer's (flag 2048), not judged (skillful
+  // NULL); the student's are judged; none started in contact (SIM_START at 0.1 T).
+  EXPECT_EQ(Int(db,
+                "SELECT COUNT(*) FROM trial WHERE user_name='trainer' AND role=1 AND "
+                "flags&2048 AND skillful IS NULL"),
+            3);
+  EXPECT_EQ(Int(db,
+                "SELECT COUNT(*) FROM trial WHERE user_name='stud' AND flags&2048=0 AND "
+                "skillful=0"),
+            3);
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM trial WHERE flags&(512|1024)"), 0);
   // The trainer's trials are the reference of the student's D_ts.
   EXPECT_GT(std::stod(Scalar(db,
                              "SELECT MIN(distance) FROM trial WHERE user_name='stud' AND "
                              "trial>1")),
             0.0);
 }
+
+// A session of 4 trials of two users in which every SIM_STOP overtakes the samples of its last
+// 30 ticks (the feed holds them back until 80 ticks after the stop, as a loaded network does):
+// the logger waits for them, so every stored result is what the stored rows give, recomputed
+// by `eval_logger recompute` with hvt::evaluation. Trial 4 starts in contact: flag 512.
+class EvalLoggerRecompute : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EvalLoggerRecompute, EveryStoredResultIsWhatTheStoredRowsGive) {
+  const int domain = Domain();
+  const std::string tag = std::string("recompute_") + GetParam();
+  const std::string db = Tmp(tag + ".db");
+  proc::Child logger = proc::Spawn(
+      {HVT_EVAL_LOGGER, "run", "--db", db, "--dds", GetParam(), "--domain", std::to_string(domain),
+       "--time-limit", "3", "--stats-json", Tmp(tag + "_stats.json"), "--quiet"},
+      Tmp(tag + "_logger.log"));
+  proc::Child feed =
+      proc::Spawn({HVT_EVAL_FEED, "--dds", GetParam(), "--domain", std::to_string(domain),
+                   "--users", "stud:student,trainer:trainer", "--seconds", "6", "--trial-seconds",
+                   "1.5", "--hold-before-stop", "30", "--hold-after-stop", "80",
+                   "--in-contact-from-trial", "4", "--out", Tmp(tag + "_sent.json")},
+                  Tmp(tag + "_feed.log"));
+  ASSERT_EQ(proc::WaitFor(feed, 90), 0) << proc::ReadFile(Tmp(tag + "_feed.log"));
+  usleep(300'000);
+  kill(logger.pid, SIGTERM);
+  ASSERT_EQ(proc::WaitFor(logger, 30), 0) << proc::ReadFile(Tmp(tag + "_logger.log"));
+  const auto sent = nlohmann::json::parse(proc::ReadFile(Tmp(tag + "_sent.json")));
+  const auto stats = nlohmann::json::parse(proc::ReadFile(Tmp(tag + "_stats.json")));
+  ASSERT_EQ(sent["trials"].get<int>(), 4);
+  EXPECT_GE(sent["held_samples"].get<int>(), 4 * 2 * 110);
+  ASSERT_EQ(Int(db, "SELECT COUNT(*) FROM trial WHERE closed_by='sim_stop'"), 8);
+  // The held samples inside the trials' windows (≈ 30 per trial and user) came after the stop
+  // and were waited for; none was evaluated without them.
+  EXPECT_GE(stats["completion"]["late_samples"].get<int>(), 8 * 25);
+  EXPECT_EQ(stats["completion"]["incomplete_trials"].get<int>(), 0);
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM trial WHERE flags&1024"), 0);
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM trial WHERE flags&512"), 2);
+  EXPECT_EQ(Int(db, "SELECT COUNT(*) FROM trial WHERE flags&512 AND trial=4"), 2);
+  const std::string out = Tmp(tag + "_recompute.txt");
+  proc::Child rc =
+      proc::Spawn({HVT_EVAL_LOGGER, "recompute", "--db", db, "--time-limit", "3"}, out);
+  EXPECT_EQ(proc::WaitFor(rc, 60), 0) << proc::ReadFile(out);
+  EXPECT_NE(proc::ReadFile(out).find("recomputed 8 trials from the stored rows: 8 equal, 0 differ"),
+            std::string::npos)
+      << proc::ReadFile(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, EvalLoggerRecompute, ::testing::ValuesIn([] {
+                           std::vector<const char*> v;
+                           for (transport::Vendor a : transport::AvailableVendors()) {
+                             if (a != transport::Vendor::kInProcess) {
+                               v.push_back(transport::VendorName(a));
+                             }
+                           }
+                           return v;
+                         }()),
+                         [](const auto& info) { return std::string(info.param); });
 
 // Every ordered pair of the DDS vendors in this build (logger, publisher).
 std::vector<Pair> VendorPairs() {
