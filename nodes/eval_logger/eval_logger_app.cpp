@@ -534,6 +534,7 @@ void Logger::Close(const std::string& user, const std::string& closed_by, uint32
   p.closed_by = closed_by;
   p.since = std::chrono::steady_clock::now();
   pending_.push_back(std::move(p));
+  closed_count_.fetch_add(1);
 }
 
 evaluation::FeatureVector Logger::Weights() {

@@ -102,6 +102,8 @@ class Logger {
   /// True once the writer thread has stopped on an error (e.g. the disk is full); the error
   /// was printed as one line and is in StatsJson()["error"].
   bool Failed() const { return failed_.load(); }
+  /// Trials closed so far (evaluated, or waiting for their samples); any thread.
+  uint64_t TrialsClosed() const { return closed_count_.load(); }
   /// Counters (call after Stop, or accept slightly stale numbers).
   nlohmann::json StatsJson() const;
 
@@ -227,6 +229,7 @@ class Logger {
   bool wake_ = false;  // a closing event arrived (guarded by run_mu_)
   std::thread thread_;
   std::atomic<bool> failed_{false};
+  std::atomic<uint64_t> closed_count_{0};
   std::string error_;  // writer thread failure (e.g. disk full), reported by StatsJson
 };
 

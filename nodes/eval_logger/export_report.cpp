@@ -19,6 +19,15 @@
 namespace hvt::eval_logger {
 namespace {
 
+// Text columns added to every trial row in export and report: the role's name and the verdict
+// (a trainer's own trial and a trial that started in contact are not judged).
+constexpr const char* kTrialLabels =
+    "CASE role WHEN 0 THEN 'student' WHEN 1 THEN 'trainer' WHEN 2 THEN 'model' ELSE 'unknown' "
+    "END AS role_name, CASE WHEN flags & 2048 OR role IN (1, 2) THEN 'trainer (reference, not "
+    "judged)' WHEN flags "
+    "& 512 THEN 'started in contact (not valid, not judged)' WHEN skillful = 1 THEN 'skillful' "
+    "ELSE 'not skillful' END AS verdict";
+
 using plot::Plot;
 using plot::RenderSvg;
 using plot::Series;
@@ -212,13 +221,14 @@ std::size_t Export(const ExportOptions& o) {
         "t.stop_ns WHERE t.trial=" +
         t + user_t + " ORDER BY c.id";
     events = "SELECT * FROM trial_event t WHERE t.trial=" + t + user_t + " ORDER BY id";
-    trials = "SELECT * FROM trial t WHERE t.trial=" + t + user_t + " ORDER BY id";
+    trials = std::string("SELECT *, ") + kTrialLabels + " FROM trial t WHERE t.trial=" + t +
+             user_t + " ORDER BY id";
   } else {
     const std::string w = o.user.empty() ? "" : " WHERE user_name=" + Quote(o.user);
     states = "SELECT * FROM haptic_state" + w + " ORDER BY id";
     contacts = "SELECT * FROM contact ORDER BY id";
     events = "SELECT * FROM trial_event" + w + " ORDER BY id";
-    trials = "SELECT * FROM trial" + w + " ORDER BY id";
+    trials = std::string("SELECT *, ") + kTrialLabels + " FROM trial" + w + " ORDER BY id";
   }
   const std::vector<std::pair<std::string, QueryResult>> tables = {
       {"haptic_state", Query(db, states)},
@@ -246,7 +256,8 @@ std::size_t Report(const ReportOptions& o) {
   if (o.out.empty()) throw core::InputError("--out is required");
   Store store(o.db_path, Store::Mode::kRead);
   sqlite3* db = store.db();
-  const QueryResult trials = Query(db, "SELECT * FROM trial ORDER BY user_name, trial, id");
+  const QueryResult trials = Query(
+      db, std::string("SELECT *, ") + kTrialLabels + " FROM trial ORDER BY user_name, trial, id");
   MakeDir(o.out, "--out");
   WriteText(o.out + "/trials.csv", Csv(trials));
   std::map<std::string, int> col;
@@ -262,12 +273,12 @@ std::size_t Report(const ReportOptions& o) {
     const std::string& u = row[col["user_name"]];
     by_user[u].push_back(row);
     Series& l = L[u];
-    l.name = u;
+    l.name = row[col["role"]] == "0" ? u : u + " (" + row[col["role_name"]] + ", not judged)";
     l.bars = true;
     l.x.push_back(get(row, "trial"));
     l.y.push_back(get(row, "skill_level"));
     Series& d = D[u];
-    d.name = u;
+    d.name = l.name;
     d.x.push_back(get(row, "trial"));
     d.y.push_back(get(row, "distance"));
   }
@@ -329,26 +340,35 @@ std::size_t Report(const ReportOptions& o) {
   md << "Rows: " << counts.rows[0][0] << " haptic states, " << counts.rows[0][1] << " contacts, "
      << counts.rows[0][2] << " trial events; samples lost (sequence gaps): " << counts.rows[0][3]
      << ".\n\n";
-  md << "| user | trial | closed by | flags | lost samples | L [%] | skillful | D_ts | F_w [N] | "
+  md << "| user | role | trial | closed by | flags | lost samples | L [%] | verdict | D_ts | "
+        "F_w [N] | "
         "F_dr [N] | "
         "v_w [m/s] | v_dr [m/s] | T_w [s] | T_cor [s] | T_dr [s] | T_simstart | T_drillstart | "
-        "T_simstop |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "T_simstop "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto f4 = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.4g", v);
     return std::string(b);
   };
   for (const auto& row : trials.rows) {
-    md << "| " << row[col["user_name"]] << " | " << row[col["trial"]] << " | "
-       << row[col["closed_by"]] << " | " << row[col["flags"]] << " | "
+    md << "| " << row[col["user_name"]] << " | " << row[col["role_name"]] << " | "
+       << row[col["trial"]] << " | " << row[col["closed_by"]] << " | " << row[col["flags"]] << " | "
        << row[col["missing_samples"]] << " | " << f4(get(row, "skill_level")) << " | "
-       << (row[col["skillful"]] == "1" ? "yes" : "no");
+       << row[col["verdict"]];
     for (const char* k : {"distance", "F_w", "F_dr", "v_w", "v_dr", "T_w", "T_cor", "T_dr",
                           "T_simstart", "T_drillstart", "T_simstop"}) {
       md << " | " << f4(get(row, k));
     }
     md << " |\n";
   }
+  md << "\nVerdict: a student's trial is skillful when L ≥ " << f4(o.skillful_percent)
+     << " %; a trainer's or trainer model's own trial (flag 2048) is the reference, evaluated "
+        "but not judged; a trial that started in contact (flag 512) is not a valid trial and "
+        "not judged. Flags: 1 no T_simstop, 2 no TRIAL_START, 4 duplicate event, 8 events out "
+        "of order, 16 non-finite samples, 32 superseded, 64 no contact, 128 samples lost, 256 "
+        "closed by the logger's time limit, 512 started in contact, 1024 evaluated before all "
+        "its samples were in, 2048 trainer.\n";
   md << "\nPictures: skill_level.svg, distance.svg, force_last_trials.svg, "
         "depth_last_trials.svg.\n";
   if (o.model_states > 0) {

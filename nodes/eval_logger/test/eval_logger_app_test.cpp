@@ -166,17 +166,23 @@ TEST(EvalLoggerApp, EvaluatesATrialFromTheStoredSamplesAndPublishesTheResult) {
   EXPECT_EQ(t.rows[0][3], "0");
 }
 
-// The 2nd…15th s of samples arrive 80 ms after SIM_STOP (sent before it, delivered after):
+// Samples 10000…15009 arrive after SIM_STOP was handled (sent before it, delivered after):
 // the logger waits for them, so the stored result is the one its stored rows give.
 TEST(EvalLoggerApp, WaitsForTheSamplesSentBeforeTheStopEventAndIsRecomputable) {
   const std::string db = TempPath("late.db");
-  Session s(db);
+  LoggerConfig c;
+  c.completion_wait_ms = 10000;  // a loaded machine: the wait is not what is tested here
+  Session s(db, c);
   s.Event("stud", 1, Kind::kTrialStart, 0.0);
   s.SampleRange("stud", core::WireRole::kStudent, 0, 10000, 1);
   s.Event("stud", 1, Kind::kSimStart, 2.0);
   s.Event("stud", 1, Kind::kDrillStart, 3.0);
   s.Event("stud", 1, Kind::kSimStop, 15.0, 15001);
-  std::this_thread::sleep_for(std::chrono::milliseconds(80));  // ≥ 8 batches of 10 ms
+  // The logger has closed the trial (SIM_STOP handled) before the rest is sent.
+  for (int i = 0; i < 1000 && s.logger().TrialsClosed() == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(s.logger().TrialsClosed(), 1u);
   s.SampleRange("stud", core::WireRole::kStudent, 10000, 15010, 10001);
   const auto r = s.Result();
   ASSERT_TRUE(r);
