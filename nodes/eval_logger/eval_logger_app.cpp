@@ -362,6 +362,7 @@ int64_t Logger::WindowEnd(const OpenTrial& t) const {
 }
 
 bool Logger::Complete(const Pending& p) const {
+  if (p.no_wait) return true;
   auto it = arrived_.find(p.trial.user);
   if (it == arrived_.end()) return false;
   // Every sample sent in the window (send_ns < to_ns), and every sample up to the tick that
@@ -532,6 +533,7 @@ void Logger::Close(const std::string& user, const std::string& closed_by, uint32
   p.to_ns = WindowEnd(t);
   p.trial = std::move(t);
   p.closed_by = closed_by;
+  p.no_wait = closed_by == "logger_stop";  // its window ends at the logger's own clock
   p.since = std::chrono::steady_clock::now();
   pending_.push_back(std::move(p));
   closed_count_.fetch_add(1);

@@ -138,6 +138,7 @@ class Logger {
     int64_t to_ns = 0;                            ///< window end (send time)
     std::chrono::steady_clock::time_point since;  ///< when it was closed
     uint64_t late_samples = 0;                    ///< samples of its window stored after that
+    bool no_wait = false;  ///< closed by the logger's stop: evaluated with what is stored
   };
   struct UserStats {
     uint64_t samples = 0, missing = 0, gaps = 0, out_of_order = 0, non_finite = 0;
