@@ -24,8 +24,9 @@ ProtocolKind ParseProtocol(const std::string& name) {
   if (name == "multi-user") return ProtocolKind::kMultiUser;
   if (name == "trainer-model") return ProtocolKind::kTrainerModel;
   if (name == "control") return ProtocolKind::kControl;
+  if (name == "study") return ProtocolKind::kStudy;
   throw core::InputError("unknown protocol '" + name +
-                         "'; accepted: multi-user, trainer-model, control");
+                         "'; accepted: multi-user, trainer-model, control, study");
 }
 
 const char* ProtocolName(ProtocolKind k) noexcept {
@@ -36,6 +37,8 @@ const char* ProtocolName(ProtocolKind k) noexcept {
       return "trainer-model";
     case ProtocolKind::kControl:
       return "control";
+    case ProtocolKind::kStudy:
+      return "study";
   }
   return "?";
 }
@@ -70,6 +73,13 @@ Phase Protocol::PhaseOf(int trial) const {
     if (last == Phase::kTraining) return block_training % 5 == 0 ? Phase::kAlone : Phase::kTraining;
     return block_alone >= 5 ? Phase::kTraining : Phase::kAlone;
   }
+  if (c_.kind == ProtocolKind::kStudy) {
+    // A fixed schedule, the same for every group: the session ends only by the criterion.
+    if (trial <= kStudyBeginningTrials) return Phase::kPre;
+    const int period = kStudyTrainingTrials + kStudyCheckingTrials;
+    return ((trial - kStudyBeginningTrials - 1) % period) < kStudyTrainingTrials ? Phase::kTraining
+                                                                                 : Phase::kChecking;
+  }
   // Trainer-model (and control): 3 pre, (6 T + 6 C) × 2 up to trial 27, then (3 T + 6 C).
   if (trial <= 3) return Phase::kPre;
   if (trial <= 27) return ((trial - 4) % 12) < 6 ? Phase::kTraining : Phase::kChecking;
@@ -88,9 +98,27 @@ double Protocol::CheckAverage() const {
   return sum / 5.0;
 }
 
+bool Protocol::Alone(int trial) const {
+  if (trial < 1 || trial > static_cast<int>(phases_.size())) return false;
+  const Phase ph = phases_[static_cast<std::size_t>(trial - 1)];
+  if (ph == Phase::kChecking || ph == Phase::kAlone) return true;
+  return ph == Phase::kTraining && c_.strategy == "control";
+}
+
 TrialPlan Protocol::Next() const {
   TrialPlan p;
   const int n = static_cast<int>(L_.size());
+  if (c_.kind == ProtocolKind::kStudy && n >= kStudyEarliestTrial) {
+    bool streak = true;
+    for (int t = n - kStudyStreak + 1; t <= n; ++t) {
+      streak = streak && Alone(t) && L_[static_cast<std::size_t>(t - 1)] >= c_.success_L;
+    }
+    if (streak) {
+      p.done = true;
+      p.reason = std::to_string(kStudyStreak) + " successful trials alone in a row";
+      return p;
+    }
+  }
   if (c_.kind == ProtocolKind::kMultiUser && n >= 3) {
     bool three = true;
     for (int i = n - 3; i < n; ++i) {
@@ -102,7 +130,7 @@ TrialPlan Protocol::Next() const {
       return p;
     }
   }
-  if (c_.kind != ProtocolKind::kMultiUser && n >= 27) {
+  if ((c_.kind == ProtocolKind::kTrainerModel || c_.kind == ProtocolKind::kControl) && n >= 27) {
     // Judged at the end of every checking period from trial 27 on.
     const bool period_end = n == 27 || (n > 27 && (n - 27) % 9 == 0);
     if (period_end && CheckAverage() >= c_.criterion_L_avg) {

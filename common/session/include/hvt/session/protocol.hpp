@@ -12,6 +12,12 @@
 ///    L_avg ≥ 80 %, the session ends; otherwise periods of 3 training + 6 checking follow,
 ///    judged the same way after each, until the criterion holds or trial 54.
 ///  * control: the trainer-model protocol's trials with no training in any of them.
+///  * study: the thesis's general procedure (§5.3.1) with one stopping rule for every group
+///    of the in-silico study: 3 beginning trials alone, then periods of 5 training trials
+///    (the group's strategy; the control group's are trials alone) and 5 checking trials
+///    alone. After every trial from trial kStudyEarliestTrial on, the session ends when the
+///    last 3 trials were all done alone (not beginning trials) and each had L ≥ success_L;
+///    at most max_trials (never reached: censored). common/session/README.md.
 
 #include <cstdint>
 #include <string>
@@ -22,11 +28,19 @@ namespace hvt::session {
 enum class Phase : uint8_t { kPre, kTraining, kChecking, kAlone };
 const char* PhaseName(Phase p) noexcept;
 
-enum class ProtocolKind : uint8_t { kMultiUser, kTrainerModel, kControl };
-/// "multi-user", "trainer-model", "control"; throws core::InputError for another name,
+enum class ProtocolKind : uint8_t { kMultiUser, kTrainerModel, kControl, kStudy };
+/// "multi-user", "trainer-model", "control", "study"; throws core::InputError for another name,
 /// listing the accepted ones.
 ProtocolKind ParseProtocol(const std::string& name);
 const char* ProtocolName(ProtocolKind k) noexcept;
+
+/// Study protocol: beginning trials, training and checking period lengths, the streak of
+/// successes alone that ends a session, and the first trial after which it is checked.
+inline constexpr int kStudyBeginningTrials = 3;
+inline constexpr int kStudyTrainingTrials = 5;
+inline constexpr int kStudyCheckingTrials = 5;
+inline constexpr int kStudyStreak = 3;
+inline constexpr int kStudyEarliestTrial = kStudyBeginningTrials + kStudyStreak;
 
 struct ProtocolConfig {
   ProtocolKind kind = ProtocolKind::kTrainerModel;
@@ -57,6 +71,9 @@ class Protocol {
   const std::vector<Phase>& phases() const noexcept { return phases_; }
   /// L_avg of the last 6 checking trials without the worst (trainer-model), −1 if fewer.
   double CheckAverage() const;
+  /// Trial i (1-based, recorded) was done alone, without the strategy (study protocol: a
+  /// checking trial, or any non-beginning trial of the control group).
+  bool Alone(int trial) const;
   const ProtocolConfig& config() const noexcept { return c_; }
 
  private:
