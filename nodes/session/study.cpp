@@ -23,6 +23,7 @@
 #include "hvt/plot/svg_plot.hpp"
 #include "hvt/scenes/factory.hpp"
 #include "hvt/scenes/scene.hpp"
+#include "hvt/session/start_gate.hpp"
 #include "hvt/training/strategy.hpp"
 #include "hvt/training/trainer_model_device.hpp"
 #include "vr_server_app.hpp"
@@ -33,18 +34,29 @@ namespace {
 constexpr int64_t kTickNs = 1'000'000;  // 1 kHz
 
 const std::vector<GroupSpec>& Groups() {
+  // Every group follows the study protocol (one stopping rule); an ablation is its strategy
+  // with the parameter that removes the channel the strategy works through.
   static const std::vector<GroupSpec> g = {
-      {"control", ProtocolKind::kControl, "control", false},
-      {"enhanced", ProtocolKind::kTrainerModel, "enhanced", false},
-      {"hvo", ProtocolKind::kMultiUser, "hvo", false},
-      {"fd", ProtocolKind::kMultiUser, "fd1", false},
-      {"fd2", ProtocolKind::kMultiUser, "fd2", false},
-      {"fvl", ProtocolKind::kMultiUser, "fvl", false},
-      {"hvo-model", ProtocolKind::kTrainerModel, "hvo_model", true},
-      {"fd-model", ProtocolKind::kTrainerModel, "fd_model", true},
-      {"fvl-model", ProtocolKind::kTrainerModel, "fvl_model", true},
-      {"hvo-adaptive", ProtocolKind::kTrainerModel, "hvo_adaptive", true},
-      {"fvl-adaptive", ProtocolKind::kTrainerModel, "fvl_adaptive", true},
+      {"control", ProtocolKind::kStudy, "control", false, {}, ""},
+      {"enhanced", ProtocolKind::kStudy, "enhanced", false, {}, ""},
+      {"hvo", ProtocolKind::kStudy, "hvo", false, {}, ""},
+      {"fd", ProtocolKind::kStudy, "fd1", false, {}, ""},
+      {"fd2", ProtocolKind::kStudy, "fd2", false, {}, ""},
+      {"fvl", ProtocolKind::kStudy, "fvl", false, {}, ""},
+      {"hvo-model", ProtocolKind::kStudy, "hvo_model", true, {}, ""},
+      {"fd-model", ProtocolKind::kStudy, "fd_model", true, {}, ""},
+      {"fvl-model", ProtocolKind::kStudy, "fvl_model", true, {}, ""},
+      {"hvo-adaptive", ProtocolKind::kStudy, "hvo_adaptive", true, {}, ""},
+      {"fvl-adaptive", ProtocolKind::kStudy, "fvl_adaptive", true, {}, ""},
+      // Ablations: HVO without its spoken cues, FD without the displayed force, FVL with γ = 0.
+      {"hvo-nocue", ProtocolKind::kStudy, "hvo", false, {{"hvo_cues", 0.0}}, "hvo"},
+      {"fd-noforce", ProtocolKind::kStudy, "fd1", false, {{"fd_force_gain", 0.0}}, "fd"},
+      {"fvl-gamma0",
+       ProtocolKind::kStudy,
+       "fvl",
+       false,
+       {{"gamma_per_s", 0.0}, {"gamma_f_N_per_m", 0.0}},
+       "fvl"},
   };
   return g;
 }
@@ -75,6 +87,8 @@ struct Collected {
   bool ended = false;                            ///< end point, overshoot or time limit
   std::vector<std::pair<double, double>> curve;  ///< (t, thrust) every 10 ms
   std::vector<uint32_t> cues;  ///< cues the node's strategy sent to the peer, not yet delivered
+  uint32_t cues_sent = 0;      ///< cues this node's strategy sent in the trial
+  double start_wait_s = 0.0;   ///< simulated time the trial waited for the start state [s]
 };
 
 void Drain(haptics::HapticLoop& loop, uint32_t trial, Collected& c) {
@@ -94,6 +108,7 @@ void Drain(haptics::HapticLoop& loop, uint32_t trial, Collected& c) {
   while (loop.events().TryPop(e)) {
     if (e.kind == haptics::LoopEventKind::kCueSent) {
       c.cues.push_back(static_cast<uint32_t>(e.detail));  // the Cue message of a live session
+      ++c.cues_sent;
       continue;
     }
     if (e.kind != haptics::LoopEventKind::kSceneEvent || e.trial != trial) continue;
@@ -164,6 +179,12 @@ class VirtualPair {
     student_ = std::make_unique<haptic_node::HapticNodeApp>(s, net, part_.get(), nullptr);
     trainer_ = std::make_unique<haptic_node::HapticNodeApp>(t, net, part_.get(), nullptr);
     t_ = core::MonotonicNs();
+    for (const auto& [name, value] : g.params) {
+      core::TrainingCommandMsg m = session::Command(core::CommandKind::kSetParameter, 0, "");
+      core::SetText(m.parameter, name);
+      m.value = value;
+      Command(m);
+    }
     Tick(300);  // both present, contacts flowing
     Discard();
   }
@@ -200,9 +221,44 @@ class VirtualPair {
     Drain(student_->loop(), ~0u, junk);
     Drain(trainer_->loop(), ~0u, junk);
   }
-  /// Runs trial n with `strategy` to its end (or the limit) and `settle_s` after it.
+  /// The study's trial start (README "Sessions"): ticks the virtual clock until both users'
+  /// tools are out of contact and at rest (StartGate fed from the loops' records), at most
+  /// `timeout_s` of simulated time; then throws naming the user and why. Returns the
+  /// simulated time waited [s].
+  double WaitForStart(uint32_t n, double timeout_s) {
+    StartGateConfig gc;
+    gc.timeout_s = timeout_s;
+    StartGate gate_s(gc), gate_t(gc);
+    const int64_t t0 = t_;
+    for (;;) {
+      Tick(10);
+      Observe(student_->loop(), gate_s);
+      Observe(trainer_->loop(), gate_t);
+      if (gate_s.ready() && gate_t.ready()) return static_cast<double>(t_ - t0) * 1e-9;
+      if (static_cast<double>(t_ - t0) * 1e-9 >= timeout_s) {
+        const bool s_late = !gate_s.ready();
+        throw std::runtime_error(
+            "trial " + std::to_string(n) + " cannot start: " + (s_late ? "student" : "trainer") +
+            "'s tool is not out of contact and at rest after " + core::FormatNumber(timeout_s) +
+            " s (" + (s_late ? gate_s : gate_t).Why() + ")");
+      }
+    }
+  }
+  static void Observe(haptics::HapticLoop& loop, StartGate& gate) {
+    haptics::TickRecord r;
+    while (loop.record().TryPop(r)) {
+      const double v = std::sqrt(r.v[0] * r.v[0] + r.v[1] * r.v[1] + r.v[2] * r.v[2]);
+      gate.Observe(static_cast<double>(r.t_ns) * 1e-9, r.scene_state, v);
+    }
+    haptics::LoopEvent e;
+    while (loop.events().TryPop(e)) {
+    }
+  }
+  /// Runs trial n with `strategy` from the start state (WaitForStart) to its end (or the
+  /// limit), then `settle_s` with the trial stopped (the people withdraw).
   void Trial(uint32_t n, const std::string& strategy, double limit_s, double settle_s,
-             Collected& student, Collected& trainer) {
+             double start_timeout_s, Collected& student, Collected& trainer) {
+    student.start_wait_s = WaitForStart(n, start_timeout_s);
     Command(session::Command(core::CommandKind::kSetStrategy, n, strategy));
     Command(session::Command(core::CommandKind::kStartTrial, n, strategy));
     const int max_ticks = static_cast<int>((limit_s + 1.0) * 1000);
@@ -234,10 +290,10 @@ evaluation::EvaluationConfig EvalConfig(const StudyConfig&) {
 
 /// The trainer's evaluation vector p_t: the simulated skilled trainer's own first trial.
 evaluation::FeatureVector ReferenceTrainer(const StudyConfig& c) {
-  GroupSpec g{"reference", ProtocolKind::kControl, "control", false};
+  GroupSpec g{"reference", ProtocolKind::kStudy, "control", false, {}, ""};
   VirtualPair pair(g, 0, c);
   Collected s, t;
-  pair.Trial(1, "control", 60.0, 0.5, s, t);
+  pair.Trial(1, "control", 60.0, 0.5, c.start_timeout_s, s, t);
   const auto m = evaluation::EvaluateTrial(t.samples, t.marks, EvalConfig(c));
   return evaluation::ToVector(m.features);
 }
@@ -275,8 +331,8 @@ StudentResult RunStudent(const GroupSpec& g, int index, const StudyConfig& c,
   const evaluation::EvaluationConfig ec = EvalConfig(c);
   for (TrialPlan plan = protocol.Next(); !plan.done; plan = protocol.Next()) {
     Collected s, t;
-    pair.Trial(static_cast<uint32_t>(plan.trial), plan.strategy, pc.trial_limit_s, c.settle_s, s,
-               t);
+    pair.Trial(static_cast<uint32_t>(plan.trial), plan.strategy, pc.trial_limit_s, c.settle_s,
+               c.start_timeout_s, s, t);
     const auto m = evaluation::EvaluateTrial(s.samples, s.marks, ec);
     const double d = evaluation::WeightedDistance(p_t, evaluation::ToVector(m.features),
                                                   evaluation::kTable52Weights);
@@ -284,6 +340,10 @@ StudentResult RunStudent(const GroupSpec& g, int index, const StudyConfig& c,
     r.L.push_back(m.skill_level_percent);
     r.D_ts.push_back(d);
     r.phases.push_back(plan.phase);
+    r.T_simstart.push_back(s.marks.sim_start_s ? *s.marks.sim_start_s : std::nan(""));
+    r.duration_s.push_back(s.samples.empty() ? 0.0 : s.samples.back().t_s);
+    r.start_wait_s.push_back(s.start_wait_s);
+    r.cues.push_back(t.cues_sent);
     if (r.first_curve.empty()) r.first_curve = s.curve;
     r.last_curve = s.curve;
   }

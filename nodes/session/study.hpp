@@ -12,6 +12,7 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hvt/session/protocol.hpp"
@@ -24,9 +25,14 @@ struct GroupSpec {
   ProtocolKind protocol;  ///< multi-user groups, trainer-model groups, control
   std::string strategy;   ///< training::StrategyNames() entry
   bool model_trainer;     ///< the identified trainer model drives the trainer's display
+  /// Strategy parameters set on both nodes before the first trial (the ablations).
+  std::vector<std::pair<std::string, double>> params;
+  /// An ablation: the intact group it is compared with ("" for an intact group).
+  std::string ablation_of;
 };
 /// control, enhanced, hvo, fd (= fd1), fd2, fvl, hvo-model, fd-model, fvl-model,
-/// hvo-adaptive, fvl-adaptive. Throws core::InputError listing them for another name.
+/// hvo-adaptive, fvl-adaptive, and the ablations hvo-nocue, fd-noforce, fvl-gamma0. Throws
+/// core::InputError listing them for another name.
 GroupSpec ParseGroup(const std::string& name);
 
 struct StudyConfig {
@@ -39,7 +45,11 @@ struct StudyConfig {
   std::string trainer_reference;   ///< its reference velocity CSV ("" = the shipped one)
   bool accept_non_passive = true;  ///< the shipped drilling model has non-passive states
   int max_trials = 54;
-  double settle_s = 2.0;  ///< simulated time between trials (the student withdraws)
+  double settle_s = 0.5;  ///< simulated time after a trial's stop before the start gate [s]
+  /// A trial starts once both tools are out of contact and at rest; after this much
+  /// simulated time the study stops with an error naming the user [s].
+  double start_timeout_s = 30.0;
+  std::string learner = "two-rate";  ///< the students' learning model: two-rate | emken
 };
 
 struct StudentResult {
@@ -48,7 +58,11 @@ struct StudentResult {
   std::vector<double> L, D_ts;
   std::vector<Phase> phases;
   int trials = 0;
-  int trials_to_criterion = -1;  ///< first trial of the ending streak/period (-1: never)
+  int trials_to_criterion = -1;      ///< the trial that completed the criterion (-1: never)
+  std::vector<double> T_simstart;    ///< per trial: the student's first contact [s] (NaN: none)
+  std::vector<double> duration_s;    ///< per trial: its length (last sample) [s]
+  std::vector<double> start_wait_s;  ///< per trial: simulated wait for the start state [s]
+  std::vector<uint32_t> cues;        ///< per trial: cues the trainer's strategy sent
   double wall_s = 0.0;
   /// Thrust over trial time of the first and the last trial (Fig. 5.15–5.17).
   std::vector<std::pair<double, double>> first_curve, last_curve;
