@@ -112,17 +112,53 @@ class Enhanced final : public Strategy {
   }
 };
 
-/// §4.2.2 HVO: the trainer node renders the student's force; the student performs.
+/// §4.2.2 HVO: the trainer node renders the student's force; the student performs. The
+/// trainer, feeling that force, warns verbally (§4.3.5: beyond ±cue_threshold_N of the band
+/// centre "apply larger / less force", "correct" once back inside); the trainer node sends the
+/// cue to the student (fx.cue_out → Cue message) as a person at the console would. A warning
+/// that still holds is repeated every cue_repeat_ms. hvo_cues = 0: he observes silently.
 class Hvo final : public Strategy {
  public:
   const char* Name() const noexcept override { return "hvo"; }
   bool NeedsPeer() const noexcept override { return true; }
-  void Reset() noexcept override {}
-  void Apply(const StrategyParams&, const StrategyInput& in, SceneOutput& out,
-             StrategyEffects&) noexcept override {
+  void Reset() noexcept override {
+    last_ = kCueNone;
+    since_s_ = std::numeric_limits<double>::infinity();
+  }
+  void Apply(const StrategyParams& p, const StrategyInput& in, SceneOutput& out,
+             StrategyEffects& fx) noexcept override {
     if (!in.scene || in.role != Role::kTrainer) return;
     RenderStudentForce(in, out);  // f_e = f_s
+    since_s_ += in.scene->dt_s;
+    if (!p.hvo_cues || !in.scene->peer_valid) return;
+    const double f_s = in.scene->peer.f_meas_W.dot(TaskAxis(in));
+    // He judges the force once the student is in the task (pushes at least f_engage_N).
+    if (!std::isfinite(f_s) || f_s < p.f_engage_N) return;
+    const double e = 0.5 * (in.band_min_N + in.band_max_N) - f_s;  // > 0: too little
+    fx.force_error_N = e;
+    const double d = p.cue_spec_sign ? -e : e;
+    const double thr = p.cue_threshold_N;
+    uint32_t cue = kCueNone;
+    if (d > thr) {
+      cue = kCueApplyLarger;
+    } else if (d < -thr) {
+      cue = kCueApplyLess;
+    } else if (last_ != kCueNone) {
+      cue = kCueCorrect;
+    }
+    const double since_ms = since_s_ * 1e3 + 1e-6;  // ticks sum up to whole milliseconds
+    const bool repeat =
+        cue == last_ && cue != kCueCorrect && p.cue_repeat_ms > 0.0 && since_ms >= p.cue_repeat_ms;
+    if (cue != kCueNone && (cue != last_ || repeat) && since_ms >= p.cue_min_interval_ms) {
+      fx.cue_out = cue;
+      last_ = cue;
+      since_s_ = 0.0;
+    }
   }
+
+ private:
+  uint32_t last_ = kCueNone;
+  double since_s_ = std::numeric_limits<double>::infinity();
 };
 
 /// §4.2.3 FD v1 (and FD with the model, §4.3.2): the student balances the trainer's force and
@@ -133,13 +169,13 @@ class Fd1 : public Strategy {
   const char* Name() const noexcept override { return name_; }
   bool NeedsPeer() const noexcept override { return true; }
   void Reset() noexcept override {}
-  void Apply(const StrategyParams&, const StrategyInput& in, SceneOutput& out,
+  void Apply(const StrategyParams& p, const StrategyInput& in, SceneOutput& out,
              StrategyEffects& fx) noexcept override {
     if (!in.scene || in.role != Role::kStudent) return;
     const Eigen::Vector3d a = TaskAxis(in);
     const ForcePair f = Forces(in);
     fx.force_error_N = f.e;
-    RenderBalanceForce(PeerGain(in) * f.f_t, a, out);  // f_s = f_e
+    RenderBalanceForce(PeerGain(in) * p.fd_force_gain * f.f_t, a, out);  // f_s = f_e
     fx.show_avatar = true;
   }
 

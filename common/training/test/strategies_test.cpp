@@ -149,6 +149,64 @@ TEST(Hvo, ANonFinitePeerForceRendersNothing) {
   EXPECT_DOUBLE_EQ(tr.out.f_d_W.norm(), 0.0);
 }
 
+TEST(Hvo, TrainerWarnsBeyondThreeNewtonsOfTheBandCentre) {
+  // §4.3.5: band 37–44 N, centre 40.5 N; a student at 35 N is told "apply larger force", at
+  // 45 N "apply less force", back inside "correct, keep it" (sent by the trainer's node).
+  auto s = MakeStrategy("hvo");
+  StrategyParams p;
+  Tick tr(Role::kTrainer);
+  tr.scene.dt_s = 1e-3;
+  tr.Forces(35.0, 35.0).Run(*s, p);
+  EXPECT_EQ(tr.fx.cue_out, kCueApplyLarger);
+  EXPECT_DOUBLE_EQ(tr.fx.force_error_N, 5.5);
+  uint32_t first = kCueNone;
+  for (int i = 0; i < 600 && first == kCueNone; ++i)
+    first = tr.Forces(45, 45).Run(*s, p).fx.cue_out;
+  EXPECT_EQ(first, kCueApplyLess);  // after the 500 ms hold-off
+  uint32_t last = kCueNone;
+  for (int i = 0; i < 600; ++i) {
+    tr.Forces(41.0, 41.0).Run(*s, p);
+    if (tr.fx.cue_out != kCueNone) last = tr.fx.cue_out;
+  }
+  EXPECT_EQ(last, kCueCorrect);
+  // Within ±3 N of the centre from the start nothing is said; nor before the student pushes.
+  s->Reset();
+  int n = 0;
+  for (int i = 0; i < 3000; ++i) n += tr.Forces(43.4, 43.4).Run(*s, p).fx.cue_out != kCueNone;
+  for (int i = 0; i < 3000; ++i) n += tr.Forces(2.0, 2.0).Run(*s, p).fx.cue_out != kCueNone;
+  EXPECT_EQ(n, 0);
+}
+
+TEST(Hvo, RepeatsAStandingWarningAndIsSilentWithoutCues) {
+  auto s = MakeStrategy("hvo");
+  StrategyParams p;
+  Tick tr(Role::kTrainer);
+  tr.scene.dt_s = 1e-3;
+  std::vector<int> at;
+  for (int i = 0; i < 5000; ++i) {
+    if (tr.Forces(30.0, 30.0).Run(*s, p).fx.cue_out == kCueApplyLarger) at.push_back(i);
+  }
+  ASSERT_EQ(at.size(), 3u);  // at 0, 2 s and 4 s (cue_repeat_ms = 2000)
+  EXPECT_EQ(at[1] - at[0], 2000);
+  EXPECT_EQ(at[2] - at[1], 2000);
+  p.hvo_cues = false;  // the ablation: he observes (and still feels the student) silently
+  s->Reset();
+  int n = 0;
+  for (int i = 0; i < 5000; ++i) n += tr.Forces(30.0, 30.0).Run(*s, p).fx.cue_out != kCueNone;
+  EXPECT_EQ(n, 0);
+  EXPECT_DOUBLE_EQ(tr.out.f_d_W.z(), -30.0);
+}
+
+TEST(Fd1, NoForceAblationRendersNothingButShowsTheAvatar) {
+  auto s = MakeStrategy("fd1");
+  StrategyParams p;
+  p.fd_force_gain = 0.0;
+  Tick st(Role::kStudent);
+  st.Forces(35.0, 40.0).Admittance(0.01).Run(*s, p);
+  EXPECT_DOUBLE_EQ(st.out.f_d_W.norm(), 0.0);
+  EXPECT_TRUE(st.fx.show_avatar);
+}
+
 TEST(Fd1, StudentFeelsTheTrainersForceAndSeesTheAvatar) {
   for (const char* name : {"fd1", "fd_model"}) {
     auto s = MakeStrategy(name);

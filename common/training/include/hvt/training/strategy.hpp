@@ -57,8 +57,17 @@ struct StrategyParams {
   /// task axis for Δy (a drilling scene would fix it to the drill axis, eq. 2.32). Off: the
   /// trainer node's scene is unchanged.
   bool trainer_feels_student = true;
+  /// HVO: the trainer warns verbally beyond ±cue_threshold_N of the band centre (§4.3.5).
+  /// 0 = he observes silently (the study's ablation hvo-nocue).
+  bool hvo_cues = true;
+  /// HVO: a warning that still holds is said again after this long (0 = once); the student
+  /// acts on a spoken cue for about 2 s (device::kVerbalHoldS) [ms].
+  double cue_repeat_ms = 2000.0;
+  /// FD v1 / FD-model: share of the trainer's force rendered onto the student's hand (0 = he
+  /// sees the trainer's tool only: the study's ablation fd-noforce) [-].
+  double fd_force_gain = 1.0;
   // Trainer model (§4.3).
-  double cue_threshold_N = 3.0;  ///< HVO-model: |f_t − f_s| beyond this ⇒ a cue [N]
+  double cue_threshold_N = 3.0;  ///< HVO(-model): |error| beyond this ⇒ a cue [N]
   /// HVO-model: a new cue at most this often (project default 500 ms) [ms].
   double cue_min_interval_ms = 500.0;
   /// HVO-model sign convention. false (default, thesis Fig. 4.16): the cue tells the student
