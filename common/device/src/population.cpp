@@ -55,7 +55,10 @@ std::vector<StudentConfig> MakePopulation(uint64_t seed, uint32_t n) {
 std::string StudentSpec(const StudentConfig& c) {
   return "student:kp=" + Num(c.kp_per_s) + ",ts=" + Num(c.ts_s) + ",tau=" + Num(c.tau_s) +
          ",tremor=" + Num(c.tremor_N) + ",tremor_frequency=" + Num(c.tremor_frequency_hz) +
-         ",bias=" + Num(c.bias_N) + ",plan=" + Num(c.plan_N) + ",seed=" + std::to_string(c.seed);
+         ",bias=" + Num(c.bias_N) + ",plan=" + Num(c.plan_N) + ",seed=" + std::to_string(c.seed) +
+         (c.learner == LearnerKind::kEmken
+              ? ",learner=emken,emken_f=" + Num(c.emken.f) + ",emken_g=" + Num(c.emken.g)
+              : "");
 }
 
 }  // namespace hvt::device

@@ -94,8 +94,10 @@ struct KeyTable {
   std::map<std::string, uint64_t*> seed;
   std::map<std::string, bool*> flag;
   std::map<std::string, Eigen::Vector3d*> axis;
+  std::map<std::string, std::string*> word;
   std::string Accepted() const {
     std::map<std::string, int> all;
+    for (const auto& [k, _] : word) all[k];
     for (const auto& [k, _] : num) all[k];
     for (const auto& [k, _] : seed) all[k];
     for (const auto& [k, _] : flag) all[k];
@@ -127,6 +129,7 @@ OperatorConfig ParseOperator(const std::string& spec) {
   bool plan_given = false;
   double plan_N = 0.0;
   uint64_t pop_seed = 1, pop_index = 0;
+  std::string learner;
   if (name == "idle" || name == "sine" || name == "force" || name == "track") {
     keys.axis["axis"] = &c.axis;
     keys.num = {{"tremor", &c.tremor_N}, {"tremor_frequency", &c.tremor_frequency_hz}};
@@ -166,8 +169,11 @@ OperatorConfig ParseOperator(const std::string& spec) {
                      {"af", &st.learning.a_fast},
                      {"bf", &st.learning.b_fast},
                      {"as", &st.learning.a_slow},
-                     {"bs", &st.learning.b_slow}});
+                     {"bs", &st.learning.b_slow},
+                     {"emken_f", &st.emken.f},
+                     {"emken_g", &st.emken.g}});
     keys.seed["seed"] = &st.seed;
+    keys.word["learner"] = &learner;
   } else if (name == "trainer") {
     c.kind = OperatorKind::kTrainer;
     TrainerConfig& tr = c.trainer;
@@ -189,6 +195,7 @@ OperatorConfig ParseOperator(const std::string& spec) {
     c.kind = OperatorKind::kStudent;
     keys.seed["seed"] = &pop_seed;
     keys.seed["index"] = &pop_index;
+    keys.word["learner"] = &learner;
   } else {
     throw core::InputError("--operator: unknown operator '" + name +
                            "' (accepted: idle, sine, force, track, student, trainer, population)");
@@ -202,7 +209,9 @@ OperatorConfig ParseOperator(const std::string& spec) {
         throw core::InputError("--operator '" + spec + "': '" + item + "' is not key=value");
       }
       const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
-      if (auto it = keys.axis.find(key); it != keys.axis.end()) {
+      if (auto iw = keys.word.find(key); iw != keys.word.end()) {
+        *iw->second = value;
+      } else if (auto it = keys.axis.find(key); it != keys.axis.end()) {
         *it->second = ParseAxis(spec, value);
       } else if (auto is = keys.seed.find(key); is != keys.seed.end()) {
         *is->second = ParseSeed(spec, key, value);
@@ -218,11 +227,21 @@ OperatorConfig ParseOperator(const std::string& spec) {
       }
     }
   }
+  LearnerKind learner_kind = LearnerKind::kTwoRate;
+  if (!learner.empty()) {
+    try {
+      learner_kind = ParseLearner(learner);
+    } catch (const core::InputError& e) {
+      throw core::InputError("--operator '" + spec + "': key 'learner': " + e.what());
+    }
+    c.student.learner = learner_kind;
+  }
   if (name == "population") {
     if (pop_index > 0xFFFFFFFFull) {
       throw core::InputError("--operator '" + spec + "': key 'index' must be < 2^32");
     }
     c.student = DrawStudent(pop_seed, static_cast<uint32_t>(pop_index));
+    c.student.learner = learner_kind;
     c.axis = c.student.arm.axis;
     return c;
   }

@@ -69,6 +69,16 @@ TwoRateConstants SmithPublishedConstants() noexcept {
   return c;
 }
 
+LearnerKind ParseLearner(const std::string& name) {
+  if (name == "two-rate") return LearnerKind::kTwoRate;
+  if (name == "emken") return LearnerKind::kEmken;
+  throw core::InputError("unknown learner '" + name + "' (accepted: two-rate, emken)");
+}
+
+const char* LearnerName(LearnerKind k) noexcept {
+  return k == LearnerKind::kEmken ? "emken" : "two-rate";
+}
+
 const char* ChannelName(Channel c) noexcept {
   switch (c) {
     case Channel::kVisual:
@@ -119,7 +129,9 @@ double ShrinkError(double e_N, double sigma_N, double prior_sd_N) noexcept {
 }
 
 SimulatedStudent::SimulatedStudent(const StudentConfig& c)
-    : c_(c), learner_(c.learning), rng_(c.seed) {
+    : c_(c), learner_(c.learning), emken_(c.emken), rng_(c.seed) {
+  Require(c.emken.f >= 0.0 && c.emken.f <= 1.0 && c.emken.g >= 0.0 && c.emken.g <= 1.0,
+          "emken_f and emken_g must be in [0, 1]");
   Require(c.kp_per_s >= 0.0, "kp must be >= 0 [1/s]");
   Require(c.ts_s >= 0.0, "ts must be >= 0 [s]");
   Require(c.tau_s >= 0.0 && c.tau_s <= kMaxDeadTimeS,
@@ -162,7 +174,11 @@ void SimulatedStudent::BeginTrial(const Sensation& s) noexcept {
 }
 
 void SimulatedStudent::Learn(double e_N) noexcept {
-  learner_.Update(e_N);
+  if (c_.learner == LearnerKind::kEmken) {
+    emken_.Update(e_N);
+  } else {
+    learner_.Update(e_N);
+  }
   last_error_N_ = e_N;
   ++trials_learned_;
 }

@@ -311,6 +311,65 @@ TEST(TwoRateLearner, ConvergesTowardsTheBandAndShowsFastAndSlowProcesses) {
   EXPECT_GT(s.x(), 0.5);
 }
 
+TEST(EmkenLearner, IsFTimesXPlusGTimesE) {
+  EmkenConstants c;
+  c.f = 0.8;
+  c.g = 0.3;
+  EmkenLearner l(c);
+  l.Update(10.0);
+  EXPECT_DOUBLE_EQ(l.x(), 3.0);
+  l.Update(-2.0);
+  EXPECT_DOUBLE_EQ(l.x(), 0.8 * 3.0 - 0.6);
+}
+
+TEST(EmkenLearner, AdaptsIncompletelyAndSlacksWhenTheErrorIsTakenAway) {
+  // The median student (bias −8 N) with a noise-free error: inside the band after 5 trials
+  // (the calibration, as for the two-rate model), converging to the residual g·8/(1 − f + g)
+  // of the effort term, not to 0.
+  EmkenLearner l;
+  const double plan = 32.5, correct = 40.5;
+  int first_in_band = -1;
+  for (int n = 1; n <= 200; ++n) {
+    l.Update(correct - (plan + l.x()));
+    if (first_in_band < 0 && std::abs(correct - (plan + l.x())) < 3.5) first_in_band = n;
+  }
+  EXPECT_EQ(first_in_band, 4);
+  const EmkenConstants& c = l.constants();
+  const double x_inf = c.g * 8.0 / (1.0 - c.f + c.g);
+  EXPECT_NEAR(l.x(), x_inf, 1e-9);
+  EXPECT_GT(correct - (plan + l.x()), 1.0);  // a residual error remains
+  // Guidance that takes the error away (e = 0): the learned change decays as f^n (slacking),
+  // while the two-rate model's slow process keeps most of it.
+  const double x0 = l.x();
+  for (int n = 0; n < 10; ++n) l.Update(0.0);
+  EXPECT_NEAR(l.x(), x0 * std::pow(c.f, 10), 1e-9);
+  TwoRateLearner t;
+  for (int n = 0; n < 200; ++n) t.Update(correct - (plan + t.x()));
+  const double t0 = t.x();
+  for (int n = 0; n < 10; ++n) t.Update(0.0);
+  EXPECT_GT(t.x() / t0, l.x() / x0);
+}
+
+TEST(EmkenLearner, ChosenByNameForAStudentAndAPopulation) {
+  EXPECT_EQ(ParseLearner("two-rate"), LearnerKind::kTwoRate);
+  EXPECT_EQ(ParseLearner("emken"), LearnerKind::kEmken);
+  EXPECT_STREQ(LearnerName(LearnerKind::kEmken), "emken");
+  EXPECT_THROW(ParseLearner("Emken"), core::InputError);
+  const OperatorConfig p = ParseOperator("population:seed=9,index=4,learner=emken");
+  EXPECT_EQ(p.student.learner, LearnerKind::kEmken);
+  EXPECT_EQ(ParseOperator("population:seed=9,index=4").student.learner, LearnerKind::kTwoRate);
+  const OperatorConfig s = ParseOperator("student:learner=emken,emken_f=0.9,emken_g=0.1");
+  EXPECT_EQ(s.student.learner, LearnerKind::kEmken);
+  SimulatedStudent st(s.student);
+  st.Learn(10.0);
+  EXPECT_DOUBLE_EQ(st.learned_N(), 1.0);
+  EXPECT_DOUBLE_EQ(st.planned_N(), s.student.plan_N + 1.0);
+  EXPECT_DOUBLE_EQ(st.learner().x(), 0.0);  // the two-rate state is not used
+  // The spec of a population student reproduces its learner.
+  const OperatorConfig back = ParseOperator(StudentSpec(p.student));
+  EXPECT_EQ(back.student.learner, LearnerKind::kEmken);
+}
+
 TEST(TwoRateLearner, PublishedConstantsAreSmith2006) {
   const TwoRateConstants p = SmithPublishedConstants();
   EXPECT_DOUBLE_EQ(p.a_fast, 0.92);
@@ -622,7 +681,10 @@ TEST(ParseOperator, StudentAndTrainerErrorsNameTheKeyAndTheAcceptedValues) {
   EXPECT_NE(ErrorOf("trainer:observe=q").find("x, y, z, -x, -y, -z"), std::string::npos);
   EXPECT_NE(ErrorOf("trainer:drift_time=0").find("drift_time"), std::string::npos);
   EXPECT_NE(ErrorOf("population:seed=1,index=x").find("'index'"), std::string::npos);
-  EXPECT_NE(ErrorOf("population:kp=1").find("accepted: index, seed"), std::string::npos);
+  EXPECT_NE(ErrorOf("population:kp=1").find("accepted: index, learner, seed"), std::string::npos);
+  EXPECT_NE(ErrorOf("population:learner=bayes").find("key 'learner'"), std::string::npos);
+  EXPECT_NE(ErrorOf("student:learner=bayes").find("accepted: two-rate, emken"), std::string::npos);
+  EXPECT_NE(ErrorOf("student:learner=emken,emken_f=1.5").find("emken_f"), std::string::npos);
   EXPECT_NE(ErrorOf("dance").find("student, trainer, population"), std::string::npos);
 }
 

@@ -79,6 +79,41 @@ class TwoRateLearner {
   double x_fast_ = 0.0, x_slow_ = 0.0;
 };
 
+/// Trial-by-trial adaptation from a greedy minimisation of error and effort (Emken, Benitez,
+/// Sideris, Bobrow & Reinkensmeyer 2007, J Neurophysiol 97:3997):
+///   x(n+1) = f·x(n) + g·e(n),  f < 1.
+/// One gradient step of size g on J = ê² + λ·x² (ê = e − (x(n+1) − x(n)), the error expected
+/// next trial; λ weighs the effort of keeping the learned change x) gives f = 1 − g·λ. With
+/// e ≈ 0 — a guidance that removes the error — x decays by f each trial: the model predicts
+/// slacking under guidance, and a residual error g·e/(1 − f + g) of a constant disturbance.
+struct EmkenConstants {
+  /// Project constants, chosen once like TwoRateConstants' scale (the median student of
+  /// MakePopulation, bias −8 N, has his plan inside the 37–44 N band within 5 noise-free
+  /// trials: after the 4th, x = 5.1 N; x → 6.7 N, a residual 1.3 N) and frozen for every
+  /// group: g = 0.25, λ = 0.2.
+  double f = 0.95;
+  double g = 0.25;
+};
+
+class EmkenLearner {
+ public:
+  explicit EmkenLearner(const EmkenConstants& c = {}) : c_(c) {}
+  /// One trial with perceived error e [N]. Real-time safe.
+  void Update(double e_N) noexcept { x_ = c_.f * x_ + c_.g * e_N; }
+  double x() const noexcept { return x_; }
+  const EmkenConstants& constants() const noexcept { return c_; }
+
+ private:
+  EmkenConstants c_;
+  double x_ = 0.0;
+};
+
+/// Which learning model a simulated student follows across trials.
+enum class LearnerKind : uint8_t { kTwoRate = 0, kEmken };
+/// "two-rate" | "emken"; throws core::InputError listing them for another name.
+LearnerKind ParseLearner(const std::string& name);
+const char* LearnerName(LearnerKind k) noexcept;
+
 // ---------------------------------------------------------------------------------------------
 // Perceptual channels.
 
@@ -181,7 +216,9 @@ struct StudentConfig {
   /// σ of his prior belief about his own plan error [N] (ShrinkError); the spread of the
   /// population's biases. A property of the student, the same for every strategy.
   double prior_sd_N = 10.0;
-  TwoRateConstants learning;  ///< the same for every strategy (README)
+  TwoRateConstants learning;                    ///< the same for every strategy (README)
+  LearnerKind learner = LearnerKind::kTwoRate;  ///< the across-trial model (`learner=` key)
+  EmkenConstants emken;                         ///< its constants when learner = emken
   uint64_t seed = 1;
 };
 
@@ -203,11 +240,14 @@ class SimulatedStudent {
   /// Force the hand applies during this substep [N]. Real-time safe.
   Eigen::Vector3d Step(const Sensation& s) noexcept;
 
-  /// Learned shift of the plan x = x_f + x_s [N].
-  double learned_N() const noexcept { return learner_.x(); }
+  /// Learned shift of the plan x [N]: x_f + x_s (two-rate) or Emken's x.
+  double learned_N() const noexcept {
+    return c_.learner == LearnerKind::kEmken ? emken_.x() : learner_.x();
+  }
   /// The force he plans to apply in the next/current trial: plan + x [N].
-  double planned_N() const noexcept { return c_.plan_N + learner_.x(); }
+  double planned_N() const noexcept { return c_.plan_N + learned_N(); }
   const TwoRateLearner& learner() const noexcept { return learner_; }
+  const EmkenLearner& emken() const noexcept { return emken_; }
   /// e(n) of the last completed trial [N], and how many trials he has learned from.
   double last_trial_error_N() const noexcept { return last_error_N_; }
   uint32_t trials_learned() const noexcept { return trials_learned_; }
@@ -226,6 +266,7 @@ class SimulatedStudent {
 
   StudentConfig c_;
   TwoRateLearner learner_;
+  EmkenLearner emken_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   // Dead time: delay line of the combined perceived error, preallocated.
