@@ -216,7 +216,8 @@ int Main(int argc, char** argv) {
   study
       ->add_option("--groups", groups,
                    "comma-separated: control, enhanced, hvo, fd, fd2, fvl, hvo-model, fd-model, "
-                   "fvl-model, hvo-adaptive, fvl-adaptive")
+                   "fvl-model, hvo-adaptive, fvl-adaptive; ablations hvo-nocue, fd-noforce, "
+                   "fvl-gamma0")
       ->capture_default_str();
   study->add_option("--students", sc.students, "simulated students per group")
       ->check(CLI::Range(1, 1000))
@@ -235,6 +236,9 @@ int Main(int argc, char** argv) {
                     "the model's reference velocity (t,xd CSV or a haptic_node record)");
   study->add_option("--max-trials", sc.max_trials, "the protocols' maximum")
       ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  study->add_option("--learner", sc.learner, "the students' learning model: two-rate | emken")
+      ->check(CLI::IsMember({"two-rate", "emken"}))
       ->capture_default_str();
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   return cli::Guarded("session", [&]() -> int {

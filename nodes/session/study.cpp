@@ -11,12 +11,14 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <random>
 #include <thread>
 
 #include "haptic_node_app.hpp"
 #include "hvt/collision/generated_meshes.hpp"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
+#include "hvt/device/simulated_people.hpp"
 #include "hvt/evaluation/distance.hpp"
 #include "hvt/evaluation/features.hpp"
 #include "hvt/identification/model.hpp"
@@ -161,7 +163,8 @@ class VirtualPair {
     // Only the enhancement group sees the force indicator and hears the cues; every other
     // group gets the between-trial feedback alone and what its strategy gives (DESIGN.md).
     if (g.strategy != "enhanced") s.scene_config = c.out_dir + "/scene_plain.json";
-    s.op = "population:seed=" + std::to_string(c.seed) + ",index=" + std::to_string(index);
+    s.op = "population:seed=" + std::to_string(c.seed) + ",index=" + std::to_string(index) +
+           ",learner=" + c.learner;
     haptic_node::HapticNodeConfig t = s;
     t.user = "trainer";
     t.peer = "student";
@@ -305,6 +308,186 @@ std::string Fmt(double v, int prec = 3) {
   return b;
 }
 
+struct TrialStats {
+  double median = std::nan(""), q25 = std::nan(""), q75 = std::nan("");
+  int n = 0;
+};
+
+struct GroupStats {
+  std::string name, ablation_of;
+  int students = 0, reached = 0;
+  std::vector<double> ttc;  ///< per student; never reached = max_trials + 1 (censored)
+  double ttc_median = 0, ttc_ci_low = 0, ttc_ci_high = 0;
+  std::vector<TrialStats> L, D_ts;  ///< per trial index
+  double L_first = 0, L_last = 0, D_first = 0, D_last = 0;
+  /// Students whose L sequence differs from the control student of the same index (another
+  /// length, or ≥ 1 %-point in a trial); -1: not applicable.
+  int differs_from_control = -1;
+};
+
+/// Linear-interpolation quantile (type 7) of a non-empty sample.
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double h = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+TrialStats Describe(const std::vector<double>& all) {
+  std::vector<double> v;
+  for (double x : all) {
+    if (std::isfinite(x)) v.push_back(x);
+  }
+  TrialStats t;
+  t.n = static_cast<int>(v.size());
+  if (v.empty()) return t;
+  t.median = Quantile(v, 0.5);
+  t.q25 = Quantile(v, 0.25);
+  t.q75 = Quantile(v, 0.75);
+  return t;
+}
+
+/// Kaplan–Meier median of the trials to criterion: `t` per student, `event` false for a
+/// student censored (never reached the criterion within max_trials). max_trials + 1 when the
+/// survival never falls to one half (the median is not reached).
+double KaplanMeierMedian(const std::vector<double>& t, const std::vector<bool>& event,
+                         int max_trials) {
+  std::vector<std::size_t> order(t.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return t[a] < t[b]; });
+  double surv = 1.0;
+  std::size_t i = 0;
+  while (i < order.size()) {
+    const double ti = t[order[i]];
+    std::size_t at_risk = order.size() - i, d = 0, j = i;
+    for (; j < order.size() && t[order[j]] == ti; ++j) d += event[order[j]] ? 1 : 0;
+    if (d > 0) {
+      surv *= 1.0 - static_cast<double>(d) / static_cast<double>(at_risk);
+      if (surv <= 0.5 + 1e-12) return ti;
+    }
+    i = j;
+  }
+  return max_trials + 1.0;
+}
+
+std::string TtcText(double v, int max_trials) {
+  if (!std::isfinite(v)) return "";
+  if (v > max_trials) return "> " + std::to_string(max_trials);
+  return Fmt(v, 1);
+}
+
+struct Checks {
+  double min_T_simstart_s = HUGE_VAL, min_duration_s = HUGE_VAL, max_start_wait_s = 0.0;
+  int trials = 0;
+};
+
+Checks CheckTrials(const std::vector<StudentResult>& results) {
+  Checks k;
+  for (const auto& r : results) {
+    for (std::size_t i = 0; i < r.L.size(); ++i) {
+      ++k.trials;
+      k.max_start_wait_s = std::max(k.max_start_wait_s, r.start_wait_s[i]);
+      if (i == 0) continue;
+      // A trial without any contact has no T_simstart: it counts as the whole trial.
+      const double ts = std::isfinite(r.T_simstart[i]) ? r.T_simstart[i] : r.duration_s[i];
+      k.min_T_simstart_s = std::min(k.min_T_simstart_s, ts);
+      k.min_duration_s = std::min(k.min_duration_s, r.duration_s[i]);
+    }
+  }
+  return k;
+}
+
+std::vector<GroupStats> Summarise(const std::vector<GroupSpec>& groups,
+                                  const std::vector<StudentResult>& results, const StudyConfig& c) {
+  std::vector<GroupStats> out;
+  std::map<int, const StudentResult*> control;
+  bool has_control = false;
+  for (const auto& r : results) {
+    if (r.group == "control") {
+      control[r.student] = &r;
+      has_control = true;
+    }
+  }
+  for (const auto& g : groups) {
+    GroupStats s;
+    s.name = g.name;
+    s.ablation_of = g.ablation_of;
+    std::vector<const StudentResult*> rs;
+    for (const auto& r : results) {
+      if (r.group == g.name) rs.push_back(&r);
+    }
+    s.students = static_cast<int>(rs.size());
+    std::vector<bool> event;
+    std::vector<double> first_L, last_L, first_d, last_d;
+    std::size_t longest = 0;
+    for (const auto* r : rs) {
+      const bool reached = r->trials_to_criterion > 0;
+      s.reached += reached ? 1 : 0;
+      s.ttc.push_back(reached ? r->trials_to_criterion : c.max_trials + 1.0);
+      event.push_back(reached);
+      first_L.push_back(r->L.front());
+      last_L.push_back(r->L.back());
+      first_d.push_back(r->D_ts.front());
+      last_d.push_back(r->D_ts.back());
+      longest = std::max(longest, r->L.size());
+    }
+    s.ttc_median = KaplanMeierMedian(s.ttc, event, c.max_trials);
+    // Bootstrap over students (fixed seed: the same intervals for the same results).
+    std::mt19937_64 rng(c.seed * 0x9E3779B97F4A7C15ull + 17);
+    std::uniform_int_distribution<std::size_t> pick(0, rs.size() - 1);
+    std::vector<double> boot;
+    constexpr int kBoot = 2000;
+    std::vector<double> bt(rs.size());
+    std::vector<bool> be(rs.size());
+    for (int b = 0; b < kBoot; ++b) {
+      for (std::size_t i = 0; i < rs.size(); ++i) {
+        const std::size_t k = pick(rng);
+        bt[i] = s.ttc[k];
+        be[i] = event[k];
+      }
+      boot.push_back(KaplanMeierMedian(bt, be, c.max_trials));
+    }
+    std::sort(boot.begin(), boot.end());
+    s.ttc_ci_low = boot[static_cast<std::size_t>(0.025 * kBoot)];
+    s.ttc_ci_high = boot[static_cast<std::size_t>(0.975 * kBoot) - 1];
+    for (std::size_t n = 0; n < longest; ++n) {
+      std::vector<double> l, d;
+      for (const auto* r : rs) {
+        if (n < r->L.size()) {
+          l.push_back(r->L[n]);
+          d.push_back(r->D_ts[n]);
+        }
+      }
+      s.L.push_back(Describe(l));
+      s.D_ts.push_back(Describe(d));
+    }
+    s.L_first = Quantile(first_L, 0.5);
+    s.L_last = Quantile(last_L, 0.5);
+    s.D_first = Quantile(first_d, 0.5);
+    s.D_last = Quantile(last_d, 0.5);
+    if (has_control && g.name != "control") {
+      s.differs_from_control = 0;
+      for (const auto* r : rs) {
+        const auto it = control.find(r->student);
+        if (it == control.end()) continue;
+        // Differs: another number of trials, or L apart by ≥ 1 %-point in a common trial
+        // (a trainer who holds still instead of drilling shifts timings by a tick or two).
+        const auto& a = r->L;
+        const auto& b = it->second->L;
+        bool differs = a.size() != b.size();
+        for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+          differs = differs || std::abs(a[i] - b[i]) >= 1.0;
+        }
+        s.differs_from_control += differs ? 1 : 0;
+      }
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 }  // namespace
 
 GroupSpec ParseGroup(const std::string& name) {
@@ -340,6 +523,7 @@ StudentResult RunStudent(const GroupSpec& g, int index, const StudyConfig& c,
     r.L.push_back(m.skill_level_percent);
     r.D_ts.push_back(d);
     r.phases.push_back(plan.phase);
+    r.strategies.push_back(plan.strategy);
     r.T_simstart.push_back(s.marks.sim_start_s ? *s.marks.sim_start_s : std::nan(""));
     r.duration_s.push_back(s.samples.empty() ? 0.0 : s.samples.back().t_s);
     r.start_wait_s.push_back(s.start_wait_s);
@@ -358,6 +542,7 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
   StudyConfig c = config;
   if (c.students < 1 || c.students > 1000) throw core::InputError("--students must be 1 to 1000");
   if (c.threads < 1 || c.threads > 64) throw core::InputError("--threads must be 1 to 64");
+  device::ParseLearner(c.learner);  // InputError listing two-rate, emken
   std::vector<GroupSpec> groups;
   for (const auto& n : c.groups) groups.push_back(ParseGroup(n));
   if (c.trainer_model.empty()) {
@@ -444,66 +629,89 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
   if (failure) std::rethrow_exception(failure);
   const double total_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Checks checks = CheckTrials(results);
 
   // results.csv: one row per trial.
   {
     std::ofstream f(c.out_dir + "/results.csv");
-    f << "group,student,trial,phase,L_percent,D_ts\n";
+    f << "group,student,trial,phase,strategy,L_percent,D_ts,T_simstart_s,duration_s,"
+         "start_wait_s,cues\n";
     for (const auto& r : results) {
       for (std::size_t i = 0; i < r.L.size(); ++i) {
         f << r.group << "," << r.student << "," << i + 1 << "," << PhaseName(r.phases[i]) << ","
-          << Fmt(r.L[i], 2) << "," << Fmt(r.D_ts[i], 4) << "\n";
+          << r.strategies[i] << "," << Fmt(r.L[i], 2) << "," << Fmt(r.D_ts[i], 4) << ","
+          << Fmt(r.T_simstart[i], 3) << "," << Fmt(r.duration_s[i], 3) << ","
+          << Fmt(r.start_wait_s[i], 3) << "," << r.cues[i] << "\n";
       }
     }
   }
-  // Summary per group.
-  struct Sum {
-    std::vector<int> ttc;
-    std::vector<double> first_d, last_d, first_L, last_L;
-    int reached = 0, n = 0;
-  };
-  std::map<std::string, Sum> sums;
-  for (const auto& r : results) {
-    Sum& s = sums[r.group];
-    ++s.n;
-    s.ttc.push_back(r.trials_to_criterion > 0 ? r.trials_to_criterion : r.trials + 1);
-    if (r.trials_to_criterion > 0) ++s.reached;
-    s.first_d.push_back(r.D_ts.front());
-    s.last_d.push_back(r.D_ts.back());
-    s.first_L.push_back(r.L.front());
-    s.last_L.push_back(r.L.back());
-  }
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return std::nan("");
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
+  // Statistics per group (README "The in-silico study"): L and D_ts at every trial index over
+  // the students still in their session, trials to criterion with "never" censored at the
+  // maximum (Kaplan–Meier median), bootstrap 95 % intervals over the students.
+  const std::vector<GroupStats> stats = Summarise(groups, results, c);
+  std::map<std::string, const GroupStats*> by_name;
+  for (const auto& g : stats) by_name[g.name] = &g;
   std::vector<std::pair<double, std::string>> ranking;
+  for (const auto& g : stats) {
+    if (g.ablation_of.empty()) ranking.emplace_back(g.ttc_median, g.name);
+  }
+  std::stable_sort(ranking.begin(), ranking.end());
   {
     std::ofstream csv(c.out_dir + "/summary.csv");
     std::ofstream md(c.out_dir + "/summary.md");
-    csv << "group,students,reached_criterion,median_trials_to_criterion,median_L_first,"
-           "median_L_last,median_D_ts_first,median_D_ts_last\n";
-    md << "| group | students | reached criterion | median trials to criterion | median L first "
-          "→ last [%] | median D_ts first → last |\n|---|---|---|---|---|---|\n";
-    for (const auto& g : groups) {
-      const Sum& s = sums[g.name];
-      std::vector<double> ttc(s.ttc.begin(), s.ttc.end());
-      const double m = median(ttc);
-      ranking.emplace_back(m, g.name);
-      csv << g.name << "," << s.n << "," << s.reached << "," << Fmt(m, 1) << ","
-          << Fmt(median(s.first_L), 1) << "," << Fmt(median(s.last_L), 1) << ","
-          << Fmt(median(s.first_d), 3) << "," << Fmt(median(s.last_d), 3) << "\n";
-      md << "| " << g.name << " | " << s.n << " | " << s.reached << " | " << Fmt(m, 1) << " | "
-         << Fmt(median(s.first_L), 1) << " → " << Fmt(median(s.last_L), 1) << " | "
-         << Fmt(median(s.first_d), 3) << " → " << Fmt(median(s.last_d), 3) << " |\n";
+    csv << "group,students,reached_criterion,median_trials_to_criterion,ci95_low,ci95_high,"
+           "median_L_first,median_L_last,median_D_ts_first,median_D_ts_last,"
+           "differs_from_control\n";
+    md << "Learner: " << c.learner << "; " << c.students << " students per group, seed " << c.seed
+       << ", at most " << c.max_trials << " trials (never reached: censored at " << c.max_trials
+       << ").\n\n"
+       << "| group | students | reached | trials to criterion: KM median [95 % CI] | L trial 1 "
+          "→ 6 → 11 [%] (median) | D_ts trial 1 → 11 (median) | L differs from control |\n"
+          "|---|---|---|---|---|---|---|\n";
+    auto at = [](const std::vector<TrialStats>& v, int n) {
+      return n <= static_cast<int>(v.size()) ? v[static_cast<std::size_t>(n - 1)].median
+                                             : std::nan("");
+    };
+    for (const auto& g : stats) {
+      csv << g.name << "," << g.students << "," << g.reached << "," << Fmt(g.ttc_median, 1) << ","
+          << Fmt(g.ttc_ci_low, 1) << "," << Fmt(g.ttc_ci_high, 1) << "," << Fmt(g.L_first, 1) << ","
+          << Fmt(g.L_last, 1) << "," << Fmt(g.D_first, 3) << "," << Fmt(g.D_last, 3) << ","
+          << g.differs_from_control << "\n";
+      md << "| " << g.name << " | " << g.students << " | " << g.reached << " | "
+         << TtcText(g.ttc_median, c.max_trials) << " [" << TtcText(g.ttc_ci_low, c.max_trials)
+         << ", " << TtcText(g.ttc_ci_high, c.max_trials) << "] | " << Fmt(at(g.L, 1), 1) << " → "
+         << Fmt(at(g.L, 6), 1) << " → " << Fmt(at(g.L, 11), 1) << " | " << Fmt(at(g.D_ts, 1), 3)
+         << " → " << Fmt(at(g.D_ts, 11), 3) << " | "
+         << (g.differs_from_control < 0
+                 ? std::string("–")
+                 : std::to_string(g.differs_from_control) + " of " + std::to_string(g.students))
+         << " |\n";
     }
-    std::stable_sort(ranking.begin(), ranking.end());
-    md << "\nRanking by median trials to criterion (fewer is better; never = trials + 1): ";
+    md << "\nRanking by the median trials to criterion (fewer is better): ";
     for (std::size_t i = 0; i < ranking.size(); ++i) {
-      md << (i ? " < " : "") << ranking[i].second << " (" << Fmt(ranking[i].first, 1) << ")";
+      md << (i ? " < " : "") << ranking[i].second << " (" << TtcText(ranking[i].first, c.max_trials)
+         << ")";
     }
-    md << "\n\n"
+    md << "\n\nAblations (ablated − intact median trials to criterion):";
+    for (const auto& g : stats) {
+      if (g.ablation_of.empty() || !by_name.count(g.ablation_of)) continue;
+      md << " " << g.name << " − " << g.ablation_of << " = "
+         << Fmt(g.ttc_median - by_name[g.ablation_of]->ttc_median, 1) << ";";
+    }
+    md << "\n\nPer trial (median [IQR] over the students still in their session):\n\n"
+          "| group | trial | n | L [%] | D_ts |\n|---|---|---|---|---|\n";
+    for (const auto& g : stats) {
+      for (std::size_t i = 0; i < g.L.size(); ++i) {
+        md << "| " << g.name << " | " << i + 1 << " | " << g.L[i].n << " | "
+           << Fmt(g.L[i].median, 1) << " [" << Fmt(g.L[i].q25, 1) << ", " << Fmt(g.L[i].q75, 1)
+           << "] | " << Fmt(g.D_ts[i].median, 3) << " [" << Fmt(g.D_ts[i].q25, 3) << ", "
+           << Fmt(g.D_ts[i].q75, 3) << "] |\n";
+      }
+    }
+    md << "\nTrials 2 and later: T_simstart ≥ " << Fmt(checks.min_T_simstart_s, 2)
+       << " s (minimum), shortest trial " << Fmt(checks.min_duration_s, 2)
+       << " s, longest wait for "
+       << "the start state " << Fmt(checks.max_start_wait_s, 2) << " s.\n\n"
        << jobs.size() << " students in " << Fmt(total_s, 1) << " s ("
        << Fmt(total_s / static_cast<double>(jobs.size()), 2) << " s per student, " << c.threads
        << " threads).\n";
@@ -537,14 +745,14 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
   }
   {
     plot::Plot p;
-    p.title = "Trials to criterion per student, sorted (Fig. 5.12); never = trials + 1";
+    p.title = "Trials to criterion per student, sorted (Fig. 5.12); never = max + 1";
     p.x_label = "student (sorted)";
     p.y_label = "trials";
     for (const auto& g : groups) {
       plot::Series s;
       s.name = g.name;
       s.bars = true;
-      std::vector<int> v = sums[g.name].ttc;
+      std::vector<double> v = by_name[g.name]->ttc;
       std::sort(v.begin(), v.end());
       for (std::size_t i = 0; i < v.size(); ++i) {
         s.x.push_back(static_cast<double>(i + 1));
@@ -577,14 +785,49 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
     }
   }
   {
-    // The bench keys of the study (README "Measured figures").
+    // The bench keys of the study (README "Measured figures"), nested objects.
     nlohmann::json j;
     j["study"] = {{"seconds_per_student", total_s / static_cast<double>(jobs.size())},
                   {"students", jobs.size()},
+                  {"students_per_group", c.students},
                   {"wall_s", total_s},
                   {"threads", c.threads},
-                  {"seed", c.seed}};
+                  {"seed", c.seed},
+                  {"learner", c.learner},
+                  {"max_trials", c.max_trials}};
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
     for (const auto& [m, name] : ranking) j["study"]["median_trials_to_criterion"][name] = m;
+    for (const auto& g : stats) {
+      nlohmann::json& o = j["study"][g.name];
+      o["trials_to_criterion"] = {
+          {"median", num(g.ttc_median)},     {"ci95_low", num(g.ttc_ci_low)},
+          {"ci95_high", num(g.ttc_ci_high)}, {"reached", g.reached},
+          {"students", g.students},          {"censored_at", c.max_trials + 1}};
+      for (std::size_t i = 0; i < g.L.size(); ++i) {
+        const std::string n = std::to_string(i + 1);
+        o["L_at_trial"][n] = {{"median", num(g.L[i].median)},
+                              {"q25", num(g.L[i].q25)},
+                              {"q75", num(g.L[i].q75)},
+                              {"n", g.L[i].n}};
+        o["D_ts_at_trial"][n] = {{"median", num(g.D_ts[i].median)},
+                                 {"q25", num(g.D_ts[i].q25)},
+                                 {"q75", num(g.D_ts[i].q75)},
+                                 {"n", g.D_ts[i].n}};
+      }
+      if (g.differs_from_control >= 0) o["differs_from_control"] = g.differs_from_control;
+      if (!g.ablation_of.empty() && by_name.count(g.ablation_of)) {
+        const GroupStats& intact = *by_name[g.ablation_of];
+        j["study"]["ablation"][g.ablation_of] = {
+            {"group", g.name},
+            {"delta_trials", num(g.ttc_median - intact.ttc_median)},
+            {"ablated_median", num(g.ttc_median)},
+            {"intact_median", num(intact.ttc_median)}};
+      }
+    }
+    j["study"]["checks"] = {{"min_T_simstart_s_trial2plus", num(checks.min_T_simstart_s)},
+                            {"min_duration_s_trial2plus", num(checks.min_duration_s)},
+                            {"max_start_wait_s", num(checks.max_start_wait_s)},
+                            {"trials", checks.trials}};
     std::ofstream(c.out_dir + "/study.json") << j.dump(2) << "\n";
   }
   progress << "study: " << jobs.size() << " students in " << Fmt(total_s, 1) << " s; " << c.out_dir

@@ -57,6 +57,7 @@ struct StudentResult {
   int student = 0;
   std::vector<double> L, D_ts;
   std::vector<Phase> phases;
+  std::vector<std::string> strategies;  ///< per trial: the strategy it ran ("control" = alone)
   int trials = 0;
   int trials_to_criterion = -1;      ///< the trial that completed the criterion (-1: never)
   std::vector<double> T_simstart;    ///< per trial: the student's first contact [s] (NaN: none)
