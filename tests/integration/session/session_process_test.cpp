@@ -202,23 +202,86 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   EXPECT_GT(corr, 0.0) << "no correction while paused";
 }
 
-TEST(Study, WritesTheTablesAndPicturesOfEveryGroup) {
+/// results.csv of the study as rows of named text cells.
+std::vector<std::map<std::string, std::string>> ReadStudyRows(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::vector<std::string> head;
+  std::getline(f, line);
+  {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) head.push_back(c);
+  }
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::map<std::string, std::string> row;
+    std::size_t i = 0;
+    for (std::string c; std::getline(ss, c, ',') && i < head.size(); ++i) row[head[i]] = c;
+    if (i == head.size() - 1 && !line.empty() && line.back() == ',') row[head[i++]] = "";
+    if (i == head.size()) rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(Study, WritesTheTablesPicturesAndBenchKeysOfEveryGroupWithRealTrials) {
   const std::string d = TempDir();
-  ASSERT_EQ(RunProcess({Bin("session"), "study", "--groups", "control,hvo-model", "--students", "2",
-                        "--max-trials", "4", "--seed", "7", "--out", d},
-                       d + "/study.log", 120),
+  const std::vector<std::string> groups = {"control", "hvo-model", "hvo", "hvo-nocue"};
+  ASSERT_EQ(RunProcess({Bin("session"), "study", "--groups", "control,hvo-model,hvo,hvo-nocue",
+                        "--students", "2", "--max-trials", "4", "--seed", "7", "--out", d},
+                       d + "/study.log", 180),
             0)
       << hvt::proc::ReadFile(d + "/study.log");
-  const Table r = ReadCsv(d + "/results.csv");
-  EXPECT_EQ(r.rows.size(), 2u * 2u * 4u);  // groups × students × trials
+  const auto rows = ReadStudyRows(d + "/results.csv");
+  ASSERT_EQ(rows.size(), 4u * 2u * 4u);  // groups × students × trials (4 < the earliest stop)
+  for (const auto& r : rows) {
+    const int trial = std::stoi(r.at("trial"));
+    const std::string where =
+        r.at("group") + " student " + r.at("student") + " trial " + r.at("trial");
+    EXPECT_EQ(r.at("phase"), trial <= 3 ? "pre" : "training") << where;  // the study protocol
+    // Every trial is real: it starts from the start state (out of contact, at rest), the
+    // student meets the bone after the approach, not at t = 0, and drills.
+    ASSERT_FALSE(r.at("T_simstart_s").empty()) << where;
+    EXPECT_GT(std::stod(r.at("T_simstart_s")), 0.2) << where;
+    EXPECT_GT(std::stod(r.at("duration_s")), std::stod(r.at("T_simstart_s")) + 1.0) << where;
+    if (trial >= 2) EXPECT_GE(std::stod(r.at("start_wait_s")), 0.2) << where;  // rest ≥ 0.2 s
+    // HVO's trainer speaks through the cue path in its training trial; without cues he
+    // does not; nobody else does.
+    const int cues = std::stoi(r.at("cues"));
+    if (r.at("group") == "hvo" && trial == 4) {
+      EXPECT_GT(cues, 0) << where;
+    } else if (r.at("group") != "hvo-model") {
+      EXPECT_EQ(cues, 0) << where;
+    }
+  }
   for (const char* f : {"summary.md", "summary.csv", "dts_per_trial.svg", "trials_to_criterion.svg",
                         "force_control.svg", "force_hvo-model.svg"}) {
     EXPECT_NE(hvt::proc::ReadFile(d + "/" + f).size(), 0u) << f;
   }
+  // The bench keys, nested objects.
+  const auto j = nlohmann::json::parse(hvt::proc::ReadFile(d + "/study.json"));
+  for (const auto& g : groups) {
+    const auto& t = j.at("study").at(g).at("trials_to_criterion");
+    for (const char* k : {"median", "ci95_low", "ci95_high"}) {
+      ASSERT_TRUE(t.at(k).is_number()) << g << " " << k;
+    }
+    EXPECT_LE(t.at("ci95_low").get<double>(), t.at("median").get<double>()) << g;
+    EXPECT_GE(t.at("ci95_high").get<double>(), t.at("median").get<double>()) << g;
+    EXPECT_DOUBLE_EQ(t.at("median").get<double>(), 5.0) << g;  // never reached in 4: censored
+    for (const char* n : {"1", "4"}) {
+      EXPECT_TRUE(j["study"][g]["L_at_trial"][n]["median"].is_number()) << g << " " << n;
+    }
+  }
+  EXPECT_TRUE(j.at("study").at("ablation").at("hvo").at("delta_trials").is_number());
+  EXPECT_GT(j.at("study").at("checks").at("min_T_simstart_s_trial2plus").get<double>(), 0.2);
   EXPECT_EQ(
       RunProcess({Bin("session"), "study", "--groups", "lecture", "--out", d}, d + "/bad.log", 30),
       2);
   EXPECT_NE(hvt::proc::ReadFile(d + "/bad.log").find("accepted: control"), std::string::npos);
+  EXPECT_EQ(RunProcess({Bin("session"), "study", "--learner", "bayes", "--out", d},
+                       d + "/bad_learner.log", 30),
+            2);
+  EXPECT_NE(hvt::proc::ReadFile(d + "/bad_learner.log").find("emken"), std::string::npos);
 }
 
 struct Refusal {
