@@ -183,6 +183,16 @@ void CheckHvo(const SessionRun& r) {
   ASSERT_GT(n, 1000) << "the student never pushed" << Diag(r);
   EXPECT_GT(peak, 20.0) << Diag(r);
   EXPECT_LT(err / n, 0.5) << "mean |f_d + f_s| on the trainer's display [N]" << Diag(r);
+  // He warns as the thesis's trainer does (§4.3.5): the student (bias −8 N, plan 32.5 N) is
+  // beyond −3 N of the band centre, is told "apply larger force" by the trainer's node and
+  // hears it (Cue message).
+  int larger = 0, heard = 0;
+  for (std::size_t i : live) larger += r.trainer.at(i, "cue_sent") == 1 ? 1 : 0;
+  for (std::size_t i : Live(r.student, StrategyIndex("hvo"))) {
+    heard += r.student.at(i, "cue_heard") != 0 ? 1 : 0;
+  }
+  EXPECT_GT(larger, 0) << "the trainer never said 'apply larger force'" << Diag(r);
+  EXPECT_GT(heard, 0) << "no cue reached the student" << Diag(r);
 }
 
 // FD v1: the student's display renders the trainer's force; the student sees the avatar.
