@@ -503,12 +503,15 @@ TEST(SimulatedTrainer, DrillsAtTheBandCentreWithNaturalVariability) {
 }
 
 TEST(SimulatedTrainer, DisplacesAlongTheObservationAxisByTheStudentsError) {
+  // FD v2 / FVL: the student's force on his hand makes him the observer.
   DrillRig r("trainer:seed=4,observe=y,observe_gain=0.002,observe_lag=0.25");
+  r.cmd.f_render_W = Eigen::Vector3d(0, 0, -30.5);
   r.StartTrial(1);
   r.cmd.shown.peer_valid = true;
   r.cmd.shown.peer_force_W = Eigen::Vector3d(0, 0, 30.5);  // the student plots 10 N low
   r.Run(3.0);
   const SimulatedTrainer& t = *r.display.human().trainer();
+  ASSERT_TRUE(t.holding());
   EXPECT_NEAR(t.dy_m(), 0.002 * 10.0, 1e-4);
   core::ToolState s;
   r.display.Read(s);
@@ -516,6 +519,41 @@ TEST(SimulatedTrainer, DisplacesAlongTheObservationAxisByTheStudentsError) {
   r.cmd.shown.peer_force_W = Eigen::Vector3d(0, 0, 90.0);
   r.Run(3.0);
   EXPECT_NEAR(t.dy_m(), -0.05, 1e-4);  // clamped to observe_max
+}
+
+TEST(SimulatedTrainer, DoesNotDisplaceWhilePerforming) {
+  // FD v1: nothing on his hand, he drills; the student's plot does not move him off his line
+  // (a displacement built up against the drilling scene sprang free at a switch).
+  DrillRig r("trainer:seed=4,observe=y,observe_gain=0.002,observe_lag=0.25");
+  r.StartTrial(1);
+  r.cmd.shown.peer_valid = true;
+  r.cmd.shown.peer_force_W = Eigen::Vector3d(0, 0, 30.5);
+  r.Run(3.0);
+  const SimulatedTrainer& t = *r.display.human().trainer();
+  EXPECT_FALSE(t.holding());
+  EXPECT_EQ(t.dy_m(), 0.0);
+}
+
+TEST(SimulatedPeople, TheHandsForceChangesAtMostByTheArmsRate) {
+  // An arm is a low-pass system: whatever the display does (here the student's force on the
+  // trainer's hand appears as a 60 N step mid-trial) the hand's force changes by at most
+  // kMaxHandForceRateNps per second.
+  for (const char* spec : {"trainer:seed=2", "student"}) {
+    DrillRig r(spec);
+    r.StartTrial(1);
+    r.Run(1.0);
+    r.cmd.f_render_W = Eigen::Vector3d(0, 0, -60.0);
+    r.cmd.shown.avatar = true;  // the student: FD's avatar appears, he holds still
+    Eigen::Vector3d last = r.display.human_force_W();
+    double max_df = 0.0;
+    for (int i = 0; i < 2000; ++i) {
+      r.Run(1e-3);
+      max_df = std::max(max_df, (r.display.human_force_W() - last).norm());
+      last = r.display.human_force_W();
+    }
+    EXPECT_LE(max_df, kMaxHandForceRateNps * 1e-3 + 1e-9) << spec;
+    EXPECT_GT(max_df, 0.0) << spec;
+  }
 }
 
 TEST(SimulatedTrainer, HoldsStillInHvo) {
@@ -702,6 +740,32 @@ TEST(SimulatedOperator, StepIsForceForTheStatelessOperators) {
     s.f_render_W = Eigen::Vector3d(0, 0, 5);
     EXPECT_EQ(op.Step(s), op.Force(s.t_s, s.p_W, s.v_W, s.p0_W)) << spec;
   }
+}
+
+}  // namespace
+}  // namespace hvt::device
+
+namespace hvt::device {
+namespace {
+
+TEST(WithdrawForce, PullsOutAlongTheHoleFirstThenHome) {
+  ArmConfig arm;  // axis +z, 800 N/m, strongest push 120 N
+  const Eigen::Vector3d home(0.0, 0.0, 0.0);
+  // 25 mm deep in the bone and 4 cm off home across the axis: straight back along the axis,
+  // nothing across it (a drill is not levered sideways out of its hole).
+  Eigen::Vector3d f =
+      WithdrawForce(home, Eigen::Vector3d(0.04, 0.0, 0.025), Eigen::Vector3d::Zero(), arm);
+  EXPECT_LT(f.z(), 0.0);
+  EXPECT_EQ(f.x(), 0.0);
+  EXPECT_EQ(f.y(), 0.0);
+  EXPECT_LE(f.norm(), arm.max_force_N / 3.0 + 1e-9);
+  // Out of the hole (within 5 mm of home along the axis): the spring takes him home.
+  f = WithdrawForce(home, Eigen::Vector3d(0.04, 0.0, 0.004), Eigen::Vector3d::Zero(), arm);
+  EXPECT_LT(f.x(), 0.0);
+  EXPECT_LT(f.z(), 0.0);
+  // Behind home along the axis: straight home too.
+  f = WithdrawForce(home, Eigen::Vector3d(0.0, 0.0, -0.02), Eigen::Vector3d::Zero(), arm);
+  EXPECT_GT(f.z(), 0.0);
 }
 
 }  // namespace

@@ -89,6 +89,72 @@ TEST(Demo, RunsATrainingSessionAndPrintsEveryTrialsSkillAndDistance) {
   }
 }
 
+// The console's `start` names its users: sent before the student's node exists, it waits for
+// him and the trial starts; for a user who never comes it is refused in one line, no trial.
+TEST(Console, AStartWaitsForALateUserAndIsRefusedForOneWhoNeverComes) {
+  const std::string d = TempDir();
+  const std::string domain = std::to_string(180 + (getpid() + 17) % 40);
+  std::ofstream(d + "/script.txt") << "start 1 student\nwait_event trial_start 20 student\n"
+                                      "start 2 student ghost\nshutdown\nquit\n";
+  hvt::proc::Child console =
+      hvt::proc::Spawn({"/bin/sh", "-c",
+                        Bin("trainer_console") + " --no-http --dds cyclonedds --domain " + domain +
+                            " --start-wait 15 < " + d + "/script.txt"},
+                       d + "/console.log");
+  // The student's node starts only once the console says it waits for him: he is late.
+  for (int i = 0; i < 600; ++i) {
+    if (hvt::proc::ReadFile(d + "/console.log").find("start 1: waiting for 'student'") !=
+        std::string::npos) {
+      break;
+    }
+    usleep(50'000);
+  }
+  ASSERT_NE(hvt::proc::ReadFile(d + "/console.log").find("start 1: waiting for 'student'"),
+            std::string::npos)
+      << hvt::proc::ReadFile(d + "/console.log");
+  hvt::proc::Child node = hvt::proc::Spawn({Bin("haptic_node"),
+                                            "--user",
+                                            "student",
+                                            "--role",
+                                            "student",
+                                            "--scene",
+                                            "none",
+                                            "--operator",
+                                            "idle",
+                                            "--session",
+                                            "--sound",
+                                            "off",
+                                            "--duration",
+                                            "150",
+                                            "--record",
+                                            d + "/student.csv",
+                                            "--quiet",
+                                            "--dds",
+                                            "cyclonedds",
+                                            "--domain",
+                                            domain},
+                                           d + "/student.log");
+  EXPECT_EQ(hvt::proc::WaitFor(node, 170), 0) << hvt::proc::ReadFile(d + "/student.log");
+  EXPECT_EQ(hvt::proc::WaitFor(console, 10), 2) << "the refused start is the script's error";
+  const std::string out = hvt::proc::ReadFile(d + "/console.log");
+  EXPECT_EQ(out.find("timeout"), std::string::npos) << out;
+  EXPECT_NE(out.find("student         trial 1   trial_start"), std::string::npos) << out;
+  // One line, naming the user who never came; the present student is not named.
+  std::istringstream lines(out);
+  int refused = 0;
+  for (std::string l; std::getline(lines, l);) {
+    if (l.rfind("refused:", 0) != 0) continue;
+    ++refused;
+    EXPECT_EQ(l, "refused: start 2: no HapticState from 'ghost' within 15 s (--start-wait)");
+  }
+  EXPECT_EQ(refused, 1) << out;
+  // Trial 1 ran on the student's node, trial 2 never did.
+  const Table t = ReadCsv(d + "/student.csv");
+  double trial_max = 0;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) trial_max = std::max(trial_max, t.at(i, "trial"));
+  EXPECT_EQ(trial_max, 1.0) << "trial 1 started, trial 2 was refused";
+}
+
 TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   const std::string d = TempDir();
   const std::string domain = std::to_string(180 + getpid() % 40);
@@ -107,7 +173,7 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   // 1. Record a (simulated) trainer's drilling trial.
   {
     hvt::proc::Child console =
-        script("record.txt", "wait 2\nstart 1\nwait_event sim_stop 30\nstop\nquit\n");
+        script("record.txt", "start 1 trainer\nwait_event sim_stop 30\nstop\nquit\n");
     hvt::proc::Child vr = hvt::proc::Spawn(
         with({Bin("vr_server"), "--duration", "16", "--quiet"}, net), d + "/vr1.log");
     usleep(1'000'000);
@@ -146,9 +212,9 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   // 3. The model as the trainer (FVL-model pause/play) with a simulated student. The trial
   // lasts until the student's task is done (the model may finish first, or wait in pauses),
   // then the console ends the nodes; their --duration is only the bound.
-  hvt::proc::Child console =
-      script("train.txt",
-             "wait 2.5\nstart 1\nwait_event sim_stop 55 student\nstop\nwait 1\nshutdown\nquit\n");
+  hvt::proc::Child console = script(
+      "train.txt",
+      "start 1 trainer student\nwait_event sim_stop 55 student\nstop\nwait 1\nshutdown\nquit\n");
   hvt::proc::Child vr = hvt::proc::Spawn(
       with({Bin("vr_server"), "--duration", "70", "--quiet"}, net), d + "/vr2.log");
   usleep(1'000'000);
@@ -169,7 +235,8 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
                                               "--operator", "student:bias=-8,seed=5"});
   ASSERT_EQ(hvt::proc::WaitFor(trainer, 80), 0) << hvt::proc::ReadFile(d + "/trainer.log");
   ASSERT_EQ(hvt::proc::WaitFor(student, 10), 0) << hvt::proc::ReadFile(d + "/student.log");
-  hvt::proc::WaitFor(console, 10);
+  EXPECT_EQ(hvt::proc::WaitFor(console, 10), 0)
+      << "a start refused, or an event timed out: " << hvt::proc::ReadFile(d + "/train.txt.log");
   kill(vr.pid, SIGTERM);
   hvt::proc::WaitFor(vr, 10);
   const std::string console_out = hvt::proc::ReadFile(d + "/train.txt.log");
@@ -200,6 +267,42 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
   }
   EXPECT_GT(paused, 10) << "no pause in the trial";
   EXPECT_GT(corr, 0.0) << "no correction while paused";
+}
+
+// A trial starts only from the task's start state: a student whose hand pushes the drill into
+// the bone from the start (a constant 40 N, never withdrawing) is never started into a trial;
+// the runner says who and why, and nothing is scored.
+TEST(SessionRun, RefusesATrialWhileTheStudentsToolIsNotOutOfTheBoneAndAtRest) {
+  const std::string d = TempDir();
+  const std::string domain = std::to_string(140 + getpid() % 30);
+  const std::vector<std::string> net = {"--dds", "cyclonedds", "--domain", domain};
+  auto with = [&](std::vector<std::string> a) {
+    a.insert(a.end(), net.begin(), net.end());
+    return a;
+  };
+  hvt::proc::Child vr =
+      hvt::proc::Spawn(with({Bin("vr_server"), "--duration", "60", "--quiet"}), d + "/vr.log");
+  usleep(1'000'000);
+  hvt::proc::Child student = hvt::proc::Spawn(
+      with({Bin("haptic_node"), "--user", "student", "--scene", "drilling", "--operator",
+            "force:force=40,ramp=0.3", "--session", "--sound", "off", "--duration", "60"}),
+      d + "/student.log");
+  const int rc = RunProcess(with({Bin("session"), "run", "--protocol", "control", "--trials", "2",
+                                  "--start-timeout", "2"}),
+                            d + "/session.log", 60);
+  const std::string out = hvt::proc::ReadFile(d + "/session.log");
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("session: trial 1 not started: student's tool is not out of contact and at "
+                     "rest after 2 s: "),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  for (hvt::proc::Child* c : {&student, &vr}) {
+    kill(c->pid, SIGINT);
+    hvt::proc::WaitFor(*c, 15);
+  }
+  const std::string node = hvt::proc::ReadFile(d + "/student.log");
+  EXPECT_EQ(node.find("trial 1 started"), std::string::npos) << "no start was sent:\n" << node;
 }
 
 /// results.csv of the study as rows of named text cells.
@@ -345,6 +448,10 @@ INSTANTIATE_TEST_SUITE_P(
                 {"BIN/session/session", "study", "--out", "DIR/missing/new"},
                 "does not exist",
                 "missing"},
+        Refusal{"RunBadTrainerName",
+                {"BIN/session/session", "run", "--trainer", "tr ainer"},
+                "--trainer",
+                ""},
         Refusal{"RunZeroTrials", {"BIN/session/session", "run", "--trials", "0"}, "--trials", ""},
         Refusal{"RunBadStudentName",
                 {"BIN/session/session", "run", "--student", "st\xffudent"},
