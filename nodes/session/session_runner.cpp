@@ -166,7 +166,7 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     }
     // The trial's number on the wire: the protocol's trial, after the trials the session has
     // already run (nodes do not start a trial number they have run: it is history).
-    const uint32_t n = c_.first_trial - 1 + static_cast<uint32_t>(o.plan.trial);
+    const uint32_t n = c_.first_trial - 1 + static_cast<uint32_t>(o.plan.trial) + excluded_;
     if (!AwaitStartState(n)) {
       out_ << "session: cancelled before trial " << n << " after " << run << " scored trials"
            << std::endl;
@@ -218,14 +218,28 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
                                core::FormatNumber(c_.result_timeout_s) +
                                " s: is eval_logger running on the same --domain?");
     }
-    protocol_.Record(o.result.skill_level);
-    ++run;
+    // A trial eval_logger flags as started in contact (a person who never withdrew) is not a
+    // trial of the protocol: it is stored, shown, and run again under the next number.
+    o.excluded = (o.result.flags & core::kTrialFlagStartedInContact) != 0;
     char b[200];
-    std::snprintf(b, sizeof b, "trial %2u  %-8s %-12s L = %5.1f %%  D_ts = %.3f  (%s)", n,
+    std::snprintf(b, sizeof b, "trial %2u  %-8s %-12s L = %5.1f %%  D_ts = %.3f  (%s)%s", n,
                   PhaseName(o.plan.phase), o.plan.strategy.c_str(), o.result.skill_level,
-                  o.result.distance, o.ended_by_task ? o.end_event.c_str() : "runner timeout");
+                  o.result.distance, o.ended_by_task ? o.end_event.c_str() : "runner timeout",
+                  o.excluded ? "  started in contact: not counted, run again" : "");
     out_ << b << std::endl;
-    if (on_trial) on_trial(o);
+    if (o.excluded) {
+      ++excluded_;
+      if (++excluded_in_a_row_ >= kMaxExcludedInARow) {
+        throw std::runtime_error(std::to_string(kMaxExcludedInARow) +
+                                 " trials in a row started in contact; is the student's tool "
+                                 "out of the work piece between trials?");
+      }
+    } else {
+      excluded_in_a_row_ = 0;
+      protocol_.Record(o.result.skill_level);
+      ++run;
+    }
+    if (on_trial && !o.excluded) on_trial(o);
     for (double waited = 0; waited < c_.settle_s && !cancelled(); waited += 0.02) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }

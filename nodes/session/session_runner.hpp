@@ -48,6 +48,8 @@ struct TrialOutcome {
   bool has_result = false;
   core::TrialResultMsg result{};
   int corrections = 0;  ///< later results of the same trial that replaced the first
+  /// eval_logger flagged it as started in contact: not recorded in the protocol, run again.
+  bool excluded = false;
 };
 
 class SessionRunner {
@@ -73,6 +75,9 @@ class SessionRunner {
   std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> student_state_;
   std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> trainer_state_;
   uint64_t seq_ = 0;
+  uint32_t excluded_ = 0;  ///< trials left out of the protocol (their wire numbers are used)
+  int excluded_in_a_row_ = 0;
+  static constexpr int kMaxExcludedInARow = 3;
 };
 
 int Main(int argc, char** argv);
