@@ -252,19 +252,6 @@ void HapticLoop::Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept
 }
 
 void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
-  // This node itself stood still longer than the peer timeout (SIGSTOP, a swapped-out or
-  // descheduled process): whatever the peer did meanwhile arrives in one sample, so resuming
-  // with the coupling at full gain stepped the display force (1.4 N after 200 ms). Treated as
-  // a loss and a return: the coupling fades in again from 0 with a fresh passivity window.
-  if (peer_alive_ && last_peer_watch_ns_ != 0 && now - last_peer_watch_ns_ > peer_timeout_ns_) {
-    ++peer_losses_;
-    ++self_stalls_;
-    Emit(LoopEventKind::kPeerLost, now, peer_losses_);
-    link_->Flush();
-    peer_alive_ = false;
-    peer_gain_ = 0.0;
-    last_peer_watch_ns_ = now;  // the ramp-in starts now, not 200 ms ago
-  }
   if (fresh) last_peer_fresh_ns_ = now;
   if (fresh && first_peer_ns_ == 0) first_peer_ns_ = now;
   // Lost at the first tick that finds no fresh sample within the last peer_timeout (the tick
@@ -306,8 +293,13 @@ void HapticLoop::WatchPeer(int64_t now, bool fresh) noexcept {
   } else if (twin_ && now - last_twin_ns_ > twin_hold_ns_) {
     twin_ = false;
   }
-  peer_gain_ = Ramp(peer_gain_, alive && !twin_, peer_up_per_ns_, peer_down_per_ns_,
-                    last_peer_watch_ns_ == 0 ? 0 : now - last_peer_watch_ns_);
+  // The ramps run on loop time: after this node itself stood still (a 200 ms SIGSTOP) the
+  // first tick finds the peer stale, and ramping by the whole gap cut the coupling force in
+  // one tick (6.7 N in fault_bench spring_stall); at most two periods per tick, the fade-out
+  // takes its 30 ms of ticks from where the hand is.
+  const int64_t watch_dt =
+      last_peer_watch_ns_ == 0 ? 0 : std::min<int64_t>(now - last_peer_watch_ns_, 2 * period_ns_);
+  peer_gain_ = Ramp(peer_gain_, alive && !twin_, peer_up_per_ns_, peer_down_per_ns_, watch_dt);
   last_peer_watch_ns_ = now;
   in_.peer_gain = peer_gain_;
 }
@@ -542,6 +534,17 @@ bool HapticLoop::Tick(int64_t now) noexcept {
   // 3. Take the peer's latest state straight from DDS.
   bool fresh = false;
   if (peer_reader_) {
+    // This node itself stood still longer than the peer timeout (SIGSTOP, a swapped-out or
+    // descheduled process): whatever the peer did meanwhile arrives in one sample, and the
+    // coupling force jumped with it (1.3 N in fault_bench spring_stall). The peer's position
+    // is eased from where it was when this node stopped to where it is over kSelfStallEaseNs.
+    if (last_peer_watch_ns_ != 0 && now - last_peer_watch_ns_ > peer_timeout_ns_) {
+      ++self_stalls_;
+      if (in_.peer_valid) {
+        ease_from_W_ = in_.peer.p_W;
+        ease_start_ns_ = now;
+      }
+    }
     int64_t arrival = 0;
     uint64_t version = 0;
     // A new sample goes into the link shaper (identity by default); the scene gets what the
@@ -559,6 +562,14 @@ bool HapticLoop::Tick(int64_t now) noexcept {
       ++s.fresh;
       s.age_at_use.Record(core::MonotonicNs() - peer_msg_.send_time_ns);
       ToToolState(peer_msg_, in_.peer);
+      if (ease_start_ns_ != 0) {
+        const double e = static_cast<double>(now - ease_start_ns_) / kSelfStallEaseNs;
+        if (e >= 1.0) {
+          ease_start_ns_ = 0;
+        } else {
+          in_.peer.p_W = ease_from_W_ + e * (in_.peer.p_W - ease_from_W_);
+        }
+      }
       in_.peer_valid = true;
       if (tdpa_started_ && peer_msg_.incarnation != coupled_incarnation_) recouple_ = true;
       in_.peer_incarnation = peer_msg_.incarnation;
@@ -830,7 +841,7 @@ nlohmann::json HapticLoop::StatsJson() const {
   j["events_dropped"] = events_.dropped();
   j["incarnation"] = incarnation_;
   j["peer_losses"] = peer_losses_;
-  j["self_stalls"] = self_stalls_;  // of them: this node stood still > peer timeout
+  j["self_stalls"] = self_stalls_;  // ticks after this node itself stood still > peer timeout
   j["peer_restarts"] = tracker_.restarts();
   j["peer_duplicates"] = tracker_.duplicates_detected();
   j["name_clashes"] = name_clashes_.load();

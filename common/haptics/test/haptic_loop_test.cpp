@@ -133,12 +133,8 @@ TEST(HapticLoop, LoopBodyNeverAllocatesThroughAPeerLossAndReturn) {
   EXPECT_EQ(rt::AllocCounter::ArmedAllocations() - before, 0u);
   EXPECT_EQ(p.loop_b->StatsJson()["peer_losses"], 1u);
   EXPECT_EQ(p.loop_b->StatsJson()["tdpa"]["rebases"], 1u);
-  // The stalled node itself: it stood still 200 ms > the 20 ms peer timeout, so on resuming
-  // it declares a loss and a return (the coupling fades in again) instead of rendering at
-  // once what the peer did meanwhile.
+  // The stalled node itself counts its own stall (200 ms > the 20 ms peer timeout).
   EXPECT_EQ(p.loop_a->StatsJson()["self_stalls"], 1u);
-  EXPECT_EQ(p.loop_a->StatsJson()["peer_losses"], 1u);
-  EXPECT_EQ(p.loop_a->StatsJson()["tdpa"]["rebases"], 1u);
   EXPECT_EQ(p.loop_b->StatsJson()["self_stalls"], 0u);
 }
 

@@ -321,7 +321,11 @@ class HapticLoop {
   int64_t last_twin_ns_ = 0;  ///< tick at which the clash count last grew (0 = never)
   bool twin_ = false;         ///< a twin was heard within twin_hold_ms
   uint64_t peer_losses_ = 0, contact_losses_ = 0;
-  uint64_t self_stalls_ = 0;  ///< losses declared because this node itself stood still
+  uint64_t self_stalls_ = 0;  ///< times this node itself stood still > peer timeout
+  /// After such a stall the peer's position is eased in from where it was (Tick, step 3).
+  static constexpr double kSelfStallEaseNs = 100e6;
+  int64_t ease_start_ns_ = 0;  ///< 0: no easing
+  Eigen::Vector3d ease_from_W_ = Eigen::Vector3d::Zero();
   // Training (loop thread).
   void ApplyControl(const LoopControl& c, int64_t now) noexcept;
   void ApplyStrategy(int64_t now) noexcept;
