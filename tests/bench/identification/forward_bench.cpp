@@ -1,0 +1,174 @@
+// Forward-run bench on real recordings of human force and position (the CSVs of
+// common/identification/test/testdata/real, see its README.md).
+//   identification_forward_bench [--data DIR] [--json FILE] [--neighbors N] [--threads N]
+// For every recording (t, x, xd, f) and every method {kmeans, wkm, ssimp} at 2 and 3 states:
+// identifies a model with regressors xd, x, 1 (the skillid defaults otherwise), runs it forward
+// along the recorded velocity as the haptic node does (Simulate() without a position, from the
+// first recorded x) and compares its force with the recorded one. Prints a table to stdout and
+// writes JSON with nested objects
+//   identification.forward_ratio.<recording>.<method>.<states>  forward mean|e| / ident mean|e|
+//   identification.forward_mean_abs_e_N.<recording>.<method>.<states>
+//   identification.ident_mean_abs_e_N.<recording>.<method>.<states>
+//   identification.error.<recording>.<method>.<states>  (only where identification threw)
+// WKM uses c = n / 14 local neighbours (--neighbors N: c = N for every recording). Progress goes
+// to stderr.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "hvt/identification/identify.hpp"
+#include "hvt/identification/simulate.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#ifndef HVT_REAL_RECORDINGS_DIR
+#define HVT_REAL_RECORDINGS_DIR ""
+#endif
+
+namespace {
+
+using namespace hvt::identification;
+namespace fs = std::filesystem;
+
+struct Cell {
+  double ident = NAN, forward = NAN;
+  std::string error;
+};
+
+std::vector<fs::path> Recordings(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+Cell Run(const CsvTable& table, const std::string& method, int states, int neighbors) {
+  Cell c;
+  try {
+    IdentifyConfig ic;  // skillid identify's defaults (seed 1, restarts, c = 10, w = 20)
+    ic.method = method;
+    ic.states = states;
+    ic.regression.regressors = {"xd", "x", "1"};
+    // WKM local datasets: c = n / 14 (the thesis' BD-MTS proportion, c = 1000 for n = 14 000)
+    // unless --neighbors gives c. skillid's default c = 10 is singular on these recordings: a
+    // lever held still at 2 kHz gives ten identical samples.
+    const int n = static_cast<int>(table.columns.empty() ? 0 : table.columns[0].size());
+    ic.wkm.neighbors = neighbors > 0 ? neighbors : std::max(10, (n + 7) / 14);
+    const Regression reg = BuildRegression(table, ic.regression);
+    Model m = Identify(reg, ic);
+    c.ident = m.mean_abs_error;
+    m.initial_position = reg.position[0];
+    SimulationInput in;  // as the haptic node: the velocity only, the position integrated
+    in.t = reg.t;
+    in.velocity = reg.velocity;
+    const SimulationResult r = Simulate(m, in);
+    c.forward = (r.force - reg.y).array().abs().mean();
+  } catch (const std::exception& e) {
+    c.error = e.what();
+  }
+  return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string data = HVT_REAL_RECORDINGS_DIR, json_path;
+  int neighbors = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--data" && i + 1 < argc) {
+      data = argv[++i];
+    } else if (a == "--neighbors" && i + 1 < argc) {
+      neighbors = std::atoi(argv[++i]);
+    } else if (a == "--json" && i + 1 < argc) {
+      json_path = argv[++i];
+    } else if (a == "--threads" && i + 1 < argc) {
+#ifdef _OPENMP
+      omp_set_num_threads(std::stoi(argv[++i]));
+#else
+      ++i;
+#endif
+    } else {
+      std::cerr << "usage: identification_forward_bench [--data DIR] [--json FILE] "
+                   "[--neighbors N] [--threads N]\n";
+      return 2;
+    }
+  }
+  std::error_code ec;
+  if (data.empty() || !fs::is_directory(data, ec)) {
+    std::cerr << "identification_forward_bench: --data '" << data
+              << "' is not a directory (give the folder of the recordings' CSV files)\n";
+    return 2;
+  }
+  const std::vector<fs::path> files = Recordings(data);
+  if (files.empty()) {
+    std::cerr << "identification_forward_bench: --data '" << data << "' has no .csv files\n";
+    return 2;
+  }
+
+  const std::vector<std::string> methods = {"kmeans", "wkm", "ssimp"};
+  const std::vector<int> state_counts = {2, 3};
+  nlohmann::ordered_json ratio, fwd, ident, errors;
+  std::printf("%-20s %-7s %6s %12s %12s %8s\n", "recording", "method", "states", "ident |e| N",
+              "forward |e| N", "ratio");
+  for (const fs::path& file : files) {
+    const std::string name = file.stem().string();
+    CsvTable table;
+    try {
+      table = ReadCsvFile(file.string());
+      table.source = file.filename().string();  // messages name the file, not this machine's path
+    } catch (const std::exception& e) {
+      std::cerr << "identification_forward_bench: " << e.what() << '\n';
+      return 2;
+    }
+    for (const std::string& method : methods) {
+      for (int s : state_counts) {
+        std::cerr << "forward_bench: " << name << " " << method << " s=" << s << " ..."
+                  << std::endl;
+        const Cell c = Run(table, method, s, neighbors);
+        const std::string key = std::to_string(s);
+        if (!c.error.empty()) {
+          errors[name][method][key] = c.error;
+          std::printf("%-20s %-7s %6d  error: %s\n", name.c_str(), method.c_str(), s,
+                      c.error.c_str());
+          continue;
+        }
+        const double r = c.forward / c.ident;
+        ratio[name][method][key] = r;
+        fwd[name][method][key] = c.forward;
+        ident[name][method][key] = c.ident;
+        std::printf("%-20s %-7s %6d %12.4g %12.4g %8.3g\n", name.c_str(), method.c_str(), s,
+                    c.ident, c.forward, r);
+        std::fflush(stdout);
+      }
+    }
+  }
+
+  if (!json_path.empty()) {
+    nlohmann::ordered_json j;
+    auto& id = j["identification"];
+    id["forward_ratio"] = ratio;
+    id["forward_mean_abs_e_N"] = fwd;
+    id["ident_mean_abs_e_N"] = ident;
+    if (!errors.empty()) id["error"] = errors;
+    std::ofstream out(json_path);
+    if (!out) {
+      std::cerr << json_path << ": cannot open for writing\n";
+      return 2;
+    }
+    out << j.dump(2) << '\n';
+  }
+  return 0;
+}
