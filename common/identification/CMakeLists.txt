@@ -28,6 +28,7 @@ hvt_add_test(identification_test
     test/kmeans_test.cpp
     test/model_test.cpp
     test/pushbutton_test.cpp
+    test/real_recordings_test.cpp
     test/record_test.cpp
     test/regression_test.cpp
     test/signals_test.cpp
