@@ -70,12 +70,14 @@ TEST(IdentRealRecordings, EveryFileIsATrialInSiUnits) {
     }
     EXPECT_GT(StdDev(f), 0.1);
     // The recorded velocity is the derivative of the recorded position (the same axis, units
-    // and time base): the net displacement matches its integral within 10 % of the range.
-    double integral = 0.0;
-    for (std::size_t k = 1; k < t.rows(); ++k)
-      integral += 0.5 * (xd[k] + xd[k - 1]) * (time[k] - time[k - 1]);
+    // and time base): its integral follows the position within 10 % of the range throughout.
     const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
-    EXPECT_NEAR(integral, x.back() - x.front(), 0.1 * (*hi - *lo));
+    double integral = x.front(), worst = 0.0;
+    for (std::size_t k = 1; k < t.rows(); ++k) {
+      integral += 0.5 * (xd[k] + xd[k - 1]) * (time[k] - time[k - 1]);
+      worst = std::max(worst, std::abs(integral - x[k]));
+    }
+    EXPECT_LT(worst, 0.1 * (*hi - *lo));
     if (t.Find("phase") >= 0) {
       // Labelled demonstrations: phases 1 reach, 2 wipe, 3 retract in this order, and the
       // wiping phase presses hardest.
