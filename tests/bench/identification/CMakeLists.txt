@@ -16,3 +16,14 @@ target_compile_definitions(identification_forward_bench PRIVATE
 if(OpenMP_CXX_FOUND)
   target_link_libraries(identification_forward_bench PRIVATE OpenMP::OpenMP_CXX)
 endif()
+if(HVT_BUILD_TESTS)
+  # Smoke run (≈ 2 s): every recording × method × states cell is written (a benchmark never
+  # asserts on its figures).
+  add_test(NAME identification_forward_bench_smoke
+    COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:identification_forward_bench>
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/identification_forward_bench_smoke.json
+      -DDATA=${PROJECT_SOURCE_DIR}/common/identification/test/testdata/real
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_forward_keys.cmake)
+  set_tests_properties(identification_forward_bench_smoke PROPERTIES LABELS "bench;smoke"
+    TIMEOUT 120)
+endif()

@@ -91,7 +91,15 @@ int main(int argc, char** argv) {
     if (a == "--data" && i + 1 < argc) {
       data = argv[++i];
     } else if (a == "--neighbors" && i + 1 < argc) {
-      neighbors = std::atoi(argv[++i]);
+      const std::string v = argv[++i];
+      char* end = nullptr;
+      const long c = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || c < 4 || c > 1000000) {
+        std::cerr << "identification_forward_bench: --neighbors '" << v
+                  << "' is not a whole number in 4..1000000 (WKM local dataset size c)\n";
+        return 2;
+      }
+      neighbors = static_cast<int>(c);
     } else if (a == "--json" && i + 1 < argc) {
       json_path = argv[++i];
     } else if (a == "--threads" && i + 1 < argc) {
