@@ -9,6 +9,7 @@
 //   identification.forward_ratio.<recording>.<method>.<states>  forward mean|e| / ident mean|e|
 //   identification.forward_mean_abs_e_N.<recording>.<method>.<states>
 //   identification.ident_mean_abs_e_N.<recording>.<method>.<states>
+//   identification.forward_at_recorded_x_mean_abs_e_N...  the model along the recorded x instead
 //   identification.error.<recording>.<method>.<states>  (only where identification threw)
 // WKM uses c = n / 14 local neighbours (--neighbors N: c = N for every recording). Progress goes
 // to stderr.
@@ -41,7 +42,7 @@ using namespace hvt::identification;
 namespace fs = std::filesystem;
 
 struct Cell {
-  double ident = NAN, forward = NAN;
+  double ident = NAN, forward = NAN, at_x = NAN;
   std::string error;
 };
 
@@ -75,6 +76,11 @@ Cell Run(const CsvTable& table, const std::string& method, int states, int neigh
     in.velocity = reg.velocity;
     const SimulationResult r = Simulate(m, in);
     c.forward = (r.force - reg.y).array().abs().mean();
+    // Diagnosis: the same model along the recorded position (its own switching, as `skillid
+    // report`), which separates switching from the drift of the integrated position.
+    in.position = reg.position;
+    const SimulationResult rx = Simulate(m, in);
+    c.at_x = (rx.force - reg.y).array().abs().mean();
   } catch (const std::exception& e) {
     c.error = e.what();
   }
@@ -128,9 +134,9 @@ int main(int argc, char** argv) {
 
   const std::vector<std::string> methods = {"kmeans", "wkm", "ssimp"};
   const std::vector<int> state_counts = {2, 3};
-  nlohmann::ordered_json ratio, fwd, ident, errors;
-  std::printf("%-20s %-7s %6s %12s %12s %8s\n", "recording", "method", "states", "ident |e| N",
-              "forward |e| N", "ratio");
+  nlohmann::ordered_json ratio, fwd, ident, at_x, errors;
+  std::printf("%-20s %-7s %6s %12s %14s %8s %14s\n", "recording", "method", "states", "ident |e| N",
+              "forward |e| N", "ratio", "at rec. x |e|");
   for (const fs::path& file : files) {
     const std::string name = file.stem().string();
     CsvTable table;
@@ -157,8 +163,9 @@ int main(int argc, char** argv) {
         ratio[name][method][key] = r;
         fwd[name][method][key] = c.forward;
         ident[name][method][key] = c.ident;
-        std::printf("%-20s %-7s %6d %12.4g %12.4g %8.3g\n", name.c_str(), method.c_str(), s,
-                    c.ident, c.forward, r);
+        at_x[name][method][key] = c.at_x;
+        std::printf("%-20s %-7s %6d %12.4g %14.4g %8.3g %14.4g\n", name.c_str(), method.c_str(), s,
+                    c.ident, c.forward, r, c.at_x);
         std::fflush(stdout);
       }
     }
@@ -170,6 +177,7 @@ int main(int argc, char** argv) {
     id["forward_ratio"] = ratio;
     id["forward_mean_abs_e_N"] = fwd;
     id["ident_mean_abs_e_N"] = ident;
+    id["forward_at_recorded_x_mean_abs_e_N"] = at_x;
     if (!errors.empty()) id["error"] = errors;
     std::ofstream out(json_path);
     if (!out) {
