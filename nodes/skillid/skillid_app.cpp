@@ -199,6 +199,7 @@ void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
   out << "skillid: " << m.method << ", " << m.num_states()
       << " states, mean |e| = " << m.mean_abs_error << " N (3.22), log-likelihood " << m.loglik
       << " -> " << a.out << '\n';
+  for (const auto& note : m.switching_notes) out << "skillid: switching: " << note << '\n';
   if (m.details.is_object() && m.details.value("ridged_local_datasets", 0) > 0) {
     out << "skillid: " << m.details["ridged_local_datasets"].get<int>() << " of " << reg.rows()
         << " local datasets were near-singular (the hand held still within them) and were "
@@ -271,9 +272,12 @@ void RunReport(const std::string& model_path, const TrialSource& source,
         << (st.passive ? "yes" : "no");
     for (const auto& c : st.switch_to) {
       row << "-> " << c.to_state;
-      if (c.variable == "position") {
-        row << " at x " << (c.rising ? ">= " : "<= ") << std::setprecision(4) << c.threshold
-            << " m";
+      if (c.variable == "position" || c.variable == "velocity") {
+        const bool pos = c.variable == "position";
+        row << (pos ? " at x " : " at xd ") << (c.rising ? ">= " : "<= ") << std::setprecision(4)
+            << c.threshold + (c.rising ? c.hysteresis : -c.hysteresis) << (pos ? " m" : " m/s");
+      } else if (c.variable == "time") {
+        row << " after " << std::setprecision(4) << c.threshold << " s in the state";
       }
       row << " (v " << std::setprecision(3) << c.velocity << " m/s, f " << c.force << " N) ";
     }
@@ -304,11 +308,26 @@ void RunReport(const std::string& model_path, const TrialSource& source,
   }
   out << "\nmodel error on " << input_path << " (" << n << " samples):\n";
   if (reg.velocity.size() == n && reg.t.size() == n) {
-    const id::SimulationResult sim = id::Simulate(m, id::SimulationInputFromRegression(reg, m));
-    const Eigen::ArrayXd e = (sim.force - reg.y).array();
-    out << "  run forward with switching: mean |e| = " << e.abs().mean()
-        << " N, rms = " << std::sqrt(e.square().mean()) << " N, max |e| = " << e.abs().maxCoeff()
-        << " N\n";
+    // Twice: along the recorded position (the switching sees where the trainer really was),
+    // and integrating the velocity from the first position as the haptic node does — the
+    // second is the figure that counts (a model that only replays on the recorded position
+    // drifts off its thresholds when it runs as the trainer).
+    id::SimulationInput in = id::SimulationInputFromRegression(reg, m);
+    auto report = [&](const char* what, const id::Model& model, const id::SimulationInput& input) {
+      const Eigen::ArrayXd e = (id::Simulate(model, input).force - reg.y).array();
+      out << "  run forward " << what << ": mean |e| = " << e.abs().mean()
+          << " N, rms = " << std::sqrt(e.square().mean()) << " N, max |e| = " << e.abs().maxCoeff()
+          << " N";
+      if (m.mean_abs_error > 0.0) {
+        out << ", " << e.abs().mean() / m.mean_abs_error << "x the identification's";
+      }
+      out << '\n';
+    };
+    report("on the recorded position", m, in);
+    in.position.resize(0);
+    id::Model integrated = m;
+    if (reg.position.size() == n) integrated.initial_position = reg.position[0];
+    report("integrating the velocity (as the node does; this one counts)", integrated, in);
   } else {
     out << "  run forward: not possible (the file has no time/velocity)\n";
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -31,6 +32,42 @@ std::string Num(double v) {
   os.precision(4);
   os << v;
   return os.str();
+}
+
+// White-noise level of a sampled signal from its second differences, robust to the signal's
+// own motion and to a few outliers: for white noise var(Δ²v) = 6σ², and the MAD's 1.4826
+// turns a median of |·| into a standard deviation.
+double NoiseSigma(const Eigen::VectorXd& v) {
+  if (v.size() < 3) return 0.0;
+  std::vector<double> d(static_cast<std::size_t>(v.size() - 2));
+  for (Eigen::Index k = 1; k + 1 < v.size(); ++k) {
+    d[static_cast<std::size_t>(k - 1)] = std::abs(v[k + 1] - 2.0 * v[k] + v[k - 1]);
+  }
+  auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return 1.4826 * *mid / std::sqrt(6.0);
+}
+
+// Would a condition (armed as in StateTracker) fire inside the segment's samples [from, to] of
+// `signal`? Then the signal cannot tell the segment's state from its own motion: the replay
+// would leave the state early, or chatter across the threshold.
+int FiresInside(const SwitchCondition& c, const Eigen::VectorXd& signal, int from, int to) {
+  if (to <= from) return 0;
+  double lo = signal[from], hi = signal[from];
+  int fired = 0;
+  for (int i = from + 1; i <= to; ++i) {
+    const bool armed =
+        c.rising ? lo <= c.threshold - c.hysteresis : hi >= c.threshold + c.hysteresis;
+    const bool crosses = c.rising ? signal[i - 1] < c.threshold && signal[i] >= c.threshold
+                                  : signal[i - 1] > c.threshold && signal[i] <= c.threshold;
+    if (armed && crosses) {
+      ++fired;
+      lo = hi = signal[i];  // as if re-entered
+    }
+    lo = std::min(lo, signal[i]);
+    hi = std::max(hi, signal[i]);
+  }
+  return fired;
 }
 
 }  // namespace
@@ -301,6 +338,61 @@ Model AssembleModel(const Regression& reg, const std::string& method,
   m.has_position = reg.position.size() == reg.rows() && reg.rows() > 0;
   m.initial_position = m.has_position ? reg.position[0] : 0.0;
 
+  // Validity regions: where each state's regressors lay (the constant is unbounded).
+  const Eigen::Index p = reg.cols();
+  for (int i = 0; i < s; ++i) {
+    auto& st = m.states[static_cast<std::size_t>(i)];
+    st.region_lo = Eigen::VectorXd::Constant(p, std::numeric_limits<double>::infinity());
+    st.region_hi = Eigen::VectorXd::Constant(p, -std::numeric_limits<double>::infinity());
+  }
+  for (Eigen::Index k = 0; k < reg.rows(); ++k) {
+    auto& st = m.states[static_cast<std::size_t>(fit[static_cast<std::size_t>(k)])];
+    for (Eigen::Index c = 0; c < p; ++c) {
+      st.region_lo[c] = std::min(st.region_lo[c], reg.X(k, c));
+      st.region_hi[c] = std::max(st.region_hi[c], reg.X(k, c));
+    }
+  }
+  const int ic = reg.ConstantIndex();
+  for (auto& st : m.states) {
+    if (ic >= 0) {  // unbounded: lo > hi
+      st.region_lo[ic] = 1.0;
+      st.region_hi[ic] = -1.0;
+    }
+    if (st.n_samples == 0) {  // never labelled: no region, never chosen by one
+      st.region_lo.resize(0);
+      st.region_hi.resize(0);
+    }
+  }
+  bool any_region_missing = false;
+  for (const auto& st : m.states) any_region_missing |= !st.has_region();
+  if (any_region_missing) {
+    for (auto& st : m.states) {
+      st.region_lo.resize(0);
+      st.region_hi.resize(0);
+    }
+  }
+  // What the model may command as a trainer: its recording's force plus a margin, its force
+  // rate and its acceleration.
+  double sigma_max = 0.0;
+  for (const auto& st : m.states) sigma_max = std::max(sigma_max, std::sqrt(st.sigma2));
+  m.limits.recorded_max_abs_force_N = reg.rows() > 0 ? reg.y.cwiseAbs().maxCoeff() : 0.0;
+  m.limits.force_N = m.limits.recorded_max_abs_force_N + 3.0 * sigma_max;
+  if (reg.t.size() == reg.rows()) {
+    for (Eigen::Index k = 1; k < reg.rows(); ++k) {
+      const double dt = reg.t[k] - reg.t[k - 1];
+      if (!(dt > 0.0)) continue;
+      m.limits.force_rate_N_s =
+          std::max(m.limits.force_rate_N_s, std::abs(reg.y[k] - reg.y[k - 1]) / dt);
+      if (reg.velocity.size() == reg.rows()) {
+        m.limits.accel_mps2 =
+            std::max(m.limits.accel_mps2, std::abs(reg.velocity[k] - reg.velocity[k - 1]) / dt);
+      }
+    }
+  }
+  const bool has_velocity = reg.velocity.size() == reg.rows();
+  const double h_x = m.has_position ? 3.0 * NoiseSigma(reg.position) : 0.0;
+  const double h_v = has_velocity ? 3.0 * NoiseSigma(reg.velocity) : 0.0;
+
   // Switching conditions from the boundaries between consecutive segments.
   for (std::size_t g = 1; g < m.segments.size(); ++g) {
     const Segment& a = m.segments[g - 1];
@@ -310,19 +402,19 @@ Model AssembleModel(const Regression& reg, const std::string& method,
     c.to_state = b.state;
     c.count = 1;
     c.force = 0.5 * (reg.y[k - 1] + reg.y[k]);
-    if (reg.velocity.size() == reg.rows())
-      c.velocity = 0.5 * (reg.velocity[k - 1] + reg.velocity[k]);
+    if (has_velocity) c.velocity = 0.5 * (reg.velocity[k - 1] + reg.velocity[k]);
+    // x after − x before, over up to `half_window` samples on each side (noise would flip the
+    // sign of a single step at low speed) but at most half of each adjacent segment (a short
+    // segment's far end may already be on the way back).
+    const int span = std::max(
+        1, std::min({config.derivative.half_window, (k - a.start) / 2, (b.end - k + 1) / 2}));
     if (m.has_position) {
       c.threshold = 0.5 * (reg.position[k - 1] + reg.position[k]);
+      c.hysteresis = h_x;
       // The direction is the motion across the boundary, not where the segment began: a
       // contact entered at the wall and left at the wall has its entry and exit at the same
       // height, and only the motion there says whether the tool was going in or coming out.
-      // x after − x before, over up to `half_window` samples on each side (position noise
-      // would flip the sign of a single step at low speed) but at most half of each adjacent
-      // segment (a short segment's far end may already be on the way back); if x did not
-      // move, the mean velocity at the boundary decides.
-      const int span = std::max(
-          1, std::min({config.derivative.half_window, (k - a.start) / 2, (b.end - k + 1) / 2}));
+      // If x did not move, the mean velocity at the boundary decides.
       const double step =
           reg.position[std::min(b.end, k - 1 + span)] - reg.position[std::max(a.start, k - span)];
       c.rising = step != 0.0 ? step > 0.0 : c.velocity >= 0.0;
@@ -338,6 +430,41 @@ Model AssembleModel(const Regression& reg, const std::string& method,
       if (std::abs(da) > kApart && std::abs(db) > kApart && (da < 0.0) != (db < 0.0)) {
         c.rising = db > 0.0;
       }
+      // A threshold the state's own motion crosses before the boundary (a wipe entered and left
+      // inside its own band) cannot tell the state from its motion: the replay would leave it
+      // early or chatter. Then velocity, and if that crosses too, the time in the state.
+      const int inside = FiresInside(c, reg.position, a.start, k - 1 - span);
+      if (inside > 0) {
+        std::string why = "state " + std::to_string(a.state) + " -> " + std::to_string(b.state) +
+                          " at t = " + Num(reg.t.size() == reg.rows() ? reg.t[k] : k) +
+                          ": position " + Num(c.threshold) + " m lies inside state " +
+                          std::to_string(a.state) + "'s own motion (crossed " +
+                          std::to_string(inside) + "x before the boundary); ";
+        SwitchCondition v = c;
+        bool use_velocity = false;
+        if (has_velocity) {
+          v.variable = "velocity";
+          v.threshold = c.velocity;
+          v.hysteresis = h_v;
+          // The velocity is the differentiator's (smooth): its own step at the boundary is its
+          // direction there (over a window it may already have turned, as at a bounce).
+          v.rising = reg.velocity[k] >= reg.velocity[k - 1];
+          use_velocity = FiresInside(v, reg.velocity, a.start, k - 1 - span) == 0;
+        }
+        if (use_velocity) {
+          c = v;
+          why += "switching on velocity (" + Num(c.threshold) + " m/s, " +
+                 (c.rising ? "rising" : "falling") + ")";
+        } else {
+          c.variable = "time";
+          c.rising = true;
+          c.threshold = reg.t.size() == reg.rows() ? reg.t[k] - reg.t[a.start] : 0.0;
+          c.hysteresis = 0.0;
+          why += std::string(has_velocity ? "velocity crosses too; " : "") +
+                 "switching on the time in the state (" + Num(c.threshold) + " s)";
+        }
+        m.switching_notes.push_back(why);
+      }
     } else {
       c.variable = "none";
     }
@@ -348,8 +475,8 @@ Model AssembleModel(const Regression& reg, const std::string& method,
     constexpr double kSamePlace = 2e-3;  // [m]
     auto& list = m.states[static_cast<std::size_t>(a.state)].switch_to;
     auto it = std::find_if(list.begin(), list.end(), [&](const SwitchCondition& e) {
-      return e.to_state == c.to_state && e.rising == c.rising &&
-             (!m.has_position || std::abs(e.threshold - c.threshold) <= kSamePlace);
+      return e.to_state == c.to_state && e.rising == c.rising && e.variable == c.variable &&
+             (c.variable != "position" || std::abs(e.threshold - c.threshold) <= kSamePlace);
     });
     if (it == list.end()) {
       list.push_back(c);
@@ -400,11 +527,22 @@ Json ToJson(const Model& m) {
                     {"variable", c.variable},
                     {"threshold", c.threshold},
                     {"direction", c.rising ? "rising" : "falling"},
+                    {"hysteresis", c.hysteresis},
                     {"velocity", c.velocity},
                     {"force", c.force},
                     {"count", c.count}});
     }
     s["switch_to"] = sw;
+    if (st.has_region()) {
+      Json region = Json::object();
+      for (std::size_t i = 0; i < m.regressors.size(); ++i) {
+        const auto c = static_cast<Eigen::Index>(i);
+        if (st.region_hi[c] >= st.region_lo[c]) {
+          region[m.regressors[i]] = {st.region_lo[c], st.region_hi[c]};
+        }
+      }
+      s["region"] = region;
+    }
     states.push_back(s);
   }
   j["states"] = states;
@@ -431,6 +569,11 @@ Json ToJson(const Model& m) {
   j["mean_abs_error"] = m.mean_abs_error;
   j["loglik"] = m.loglik;
   j["derivative"] = {{"half_window", m.derivative.half_window}};
+  j["limits"] = {{"recorded_max_abs_force_N", m.limits.recorded_max_abs_force_N},
+                 {"force_N", m.limits.force_N},
+                 {"force_rate_N_s", m.limits.force_rate_N_s},
+                 {"accel_mps2", m.limits.accel_mps2}};
+  if (!m.switching_notes.empty()) j["switching_notes"] = m.switching_notes;
   j["details"] = m.details;
   return j;
 }
@@ -484,6 +627,8 @@ Model FromJson(const Json& j, const std::string& source) {
                                 "mean_abs_error",
                                 "loglik",
                                 "derivative",
+                                "limits",
+                                "switching_notes",
                                 "details"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(std::begin(kKeys), std::end(kKeys), it.key()) == std::end(kKeys)) {
@@ -539,8 +684,11 @@ Model FromJson(const Json& j, const std::string& source) {
         throw InputError(w2 + ": field 'state' must be in 0.." + std::to_string(s - 1));
       }
       cond.variable = String(sw[c], "variable", w2);
-      if (cond.variable != "position" && cond.variable != "none") {
-        throw InputError(w2 + ": field 'variable' must be \"position\" or \"none\"");
+      if (cond.variable != "position" && cond.variable != "velocity" && cond.variable != "time" &&
+          cond.variable != "none") {
+        throw InputError(w2 +
+                         ": field 'variable' must be \"position\", \"velocity\", \"time\" or "
+                         "\"none\"");
       }
       cond.threshold = Number(sw[c], "threshold", w2);
       const std::string dir = String(sw[c], "direction", w2);
@@ -551,7 +699,32 @@ Model FromJson(const Json& j, const std::string& source) {
       cond.velocity = Number(sw[c], "velocity", w2);
       cond.force = Number(sw[c], "force", w2);
       cond.count = Integer(sw[c], "count", w2);
+      if (sw[c].contains("hysteresis")) {
+        cond.hysteresis = Number(sw[c], "hysteresis", w2);
+        if (cond.hysteresis < 0.0) throw InputError(w2 + ": field 'hysteresis' must be >= 0");
+      }
       st.switch_to.push_back(cond);
+    }
+    if (js.contains("region")) {
+      const Json& region = js["region"];
+      if (!region.is_object()) throw InputError(where + ": field 'region' must be an object");
+      const auto p = static_cast<Eigen::Index>(m.regressors.size());
+      st.region_lo = Eigen::VectorXd::Constant(p, 1.0);  // lo > hi: unbounded
+      st.region_hi = Eigen::VectorXd::Constant(p, -1.0);
+      for (auto it = region.begin(); it != region.end(); ++it) {
+        const auto r = std::find(m.regressors.begin(), m.regressors.end(), it.key());
+        const std::string w2 = where + ".region." + it.key();
+        if (r == m.regressors.end()) throw InputError(w2 + ": not a regressor of the model");
+        const Json& b = it.value();
+        if (!b.is_array() || b.size() != 2 || !b[0].is_number() || !b[1].is_number() ||
+            !(b[0].get<double>() <= b[1].get<double>()) || !std::isfinite(b[0].get<double>()) ||
+            !std::isfinite(b[1].get<double>())) {
+          throw InputError(w2 + ": must be [lo, hi] with finite lo <= hi");
+        }
+        const auto c = static_cast<Eigen::Index>(r - m.regressors.begin());
+        st.region_lo[c] = b[0].get<double>();
+        st.region_hi[c] = b[1].get<double>();
+      }
     }
     m.states.push_back(st);
   }
@@ -614,6 +787,32 @@ Model FromJson(const Json& j, const std::string& source) {
     if (m.derivative.half_window < 1) {
       throw InputError(source + ": derivative.half_window must be >= 1");
     }
+  }
+  if (j.contains("limits")) {
+    const Json& l = j["limits"];
+    const std::string w = source + ": limits";
+    m.limits.recorded_max_abs_force_N = Number(l, "recorded_max_abs_force_N", w);
+    m.limits.force_N = Number(l, "force_N", w);
+    m.limits.force_rate_N_s = Number(l, "force_rate_N_s", w);
+    m.limits.accel_mps2 = Number(l, "accel_mps2", w);
+    if (m.limits.force_N < 0.0 || m.limits.force_rate_N_s < 0.0 || m.limits.accel_mps2 < 0.0) {
+      throw InputError(w + ": limits must be >= 0 (0 = none)");
+    }
+  }
+  if (j.contains("switching_notes")) {
+    const Json& n = j["switching_notes"];
+    if (!n.is_array()) throw InputError(source + ": field 'switching_notes' must be an array");
+    for (const auto& line : n) {
+      if (!line.is_string())
+        throw InputError(source + ": field 'switching_notes' must hold strings");
+      m.switching_notes.push_back(line.get<std::string>());
+    }
+  }
+  // A region must cover the same states as the model: all or none.
+  int with_region = 0;
+  for (const auto& st : m.states) with_region += st.has_region() ? 1 : 0;
+  if (with_region != 0 && with_region != s) {
+    throw InputError(source + ": every state or none must have a 'region'");
   }
   if (j.contains("details")) m.details = j["details"];
   return m;

@@ -18,10 +18,10 @@ bool FromTrajectory(const std::string& name) {
 }
 }  // namespace
 
-bool Crosses(const SwitchCondition& c, double x_before, double x_after) noexcept {
-  if (c.variable != "position") return false;
-  return c.rising ? (x_before < c.threshold && x_after >= c.threshold)
-                  : (x_before > c.threshold && x_after <= c.threshold);
+bool Crosses(const SwitchCondition& c, double before, double after) noexcept {
+  if (c.variable != "position" && c.variable != "velocity") return false;
+  return c.rising ? (before < c.threshold && after >= c.threshold)
+                  : (before > c.threshold && after <= c.threshold);
 }
 
 int FollowCrossings(const Model& model, int state, double x_before, double x_after) noexcept {
@@ -30,7 +30,7 @@ int FollowCrossings(const Model& model, int state, double x_before, double x_aft
   for (int hops = 0; hops < model.num_states(); ++hops) {
     int next = -1;
     for (const auto& c : model.states[static_cast<std::size_t>(state)].switch_to) {
-      if (Crosses(c, x_before, x_after)) {
+      if (c.variable == "position" && Crosses(c, x_before, x_after)) {
         next = c.to_state;
         break;
       }
@@ -39,6 +39,121 @@ int FollowCrossings(const Model& model, int state, double x_before, double x_aft
     state = next;
   }
   return state;
+}
+
+double OutsideRegion(const Model& model, int state, const double* row) noexcept {
+  const StateModel& st = model.states[static_cast<std::size_t>(state)];
+  if (!st.has_region()) return 0.0;
+  double worst = 0.0;
+  for (Eigen::Index c = 0; c < st.region_lo.size(); ++c) {
+    if (!(st.region_hi[c] >= st.region_lo[c])) continue;  // the constant: unbounded
+    // The regressor's range over all states: the unit of "how far outside".
+    double lo = st.region_lo[c], hi = st.region_hi[c];
+    for (const auto& o : model.states) {
+      if (o.has_region() && o.region_hi[c] >= o.region_lo[c]) {
+        lo = std::min(lo, o.region_lo[c]);
+        hi = std::max(hi, o.region_hi[c]);
+      }
+    }
+    const double range = hi - lo;
+    if (!(range > 0.0)) continue;
+    const double out = std::max({0.0, st.region_lo[c] - row[c], row[c] - st.region_hi[c]}) / range;
+    worst = std::max(worst, std::isnan(row[c]) ? 0.0 : out);
+  }
+  return worst;
+}
+
+double PredictInRegion(const Model& model, int state, const double* row) noexcept {
+  const StateModel& st = model.states[static_cast<std::size_t>(state)];
+  if (!st.has_region()) return model.Predict(state, row);
+  double x[kMaxRegressors];
+  const Eigen::Index p = std::min<Eigen::Index>(st.theta.size(), kMaxRegressors);
+  for (Eigen::Index c = 0; c < p; ++c) {
+    x[c] = row[c];
+    if (st.region_hi[c] >= st.region_lo[c])
+      x[c] = std::clamp(x[c], st.region_lo[c], st.region_hi[c]);
+  }
+  return model.Predict(state, x);
+}
+
+void StateTracker::Reset(int state) noexcept {
+  state_ = state;
+  first_ = true;
+  time_in_state_ = 0.0;
+}
+
+void StateTracker::Reset(int state, double x, double xd) noexcept {
+  first_ = false;
+  Enter(state, x, xd);
+  x_prev_ = x;
+  xd_prev_ = xd;
+}
+
+void StateTracker::Enter(int state, double x, double xd) noexcept {
+  state_ = state;
+  time_in_state_ = 0.0;
+  lo_[0] = hi_[0] = x;
+  lo_[1] = hi_[1] = xd;
+}
+
+int StateTracker::Update(const Model& model, double x, double xd, const double* row,
+                         double dt) noexcept {
+  if (first_) {
+    first_ = false;
+    Enter(state_, x, xd);
+    x_prev_ = x;
+    xd_prev_ = xd;
+    return state_;
+  }
+  if (dt > 0.0) time_in_state_ += dt;
+  for (int hops = 0; hops < model.num_states(); ++hops) {
+    int next = -1;
+    for (const auto& c : model.states[static_cast<std::size_t>(state_)].switch_to) {
+      bool fires = false;
+      if (c.variable == "time") {
+        fires = time_in_state_ >= c.threshold;
+      } else if (c.variable == "position" || c.variable == "velocity") {
+        const int v = c.variable == "position" ? 0 : 1;
+        const double before = v == 0 ? x_prev_ : xd_prev_, now = v == 0 ? x : xd;
+        // Armed: since entering the state the run was on the condition's own side beyond the
+        // hysteresis (a bounce that starts the state already past the threshold does not fire).
+        const bool armed =
+            c.rising ? lo_[v] <= c.threshold - c.hysteresis : hi_[v] >= c.threshold + c.hysteresis;
+        fires = armed && Crosses(c, before, now);
+      }
+      if (fires && c.to_state != state_ && OutsideRegion(model, c.to_state, row) <= kAdmitSlack) {
+        next = c.to_state;
+        break;
+      }
+    }
+    if (next < 0) break;
+    Enter(next, x, xd);
+    // A chained hop must itself be crossed by this step: start its extremes from before.
+    lo_[0] = std::min(lo_[0], x_prev_);
+    hi_[0] = std::max(hi_[0], x_prev_);
+    lo_[1] = std::min(lo_[1], xd_prev_);
+    hi_[1] = std::max(hi_[1], xd_prev_);
+  }
+  // Left the region of the state without a condition: the state whose region holds the sample.
+  if (OutsideRegion(model, state_, row) > kLeaveSlack) {
+    int best = -1;
+    double best_out = kAdmitSlack;
+    for (int j = 0; j < model.num_states(); ++j) {
+      const double out = OutsideRegion(model, j, row);
+      if (j != state_ && out <= best_out) {
+        best = j;
+        best_out = out;
+      }
+    }
+    if (best >= 0) Enter(best, x, xd);
+  }
+  lo_[0] = std::min(lo_[0], x);
+  hi_[0] = std::max(hi_[0], x);
+  lo_[1] = std::min(lo_[1], xd);
+  hi_[1] = std::max(hi_[1], xd);
+  x_prev_ = x;
+  xd_prev_ = xd;
+  return state_;
 }
 
 void TrainerModelRunner::Configure(const Model& model) {
@@ -67,8 +182,10 @@ void TrainerModelRunner::Configure(const Model& model) {
 
 void TrainerModelRunner::Reset(double x0) noexcept {
   state_ = model_.initial_state;
+  tracker_.Reset(state_, x0, 0.0);
   x_ = x0;
   v_prev_ = 0.0;
+  f_prev_ = 0.0;
   first_ = true;
   clamped_ = 0;
 }
@@ -77,42 +194,45 @@ void TrainerModelRunner::SetForceLimit(double max_abs_N) noexcept {
   force_limit_N_ = max_abs_N > 0.0 ? max_abs_N : std::numeric_limits<double>::infinity();
 }
 
-void TrainerModelRunner::Switch(double x_before) noexcept {
-  state_ = FollowCrossings(model_, state_, x_before, x_);
-}
-
-double TrainerModelRunner::Force(double v, double a) noexcept {
-  const Eigen::VectorXd& th = model_.states[static_cast<std::size_t>(state_)].theta;
-  double f = 0.0;
-  for (Eigen::Index c = 0; c < th.size(); ++c) {
+double TrainerModelRunner::Advance(double dt, double v, double a) noexcept {
+  double row[kMaxRegressors];
+  const Eigen::Index p = model_.states[0].theta.size();
+  for (Eigen::Index c = 0; c < p; ++c) {
     const int k = kind_[c];
-    f += th[c] * (k == 0 ? 1.0 : k == 1 ? x_ : k == 2 ? v : a);
+    row[c] = k == 0 ? 1.0 : k == 1 ? x_ : k == 2 ? v : a;
   }
-  // The device limit: a model run outside its trial (or an unstable state) must not command
-  // more than the display can render. NaN (a non-finite input) is also replaced.
-  if (!(std::abs(f) <= force_limit_N_)) {
+  state_ = tracker_.Update(model_, x_, v, row, dt);
+  double f = PredictInRegion(model_, state_, row);
+  // The trainer's hand does not step: no faster than the recording's own force rate.
+  const double rate = model_.limits.force_rate_N_s;
+  const bool was_first = first_;
+  first_ = false;
+  if (rate > 0.0 && dt > 0.0 && !was_first && std::isfinite(f)) {
+    f = std::clamp(f, f_prev_ - rate * dt, f_prev_ + rate * dt);
+  }
+  // The device limit and the model's own (its recording's largest force plus a margin): a
+  // model run outside its trial (or an unstable state) must not command more than the display
+  // can render or the trainer ever did. NaN (a non-finite input) is also replaced.
+  const double limit = force_limit();
+  if (!(std::abs(f) <= limit)) {
     ++clamped_;
-    f = std::isnan(f) ? 0.0 : std::copysign(force_limit_N_, f);
+    f = std::isnan(f) ? 0.0 : std::copysign(limit, f);
   }
+  f_prev_ = f;
   return f;
 }
 
 double TrainerModelRunner::Step(double dt, double v, double a) noexcept {
-  const double before = x_;
-  if (!first_) x_ += 0.5 * (v_prev_ + v) * dt;
-  first_ = false;
+  const bool first = first_;
+  if (!first) x_ += 0.5 * (v_prev_ + v) * dt;
   v_prev_ = v;
-  Switch(before);
-  return Force(v, a);
+  return Advance(first ? 0.0 : dt, v, a);
 }
 
-double TrainerModelRunner::StepAt(double x, double v, double a) noexcept {
-  const double before = x_;
+double TrainerModelRunner::StepAt(double x, double v, double a, double dt) noexcept {
   x_ = x;
-  first_ = false;
   v_prev_ = v;
-  Switch(before);
-  return Force(v, a);
+  return Advance(dt, v, a);
 }
 
 SimulationResult Simulate(const Model& model, const SimulationInput& in) {
@@ -167,14 +287,15 @@ SimulationResult Simulate(const Model& model, const SimulationInput& in) {
   }
   r.force.resize(n);
   r.state.resize(static_cast<std::size_t>(n));
-  int state = model.initial_state;
+  StateTracker tracker;
+  tracker.Reset(model.initial_state);
   double x[kMaxRegressors];
   for (Eigen::Index k = 0; k < n; ++k) {
-    // Switching: follow the thresholds crossed between the previous and this sample (the
-    // first sample has no previous one and stays in the initial state).
-    if (k > 0) state = FollowCrossings(model, state, r.position[k - 1], r.position[k]);
+    // Switching as identified (StateTracker; the first sample stays in the initial state).
     for (std::size_t c = 0; c < p; ++c) x[c] = src[c] ? (*src[c])[k] : 1.0;
-    r.force[k] = model.Predict(state, x);
+    const int state =
+        tracker.Update(model, r.position[k], r.velocity[k], x, k > 0 ? in.t[k] - in.t[k - 1] : 0.0);
+    r.force[k] = PredictInRegion(model, state, x);
     r.state[static_cast<std::size_t>(k)] = state;
   }
   return r;
@@ -270,6 +391,9 @@ Model ReorderStates(const Model& model, const std::vector<int>& order) {
   for (int m = 0; m < s; ++m) {
     StateModel st = model.states[static_cast<std::size_t>(order[static_cast<std::size_t>(m)])];
     st.switch_to.clear();
+    // Its layers' regions were where the old order had them: not valid in the new one.
+    st.region_lo.resize(0);
+    st.region_hi.resize(0);
     if (m > 0) {
       const double xs = chain[static_cast<std::size_t>(m - 1)].threshold;
       const StateModel& prev = out.states[static_cast<std::size_t>(m - 1)];

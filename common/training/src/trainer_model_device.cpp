@@ -51,17 +51,29 @@ ReferenceProfile LoadReference(const std::string& path, char axis) {
     // time in s from the trial start, the velocity of `axis` (identification/record.hpp).
     identification::RecordOptions o;
     o.axis = std::string(1, ax);
+    // Tick time: the model device advances one period per tick, and a simulated display
+    // integrated its physics one period per tick too (the clock of a loaded machine ran 17 %
+    // slower than the ticks, and a model run along the velocity on clock time arrived at the
+    // bone at another phase of the reference — still at the approach speed, 48 N at contact).
+    o.time = "ticks";
     const identification::RecordTrial trial = identification::TrialFromRecord(table, o);
     r.t_s = trial.table.Column("t");
-    const std::vector<double>& v = trial.table.Column("xd");
-    // A measured velocity is noisy and the model's ẍ regressor takes its slope: smooth it
-    // over ±25 samples (50 ms at 1 kHz), like the identification's derivative window.
-    const std::size_t n = v.size(), w = 25;
+    const std::vector<double>& x = trial.table.Column("x");
+    // The recorded path tick by tick: the velocity is the position's step per tick, so the
+    // model is where the trainer was at every tick (a measured velocity integrated on either
+    // time base drifts off the recorded contact by millimetres). The model's ẍ regressor takes
+    // its slope: smoothed over ±25 ticks (50 ms at 1 kHz), like the identification's
+    // derivative window; the moving average keeps the path's integral.
+    const std::size_t n = x.size(), w = 25;
+    std::vector<double> step(n, 0.0);
+    for (std::size_t i = 1; i < n; ++i) {
+      step[i] = (x[i] - x[i - 1]) / (r.t_s[i] - r.t_s[i - 1]);
+    }
     r.v_mps.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t lo = i >= w ? i - w : 0, hi = std::min(n - 1, i + w);
       double sum = 0.0;
-      for (std::size_t k = lo; k <= hi; ++k) sum += v[k];
+      for (std::size_t k = lo; k <= hi; ++k) sum += step[k];
       r.v_mps[i] = sum / static_cast<double>(hi - lo + 1);
     }
     return r;
@@ -204,6 +216,13 @@ void TrainerModelDevice::Write(const device::DeviceCommand& cmd) noexcept {
     }
   }
   tau_ += c_.period_s;
+  // No faster than the trainer ever accelerated (the model's recording): resuming after a
+  // pause ramps up to the reference instead of jumping to it.
+  const double accel = runner_.model().limits.accel_mps2;
+  if (accel > 0.0) {
+    const double dv = accel * c_.period_s;
+    v = std::clamp(v, v_ - dv, v_ + dv);
+  }
   double f = runner_.Step(c_.period_s, v, a);
   if (!std::isfinite(f)) f = 0.0;
   if (std::abs(f) > c_.limits.max_force_N) {

@@ -232,19 +232,25 @@ TEST(SkillidCli, IdentifiesAHapticNodeRecordAsItIsAndItsForwardRunFollowsIt) {
   const std::string model = Dir() + "/wall.json";
   const Result id = RunBinary("identify --record " + kWallRecord +
                               " --force rendered --regressors xd,x,1 --method wkm --states 2 "
-                              "--quiet --out " +
+                              "--time ticks --quiet --out " +
                               model);
   ASSERT_EQ(id.code, 0) << id.err;
-  EXPECT_NE(id.out.find("axis z (position z, velocity vz, force fdz), time from t_ns"),
+  EXPECT_NE(id.out.find("axis z (position z, velocity vz, force fdz), time from seq"),
             std::string::npos)
       << id.out;
-  const Result rep =
-      RunBinary("report --model " + model + " --record " + kWallRecord + " --force rendered");
+  // The simulated display integrates one period per tick: its record's time base is ticks.
+  const Result rep = RunBinary("report --model " + model + " --record " + kWallRecord +
+                               " --force rendered --time ticks");
   ASSERT_EQ(rep.code, 0) << rep.err;
   const double ident = ReportNumber(rep.out, "mean |e| on its trial ");
-  const double forward = ReportNumber(rep.out, "run forward with switching: mean |e| = ");
+  const double along = ReportNumber(rep.out, "run forward on the recorded position: mean |e| = ");
+  const double integrated =
+      ReportNumber(rep.out,
+                   "run forward integrating the velocity (as the node does; this one counts): mean "
+                   "|e| = ");
   EXPECT_GT(ident, 0.0);
-  EXPECT_LE(forward, 3.0 * ident) << rep.out;
+  EXPECT_LE(along, 3.0 * ident) << rep.out;
+  EXPECT_LE(integrated, 3.0 * ident) << rep.out;
   EXPECT_NE(rep.out.find("at x <= "), std::string::npos);  // into the wall: falling
   EXPECT_NE(rep.out.find("at x >= "), std::string::npos);  // out of it: rising
   // simulate on the record (tick time), and on a reference with x only: xd derived like

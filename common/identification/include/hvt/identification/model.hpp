@@ -32,12 +32,15 @@ using Json = nlohmann::ordered_json;
 /// Condition to leave a state, read off the boundaries between consecutive segments.
 struct SwitchCondition {
   int to_state = 0;
-  std::string variable = "position";  ///< "position" (threshold on x) or "none" (no x signal)
-  double threshold = 0.0;             ///< mean position at the boundaries [m]
-  bool rising = true;                 ///< x increases across the threshold
-  double velocity = 0.0;              ///< mean velocity at the boundaries [m/s] (information)
-  double force = 0.0;                 ///< mean measured force at the boundaries [N] (information)
-  int count = 0;                      ///< boundaries averaged
+  /// "position" (threshold on x [m]), "velocity" (on xd [m/s]), "time" (time in the state [s],
+  /// where neither x nor xd separates the state from its own motion) or "none" (no signal).
+  std::string variable = "position";
+  double threshold = 0.0;   ///< mean of the variable at the boundaries
+  bool rising = true;       ///< the variable increases across the threshold
+  double hysteresis = 0.0;  ///< armed only after the variable was this far on its own side
+  double velocity = 0.0;    ///< mean velocity at the boundaries [m/s] (information)
+  double force = 0.0;       ///< mean measured force at the boundaries [N] (information)
+  int count = 0;            ///< boundaries averaged
 };
 
 /// One discrete state: f̂ = θᵀ x (3.15).
@@ -49,6 +52,18 @@ struct StateModel {
   bool passive = false;   ///< (3.64–3.65): passive w.r.t. (ẋ, f) (offset f0 excluded)
   std::string note;       ///< why (for reports)
   std::vector<SwitchCondition> switch_to;
+  /// Validity region: per regressor, the range [lo, hi] its samples lay in (the constant's is
+  /// unbounded). Empty = no region (a model file without one, a reordered model).
+  Eigen::VectorXd region_lo, region_hi;
+  bool has_region() const { return region_lo.size() > 0; }
+};
+
+/// What the model may command as a trainer, taken from its own recording.
+struct ModelLimits {
+  double recorded_max_abs_force_N = 0.0;  ///< largest |f| of the identified samples
+  double force_N = 0.0;         ///< recorded max + margin (3 √σ² of the states); 0 = none
+  double force_rate_N_s = 0.0;  ///< largest |Δf|/Δt of the recording [N/s]; 0 = none
+  double accel_mps2 = 0.0;      ///< largest |Δẋ|/Δt of the recording [m/s²]; 0 = none
 };
 
 /// A run of equal states, `end` inclusive (0-based sample indices).
@@ -72,6 +87,10 @@ struct Model {
   double mean_abs_error = 0.0;  ///< (3.22) ē_s [N]
   double loglik = 0.0;          ///< SS-Imp: log P(O|λ) (3.44); else Gaussian residual LL
   DerivativeConfig derivative;  ///< how xd/xdd were derived (reused by simulate)
+  ModelLimits limits;           ///< from the recording (JSON "limits"; absent = none)
+  /// One line per switching decision identification took for the user (a condition merged or
+  /// refused, a variable other than position chosen); printed by skillid.
+  std::vector<std::string> switching_notes;
   Json details = Json::object();
 
   int num_states() const { return static_cast<int>(states.size()); }

@@ -4,6 +4,7 @@
 /// outputs the trainer force f_t of the active impedance.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -31,16 +32,57 @@ struct SimulationResult {
   std::vector<int> state;
 };
 
-/// True if the motion from x_before to x_after crosses the condition's threshold in its
-/// direction: rising x_before < threshold ≤ x_after, falling x_before > threshold ≥ x_after.
-/// Being on one side of the threshold is not enough (a contact state is left when the tool
-/// comes back out through the wall, not whenever it is above some level). Conditions whose
-/// variable is not "position" never fire. Real-time safe.
-bool Crosses(const SwitchCondition& c, double x_before, double x_after) noexcept;
+/// True if the motion from `before` to `after` of the condition's variable (position or
+/// velocity) crosses its threshold in its direction: rising before < threshold ≤ after,
+/// falling before > threshold ≥ after (the hysteresis arms the condition: StateTracker). Being on
+/// one side of the threshold is not enough (a contact state is left when the tool comes back out
+/// through the wall, not whenever it is above some level). "time" and "none" conditions never
+/// cross. Real-time safe.
+bool Crosses(const SwitchCondition& c, double before, double after) noexcept;
+
+/// How far a regressor row lies outside a state's validity region, in units of each
+/// regressor's range over all states (0 = inside; a state without a region contains
+/// everything). Real-time safe.
+double OutsideRegion(const Model& model, int state, const double* row) noexcept;
+
+/// ŷ of `state` with each regressor clamped into the state's validity region: outside the
+/// region where it was identified a state's impedance is not extrapolated (a 88 kN/m pressing
+/// state run 1 mm past where it was seen commands 88 N more). Real-time safe.
+double PredictInRegion(const Model& model, int state, const double* row) noexcept;
+
+/// The state a forward run is in, sample by sample (Simulate() and TrainerModelRunner share
+/// it). A condition of the current state fires when its variable crosses the threshold (see
+/// Crosses()) after the run was on the condition's own side beyond the hysteresis since it
+/// entered the state (from the side seen in the data), a "time" condition when the time in
+/// the state reaches the threshold, and only into a state whose validity region holds the
+/// sample (within kAdmitSlack). A run that leaves its state's region by more than kLeaveSlack
+/// with no condition fired goes to the state whose region holds it. Real-time safe.
+class StateTracker {
+ public:
+  static constexpr double kAdmitSlack = 0.05;  ///< of each regressor's range over all states
+  static constexpr double kLeaveSlack = 0.10;
+  /// Starts in `state`; the first Update() only takes its sample (no switch).
+  void Reset(int state) noexcept;
+  /// Starts in `state` at position x and velocity xd as if a sample had been taken there: the
+  /// first Update() may switch on the motion from it.
+  void Reset(int state, double x, double xd) noexcept;
+  /// The sample after `dt` [s] with position x, velocity xd and regressor row `row` (in
+  /// model.regressors order). Returns the state for this sample.
+  int Update(const Model& model, double x, double xd, const double* row, double dt) noexcept;
+  int state() const noexcept { return state_; }
+  double time_in_state() const noexcept { return time_in_state_; }
+
+ private:
+  void Enter(int state, double x, double xd) noexcept;
+  int state_ = 0;
+  bool first_ = true;
+  double time_in_state_ = 0.0, x_prev_ = 0.0, xd_prev_ = 0.0;
+  double lo_[2] = {0.0, 0.0}, hi_[2] = {0.0, 0.0};  // x and xd since the state was entered
+};
 
 /// The state after a step from x_before to x_after starting in `state`: follows the first
-/// crossed condition of each state, up to num_states() hops (a chain may pass several
-/// thresholds in one step). Real-time safe.
+/// crossed position condition of each state, up to num_states() hops (a chain may pass several
+/// thresholds in one step). No regions, no arming: the bare thresholds. Real-time safe.
 int FollowCrossings(const Model& model, int state, double x_before, double x_after) noexcept;
 
 /// A trainer model stepped one sample at a time, e.g. inside the 1 kHz haptic loop (SPEC §6,
@@ -56,40 +98,48 @@ class TrainerModelRunner {
   /// Back to the initial state at position x0 [m]; clamped_count() back to 0. Real-time safe.
   void Reset(double x0) noexcept;
   /// Advances by dt [s] with velocity v [m/s] and acceleration a [m/s²] (trapezoidal position
-  /// integration, from the previous step's velocity), follows a position threshold crossed by
-  /// this step (Crosses()) and returns the force f_t [N] of the active state, clamped to
-  /// ±force_limit(). Real-time safe.
+  /// integration, from the previous step's velocity), follows the switching (StateTracker) and
+  /// returns the force f_t [N] of the active state in its validity region (PredictInRegion()),
+  /// clamped to ±force_limit() and, when the model has one, to its recorded force rate
+  /// (Model::limits.force_rate_N_s: a step into a state of another offset is ramped, as the
+  /// trainer's hand would). Real-time safe.
   double Step(double dt, double v, double a) noexcept;
   /// Evaluates the force at a measured position x instead of the integrated one; the crossing
-  /// is tested from the previous position (the last StepAt/Step, or Reset's x0). Real-time
-  /// safe.
-  double StepAt(double x, double v, double a) noexcept;
+  /// is tested from the previous position (the last StepAt/Step, or Reset's x0). dt [s] since
+  /// the last step drives the time in state and the rate limit (0: neither). Real-time safe.
+  double StepAt(double x, double v, double a, double dt = 0.0) noexcept;
   /// Limits |f_t| to max_abs_N [N] (the device's force limit); ≤ 0 or not finite = no limit
-  /// (the default). A NaN force (a non-finite input) becomes 0 N and is counted, with or
-  /// without a limit. Real-time safe.
+  /// (the default). The model's own limit from its recording (Model::limits.force_N) applies
+  /// as well, whichever is lower. A NaN force (a non-finite input) becomes 0 N and is counted,
+  /// with or without a limit. Real-time safe.
   void SetForceLimit(double max_abs_N) noexcept;
-  double force_limit() const noexcept { return force_limit_N_; }
+  double force_limit() const noexcept {
+    return std::min(force_limit_N_, model_.limits.force_N > 0.0
+                                        ? model_.limits.force_N
+                                        : std::numeric_limits<double>::infinity());
+  }
   /// Steps since Reset() whose force was clamped to the limit (report it: a clamped trainer
   /// model does not render what was identified). Real-time safe.
   uint64_t clamped_count() const noexcept { return clamped_; }
   int state() const noexcept { return state_; }
   double position() const noexcept { return x_; }
+  const Model& model() const noexcept { return model_; }
 
  private:
-  void Switch(double x_before) noexcept;
-  double Force(double v, double a) noexcept;
+  double Advance(double dt, double v, double a) noexcept;
   Model model_;
+  StateTracker tracker_;
   int kind_[kMaxRegressors] = {0, 0, 0, 0};  // 0 const, 1 x, 2 xd, 3 xdd
   int state_ = 0;
-  double x_ = 0.0, v_prev_ = 0.0;
+  double x_ = 0.0, v_prev_ = 0.0, f_prev_ = 0.0;
   bool first_ = true;
   double force_limit_N_ = std::numeric_limits<double>::infinity();
   uint64_t clamped_ = 0;
 };
 
-/// Runs the model. Starts in model.initial_state; a state with a position condition is left for
-/// its target when x crosses the threshold between the previous and the current sample in the
-/// condition's direction (Crosses()); the first sample stays in the initial state. Throws
+/// Runs the model. Starts in model.initial_state and switches as StateTracker says; the first
+/// sample stays in the initial state. The force is PredictInRegion() (no force or rate limit:
+/// the batch run shows what the model identified). Throws
 /// core::InputError for mismatched lengths, non-increasing time, or a regressor the input does not
 /// provide.
 SimulationResult Simulate(const Model& model, const SimulationInput& input);

@@ -26,8 +26,10 @@ struct ReferenceProfile {
   std::vector<double> v_mps;
 };
 
-/// Reads a reference from CSV (columns t [s] and xd [m/s], or a haptic_node record: t_s and
-/// the velocity column of `axis`). Throws core::InputError naming the file, row and column.
+/// Reads a reference from CSV (columns t [s] and xd [m/s], or a haptic_node record: the
+/// recorded path of `axis` tick by tick — time = ticks × the median period, velocity = the
+/// position's step per tick smoothed over ±25 ticks — so the model is where the trainer was at
+/// every tick). Throws core::InputError naming the file, row and column.
 ReferenceProfile LoadReference(const std::string& path, char axis = 'z');
 
 struct TrainerModelDeviceConfig {
