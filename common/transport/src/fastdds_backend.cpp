@@ -8,9 +8,11 @@
 
 #include <array>
 #include <atomic>
+#include <cstdio>
 #include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -24,6 +26,8 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
 #include <mutex>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "fastdds/hvt_typesPubSubTypes.h"
@@ -169,6 +173,92 @@ void ApplyCommon(Qos& q, const QosSettings& s) {
       eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
 }
 
+// ---- who may publish as whom (DDS Security) ------------------------------------------------
+// Fast DDS 2.9.1's Access-Permissions plug-in checks a writer's topic against its grant but
+// not the grant's partitions, so a valid certificate of another identity could publish state
+// in hvt.user.<someone else>. Under --secure every received sample whose user name says who
+// wrote it (WriterUser) is therefore accepted only when its writer's participant authenticated
+// as an identity that may publish as that user (MayPublishAs). The identity is the CN of
+// "dds.cert.sn" in the participant's IdentityToken, recorded at discovery: PKI-DH's handshake
+// fails unless that subject is the subject of the certificate the participant proved to own,
+// and unless the participant's GUID prefix derives from that subject's hash, so a writer GUID
+// prefix stands for one authenticated subject.
+using eprosima::fastrtps::rtps::GUID_t;
+using eprosima::fastrtps::rtps::GuidPrefix_t;
+
+template <class P>
+const core::Name* WriterUser(const P&) noexcept {
+  return nullptr;  // no field that says who wrote it (results name the evaluated user)
+}
+const core::Name* WriterUser(const core::HapticStateMsg& m) noexcept { return &m.user_name; }
+const core::Name* WriterUser(const core::TrialEventMsg& m) noexcept { return &m.user_name; }
+
+class WriterIdentities {
+ public:
+  explicit WriterIdentities(std::string own_identity) : own_identity_(std::move(own_identity)) {}
+  /// Before any reader exists (the participant's constructor).
+  void SetOwn(const GuidPrefix_t& own) { own_ = own; }
+  /// Discovery thread. A subject that changes after the first sighting is not the one the
+  /// handshake checked: that participant may publish as nobody from then on.
+  void Seen(const GuidPrefix_t& p, const std::string& subject) {
+    const std::string identity = IdentityOfSubject(subject);
+    std::lock_guard<std::mutex> lock(mu_);
+    const auto [it, inserted] = identity_.emplace(p, identity);
+    if (!inserted && it->second != identity) it->second.clear();
+  }
+  void Gone(const GuidPrefix_t& p) {
+    std::lock_guard<std::mutex> lock(mu_);
+    identity_.erase(p);
+  }
+  /// Receive thread (or, for this process's own writers, the writing thread: no lock then).
+  bool Allowed(const GUID_t& writer, std::string_view user, const char* topic) {
+    if (writer.guidPrefix == own_) return MayPublishAs(own_identity_, user);
+    std::lock_guard<std::mutex> lock(mu_);
+    const auto it = identity_.find(writer.guidPrefix);
+    const std::string_view identity = it == identity_.end() ? std::string_view() : it->second;
+    if (MayPublishAs(identity, user)) return true;
+    if (warned_.insert(writer).second) {
+      std::ostringstream line;
+      line << "fastdds --secure: refusing " << topic << " samples of writer " << writer
+           << " as user '" << user << "': its participant authenticated as "
+           << (identity.empty() ? std::string("no identity known here")
+                                : "identity '" + std::string(identity) + "'")
+           << " (identity NAME may publish only as user NAME: launch-scripts/security-setup)";
+      std::fprintf(stderr, "%s\n", line.str().c_str());
+    }
+    return false;
+  }
+
+ private:
+  std::string own_identity_;
+  GuidPrefix_t own_;
+  std::mutex mu_;
+  std::map<GuidPrefix_t, std::string> identity_;
+  std::set<GUID_t> warned_;
+};
+
+class DiscoveryListener final : public dds::DomainParticipantListener {
+ public:
+  explicit DiscoveryListener(WriterIdentities& ids) : ids_(ids) {}
+  void on_participant_discovery(
+      dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const GuidPrefix_t& p = info.info.m_guid.guidPrefix;
+    if (info.status == Info::REMOVED_PARTICIPANT || info.status == Info::DROPPED_PARTICIPANT) {
+      ids_.Gone(p);
+      return;
+    }
+    std::string subject;
+    for (const auto& prop : info.info.identity_token_.properties()) {
+      if (prop.name() == "dds.cert.sn") subject = prop.value();
+    }
+    ids_.Seen(p, subject);
+  }
+
+ private:
+  WriterIdentities& ids_;
+};
+
 // ---- writer / reader ----------------------------------------------------------------------
 // Real-time safe (measured: 0 allocations per write) when SYNCHRONOUS, UDPv4 only,
 // PREALLOCATED_WITH_REALLOC history (all set below for every writer) and no reader of this
@@ -234,8 +324,10 @@ class FastWriter final : public RawWriter, public dds::DataWriterListener {
 template <class Plain, class Gen>
 class FastReader final : public RawReader, public dds::DataReaderListener {
  public:
-  FastReader(dds::Subscriber* sub, dds::Topic* topic, const QosSettings& s, SampleCallback cb)
-      : sub_(sub), cb_(std::move(cb)) {
+  /// `ids`: under --secure, the check of WriterUser samples (nullptr: accept every sample).
+  FastReader(dds::Subscriber* sub, dds::Topic* topic, const QosSettings& s, SampleCallback cb,
+             WriterIdentities* ids = nullptr)
+      : sub_(sub), cb_(std::move(cb)), ids_(ids) {
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     ApplyCommon(q, s);
     dds::StatusMask mask = dds::StatusMask::data_available() << dds::StatusMask::sample_lost();
@@ -256,6 +348,13 @@ class FastReader final : public RawReader, public dds::DataReaderListener {
       if (!info.valid_data) continue;
       const int64_t arrival = core::MonotonicNs();
       FromWire(wire_, plain_);
+      if (const core::Name* user = WriterUser(plain_); user != nullptr && ids_ != nullptr) {
+        if (!ids_->Allowed(info.sample_identity.writer_guid(), core::NameView(*user),
+                           reader_->get_topicdescription()->get_name().c_str())) {
+          refused_.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+      }
       cb_(&plain_, arrival);
     }
   }
@@ -268,10 +367,13 @@ class FastReader final : public RawReader, public dds::DataReaderListener {
     return st.current_count;
   }
   uint64_t LostSamples() const override { return lost_.load(std::memory_order_relaxed); }
+  uint64_t RefusedSamples() const override { return refused_.load(std::memory_order_relaxed); }
 
  private:
   dds::Subscriber* sub_;
   SampleCallback cb_;
+  WriterIdentities* ids_;
+  std::atomic<uint64_t> refused_{0};
   std::mutex cb_mu_;
   dds::DataReader* reader_ = nullptr;
   Gen wire_;
@@ -326,20 +428,29 @@ class FastParticipant final : public Participant {
       eprosima::fastrtps::rtps::IPLocator::setIPv4(user, "127.0.0.1");
       pq.wire_protocol().default_unicast_locator_list.push_back(user);
     }
-    if (!c.security_dir.empty()) AddSecurityProperties(pq, ResolveSecurityFiles(c));
+    if (secure_) {
+      AddSecurityProperties(pq, ResolveSecurityFiles(c));
+      identities_ = std::make_unique<WriterIdentities>(c.security_identity);
+      discovery_ = std::make_unique<DiscoveryListener>(*identities_);
+    }
     auto* factory = dds::DomainParticipantFactory::get_instance();
-    participant_ = factory->create_participant(c.domain_id, pq);
+    // The discovery listener takes no status (none reaches it through the mask): the readers'
+    // and writers' own listeners keep theirs.
+    participant_ =
+        factory->create_participant(c.domain_id, pq, discovery_.get(), dds::StatusMask::none());
     if (!participant_ && !c.security_dir.empty()) {  // the user's documents were refused
       throw core::InputError("--secure: fastdds refused the documents of " + c.security_dir +
                              " for identity '" + c.security_identity +
                              "' (the vendor's log line above says why)");
     }
     if (!participant_) throw std::runtime_error("fastdds: cannot create participant");
+    if (identities_) identities_->SetOwn(participant_->guid().guidPrefix);
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     if (!publisher_ || !subscriber_) throw std::runtime_error("fastdds: cannot create pub/sub");
   }
   ~FastParticipant() override {
+    participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
     dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
@@ -376,9 +487,10 @@ class FastParticipant final : public Participant {
     const QosSettings s = EffectiveSettings(t.qos);
     dds::Subscriber* sub = Subscriber(o.partitions);
     switch (t.type) {
-#define HVT_READER_CASE(N, T_, Q_) \
-  case MessageType::k##N:          \
-    return std::make_unique<FastReader<core::N##Msg, hvt::msg::N>>(sub, topic, s, std::move(cb));
+#define HVT_READER_CASE(N, T_, Q_)                                                               \
+  case MessageType::k##N:                                                                        \
+    return std::make_unique<FastReader<core::N##Msg, hvt::msg::N>>(sub, topic, s, std::move(cb), \
+                                                                   identities_.get());
       HVT_MESSAGE_TYPES(HVT_READER_CASE)
 #undef HVT_READER_CASE
     }
@@ -441,6 +553,8 @@ class FastParticipant final : public Participant {
   std::mutex mu_;
   dds::DomainParticipant* participant_ = nullptr;
   bool secure_ = false;  ///< DDS Security on: the crypto plug-in allocates in every write
+  std::unique_ptr<WriterIdentities> identities_;  ///< --secure: who may publish as whom
+  std::unique_ptr<DiscoveryListener> discovery_;  ///< records the identities at discovery
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, dds::Topic*> topics_;

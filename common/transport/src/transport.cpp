@@ -85,6 +85,27 @@ std::string CycloneDdsConfigXml(const TransportConfig& c) {
   return x.str();
 }
 
+std::string IdentityOfSubject(std::string_view subject) {
+  // RDNs are separated by '/' (OpenSSL one-line) or ',' (RFC 2253); the first CN wins.
+  std::size_t i = 0;
+  while (i < subject.size()) {
+    while (i < subject.size() && (subject[i] == '/' || subject[i] == ',' || subject[i] == ' ')) {
+      ++i;
+    }
+    const std::size_t end = subject.find_first_of("/,", i);
+    const std::string_view rdn =
+        subject.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
+    if (rdn.size() > 3 && rdn.substr(0, 3) == "CN=") return std::string(rdn.substr(3));
+    if (end == std::string_view::npos) break;
+    i = end;
+  }
+  return "";
+}
+
+bool MayPublishAs(std::string_view identity, std::string_view user) noexcept {
+  return !identity.empty() && identity == user;
+}
+
 SecurityFiles ResolveSecurityFiles(const TransportConfig& c) {
   const std::string hint =
       " (make it with: launch-scripts/security-setup DIR " +

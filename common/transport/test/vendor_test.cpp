@@ -30,5 +30,26 @@ TEST(Vendor, AnUnknownNameIsRefusedWithTheAcceptedOnes) {
   }
 }
 
+// The subjects security-setup writes (CN=NAME) in the forms the vendors report them.
+TEST(SecurityIdentity, TheCnOfASubjectIsTheIdentity) {
+  EXPECT_EQ(IdentityOfSubject("/CN=bob"), "bob");  // OpenSSL one-line (Fast DDS dds.cert.sn)
+  EXPECT_EQ(IdentityOfSubject("CN=bob"), "bob");   // RFC 2253
+  EXPECT_EQ(IdentityOfSubject("/O=hvt/CN=carol/OU=x"), "carol");
+  EXPECT_EQ(IdentityOfSubject("CN=carol,O=hvt"), "carol");
+  EXPECT_EQ(IdentityOfSubject("O=hvt,CN=vr_server"), "vr_server");
+  EXPECT_EQ(IdentityOfSubject(""), "");
+  EXPECT_EQ(IdentityOfSubject("/O=hvt"), "");
+  EXPECT_EQ(IdentityOfSubject("/CN="), "");
+  EXPECT_EQ(IdentityOfSubject("/XCN=bob"), "");
+}
+
+TEST(SecurityIdentity, AnIdentityPublishesOnlyAsItsOwnUser) {
+  EXPECT_TRUE(MayPublishAs("bob", "bob"));
+  EXPECT_FALSE(MayPublishAs("carol", "bob"));
+  EXPECT_FALSE(MayPublishAs("bob", "bobby"));
+  EXPECT_FALSE(MayPublishAs("", ""));  // an unknown writer publishes as nobody
+  EXPECT_FALSE(MayPublishAs("", "bob"));
+}
+
 }  // namespace
 }  // namespace hvt::transport

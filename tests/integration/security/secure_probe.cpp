@@ -6,8 +6,10 @@
 // identity is --name.
 //   secure_probe --name alice --dds fastdds --domain 210 [--secure DIR] [--duration 4] [--as bob]
 // Prints one JSON line {"name":…,"as":…,"vendor":…,"secure":…,"writer":"ok"|"refused",
-// "matched_readers":…,"received":{…}} and exits 0 (a writer the vendor refuses is reported,
-// the probe still listens); 2 for bad input (one stderr line), 1 when the vendor fails.
+// "matched_readers":…,"refused_samples":…,"received":{…}} and exits 0 (a writer the vendor
+// refuses is reported, the probe still listens); 2 for bad input (one stderr line), 1 when the
+// vendor fails. refused_samples: samples the backend refused because their writer may not
+// publish as the user they name (RawReader::RefusedSamples).
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -75,10 +77,11 @@ int main(int argc, char** argv) {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    std::string out = "{\"name\":\"" + name + "\",\"as\":\"" + as + "\",\"vendor\":\"" + net.dds +
-                      "\",\"secure\":" + (net.secure_dir.empty() ? "false" : "true") +
-                      ",\"writer\":\"" + (writer ? "ok" : "refused") +
-                      "\",\"matched_readers\":" + std::to_string(matched) + ",\"received\":{";
+    std::string out =
+        "{\"name\":\"" + name + "\",\"as\":\"" + as + "\",\"vendor\":\"" + net.dds +
+        "\",\"secure\":" + (net.secure_dir.empty() ? "false" : "true") + ",\"writer\":\"" +
+        (writer ? "ok" : "refused") + "\",\"matched_readers\":" + std::to_string(matched) +
+        ",\"refused_samples\":" + std::to_string(reader->RefusedSamples()) + ",\"received\":{";
     {
       std::lock_guard<std::mutex> lock(mu);
       bool first = true;

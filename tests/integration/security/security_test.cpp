@@ -109,6 +109,16 @@ std::map<std::string, uint64_t> Finish(Probe& p) {
   return received;
 }
 
+// The probe's "refused_samples" (samples its backend refused: writer may not publish as the
+// user they name); call after Finish.
+uint64_t Refused(const Probe& p) {
+  const std::string out = hvt::proc::ReadFile(p.log);
+  const auto brace = out.rfind("{\"name\"");
+  if (brace == std::string::npos) return 0;
+  const json j = json::parse(out.substr(brace, out.find('\n', brace) - brace));
+  return j.at("refused_samples").get<uint64_t>();
+}
+
 uint64_t From(const std::map<std::string, uint64_t>& r, const std::string& sender) {
   const auto it = r.find(sender);
   return it == r.end() ? 0 : it->second;
@@ -149,13 +159,14 @@ INSTANTIATE_TEST_SUITE_P(Vendor, SecurePair, ::testing::ValuesIn(SameVendors()),
                          [](const auto& info) { return std::string(info.param); });
 
 // A valid certificate of another identity cannot publish as a user: carol's identity posing
-// as bob (--as bob) gets its state writer refused by the permissions (hvt_haptic_state only in
-// hvt.user.carol and hvt.presence.carol), and alice accepts 0 samples as bob, while carol's own
-// state (the same certificate) reaches alice. Cyclone DDS enforces the partitions of a grant;
-// Fast DDS 2.9.1 does not (pinned below).
+// as bob (--as bob) is refused by the permissions (hvt_haptic_state only in hvt.user.carol and
+// hvt.presence.carol), and alice accepts 0 samples as bob, while carol's own state (the same
+// certificate) reaches alice. Cyclone DDS enforces the partitions of a grant (it refuses the
+// writer); Fast DDS 2.9.1 does not, and its backend refuses the samples on receipt instead.
 struct Impostor {
   std::map<std::string, uint64_t> alice, carol;
-  std::string impostor_log;
+  uint64_t alice_refused = 0;
+  std::string alice_log, impostor_log;
 };
 
 Impostor RunImpostor(const char* vendor, int domain) {
@@ -171,6 +182,8 @@ Impostor RunImpostor(const char* vendor, int domain) {
   r.alice = Finish(a);
   r.carol = Finish(c);
   Finish(impostor);
+  r.alice_refused = Refused(a);
+  r.alice_log = hvt::proc::ReadFile(a.log);
   r.impostor_log = hvt::proc::ReadFile(impostor.log);
   return r;
 }
@@ -184,18 +197,30 @@ TEST_F(Security, ValidIdentityCannotPublishAsAnotherUserCyclonedds) {
   EXPECT_NE(r.impostor_log.find("\"writer\":\"refused\""), std::string::npos) << r.impostor_log;
 }
 
-// Pins today's limitation (README "Security"): Fast DDS 2.9.1's access control checks a
-// writer's topic against the grant but not its partitions (Permissions::check_create_datawriter
-// and check_remote_datawriter), so under Fast DDS a valid certificate can still publish state
-// as another user; haptic_node itself refuses --secure-identity ≠ --user (HapticNodeSecureUsage).
-// If this fails because the impostor is refused, Fast DDS enforces partitions now: update the
-// README and fold this into the Cyclone test.
-TEST_F(Security, FastddsAccessControlDoesNotCheckPartitions) {
+// Fast DDS 2.9.1's access control checks a writer's topic against the grant but not its
+// partitions (Permissions::check_create_datawriter and check_remote_datawriter), so the
+// impostor's writer is created and matched; the Fast DDS backend refuses its samples on receipt
+// (their writer's participant authenticated as carol, they say bob), counts them and names the
+// writer once. haptic_node itself refuses --secure-identity ≠ --user (HapticNodeSecureUsage).
+TEST_F(Security, ValidIdentityCannotPublishAsAnotherUserFastdds) {
   if (!HVT_HAVE_FASTDDS_TESTS) GTEST_SKIP() << "needs Fast DDS";
   const Impostor r = RunImpostor("fastdds", Domain(5));
   EXPECT_GT(From(r.alice, "carol"), 100u);
+  EXPECT_GT(From(r.carol, "alice"), 100u);
+  EXPECT_EQ(From(r.alice, "bob"), 0u) << r.alice_log;
   EXPECT_NE(r.impostor_log.find("\"writer\":\"ok\""), std::string::npos) << r.impostor_log;
-  EXPECT_GT(From(r.alice, "bob"), 0u) << r.impostor_log;
+  // Refused by the check, not merely absent: the impostor's samples did reach alice.
+  EXPECT_GT(r.alice_refused, 0u) << r.alice_log;
+  const std::string line = "refusing hvt_haptic_state samples of writer ";
+  std::size_t lines = 0;
+  for (auto at = r.alice_log.find(line); at != std::string::npos;
+       at = r.alice_log.find(line, at + 1)) {
+    ++lines;
+  }
+  EXPECT_EQ(lines, 1u) << "one line per offending writer: " << r.alice_log;
+  EXPECT_NE(r.alice_log.find("as user 'bob': its participant authenticated as identity 'carol'"),
+            std::string::npos)
+      << r.alice_log;
 }
 
 class Intruders : public Security, public ::testing::WithParamInterface<Vendors> {};

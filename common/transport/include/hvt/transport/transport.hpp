@@ -68,6 +68,17 @@ struct SecurityFiles {
 /// shared document is missing. Touches no network.
 SecurityFiles ResolveSecurityFiles(const TransportConfig& config);
 
+/// The identity name in a certificate subject as launch-scripts/security-setup writes it
+/// (`CN=NAME`; OpenSSL's one-line form `/CN=NAME` and other RDNs beside it are accepted); ""
+/// when the subject has no CN.
+std::string IdentityOfSubject(std::string_view subject);
+/// security-setup's grants: identity NAME publishes per-user samples (HapticState in
+/// hvt.user.NAME / hvt.presence.NAME, and the TrialEvents of its own loop) only as user NAME.
+/// The backends that cannot enforce a grant's partitions (Fast DDS 2.9.1) apply this to every
+/// received sample whose user name says who wrote it (RawReader::RefusedSamples). An empty
+/// identity (unknown writer) may publish as nobody.
+bool MayPublishAs(std::string_view identity, std::string_view user) noexcept;
+
 /// Sample hand-over: `sample` points to the plain message struct of the topic's type
 /// (core::HapticStateMsg for kHapticState, …), valid only during the call. `arrival_ns` is
 /// CLOCK_MONOTONIC when the backend handed the sample over.
@@ -116,6 +127,11 @@ class RawReader {
   virtual int MatchedWriters() const = 0;
   /// Samples the vendor reported lost (best effort gaps), where the vendor reports them.
   virtual uint64_t LostSamples() const = 0;
+  /// Samples the backend refused before the callback because their writer may not publish as
+  /// the user the sample names (Fast DDS under --secure: see MayPublishAs). Each offending
+  /// writer is named once on stderr (receive thread). 0 where the vendor's access control
+  /// does this itself (Cyclone DDS) or security is off.
+  virtual uint64_t RefusedSamples() const { return 0; }
 };
 
 class Participant {

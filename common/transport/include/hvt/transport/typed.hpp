@@ -82,6 +82,8 @@ class LatestReader {
   }
   int MatchedWriters() const { return raw_->MatchedWriters(); }
   uint64_t LostSamples() const { return raw_->LostSamples(); }
+  /// See RawReader::RefusedSamples.
+  uint64_t RefusedSamples() const { return raw_->RefusedSamples(); }
 
  private:
   Filter accept_;
@@ -120,6 +122,8 @@ class QueueReader {
     return dropped_;
   }
   int MatchedWriters() const { return raw_->MatchedWriters(); }
+  /// See RawReader::RefusedSamples.
+  uint64_t RefusedSamples() const { return raw_->RefusedSamples(); }
 
  private:
   std::size_t capacity_;
