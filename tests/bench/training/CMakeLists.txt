@@ -2,7 +2,7 @@
 # thesis §4.3.3 FVL feed-forward vs pause/play simulation (common/training/README.md).
 hvt_add_executable(training_bench
   SOURCES training_bench.cpp
-  LIBS hvt::training hvt::scenes hvt::rt hvt::alloc_counter CLI11::CLI11
+  LIBS hvt::training hvt::scenes hvt::rt hvt::alloc_counter hvt::plot CLI11::CLI11
   nlohmann_json::nlohmann_json)
 if(HVT_BUILD_TESTS)
   # Smoke run: every key is written (a benchmark never asserts on its figures).

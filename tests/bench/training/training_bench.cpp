@@ -1,4 +1,4 @@
-// training_bench [--json FILE] [--iterations N] [--smoke] [--seed K]
+// training_bench [--json FILE] [--iterations N] [--smoke] [--seed K] [--trace DIR]
 //
 // 1. Cost, per call (steady_clock), of every training strategy's Apply() on a drilling-like
 //    input (thrust ≈ 40 N with a wobble and σ = 0.5 N sensor noise, the peer moving), on the
@@ -22,7 +22,13 @@
 //    time cap (4× the nominal duration). Extra mode pauseplay_student_ref: the student moves
 //    with α·v_t,ref and does not stop when the model pauses.
 //      fvl_pause_play.<button|drilling>.<feedforward|pauseplay>.{squared_error [N²s],
-//        duration_s, end_force_N (student), end_trainer_force_N, paused_s, finished}
+//        duration_s, end_force_N (student), end_trainer_force_N, paused_s, finished, pauses,
+//        pauses_ended_by_student, pause_error_change_N}
+//    (pauses: pauses that ended; ended by the student when shorter than max_pause_s;
+//    pause_error_change_N: mean |f_t − f_s| at a pause's last tick minus at its first).
+//    --trace DIR: every run as DIR/<task>_<mode>.csv and .svg (f_t, f_s, pause over time).
+//    The figures are deterministic (fixed seed, virtual 1 ms ticks): table_from_json.py
+//    prints common/training/README.md's table from them.
 //    Printed beside the thesis finding: pause/play has the lower squared error and the longer
 //    duration; the end force reached ca. 35 N with pause/play vs ca. 45 N feed-forward.
 // A benchmark: prints and writes, never asserts.
@@ -41,6 +47,7 @@
 #include <vector>
 
 #include "hvt/core/error.hpp"
+#include "hvt/plot/svg_plot.hpp"
 #include "hvt/rt/alloc_counter.hpp"
 #include "hvt/scenes/drilling.hpp"
 #include "hvt/scenes/push_button.hpp"
@@ -185,13 +192,19 @@ struct SimConfig {
   double position_noise_m = 2e-4;  ///< ν on p_s
   double force_noise_N = 0.3;      ///< student force sensor noise
   uint32_t seed = 1;
-  std::string trace;  ///< CSV of the run (t, x_t, x_s, v_t, v_s, f_t, f_s, T_c, pause) or ""
+  std::string trace;  ///< CSV of the run (t, x_t, x_s, v_t, v_s, f_t, f_s, T_c, pause, state)
 };
 
 struct SimResult {
   double squared_error = 0.0, duration_s = 0.0, end_force_N = 0.0, end_trainer_force_N = 0.0;
   double paused_s = 0.0;
   bool finished = false;
+  // The mechanism of pause/play (pause/play modes only): pauses that ended, how many ended
+  // because the student came back within tolerance (the others: max_pause_s ran out), and the
+  // mean change of |f_t − f_s| from a pause's first to its last tick (< 0: he caught up).
+  int pauses = 0, pauses_ended_by_student = 0;
+  double pause_error_change_N = 0.0;
+  std::vector<double> t, f_t, f_s, pause;  ///< the run, with --trace (for the SVG)
 };
 
 SimResult Simulate(const SimConfig& c) {
@@ -205,9 +218,14 @@ SimResult Simulate(const SimConfig& c) {
     dc.v_ref_mps = 0.02;  // 10 cm in 5 s (expert trials 4.5–6 s)
     travel_m = 0.10;
   } else {
-    model.initial_position = 0.124;  // from the collision (sw12): the drilling phase
-    dc.v_ref_mps = 0.01;             // 42 N ⇒ 1 cm/s (eq. 2.23)
-    travel_m = 0.05;                 // to the end point 5 cm past the entry
+    // From the collision (sw12) on: the drilling phase, state 1 of Table 3.4 at its entry
+    // threshold. The state is set, not only the position: a run that starts on the 0 → 1
+    // threshold never crosses it (a crossing starts below it), and the model stayed in state 0,
+    // the approach (f ≈ 449·x − 260·ẋ − 33.5: 19.6 N at the entry, a position spring).
+    model.initial_state = 1;
+    model.initial_position = 0.124;
+    dc.v_ref_mps = 0.01;  // 42 N ⇒ 1 cm/s (eq. 2.23)
+    travel_m = 0.05;      // to the end point 5 cm past the entry
   }
   nominal_s = travel_m / dc.v_ref_mps;
   TrainerModelDevice trainer(model, dc);
@@ -239,12 +257,14 @@ SimResult Simulate(const SimConfig& c) {
   const Eigen::Vector3d start = t_state.p_W;
   SimResult r;
   bool pause = false;
+  int pause_start = -1;  // tick of the running pause's first tick
+  double pause_start_abs_e = 0.0, last_abs_e = 0.0, change_sum = 0.0;
   const int cap = static_cast<int>(std::lround(4.0 * nominal_s / kDt));
   std::ofstream trace;
   if (!c.trace.empty()) {
     trace.open(c.trace);
     if (!trace) throw core::InputError("--trace: cannot write '" + c.trace + "'");
-    trace << "t,x_t,x_s,v_t,v_s,f_t,f_s,T_c,pause\n";
+    trace << "t,x_t,x_s,v_t,v_s,f_t,f_s,T_c,pause,state\n";
   }
   int k = 0;
   for (; k < cap; ++k) {
@@ -281,6 +301,19 @@ SimResult Simulate(const SimConfig& c) {
     out.causality = c.button ? scenes::Causality::kImpedance : scenes::Causality::kAdmittance;
     StrategyEffects fx;
     fvl->Apply(p, in, out, fx);
+    const double e = f_t - f_s;
+    if (c.pause_play && fx.pause_model != pause) {
+      if (fx.pause_model) {
+        pause_start = k;
+        pause_start_abs_e = std::abs(e);
+      } else if (pause_start >= 0) {
+        // Ended this tick: by the student unless it lasted max_pause_s (the strategy's cap).
+        ++r.pauses;
+        if ((k - pause_start) * kDt < p.max_pause_s - 0.5 * kDt) ++r.pauses_ended_by_student;
+        change_sum += last_abs_e - pause_start_abs_e;
+      }
+    }
+    last_abs_e = std::abs(e);
     pause = fx.pause_model;
     const double t_c = fx.correction_W.dot(axis);  // eq. 4.3: force (button) or velocity
     const double u = c.button ? t_c / c.b_arm_Nspm : t_c;
@@ -289,16 +322,20 @@ SimResult Simulate(const SimConfig& c) {
     u_head = (u_head + 1) % u_hist.size();
     const double u_delayed = u_hist[u_head];
     s_r += kDt / c.lag_s * (c.kp * u_delayed - s_r);
-    const double e = f_t - f_s;
     r.squared_error += e * e * kDt;
     if (trace.is_open()) {
       trace << k * kDt << "," << x_t << "," << p_s << "," << v_t << "," << v_s << "," << f_t << ","
-            << f_s << "," << t_c << "," << pause << "\n";
+            << f_s << "," << t_c << "," << pause << "," << trainer.state() << "\n";
+      r.t.push_back(k * kDt);
+      r.f_t.push_back(f_t);
+      r.f_s.push_back(f_s);
+      r.pause.push_back(pause ? 1.0 : 0.0);
     }
     r.end_force_N = f_s;
     r.end_trainer_force_N = f_t;
   }
   r.duration_s = k * kDt;
+  if (r.pauses > 0) r.pause_error_change_N = change_sum / r.pauses;
   r.paused_s = c.pause_play ? trainer.paused_ticks() * kDt : 0.0;
   return r;
 }
@@ -318,7 +355,9 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", seed, "noise seed of the simulation")->capture_default_str();
   app.add_option("--trace", trace_dir,
-                 "write the §4.3.3 runs as CSV files <task>_<mode>.csv into this directory");
+                 "write the §4.3.3 runs as CSV files <task>_<mode>.csv (t, x_t, x_s, v_t, v_s, "
+                 "f_t, f_s, T_c, pause, state) and SVG plots <task>_<mode>.svg into this "
+                 "directory");
   app.add_flag("--smoke", smoke, "2 000 timed calls per strategy (ctest)");
   CLI11_PARSE(app, argc, argv);
   if (smoke) iterations = 2000;
@@ -349,8 +388,9 @@ int Main(int argc, char** argv) {
   std::fprintf(text,
                "\nthesis §4.3.3 / Fig. 4.11–4.12, FVL trainer model (alpha 0.7, K_p 1, T_s 0.2 "
                "s, tau 0.15 s, f_tol 3 N):\n");
-  std::fprintf(text, "  %-9s %-22s %14s %10s %9s %9s %8s %5s\n", "task", "mode", "sq_err[N2s]",
-               "duration_s", "end_f_s", "end_f_t", "paused_s", "done");
+  std::fprintf(text, "  %-9s %-22s %14s %10s %9s %9s %8s %5s %14s %9s\n", "task", "mode",
+               "sq_err[N2s]", "duration_s", "end_f_s", "end_f_t", "paused_s", "done",
+               "pauses(student)", "d|e|_N");
   for (const bool button : {true, false}) {
     const std::string task = button ? "button" : "drilling";
     SimResult res[3];
@@ -366,13 +406,36 @@ int Main(int argc, char** argv) {
       if (!trace_dir.empty()) c.trace = trace_dir + "/" + task + "_" + mode + ".csv";
       const SimResult r = Simulate(c);
       res[pp] = r;
+      if (!trace_dir.empty()) {
+        // Forces and the pause flag over time, beside the CSV.
+        plot::Plot pl;
+        pl.title = "thesis 4.3.3, " + task + ", " + mode + " (pause flag x 10 N)";
+        pl.x_label = "t [s]";
+        pl.y_label = "force [N]";
+        std::vector<double> pause10(r.pause.size());
+        for (size_t i = 0; i < r.pause.size(); ++i) pause10[i] = 10.0 * r.pause[i];
+        pl.series = {{"f_t (trainer model)", r.t, r.f_t, false},
+                     {"f_s (student)", r.t, r.f_s, false},
+                     {pp == 0 ? "pause decision (not applied)" : "pause", r.t, pause10, false}};
+        const std::string svg = trace_dir + "/" + task + "_" + mode + ".svg";
+        std::ofstream f(svg);
+        if (!f) throw core::InputError("--trace: cannot write '" + svg + "'");
+        f << plot::RenderSvg(pl);
+      }
       out["fvl_pause_play." + task + "." + mode] = {
-          {"squared_error", r.squared_error}, {"duration_s", r.duration_s},
-          {"end_force_N", r.end_force_N},     {"end_trainer_force_N", r.end_trainer_force_N},
-          {"paused_s", r.paused_s},           {"finished", r.finished}};
-      std::fprintf(text, "  %-9s %-22s %14.1f %10.2f %9.1f %9.1f %8.2f %5s\n", task.c_str(),
-                   mode.c_str(), r.squared_error, r.duration_s, r.end_force_N,
-                   r.end_trainer_force_N, r.paused_s, r.finished ? "yes" : "cap");
+          {"squared_error", r.squared_error},
+          {"duration_s", r.duration_s},
+          {"end_force_N", r.end_force_N},
+          {"end_trainer_force_N", r.end_trainer_force_N},
+          {"paused_s", r.paused_s},
+          {"finished", r.finished},
+          {"pauses", r.pauses},
+          {"pauses_ended_by_student", r.pauses_ended_by_student},
+          {"pause_error_change_N", r.pause_error_change_N}};
+      std::fprintf(text, "  %-9s %-22s %14.1f %10.2f %9.1f %9.1f %8.2f %5s %9d (%3d) %9.1f\n",
+                   task.c_str(), mode.c_str(), r.squared_error, r.duration_s, r.end_force_N,
+                   r.end_trainer_force_N, r.paused_s, r.finished ? "yes" : "cap", r.pauses,
+                   r.pauses_ended_by_student, r.pause_error_change_N);
     }
     std::fprintf(text,
                  "  %-9s thesis (push-button): pause/play lower squared error (here %s) and "
