@@ -38,6 +38,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -361,6 +362,11 @@ int Main(int argc, char** argv) {
   app.add_flag("--smoke", smoke, "2 000 timed calls per strategy (ctest)");
   CLI11_PARSE(app, argc, argv);
   if (smoke) iterations = 2000;
+  if (!trace_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(trace_dir, ec);
+    if (ec) throw core::InputError("--trace: cannot create directory '" + trace_dir + "'");
+  }
   if (!json_path.empty()) {
     std::ofstream probe(json_path, std::ios::app);
     if (!probe) throw core::InputError("--json: cannot write '" + json_path + "'");
