@@ -171,7 +171,7 @@ void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
   c.kmeans.seed = c.wkm.seed = c.ssimp.seed = a.seed;
   c.kmeans.intensity_window = c.wkm.intensity_window = c.ssimp.intensity_window = a.window;
   if (a.restarts > 0) c.kmeans.restarts = c.wkm.restarts = c.ssimp.restarts = a.restarts;
-  if (a.neighbors > 0) c.wkm.neighbors = a.neighbors;
+  c.wkm.neighbors = a.neighbors > 0 ? a.neighbors : 0;  // 0: chosen from the data
   c.wkm.neighborhood =
       a.neighborhood == "time" ? id::Neighborhood::kTimeWindow : id::Neighborhood::kRegressorSpace;
   c.wkm.refine_boundaries = !a.no_refine;
@@ -369,7 +369,11 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
                    "number of states N, or auto (error + intensity "
                    "analysis over 1..--max-states)")
       ->capture_default_str();
-  identify->add_option("--neighbors", ia.neighbors, "WKM local dataset size c (default 10)")
+  identify
+      ->add_option(
+          "--neighbors", ia.neighbors,
+          "WKM local dataset size c (default: from the data, max(10, n/14), doubled while the "
+          "local datasets are singular)")
       ->check(CLI::PositiveNumber);
   identify
       ->add_option("--neighborhood", ia.neighborhood,

@@ -1,9 +1,40 @@
 #include "hvt/identification/identify.hpp"
 
+#include <algorithm>
 #include <map>
+
+#include "hvt/identification/wkm.hpp"
 
 namespace hvt::identification {
 namespace {
+
+// WKM with c from the data when config.wkm.neighbors ≤ 0: c = max(10, n/14) (the thesis' own
+// proportions: c = 1000 for 14 000 samples; 10 for its 50-sample example), doubled while the
+// local datasets are singular (a quantised encoder velocity is exactly 0 in whole
+// neighbourhoods of a lever at rest), up to n/2; then the singular-data error, naming the flag.
+Model IdentifyWkmChoosingC(const Regression& r, const IdentifyConfig& config, int s,
+                           const ProgressFn& p) {
+  if (config.wkm.neighbors > 0) return IdentifyWkm(r, config.regression, s, config.wkm, p);
+  const int n = static_cast<int>(r.rows());
+  WkmConfig w = config.wkm;
+  w.neighbors = std::min(n, std::max(10, (n + 13) / 14));
+  for (;;) {
+    try {
+      Model m = IdentifyWkm(r, config.regression, s, w, p);
+      m.details["neighbors"] = w.neighbors;
+      m.details["neighbors_rule"] = "auto: max(10, n/14), doubled while singular";
+      return m;
+    } catch (const SingularDataError& e) {
+      if (2 * w.neighbors > n / 2) {
+        throw SingularDataError(std::string(e.what()) + " (--neighbors auto tried up to c = " +
+                                std::to_string(w.neighbors) +
+                                "; give --neighbors or --neighborhood time)");
+      }
+      if (p) p("local datasets singular at c = " + std::to_string(w.neighbors), 0, 1);
+      w.neighbors *= 2;
+    }
+  }
+}
 
 std::map<std::string, MethodFn>& Registry() {
   static std::map<std::string, MethodFn> methods = {
@@ -12,7 +43,7 @@ std::map<std::string, MethodFn>& Registry() {
          return IdentifyKMeans(r, c.regression, s, c.kmeans, p);
        }},
       {"wkm", [](const Regression& r, const IdentifyConfig& c, int s,
-                 const ProgressFn& p) { return IdentifyWkm(r, c.regression, s, c.wkm, p); }},
+                 const ProgressFn& p) { return IdentifyWkmChoosingC(r, c, s, p); }},
       {"ssimp", [](const Regression& r, const IdentifyConfig& c, int s,
                    const ProgressFn& p) { return IdentifySsImp(r, c.regression, s, c.ssimp, p); }},
   };

@@ -70,7 +70,50 @@ int FiresInside(const SwitchCondition& c, const Eigen::VectorXd& signal, int fro
   return fired;
 }
 
+// FiresInside over every visit of `state` (a later boundary's threshold may lie inside an
+// earlier visit's motion: a wipe's approach bounced up through the height the retraction left
+// at), each visit but its last `span` samples (where it may leave for this very condition).
+int FiresInsideState(const SwitchCondition& c, const Eigen::VectorXd& signal,
+                     const std::vector<Segment>& segments, int state, int span) {
+  int fired = 0;
+  for (const Segment& sg : segments) {
+    if (sg.state == state) fired += FiresInside(c, signal, sg.start, sg.end - span);
+  }
+  return fired;
+}
+
 }  // namespace
+
+int PhaseGrid::Cell(double x, double v) const noexcept {
+  // The row/column whose inner edges lie below the value (outside the range: the edge cell).
+  auto index = [](const double* e, double value) {
+    if (std::isnan(value)) return 0;
+    return static_cast<int>(std::upper_bound(e + 1, e + kSize, value) - (e + 1));
+  };
+  return index(x_edges, x) * kSize + index(v_edges, v);
+}
+
+int PhaseGrid::Near(const std::vector<int>& cells, int cell) const noexcept {
+  if (cells.size() != static_cast<std::size_t>(kSize * kSize) || cell < 0) return 0;
+  const int i = cell / kSize, j = cell % kSize;
+  int n = 0;
+  for (int a = std::max(0, i - 1); a <= std::min(kSize - 1, i + 1); ++a) {
+    for (int b = std::max(0, j - 1); b <= std::min(kSize - 1, j + 1); ++b) {
+      n += cells[static_cast<std::size_t>(a * kSize + b)];
+    }
+  }
+  return n;
+}
+
+int PhaseGrid::NearX(const std::vector<int>& cells, int cell, int rows) const noexcept {
+  if (cells.size() != static_cast<std::size_t>(kSize * kSize) || cell < 0) return 0;
+  const int i = cell / kSize;
+  int n = 0;
+  for (int a = std::max(0, i - rows); a <= std::min(kSize - 1, i + rows); ++a) {
+    for (int b = 0; b < kSize; ++b) n += cells[static_cast<std::size_t>(a * kSize + b)];
+  }
+  return n;
+}
 
 double Model::Predict(int state, const double* x) const {
   const Eigen::VectorXd& th = states[static_cast<std::size_t>(state)].theta;
@@ -371,6 +414,31 @@ Model AssembleModel(const Regression& reg, const std::string& method,
       st.region_hi.resize(0);
     }
   }
+  // The phase plane (x, ẋ): which state was seen where.
+  if (m.has_position && !any_region_missing) {
+    const bool v = reg.velocity.size() == reg.rows();
+    m.grid.valid = true;
+    auto quantiles = [&](const Eigen::VectorXd& signal, double* edges) {
+      std::vector<double> sorted(signal.data(), signal.data() + signal.size());
+      std::sort(sorted.begin(), sorted.end());
+      for (int q = 0; q <= PhaseGrid::kSize; ++q) {
+        const auto at = static_cast<std::size_t>(
+            std::llround(static_cast<double>(q) / PhaseGrid::kSize * (sorted.size() - 1)));
+        edges[q] = sorted[at];
+      }
+    };
+    quantiles(reg.position, m.grid.x_edges);
+    if (v) {
+      quantiles(reg.velocity, m.grid.v_edges);
+    } else {
+      std::fill(std::begin(m.grid.v_edges), std::end(m.grid.v_edges), 0.0);
+    }
+    for (auto& st : m.states) st.cells.assign(PhaseGrid::kSize * PhaseGrid::kSize, 0);
+    for (Eigen::Index k = 0; k < reg.rows(); ++k) {
+      auto& st = m.states[static_cast<std::size_t>(fit[static_cast<std::size_t>(k)])];
+      ++st.cells[static_cast<std::size_t>(m.grid.Cell(reg.position[k], v ? reg.velocity[k] : 0.0))];
+    }
+  }
   // What the model may command as a trainer: its recording's force plus a margin, its force
   // rate and its acceleration.
   double sigma_max = 0.0;
@@ -430,18 +498,19 @@ Model AssembleModel(const Regression& reg, const std::string& method,
       if (std::abs(da) > kApart && std::abs(db) > kApart && (da < 0.0) != (db < 0.0)) {
         c.rising = db > 0.0;
       }
-      // A threshold the state's own motion crosses before the boundary (a wipe entered and left
+      // A threshold the state's own motion crosses inside its visits (a wipe entered and left
       // inside its own band) cannot tell the state from its motion: the replay would leave it
-      // early or chatter. Then velocity, and if that crosses too, the time in the state.
-      const int inside = FiresInside(c, reg.position, a.start, k - 1 - span);
+      // early or chatter. Then velocity, or the time in the state (which fires inside every
+      // longer visit), if that one fires nowhere inside the visits.
+      const int inside = FiresInsideState(c, reg.position, m.segments, a.state, span);
       if (inside > 0) {
         std::string why = "state " + std::to_string(a.state) + " -> " + std::to_string(b.state) +
                           " at t = " + Num(reg.t.size() == reg.rows() ? reg.t[k] : k) +
                           ": position " + Num(c.threshold) + " m lies inside state " +
-                          std::to_string(a.state) + "'s own motion (crossed " +
-                          std::to_string(inside) + "x before the boundary); ";
+                          std::to_string(a.state) + "'s own motion (fires " +
+                          std::to_string(inside) + "x inside its visits); ";
         SwitchCondition v = c;
-        bool use_velocity = false;
+        int v_inside = std::numeric_limits<int>::max();
         if (has_velocity) {
           v.variable = "velocity";
           v.threshold = c.velocity;
@@ -449,19 +518,40 @@ Model AssembleModel(const Regression& reg, const std::string& method,
           // The velocity is the differentiator's (smooth): its own step at the boundary is its
           // direction there (over a window it may already have turned, as at a bounce).
           v.rising = reg.velocity[k] >= reg.velocity[k - 1];
-          use_velocity = FiresInside(v, reg.velocity, a.start, k - 1 - span) == 0;
+          v_inside = FiresInsideState(v, reg.velocity, m.segments, a.state, span);
         }
-        if (use_velocity) {
+        SwitchCondition tc = c;
+        int t_inside = std::numeric_limits<int>::max();
+        if (reg.t.size() == reg.rows()) {
+          tc.variable = "time";
+          tc.rising = true;
+          tc.hysteresis = 0.0;
+          tc.threshold = reg.t[k] - reg.t[a.start];
+          t_inside = 0;
+          for (const Segment& sg : m.segments) {  // every other, longer visit fires early
+            if (sg.state == a.state && sg.start != a.start &&
+                reg.t[sg.end] - reg.t[sg.start] > tc.threshold) {
+              ++t_inside;
+            }
+          }
+        }
+        // Another variable only where it tells the state from its motion (fires nowhere inside
+        // its visits); else the position stays (the thesis's), and the replay's phase-plane
+        // fallback (StateTracker) takes it back where a visit's own motion fired it.
+        if (v_inside == 0) {
           c = v;
           why += "switching on velocity (" + Num(c.threshold) + " m/s, " +
-                 (c.rising ? "rising" : "falling") + ")";
+                 (c.rising ? "rising" : "falling") + ", fires " + std::to_string(v_inside) + "x)";
+        } else if (t_inside == 0) {
+          c = tc;
+          why += "switching on the time in the state (" + Num(c.threshold) + " s, fires " +
+                 std::to_string(t_inside) + "x; velocity " +
+                 (has_velocity ? std::to_string(v_inside) + "x" : std::string("not recorded")) +
+                 ")";
         } else {
-          c.variable = "time";
-          c.rising = true;
-          c.threshold = reg.t.size() == reg.rows() ? reg.t[k] - reg.t[a.start] : 0.0;
-          c.hysteresis = 0.0;
-          why += std::string(has_velocity ? "velocity crosses too; " : "") +
-                 "switching on the time in the state (" + Num(c.threshold) + " s)";
+          why += "kept: velocity fires " +
+                 (has_velocity ? std::to_string(v_inside) + "x" : std::string("(not recorded)")) +
+                 ", time in the state " + std::to_string(t_inside) + "x";
         }
         m.switching_notes.push_back(why);
       }
@@ -543,6 +633,7 @@ Json ToJson(const Model& m) {
       }
       s["region"] = region;
     }
+    if (!st.cells.empty()) s["cells"] = st.cells;
     states.push_back(s);
   }
   j["states"] = states;
@@ -574,6 +665,12 @@ Json ToJson(const Model& m) {
                  {"force_rate_N_s", m.limits.force_rate_N_s},
                  {"accel_mps2", m.limits.accel_mps2}};
   if (!m.switching_notes.empty()) j["switching_notes"] = m.switching_notes;
+  if (m.grid.valid) {
+    j["phase_grid"] = {
+        {"size", PhaseGrid::kSize},
+        {"x_edges", std::vector<double>(std::begin(m.grid.x_edges), std::end(m.grid.x_edges))},
+        {"xd_edges", std::vector<double>(std::begin(m.grid.v_edges), std::end(m.grid.v_edges))}};
+  }
   j["details"] = m.details;
   return j;
 }
@@ -629,6 +726,7 @@ Model FromJson(const Json& j, const std::string& source) {
                                 "derivative",
                                 "limits",
                                 "switching_notes",
+                                "phase_grid",
                                 "details"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(std::begin(kKeys), std::end(kKeys), it.key()) == std::end(kKeys)) {
@@ -704,6 +802,20 @@ Model FromJson(const Json& j, const std::string& source) {
         if (cond.hysteresis < 0.0) throw InputError(w2 + ": field 'hysteresis' must be >= 0");
       }
       st.switch_to.push_back(cond);
+    }
+    if (js.contains("cells")) {
+      const Json& cells = js["cells"];
+      const std::size_t want = PhaseGrid::kSize * PhaseGrid::kSize;
+      if (!cells.is_array() || cells.size() != want) {
+        throw InputError(where + ": field 'cells' must be an array of " + std::to_string(want) +
+                         " counts");
+      }
+      for (const auto& c : cells) {
+        if (!c.is_number_integer() || c.get<long long>() < 0 || c.get<long long>() > 1e9) {
+          throw InputError(where + ": field 'cells' must hold counts >= 0");
+        }
+        st.cells.push_back(c.get<int>());
+      }
     }
     if (js.contains("region")) {
       const Json& region = js["region"];
@@ -806,6 +918,34 @@ Model FromJson(const Json& j, const std::string& source) {
       if (!line.is_string())
         throw InputError(source + ": field 'switching_notes' must hold strings");
       m.switching_notes.push_back(line.get<std::string>());
+    }
+  }
+  if (j.contains("phase_grid")) {
+    const Json& g = j["phase_grid"];
+    const std::string w = source + ": phase_grid";
+    if (Integer(g, "size", w) != PhaseGrid::kSize) {
+      throw InputError(w + ": size must be " + std::to_string(PhaseGrid::kSize));
+    }
+    auto edges = [&](const char* key, double* out) {
+      const Json& r = Field(g, key, w);
+      if (!r.is_array() || r.size() != PhaseGrid::kSize + 1) {
+        throw InputError(w + "." + key + ": must hold " + std::to_string(PhaseGrid::kSize + 1) +
+                         " numbers");
+      }
+      for (std::size_t q = 0; q < r.size(); ++q) {
+        if (!r[q].is_number() || !std::isfinite(r[q].get<double>()) ||
+            (q > 0 && r[q].get<double>() < out[q - 1])) {
+          throw InputError(w + "." + key + ": must be finite and non-decreasing");
+        }
+        out[q] = r[q].get<double>();
+      }
+    };
+    edges("x_edges", m.grid.x_edges);
+    edges("xd_edges", m.grid.v_edges);
+    m.grid.valid = true;
+    for (const auto& st : m.states) {
+      if (st.cells.empty())
+        throw InputError(source + ": a phase_grid needs 'cells' in every state");
     }
   }
   // A region must cover the same states as the model: all or none.

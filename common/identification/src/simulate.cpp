@@ -41,28 +41,6 @@ int FollowCrossings(const Model& model, int state, double x_before, double x_aft
   return state;
 }
 
-double OutsideRegion(const Model& model, int state, const double* row) noexcept {
-  const StateModel& st = model.states[static_cast<std::size_t>(state)];
-  if (!st.has_region()) return 0.0;
-  double worst = 0.0;
-  for (Eigen::Index c = 0; c < st.region_lo.size(); ++c) {
-    if (!(st.region_hi[c] >= st.region_lo[c])) continue;  // the constant: unbounded
-    // The regressor's range over all states: the unit of "how far outside".
-    double lo = st.region_lo[c], hi = st.region_hi[c];
-    for (const auto& o : model.states) {
-      if (o.has_region() && o.region_hi[c] >= o.region_lo[c]) {
-        lo = std::min(lo, o.region_lo[c]);
-        hi = std::max(hi, o.region_hi[c]);
-      }
-    }
-    const double range = hi - lo;
-    if (!(range > 0.0)) continue;
-    const double out = std::max({0.0, st.region_lo[c] - row[c], row[c] - st.region_hi[c]}) / range;
-    worst = std::max(worst, std::isnan(row[c]) ? 0.0 : out);
-  }
-  return worst;
-}
-
 double PredictInRegion(const Model& model, int state, const double* row) noexcept {
   const StateModel& st = model.states[static_cast<std::size_t>(state)];
   if (!st.has_region()) return model.Predict(state, row);
@@ -91,13 +69,13 @@ void StateTracker::Reset(int state, double x, double xd) noexcept {
 
 void StateTracker::Enter(int state, double x, double xd) noexcept {
   state_ = state;
+  confirmed_ = false;
   time_in_state_ = 0.0;
   lo_[0] = hi_[0] = x;
   lo_[1] = hi_[1] = xd;
 }
 
-int StateTracker::Update(const Model& model, double x, double xd, const double* row,
-                         double dt) noexcept {
+int StateTracker::Update(const Model& model, double x, double xd, double dt) noexcept {
   if (first_) {
     first_ = false;
     Enter(state_, x, xd);
@@ -106,6 +84,10 @@ int StateTracker::Update(const Model& model, double x, double xd, const double* 
     return state_;
   }
   if (dt > 0.0) time_in_state_ += dt;
+  const bool grid = model.grid.valid && !model.states[0].cells.empty();
+  // Outside the recorded range of x and ẋ (a slower trial, a deeper push) the grid knows
+  // nothing: then the bare conditions.
+  const int cell = grid && model.grid.Inside(x, xd) ? model.grid.Cell(x, xd) : -1;
   for (int hops = 0; hops < model.num_states(); ++hops) {
     int next = -1;
     for (const auto& c : model.states[static_cast<std::size_t>(state_)].switch_to) {
@@ -121,7 +103,9 @@ int StateTracker::Update(const Model& model, double x, double xd, const double* 
             c.rising ? lo_[v] <= c.threshold - c.hysteresis : hi_[v] >= c.threshold + c.hysteresis;
         fires = armed && Crosses(c, before, now);
       }
-      if (fires && c.to_state != state_ && OutsideRegion(model, c.to_state, row) <= kAdmitSlack) {
+      if (fires && c.to_state != state_ &&
+          (cell < 0 ||
+           model.grid.NearX(model.states[static_cast<std::size_t>(c.to_state)].cells, cell) > 0)) {
         next = c.to_state;
         break;
       }
@@ -134,18 +118,30 @@ int StateTracker::Update(const Model& model, double x, double xd, const double* 
     lo_[1] = std::min(lo_[1], xd_prev_);
     hi_[1] = std::max(hi_[1], xd_prev_);
   }
-  // Left the region of the state without a condition: the state whose region holds the sample.
-  if (OutsideRegion(model, state_, row) > kLeaveSlack) {
-    int best = -1;
-    double best_out = kAdmitSlack;
+  // In a cell of the phase plane where the state was never seen, with no condition fired, once
+  // the run had been where the state was seen since entering it: the state seen most often
+  // there (a bounce took a wipe's exit; back on the wipe the replay stayed in free space at
+  // the wipe's height and speed, where free space never was). A state just entered by its
+  // condition is kept until then: a slower trial of a push-button enters its layer in cells
+  // the layer was not seen in, and is still in the layer.
+  const bool seen =
+      cell >= 0 && model.grid.Near(model.states[static_cast<std::size_t>(state_)].cells, cell) > 0;
+  if (seen) confirmed_ = true;
+  if (cell >= 0 && !seen && confirmed_) {
+    int best = -1, best_n = 0;
     for (int j = 0; j < model.num_states(); ++j) {
-      const double out = OutsideRegion(model, j, row);
-      if (j != state_ && out <= best_out) {
+      // Seen at this very x (its own row of the grid), and near this (x, ẋ) most often.
+      const auto& cells = model.states[static_cast<std::size_t>(j)].cells;
+      const int n = model.grid.NearX(cells, cell, 0) > 0 ? model.grid.Near(cells, cell) : 0;
+      if (n > best_n) {
         best = j;
-        best_out = out;
+        best_n = n;
       }
     }
-    if (best >= 0) Enter(best, x, xd);
+    if (best >= 0) {
+      Enter(best, x, xd);
+      confirmed_ = true;
+    }
   }
   lo_[0] = std::min(lo_[0], x);
   hi_[0] = std::max(hi_[0], x);
@@ -201,7 +197,7 @@ double TrainerModelRunner::Advance(double dt, double v, double a) noexcept {
     const int k = kind_[c];
     row[c] = k == 0 ? 1.0 : k == 1 ? x_ : k == 2 ? v : a;
   }
-  state_ = tracker_.Update(model_, x_, v, row, dt);
+  state_ = tracker_.Update(model_, x_, v, dt);
   double f = PredictInRegion(model_, state_, row);
   // The trainer's hand does not step: no faster than the recording's own force rate.
   const double rate = model_.limits.force_rate_N_s;
@@ -294,7 +290,7 @@ SimulationResult Simulate(const Model& model, const SimulationInput& in) {
     // Switching as identified (StateTracker; the first sample stays in the initial state).
     for (std::size_t c = 0; c < p; ++c) x[c] = src[c] ? (*src[c])[k] : 1.0;
     const int state =
-        tracker.Update(model, r.position[k], r.velocity[k], x, k > 0 ? in.t[k] - in.t[k - 1] : 0.0);
+        tracker.Update(model, r.position[k], r.velocity[k], k > 0 ? in.t[k] - in.t[k - 1] : 0.0);
     r.force[k] = PredictInRegion(model, state, x);
     r.state[static_cast<std::size_t>(k)] = state;
   }
@@ -394,6 +390,7 @@ Model ReorderStates(const Model& model, const std::vector<int>& order) {
     // Its layers' regions were where the old order had them: not valid in the new one.
     st.region_lo.resize(0);
     st.region_hi.resize(0);
+    st.cells.clear();
     if (m > 0) {
       const double xs = chain[static_cast<std::size_t>(m - 1)].threshold;
       const StateModel& prev = out.states[static_cast<std::size_t>(m - 1)];
@@ -409,6 +406,7 @@ Model ReorderStates(const Model& model, const std::vector<int>& order) {
     out.states[static_cast<std::size_t>(m)] = st;
   }
   out.initial_state = 0;
+  out.grid = PhaseGrid{};
   out.segments.clear();
   out.transition.resize(0, 0);
   out.initial_distribution.resize(0);

@@ -69,6 +69,7 @@ ReferenceProfile LoadReference(const std::string& path, char axis) {
     for (std::size_t i = 1; i < n; ++i) {
       step[i] = (x[i] - x[i - 1]) / (r.t_s[i] - r.t_s[i - 1]);
     }
+    if (n > 1) step[0] = step[1];  // the first tick moves as the second
     r.v_mps.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t lo = i >= w ? i - w : 0, hi = std::min(n - 1, i + w);

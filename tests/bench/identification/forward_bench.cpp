@@ -1,6 +1,8 @@
 // Forward-run bench on real recordings of human force and position (the CSVs of
 // common/identification/test/testdata/real, see its README.md).
 //   identification_forward_bench [--data DIR] [--json FILE] [--neighbors N] [--threads N]
+//                                [--models DIR]   (writes every model,
+//                                <recording>.<method>.<s>.json)
 // For every recording (t, x, xd, f) and every method {kmeans, wkm, ssimp} at 2 and 3 states:
 // identifies a model with regressors xd, x, 1 (the skillid defaults otherwise), runs it forward
 // along the recorded velocity as the haptic node does (Simulate() without a position, from the
@@ -11,8 +13,8 @@
 //   identification.ident_mean_abs_e_N.<recording>.<method>.<states>
 //   identification.forward_at_recorded_x_mean_abs_e_N...  the model along the recorded x instead
 //   identification.error.<recording>.<method>.<states>  (only where identification threw)
-// WKM uses c = n / 14 local neighbours (--neighbors N: c = N for every recording). Progress goes
-// to stderr.
+// WKM chooses c from the data as skillid does (--neighbors N: c = N for every recording). Progress
+// goes to stderr.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -55,21 +57,21 @@ std::vector<fs::path> Recordings(const fs::path& dir) {
   return files;
 }
 
-Cell Run(const CsvTable& table, const std::string& method, int states, int neighbors) {
+Cell Run(const CsvTable& table, const std::string& method, int states, int neighbors,
+         const std::string& models_path) {
   Cell c;
   try {
-    IdentifyConfig ic;  // skillid identify's defaults (seed 1, restarts, c = 10, w = 20)
+    IdentifyConfig ic;  // skillid identify's defaults (seed 1, restarts, w = 20)
     ic.method = method;
     ic.states = states;
     ic.regression.regressors = {"xd", "x", "1"};
-    // WKM local datasets: c = n / 14 (the thesis' BD-MTS proportion, c = 1000 for n = 14 000)
-    // unless --neighbors gives c. skillid's default c = 10 is singular on these recordings: a
-    // lever held still at 2 kHz gives ten identical samples.
-    const int n = static_cast<int>(table.columns.empty() ? 0 : table.columns[0].size());
-    ic.wkm.neighbors = neighbors > 0 ? neighbors : std::max(10, (n + 7) / 14);
+    // WKM local datasets: skillid's default, c from the data (Identify(): max(10, n/14),
+    // doubled while singular), unless --neighbors gives c.
+    ic.wkm.neighbors = neighbors > 0 ? neighbors : 0;
     const Regression reg = BuildRegression(table, ic.regression);
     Model m = Identify(reg, ic);
     c.ident = m.mean_abs_error;
+    if (!models_path.empty()) SaveModel(m, models_path);
     m.initial_position = reg.position[0];
     SimulationInput in;  // as the haptic node: the velocity only, the position integrated
     in.t = reg.t;
@@ -90,7 +92,7 @@ Cell Run(const CsvTable& table, const std::string& method, int states, int neigh
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string data = HVT_REAL_RECORDINGS_DIR, json_path;
+  std::string data = HVT_REAL_RECORDINGS_DIR, json_path, models_dir;
   int neighbors = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -108,6 +110,8 @@ int main(int argc, char** argv) {
       neighbors = static_cast<int>(c);
     } else if (a == "--json" && i + 1 < argc) {
       json_path = argv[++i];
+    } else if (a == "--models" && i + 1 < argc) {
+      models_dir = argv[++i];
     } else if (a == "--threads" && i + 1 < argc) {
 #ifdef _OPENMP
       omp_set_num_threads(std::stoi(argv[++i]));
@@ -116,7 +120,7 @@ int main(int argc, char** argv) {
 #endif
     } else {
       std::cerr << "usage: identification_forward_bench [--data DIR] [--json FILE] "
-                   "[--neighbors N] [--threads N]\n";
+                   "[--neighbors N] [--threads N] [--models DIR]\n";
       return 2;
     }
   }
@@ -151,8 +155,12 @@ int main(int argc, char** argv) {
       for (int s : state_counts) {
         std::cerr << "forward_bench: " << name << " " << method << " s=" << s << " ..."
                   << std::endl;
-        const Cell c = Run(table, method, s, neighbors);
         const std::string key = std::to_string(s);
+        const Cell c = Run(
+            table, method, s, neighbors,
+            models_dir.empty()
+                ? std::string()
+                : (fs::path(models_dir) / (name + "." + method + "." + key + ".json")).string());
         if (!c.error.empty()) {
           errors[name][method][key] = c.error;
           std::printf("%-20s %-7s %6d  error: %s\n", name.c_str(), method.c_str(), s,

@@ -56,6 +56,30 @@ struct StateModel {
   /// unbounded). Empty = no region (a model file without one, a reordered model).
   Eigen::VectorXd region_lo, region_hi;
   bool has_region() const { return region_lo.size() > 0; }
+  /// Where in the phase plane (x, ẋ) the state's samples lay: counts per cell of the model's
+  /// PhaseGrid (row-major, ẋ fastest). Empty = none.
+  std::vector<int> cells;
+};
+
+/// A kSize × kSize grid over the phase plane (x, ẋ) of the recording, its cell edges at the
+/// quantiles of the recorded x and ẋ (every row and column of cells holds as many samples: a
+/// wipe's 4 mm contact band gets most of them, not one of 16 equal cells over the 32 cm reach):
+/// which states were seen where, for the forward run's switching (StateTracker).
+struct PhaseGrid {
+  static constexpr int kSize = 16;
+  bool valid = false;
+  double x_edges[kSize + 1] = {}, v_edges[kSize + 1] = {};
+  /// True if (x, ẋ) lies in the recorded range (outside it the grid knows nothing).
+  bool Inside(double x, double v) const noexcept {
+    return x >= x_edges[0] && x <= x_edges[kSize] && v >= v_edges[0] && v <= v_edges[kSize];
+  }
+  /// The cell of (x, ẋ); outside the recorded range the edge cell. Real-time safe.
+  int Cell(double x, double v) const noexcept;
+  /// Samples of `state` in the cell and its eight neighbours. Real-time safe.
+  int Near(const std::vector<int>& cells, int cell) const noexcept;
+  /// Samples of `state` at the cell's x (and `rows` neighbouring rows each side), at any ẋ.
+  /// Real-time safe.
+  int NearX(const std::vector<int>& cells, int cell, int rows = 1) const noexcept;
 };
 
 /// What the model may command as a trainer, taken from its own recording.
@@ -88,6 +112,7 @@ struct Model {
   double loglik = 0.0;          ///< SS-Imp: log P(O|λ) (3.44); else Gaussian residual LL
   DerivativeConfig derivative;  ///< how xd/xdd were derived (reused by simulate)
   ModelLimits limits;           ///< from the recording (JSON "limits"; absent = none)
+  PhaseGrid grid;               ///< JSON "phase_grid" + per state "cells"; absent = none
   /// One line per switching decision identification took for the user (a condition merged or
   /// refused, a variable other than position chosen); printed by skillid.
   std::vector<std::string> switching_notes;

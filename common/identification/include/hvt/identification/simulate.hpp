@@ -40,11 +40,6 @@ struct SimulationResult {
 /// cross. Real-time safe.
 bool Crosses(const SwitchCondition& c, double before, double after) noexcept;
 
-/// How far a regressor row lies outside a state's validity region, in units of each
-/// regressor's range over all states (0 = inside; a state without a region contains
-/// everything). Real-time safe.
-double OutsideRegion(const Model& model, int state, const double* row) noexcept;
-
 /// ŷ of `state` with each regressor clamped into the state's validity region: outside the
 /// region where it was identified a state's impedance is not extrapolated (a 88 kN/m pressing
 /// state run 1 mm past where it was seen commands 88 N more). Real-time safe.
@@ -53,29 +48,30 @@ double PredictInRegion(const Model& model, int state, const double* row) noexcep
 /// The state a forward run is in, sample by sample (Simulate() and TrainerModelRunner share
 /// it). A condition of the current state fires when its variable crosses the threshold (see
 /// Crosses()) after the run was on the condition's own side beyond the hysteresis since it
-/// entered the state (from the side seen in the data), a "time" condition when the time in
-/// the state reaches the threshold, and only into a state whose validity region holds the
-/// sample (within kAdmitSlack). A run that leaves its state's region by more than kLeaveSlack
-/// with no condition fired goes to the state whose region holds it. Real-time safe.
+/// entered the state (from the side seen in the data), a "time" condition when the time in the
+/// state reaches the threshold — and only into a state seen near the sample's x (its row of the
+/// model's PhaseGrid and the neighbouring rows, at any ẋ: a faster trial enters the same
+/// layer). A run in an (x, ẋ) cell its state was never seen near, after it had been where the
+/// state was seen since entering it, with no condition fired, goes to the state seen most
+/// often there (and at that very x). Outside the recorded range of x and ẋ, or without a
+/// grid: the bare conditions.
+/// Real-time safe.
 class StateTracker {
  public:
-  static constexpr double kAdmitSlack = 0.05;  ///< of each regressor's range over all states
-  static constexpr double kLeaveSlack = 0.10;
   /// Starts in `state`; the first Update() only takes its sample (no switch).
   void Reset(int state) noexcept;
   /// Starts in `state` at position x and velocity xd as if a sample had been taken there: the
   /// first Update() may switch on the motion from it.
   void Reset(int state, double x, double xd) noexcept;
-  /// The sample after `dt` [s] with position x, velocity xd and regressor row `row` (in
-  /// model.regressors order). Returns the state for this sample.
-  int Update(const Model& model, double x, double xd, const double* row, double dt) noexcept;
+  /// The sample after `dt` [s] with position x and velocity xd. Returns its state.
+  int Update(const Model& model, double x, double xd, double dt) noexcept;
   int state() const noexcept { return state_; }
   double time_in_state() const noexcept { return time_in_state_; }
 
  private:
   void Enter(int state, double x, double xd) noexcept;
   int state_ = 0;
-  bool first_ = true;
+  bool first_ = true, confirmed_ = false;
   double time_in_state_ = 0.0, x_prev_ = 0.0, xd_prev_ = 0.0;
   double lo_[2] = {0.0, 0.0}, hi_[2] = {0.0, 0.0};  // x and xd since the state was entered
 };

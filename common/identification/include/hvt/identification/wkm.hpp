@@ -30,7 +30,8 @@ enum class Neighborhood {
 };
 
 struct WkmConfig {
-  int neighbors = 10;  ///< c (thesis: 10 ARX, 250 push-button, 1000 BD-MTS)
+  int neighbors =
+      10;  ///< c (thesis: 10 ARX, 250 push-button, 1000 BD-MTS); Identify(): ≤ 0 = from the data
   Neighborhood neighborhood = Neighborhood::kRegressorSpace;
   int restarts = 50;         ///< random restarts of the clustering
   int max_iterations = 100;  ///< per restart
