@@ -805,8 +805,28 @@ void HapticLoop::ApplyStrategy(int64_t now) noexcept {
   fx_.kp_estimate = 0.0;
   fx_.gain_scale = 1.0;
   const Eigen::Vector3d v_scene = scene_out_.v_d_W;
-  // In a session nothing trains between trials (the people withdraw and wait).
-  if (!config_.session || trial_running_) strategy_.Apply(strategy_in_, scene_out_, fx_);
+  // In a session nothing trains between trials (the people withdraw and wait), and nothing
+  // corrects a student whose task is over: after his end point (T_simstop) FVL's T_c went on
+  // driving the paused model's force difference into his drill and pushed it through the bone
+  // (overshoot 0.5 s after his end point, with his own force at 0.5 N), and the model stayed
+  // paused.
+  // The correction fades out over 100 ms (no force step on the hand), the model plays.
+  const bool task_over = strategy_in_.role == training::Role::kStudent && end_point_reached_;
+  if (!task_over) {
+    correction_fade_ = 1.0;
+  } else if (correction_fade_ > 0.0) {
+    correction_fade_ = std::max(0.0, correction_fade_ - 10.0 / config_.rate_hz);
+  }
+  if ((!config_.session || trial_running_) && correction_fade_ > 0.0) {
+    const Eigen::Vector3d f_scene = scene_out_.f_d_W;
+    strategy_.Apply(strategy_in_, scene_out_, fx_);
+    if (task_over) {
+      fx_.correction_W *= correction_fade_;
+      scene_out_.v_d_W = v_scene + correction_fade_ * (scene_out_.v_d_W - v_scene);
+      scene_out_.f_d_W = f_scene + correction_fade_ * (scene_out_.f_d_W - f_scene);
+      fx_.pause_model = false;
+    }
+  }
   // What the hand feels (DeviceCommand::f_render_W): the rendered force, and for an admittance
   // task the strategy's velocity correction as the force that would have caused it.
   felt_extra_W_.setZero();

@@ -192,32 +192,37 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
     hvt::proc::WaitFor(vr, 30);
   }
   // 2. Identify it as it is: the record's trial, its task axis.
-  ASSERT_EQ(RunProcess({Bin("skillid"), "identify", "--record", d + "/trainer_trial.csv",
-                        "--method", "wkm", "--states", "4", "--regressors", "xdd,xd,x,1",
-                        "--neighbors", "40", "--out", d + "/model.json", "--quiet"},
-                       d + "/identify.log", 120),
-            0)
+  ASSERT_EQ(
+      RunProcess({Bin("skillid"), "identify", "--record", d + "/trainer_trial.csv", "--method",
+                  "wkm", "--states", "4", "--regressors", "xdd,xd,x,1", "--neighbors", "40",
+                  "--time", "ticks", "--out", d + "/model.json", "--quiet"},
+                 d + "/identify.log", 120),
+      0)
       << hvt::proc::ReadFile(d + "/identify.log");
   const double id_mae =
       nlohmann::json::parse(hvt::proc::ReadFile(d + "/model.json"))["mean_abs_error"];
   ASSERT_EQ(RunProcess({Bin("skillid"), "report", "--model", d + "/model.json", "--record",
-                        d + "/trainer_trial.csv"},
+                        d + "/trainer_trial.csv", "--time", "ticks"},
                        d + "/report.log", 60),
             0);
   {
-    // The forward run reproduces the trial's force within 3× the identification's error.
+    // The forward run integrating the velocity, as the node does, reproduces the trial's force
+    // within 3× the identification's error.
     const std::string rep = hvt::proc::ReadFile(d + "/report.log");
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(rep, m, std::regex("with switching: mean \\|e\\| = ([0-9.e-]+)")))
+    ASSERT_TRUE(std::regex_search(
+        rep, m, std::regex("integrating the velocity [^:]*: mean \\|e\\| = ([0-9.e-]+)")))
         << rep;
     EXPECT_LE(std::stod(m[1]), 3.0 * id_mae) << rep;
   }
   // 3. The model as the trainer (FVL-model pause/play) with a simulated student. The trial
-  // lasts until the student's task is done (the model may finish first, or wait in pauses),
-  // then the console ends the nodes; their --duration is only the bound.
-  hvt::proc::Child console = script(
-      "train.txt",
-      "start 1 trainer student\nwait_event sim_stop 55 student\nstop\nwait 1\nshutdown\nquit\n");
+  // lasts until both reached the end point (the model waits in its pauses; after the student's
+  // end point nothing corrects him and the model plays on), then the console ends the nodes;
+  // their --duration is only the bound.
+  hvt::proc::Child console = script("train.txt",
+                                    "start 1 trainer student\nwait_event sim_stop 55 "
+                                    "student\nwait_event sim_stop 30 trainer\nstop\nwait "
+                                    "1\nshutdown\nquit\n");
   hvt::proc::Child vr = hvt::proc::Spawn(
       with({Bin("vr_server"), "--duration", "70", "--quiet"}, net), d + "/vr2.log");
   usleep(1'000'000);
@@ -251,15 +256,39 @@ TEST(Chain, RecordIdentifyAndRunTheModelAsTheTrainerWithASimulatedStudent) {
     EXPECT_EQ(j["loop_allocations"].get<uint64_t>(), 0u)
         << u << ": " << j.value("loop_allocation_sites", nlohmann::json()).dump(1);
   }
+  // The model behaves like its recording: on its own clock (ticks it ran, pauses excluded) it
+  // starts drilling and reaches the end point within 20 % of the recording's times, with its
+  // drilling force within 20 %, and never commands more than 1.3× the recording's largest.
+  struct Run {
+    double f_max = 0, f_drill = 0;
+    int drill_start = -1, end_point = -1;
+  };
+  auto run_of = [](const Table& t) {
+    Run r;
+    int ran = 0, drilling = 0;
+    for (std::size_t i = 0; i < t.rows.size(); ++i) {
+      if (t.at(i, "trial_running") != 1) continue;
+      if (r.end_point < 0) r.f_max = std::max(r.f_max, std::abs(t.at(i, "fz")));
+      if (t.at(i, "paused") != 1) ++ran;
+      const int ev = static_cast<int>(t.at(i, "events"));
+      if ((ev & 2) != 0 && r.drill_start < 0) r.drill_start = ran;
+      if ((ev & 4) != 0 && r.end_point < 0) r.end_point = ran;
+      if (r.drill_start >= 0 && r.end_point < 0) {
+        r.f_drill += t.at(i, "fz");
+        ++drilling;
+      }
+    }
+    if (drilling > 0) r.f_drill /= drilling;
+    return r;
+  };
   const Table t = ReadCsv(d + "/trainer.csv"), s = ReadCsv(d + "/student.csv");
-  double z_max = 0, f_max = 0;
-  for (std::size_t i = 0; i < t.rows.size(); ++i) {
-    if (t.at(i, "trial_running") != 1) continue;
-    z_max = std::max(z_max, t.at(i, "z"));
-    f_max = std::max(f_max, std::abs(t.at(i, "fz")));
-  }
-  EXPECT_GT(z_max, 0.022) << "the model reached the bone";
-  EXPECT_LE(f_max, 170.0) << "f_t within the device's force limit";
+  const Run rec = run_of(ReadCsv(d + "/trainer_trial.csv")), model = run_of(t);
+  ASSERT_GT(rec.end_point, 0) << "the recorded trainer reached the end point";
+  ASSERT_GT(model.end_point, 0) << "the model reached the end point";
+  EXPECT_LE(model.f_max, 1.3 * rec.f_max) << "recorded max " << rec.f_max << " N";
+  EXPECT_NEAR(model.drill_start, rec.drill_start, 0.2 * rec.drill_start);
+  EXPECT_NEAR(model.end_point, rec.end_point, 0.2 * rec.end_point);
+  EXPECT_NEAR(model.f_drill, rec.f_drill, 0.2 * rec.f_drill);
   // The student's node saw pause/play and applied the correction T_c while the model waited.
   int paused = 0;
   double corr = 0;

@@ -339,6 +339,7 @@ class HapticLoop {
   uint32_t trial_ = 0;
   bool trial_running_ = false;
   bool end_point_reached_ = false;  // this trial's scene reported its end point (T_simstop)
+  double correction_fade_ = 1.0;    // 1 → 0 over 100 ms after a student's end point
   int64_t trial_start_ns_ = 0;
   bool paused_ = false;
   uint64_t paused_ticks_ = 0, pause_started_tick_ = 0;
