@@ -201,9 +201,8 @@ double TrainerModelRunner::Advance(double dt, double v, double a) noexcept {
   double f = PredictInRegion(model_, state_, row);
   // The trainer's hand does not step: no faster than the recording's own force rate.
   const double rate = model_.limits.force_rate_N_s;
-  const bool was_first = first_;
   first_ = false;
-  if (rate > 0.0 && dt > 0.0 && !was_first && std::isfinite(f)) {
+  if (rate > 0.0 && dt > 0.0 && std::isfinite(f)) {
     f = std::clamp(f, f_prev_ - rate * dt, f_prev_ + rate * dt);
   }
   // The device limit and the model's own (its recording's largest force plus a margin): a
@@ -222,7 +221,7 @@ double TrainerModelRunner::Step(double dt, double v, double a) noexcept {
   const bool first = first_;
   if (!first) x_ += 0.5 * (v_prev_ + v) * dt;
   v_prev_ = v;
-  return Advance(first ? 0.0 : dt, v, a);
+  return Advance(dt, v, a);
 }
 
 double TrainerModelRunner::StepAt(double x, double v, double a, double dt) noexcept {

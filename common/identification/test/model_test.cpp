@@ -238,5 +238,86 @@ TEST(IdentRefineBoundaries, DissolvesAVisitShorterThanTheMinimum) {
   EXPECT_GE(std::count(lone_refined.begin(), lone_refined.end(), 1), 2);
 }
 
+// A regression on xd, x, 1 along x(k) at 1 kHz, its velocity by central differences.
+template <class X>
+Regression WithVelocity(int n, X x) {
+  Regression reg = PositionOnly(n, x);
+  reg.names = {"xd", "x", "1"};
+  for (int k = 0; k < n; ++k) {
+    const int a = std::max(0, k - 1), b = std::min(n - 1, k + 1);
+    reg.velocity[k] = (reg.position[b] - reg.position[a]) / ((b - a) * 1e-3);
+  }
+  reg.X.resize(n, 3);
+  reg.X.col(0) = reg.velocity;
+  reg.X.col(1) = reg.position;
+  reg.X.col(2).setOnes();
+  return reg;
+}
+
+TEST(IdentSwitching, APositionInsideTheStatesOwnMotionSwitchesOnVelocityAndSaysSo) {
+  // State 0 reaches up to 10 mm and comes back to 4 mm; state 1 starts there, going up fast. The
+  // boundary's 4 mm was crossed rising inside state 0's own motion (at 40 ms): a position
+  // condition would leave state 0 there. Its velocity at the boundary (rising through ≈ 0) is
+  // never crossed rising inside state 0, so the condition switches on velocity, and one line
+  // says so.
+  const int n = 300;
+  const Regression reg = WithVelocity(n, [](int k) {
+    if (k < 100) return 1e-4 * k;                 // up at 0.1 m/s
+    if (k < 200) return 0.01 - 6e-5 * (k - 100);  // down at 0.06 m/s to 4 mm
+    return 0.004 + 8e-5 * (k - 200);              // up at 0.08 m/s
+  });
+  std::vector<int> labels(n, 0);
+  for (int k = 200; k < n; ++k) labels[static_cast<std::size_t>(k)] = 1;
+  const Model m = AssembleModel(reg, "wkm", {State({0, 0, 0}), State({0, 1000, -4})}, labels,
+                                labels, RegressionConfig{});
+  ASSERT_EQ(m.states[0].switch_to.size(), 1u);
+  const SwitchCondition& c = m.states[0].switch_to[0];
+  EXPECT_EQ(c.variable, "velocity");
+  EXPECT_TRUE(c.rising);
+  ASSERT_EQ(m.switching_notes.size(), 1u);
+  EXPECT_NE(m.switching_notes[0].find("switching on velocity"), std::string::npos)
+      << m.switching_notes[0];
+  // The replay along the same motion is in state 1 exactly where the data were.
+  SimulationInput in;
+  in.t = reg.t;
+  in.velocity = reg.velocity;
+  in.position = reg.position;
+  const SimulationResult r = Simulate(m, in);
+  int wrong = 0;
+  for (int k = 0; k < n; ++k) wrong += r.state[static_cast<std::size_t>(k)] != labels[k];
+  EXPECT_LE(wrong, 2) << "samples in the wrong state";
+}
+
+TEST(IdentSwitching, ValidityRegionsGridAndLimitsComeFromTheDataAndRoundTrip) {
+  const int n = 300;
+  const Regression reg = WithVelocity(n, [](int k) { return k < 150 ? 1e-4 * k : 0.015; });
+  std::vector<int> labels(n, 0);
+  for (int k = 150; k < n; ++k) labels[static_cast<std::size_t>(k)] = 1;
+  Regression with_force = reg;
+  for (int k = 150; k < n; ++k) with_force.y[k] = 20.0;  // a 20 N press at rest
+  const Model m = AssembleModel(with_force, "wkm", {State({0, 0, 0}), State({0, 0, 20})}, labels,
+                                labels, RegressionConfig{});
+  ASSERT_TRUE(m.states[0].has_region());
+  EXPECT_NEAR(m.states[0].region_lo[1], 0.0, 1e-12);  // x of state 0: 0 .. 14.9 mm
+  EXPECT_NEAR(m.states[0].region_hi[1], 0.0149, 1e-12);
+  EXPECT_GT(m.states[0].region_lo[2], m.states[0].region_hi[2]);  // the constant: unbounded
+  EXPECT_TRUE(m.grid.valid);
+  EXPECT_EQ(m.states[1].cells.size(), 256u);
+  EXPECT_DOUBLE_EQ(m.limits.recorded_max_abs_force_N, 20.0);
+  EXPECT_GE(m.limits.force_N, 20.0);
+  EXPECT_NEAR(m.limits.force_rate_N_s, 20.0 / 1e-3, 1e-6);  // the press came in one sample
+  const Json j = ToJson(m);
+  EXPECT_EQ(ToJson(FromJson(j, "m.json")).dump(), j.dump());
+  Json bad = j;
+  bad["states"][0]["region"]["x"] = {0.1, 0.0};
+  EXPECT_NE(LoadError(bad).find("region.x"), std::string::npos);
+  bad = j;
+  bad["states"][1].erase("cells");
+  EXPECT_NE(LoadError(bad).find("cells"), std::string::npos);
+  bad = j;
+  bad["limits"]["force_N"] = -1.0;
+  EXPECT_NE(LoadError(bad).find("limits"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace hvt::identification

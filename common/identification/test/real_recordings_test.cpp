@@ -137,3 +137,37 @@ TEST(IdentRealRecordings, IdentifiedModelRunsForward) {
 
 }  // namespace
 }  // namespace hvt::identification
+
+namespace hvt::identification {
+namespace {
+
+// The criterion on recordings we did not make: for every method at 2 and 3 states the
+// model run forward as the haptic node runs it (the recorded velocity integrated from the first
+// position) reproduces the recorded force within 3× the identification's own mean |e|
+// (identification_forward_bench prints the figures; docs/measurements/identification-forward.md).
+TEST(IdentRealRecordings, ForwardRunWithinThreeTimesTheIdentificationErrorForEveryMethod) {
+  for (const auto& path : Recordings()) {
+    const CsvTable t = ReadCsvFile(path.string());
+    for (const char* method : {"kmeans", "wkm", "ssimp"}) {
+      for (int states : {2, 3}) {
+        SCOPED_TRACE(path.filename().string() + " " + method + " " + std::to_string(states));
+        IdentifyConfig ic;
+        ic.method = method;
+        ic.states = states;
+        ic.regression.regressors = {"xd", "x", "1"};
+        ic.wkm.neighbors = 0;  // from the data, as skillid
+        const Regression reg = BuildRegression(t, ic.regression);
+        Model m = Identify(reg, ic);
+        m.initial_position = reg.position[0];
+        SimulationInput in;
+        in.t = reg.t;
+        in.velocity = reg.velocity;
+        const double forward = (Simulate(m, in).force - reg.y).array().abs().mean();
+        EXPECT_LE(forward, 3.0 * m.mean_abs_error) << "identification " << m.mean_abs_error;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hvt::identification

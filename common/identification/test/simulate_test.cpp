@@ -259,5 +259,85 @@ TEST(IdentSimulate, InputFromRegressionTakesTheSignalsAndTheModelsOwnRegressorsB
   }
 }
 
+TEST(IdentSimulate, AConditionIsArmedOnlyOnItsOwnSideBeyondTheHysteresis) {
+  // Into the wall (falling through −0.02) with 1 mm of hysteresis: a run that starts 0.5 mm
+  // above the wall was never on the condition's side beyond the hysteresis (a bounce that
+  // begins the state already at the wall), so going down does not fire; from 2 mm above it does.
+  Model m = WallModel(-0.02, -0.02);
+  m.states[0].switch_to[0].hysteresis = 1e-3;
+  const SimulationResult near = Simulate(m, Path({-0.0195, -0.0199, -0.0201, -0.021}));
+  for (int s : near.state) EXPECT_EQ(s, 0);
+  const SimulationResult far = Simulate(m, Path({-0.018, -0.0199, -0.0201, -0.021}));
+  EXPECT_EQ(far.state, (std::vector<int>{0, 0, 1, 1}));
+}
+
+// Two states without conditions, state 0 seen below x = 0.5, state 1 above, at every speed.
+Model GridModel() {
+  Model m;
+  m.method = "wkm";
+  m.regressors = {"x", "1"};
+  m.has_position = true;
+  m.states.resize(2);
+  m.states[0].theta = Eigen::Vector2d(0.0, 0.0);
+  m.states[1].theta = Eigen::Vector2d(0.0, 10.0);
+  m.grid.valid = true;
+  for (int q = 0; q <= PhaseGrid::kSize; ++q) {
+    m.grid.x_edges[q] = static_cast<double>(q) / PhaseGrid::kSize;
+    m.grid.v_edges[q] = -1.0 + 2.0 * q / PhaseGrid::kSize;
+  }
+  for (int s = 0; s < 2; ++s) {
+    m.states[static_cast<std::size_t>(s)].cells.assign(PhaseGrid::kSize * PhaseGrid::kSize, 0);
+    for (int i = s == 0 ? 0 : 8; i < (s == 0 ? 8 : 16); ++i) {
+      for (int j = 0; j < PhaseGrid::kSize; ++j) {
+        m.states[static_cast<std::size_t>(s)].cells[static_cast<std::size_t>(i * 16 + j)] = 5;
+      }
+    }
+  }
+  return m;
+}
+
+TEST(IdentSimulate, ARunWhereItsStateWasNeverSeenGoesToTheStateSeenThere) {
+  const Model m = GridModel();
+  std::vector<double> x;
+  for (int k = 0; k <= 100; ++k) x.push_back(0.1 + 0.008 * k);  // 0.1 → 0.9
+  const SimulationResult r = Simulate(m, Path(x));
+  EXPECT_EQ(r.state.front(), 0);
+  EXPECT_EQ(r.state.back(), 1);  // no condition: the phase plane took it there
+  EXPECT_NEAR(r.force[100], 10.0, 1e-12);
+  // Outside the recorded range the grid knows nothing: the state stays.
+  const SimulationResult out = Simulate(m, Path({0.1, 0.2, 1.5, 1.6}));
+  EXPECT_EQ(out.state.back(), 0);
+}
+
+TEST(IdentSimulate, AStateEvaluatesItsImpedanceOnlyInsideItsValidityRegion) {
+  Model m = WallModel(-0.02, -0.02);                     // contact: f = −20 000 (x + 0.02)
+  m.states[1].region_lo = Eigen::Vector2d(-0.021, 1.0);  // x seen down to −21 mm; "1" unbounded
+  m.states[1].region_hi = Eigen::Vector2d(-0.02, -1.0);
+  m.states[0].region_lo = Eigen::Vector2d(-0.02, 1.0);
+  m.states[0].region_hi = Eigen::Vector2d(0.0, -1.0);
+  const double deep[2] = {-0.03, 1.0};
+  EXPECT_NEAR(PredictInRegion(m, 1, deep), 20.0, 1e-9);  // as at −21 mm, not 200 N
+  const double inside[2] = {-0.0205, 1.0};
+  EXPECT_NEAR(PredictInRegion(m, 1, inside), 10.0, 1e-9);
+}
+
+TEST(IdentSimulate, RunnerRampsAtTheRecordedForceRateAndStopsAtTheRecordedForce) {
+  Model m = WallModel(-0.02, -0.02);
+  m.limits.force_rate_N_s = 1000.0;  // 1 N per 1 ms tick
+  m.limits.force_N = 30.0;
+  TrainerModelRunner runner;
+  runner.Configure(m);
+  EXPECT_EQ(runner.force_limit(), 30.0);
+  runner.Reset(-0.019);
+  EXPECT_NEAR(runner.StepAt(-0.0205, 0.0, 0.0, 1e-3), 1.0, 1e-9);  // 10 N asked
+  EXPECT_NEAR(runner.StepAt(-0.0205, 0.0, 0.0, 1e-3), 2.0, 1e-9);
+  double f = 0.0;
+  for (int k = 0; k < 100; ++k) f = runner.StepAt(-0.03, 0.0, 0.0, 1e-3);  // 200 N asked
+  EXPECT_EQ(f, 30.0);
+  EXPECT_GT(runner.clamped_count(), 0u);
+  runner.SetForceLimit(20.0);  // the device's, lower
+  EXPECT_EQ(runner.force_limit(), 20.0);
+}
+
 }  // namespace
 }  // namespace hvt::identification
