@@ -19,8 +19,12 @@ void CheckReference(const ReferenceProfile& r, const std::string& source) {
     throw InputError(source + ": t and velocity have different lengths (" +
                      std::to_string(r.t_s.size()) + " vs " + std::to_string(r.v_mps.size()) + ")");
   }
+  if (!r.a_mps2.empty() && r.a_mps2.size() != r.v_mps.size()) {
+    throw InputError(source + ": acceleration and velocity have different lengths");
+  }
   for (std::size_t i = 0; i < r.t_s.size(); ++i) {
-    if (!std::isfinite(r.t_s[i]) || !std::isfinite(r.v_mps[i])) {
+    if (!std::isfinite(r.t_s[i]) || !std::isfinite(r.v_mps[i]) ||
+        (!r.a_mps2.empty() && !std::isfinite(r.a_mps2[i]))) {
       throw InputError(source + ": row " + std::to_string(i + 1) + ": non-finite value");
     }
     if (i > 0 && !(r.t_s[i] > r.t_s[i - 1])) {
@@ -59,24 +63,37 @@ ReferenceProfile LoadReference(const std::string& path, char axis) {
     const identification::RecordTrial trial = identification::TrialFromRecord(table, o);
     r.t_s = trial.table.Column("t");
     const std::vector<double>& x = trial.table.Column("x");
-    // The recorded path tick by tick: the velocity is the position's step per tick, so the
-    // model is where the trainer was at every tick (a measured velocity integrated on either
-    // time base drifts off the recorded contact by millimetres). The model's ẍ regressor takes
-    // its slope: smoothed over ±25 ticks (50 ms at 1 kHz), like the identification's
-    // derivative window; the moving average keeps the path's integral.
+    const std::vector<double>& vr = trial.table.Column("xd");
+    // The record's velocity (the device's own: smooth, and the contact speed as it was), with a
+    // correction that keeps its per-tick integral on the recorded position (time constant 10
+    // ticks): integrated as is, a measured velocity drifts off the recorded contact by
+    // millimetres on either time base. For a simulated display the correction is ≈ 0.
     const std::size_t n = x.size(), w = 25;
-    std::vector<double> step(n, 0.0);
-    for (std::size_t i = 1; i < n; ++i) {
-      step[i] = (x[i] - x[i - 1]) / (r.t_s[i] - r.t_s[i - 1]);
-    }
-    if (n > 1) step[0] = step[1];  // the first tick moves as the second
     r.v_mps.resize(n);
+    double xi = n > 0 ? x[0] : 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dt = i > 0 ? r.t_s[i] - r.t_s[i - 1] : 0.0;
+      double v = vr[i];
+      if (i > 0) {
+        v += 0.1 * (x[i] - (xi + vr[i] * dt)) / dt;
+        xi += v * dt;
+      }
+      r.v_mps[i] = v;
+    }
+    // The model's ẍ regressor takes the slope of v smoothed over ±25 ticks (50 ms at 1 kHz), like
+    // the identification's derivative window.
+    std::vector<double> smooth(n);
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t lo = i >= w ? i - w : 0, hi = std::min(n - 1, i + w);
       double sum = 0.0;
-      for (std::size_t k = lo; k <= hi; ++k) sum += step[k];
-      r.v_mps[i] = sum / static_cast<double>(hi - lo + 1);
+      for (std::size_t k = lo; k <= hi; ++k) sum += r.v_mps[k];
+      smooth[i] = sum / static_cast<double>(hi - lo + 1);
     }
+    r.a_mps2.assign(n, 0.0);
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      r.a_mps2[i] = (smooth[i + 1] - smooth[i]) / (r.t_s[i + 1] - r.t_s[i]);
+    }
+    if (n > 1) r.a_mps2[n - 1] = r.a_mps2[n - 2];
     return r;
   } else {
     std::string cols;
@@ -213,7 +230,9 @@ void TrainerModelDevice::Write(const device::DeviceCommand& cmd) noexcept {
       const std::size_t i = ref_index_;
       const double s = (tau_ - T[i]) / (T[i + 1] - T[i]);
       v = V[i] + s * (V[i + 1] - V[i]);
-      a = (V[i + 1] - V[i]) / (T[i + 1] - T[i]);
+      const auto& A = c_.reference.a_mps2;
+      a = A.size() == V.size() ? A[i] + s * (A[i + 1] - A[i])
+                               : (V[i + 1] - V[i]) / (T[i + 1] - T[i]);
     }
   }
   tau_ += c_.period_s;

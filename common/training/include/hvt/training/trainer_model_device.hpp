@@ -24,12 +24,15 @@ namespace hvt::training {
 struct ReferenceProfile {
   std::vector<double> t_s;
   std::vector<double> v_mps;
+  std::vector<double> a_mps2;  ///< the acceleration regressor; empty: the slope of v_mps
 };
 
 /// Reads a reference from CSV (columns t [s] and xd [m/s], or a haptic_node record: the
 /// recorded path of `axis` tick by tick — time = ticks × the median period, velocity = the
-/// position's step per tick smoothed over ±25 ticks — so the model is where the trainer was at
-/// every tick). Throws core::InputError naming the file, row and column.
+/// record's velocity plus a correction that keeps its per-tick integral on the recorded
+/// position (within 10 ticks), acceleration = the slope of that velocity smoothed over ±25
+/// ticks — so the model is where the trainer was, at the trainer's speed, at every tick).
+/// Throws core::InputError naming the file, row and column.
 ReferenceProfile LoadReference(const std::string& path, char axis = 'z');
 
 struct TrainerModelDeviceConfig {
