@@ -426,7 +426,7 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
   identify
       ->add_option("--min-segment", ia.min_segment,
                    "boundary refinement dissolves a state's visit shorter than this [samples] "
-                   "into its neighbour (0 = the differentiator's half window)")
+                   "into its neighbour (0 = from the data: the samples in 2.5 ms, at least 2)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   identify->add_flag("--quiet", ia.quiet, "no progress line on stderr");

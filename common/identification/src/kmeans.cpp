@@ -164,7 +164,7 @@ Model IdentifyKMeans(const Regression& reg, const RegressionConfig& rc, int s,
   }
   if (config.refine_boundaries) {
     seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states,
-                           MinSegment(config.min_segment, rc));
+                           MinSegment(config.min_segment, rc, reg));
     fit = seg;
   } else {
     states = FitStates(reg, km.labels, s);

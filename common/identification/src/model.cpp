@@ -321,8 +321,17 @@ std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels
   return labels;
 }
 
-int MinSegment(int min_segment, const RegressionConfig& config) {
-  return min_segment > 0 ? min_segment : std::max(1, config.derivative.half_window);
+int MinSegment(int min_segment, const RegressionConfig& config, const Regression& reg) {
+  if (min_segment > 0) return min_segment;
+  if (reg.t.size() < 2) return std::max(1, config.derivative.half_window);
+  std::vector<double> dt(static_cast<std::size_t>(reg.t.size() - 1));
+  for (Eigen::Index k = 1; k < reg.t.size(); ++k) {
+    dt[static_cast<std::size_t>(k - 1)] = reg.t[k] - reg.t[k - 1];
+  }
+  auto mid = dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2);
+  std::nth_element(dt.begin(), mid, dt.end());
+  constexpr double kShortestPhase = 2.5e-3;  // [s]
+  return *mid > 0.0 ? std::max(2, static_cast<int>(std::lround(kShortestPhase / *mid))) : 2;
 }
 
 double MeanAbsError(const Model& model, const Regression& reg, const std::vector<int>& labels) {

@@ -689,7 +689,7 @@ Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, cons
   }
   if (config.refine_boundaries) {
     seg = RefineBoundaries(reg, seg, s, config.refine_rounds, &states,
-                           MinSegment(config.min_segment, rc));
+                           MinSegment(config.min_segment, rc, reg));
     fit = seg;
   } else {
     states = FitStates(reg, cl.labels, s);
@@ -706,7 +706,7 @@ Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, cons
       {"intensity_window", h},
       {"ridged_local_datasets", lm.ridged},
       {"refine_boundaries", config.refine_boundaries},
-      {"min_segment", MinSegment(config.min_segment, rc)},
+      {"min_segment", MinSegment(config.min_segment, rc, reg)},
       {"seed", config.seed}};
   return m;
 }

@@ -19,8 +19,8 @@ struct KMeansConfig {
   int intensity_window = 1;        ///< h for the segments (1: none, 0: auto n/140)
   bool refine_boundaries = false;  ///< RefineBoundaries after clustering (off: the baseline)
   int refine_rounds = 20;
-  /// Refinement dissolves segments shorter than this [samples]; 0: auto = the differentiator's
-  /// half window (a boundary is not located more finely than that).
+  /// Refinement dissolves segments shorter than this [samples]; 0: auto = MinSegment() (2.5 ms
+  /// of samples, at least 2).
   int min_segment = 0;
 };
 

@@ -160,9 +160,12 @@ std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels
                                   int max_rounds, std::vector<StateModel>* states,
                                   int min_length = 1);
 
-/// RefineBoundaries' min_length for a configured `min_segment`: itself if > 0, else the
-/// differentiator's half window.
-int MinSegment(int min_segment, const RegressionConfig& config);
+/// RefineBoundaries' min_length for a configured `min_segment`: itself if > 0, else from the
+/// data's sampling: the samples in 2.5 ms at the median interval of reg.t, at least 2 (the
+/// refinement's artifacts are visits of a sample or two; a lever's impact on a rigid wall lasts
+/// 10 ms — 20 samples at 2 kHz, which the old default, the differentiator's half window of 20,
+/// dissolved). Without time: the differentiator's half window.
+int MinSegment(int min_segment, const RegressionConfig& config, const Regression& reg);
 
 /// Completes a model: relabels states by first appearance in `segment_labels`, fills segments,
 /// switching conditions, stability, (3.22) ē over `fit_labels`, and the Gaussian log-likelihood

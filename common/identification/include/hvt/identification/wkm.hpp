@@ -49,8 +49,8 @@ struct WkmConfig {
   /// gives the thesis' plain Step 3 (θ_i by LS on the clusters of the features).
   bool refine_boundaries = true;
   int refine_rounds = 20;
-  /// Refinement dissolves segments shorter than this [samples]; 0: auto = the differentiator's
-  /// half window (a boundary is not located more finely than that).
+  /// Refinement dissolves segments shorter than this [samples]; 0: auto = MinSegment() (2.5 ms
+  /// of samples, at least 2).
   int min_segment = 0;
 };
 
