@@ -273,12 +273,8 @@ TEST(IdentSimulate, AConditionIsArmedOnlyOnItsOwnSideBeyondTheHysteresis) {
 
 // Two states without conditions, state 0 seen below x = 0.5, state 1 above, at every speed.
 Model GridModel() {
-  Model m;
-  m.method = "wkm";
-  m.regressors = {"x", "1"};
-  m.has_position = true;
-  m.states.resize(2);
-  m.states[0].theta = Eigen::Vector2d(0.0, 0.0);
+  Model m = WallModel(0.0, 0.0);
+  for (auto& st : m.states) st.switch_to.clear();
   m.states[1].theta = Eigen::Vector2d(0.0, 10.0);
   m.grid.valid = true;
   for (int q = 0; q <= PhaseGrid::kSize; ++q) {
