@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -136,16 +137,17 @@ std::pair<double, std::size_t> MaxStep(const Record& rec, std::size_t col, doubl
   return {max_step, at};
 }
 
-/// fault.recouple_max_step_N: the largest change of the display force — what the node
-/// commanded its display to render, the record's f_render — between two consecutive ticks in
-/// the 3 s after the return at row `back`, with where it happened. The same over the 3 s
-/// before the fault (at `fault_ns`; 0 = none) is the baseline of an undisturbed coupling.
-/// f_peer (the peer-dependent force; in admittance rows the force-equivalent that drives
-/// v_d, the peer's measured force included) is reported beside, with its own baseline.
+/// fault.recouple_max_step_N: the largest change of the display force (MaxDisplayStep: what
+/// the node commanded in impedance rows, the sensor's median-filtered force in admittance
+/// rows) between two consecutive ticks in the 3 s after the return at row `back`, with where
+/// it happened and which column it came from. The same over the 3 s before the fault (at
+/// `fault_ns`; 0 = none) is the baseline of an undisturbed coupling. f_peer (the
+/// peer-dependent force; in admittance rows the force-equivalent that drives v_d, the peer's
+/// measured force included) is reported beside, with its own baseline.
 json RecoupleFigures(const Record& rec, std::size_t back, const std::string& what,
                      int64_t fault_ns) {
   const std::size_t t = rec.Col("t_ns"), gain = rec.Col("peer_gain");
-  const std::size_t fr = rec.Col("f_render_x"), fp = rec.Col("f_peer_x");
+  const std::size_t fp = rec.Col("f_peer_x");
   const double t0 = rec.rows[back][t];
   const double end = t0 + kRecoupleWindowS * 1e9;
   if (rec.rows.back()[t] < end) {
@@ -153,17 +155,21 @@ json RecoupleFigures(const Record& rec, std::size_t back, const std::string& wha
                              std::to_string((end - rec.rows.back()[t]) * 1e-9) +
                              " s before the end of the window after the return");
   }
-  const auto [max_step, at] = MaxStep(rec, fr, t0, end);
+  const DisplayStep d = MaxDisplayStep(rec, t0, end);
   json j;
-  j["recouple_max_step_N"] = max_step;
+  j["recouple_max_step_N"] = d.max_step_N;
   j["recouple_target_N"] = kRecoupleTargetN;
-  j["recouple_step_met"] = max_step <= kRecoupleTargetN;
-  j["recouple_max_step_at_ms"] = at < rec.rows.size() ? Ms(rec.rows[at][t] - t0) : 0.0;
-  j["recouple_max_step_peer_gain"] = at < rec.rows.size() ? rec.rows[at][gain] : 0.0;
+  j["recouple_step_met"] = d.max_step_N <= kRecoupleTargetN;
+  j["recouple_force_source"] = d.source;
+  j["recouple_max_step_at_ms"] = d.row < rec.rows.size() ? Ms(rec.rows[d.row][t] - t0) : 0.0;
+  j["recouple_max_step_peer_gain"] = d.row < rec.rows.size() ? rec.rows[d.row][gain] : 0.0;
+  j["recouple_max_step_raw_f_meas_N"] = d.raw_f_meas_step_N;
   j["recouple_max_step_f_peer_N"] = MaxStep(rec, fp, t0, end).first;
   if (fault_ns > 0) {
     const double f = static_cast<double>(fault_ns);
-    j["baseline_max_step_N"] = MaxStep(rec, fr, f - kRecoupleWindowS * 1e9, f).first;
+    const DisplayStep b = MaxDisplayStep(rec, f - kRecoupleWindowS * 1e9, f);
+    j["baseline_max_step_N"] = b.max_step_N;
+    j["baseline_max_step_raw_f_meas_N"] = b.raw_f_meas_step_N;
     j["baseline_max_step_f_peer_N"] = MaxStep(rec, fp, f - kRecoupleWindowS * 1e9, f).first;
   }
   return j;
@@ -382,9 +388,10 @@ json PeerStall(const Run& r, const std::string& scene, const std::string& traine
   }
   const double t_res = own.rows[resumed][tn];
   j["stalled_node_gap_ms"] = Ms(t_res - own.rows[resumed - 1][tn]);
-  j["stalled_node_max_step_N"] =
-      MaxStep(own, own.Col("f_render_x"), own.rows[resumed - 1][tn], t_res + kRecoupleWindowS * 1e9)
-          .first;
+  const DisplayStep own_step =
+      MaxDisplayStep(own, own.rows[resumed - 1][tn], t_res + kRecoupleWindowS * 1e9);
+  j["stalled_node_max_step_N"] = own_step.max_step_N;
+  j["stalled_node_force_source"] = own_step.source;
   const json own_stats = json::parse(proc::ReadFile(r.Path("trainer.json")));
   j["stalled_node_self_stalls"] = own_stats.value("self_stalls", 0);
   return j;
@@ -576,9 +583,52 @@ json RunScenario(const std::string& name, const Options& o) {
     return PeerStall(r, "spring", "track:to=0.05,speed=0.05,axis=x",
                      "track:to=0,speed=0.01,axis=x");
   }
-  if (name == "load_stall") return PeerStall(r, "load", "force:force=20,ramp=0.2,axis=y", "idle");
+  if (name == "load_stall") {
+    // The student holds his grip (arm 800 N/m, 60 Ns/m at 0): the load renders by motion, so
+    // his measured force is the display force (an idle hand feels nothing, the sensor shows
+    // only its noise).
+    return PeerStall(r, "load", "force:force=20,ramp=0.2,axis=y", "track:to=0,speed=0.01,axis=y");
+  }
   if (name == "vr_server_stall") return VrServerStall(r);
   throw std::invalid_argument("unknown scenario " + name);
+}
+
+DisplayStep MaxDisplayStep(const Record& rec, double from_ns, double to_ns) {
+  const std::size_t t = rec.Col("t_ns"), causality = rec.Col("causality"),
+                    fr = rec.Col("f_render_x"), fm = rec.Col("fx");
+  const std::size_t n = rec.rows.size();
+  // Axis `a` of the sensor's force at row i, median of the rows i ± kMedianHalfRows.
+  auto median = [&](std::size_t i, std::size_t a) {
+    double w[2 * kMedianHalfRows + 1];
+    std::size_t k = 0;
+    const std::size_t lo = i >= kMedianHalfRows ? i - kMedianHalfRows : 0;
+    for (std::size_t r = lo; r < n && r <= i + kMedianHalfRows; ++r) w[k++] = rec.rows[r][fm + a];
+    std::nth_element(w, w + k / 2, w + k);
+    return w[k / 2];
+  };
+  DisplayStep d;
+  d.row = n;
+  bool impedance = false, admittance = false;
+  for (std::size_t i = 1; i < n; ++i) {
+    if (rec.rows[i][t] < from_ns || rec.rows[i - 1][t] < from_ns) continue;
+    if (rec.rows[i][t] > to_ns) break;
+    const bool adm = rec.rows[i][causality] == 1 || rec.rows[i - 1][causality] == 1;
+    double sq = 0.0, raw = 0.0;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double df =
+          adm ? median(i, a) - median(i - 1, a) : rec.rows[i][fr + a] - rec.rows[i - 1][fr + a];
+      sq += df * df;
+      if (adm) raw += std::pow(rec.rows[i][fm + a] - rec.rows[i - 1][fm + a], 2);
+    }
+    (adm ? admittance : impedance) = true;
+    d.raw_f_meas_step_N = std::max(d.raw_f_meas_step_N, std::sqrt(raw));
+    if (std::sqrt(sq) > d.max_step_N) {
+      d.max_step_N = std::sqrt(sq);
+      d.row = i;
+    }
+  }
+  d.source = admittance && impedance ? "f_render+f_meas" : admittance ? "f_meas" : "f_render";
+  return d;
 }
 
 std::size_t Record::Col(const std::string& name) const {
