@@ -27,12 +27,9 @@
 #include <string>
 #include <vector>
 
+#include "bench_threads.hpp"
 #include "hvt/identification/identify.hpp"
 #include "hvt/identification/simulate.hpp"
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #ifndef HVT_REAL_RECORDINGS_DIR
 #define HVT_REAL_RECORDINGS_DIR ""
@@ -113,11 +110,7 @@ int main(int argc, char** argv) {
     } else if (a == "--models" && i + 1 < argc) {
       models_dir = argv[++i];
     } else if (a == "--threads" && i + 1 < argc) {
-#ifdef _OPENMP
-      omp_set_num_threads(std::stoi(argv[++i]));
-#else
-      ++i;
-#endif
+      hvt::bench::TakeThreads(argv, i);
     } else {
       std::cerr << "usage: identification_forward_bench [--data DIR] [--json FILE] "
                    "[--neighbors N] [--threads N] [--models DIR]\n";

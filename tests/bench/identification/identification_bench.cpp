@@ -16,11 +16,8 @@
 #include <string>
 #include <thread>
 
+#include "bench_threads.hpp"
 #include "hvt/identification/identify.hpp"
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace {
 
@@ -92,11 +89,7 @@ int main(int argc, char** argv) {
     if (a == "--json" && i + 1 < argc) {
       json_path = argv[++i];
     } else if (a == "--threads" && i + 1 < argc) {
-#ifdef _OPENMP
-      omp_set_num_threads(std::stoi(argv[++i]));
-#else
-      ++i;
-#endif
+      hvt::bench::TakeThreads(argv, i);
     } else {
       std::cerr << "usage: identification_bench [--json FILE] [--threads N]\n";
       return 2;
