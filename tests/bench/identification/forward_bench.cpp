@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "bench_threads.hpp"
+#include "bench_common.hpp"
 #include "hvt/identification/identify.hpp"
 #include "hvt/identification/simulate.hpp"
 
@@ -180,12 +180,7 @@ int main(int argc, char** argv) {
     id["ident_mean_abs_e_N"] = ident;
     id["forward_at_recorded_x_mean_abs_e_N"] = at_x;
     if (!errors.empty()) id["error"] = errors;
-    std::ofstream out(json_path);
-    if (!out) {
-      std::cerr << json_path << ": cannot open for writing\n";
-      return 2;
-    }
-    out << j.dump(2) << '\n';
+    if (!hvt::bench::WriteJson(j, json_path)) return 2;
   }
   return 0;
 }

@@ -16,7 +16,7 @@
 #include <string>
 #include <thread>
 
-#include "bench_threads.hpp"
+#include "bench_common.hpp"
 #include "hvt/identification/identify.hpp"
 
 namespace {
@@ -169,12 +169,7 @@ int main(int argc, char** argv) {
     j["threads"] = threads;
     j["hardware_concurrency"] = std::thread::hardware_concurrency();
     j["cpu"] = CpuModel();
-    std::ofstream out(json_path);
-    if (!out) {
-      std::cerr << json_path << ": cannot open for writing\n";
-      return 2;
-    }
-    out << j.dump(2) << '\n';
+    if (!hvt::bench::WriteJson(j, json_path)) return 2;
   }
   return 0;
 }
