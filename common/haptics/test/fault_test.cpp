@@ -109,7 +109,9 @@ TEST(Faults, LostPeerIsDetectedWithinTheTimeoutAndItsForceRampsToZeroWithin50ms)
     const TickRecord& r = p.student->records[i];
     if (!detect && r.peer_valid == 0) detect = i - kill_at + 1;
     const double f = Norm3(r.f_peer);
-    if (detect) EXPECT_LE(f, prev + 0.5) << "force grew after detection, tick " << i - kill_at;
+    if (detect) {
+      EXPECT_LE(f, prev + 0.5) << "force grew after detection, tick " << i - kill_at;
+    }
     if (detect && !zero && f == 0.0) zero = i - kill_at + 1;
     prev = f;
   }
