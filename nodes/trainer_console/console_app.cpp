@@ -166,7 +166,10 @@ void ConsoleApp::Status() {
 
 bool ConsoleApp::WaitEvent(core::TrialEventKind k, double seconds, const std::string& user) {
   std::unique_lock<std::mutex> lock(mu_);
-  const uint64_t from = events_seen_total_;
+  // In a trial this console started, the trial's events seen before the wait count too: in
+  // `wait_event sim_stop 40 student` then `wait_event sim_stop 30 trainer` the model may have
+  // reached its end point first (found by the Chain test).
+  const uint64_t from = trial_events_from_ != UINT64_MAX ? trial_events_from_ : events_seen_total_;
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
   return cv_.wait_until(lock, deadline, [&] {
@@ -282,6 +285,10 @@ std::string ConsoleApp::Execute(const ConsoleCommand& c) {
       }
       m.trial = trial_;
       manual_trial_open_ = c.kind == ConsoleCommand::Kind::kStart;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        trial_events_from_ = manual_trial_open_ ? events_seen_total_ : UINT64_MAX;
+      }
       break;
     case ConsoleCommand::Kind::kStrategy:
       m.kind = core::CommandKind::kSetStrategy;

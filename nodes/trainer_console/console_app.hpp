@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <iosfwd>
@@ -104,6 +105,9 @@ class ConsoleApp {
   std::vector<core::TrialResultMsg> seen_results_;
   std::function<void(const core::HapticStateMsg&, int64_t)> sink_;
   uint64_t events_seen_total_ = 0;
+  // Under mu_: events_seen_total_ when this console's `start` opened the trial (a wait_event in
+  // it also counts the trial's events seen before the wait); UINT64_MAX when none is open.
+  uint64_t trial_events_from_ = UINT64_MAX;
   std::mutex exec_mu_;  // Execute: the terminal and the browsers' requests, one at a time
   uint64_t seq_ = 0;
   bool manual_trial_open_ = false;  // under exec_mu_: `start` sent, no `stop` yet

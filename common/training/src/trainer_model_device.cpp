@@ -209,6 +209,17 @@ void TrainerModelDevice::Write(const device::DeviceCommand& cmd) noexcept {
     }
     return;
   }
+  if (cmd.shown.end_point_reached) {
+    // Its task is done (T_simstop): the trainer stops pushing and holds the tool where it is, as
+    // a person does, the force going out at the recording's force rate (no step). Before, the
+    // model drilled on along the reference's last velocity into the overshoot while the trial
+    // waited for the student (found by the Chain test).
+    const double rate = runner_.model().limits.force_rate_N_s;
+    const double df = (rate > 0.0 ? rate : 1000.0) * c_.period_s;
+    f_ = f_ > 0.0 ? std::max(0.0, f_ - df) : std::min(0.0, f_ + df);
+    v_ = 0.0;
+    return;
+  }
   if (cmd.shown.pause) {
     // eq. 4.2: v_t = 0. The model holds its position and its force (the trainer "stops
     // pushing and fixes his force", §4.3.3), and resumes from there.
