@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "hvt/core/input_file.hpp"
+#include "hvt/identification/simulate.hpp"
 
 namespace hvt::identification {
 namespace {
@@ -58,9 +59,7 @@ int FiresInside(const SwitchCondition& c, const Eigen::VectorXd& signal, int fro
   for (int i = from + 1; i <= to; ++i) {
     const bool armed =
         c.rising ? lo <= c.threshold - c.hysteresis : hi >= c.threshold + c.hysteresis;
-    const bool crosses = c.rising ? signal[i - 1] < c.threshold && signal[i] >= c.threshold
-                                  : signal[i - 1] > c.threshold && signal[i] <= c.threshold;
-    if (armed && crosses) {
+    if (armed && Crosses(c, signal[i - 1], signal[i])) {
       ++fired;
       lo = hi = signal[i];  // as if re-entered
     }
