@@ -97,21 +97,28 @@ function(hvt_add_test name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-# Libraries stack: core -> transport -> {device, control, scenes, collision, identification}
-# -> nodes. Each folder adds itself; a folder that does not exist yet is skipped.
+# The libraries sit in layer folders, lowest first; a library may link its own layer and the
+# layers below it, never one above (cmake/layers.cmake checks every link at the end of the
+# configure step). nodes/ (the processes) sit above every layer. docs/architecture.md.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
   add_subdirectory(idl)
 endif()
-set(HVT_LIBRARIES core cli proc rt transport device scenes coupling identification training
-    haptics collision evaluation session plot web)
-set(HVT_SKIP "" CACHE STRING "Libraries (common/<lib>) to leave out of this build")
-foreach(lib IN LISTS HVT_LIBRARIES)
-  if(lib IN_LIST HVT_SKIP)
-    continue()
-  endif()
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/common/${lib}/CMakeLists.txt)
-    add_subdirectory(common/${lib})
-  endif()
+set(HVT_LAYERS base io domain protocols loop apps)
+set(HVT_SKIP "" CACHE STRING "Libraries (common/<layer>/<lib>) or nodes to leave out of this build")
+include(cmake/layers.cmake)
+# Links the check lets through until the processes' shared parts are libraries (issue 23).
+set(HVT_LAYER_EXCEPTIONS hvt_session_runner->hvt_haptic_node_app
+    hvt_session_runner->hvt_vr_server_app hvt_console_app->hvt_session_runner)
+foreach(layer IN LISTS HVT_LAYERS)
+  file(GLOB lib_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/common/${layer}/*)
+  list(SORT lib_dirs)
+  foreach(dir IN LISTS lib_dirs)
+    get_filename_component(lib ${dir} NAME)
+    if(lib IN_LIST HVT_SKIP OR NOT EXISTS ${dir}/CMakeLists.txt)
+      continue()
+    endif()
+    add_subdirectory(${dir})
+  endforeach()
 endforeach()
 
 file(GLOB HVT_NODE_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)
@@ -127,6 +134,12 @@ endforeach()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)
+endif()
+
+hvt_check_layers()
+if(HVT_BUILD_TESTS)
+  add_test(NAME layer_check_rule COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/layers_test.cmake)
+  set_tests_properties(layer_check_rule PROPERTIES LABELS unit)
 endif()
 
 install(EXPORT hvtTargets NAMESPACE hvt:: DESTINATION lib/cmake/hvt)

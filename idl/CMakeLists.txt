@@ -30,7 +30,7 @@ endif()
 
 if(HVT_WITH_CYCLONEDDS)
   find_package(CycloneDDS REQUIRED)
-  # The real-time state writer (common/transport, cyclonedds_backend.cpp) refills serdata of
+  # The real-time state writer (common/io/transport, cyclonedds_backend.cpp) refills serdata of
   # the default sertype in place: 0.10 internals, tested on this version only. Any other
   # version builds the allocating dds_write path and the haptic loop falls back to its
   # hand-off thread (saying so in one line).

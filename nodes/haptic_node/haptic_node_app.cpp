@@ -179,7 +179,7 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
                  "frequency=HZ] | force[:force=N,ramp=S] | track[:to=M,speed=MPS,stiffness=NPM] "
                  "(keys axis=x|y|z, tremor=N, start=S) | student[:kp=1/S,ts=S,tau=S,bias=N,"
                  "plan=N,seed=K] | trainer[:force=N,observe=y,hold=0|1,seed=K] | "
-                 "population:seed=S,index=I (common/device/README.md)")
+                 "population:seed=S,index=I (common/domain/device/README.md)")
       ->capture_default_str();
   std::string names;
   for (const auto& n : scenes::SceneNames()) names += (names.empty() ? "" : " | ") + n;
@@ -188,11 +188,11 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
       ->capture_default_str();
   app.add_option("--scene-config", c.scene_config,
                  "JSON file with the scene's parameters (unknown keys are refused; default: the "
-                 "thesis values, see common/scenes/config/)");
+                 "thesis values, see common/domain/scenes/config/)");
   app.add_option(
       "--kinematics", c.kinematics,
       "JSON file mapping this display into the scene (eq. 2.28-2.31): mount_rpy_deg, "
-      "offset_m, scale, tool_rpy_deg | calibrate_tool_rpy_deg (common/device/README.md); "
+      "offset_m, scale, tool_rpy_deg | calibrate_tool_rpy_deg (common/domain/device/README.md); "
       "default: the display's frame is the scene's");
   app.add_option("--strategy", c.strategy,
                  "training strategy at start-up (TrainingCommand switches it at run time): " +
@@ -249,7 +249,7 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
   app.add_option("--stats-json", c.stats_json,
                  "write the loop's figures to this JSON file on exit");
   app.add_option("--record", c.record,
-                 "record every tick to this CSV file (columns: common/haptics/README.md)");
+                 "record every tick to this CSV file (columns: common/loop/haptics/README.md)");
   app.add_option("--sound", c.sound,
                  "acoustic cues: auto (audio device if present, else beside --record as "
                  "FILE.cues.wav), device, off, or a .wav path for the cue stream")

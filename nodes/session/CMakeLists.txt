@@ -8,7 +8,7 @@ target_link_libraries(hvt_session_runner PUBLIC hvt::session hvt::transport hvt:
 
 hvt_add_executable(session SOURCES main.cpp LIBS hvt_session_runner hvt::alloc_counter)
 target_compile_definitions(hvt_session_runner PRIVATE
-  HVT_MODELS_DIR="${PROJECT_SOURCE_DIR}/common/training/models")
+  HVT_MODELS_DIR="${PROJECT_SOURCE_DIR}/common/protocols/training/models")
 
 # Mid-trial strategy switches on the real loop objects (docs/measurements/switches.md).
 hvt_add_executable(switch_bench SOURCES test/switch_bench.cpp LIBS hvt_session_runner)

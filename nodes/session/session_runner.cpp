@@ -324,7 +324,7 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   study->add_option("--trainer-model", sc.trainer_model,
                     "identified trainer model for the *-model groups (skillid's JSON; default: "
-                    "common/training/models/drilling_trainer.json)");
+                    "common/protocols/training/models/drilling_trainer.json)");
   study->add_option("--trainer-reference", sc.trainer_reference,
                     "the model's reference velocity (t,xd CSV or a haptic_node record)");
   study->add_option("--max-trials", sc.max_trials, "the protocols' maximum")

@@ -12,6 +12,6 @@ hvt_add_test(skillid_cli_test SOURCES test/skillid_cli_test.cpp LIBS hvt_skillid
 if(TARGET skillid_cli_test)
   # The integration tests run the real binary.
   target_compile_definitions(skillid_cli_test PRIVATE SKILLID_PATH="$<TARGET_FILE:skillid>"
-    HVT_IDENT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/common/identification/test/testdata")
+    HVT_IDENT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/common/domain/identification/test/testdata")
   add_dependencies(skillid_cli_test skillid)
 endif()

@@ -344,7 +344,7 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
       "Input CSV: a header row, one sample per row, t in seconds; xd/xdd missing from the file "
       "are derived from x and t by a local quadratic fit (low-pass differentiator); '1' is the "
       "constant. A haptic_node record is read as it is with --record FILE [--axis x|y|z] "
-      "[--force measured|rendered] (columns: common/haptics/README.md).\n"
+      "[--force measured|rendered] (columns: common/loop/haptics/README.md).\n"
       "Exit codes: 0 ok, 2 usage or input error (one line on stderr), 1 internal error.",
       "skillid"};
   app.require_subcommand(1);

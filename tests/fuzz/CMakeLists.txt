@@ -35,7 +35,7 @@ endif()
 
 # name | libFuzzer source | seed corpus
 set(HVT_FUZZERS
-  "csv|identification/csv_fuzz.cpp|${PROJECT_SOURCE_DIR}/common/identification/test/testdata/fuzz_corpus"
+  "csv|identification/csv_fuzz.cpp|${PROJECT_SOURCE_DIR}/common/domain/identification/test/testdata/fuzz_corpus"
   "model|identification/model_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/identification/testdata"
   "scene_config|scenes/scene_config_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/scenes/testdata"
   "mesh|collision/mesh_fuzz.cpp|${CMAKE_CURRENT_SOURCE_DIR}/collision/testdata"

@@ -1,5 +1,5 @@
 // Forward-run bench on real recordings of human force and position (the CSVs of
-// common/identification/test/testdata/real, see its README.md).
+// common/domain/identification/test/testdata/real, see its README.md).
 //   identification_forward_bench [--data DIR] [--json FILE] [--neighbors N] [--threads N]
 //                                [--models DIR]   (writes every model,
 //                                <recording>.<method>.<s>.json)

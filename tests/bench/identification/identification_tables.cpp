@@ -1,7 +1,7 @@
-// Prints the thesis-vs-ours tables of common/identification/README.md (markdown):
+// Prints the thesis-vs-ours tables of common/domain/identification/README.md (markdown):
 //   identification_tables
 // ARX example (SPEC §5.3, Tables 3.1–3.3): medians over seeds 1..21 of the generator in
-// common/identification/test/generators.hpp; push-button (Tables 3.6–3.7): simulated expert
+// common/domain/identification/test/generators.hpp; push-button (Tables 3.6–3.7): simulated expert
 // trials on button 1 (seeds 1..3), and the button-1 WKM model predicting button 2.
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "../../../common/identification/test/generators.hpp"
+#include "../../../common/domain/identification/test/generators.hpp"
 #include "hvt/identification/identify.hpp"
 #include "hvt/identification/simulate.hpp"
 

@@ -1,5 +1,5 @@
 # training_bench: cost of every training strategy and of the trainer model device, and the
-# thesis §4.3.3 FVL feed-forward vs pause/play simulation (common/training/README.md).
+# thesis §4.3.3 FVL feed-forward vs pause/play simulation (common/protocols/training/README.md).
 hvt_add_executable(training_bench
   SOURCES training_bench.cpp
   LIBS hvt::training hvt::scenes hvt::rt hvt::alloc_counter hvt::plot CLI11::CLI11
@@ -20,7 +20,7 @@ if(HVT_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:training_bench>
       -DOUT=${CMAKE_CURRENT_BINARY_DIR}/training_bench_table.json
       -DPYTHON=${HVT_SYSTEM_PYTHON} -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/table_from_json.py
-      -DREADME=${PROJECT_SOURCE_DIR}/common/training/README.md
+      -DREADME=${PROJECT_SOURCE_DIR}/common/protocols/training/README.md
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_table.cmake)
   set_tests_properties(training_bench_readme_table PROPERTIES LABELS "unit;bench" TIMEOUT 60)
 endif()

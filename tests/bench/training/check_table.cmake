@@ -1,4 +1,4 @@
-# Runs training_bench --smoke and checks that common/training/README.md's §4.3.3 table is
+# Runs training_bench --smoke and checks that common/protocols/training/README.md's §4.3.3 table is
 # table_from_json.py's output for the bench's JSON (the figures are deterministic).
 execute_process(COMMAND ${BENCH} --smoke --json ${OUT} OUTPUT_QUIET RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)

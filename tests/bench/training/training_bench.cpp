@@ -28,7 +28,7 @@
 //    pause_error_change_N: mean |f_t − f_s| at a pause's last tick minus at its first).
 //    --trace DIR: every run as DIR/<task>_<mode>.csv and .svg (f_t, f_s, pause over time).
 //    The figures are deterministic (fixed seed, virtual 1 ms ticks): table_from_json.py
-//    prints common/training/README.md's table from them.
+//    prints common/protocols/training/README.md's table from them.
 //    Printed beside the thesis finding: pause/play has the lower squared error and the longer
 //    duration; the end force reached ca. 35 N with pause/play vs ca. 45 N feed-forward.
 // A benchmark: prints and writes, never asserts.

@@ -1,6 +1,6 @@
 // libFuzzer target for the identification CSV reader (and the regression built from it).
 // Build: cmake -DHVT_BUILD_FUZZERS=ON with CXX=clang++, or the ctest fuzz_libfuzzer_build.
-// Run:   ./csv_fuzz common/identification/test/testdata/fuzz_corpus
+// Run:   ./csv_fuzz common/domain/identification/test/testdata/fuzz_corpus
 #include <cstddef>
 #include <cstdint>
 

@@ -315,7 +315,7 @@ INSTANTIATE_TEST_SUITE_P(VendorMatrix, Strategies,
 
 // The identified trainer model as the trainer (--trainer-model, the shipped drilling model).
 std::vector<std::string> ModelTrainer() {
-  const std::string m = std::string(HVT_SOURCE_DIR) + "/common/training/models/";
+  const std::string m = std::string(HVT_SOURCE_DIR) + "/common/protocols/training/models/";
   return {"--trainer-model", m + "drilling_trainer.json", "--reference",
           m + "drilling_trainer_reference.csv", "--accept-non-passive"};
 }
@@ -413,7 +413,7 @@ TEST(ModelStrategies, AdaptiveTrainerEstimatesKpEscalatesCuesAndScalesTheCorrect
       if (r.student.at(i, "causality") != 1) continue;  // drilling: velocity correction
       const double e = r.student.at(i, "force_error");
       // eq. 4.3 corrects while |e| ≥ f_tol; inside the play hysteresis the model is still
-      // paused but T_c is 0 (common/training/README.md).
+      // paused but T_c is 0 (common/protocols/training/README.md).
       if (std::abs(e) < p.f_tol_N) continue;
       err += std::abs(r.student.at(i, "corr_z") - scale * p.gamma2_mps_per_N * e);
       ++checked;
