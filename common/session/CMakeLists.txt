@@ -1,4 +1,4 @@
-# hvt::session — training protocols (SPEC §7) as pure state machines, used by the session
+# hvt::session — training protocols (thesis Ch. 5) as pure state machines, used by the session
 # runner (nodes/session), trainer_console and the in-silico study.
 hvt_add_library(session SOURCES src/protocol.cpp src/start_gate.cpp)
 target_link_libraries(hvt_session PUBLIC hvt::core)

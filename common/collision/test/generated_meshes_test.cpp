@@ -12,7 +12,7 @@
 namespace hvt::collision {
 namespace {
 
-// SPEC §4.1 / thesis Table 2.3.
+// Thesis §2.4, Table 2.3.
 constexpr int kSkullTriangles = 48752, kSkullVertices = 40561;
 constexpr int kDrillTriangles = 4288, kDrillVertices = 2175;
 constexpr double kMillimetre = 1e-3;

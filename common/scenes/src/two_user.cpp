@@ -114,7 +114,7 @@ void LoadTransportScene::Reactions(double alpha, double psi, Eigen::Vector3d& r1
                                    Eigen::Vector3d& r2) const noexcept {
   const double G = weight_N_;
   const double s = std::sin(alpha);
-  const double fx = -0.25 * G * std::sin(2.0 * alpha);  // F_x1 = F_x2 (SPEC §4.3)
+  const double fx = -0.25 * G * std::sin(2.0 * alpha);  // F_x1 = F_x2 (thesis App. B)
   const Eigen::Vector3d heading(std::cos(psi), std::sin(psi), 0.0);
   r1 = fx * heading - 0.5 * G * (1.0 - s * s) * Eigen::Vector3d::UnitZ();
   r2 = fx * heading - 0.5 * G * (1.0 + s * s) * Eigen::Vector3d::UnitZ();

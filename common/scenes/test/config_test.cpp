@@ -152,7 +152,7 @@ TEST(SceneFactory, TraitsComeFromTheRegistryAndTheConfig) {
   const SceneTraits d = TraitsOf("drilling");
   EXPECT_TRUE(d.plays_cues);
   EXPECT_TRUE(d.needs_contact);
-  EXPECT_EQ(d.band_min_N, 37.0);  // SPEC §4.1: correct thrust 37–44 N
+  EXPECT_EQ(d.band_min_N, 37.0);  // Thesis §2.4: correct thrust 37–44 N
   EXPECT_EQ(d.band_max_N, 44.0);
   EXPECT_EQ(d.time_limit_s, 60.0);
   EXPECT_NEAR(d.task_admittance_mps_per_N, 2 * 5.67e-6 * 40.5, 1e-12);  // ∂(Λf²)/∂f

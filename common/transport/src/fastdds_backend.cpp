@@ -1,5 +1,6 @@
-// Fast DDS 2.9 backend. UDPv4 only (no SHM, no data sharing: not faster here, see DESIGN.md),
-// synchronous publishing so Write() sends on the caller's thread, preallocated histories.
+// Fast DDS 2.9 backend. UDPv4 only (no SHM, no data sharing: not faster here, see
+// docs/architecture.md "Topics and QoS"), synchronous publishing so Write() sends on the caller's
+// thread, preallocated histories.
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -383,7 +384,7 @@ class FastReader final : public RawReader, public dds::DataReaderListener {
 
 // ---- DDS Security ---------------------------------------------------------------------------
 // The builtin plugins (PKI-DH, Access-Permissions, AES-GCM-GMAC) configured by participant
-// properties. Fast DDS accepts only file:// URIs for the documents (DESIGN.md "Transport").
+// properties. Fast DDS accepts only file:// URIs for the documents (docs/security.md).
 void AddSecurityProperties(dds::DomainParticipantQos& pq, const SecurityFiles& f) {
   auto& props = pq.properties().properties();
   auto add = [&](const char* name, const std::string& value) { props.emplace_back(name, value); };

@@ -1,7 +1,8 @@
-// Multi-process integration tests of DDS Security on loopback (DESIGN.md "Transport"): keys
-// from launch-scripts/security-setup in a temp folder, real processes (secure_probe, which
-// takes the nodes' own --secure path, and haptic_node), counted per sender name so that other
-// DDS traffic on the host cannot change the verdict. Domain ids 205-229 are this file's.
+// Multi-process integration tests of DDS Security on loopback (docs/security.md,
+// docs/architecture.md "Topics and QoS"): keys from launch-scripts/security-setup in a temp folder,
+// real processes (secure_probe, which takes the nodes' own --secure path, and haptic_node), counted
+// per sender name so that other DDS traffic on the host cannot change the verdict. Domain ids
+// 205-229 are this file's.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -3,7 +3,7 @@
 /// user's tool needs that changes — the latched entry point, FCL request/result objects and
 /// candidate scratch — preallocated at construction, over a shared read-only CollisionWorld.
 ///
-/// Contact model (SPEC §3 shaped proxy, §4.1 bone drilling). The drill axis segment
+/// Contact model (thesis §2.2 shaped proxy, §2.4 bone drilling). The drill axis segment
 ///   S = [tip − L·z, tip],  tip = X_WT·p_TTip,  z = R_WT·z_T (feed direction),  L = cast length
 /// is cast against the scene: FCL's BVH finds candidate triangles (collide of a 0.1 mm wide
 /// sliver along S against each object), then the exact segment–triangle test of eq. 2.2–2.4
@@ -12,7 +12,7 @@
 ///   - Free → contact: the first crossing is latched as the entry point, with its face normal
 ///     (turned to face the incoming tool: normal·axis < 0), the axis and the object id.
 ///   - Drilling: depth = (tip − entry)·axis_entry ≥ 0 (the axis latched at entry: the drilling
-///     scene blocks every other motion, SPEC eq. 2.32). No FCL query runs while latched.
+///     scene blocks every other motion, thesis eq. 2.32). No FCL query runs while latched.
 ///   - Release: when the tip retracts above the entry (depth < −release_margin_m, default 0);
 ///     the same update then casts again, so a new contact can start at once.
 ///

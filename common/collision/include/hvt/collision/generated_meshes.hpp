@@ -1,6 +1,6 @@
 #pragma once
 /// Generated default meshes with the triangle counts and sizes of the thesis' skull and drill
-/// (SPEC §4.1, Table 2.3). Deterministic: the same config gives bit-identical meshes.
+/// (thesis §2.4, Table 2.3). Deterministic: the same config gives bit-identical meshes.
 
 #include "hvt/collision/triangle_mesh.hpp"
 

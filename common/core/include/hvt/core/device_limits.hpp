@@ -7,7 +7,7 @@ namespace hvt::core {
 
 /// Mechanical and timing limits of one haptic display.
 ///
-/// Defaults: ViSHaRD10 (SPEC §4.1, thesis Table 2.4) at a 1 kHz haptic rate.
+/// Defaults: ViSHaRD10 (thesis §2.4, Table 2.4) at a 1 kHz haptic rate.
 /// b_md: ViSHaRD10 is admittance controlled — the human feels the closed inner position loop,
 /// not the bare mechanism, so the damping a virtual environment sees is that loop's derivative
 /// action. With moving mass m = 23 kg, a closed-loop bandwidth of ≈ 30 Hz and damping ratio

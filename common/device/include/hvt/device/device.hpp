@@ -16,10 +16,10 @@
 namespace hvt::device {
 
 /// What this user's screen and speaker present in a tick, and what the training system tells
-/// the person driving the device (DESIGN.md "Simulated people"). A real device ignores it (the
-/// screen and speaker show it); a simulated person perceives only this and the device's own
-/// motion and force, never the loop's internals. The trainer model (a Device too) reads
-/// `pause` (FVL-model, eq. 4.2–4.3).
+/// the person driving the device (common/device/README.md "Simulated people"). A real device
+/// ignores it (the screen and speaker show it); a simulated person perceives only this and the
+/// device's own motion and force, never the loop's internals. The trainer model (a Device too)
+/// reads `pause` (FVL-model, eq. 4.2–4.3).
 struct Presentation {
   uint32_t trial = 0;          ///< current trial number; changes at every trial start
   bool trial_running = false;  ///< between TrainingCommand start and stop of the trial
@@ -45,7 +45,7 @@ struct Presentation {
   bool end_point_reached = false;
 };
 
-/// Desired motion from VR-independent control (SPEC §3): the device's inner loop always
+/// Desired motion from VR-independent control (thesis §2.2): the device's inner loop always
 /// tracks a desired position, whatever the scene's causality.
 struct DeviceCommand {
   Eigen::Vector3d x_d_W = Eigen::Vector3d::Zero();       ///< desired position [m]

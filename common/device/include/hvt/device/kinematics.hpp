@@ -1,6 +1,6 @@
 #pragma once
 /// Kinematics mapping between a haptic display and the virtual scene (thesis §2.4.4,
-/// eq. 2.28–2.31, SPEC §3). Four frames: the display's world frame (wh) and end-effector frame
+/// eq. 2.28–2.31). Four frames: the display's world frame (wh) and end-effector frame
 /// (eh), the virtual scene's world frame (wv) and the virtual tool's frame (ev).
 ///  * ^wv R_wh — how the display is mounted relative to the scene (fixed, configured);
 ///  * ^wh R_eh — the display's end-effector orientation (measured every tick);

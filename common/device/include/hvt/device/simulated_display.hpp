@@ -1,7 +1,7 @@
 #pragma once
 /// Simulated haptic display: a moving mass with viscous damping under a task-space PD
-/// position controller that tracks the desired position (the device's inner loop, SPEC §3),
-/// motor force and velocity limits (SPEC §4.1, ViSHaRD10 by default), a force sensor with
+/// position controller that tracks the desired position (the device's inner loop, thesis §2.2),
+/// motor force and velocity limits (thesis §2.4, ViSHaRD10 by default), a force sensor with
 /// Gaussian noise, and a simulated operator's force as its input. Every substep the operator
 /// gets a Sensation: the device's motion, DeviceCommand::f_render_W and DeviceCommand::shown.
 /// Translational 3-DoF; orientation held at identity (rotations are blocked in every scene that

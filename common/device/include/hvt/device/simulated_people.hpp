@@ -1,8 +1,8 @@
 #pragma once
-/// Simulated people for training (DESIGN.md "Simulated people", "A training session"): a
-/// drilling student who reacts within a trial (eq. 4.8) and learns across trials by the
-/// two-rate model of Smith, Ghazizadeh & Shadmehr (2006), and a skilled trainer. Both are
-/// operators of a simulated display (SimulatedOperator kinds `student` and `trainer`), so the
+/// Simulated people for training (common/device/README.md "Simulated people",
+/// docs/realtime-loop.md): a drilling student who reacts within a trial (eq. 4.8) and learns across
+/// trials by the two-rate model of Smith, Ghazizadeh & Shadmehr (2006), and a skilled trainer. Both
+/// are operators of a simulated display (SimulatedOperator kinds `student` and `trainer`), so the
 /// haptic loop drives them exactly as it would drive a person. See common/device/README.md.
 ///
 /// What a simulated person perceives (and nothing else): the force it applies itself, the
@@ -218,7 +218,7 @@ struct StudentConfig {
   double tremor_N = 0.5;  ///< tremor amplitude [N]
   double tremor_frequency_hz = 10.0;
   double bias_N = 0.0;       ///< initial error of his idea of the correct force [N]
-  double target_N = 40.5;    ///< the correct force he was told (band centre, SPEC §4.1) [N]
+  double target_N = 40.5;    ///< the correct force he was told (band centre, thesis §2.4) [N]
   double plan_N = 40.5;      ///< force he thinks is right; ParseOperator: target + bias [N]
   double band_min_N = 37.0;  ///< the band, when the screen does not draw one [N]
   double band_max_N = 44.0;

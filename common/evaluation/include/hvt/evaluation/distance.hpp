@@ -1,5 +1,5 @@
 #pragma once
-/// Distances between trainer and student (thesis §5.1, SPEC §7): normalised per-feature
+/// Distances between trainer and student (thesis §5.1): normalised per-feature
 /// distances D̄_i (5.8), weights (5.9) from first trials or Table 5.2, the weighted distance
 /// D_ts (5.10) and its absolute form (5.11), the model-parameter distance per state (5.12), and
 /// the symmetrised HMM distance (5.1–5.2) through hvt::identification's SS-Imp code.
@@ -25,7 +25,7 @@ inline constexpr double kMinReference = 1e-12;
 FeatureVector NormalisedDistances(const FeatureVector& p_t, const FeatureVector& p_s);
 
 /// (5.9) w_i = D̄_i / Σ D̄ with D̄_i averaged over `first_trials` (the students' first trials,
-/// SPEC §7 "from first trials, averaged over students"); NaN entries are skipped in the mean
+/// thesis Ch. 5: from first trials, averaged over students); NaN entries are skipped in the mean
 /// and a feature with no finite D̄ gets weight 0. Throws core::InputError if `first_trials` is
 /// empty or every D̄ is zero/NaN (no weight can be formed).
 FeatureVector WeightsFromFirstTrials(const FeatureVector& p_t,

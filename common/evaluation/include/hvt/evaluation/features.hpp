@@ -1,5 +1,5 @@
 #pragma once
-/// Per-trial features and skill level of the objective evaluation (thesis Ch. 5, SPEC §7):
+/// Per-trial features and skill level of the objective evaluation (thesis Ch. 5):
 /// Table 5.1 (F̄, v̄ and T over the whole trial, the correct-force samples and the drilling
 /// period; T_simstart, T_drillstart, T_simstop), the skill level L (5.3) and the evaluation
 /// vector p of (5.13). Computed by eval_logger from what it stored — never by the nodes.
@@ -44,10 +44,10 @@ enum class WholeMeaning {
 };
 
 struct EvaluationConfig {
-  double f_min_N = 37.0;         ///< correct thrust band, lower bound [N] (SPEC §4.1)
+  double f_min_N = 37.0;         ///< correct thrust band, lower bound [N] (thesis §2.4)
   double f_max_N = 44.0;         ///< correct thrust band, upper bound [N]
-  double time_limit_s = 60.0;    ///< trial limit since the trial start [s] (SPEC §4.1)
-  double skillful_percent = 90;  ///< L ≥ this ⇒ skillful (5.3, SPEC §7)
+  double time_limit_s = 60.0;    ///< trial limit since the trial start [s] (thesis §2.4)
+  double skillful_percent = 90;  ///< L ≥ this ⇒ skillful (5.3, thesis Ch. 5)
   /// Scene states that count as the drilling period (drilling, end-point window, past it).
   std::vector<uint32_t> drilling_states = {2, 3, 4};
   /// A sample stands for the time until the next one, at most this long [s] (a gap in the

@@ -1,5 +1,5 @@
 #pragma once
-/// Bone drilling (BD-MTS, thesis §2.4.3, SPEC §4.1).
+/// Bone drilling (BD-MTS, thesis §2.4.3).
 ///
 /// Free space: impedance, zero force. On collision (ContactInfo.in_contact): admittance with
 /// velocity fixing (eq. 2.32): the only motion is along the drill axis latched at the entry,

@@ -1,5 +1,5 @@
 #pragma once
-/// Layered virtual push-buttons (thesis §2.5, Table 2.5, SPEC §4.2).
+/// Layered virtual push-buttons (thesis §2.5, Table 2.5).
 ///
 /// A massless button pushed along `push_dir_W` (default world −z: the button is pressed
 /// downwards; travel x = (p − origin)·push_dir). Layers are spring–dampers that are not

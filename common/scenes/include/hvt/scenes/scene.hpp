@@ -5,7 +5,7 @@
 /// core::InputError naming the field), Reset() before a trial, then Update() every tick.
 /// Update() is real-time safe: no allocation, no locks, no I/O, never throws.
 ///
-/// Causality per state (SPEC §3, VR-independent control): an impedance state outputs a desired
+/// Causality per state (thesis §2.2, VR-independent control): an impedance state outputs a desired
 /// force f_d_W on the tool; an admittance state outputs a desired velocity v_d_W. The haptic
 /// node converts either into the device's desired position (impedance: minimum admittance Y,
 /// admittance: x_d = ∫ v_d dt), so the device's inner loop never changes.
@@ -21,7 +21,7 @@ namespace hvt::scenes {
 
 enum class Causality : uint8_t { kImpedance = 0, kAdmittance = 1 };
 
-/// Visual force indicator (SPEC §4.1 enhancements, thesis §4.1.1): where the applied force
+/// Visual force indicator (thesis §2.4 enhancements, §4.1.1): where the applied force
 /// lies relative to the correct band [f_min, f_max]. kOff: indicator disabled or not in contact.
 enum class ForceIndicator : uint8_t { kOff = 0, kTooSmall = 1, kCorrect = 2, kTooLarge = 3 };
 

@@ -1,5 +1,5 @@
 #pragma once
-/// Two-user scenes (thesis App. B.4, SPEC §4.3). One scene instance runs in each user's
+/// Two-user scenes (thesis App. B.4). One scene instance runs in each user's
 /// haptic node; `user` (1 or 2) says which end this instance renders, SceneInput::self is that
 /// user and SceneInput::peer the other. Set `user` from the node's role before MakeScene
 /// (e.g. student = 1, trainer = 2). Displacements are measured from each device's position at
@@ -48,7 +48,7 @@ class PullSpringScene final : public Scene {
 };
 
 // ---------------------------------------------------------------------------------------------
-/// Collaborative load transport (App. B.4.2, SPEC §4.3): admittance. A rigid bar-like load of
+/// Collaborative load transport (App. B.4.2): admittance. A rigid bar-like load of
 /// weight G = m·g is held at two grips, user 1 at −L/2 and user 2 at +L/2 along world x.
 ///
 /// Modelled DoF (5 of the thesis' 5): translation x, y, z and rotation about y (tilt α) and
@@ -57,7 +57,7 @@ class PullSpringScene final : public Scene {
 ///    and a user who holds his device tight really tilts the load): r = g2 − g1,
 ///    α = atan2(−r_z, |r_xy|) (positive α: grip 2 lower, right-handed about +y), ψ = atan2(r_y,
 ///    r_x).
-///  * Load reactions at the grips (SPEC §4.3): F_x1 = F_x2 = −¼G sin 2α along the load's
+///  * Load reactions at the grips (thesis App. B): F_x1 = F_x2 = −¼G sin 2α along the load's
 ///    heading, F_z1 = ½G(1 − sin²α), F_z2 = ½G(1 + sin²α) pressing down on grip 1 resp. 2.
 ///  * Translation: v = μ·F, F = f_u1 + f_u2 + reactions (thesis: v_x = μ F_x, same for y, z).
 ///    Both devices get this same v.

@@ -1,5 +1,5 @@
 #pragma once
-/// VR-independent control (thesis §2.4.3, Fig. 2.16, SPEC §3): turns a scene's output into the
+/// VR-independent control (thesis §2.4.3, Fig. 2.16): turns a scene's output into the
 /// desired position (and velocity) for the device's inner position loop, whatever the
 /// scene's causality:
 ///  * impedance: minimum admittance Y, a virtual mass–damper driven by the human's measured

@@ -1,5 +1,5 @@
 #pragma once
-/// Training protocols of the thesis (SPEC §7, thesis §5.3–5.4) as pure state machines: given
+/// Training protocols of the thesis (thesis §5.3–5.4) as pure state machines: given
 /// the skill level L of every trial so far, which trial comes next, in which phase, with which
 /// strategy — or the end of the session. The same code decides for the live session runner
 /// (nodes/session, trainer_console) and for the in-silico study.

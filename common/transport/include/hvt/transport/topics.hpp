@@ -1,5 +1,6 @@
 #pragma once
-/// Every topic name and QoS profile of the system, in one place (DESIGN.md "Transport").
+/// Every topic name and QoS profile of the system, in one place. Explained for readers in
+/// docs/architecture.md, "Topics and QoS".
 
 #include <cstddef>
 #include <cstdint>

@@ -44,8 +44,8 @@ struct TransportConfig {
   std::string interface_address;   ///< LAN mode: local IPv4 address to use ("" = any)
   std::vector<std::string> peers;  ///< LAN mode: IPv4 addresses of the other hosts
   std::string participant_name = "hvt";
-  /// DDS Security (DESIGN.md "Transport"): "" = off; otherwise the folder that
-  /// launch-scripts/security-setup made. The participant authenticates as
+  /// DDS Security (docs/security.md, docs/architecture.md "Topics and QoS"): "" = off; otherwise
+  /// the folder that launch-scripts/security-setup made. The participant authenticates as
   /// `security_identity` (DIR/identities/<identity>/{cert,key}.pem), uses the shared CAs and
   /// signed governance/permissions of DIR, and then meets only authenticated participants.
   std::string security_dir;
