@@ -48,7 +48,7 @@ target_compile_definitions(interop_test PRIVATE
   HVT_LISTEN="$<TARGET_FILE:hvt_listen>" HVT_LISTEN_FASTDDS="$<TARGET_FILE:hvt_listen_fastdds>"
   HVT_HAPTIC_NODE="$<TARGET_FILE:haptic_node>"
   HVT_VR_SERVER="$<TARGET_FILE:vr_server>" HVT_EVAL_LOGGER="$<TARGET_FILE:eval_logger>"
-  HVT_CONSOLE="$<TARGET_FILE:trainer_console>")
+  HVT_CONSOLE="$<TARGET_FILE:trainer_console>" HVT_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(interop_test PRIVATE hvt::proc hvt::core GTest::gtest GTest::gtest_main)
 add_dependencies(interop_test hvt_listen hvt_listen_fastdds haptic_node vr_server eval_logger trainer_console)
 gtest_discover_tests(interop_test

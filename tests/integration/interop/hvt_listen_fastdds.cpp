@@ -124,8 +124,12 @@ long TakeAll(dds::DataReader* reader, uint64_t every) {
 
 int Listen(const Options& o) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  dds::DomainParticipant* participant = factory->create_participant(
-      o.domain, o.discovery == "loopback" ? LoopbackQos() : dds::PARTICIPANT_QOS_DEFAULT);
+  // Pass PARTICIPANT_QOS_DEFAULT itself for env: only that object makes Fast DDS use the XML
+  // default profile (FASTRTPS_DEFAULT_PROFILES_FILE); a copy of it would not.
+  dds::DomainParticipant* participant =
+      o.discovery == "loopback"
+          ? factory->create_participant(o.domain, LoopbackQos())
+          : factory->create_participant(o.domain, dds::PARTICIPANT_QOS_DEFAULT);
   if (participant == nullptr) {
     std::fprintf(stderr, "hvt_listen_fastdds: cannot create a participant on domain %d\n",
                  o.domain);

@@ -118,18 +118,36 @@ void CheckListener(const std::string& out, const std::string& diag) {
   EXPECT_GT(std::stoull(summary[0].at("states")), states.size()) << "--every 20 printed fewer";
 }
 
+// The listeners of the session test: the log file of each.
+constexpr const char* kListeners[] = {"listen", "listen_fastdds", "listen_cyclonedds_xml",
+                                      "listen_fastdds_xml"};
+
 TEST(Interop, ClientsFromBothVendorsGeneratorsReadBothVendorsStatesAndTheTrialResult) {
   char tmpl[] = "/tmp/hvt_interop.XXXXXX";
   const std::string d = mkdtemp(tmpl);
   const std::string domain = std::to_string(140 + getpid() % 30);
   // The listeners first: they read everything from the first sample on; each stops by itself
   // after the two TrialResults of trial 1 (the student's and the trainer's).
-  auto listener = [&](const char* bin, const std::string& log) {
-    return hvt::proc::Spawn(
-        {bin, "--domain", domain, "--every", "20", "--results", "2", "--seconds", "60"}, log);
+  // Two take the nodes' loopback discovery from their own code, two from the XML files that
+  // docs/interop.md hands to a lab (in the vendors' environment variables).
+  const std::vector<std::string> common = {"--domain",  domain, "--every",   "20",
+                                           "--results", "2",    "--seconds", "60"};
+  auto listener = [&](std::vector<std::string> argv, const std::string& name) {
+    argv.insert(argv.end(), common.begin(), common.end());
+    return hvt::proc::Spawn(argv, d + "/" + name + ".log");
   };
-  hvt::proc::Child listen = listener(HVT_LISTEN, d + "/listen.log");
-  hvt::proc::Child listen_fast = listener(HVT_LISTEN_FASTDDS, d + "/listen_fastdds.log");
+  const std::string xml = HVT_INTEROP_DIR;
+  std::vector<hvt::proc::Child> listeners;
+  listeners.push_back(listener({HVT_LISTEN}, kListeners[0]));
+  listeners.push_back(listener({HVT_LISTEN_FASTDDS}, kListeners[1]));
+  listeners.push_back(
+      listener({"/usr/bin/env", "CYCLONEDDS_URI=file://" + xml + "/cyclonedds_loopback.xml",
+                HVT_LISTEN, "--discovery", "env"},
+               kListeners[2]));
+  listeners.push_back(
+      listener({"/usr/bin/env", "FASTRTPS_DEFAULT_PROFILES_FILE=" + xml + "/fastdds_loopback.xml",
+                HVT_LISTEN_FASTDDS, "--discovery", "env"},
+               kListeners[3]));
   hvt::proc::Child logger = hvt::proc::Spawn({HVT_EVAL_LOGGER, "run", "--db", d + "/session.db",
                                               "--dds", "fastdds", "--domain", domain, "--quiet"},
                                              d + "/eval_logger.log");
@@ -164,16 +182,17 @@ TEST(Interop, ClientsFromBothVendorsGeneratorsReadBothVendorsStatesAndTheTrialRe
   EXPECT_EQ(hvt::proc::WaitFor(console, 60), 0) << hvt::proc::ReadFile(d + "/console.log");
   EXPECT_EQ(hvt::proc::WaitFor(student, 20), 0) << hvt::proc::ReadFile(d + "/student.log");
   EXPECT_EQ(hvt::proc::WaitFor(trainer, 20), 0) << hvt::proc::ReadFile(d + "/trainer.log");
-  const int listen_rc = hvt::proc::WaitFor(listen, 30);
-  const int listen_fast_rc = hvt::proc::WaitFor(listen_fast, 30);
+  std::vector<int> listener_rc;
+  for (hvt::proc::Child& l : listeners) listener_rc.push_back(hvt::proc::WaitFor(l, 30));
   kill(logger.pid, SIGTERM);
   kill(vr.pid, SIGTERM);
   hvt::proc::WaitFor(logger, 20);
   hvt::proc::WaitFor(vr, 20);
 
   const std::string console_log = hvt::proc::ReadFile(d + "/console.log");
-  for (const auto& [name, rc] : {std::pair<std::string, int>{"listen", listen_rc},
-                                 std::pair<std::string, int>{"listen_fastdds", listen_fast_rc}}) {
+  for (std::size_t i = 0; i < listeners.size(); ++i) {
+    const std::string name = kListeners[i];
+    const int rc = listener_rc[i];
     SCOPED_TRACE(name);
     const std::string out = hvt::proc::ReadFile(d + "/" + name + ".log");
     const std::string diag = "\nrun directory: " + d + "\nconsole:\n" + console_log + name +
