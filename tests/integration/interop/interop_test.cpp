@@ -169,12 +169,13 @@ TEST(Interop, ClientsFromBothVendorsGeneratorsReadBothVendorsStatesAndTheTrialRe
   usleep(1'000'000);  // the BVH build
   auto node = [&](const std::string& user, const std::string& peer, const std::string& dds,
                   const std::string& op) {
-    return hvt::proc::Spawn({HVT_HAPTIC_NODE, "--user",  user,       "--role",     user,
-                             "--peer",        peer,      "--dds",    dds,          "--domain",
-                             domain,          "--scene", "drilling", "--operator", op,
-                             "--session",     "--sound", "off",      "--duration", "35",
-                             "--quiet"},
-                            d + "/" + user + ".log");
+    const std::vector<std::string> argv = {
+        HVT_HAPTIC_NODE, "--user",  user,       "--role",     user,
+        "--peer",        peer,      "--dds",    dds,          "--domain",
+        domain,          "--scene", "drilling", "--operator", op,
+        "--session",     "--sound", "off",      "--duration", "35",
+        "--quiet"};
+    return hvt::proc::Spawn(argv, d + "/" + user + ".log");
   };
   hvt::proc::Child trainer = node("trainer", "student", "fastdds", "trainer:seed=3");
   hvt::proc::Child student = node("student", "trainer", "cyclonedds", "student:bias=-8,seed=5");
