@@ -103,6 +103,14 @@ void ValidateParameter(const std::string& name, double value) {
   }
 }
 
+double ParameterDefault(const std::string& name) {
+  const ParamSpec* s = Find(name);
+  if (!s) ValidateParameter(name, 0.0);  // throws, listing the accepted names
+  static const StrategyParams defaults;
+  if (s->b) return defaults.*(s->b) ? 1.0 : 0.0;
+  return defaults.*(s->d);
+}
+
 const char* CueText(uint32_t code) noexcept {
   switch (code) {
     case kCueApplyLarger:

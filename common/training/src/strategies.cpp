@@ -1,12 +1,15 @@
-// The training strategies of thesis Ch. 4 (SPEC §6), registered by name. Every strategy is a
-// small class with its per-user state; Apply() is noexcept and allocates nothing.
+// The training strategies of thesis Ch. 4 and their table (kStrategies, one row each). Every
+// strategy is a small class with its per-user state; Apply() is noexcept and allocates nothing.
 //
 // Force conventions (README "Sign conventions"): f_meas_W is the force the person applies to
 // the device; the task force of a user is f = f_meas·a, a = task_axis_W. f_d_W is the force on
 // the tool (on the hand): a force the person must balance by pushing along +a is f_d = −f·a.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <iterator>
 #include <limits>
+#include <sstream>
 
 #include "hvt/core/error.hpp"
 #include "hvt/training/reaction_estimator.hpp"
@@ -78,8 +81,7 @@ void RenderStudentForce(const StrategyInput& in, SceneOutput& out) noexcept {
 
 class Control final : public Strategy {
  public:
-  const char* Name() const noexcept override { return "control"; }
-  bool NeedsPeer() const noexcept override { return false; }
+  using Strategy::Strategy;
   void Reset() noexcept override {}
   void Apply(const StrategyParams&, const StrategyInput&, SceneOutput&,
              StrategyEffects&) noexcept override {}
@@ -88,8 +90,7 @@ class Control final : public Strategy {
 /// §4.1: visual and acoustic enhancement on/off; haptic enhancement eq. 4.1.
 class Enhanced final : public Strategy {
  public:
-  const char* Name() const noexcept override { return "enhanced"; }
-  bool NeedsPeer() const noexcept override { return false; }
+  using Strategy::Strategy;
   void Reset() noexcept override {}
   void Apply(const StrategyParams& p, const StrategyInput& in, SceneOutput& out,
              StrategyEffects& fx) noexcept override {
@@ -119,8 +120,7 @@ class Enhanced final : public Strategy {
 /// that still holds is repeated every cue_repeat_ms. hvo_cues = 0: he observes silently.
 class Hvo final : public Strategy {
  public:
-  const char* Name() const noexcept override { return "hvo"; }
-  bool NeedsPeer() const noexcept override { return true; }
+  using Strategy::Strategy;
   void Reset() noexcept override {
     last_ = kCueNone;
     since_s_ = std::numeric_limits<double>::infinity();
@@ -163,11 +163,9 @@ class Hvo final : public Strategy {
 
 /// §4.2.3 FD v1 (and FD with the model, §4.3.2): the student balances the trainer's force and
 /// watches the trainer's tool; the trainer performs.
-class Fd1 : public Strategy {
+class Fd1 final : public Strategy {
  public:
-  explicit Fd1(const char* name) : name_(name) {}
-  const char* Name() const noexcept override { return name_; }
-  bool NeedsPeer() const noexcept override { return true; }
+  using Strategy::Strategy;
   void Reset() noexcept override {}
   void Apply(const StrategyParams& p, const StrategyInput& in, SceneOutput& out,
              StrategyEffects& fx) noexcept override {
@@ -178,16 +176,12 @@ class Fd1 : public Strategy {
     RenderBalanceForce(PeerGain(in) * p.fd_force_gain * f.f_t, a, out);  // f_s = f_e
     fx.show_avatar = true;
   }
-
- private:
-  const char* name_;
 };
 
 /// §4.2.3 FD v2: f_s,ref = f0 + β·Δy presses the student along the task axis.
 class Fd2 final : public Strategy {
  public:
-  const char* Name() const noexcept override { return "fd2"; }
-  bool NeedsPeer() const noexcept override { return true; }
+  using Strategy::Strategy;
   void Reset() noexcept override {}
   void Apply(const StrategyParams& p, const StrategyInput& in, SceneOutput& out,
              StrategyEffects&) noexcept override {
@@ -206,8 +200,7 @@ class Fd2 final : public Strategy {
 /// §4.2.4 FVL: v_s,ref = v_c + f(f_s), v_c = γ·Δy (admittance); f_d += γ_f·Δy (impedance).
 class Fvl final : public Strategy {
  public:
-  const char* Name() const noexcept override { return "fvl"; }
-  bool NeedsPeer() const noexcept override { return true; }
+  using Strategy::Strategy;
   void Reset() noexcept override {}
   void Apply(const StrategyParams& p, const StrategyInput& in, SceneOutput& out,
              StrategyEffects& fx) noexcept override {
@@ -231,12 +224,10 @@ class Fvl final : public Strategy {
 
 /// §4.3.2 HVO with the trainer model, and §4.3.5 its adaptive variant. Runs on the trainer
 /// node (the model's, or a person's), which sends the cue to the student like a person at the
-/// console would (DESIGN "A training session"); the student node only records f_t − f_s.
+/// console would (docs/realtime-loop.md); the student node only records f_t − f_s.
 class HvoModel final : public Strategy {
  public:
-  explicit HvoModel(bool adaptive) : adaptive_(adaptive) {}
-  const char* Name() const noexcept override { return adaptive_ ? "hvo_adaptive" : "hvo_model"; }
-  bool NeedsPeer() const noexcept override { return true; }
+  HvoModel(const StrategyInfo& row, bool adaptive) noexcept : Strategy(row), adaptive_(adaptive) {}
   void Reset() noexcept override {
     last_ = kCueNone;
     since_s_ = std::numeric_limits<double>::infinity();
@@ -290,9 +281,7 @@ class HvoModel final : public Strategy {
 /// pause_model); the student node adds the correction T_c.
 class FvlModel final : public Strategy {
  public:
-  explicit FvlModel(bool adaptive) : adaptive_(adaptive) {}
-  const char* Name() const noexcept override { return adaptive_ ? "fvl_adaptive" : "fvl_model"; }
-  bool NeedsPeer() const noexcept override { return true; }
+  FvlModel(const StrategyInfo& row, bool adaptive) noexcept : Strategy(row), adaptive_(adaptive) {}
   void Reset() noexcept override {
     paused_s_ = 0.0;
     episode_s_ = 0.0;
@@ -369,64 +358,153 @@ class FvlModel final : public Strategy {
   ReactionEstimator est_;
 };
 
-const char* const kNames[] = {"control",   "enhanced",     "hvo",         "fd1",
-                              "fd2",       "fvl",          "hvo_model",   "fd_model",
-                              "fvl_model", "hvo_adaptive", "fvl_adaptive"};
-
-std::unique_ptr<Strategy> Make(int i) {
-  switch (i) {
-    case 0:
-      return std::make_unique<Control>();
-    case 1:
-      return std::make_unique<Enhanced>();
-    case 2:
-      return std::make_unique<Hvo>();
-    case 3:
-      return std::make_unique<Fd1>("fd1");
-    case 4:
-      return std::make_unique<Fd2>();
-    case 5:
-      return std::make_unique<Fvl>();
-    case 6:
-      return std::make_unique<HvoModel>(false);
-    case 7:
-      return std::make_unique<Fd1>("fd_model");
-    case 8:
-      return std::make_unique<FvlModel>(false);
-    case 9:
-      return std::make_unique<HvoModel>(true);
-    case 10:
-      return std::make_unique<FvlModel>(true);
-    default:
-      return nullptr;
-  }
+template <class T, bool... kArgs>
+std::unique_ptr<Strategy> MakeAs(const StrategyInfo& row) {
+  return std::make_unique<T>(row, kArgs...);
 }
 
+// THE strategy table: one row per strategy, in wire-code order (the row's index is its wire
+// code, HapticStateMsg::strategy: append new rows, never reorder). README "How to add a
+// strategy".
+// clang-format off
+constexpr StrategyInfo kStrategies[] = {
+  // name, wire code, factory, needs a peer, trainer's avatar, model trainer, study group,
+  // thesis, parameters it reads, description.
+  {"control", 0, MakeAs<Control>, false, false, false, "control", "—", "",
+   "scene unchanged (the control group)"},
+  {"enhanced", 1, MakeAs<Enhanced>, false, false, false, "enhanced", "§4.1, eq. 4.1",
+   "visual acoustic haptic v_prime_mps",
+   "indicators and acoustic cues on or off; haptic: the tool moves only while the force is in the band"},
+  {"hvo", 2, MakeAs<Hvo>, true, false, false, "hvo", "§4.2.2, §4.3.5",
+   "hvo_cues f_engage_N cue_threshold_N cue_min_interval_ms cue_repeat_ms cue_spec_sign",
+   "haptic observation: the trainer feels the student's force and warns by spoken cues"},
+  {"fd1", 3, MakeAs<Fd1>, true, true, false, "fd", "§4.2.3 v1", "fd_force_gain",
+   "force display: the student balances the trainer's force and sees the trainer's tool"},
+  {"fd2", 4, MakeAs<Fd2>, true, false, false, "fd2", "§4.2.3 v2",
+   "f0_N beta_N_per_m trainer_feels_student",
+   "force display v2: the student balances f0 + beta * the trainer's perpendicular displacement"},
+  {"fvl", 5, MakeAs<Fvl>, true, false, false, "fvl", "§4.2.4",
+   "gamma_per_s gamma_f_N_per_m trainer_feels_student",
+   "force-velocity link: the trainer's perpendicular displacement corrects the student's velocity (force)"},
+  {"hvo_model", 6, MakeAs<HvoModel, false>, true, false, true, "hvo-model", "§4.3.2",
+   "cue_threshold_N cue_min_interval_ms cue_spec_sign",
+   "HVO with the trainer model: the trainer node cues by f_t - f_s"},
+  {"fd_model", 7, MakeAs<Fd1>, true, true, true, "fd-model", "§4.3.2", "fd_force_gain",
+   "FD v1 with the trainer model's force and tool"},
+  {"fvl_model", 8, MakeAs<FvlModel, false>, true, false, true, "fvl-model",
+   "§4.3.2, eq. 4.2–4.3",
+   "f_tol_N play_hysteresis_N pause_dwell_ms f_engage_N max_pause_s resume_s gamma1 gamma2_mps_per_N",
+   "FVL with the trainer model: the model pauses while the force error is beyond f_tol, the student is corrected by gamma * error"},
+  {"hvo_adaptive", 9, MakeAs<HvoModel, true>, true, false, true, "hvo-adaptive", "§4.3.5",
+   "cue_threshold_N cue_min_interval_ms cue_spec_sign much_factor kp_ref recovery_ref_s",
+   "HVO-model escalating to \"much larger / less\" for a large error or a slowly reacting student"},
+  {"fvl_adaptive", 10, MakeAs<FvlModel, true>, true, false, true, "fvl-adaptive",
+   "§4.3.5, eq. 4.5–4.7",
+   "f_tol_N play_hysteresis_N pause_dwell_ms f_engage_N max_pause_s resume_s gamma1 gamma2_mps_per_N kp_ref recovery_ref_s adapt_max",
+   "FVL-model with gamma scaled by K_p,ref / K_p, the student's estimated reaction"},
+};
+// clang-format on
+
+constexpr bool WireCodesAreIndices() {
+  for (std::size_t i = 0; i < std::size(kStrategies); ++i) {
+    if (kStrategies[i].wire_code != i) return false;
+  }
+  return true;
+}
+static_assert(WireCodesAreIndices(), "kStrategies: a row's wire code is its index");
+static_assert(std::size(kStrategies) < 255, "wire code 255 means unknown");
+
+/// '|' would end a markdown table cell.
+std::string Cell(const std::string& text) {
+  std::string out;
+  for (const char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::string ParamsCell(const StrategyInfo& row) {
+  std::istringstream words(row.params);
+  std::string out, w;
+  while (words >> w) {
+    out += (out.empty() ? "" : ", ") +
+           ("`" + w + "` [" + core::FormatNumber(ParameterDefault(w)) + "]");
+  }
+  return out.empty() ? "—" : out;
+}
+
+const char* YesNo(bool b) { return b ? "yes" : "—"; }
 }  // namespace
 
+const std::vector<StrategyInfo>& Strategies() {
+  static const std::vector<StrategyInfo> rows(std::begin(kStrategies), std::end(kStrategies));
+  return rows;
+}
+
+const StrategyInfo* FindStrategy(std::string_view name) noexcept {
+  for (const StrategyInfo& row : Strategies()) {
+    if (name == row.name) return &row;
+  }
+  return nullptr;
+}
+
+const StrategyInfo* StrategyByWireCode(int code) noexcept {
+  const auto& rows = Strategies();
+  if (code < 0 || code >= static_cast<int>(rows.size())) return nullptr;
+  return &rows[static_cast<std::size_t>(code)];
+}
+
 bool ShowsTrainerAvatar(std::string_view strategy) noexcept {
-  return strategy == "fd1" || strategy == "fd_model";
+  const StrategyInfo* row = FindStrategy(strategy);
+  return row && row->shows_trainer_avatar;
 }
 
 bool ShowsTrainerAvatar(int index) noexcept {
-  const auto& names = StrategyNames();
-  return index >= 0 && index < static_cast<int>(names.size()) &&
-         ShowsTrainerAvatar(std::string_view(names[static_cast<std::size_t>(index)]));
+  const StrategyInfo* row = StrategyByWireCode(index);
+  return row && row->shows_trainer_avatar;
 }
 
 const std::vector<std::string>& StrategyNames() {
-  static const std::vector<std::string> names(std::begin(kNames), std::end(kNames));
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const StrategyInfo& row : Strategies()) v.emplace_back(row.name);
+    return v;
+  }();
   return names;
 }
 
-std::unique_ptr<Strategy> MakeStrategy(const std::string& name) {
-  const auto& names = StrategyNames();
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    if (names[i] == name) return Make(static_cast<int>(i));
-  }
+const StrategyInfo& StrategyRow(const std::string& name) {
+  if (const StrategyInfo* row = FindStrategy(name)) return *row;
   std::string list;
-  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  for (const auto& n : StrategyNames()) list += (list.empty() ? "" : ", ") + n;
   throw core::InputError("unknown training strategy '" + name + "' (accepted: " + list + ")");
+}
+
+std::unique_ptr<Strategy> MakeStrategy(const std::string& name) {
+  const StrategyInfo& row = StrategyRow(name);
+  return row.make(row);
+}
+
+std::string StrategyHelp() {
+  std::size_t width = 0;
+  for (const StrategyInfo& row : Strategies()) width = std::max(width, std::strlen(row.name));
+  std::string out;
+  for (const StrategyInfo& row : Strategies()) {
+    out += "\n  " + std::string(row.name) + std::string(width + 2 - std::strlen(row.name), ' ') +
+           row.description;
+  }
+  return out;
+}
+
+std::string StrategyTableMarkdown() {
+  std::string out =
+      "| wire code | name | thesis | study group | needs a peer | trainer's avatar | trainer "
+      "model (study) | parameters [default] | what |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const StrategyInfo& row : Strategies()) {
+    out += "| " + std::to_string(row.wire_code) + " | `" + row.name + "` | " + row.thesis + " | `" +
+           row.study_group + "` | " + YesNo(row.needs_peer) + " | " +
+           YesNo(row.shows_trainer_avatar) + " | " + YesNo(row.model_trainer) + " | " +
+           ParamsCell(row) + " | " + Cell(row.description) + " |\n";
+  }
+  return out;
 }
 
 }  // namespace hvt::training

@@ -18,9 +18,8 @@ double Smoothstep(double s) noexcept {
 
 StrategyRunner::StrategyRunner(const std::string& initial, const StrategyParams& params)
     : params_(params), previous_params_(params) {
-  for (const auto& n : StrategyNames()) all_.push_back(MakeStrategy(n));
-  active_ = IndexOf(initial);
-  if (active_ < 0) MakeStrategy(initial);  // throws, listing the accepted names
+  for (const StrategyInfo& row : Strategies()) all_.push_back(row.make(row));
+  active_ = StrategyRow(initial).wire_code;  // throws, listing the accepted names
 }
 
 int StrategyRunner::IndexOf(std::string_view name) const noexcept {

@@ -63,14 +63,15 @@ TEST(NoAlloc, RunnerSelectApplyResetAndSetParameterAllocateNothing) {
   StrategyRunner r("control", p);
   testing::Tick t(Role::kStudent);
   const int n = static_cast<int>(StrategyNames().size());
+  int selected = 0, set = 0, refused = 0;
   const uint64_t before = AllocCounter::ArmedAllocations();
   AllocCounter::ArmThisThread();
   for (int k = 0; k < 20000; ++k) {
-    if (k % 150 == 0) r.Select((k / 150) % n, p);  // switches, some during a blend
+    if (k % 150 == 0) selected += r.Select((k / 150) % n, p);  // switches, some during a blend
     if (k % 5000 == 0) r.Reset();
     if (k % 1000 == 0) {
-      SetParameter(p, "f_tol_N", 2.0 + (k / 1000) % 3);
-      SetParameter(p, "no_such_name", 1.0);
+      set += SetParameter(p, "f_tol_N", 2.0 + (k / 1000) % 3);
+      refused += !SetParameter(p, "no_such_name", 1.0);
       r.SetParams(p);
     }
     Vary(t, k, rng);
@@ -79,6 +80,9 @@ TEST(NoAlloc, RunnerSelectApplyResetAndSetParameterAllocateNothing) {
   }
   AllocCounter::DisarmThisThread();
   EXPECT_EQ(AllocCounter::ArmedAllocations() - before, 0u);
+  EXPECT_EQ(selected, 134);  // every k % 150 == 0 in [0, 20000)
+  EXPECT_EQ(set, 20);
+  EXPECT_EQ(refused, 20);
 }
 
 TEST(NoAlloc, TrainerModelDeviceReadWriteAllocateNothing) {

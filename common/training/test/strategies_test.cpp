@@ -28,7 +28,7 @@ TEST(Registry, NamesInTheDocumentedOrderAndEveryNameBuilds) {
 
 TEST(Registry, UnknownNameThrowsListingTheAcceptedOnes) {
   try {
-    MakeStrategy("fvl2");
+    const auto never = MakeStrategy("fvl2");
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fvl2"), std::string::npos);

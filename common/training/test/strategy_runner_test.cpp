@@ -117,7 +117,7 @@ TEST(StrategyRunner, SwitchFromAdmittanceToImpedanceStartsFromTheReaction) {
     s.Step(r);
     f.push_back(-s.t.scene.self.f_meas_W.z());
   }
-  r.Select(r.IndexOf("fd2"), p);
+  ASSERT_TRUE(r.Select(r.IndexOf("fd2"), p));
   for (int i = 0; i < 400; ++i) {
     s.Step(r);
     EXPECT_EQ(s.t.out.causality, scenes::Causality::kImpedance);
@@ -162,7 +162,7 @@ TEST(StrategyRunner, AStrategyEnteringMidTrialMeasuresDyFromTheSwitch) {
   r.Apply(t.in, t.out, t.fx);
   EXPECT_NEAR(t.fx.correction_W.z(), p.gamma_per_s * 0.03, 1e-12);
   // Selected between trials, then the trial starts (Reset): from the trial start.
-  r.Select(r.IndexOf("fd2"), p);
+  ASSERT_TRUE(r.Select(r.IndexOf("fd2"), p));
   r.Reset();
   t.Admittance(0.005);
   r.Apply(t.in, t.out, t.fx);
@@ -175,10 +175,10 @@ TEST(StrategyRunner, SwitchDuringABlendIsBumpless) {
   Session s(true);
   std::vector<double> y;
   for (int i = 0; i < 1000; ++i) y.push_back(s.Step(r));
-  r.Select(r.IndexOf("fd2"), p);
+  ASSERT_TRUE(r.Select(r.IndexOf("fd2"), p));
   for (int i = 0; i < 80; ++i) y.push_back(s.Step(r));
   ASSERT_TRUE(r.blending());
-  r.Select(r.IndexOf("fvl"), p);  // half-way: back towards the scene's force
+  ASSERT_TRUE(r.Select(r.IndexOf("fvl"), p));  // half-way: back towards the scene's force
   for (int i = 0; i < 500; ++i) y.push_back(s.Step(r));
   double before = 0.0, after = 0.0;
   for (int i = 900; i < 1000; ++i) before = std::max(before, std::abs(y[i] - y[i - 1]));
@@ -191,7 +191,7 @@ TEST(StrategyRunner, NewStrategysEffectsAreReportedAndResetClearsTrialState) {
   StrategyRunner r("control", p);
   Tick t(Role::kStudent);
   t.Forces(30.0, 40.0).Admittance(0.005);
-  r.Select(r.IndexOf("fvl_model"), p);
+  ASSERT_TRUE(r.Select(r.IndexOf("fvl_model"), p));
   StrategyEffects fx;
   r.Apply(t.in, t.out, fx);
   EXPECT_TRUE(fx.pause_model);

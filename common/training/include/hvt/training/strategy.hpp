@@ -1,6 +1,6 @@
 #pragma once
-/// Training strategies of thesis Ch. 4 (SPEC §6), run inside the 1 kHz haptic loop after the
-/// scene and before the VR-independent control (DESIGN.md "A training session").
+/// Training strategies of thesis Ch. 4, run inside the 1 kHz haptic loop after the scene and
+/// before the VR-independent control (docs/realtime-loop.md).
 ///
 /// A strategy reads this node's state, the peer's latest state, the cue this node last heard
 /// and its parameters, and changes what the scene asked for (SceneOutput: force f_d or velocity
@@ -8,8 +8,13 @@
 /// to the device (a cue to send, pause the trainer model, show the peer's avatar).
 ///
 /// Both nodes of a pair run the same strategy; each acts according to its role (trainer =
-/// user 2, SPEC §6). The trainer node runs the same code whether a person or the identified
+/// user 2, thesis Ch. 4). The trainer node runs the same code whether a person or the identified
 /// model drives its device (the model is a Device, see trainer_model_device.hpp).
+///
+/// Every strategy is one row of one table (kStrategies in strategies.cpp, StrategyInfo below):
+/// its name, wire code, factory, needs-a-peer, trainer's avatar, parameters and description.
+/// The name list, Name(), every --strategy help, the study's groups and the README's table all
+/// come from it (README "How to add a strategy").
 ///
 /// Real-time rules: Reset() and Apply() are noexcept, allocate nothing, take no lock.
 /// Construction (MakeStrategy) may allocate.
@@ -72,8 +77,8 @@ struct StrategyParams {
   double cue_min_interval_ms = 500.0;
   /// HVO-model sign convention. false (default, thesis Fig. 4.16): the cue tells the student
   /// what to do, e = f_t − f_s > +threshold (student too weak) ⇒ "apply larger force",
-  /// e < −threshold ⇒ "apply less force". true: SPEC §6 read literally (e > +threshold ⇒
-  /// "apply less force"). See README "Sign conventions".
+  /// e < −threshold ⇒ "apply less force". true: the literal reading "cue by f_t − f_s"
+  /// (e > +threshold ⇒ "apply less force"). See README "Sign conventions".
   bool cue_spec_sign = false;
   double f_tol_N = 3.0;  ///< FVL-model: |f_t − f_s| ≥ f_tol ⇒ pause [N]
   /// FVL-model: a pause ends (play) once |f_t − f_s| < f_tol − this [N]. Without it the
@@ -105,9 +110,12 @@ struct StrategyParams {
 
 /// Sets parameter `name` to `value` if the name is known and the value in range. Returns false
 /// otherwise and leaves `p` unchanged. Booleans take 0 or 1. Real-time safe.
-bool SetParameter(StrategyParams& p, std::string_view name, double value) noexcept;
+[[nodiscard]] bool SetParameter(StrategyParams& p, std::string_view name, double value) noexcept;
 /// "name [lo, hi] unit" for every parameter, for --help and error messages.
 const std::vector<std::string>& ParameterNames();
+/// The default of parameter `name` as a number (booleans 0 / 1), as in StrategyParams{}.
+/// Throws core::InputError for an unknown name.
+[[nodiscard]] double ParameterDefault(const std::string& name);
 /// Throws core::InputError naming the parameter and its accepted range.
 void ValidateParameter(const std::string& name, double value);
 
@@ -151,13 +159,47 @@ struct StrategyEffects {
   double gain_scale = 1.0;     ///< FVL-adaptive: γ̄/γ = K_p,ref/K_p as applied (bounded)
 };
 
+class Strategy;
+
+/// One row of the strategy table: everything the product knows about a strategy by name.
+struct StrategyInfo {
+  /// --strategy, TrainingCommand.strategy, Strategy::Name() ("fvl_model").
+  const char* name;
+  /// HapticStateMsg::strategy on the wire and in records; equals the row's index in
+  /// Strategies(). Never renumber: recorded files and running peers carry it.
+  uint8_t wire_code;
+  /// Builds the strategy (construction time: allocates).
+  std::unique_ptr<Strategy> (*make)(const StrategyInfo& row);
+  bool needs_peer;            ///< multi-user and model strategies
+  bool shows_trainer_avatar;  ///< the student's screen shows the trainer's tool (FD)
+  bool model_trainer;         ///< the study runs it with the identified trainer model
+  /// The study's group of this strategy (`session study --groups`; the canonical and only
+  /// accepted spelling there: "fvl-model" for the strategy "fvl_model", "fd" for "fd1").
+  const char* study_group;
+  const char* thesis;  ///< where the thesis defines it ("§4.2.3 v1")
+  /// The StrategyParams fields it reads, space-separated (README table, tests).
+  const char* params;
+  const char* description;  ///< one line, for --help and the README table
+};
+
+/// Every strategy, in wire-code order: control, enhanced, hvo, fd1, fd2, fvl, hvo_model,
+/// fd_model, fvl_model, hvo_adaptive, fvl_adaptive.
+const std::vector<StrategyInfo>& Strategies();
+/// The row of `name`; nullptr if unknown. Real-time safe.
+[[nodiscard]] const StrategyInfo* FindStrategy(std::string_view name) noexcept;
+/// The row of a wire code (HapticStateMsg::strategy); nullptr if unknown. Real-time safe.
+[[nodiscard]] const StrategyInfo* StrategyByWireCode(int code) noexcept;
+
 class Strategy {
  public:
+  explicit Strategy(const StrategyInfo& row) noexcept : row_(&row) {}
   virtual ~Strategy() = default;
+  /// The strategy's row of the table.
+  const StrategyInfo& info() const noexcept { return *row_; }
   /// Name as used by --strategy and TrainingCommand.strategy ("fvl_model").
-  virtual const char* Name() const noexcept = 0;
+  const char* Name() const noexcept { return row_->name; }
   /// Needs a peer (multi-user and model strategies).
-  virtual bool NeedsPeer() const noexcept = 0;
+  bool NeedsPeer() const noexcept { return row_->needs_peer; }
   /// Back to the start-of-trial state. Real-time safe.
   virtual void Reset() noexcept = 0;
   /// One tick. Changes `out` in place, fills `fx` (pre-set by the caller to defaults).
@@ -166,18 +208,27 @@ class Strategy {
                      StrategyEffects& fx) noexcept = 0;
   /// Time the trainer model spent paused since Reset() [s] (FVL-model strategies; else 0).
   virtual double paused_s() const noexcept { return 0.0; }
+
+ private:
+  const StrategyInfo* row_;
 };
 
-/// Accepted strategy names, in a fixed order: control, enhanced, hvo, fd1, fd2, fvl, hvo_model,
-/// fd_model, fvl_model, hvo_adaptive, fvl_adaptive.
+/// Accepted strategy names (Strategies()' names), in wire-code order.
 const std::vector<std::string>& StrategyNames();
 /// The student sees the trainer's avatar under this strategy: FD v1 and FD-model (thesis
-/// §4.2, §4.3: the student follows what the trainer does). A name, or an index of
-/// StrategyNames() (false when out of range).
-bool ShowsTrainerAvatar(std::string_view strategy) noexcept;
-bool ShowsTrainerAvatar(int index) noexcept;
-/// Throws core::InputError for an unknown name, listing the accepted ones.
-std::unique_ptr<Strategy> MakeStrategy(const std::string& name);
+/// §4.2, §4.3: the student follows what the trainer does). A name, or a wire code (false when
+/// unknown).
+[[nodiscard]] bool ShowsTrainerAvatar(std::string_view strategy) noexcept;
+[[nodiscard]] bool ShowsTrainerAvatar(int index) noexcept;
+/// The row of `name`. Throws core::InputError for an unknown name, listing the accepted ones.
+[[nodiscard]] const StrategyInfo& StrategyRow(const std::string& name);
+/// Builds strategy `name`. Throws core::InputError for an unknown name, listing the accepted
+/// ones.
+[[nodiscard]] std::unique_ptr<Strategy> MakeStrategy(const std::string& name);
+/// "  name  description" lines of every strategy, for --help.
+std::string StrategyHelp();
+/// The README's strategy table (markdown, generated from Strategies(); a test compares it).
+std::string StrategyTableMarkdown();
 
 /// Holds one instance of every strategy (built at start-up) and runs the active one. A switch
 /// is bumpless: for blend_ms both the old and the new strategy run and their f_d / v_d are
@@ -195,11 +246,11 @@ class StrategyRunner {
   /// Builds every strategy; `initial` must be a StrategyNames() entry (throws otherwise).
   explicit StrategyRunner(const std::string& initial = "control",
                           const StrategyParams& params = {});
-  /// Index of a name, −1 if unknown. Real-time safe.
-  int IndexOf(std::string_view name) const noexcept;
+  /// Index (= wire code) of a name, −1 if unknown. Real-time safe.
+  [[nodiscard]] int IndexOf(std::string_view name) const noexcept;
   /// Switches to strategy `index` with `params` (bumpless). Real-time safe. False if index
   /// is out of range.
-  bool Select(int index, const StrategyParams& params) noexcept;
+  [[nodiscard]] bool Select(int index, const StrategyParams& params) noexcept;
   /// Changes the parameters of the active strategy. Real-time safe.
   void SetParams(const StrategyParams& params) noexcept { params_ = params; }
   /// Trial start: resets every strategy. Real-time safe.
