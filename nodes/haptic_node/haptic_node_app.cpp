@@ -151,7 +151,7 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
                  "flags given on the command line override it");
   app.add_option("--user", c.user, std::string("this user's name (") + core::kUserNameRule + ")")
       ->check(cli::UserName());
-  app.add_option("--role", c.role, "student | trainer (the trainer is user 2, SPEC §6)")
+  app.add_option("--role", c.role, "student | trainer (the trainer is user 2, thesis Ch. 4)")
       ->check(CLI::IsMember({"student", "trainer"}));
   app.add_option("--peer", c.peer, "the other user's name; its state is taken directly from DDS")
       ->check(cli::UserName(true));
@@ -195,8 +195,8 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
       "offset_m, scale, tool_rpy_deg | calibrate_tool_rpy_deg (common/device/README.md); "
       "default: the display's frame is the scene's");
   app.add_option("--strategy", c.strategy,
-                 "training strategy at start-up (TrainingCommand switches it at run time): " +
-                     Join(training::StrategyNames(), " | "))
+                 "training strategy at start-up (TrainingCommand switches it at run time):" +
+                     training::StrategyHelp())
       ->check(CLI::IsMember(training::StrategyNames()))
       ->capture_default_str();
   app.add_option(
@@ -317,7 +317,7 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
                                                     : scenes::LoadSceneConfigFile(c.scene_config);
   const scenes::SceneTraits traits = scenes::TraitsOf(c.scene, scene_cfg);
   if (traits.two_user && !scene_cfg.contains("user")) {
-    scene_cfg["user"] = c.role == "trainer" ? 2 : 1;  // the student is user 1 (SPEC §6)
+    scene_cfg["user"] = c.role == "trainer" ? 2 : 1;  // the student is user 1 (thesis Ch. 4)
   }
 
   // The device: a simulated display with its simulated person, or the trainer model.

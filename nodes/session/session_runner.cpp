@@ -249,7 +249,7 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
 
 int Main(int argc, char** argv) {
   CLI::App app{
-      "session: training protocols (SPEC §7).\n"
+      "session: training protocols (thesis Ch. 5).\n"
       "  session run    drives one student through a protocol over DDS: for every trial it sets\n"
       "                 the strategy, starts the trial, waits for the student's end of task,\n"
       "                 stops it and waits for eval_logger's TrialResult (L, D_ts). Needs the\n"
@@ -267,7 +267,8 @@ int Main(int argc, char** argv) {
   run->add_option("--protocol", protocol, "multi-user | trainer-model | control")
       ->check(CLI::IsMember({"multi-user", "trainer-model", "control"}))
       ->capture_default_str();
-  run->add_option("--strategy", c.protocol.strategy, "the group's strategy in training trials")
+  run->add_option("--strategy", c.protocol.strategy,
+                  "the group's strategy in training trials:" + training::StrategyHelp())
       ->check(CLI::IsMember(training::StrategyNames()))
       ->capture_default_str();
   run->add_option("--student", c.student, "the student's user name")
@@ -306,12 +307,12 @@ int Main(int argc, char** argv) {
   CLI::App* study = app.add_subcommand("study", "the in-silico study on a virtual clock");
   StudyConfig sc;
   std::string groups = "control,hvo,fd,fvl";
-  study
-      ->add_option("--groups", groups,
-                   "comma-separated: control, enhanced, hvo, fd, fd2, fvl, hvo-model, fd-model, "
-                   "fvl-model, hvo-adaptive, fvl-adaptive; ablations hvo-nocue, fd-noforce, "
-                   "fvl-gamma0")
-      ->capture_default_str();
+  std::string group_list;  // one per strategy (its study group), then the ablations
+  for (const GroupSpec& g : StudyGroups()) {
+    group_list += (group_list.empty() ? "" : ", ") + g.name +
+                  (g.ablation_of.empty() ? "" : " (ablation of " + g.ablation_of + ")");
+  }
+  study->add_option("--groups", groups, "comma-separated: " + group_list)->capture_default_str();
   study->add_option("--students", sc.students, "simulated students per group")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

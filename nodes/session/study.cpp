@@ -36,30 +36,27 @@ namespace {
 constexpr int64_t kTickNs = 1'000'000;  // 1 kHz
 
 const std::vector<GroupSpec>& Groups() {
-  // Every group follows the study protocol (one stopping rule); an ablation is its strategy
-  // with the parameter that removes the channel the strategy works through.
-  static const std::vector<GroupSpec> g = {
-      {"control", ProtocolKind::kStudy, "control", false, {}, ""},
-      {"enhanced", ProtocolKind::kStudy, "enhanced", false, {}, ""},
-      {"hvo", ProtocolKind::kStudy, "hvo", false, {}, ""},
-      {"fd", ProtocolKind::kStudy, "fd1", false, {}, ""},
-      {"fd2", ProtocolKind::kStudy, "fd2", false, {}, ""},
-      {"fvl", ProtocolKind::kStudy, "fvl", false, {}, ""},
-      {"hvo-model", ProtocolKind::kStudy, "hvo_model", true, {}, ""},
-      {"fd-model", ProtocolKind::kStudy, "fd_model", true, {}, ""},
-      {"fvl-model", ProtocolKind::kStudy, "fvl_model", true, {}, ""},
-      {"hvo-adaptive", ProtocolKind::kStudy, "hvo_adaptive", true, {}, ""},
-      {"fvl-adaptive", ProtocolKind::kStudy, "fvl_adaptive", true, {}, ""},
-      // Ablations: HVO without its spoken cues, FD without the displayed force, FVL with γ = 0.
-      {"hvo-nocue", ProtocolKind::kStudy, "hvo", false, {{"hvo_cues", 0.0}}, "hvo"},
-      {"fd-noforce", ProtocolKind::kStudy, "fd1", false, {{"fd_force_gain", 0.0}}, "fd"},
-      {"fvl-gamma0",
-       ProtocolKind::kStudy,
-       "fvl",
-       false,
-       {{"gamma_per_s", 0.0}, {"gamma_f_N_per_m", 0.0}},
-       "fvl"},
-  };
+  // Every group follows the study protocol (one stopping rule). The intact groups are the rows
+  // of the strategy table (training::Strategies(): study_group is the group's canonical and
+  // only accepted spelling, "fvl-model" for the strategy "fvl_model"; model_trainer). An
+  // ablation is its strategy with the parameter that removes the channel the strategy works
+  // through.
+  static const std::vector<GroupSpec> g = [] {
+    std::vector<GroupSpec> v;
+    for (const training::StrategyInfo& row : training::Strategies()) {
+      v.push_back({row.study_group, ProtocolKind::kStudy, row.name, row.model_trainer, {}, ""});
+    }
+    // Ablations: HVO without its spoken cues, FD without the displayed force, FVL with γ = 0.
+    v.push_back({"hvo-nocue", ProtocolKind::kStudy, "hvo", false, {{"hvo_cues", 0.0}}, "hvo"});
+    v.push_back({"fd-noforce", ProtocolKind::kStudy, "fd1", false, {{"fd_force_gain", 0.0}}, "fd"});
+    v.push_back({"fvl-gamma0",
+                 ProtocolKind::kStudy,
+                 "fvl",
+                 false,
+                 {{"gamma_per_s", 0.0}, {"gamma_f_N_per_m", 0.0}},
+                 "fvl"});
+    return v;
+  }();
   return g;
 }
 
@@ -489,6 +486,8 @@ std::vector<GroupStats> Summarise(const std::vector<GroupSpec>& groups,
 }
 
 }  // namespace
+
+const std::vector<GroupSpec>& StudyGroups() { return Groups(); }
 
 GroupSpec ParseGroup(const std::string& name) {
   for (const auto& g : Groups()) {

@@ -30,9 +30,10 @@ struct GroupSpec {
   /// An ablation: the intact group it is compared with ("" for an intact group).
   std::string ablation_of;
 };
-/// control, enhanced, hvo, fd (= fd1), fd2, fvl, hvo-model, fd-model, fvl-model,
-/// hvo-adaptive, fvl-adaptive, and the ablations hvo-nocue, fd-noforce, fvl-gamma0. Throws
-/// core::InputError listing them for another name.
+/// Every group: one per strategy (training::StrategyInfo::study_group, e.g. "fd" for fd1,
+/// "fvl-model" for fvl_model), then the ablations hvo-nocue, fd-noforce, fvl-gamma0.
+const std::vector<GroupSpec>& StudyGroups();
+/// The StudyGroups() entry of `name`. Throws core::InputError listing them for another name.
 GroupSpec ParseGroup(const std::string& name);
 
 struct StudyConfig {

@@ -470,7 +470,9 @@ int Main(int argc, char** argv) {
       "[USER],\n"
       "  param NAME VALUE [USER], cue WHAT [USER], protocol NAME [STRATEGY], end_protocol,\n"
       "  wait S, wait_event KIND [S [USER]], shutdown [USER], status, quit).\n"
-      "Both send TrainingCommand / Cue (reliable) and show every TrialEvent and TrialResult.",
+      "Both send TrainingCommand / Cue (reliable) and show every TrialEvent and TrialResult.\n"
+      "Strategies (strategy NAME, protocol NAME STRATEGY):" +
+          training::StrategyHelp(),
       "trainer_console"};
   cli::TransportOptions net;
   ConsoleConfig c;

@@ -1,4 +1,4 @@
-// Each strategy against its thesis equation (Ch. 4) and role behaviour (SPEC §6).
+// Each strategy against its thesis equation (Ch. 4) and role behaviour (thesis Ch. 4).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -352,7 +352,7 @@ TEST(HvoModel, CueBySignOfTrainerMinusStudentForce) {
 TEST(HvoModel, SpecLiteralSignFlipsTheCue) {
   auto s = MakeStrategy("hvo_model");
   StrategyParams p;
-  p.cue_spec_sign = true;  // SPEC §6 literally: f_t − f_s > +3 N ⇒ "apply less force"
+  p.cue_spec_sign = true;  // the literal reading: f_t − f_s > +3 N ⇒ "apply less force"
   Tick tr(Role::kTrainer);
   EXPECT_EQ(RunTrainer(*s, p, tr, 40.0, 35.0, 10), std::vector<uint32_t>{kCueApplyLess});
   s->Reset();

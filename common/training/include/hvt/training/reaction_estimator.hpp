@@ -1,5 +1,5 @@
 #pragma once
-/// Online estimate of the student's reaction to a correction (thesis §4.3.5, SPEC §6), used by
+/// Online estimate of the student's reaction to a correction (thesis §4.3.5), used by
 /// the adaptive trainer (hvo_adaptive, fvl_adaptive).
 ///
 /// The force error e = f_t − f_s is watched tick by tick. A *correction episode* starts when

@@ -1,5 +1,5 @@
 #pragma once
-/// The thesis's identified trainer models (SPEC §5.4) as identification::Model values, for
+/// The thesis's identified trainer models (thesis §3.5) as identification::Model values, for
 /// tests, benchmarks and demos without an identification run. Positions are the device
 /// coordinates of the thesis' trials (push-button: travel from the button's rest position;
 /// drilling: the ViSHaRD10 axis coordinate, collision at 12.4 cm).

@@ -1,5 +1,5 @@
 #pragma once
-/// The identified trainer model as a haptic display (SPEC §6, thesis §4.3): the model runs
+/// The identified trainer model as a haptic display (thesis §4.3): the model runs
 /// along the trainer's reference velocity v_t,ref on the task axis and yields the trainer's
 /// force f_t; Read() reports the model's position p_t and f_t as a person's device would
 /// report the hand's, so the node publishes its HapticState exactly as for a person and the
