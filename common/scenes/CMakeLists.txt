@@ -33,7 +33,8 @@ hvt_add_test(scenes_test
   LABELS unit)
 if(TARGET scenes_test)
   target_compile_definitions(scenes_test PRIVATE
-    HVT_SCENES_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
+    HVT_SCENES_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config"
+    HVT_SCENES_README="${CMAKE_CURRENT_SOURCE_DIR}/README.md")
 endif()
 
 # Separate executable: replaces the global operator new/delete to count allocations.

@@ -181,9 +181,7 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
                  "plan=N,seed=K] | trainer[:force=N,observe=y,hold=0|1,seed=K] | "
                  "population:seed=S,index=I (common/device/README.md)")
       ->capture_default_str();
-  std::string names;
-  for (const auto& n : scenes::SceneNames()) names += (names.empty() ? "" : " | ") + n;
-  app.add_option("--scene", c.scene, "virtual environment: " + names + " (none = free space)")
+  app.add_option("--scene", c.scene, "virtual environment:" + scenes::SceneHelp())
       ->check(CLI::IsMember(scenes::SceneNames()))
       ->capture_default_str();
   app.add_option("--scene-config", c.scene_config,

@@ -1,5 +1,6 @@
 #include "hvt/scenes/factory.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -18,8 +19,10 @@ namespace hvt::scenes {
 
 namespace {
 
+/// One row per scene: name, one-line description, factory, defaults, traits.
 struct Entry {
   const char* name;
+  const char* description;  ///< one line, for --scene help
   std::function<std::unique_ptr<Scene>(const nlohmann::json&, const DeviceLimits&,
                                        const std::string&)>
       make;
@@ -40,7 +43,7 @@ SceneTraits Base(bool two_user, bool plays_cues, bool needs_contact, Eigen::Vect
 // One registration line per scene.
 const std::vector<Entry>& Registry() {
   static const std::vector<Entry> r = {
-      {"none",
+      {"none", "free space: no force (the device hangs free)",
        [](const nlohmann::json& j, const DeviceLimits&, const std::string& s) {
          if (!j.is_null() && !(j.is_object() && j.empty())) {
            throw core::InputError((s.empty() ? std::string() : s + ": ") +
@@ -51,6 +54,7 @@ const std::vector<Entry>& Registry() {
        [] { return nlohmann::json::object(); },
        [](const nlohmann::json&) { return Base(false, false, false, Eigen::Vector3d::UnitZ()); }},
       {"drilling",
+       "bone drilling: v = Λ·f² along the drill axis in contact (thesis eq. 2.23, 2.32)",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<DrillingScene>(ParseDrillingConfig(j, s), d);
        },
@@ -64,13 +68,13 @@ const std::vector<Entry>& Registry() {
          t.task_admittance_mps_per_N = 2.0 * c.lambda * 0.5 * (c.f_min_N + c.f_max_N);
          return t;
        }},
-      {"buttons",
+      {"buttons", "layered push-buttons with blocking (thesis Table 2.5)",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<PushButtonScene>(ParsePushButtonConfig(j, s), d, s);
        },
        [] { return ToJson(PushButtonConfig{}); },
        [](const nlohmann::json&) { return Base(false, false, false, Eigen::Vector3d::UnitZ()); }},
-      {"spring",
+      {"spring", "two users pull a spring between them (thesis App. B.4.1)",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<PullSpringScene>(ParsePullSpringConfig(j, s), d, s);
        },
@@ -78,25 +82,25 @@ const std::vector<Entry>& Registry() {
        [](const nlohmann::json& j) {
          return Base(true, false, false, ParsePullSpringConfig(j).axis_W);
        }},
-      {"load",
+      {"load", "two users carry a load, admittance (thesis App. B.4.2)",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<LoadTransportScene>(ParseLoadTransportConfig(j, s), d, s);
        },
        [] { return ToJson(LoadTransportConfig{}); },
        [](const nlohmann::json&) { return Base(true, false, false, Eigen::Vector3d::UnitX()); }},
-      {"wall",
+      {"wall", "a stiff wall on a stair profile (thesis eq. B.1)",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<WallScene>(ParseWallConfig(j, s), d, s);
        },
        [] { return ToJson(WallConfig{}); },
        [](const nlohmann::json&) { return Base(false, false, false, Eigen::Vector3d::UnitZ()); }},
-      {"box",
+      {"box", "a deformable mass-spring box surface (thesis eq. 2.5-2.6)",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<DeformableBoxScene>(ParseDeformableBoxConfig(j, s), d, s);
        },
        [] { return ToJson(DeformableBoxConfig{}); },
        [](const nlohmann::json&) { return Base(false, false, false, Eigen::Vector3d::UnitZ()); }},
-      {"saw",
+      {"saw", "a saw blade deformed by plane-stress FEM (thesis eq. 2.7-2.19, App. B.1)",
        [](const nlohmann::json& j, const DeviceLimits& d, const std::string& s) {
          return std::make_unique<SawBladeScene>(ParseSawBladeConfig(j, s), d, s);
        },
@@ -125,6 +129,17 @@ const std::vector<std::string>& SceneNames() {
     return n;
   }();
   return names;
+}
+
+std::string SceneHelp() {
+  std::size_t width = 0;
+  for (const auto& e : Registry()) width = std::max(width, std::string(e.name).size());
+  std::string out;
+  for (const auto& e : Registry()) {
+    out += "\n  " + std::string(e.name) + std::string(width + 2 - std::string(e.name).size(), ' ') +
+           e.description;
+  }
+  return out;
 }
 
 std::unique_ptr<Scene> MakeScene(const std::string& name, const nlohmann::json& config,

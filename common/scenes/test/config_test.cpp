@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <sstream>
 
 #include "hvt/core/error.hpp"
 #include "hvt/scenes/drilling.hpp"
@@ -43,6 +44,21 @@ TEST(SceneFactory, OnlyTwoUserScenesTakeAUser) {
     } else {
       EXPECT_THROW(MakeScene(name, j, DeviceLimits{}), core::InputError) << name;
     }
+  }
+}
+
+// The README's scene table has one row per registered scene, and --scene help names each.
+TEST(SceneFactory, ReadmeAndHelpListEveryScene) {
+  std::ifstream f(HVT_SCENES_README);
+  ASSERT_TRUE(f) << HVT_SCENES_README;
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  for (const auto& name : SceneNames()) {
+    if (name == "none") continue;  // free space: no row of its own
+    EXPECT_NE(text.find("\n| `" + name + "` |"), std::string::npos)
+        << "common/scenes/README.md lacks the row of scene " << name;
+    EXPECT_NE(SceneHelp().find("\n  " + name + " "), std::string::npos) << name;
   }
 }
 
@@ -152,7 +168,7 @@ TEST(SceneFactory, TraitsComeFromTheRegistryAndTheConfig) {
   const SceneTraits d = TraitsOf("drilling");
   EXPECT_TRUE(d.plays_cues);
   EXPECT_TRUE(d.needs_contact);
-  EXPECT_EQ(d.band_min_N, 37.0);  // SPEC §4.1: correct thrust 37–44 N
+  EXPECT_EQ(d.band_min_N, 37.0);  // thesis §2.4: correct thrust 37–44 N
   EXPECT_EQ(d.band_max_N, 44.0);
   EXPECT_EQ(d.time_limit_s, 60.0);
   EXPECT_NEAR(d.task_admittance_mps_per_N, 2 * 5.67e-6 * 40.5, 1e-12);  // ∂(Λf²)/∂f

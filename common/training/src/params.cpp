@@ -1,6 +1,7 @@
 // Strategy parameters by name, with ranges (SetParameter, ValidateParameter, ParameterNames),
 // and the cue phrases.
 #include <cmath>
+#include <iterator>
 #include <string>
 
 #include "hvt/core/error.hpp"
@@ -111,21 +112,27 @@ double ParameterDefault(const std::string& name) {
   return defaults.*(s->d);
 }
 
+namespace {
+// One row per verbal cue: wire code (Cue.code), the console's word, the phrase.
+constexpr CueInfo kCues[] = {
+    {kCueApplyLarger, "larger", "apply larger force"},
+    {kCueApplyLess, "less", "apply less force"},
+    {kCueApplyMuchLarger, "much_larger", "apply much larger force"},
+    {kCueApplyMuchLess, "much_less", "apply much less force"},
+    {kCueCorrect, "correct", "correct, keep it"},
+};
+}  // namespace
+
+const std::vector<CueInfo>& Cues() {
+  static const std::vector<CueInfo> rows(std::begin(kCues), std::end(kCues));
+  return rows;
+}
+
 const char* CueText(uint32_t code) noexcept {
-  switch (code) {
-    case kCueApplyLarger:
-      return "apply larger force";
-    case kCueApplyLess:
-      return "apply less force";
-    case kCueApplyMuchLarger:
-      return "apply much larger force";
-    case kCueApplyMuchLess:
-      return "apply much less force";
-    case kCueCorrect:
-      return "correct, keep it";
-    default:
-      return "";
+  for (const CueInfo& c : kCues) {
+    if (c.code == code) return c.text;
   }
+  return "";
 }
 
 }  // namespace hvt::training

@@ -66,6 +66,22 @@ TEST(Registry, ParameterDefaultsAreStrategyParamsDefaults) {
   EXPECT_THROW((void)ParameterDefault("gamma"), core::InputError);
 }
 
+TEST(Registry, CueTableHoldsEveryCodeOnceWithItsPhrase) {
+  const std::pair<uint32_t, const char*> pinned[] = {{1, "apply larger force"},
+                                                     {2, "apply less force"},
+                                                     {3, "apply much larger force"},
+                                                     {4, "apply much less force"},
+                                                     {5, "correct, keep it"}};
+  ASSERT_EQ(Cues().size(), std::size(pinned));
+  for (std::size_t i = 0; i < Cues().size(); ++i) {
+    EXPECT_EQ(Cues()[i].code, pinned[i].first);
+    EXPECT_STREQ(CueText(pinned[i].first), pinned[i].second);
+    EXPECT_STREQ(Cues()[i].text, pinned[i].second);
+  }
+  EXPECT_STREQ(CueText(kCueNone), "");
+  EXPECT_STREQ(CueText(6), "");
+}
+
 // The README's strategy table is StrategyTableMarkdown(), between its markers.
 TEST(Registry, ReadmeTableIsGeneratedFromTheTable) {
   std::ifstream f(HVT_TRAINING_README);

@@ -4,7 +4,9 @@
 ///   auto json  = hvt::scenes::LoadSceneConfigFile("common/scenes/config/drilling.json");
 ///   auto scene = hvt::scenes::MakeScene("drilling", json, hvt::scenes::DeviceLimits{}, path);
 ///
-/// Names: none (free space), drilling, buttons, spring, load, wall, box, saw.
+/// Every scene is one row of the registry in factory.cpp (name, description, factory,
+/// defaults, traits): SceneNames(), SceneHelp(), MakeScene, TraitsOf and the shipped
+/// config/<name>.json (a test) come from it.
 
 #include <Eigen/Core>
 #include <memory>
@@ -20,6 +22,8 @@ namespace hvt::scenes {
 
 /// The accepted scene names, in a fixed order.
 const std::vector<std::string>& SceneNames();
+/// "  name  description" lines of every scene, for --scene help.
+std::string SceneHelp();
 
 /// Builds scene `name` from its JSON config (an object of that scene's `…Config` fields;
 /// missing keys keep their defaults, `null` = all defaults). `source` (a file name, may be

@@ -41,7 +41,16 @@ enum CueCode : uint32_t {
   kCueApplyMuchLess = 4,    ///< "apply much less force" (adaptive trainer)
   kCueCorrect = 5,          ///< "correct, keep it"
 };
+/// One row of the cue table: its code, the trainer console's word ("much_larger"), the phrase.
+struct CueInfo {
+  uint32_t code;
+  const char* word;
+  const char* text;
+};
+/// Every verbal cue (not kCueNone), in code order.
+const std::vector<CueInfo>& Cues();
 /// The phrase of a cue code ("apply larger force"); "" for kCueNone or an unknown code.
+/// Real-time safe.
 const char* CueText(uint32_t code) noexcept;
 
 /// Every parameter any strategy reads. Names and ranges: ParameterNames(), SetParameter().
