@@ -1,4 +1,4 @@
-// Each strategy against its thesis equation (Ch. 4) and role behaviour (SPEC §6).
+// Each strategy against its thesis equation (Ch. 4) and role behaviour (thesis Ch. 4).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,7 +28,7 @@ TEST(Registry, NamesInTheDocumentedOrderAndEveryNameBuilds) {
 
 TEST(Registry, UnknownNameThrowsListingTheAcceptedOnes) {
   try {
-    MakeStrategy("fvl2");
+    const auto never = MakeStrategy("fvl2");
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fvl2"), std::string::npos);
@@ -352,7 +352,7 @@ TEST(HvoModel, CueBySignOfTrainerMinusStudentForce) {
 TEST(HvoModel, SpecLiteralSignFlipsTheCue) {
   auto s = MakeStrategy("hvo_model");
   StrategyParams p;
-  p.cue_spec_sign = true;  // SPEC §6 literally: f_t − f_s > +3 N ⇒ "apply less force"
+  p.cue_spec_sign = true;  // the literal reading: f_t − f_s > +3 N ⇒ "apply less force"
   Tick tr(Role::kTrainer);
   EXPECT_EQ(RunTrainer(*s, p, tr, 40.0, 35.0, 10), std::vector<uint32_t>{kCueApplyLess});
   s->Reset();
