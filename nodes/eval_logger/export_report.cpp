@@ -9,6 +9,8 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "hvt/core/input_file.hpp"
 #include "hvt/evaluation/distance.hpp"
@@ -252,35 +254,68 @@ std::size_t Export(const ExportOptions& o) {
   return tables[0].second.rows.size();
 }
 
-std::size_t Report(const ReportOptions& o) {
-  if (o.out.empty()) throw core::InputError("--out is required");
-  Store store(o.db_path, Store::Mode::kRead);
-  sqlite3* db = store.db();
-  const QueryResult trials = Query(
-      db, std::string("SELECT *, ") + kTrialLabels + " FROM trial ORDER BY user_name, trial, id");
-  MakeDir(o.out, "--out");
-  WriteText(o.out + "/trials.csv", Csv(trials));
-  std::map<std::string, int> col;
-  for (std::size_t c = 0; c < trials.columns.size(); ++c) col[trials.columns[c]] = c;
-  auto get = [&](const std::vector<std::string>& row, const char* name) {
-    return ToDouble(row[col.at(name)]);
-  };
+namespace {
 
-  // Pictures of the whole session.
+/// The trial rows of a report with their columns by name.
+struct TrialTable {
+  const QueryResult& q;
+  std::map<std::string, int> col;
+  explicit TrialTable(const QueryResult& r) : q(r) {
+    for (std::size_t c = 0; c < r.columns.size(); ++c) col[r.columns[c]] = static_cast<int>(c);
+  }
+  const std::string& At(const std::vector<std::string>& row, const char* name) const {
+    return row[col.at(name)];
+  }
+  double Num(const std::vector<std::string>& row, const char* name) const {
+    return ToDouble(At(row, name));
+  }
+};
+
+/// One picture of the report: its file beside report.html and what it shows.
+struct Picture {
+  std::string file, caption;
+};
+
+std::string F4(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+// The columns of the trial table after user, role, trial, closed by, flags, lost samples, L,
+// verdict (the evaluation's figures, thesis §5.3 eq. 5.3–5.10).
+const char* const kFigureColumns[] = {"distance",   "F_w",          "F_dr",     "v_w",
+                                      "v_dr",       "T_w",          "T_cor",    "T_dr",
+                                      "T_simstart", "T_drillstart", "T_simstop"};
+const char* const kTableHeader[] = {
+    "user",      "role",     "trial",      "closed by",    "flags",     "lost samples", "L [%]",
+    "verdict",   "D_ts",     "F_w [N]",    "F_dr [N]",     "v_w [m/s]", "v_dr [m/s]",   "T_w [s]",
+    "T_cor [s]", "T_dr [s]", "T_simstart", "T_drillstart", "T_simstop"};
+
+/// A row of the trial table as the cells printed in report.md and report.html.
+std::vector<std::string> TableCells(const TrialTable& t, const std::vector<std::string>& row) {
+  std::vector<std::string> c = {
+      t.At(row, "user_name"),        t.At(row, "role_name"), t.At(row, "trial"),
+      t.At(row, "closed_by"),        t.At(row, "flags"),     t.At(row, "missing_samples"),
+      F4(t.Num(row, "skill_level")), t.At(row, "verdict")};
+  for (const char* k : kFigureColumns) c.push_back(F4(t.Num(row, k)));
+  return c;
+}
+
+/// skill_level.svg and distance.svg: L and D_ts per trial and user (Fig. 5.4 bar chart).
+std::vector<Picture> WriteSessionPictures(const TrialTable& t, const ReportOptions& o) {
   std::map<std::string, Series> L, D;
-  std::map<std::string, std::vector<std::vector<std::string>>> by_user;
-  for (const auto& row : trials.rows) {
-    const std::string& u = row[col["user_name"]];
-    by_user[u].push_back(row);
+  for (const auto& row : t.q.rows) {
+    const std::string& u = t.At(row, "user_name");
     Series& l = L[u];
-    l.name = row[col["role"]] == "0" ? u : u + " (" + row[col["role_name"]] + ", not judged)";
+    l.name = t.At(row, "role") == "0" ? u : u + " (" + t.At(row, "role_name") + ", not judged)";
     l.bars = true;
-    l.x.push_back(get(row, "trial"));
-    l.y.push_back(get(row, "skill_level"));
+    l.x.push_back(t.Num(row, "trial"));
+    l.y.push_back(t.Num(row, "skill_level"));
     Series& d = D[u];
     d.name = l.name;
-    d.x.push_back(get(row, "trial"));
-    d.y.push_back(get(row, "distance"));
+    d.x.push_back(t.Num(row, "trial"));
+    d.y.push_back(t.Num(row, "distance"));
   }
   Plot pl{"Skill level L per trial (eq. 5.3)", "trial", "L [%]", {}, {}};
   pl.h_lines.push_back({o.skillful_percent, "skillful"});
@@ -289,13 +324,19 @@ std::size_t Report(const ReportOptions& o) {
   Plot pd{"Weighted distance to the trainer D_ts (eq. 5.10)", "trial", "D_ts", {}, {}};
   for (auto& [u, s] : D) pd.series.push_back(s);
   WriteText(o.out + "/distance.svg", RenderSvg(pd));
+  return {{"skill_level.svg", pl.title}, {"distance.svg", pd.title}};
+}
 
-  // Fig. 5.4: force and drill position of the previous and the last trial of the student with
-  // the most trials (role 0), else of any user.
+/// Fig. 5.4: force and drill position of the previous and the last trial of the student with
+/// the most trials (role 0), else of any user.
+std::vector<Picture> WriteLastTrialPictures(sqlite3* db, const TrialTable& t,
+                                            const ReportOptions& o) {
+  std::map<std::string, std::vector<const std::vector<std::string>*>> by_user;
+  for (const auto& row : t.q.rows) by_user[t.At(row, "user_name")].push_back(&row);
   std::string who;
   std::size_t most = 0;
   for (const auto& [u, rows] : by_user) {
-    const bool student = !rows.empty() && rows[0][col["role"]] == "0";
+    const bool student = !rows.empty() && t.At(*rows[0], "role") == "0";
     if (rows.size() > most || (student && rows.size() == most)) {
       who = u;
       most = rows.size();
@@ -308,14 +349,14 @@ std::size_t Report(const ReportOptions& o) {
   if (!who.empty()) {
     const auto& rows = by_user[who];
     for (std::size_t k = rows.size() >= 2 ? rows.size() - 2 : 0; k < rows.size(); ++k) {
-      const auto& row = rows[k];
+      const auto& row = *rows[k];
       const QueryResult s =
-          Query(db, "SELECT (send_ns - " + row[col["start_ns"]] +
+          Query(db, "SELECT (send_ns - " + t.At(row, "start_ns") +
                         ") * 1e-9, fz, progress FROM "
                         "haptic_state WHERE user_name=" +
-                        Quote(who) + " AND send_ns BETWEEN " + row[col["start_ns"]] + " AND " +
-                        row[col["stop_ns"]] + " ORDER BY send_ns");
-      Series f{"trial " + row[col["trial"]], {}, {}, false}, p = f;
+                        Quote(who) + " AND send_ns BETWEEN " + t.At(row, "start_ns") + " AND " +
+                        t.At(row, "stop_ns") + " ORDER BY send_ns");
+      Series f{"trial " + t.At(row, "trial"), {}, {}, false}, p = f;
       for (const auto& r : s.rows) {
         f.x.push_back(ToDouble(r[0]));
         f.y.push_back(ToDouble(r[1]));
@@ -328,56 +369,132 @@ std::size_t Report(const ReportOptions& o) {
   }
   WriteText(o.out + "/force_last_trials.svg", RenderSvg(pf));
   WriteText(o.out + "/depth_last_trials.svg", RenderSvg(pp));
+  return {{"force_last_trials.svg", pf.title}, {"depth_last_trials.svg", pp.title}};
+}
 
-  // The table.
-  std::ostringstream md;
-  md << "# Session report\n\nDatabase: `" << o.db_path << "`\n\n";
+constexpr const char* kVerdictNote =
+    "a trainer's or trainer model's own trial (flag 2048) is the reference, evaluated "
+    "but not judged; a trial that started in contact (flag 512) is not a valid trial and "
+    "not judged. Flags: 1 no T_simstop, 2 no TRIAL_START, 4 duplicate event, 8 events out "
+    "of order, 16 non-finite samples, 32 superseded, 64 no contact, 128 samples lost, 256 "
+    "closed by the logger's time limit, 512 started in contact, 1024 evaluated before all "
+    "its samples were in, 2048 trainer.";
+
+std::string RowCounts(sqlite3* db) {
   const QueryResult counts =
       Query(db,
             "SELECT (SELECT COUNT(*) FROM haptic_state), (SELECT COUNT(*) FROM contact), "
             "(SELECT COUNT(*) FROM trial_event), (SELECT COALESCE(SUM(missing),0) FROM "
             "sequence_gap)");
-  md << "Rows: " << counts.rows[0][0] << " haptic states, " << counts.rows[0][1] << " contacts, "
-     << counts.rows[0][2] << " trial events; samples lost (sequence gaps): " << counts.rows[0][3]
-     << ".\n\n";
-  md << "| user | role | trial | closed by | flags | lost samples | L [%] | verdict | D_ts | "
-        "F_w [N] | "
-        "F_dr [N] | "
-        "v_w [m/s] | v_dr [m/s] | T_w [s] | T_cor [s] | T_dr [s] | T_simstart | T_drillstart | "
-        "T_simstop "
-        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  auto f4 = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return std::string(b);
-  };
-  for (const auto& row : trials.rows) {
-    md << "| " << row[col["user_name"]] << " | " << row[col["role_name"]] << " | "
-       << row[col["trial"]] << " | " << row[col["closed_by"]] << " | " << row[col["flags"]] << " | "
-       << row[col["missing_samples"]] << " | " << f4(get(row, "skill_level")) << " | "
-       << row[col["verdict"]];
-    for (const char* k : {"distance", "F_w", "F_dr", "v_w", "v_dr", "T_w", "T_cor", "T_dr",
-                          "T_simstart", "T_drillstart", "T_simstop"}) {
-      md << " | " << f4(get(row, k));
-    }
-    md << " |\n";
+  return "Rows: " + counts.rows[0][0] + " haptic states, " + counts.rows[0][1] + " contacts, " +
+         counts.rows[0][2] + " trial events; samples lost (sequence gaps): " + counts.rows[0][3] +
+         ".";
+}
+
+std::string MarkdownReport(const TrialTable& t, const std::string& counts, const ReportOptions& o) {
+  std::ostringstream md;
+  md << "# Session report\n\nDatabase: `" << o.db_path << "`\n\n" << counts << "\n\n|";
+  for (const char* h : kTableHeader) md << " " << h << " |";
+  md << "\n|";
+  for (std::size_t i = 0; i < std::size(kTableHeader); ++i) md << "---|";
+  md << "\n";
+  for (const auto& row : t.q.rows) {
+    md << "|";
+    for (const std::string& c : TableCells(t, row)) md << " " << c << " |";
+    md << "\n";
   }
-  md << "\nVerdict: a student's trial is skillful when L ≥ " << f4(o.skillful_percent)
-     << " %; a trainer's or trainer model's own trial (flag 2048) is the reference, evaluated "
-        "but not judged; a trial that started in contact (flag 512) is not a valid trial and "
-        "not judged. Flags: 1 no T_simstop, 2 no TRIAL_START, 4 duplicate event, 8 events out "
-        "of order, 16 non-finite samples, 32 superseded, 64 no contact, 128 samples lost, 256 "
-        "closed by the logger's time limit, 512 started in contact, 1024 evaluated before all "
-        "its samples were in, 2048 trainer.\n";
+  md << "\nVerdict: a student's trial is skillful when L ≥ " << F4(o.skillful_percent) << " %; "
+     << kVerdictNote << "\n";
   md << "\nPictures: skill_level.svg, distance.svg, force_last_trials.svg, "
         "depth_last_trials.svg.\n";
   if (o.model_states > 0) {
-    WriteText(o.out + "/model_distance.csv", ModelDistances(store, trials, col, o));
     md << "\nModel distances (SS-Imp, " << o.model_states
        << " states; eq. 5.12 per state and the symmetrised HMM distance 5.2 to the last "
           "finished trainer trial): model_distance.csv.\n";
   }
-  WriteText(o.out + "/report.md", md.str());
+  return md.str();
+}
+
+std::string Html(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') {
+      o += "&lt;";
+    } else if (c == '>') {
+      o += "&gt;";
+    } else if (c == '&') {
+      o += "&amp;";
+    } else if (c == '"') {
+      o += "&quot;";
+    } else {
+      o += c;
+    }
+  }
+  return o;
+}
+
+/// report.html: the same table and notes as report.md, and every picture (linked, beside it).
+std::string HtmlReport(const TrialTable& t, const std::string& counts,
+                       const std::vector<Picture>& pictures, const ReportOptions& o) {
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+       "<title>Session report</title>\n<style>\n"
+       "body{font-family:sans-serif;margin:1.5em;color:#222}\n"
+       "table{border-collapse:collapse;font-size:13px}\n"
+       "th,td{border:1px solid #ccc;padding:3px 6px;text-align:right}\n"
+       "th{background:#f3f3f3}td.text{text-align:left}\n"
+       "figure{display:inline-block;margin:0.5em}figcaption{font-size:13px;color:#555}\n"
+       "img{max-width:100%;border:1px solid #ddd}\n</style>\n</head>\n<body>\n"
+       "<h1>Session report</h1>\n<p>Database: <code>"
+    << Html(o.db_path) << "</code></p>\n<p>" << Html(counts) << "</p>\n<h2>Trials</h2>\n"
+    << "<table id=\"trials\">\n<tr>";
+  for (const char* c : kTableHeader) h << "<th>" << Html(c) << "</th>";
+  h << "</tr>\n";
+  for (const auto& row : t.q.rows) {
+    const std::vector<std::string> cells = TableCells(t, row);
+    h << "<tr>";
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      h << (i < 2 || i == 3 || i == 7 ? "<td class=\"text\">" : "<td>") << Html(cells[i])
+        << "</td>";
+    }
+    h << "</tr>\n";
+  }
+  h << "</table>\n<p>Verdict: a student's trial is skillful when L ≥ " << F4(o.skillful_percent)
+    << " %; " << Html(kVerdictNote) << "</p>\n<h2>Pictures</h2>\n";
+  for (const Picture& p : pictures) {
+    h << "<figure><a href=\"" << p.file << "\"><img src=\"" << p.file << "\" alt=\""
+      << Html(p.caption) << "\" width=\"800\" height=\"450\"></a><figcaption>" << Html(p.caption)
+      << "</figcaption></figure>\n";
+  }
+  h << "<p>The trials as CSV: <a href=\"trials.csv\">trials.csv</a>.";
+  if (o.model_states > 0) {
+    h << " Model distances (SS-Imp, " << o.model_states
+      << " states; eq. 5.12 per state and the symmetrised HMM distance 5.2 to the last finished "
+         "trainer trial): <a href=\"model_distance.csv\">model_distance.csv</a>.";
+  }
+  h << "</p>\n</body>\n</html>\n";
+  return h.str();
+}
+
+}  // namespace
+
+std::size_t Report(const ReportOptions& o) {
+  if (o.out.empty()) throw core::InputError("--out is required");
+  Store store(o.db_path, Store::Mode::kRead);
+  sqlite3* db = store.db();
+  const QueryResult trials = Query(
+      db, std::string("SELECT *, ") + kTrialLabels + " FROM trial ORDER BY user_name, trial, id");
+  MakeDir(o.out, "--out");
+  WriteText(o.out + "/trials.csv", Csv(trials));
+  const TrialTable t(trials);
+  std::vector<Picture> pictures = WriteSessionPictures(t, o);
+  for (Picture& p : WriteLastTrialPictures(db, t, o)) pictures.push_back(std::move(p));
+  if (o.model_states > 0) {
+    WriteText(o.out + "/model_distance.csv", ModelDistances(store, trials, t.col, o));
+  }
+  const std::string counts = RowCounts(db);
+  WriteText(o.out + "/report.md", MarkdownReport(t, counts, o));
+  WriteText(o.out + "/report.html", HtmlReport(t, counts, pictures, o));
   return trials.rows.size();
 }
 

@@ -1,6 +1,7 @@
 #pragma once
-// Offline subcommands of eval_logger: export (CSV or MATLAB .mat) and report (SVG pictures of
-// the session and its table). Both open the database read-only with the checks of Store.
+// Offline subcommands of eval_logger: export (CSV or MATLAB .mat) and report (one HTML page
+// with the session's table and its SVG pictures). Both open the database read-only with the checks
+// of Store.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -35,7 +36,8 @@ struct ReportOptions {
   core::Vec3 drill_axis{0.0, 0.0, 1.0};
 };
 
-/// Writes into `out`: report.md (the trial table and the recording's figures), trials.csv,
+/// Writes into `out`: report.html (one page: the row counts, the trial table and every picture
+/// below, linked beside it), report.md (the trial table and the recording's figures), trials.csv,
 /// skill_level.svg (L per trial and user, Fig. 5.4 bar chart), distance.svg (D_ts per trial),
 /// force_last_trials.svg and depth_last_trials.svg (thrust and drill depth of a student's
 /// previous and last trial, Fig. 5.4). Returns the number of trials. Throws as Export.

@@ -10,6 +10,9 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <regex>
+#include <set>
+#include <string>
 #include <thread>
 
 #include "export_report.hpp"
@@ -493,11 +496,32 @@ TEST(EvalLoggerApp, ExportsCsvAndMatAndWritesTheReport) {
   ro.db_path = db;
   ro.out = TempPath("report");
   EXPECT_EQ(Report(ro), 2u);
-  for (const char* file : {"report.md", "trials.csv", "skill_level.svg", "distance.svg",
-                           "force_last_trials.svg", "depth_last_trials.svg"}) {
+  for (const char* file : {"report.md", "report.html", "trials.csv", "skill_level.svg",
+                           "distance.svg", "force_last_trials.svg", "depth_last_trials.svg"}) {
     struct stat st;
     EXPECT_EQ(::stat((ro.out + "/" + file).c_str(), &st), 0) << file;
     EXPECT_GT(st.st_size, 100) << file;
+  }
+  {  // report.html: one row per trial, and every picture and file it links is beside it
+    const std::string html = Bytes(ro.out + "/report.html");
+    for (const char* trial :
+         {"<tr><td class=\"text\">stud</td><td class=\"text\">student</td><td>1</td>",
+          "<tr><td class=\"text\">stud</td><td class=\"text\">student</td><td>2</td>"}) {
+      EXPECT_NE(html.find(trial), std::string::npos) << trial;
+    }
+    std::set<std::string> linked;
+    const std::regex link("(?:src|href)=\"([^\"]+)\"");
+    for (std::sregex_iterator i(html.begin(), html.end(), link), e; i != e; ++i) {
+      linked.insert((*i)[1]);
+    }
+    for (const char* svg :
+         {"skill_level.svg", "distance.svg", "force_last_trials.svg", "depth_last_trials.svg"}) {
+      EXPECT_EQ(linked.count(svg), 1u) << svg;
+    }
+    for (const std::string& f : linked) {
+      struct stat st;
+      EXPECT_EQ(::stat((ro.out + "/" + f).c_str(), &st), 0) << "report.html links " << f;
+    }
   }
   ro.model_states = 2;  // no trainer trial here: the file says so
   Report(ro);
