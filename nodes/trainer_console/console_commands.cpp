@@ -48,160 +48,198 @@ std::optional<core::TrialEventKind> EventByName(const std::string& name) noexcep
   return std::nullopt;
 }
 
-std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& error) {
-  std::istringstream in(line);
-  std::vector<std::string> w;
-  for (std::string t; in >> t;) w.push_back(t);
-  ConsoleCommand c;
-  if (w.empty() || w[0][0] == '#') return c;  // kNone
-  const std::string& verb = w[0];
-  auto fail = [&](const std::string& why) -> std::optional<ConsoleCommand> {
+namespace {
+
+/// One command line split into words, the command being filled and the error of a refusal.
+struct Line {
+  const std::vector<std::string>& w;
+  ConsoleCommand& c;
+  std::string& error;
+  const char* usage;  ///< the command's row: "strategy NAME [USER]"
+
+  bool Fail(const std::string& why) {
     error = why;
-    return std::nullopt;
-  };
-  auto user_at = [&](std::size_t i) -> bool {
+    return false;
+  }
+  bool Usage() { return Fail(std::string("usage: ") + usage); }
+  /// The optional USER as the last word at index i (none, or a name shorter than the field).
+  bool UserAt(std::size_t i) {
     if (w.size() > i + 1) return false;
     if (w.size() == i + 1) {
       if (w[i].size() >= core::kNameLength) return false;
       c.user = w[i];
     }
     return true;
-  };
-  if (verb == "start") {
-    c.kind = ConsoleCommand::Kind::kStart;
-    std::size_t i = 1;
-    double n = 0;
-    if (w.size() > 1 && (Number(w[1], n) || std::isdigit(static_cast<unsigned char>(w[1][0])))) {
-      if (!Number(w[1], n) || n < 1 || n > 1e6 || n != static_cast<uint32_t>(n)) {
-        return fail("start: trial number must be a whole number ≥ 1, got '" + w[1] + "'");
-      }
-      c.trial = static_cast<uint32_t>(n);
-      i = 2;
-    }
-    for (; i < w.size(); ++i) {  // the users the start waits for
-      if (!core::IsValidUserName(w[i])) {
-        return fail("start: '" + core::Printable(w[i]) + "' is not a user name (" +
-                    core::kUserNameRule + "); usage: start [N] [USER...]");
-      }
-      if (std::find(c.users.begin(), c.users.end(), w[i]) == c.users.end()) c.users.push_back(w[i]);
-    }
-    return c;
   }
-  if (verb == "stop") {
-    if (w.size() != 1) return fail("stop takes no argument");
-    c.kind = ConsoleCommand::Kind::kStop;
-    return c;
+};
+
+bool KnownStrategy(const std::string& name) {
+  bool known = false;
+  for (const auto& n : training::StrategyNames()) known = known || n == name;
+  return known;
+}
+
+bool ParseStart(Line& l) {
+  const auto& w = l.w;
+  std::size_t i = 1;
+  double n = 0;
+  if (w.size() > 1 && (Number(w[1], n) || std::isdigit(static_cast<unsigned char>(w[1][0])))) {
+    if (!Number(w[1], n) || n < 1 || n > 1e6 || n != static_cast<uint32_t>(n)) {
+      return l.Fail("start: trial number must be a whole number ≥ 1, got '" + w[1] + "'");
+    }
+    l.c.trial = static_cast<uint32_t>(n);
+    i = 2;
   }
-  if (verb == "strategy") {
-    c.kind = ConsoleCommand::Kind::kStrategy;
-    if (w.size() < 2 || !user_at(2)) return fail("usage: strategy NAME [USER]");
-    c.name = w[1];
-    bool known = false;
-    for (const auto& n : training::StrategyNames()) known = known || n == c.name;
-    if (!known) {
-      return fail("unknown strategy '" + c.name +
+  for (; i < w.size(); ++i) {  // the users the start waits for
+    if (!core::IsValidUserName(w[i])) {
+      return l.Fail("start: '" + core::Printable(w[i]) + "' is not a user name (" +
+                    core::kUserNameRule + "); " + "usage: " + l.usage);
+    }
+    auto& users = l.c.users;
+    if (std::find(users.begin(), users.end(), w[i]) == users.end()) users.push_back(w[i]);
+  }
+  return true;
+}
+
+bool ParseNoArgument(Line& l) { return l.w.size() == 1 || l.Fail(l.w[0] + " takes no argument"); }
+
+bool ParseStrategy(Line& l) {
+  if (l.w.size() < 2 || !l.UserAt(2)) return l.Usage();
+  l.c.name = l.w[1];
+  if (!KnownStrategy(l.c.name)) {
+    return l.Fail("unknown strategy '" + l.c.name +
                   "'; accepted: " + Join(training::StrategyNames()));
-    }
-    return c;
   }
-  if (verb == "param") {
-    c.kind = ConsoleCommand::Kind::kParam;
-    if (w.size() < 3 || !user_at(3)) return fail("usage: param NAME VALUE [USER]");
-    c.name = w[1];
-    if (!Number(w[2], c.value)) return fail("param " + c.name + ": '" + w[2] + "' is not a number");
-    try {
-      training::ValidateParameter(c.name, c.value);
-    } catch (const core::InputError& e) {
-      return fail(e.what());
-    }
-    return c;
+  return true;
+}
+
+bool ParseParam(Line& l) {
+  if (l.w.size() < 3 || !l.UserAt(3)) return l.Usage();
+  l.c.name = l.w[1];
+  if (!Number(l.w[2], l.c.value)) {
+    return l.Fail("param " + l.c.name + ": '" + l.w[2] + "' is not a number");
   }
-  if (verb == "cue") {
-    c.kind = ConsoleCommand::Kind::kCue;
-    if (w.size() < 2 || !user_at(2)) return fail("usage: cue WHAT [USER]");
-    static const std::pair<const char*, uint32_t> kCues[] = {
-        {"larger", training::kCueApplyLarger},
-        {"less", training::kCueApplyLess},
-        {"much_larger", training::kCueApplyMuchLarger},
-        {"much_less", training::kCueApplyMuchLess},
-        {"correct", training::kCueCorrect}};
-    for (const auto& [n, code] : kCues) {
-      if (w[1] == n || w[1] == std::to_string(code)) c.cue = code;
-    }
-    if (c.cue == 0) {
-      return fail("unknown cue '" + w[1] +
+  try {
+    training::ValidateParameter(l.c.name, l.c.value);
+  } catch (const core::InputError& e) {
+    return l.Fail(e.what());
+  }
+  return true;
+}
+
+bool ParseCue(Line& l) {
+  if (l.w.size() < 2 || !l.UserAt(2)) return l.Usage();
+  static const std::pair<const char*, uint32_t> kCues[] = {
+      {"larger", training::kCueApplyLarger},
+      {"less", training::kCueApplyLess},
+      {"much_larger", training::kCueApplyMuchLarger},
+      {"much_less", training::kCueApplyMuchLess},
+      {"correct", training::kCueCorrect}};
+  for (const auto& [n, code] : kCues) {
+    if (l.w[1] == n || l.w[1] == std::to_string(code)) l.c.cue = code;
+  }
+  if (l.c.cue == 0) {
+    return l.Fail("unknown cue '" + l.w[1] +
                   "'; accepted: larger, less, much_larger, much_less, correct (or 1-5)");
-    }
-    return c;
   }
-  if (verb == "protocol") {
-    c.kind = ConsoleCommand::Kind::kProtocol;
-    if (w.size() < 2 || w.size() > 4) return fail("usage: protocol NAME [STRATEGY [TRIALS]]");
-    try {
-      session::ParseProtocol(w[1]);
-    } catch (const core::InputError& e) {
-      return fail(e.what());
-    }
-    c.name = w[1];
-    if (w.size() >= 3) {
-      c.strategy = w[2];
-      bool known = false;
-      for (const auto& n : training::StrategyNames()) known = known || n == c.strategy;
-      if (!known) {
-        return fail("protocol: unknown strategy '" + c.strategy +
+  return true;
+}
+
+bool ParseProtocol(Line& l) {
+  const auto& w = l.w;
+  if (w.size() < 2 || w.size() > 4) return l.Usage();
+  try {
+    session::ParseProtocol(w[1]);
+  } catch (const core::InputError& e) {
+    return l.Fail(e.what());
+  }
+  l.c.name = w[1];
+  if (w.size() >= 3) {
+    l.c.strategy = w[2];
+    if (!KnownStrategy(l.c.strategy)) {
+      return l.Fail("protocol: unknown strategy '" + l.c.strategy +
                     "'; accepted: " + Join(training::StrategyNames()));
-      }
     }
-    if (w.size() == 4) {
-      double n = 0;
-      if (!Number(w[3], n) || n < 1 || n > 54 || n != static_cast<uint32_t>(n)) {
-        return fail("protocol: TRIALS must be a whole number from 1 to 54, got '" + w[3] + "'");
-      }
-      c.trial = static_cast<uint32_t>(n);  // at most this many trials (0 = the protocol decides)
+  }
+  if (w.size() == 4) {
+    double n = 0;
+    if (!Number(w[3], n) || n < 1 || n > 54 || n != static_cast<uint32_t>(n)) {
+      return l.Fail("protocol: TRIALS must be a whole number from 1 to 54, got '" + w[3] + "'");
     }
+    l.c.trial = static_cast<uint32_t>(n);  // at most this many trials (0 = the protocol decides)
+  }
+  return true;
+}
+
+bool ParseWait(Line& l) {
+  const bool ok =
+      l.w.size() == 2 && Number(l.w[1], l.c.value) && l.c.value >= 0 && l.c.value <= 3600;
+  return ok || l.Usage();
+}
+
+bool ParseWaitEvent(Line& l) {
+  const auto& w = l.w;
+  if (w.size() < 2 || !l.UserAt(3)) return l.Usage();
+  const auto k = EventByName(w[1]);
+  if (!k) {
+    std::string names;
+    for (const char* n : kEventNames) names += (names.empty() ? "" : ", ") + std::string(n);
+    return l.Fail("unknown event '" + w[1] + "'; accepted: " + names);
+  }
+  l.c.event = *k;
+  l.c.value = 60.0;
+  if (w.size() >= 3 && (!Number(w[2], l.c.value) || l.c.value < 0 || l.c.value > 3600)) {
+    return l.Fail("wait_event: timeout must be 0 to 3600 s, got '" + w[2] + "'");
+  }
+  return true;
+}
+
+bool ParseShutdown(Line& l) { return l.UserAt(1) || l.Usage(); }
+
+/// The command table: one row per command (its name, kind, usage and parser); the refusal of
+/// an unknown command lists the names from here. What each does: console_commands.hpp.
+struct CommandRow {
+  const char* name;
+  ConsoleCommand::Kind kind;
+  const char* usage;
+  bool (*parse)(Line&);
+};
+using Kind = ConsoleCommand::Kind;
+constexpr CommandRow kCommands[] = {
+    {"start", Kind::kStart, "start [N] [USER...]", ParseStart},
+    {"stop", Kind::kStop, "stop", ParseNoArgument},
+    {"strategy", Kind::kStrategy, "strategy NAME [USER]", ParseStrategy},
+    {"param", Kind::kParam, "param NAME VALUE [USER]", ParseParam},
+    {"cue", Kind::kCue, "cue WHAT [USER]", ParseCue},
+    {"protocol", Kind::kProtocol, "protocol NAME [STRATEGY [TRIALS]]", ParseProtocol},
+    {"end_protocol", Kind::kEndProtocol, "end_protocol", ParseNoArgument},
+    {"wait", Kind::kWait, "wait SECONDS (0 to 3600)", ParseWait},
+    {"wait_event", Kind::kWaitEvent, "wait_event KIND [SECONDS [USER]]", ParseWaitEvent},
+    {"shutdown", Kind::kShutdown, "shutdown [USER]", ParseShutdown},
+    {"status", Kind::kStatus, "status", ParseNoArgument},
+    {"quit", Kind::kQuit, "quit", ParseNoArgument},
+};
+
+}  // namespace
+
+std::optional<ConsoleCommand> ParseLine(const std::string& line, std::string& error) {
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string t; in >> t;) w.push_back(t);
+  ConsoleCommand c;
+  if (w.empty() || w[0][0] == '#') return c;  // kNone
+  for (const CommandRow& row : kCommands) {
+    if (w[0] != row.name) continue;
+    c.kind = row.kind;
+    Line l{w, c, error, row.usage};
+    if (!row.parse(l)) return std::nullopt;
     return c;
   }
-  if (verb == "end_protocol") {
-    if (w.size() != 1) return fail("end_protocol takes no argument");
-    c.kind = ConsoleCommand::Kind::kEndProtocol;
-    return c;
-  }
-  if (verb == "wait") {
-    c.kind = ConsoleCommand::Kind::kWait;
-    if (w.size() != 2 || !Number(w[1], c.value) || c.value < 0 || c.value > 3600) {
-      return fail("usage: wait SECONDS (0 to 3600)");
-    }
-    return c;
-  }
-  if (verb == "wait_event") {
-    c.kind = ConsoleCommand::Kind::kWaitEvent;
-    if (w.size() < 2 || !user_at(3)) return fail("usage: wait_event KIND [SECONDS [USER]]");
-    const auto k = EventByName(w[1]);
-    if (!k) {
-      std::string names;
-      for (const char* n : kEventNames) names += (names.empty() ? "" : ", ") + std::string(n);
-      return fail("unknown event '" + w[1] + "'; accepted: " + names);
-    }
-    c.event = *k;
-    c.value = 60.0;
-    if (w.size() >= 3 && (!Number(w[2], c.value) || c.value < 0 || c.value > 3600)) {
-      return fail("wait_event: timeout must be 0 to 3600 s, got '" + w[2] + "'");
-    }
-    return c;
-  }
-  if (verb == "shutdown") {
-    c.kind = ConsoleCommand::Kind::kShutdown;
-    if (!user_at(1)) return fail("usage: shutdown [USER]");
-    return c;
-  }
-  if (verb == "status" || verb == "quit") {
-    if (w.size() != 1) return fail(verb + " takes no argument");
-    c.kind = verb == "status" ? ConsoleCommand::Kind::kStatus : ConsoleCommand::Kind::kQuit;
-    return c;
-  }
-  return fail("unknown command '" + verb +
-              "'; accepted: start, stop, strategy, param, cue, protocol, end_protocol, wait, "
-              "wait_event, shutdown, status, quit");
+  std::string names;
+  for (const CommandRow& row : kCommands)
+    names += (names.empty() ? "" : ", ") + std::string(row.name);
+  error = "unknown command '" + w[0] + "'; accepted: " + names;
+  return std::nullopt;
 }
 
 }  // namespace hvt::console
