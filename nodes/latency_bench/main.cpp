@@ -108,101 +108,69 @@ std::vector<Variant> RtModes(bool vr_server) {
 proc::Child StartCyclictest(const Options& o, const std::string& log);
 json FinishCyclictest(const Options& o, proc::Child& c, const std::string& log);
 
-json RunPair(const Options& o, const std::string& a, const std::string& b, int domain,
-             const Variant& var) {
-  const std::string tag = o.workdir + "/" + (var.secure_dir.empty() ? "" : "secure_") + a + "_" +
-                          b + (var.name.empty() ? "" : "_" + var.name);
-  const std::string common_duration = std::to_string(o.duration_s);
+// The command line of one haptic_node of a pair.
+struct NodeRun {
+  std::string user, role, peer, vendor, op;
+  int cpu;
+};
+
+std::vector<std::string> NodeArgs(const Options& o, const Variant& var, const std::string& tag,
+                                  int domain, const NodeRun& n) {
   const long warmup_ticks = std::lround(std::min(1.0, o.duration_s / 2) * o.rate_hz);
-  auto node_args = [&](const std::string& user, const std::string& role, const std::string& peer,
-                       const std::string& vendor, const std::string& op, int cpu) {
-    std::vector<std::string> v = {
-        o.haptic_node, "--user", user, "--role", role, "--peer", peer, "--dds", vendor, "--domain",
-        std::to_string(domain), "--rate", std::to_string(o.rate_hz), "--duration", common_duration,
-        "--payload", std::to_string(std::max(0, o.payload - kStateWireBytes)), "--operator", op,
-        "--stats-json", tag + "_" + user + ".json",
-        // loop allocations counted after discovery: a Cyclone writer
-        // allocates in its first write after each new match
-        "--warmup-ticks", std::to_string(warmup_ticks), "--quiet"};
-    if (var.realtime) {
-      v.insert(v.end(),
-               {"--rt", "--cpu", std::to_string(cpu), "--rt-dds", var.dds_fifo ? "fifo" : "cfs"});
-    }
-    if (o.publish_inline) v.push_back("--publish-inline");
-    if (!var.publish.empty()) v.insert(v.end(), {"--publish", var.publish});
-    if (o.vr_server) v.insert(v.end(), {"--scene", "drilling"});
-    if (!var.secure_dir.empty()) v.insert(v.end(), {"--secure", var.secure_dir});  // id = user
-    return v;
-  };
-  proc::Child server;
-  if (o.vr_server) {
-    std::vector<std::string> sv = {o.vr_server_path,
-                                   "--dds",
-                                   a,
-                                   "--domain",
-                                   std::to_string(domain),
-                                   "--duration",
-                                   std::to_string(o.duration_s + 4),
-                                   "--stats-json",
-                                   tag + "_vr_server.json",
-                                   "--quiet"};
-    if (!var.secure_dir.empty()) sv.insert(sv.end(), {"--secure", var.secure_dir});
-    if (var.realtime && var.dds_fifo && var.vr_server_rt) sv.push_back("--rt");
-    server = proc::Spawn(sv, tag + "_vr_server.log");
-    usleep(1'000'000);  // BVH build and discovery before the nodes start
+  std::vector<std::string> v = {o.haptic_node, "--user", n.user, "--role", n.role, "--peer", n.peer,
+                                "--dds", n.vendor, "--domain", std::to_string(domain), "--rate",
+                                std::to_string(o.rate_hz), "--duration",
+                                std::to_string(o.duration_s), "--payload",
+                                std::to_string(std::max(0, o.payload - kStateWireBytes)),
+                                "--operator", n.op, "--stats-json", tag + "_" + n.user + ".json",
+                                // loop allocations counted after discovery: a Cyclone writer
+                                // allocates in its first write after each new match
+                                "--warmup-ticks", std::to_string(warmup_ticks), "--quiet"};
+  if (var.realtime) {
+    v.insert(v.end(),
+             {"--rt", "--cpu", std::to_string(n.cpu), "--rt-dds", var.dds_fifo ? "fifo" : "cfs"});
   }
-  Progress(o, std::string(var.secure_dir.empty() ? "" : "secure ") + "pair " + a +
-                  " (trainer) <-> " + b + " (student)" +
-                  (var.name.empty() ? "" : " [" + var.name + "]") + ", " + Seconds(o.duration_s) +
-                  " ...");
-  // --baseline: cyclictest beside the default pairs, so their missed deadlines are compared
-  // with the machine's late wake-ups in the same seconds (a VM's stalls come and go).
-  const bool during = o.baseline && var.name.empty() && var.secure_dir.empty();
-  proc::Child cyclictest;
-  if (during) cyclictest = StartCyclictest(o, tag + "_cyclictest.log");
-  proc::Child t =
-      proc::Spawn(node_args("trainer", "trainer", "student", a, o.op_trainer, var.cpu_trainer),
-                  tag + "_trainer.log", var.env);
-  proc::Child s =
-      proc::Spawn(node_args("student", "student", "trainer", b, o.op_student, var.cpu_student),
-                  tag + "_student.log", var.env);
-  const double timeout = o.duration_s + 30;
-  const int rt_ = proc::WaitFor(t, timeout);
-  const int rs = proc::WaitFor(s, timeout);
-  if (o.vr_server && proc::WaitFor(server, 30) != 0) {
-    throw std::runtime_error("vr_server failed; log: " + proc::ReadFile(tag + "_vr_server.log"));
-  }
-  if (rt_ != 0 || rs != 0) {
-    throw std::runtime_error("pair " + a + "_" + b + ": haptic_node exited with " +
-                             std::to_string(rt_) + "/" + std::to_string(rs) + "; logs: " + tag +
-                             "_*.log:\n" + proc::ReadFile(tag + "_trainer.log") +
-                             proc::ReadFile(tag + "_student.log"));
-  }
-  const json jt = json::parse(proc::ReadFile(tag + "_trainer.json"));
-  const json js = json::parse(proc::ReadFile(tag + "_student.json"));
+  if (o.publish_inline) v.push_back("--publish-inline");
+  if (!var.publish.empty()) v.insert(v.end(), {"--publish", var.publish});
+  if (o.vr_server) v.insert(v.end(), {"--scene", "drilling"});
+  if (!var.secure_dir.empty()) v.insert(v.end(), {"--secure", var.secure_dir});  // id = user
+  return v;
+}
 
+// --vr-server: vr_server on the trainer's vendor, started before the nodes.
+proc::Child StartVrServer(const Options& o, const Variant& var, const std::string& tag,
+                          const std::string& vendor, int domain) {
+  std::vector<std::string> sv = {o.vr_server_path,
+                                 "--dds",
+                                 vendor,
+                                 "--domain",
+                                 std::to_string(domain),
+                                 "--duration",
+                                 std::to_string(o.duration_s + 4),
+                                 "--stats-json",
+                                 tag + "_vr_server.json",
+                                 "--quiet"};
+  if (!var.secure_dir.empty()) sv.insert(sv.end(), {"--secure", var.secure_dir});
+  if (var.realtime && var.dds_fifo && var.vr_server_rt) sv.push_back("--rt");
+  proc::Child server = proc::Spawn(sv, tag + "_vr_server.log");
+  usleep(1'000'000);  // BVH build and discovery before the nodes start
+  return server;
+}
+
+// The figures of a pair from the two nodes' --stats-json (jt: trainer, js: student).
+json PairFigures(const json& jt, const json& js, const std::string& a, const std::string& b,
+                 json p) {
   // Both directions merged: trainer's one-way is student→trainer and vice versa.
-  rt::Histogram oneway = FromJson(jt["oneway_us"]);
-  oneway.Merge(FromJson(js["oneway_us"]));
-  rt::Histogram age = FromJson(jt["age_at_use_us"]);
-  age.Merge(FromJson(js["age_at_use_us"]));
-  rt::Histogram jitter = FromJson(jt["period_jitter_us"]);
-  jitter.Merge(FromJson(js["period_jitter_us"]));
-
-  json p;
-  if (during) p["cyclictest_during_us"] = FinishCyclictest(o, cyclictest, tag + "_cyclictest.log");
-  if (o.vr_server) {
-    rt::Histogram contact = FromJson(jt["contact_latency_us"]);
-    contact.Merge(FromJson(js["contact_latency_us"]));
-    p["contact_latency_us"] = Figures(contact, false);
-    p["contact_latency_us"]["histogram"] = jt["contact_latency_us"]["histogram"];
-    p["vr_server"] = json::parse(proc::ReadFile(tag + "_vr_server.json"));
-  }
+  auto merged = [&](const char* k) {
+    rt::Histogram h = FromJson(jt[k]);
+    h.Merge(FromJson(js[k]));
+    return h;
+  };
   p["trainer_vendor"] = a;
   p["student_vendor"] = b;
-  p["oneway_us"] = Figures(oneway, true);
-  p["age_at_use_us"] = Figures(age, false);
-  p["period_jitter_us"] = Figures(jitter, false);
+  p["oneway_us"] = Figures(merged("oneway_us"), true);
+  p["age_at_use_us"] = Figures(merged("age_at_use_us"), false);
+  p["period_jitter_us"] = Figures(merged("period_jitter_us"), false);
   auto sum = [&](const char* k) { return jt.value(k, uint64_t{0}) + js.value(k, uint64_t{0}); };
   p["missed_deadlines"] = sum("missed_deadlines");
   p["lost"] = sum("lost");
@@ -217,9 +185,7 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   p["write_allocations"] = jt["write_allocations"].is_null() || js["write_allocations"].is_null()
                                ? json()
                                : json(sum("write_allocations"));
-  rt::Histogram work = FromJson(jt["tick_work_us"]);
-  work.Merge(FromJson(js["tick_work_us"]));
-  p["tick_work_us"] = Figures(work, true);
+  p["tick_work_us"] = Figures(merged("tick_work_us"), true);
   p["publish"] = jt.value("publish", "");
   p["publish_writer"] = jt.value("publish_writer", "");
   p["realtime"] = jt.value("realtime", "");
@@ -236,6 +202,55 @@ json RunPair(const Options& o, const std::string& a, const std::string& b, int d
   p["directions"][b + "_to_" + a] = dir(jt);
   p["directions"][a + "_to_" + b] = dir(js);
   return p;
+}
+
+json RunPair(const Options& o, const std::string& a, const std::string& b, int domain,
+             const Variant& var) {
+  const std::string tag = o.workdir + "/" + (var.secure_dir.empty() ? "" : "secure_") + a + "_" +
+                          b + (var.name.empty() ? "" : "_" + var.name);
+  proc::Child server;
+  if (o.vr_server) server = StartVrServer(o, var, tag, a, domain);
+  Progress(o, std::string(var.secure_dir.empty() ? "" : "secure ") + "pair " + a +
+                  " (trainer) <-> " + b + " (student)" +
+                  (var.name.empty() ? "" : " [" + var.name + "]") + ", " + Seconds(o.duration_s) +
+                  " ...");
+  // --baseline: cyclictest beside the default pairs, so their missed deadlines are compared
+  // with the machine's late wake-ups in the same seconds (a VM's stalls come and go).
+  const bool during = o.baseline && var.name.empty() && var.secure_dir.empty();
+  proc::Child cyclictest;
+  if (during) cyclictest = StartCyclictest(o, tag + "_cyclictest.log");
+  proc::Child t =
+      proc::Spawn(NodeArgs(o, var, tag, domain,
+                           {"trainer", "trainer", "student", a, o.op_trainer, var.cpu_trainer}),
+                  tag + "_trainer.log", var.env);
+  proc::Child s =
+      proc::Spawn(NodeArgs(o, var, tag, domain,
+                           {"student", "student", "trainer", b, o.op_student, var.cpu_student}),
+                  tag + "_student.log", var.env);
+  const double timeout = o.duration_s + 30;
+  const int rt_ = proc::WaitFor(t, timeout);
+  const int rs = proc::WaitFor(s, timeout);
+  if (o.vr_server && proc::WaitFor(server, 30) != 0) {
+    throw std::runtime_error("vr_server failed; log: " + proc::ReadFile(tag + "_vr_server.log"));
+  }
+  if (rt_ != 0 || rs != 0) {
+    throw std::runtime_error("pair " + a + "_" + b + ": haptic_node exited with " +
+                             std::to_string(rt_) + "/" + std::to_string(rs) + "; logs: " + tag +
+                             "_*.log:\n" + proc::ReadFile(tag + "_trainer.log") +
+                             proc::ReadFile(tag + "_student.log"));
+  }
+  const json jt = json::parse(proc::ReadFile(tag + "_trainer.json"));
+  const json js = json::parse(proc::ReadFile(tag + "_student.json"));
+  json p;
+  if (during) p["cyclictest_during_us"] = FinishCyclictest(o, cyclictest, tag + "_cyclictest.log");
+  if (o.vr_server) {
+    rt::Histogram contact = FromJson(jt["contact_latency_us"]);
+    contact.Merge(FromJson(js["contact_latency_us"]));
+    p["contact_latency_us"] = Figures(contact, false);
+    p["contact_latency_us"]["histogram"] = jt["contact_latency_us"]["histogram"];
+    p["vr_server"] = json::parse(proc::ReadFile(tag + "_vr_server.json"));
+  }
+  return PairFigures(jt, js, a, b, std::move(p));
 }
 
 // The figures a comparison row needs.
@@ -391,7 +406,7 @@ json Machine() {
   return m;
 }
 
-void PrintTable(const json& r) {
+void PrintPairs(const json& r) {
   std::printf("\n%-24s %8s %8s %8s %8s %8s | %8s %8s | %8s %8s %8s | %6s %5s %6s %6s\n",
               "pair (trainer_student)", "1way p50", "p90", "p99", "p99.9", "max", "age p50", "p99",
               "jit p50", "p99", "max", "missed", "lost", "stale", "allocs");
@@ -422,6 +437,9 @@ void PrintTable(const json& r) {
         static_cast<unsigned long long>(c["over_1ms"].get<uint64_t>()),
         static_cast<unsigned long long>(c["samples"].get<uint64_t>()));
   }
+}
+
+void PrintContactAndComparisons(const json& r) {
   if (r.contains("contact_latency_us")) {
     for (const auto& [name, p] : r["pairs"].items()) {
       std::printf(
@@ -452,6 +470,9 @@ void PrintTable(const json& r) {
       }
     }
   }
+}
+
+void PrintSecurityAndBaseline(const json& r) {
   if (r.contains("security")) {
     for (const auto& [vendor, s] : r["security"].items()) {
       if (!s.is_object() || !s.contains("oneway_us")) continue;
@@ -486,6 +507,12 @@ void PrintTable(const json& r) {
         static_cast<unsigned long long>(b["cyclictest_us"]["over_1ms"].get<uint64_t>()),
         static_cast<unsigned long long>(b["cyclictest_us"]["samples"].get<uint64_t>()));
   }
+}
+
+void PrintTable(const json& r) {
+  PrintPairs(r);
+  PrintContactAndComparisons(r);
+  PrintSecurityAndBaseline(r);
   if (r.contains("targets")) {
     std::printf("targets:\n");
     for (const auto& [name, t] : r["targets"].items()) {
@@ -499,18 +526,13 @@ void AddTarget(json& r, const std::string& name, double value, double limit) {
   r["targets"][name] = {{"value", value}, {"limit", limit}, {"met", value <= limit}};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Options o;
+// The flags that are not Options.
+struct Args {
   std::string json_path, pairs_csv;
   bool no_rt = false;
-  CLI::App app{
-      "latency_bench: runs a trainer and a student haptic_node as two processes on loopback and\n"
-      "measures the direct peer exchange (one-way latency, age at use, loop jitter, missed\n"
-      "deadlines, lost and stale samples) per DDS vendor pair; --baseline adds ddsperf\n"
-      "ping/pong and cyclictest in the same invocation and reports the target ratios.",
-      "latency_bench"};
+};
+
+void AddOptions(CLI::App& app, Options& o, Args& a) {
   app.add_option("--duration", o.duration_s, "seconds per pair and per baseline")
       ->check(cli::FiniteRange(1.0, 3600.0, "s"))
       ->capture_default_str();
@@ -521,13 +543,13 @@ int main(int argc, char** argv) {
                  "HapticState size on the wire [bytes], ≥ 324 (the state itself)")
       ->check(CLI::Range(kStateWireBytes, 4096 + kStateWireBytes))
       ->capture_default_str();
-  app.add_option("--pairs", pairs_csv,
+  app.add_option("--pairs", a.pairs_csv,
                  "comma-separated trainer_student vendor pairs (default: fastdds_fastdds,"
                  "cyclonedds_cyclonedds,fastdds_cyclonedds)");
   app.add_flag("--baseline", o.baseline,
                "also run ddsperf ping/pong (before and after the pairs; the ratios use the mean) "
                "and cyclictest");
-  app.add_flag("--no-rt", no_rt, "run the nodes without --rt (SCHED_OTHER, unpinned)");
+  app.add_flag("--no-rt", a.no_rt, "run the nodes without --rt (SCHED_OTHER, unpinned)");
   app.add_flag("--publish-inline", o.publish_inline, "nodes call DDS write() on the loop thread");
   app.add_flag("--compare-deadline", o.compare_deadline,
                "also run each pair with the state topic's former DDS deadline (5 ms) and "
@@ -539,7 +561,7 @@ int main(int argc, char** argv) {
   app.add_flag("--compare-publish", o.compare_publish,
                "also run each pair with haptic_node --publish thread (the former hand-off "
                "writer): publish_thread in the JSON");
-  app.add_option("--json", json_path, "write every figure to this JSON file");
+  app.add_option("--json", a.json_path, "write every figure to this JSON file");
   app.add_option("--haptic-node", o.haptic_node,
                  "path of haptic_node (default: next to this program)");
   app.add_option("--workdir", o.workdir,
@@ -552,221 +574,280 @@ int main(int argc, char** argv) {
                  "DDS Security folder (launch-scripts/security-setup DIR, identities trainer, "
                  "student[, vr_server]): also run every same-vendor pair secured and report "
                  "security.<vendor>.oneway_us next to the plain figures of this invocation");
+}
+
+// --pairs into o.pairs; a bad item is an InputError naming it.
+void ParsePairs(Options& o, std::string pairs_csv) {
+  const std::vector<std::string> vendors = {"fastdds", "cyclonedds"};
+  if (pairs_csv.empty()) pairs_csv = "fastdds_fastdds,cyclonedds_cyclonedds,fastdds_cyclonedds";
+  std::stringstream ss(pairs_csv);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto us = item.find('_');
+    const std::string a = item.substr(0, us),
+                      b = us == std::string::npos ? "" : item.substr(us + 1);
+    if (std::find(vendors.begin(), vendors.end(), a) == vendors.end() ||
+        std::find(vendors.begin(), vendors.end(), b) == vendors.end()) {
+      throw core::InputError("--pairs: '" + item +
+                             "' is not VENDOR_VENDOR with vendors fastdds, cyclonedds");
+    }
+    o.pairs.push_back(item);
+  }
+}
+
+// The programs, the operators, the security folder (checked before any pair runs: one line
+// and exit 2) and the work folder.
+void Prepare(Options& o) {
+  if (o.haptic_node.empty()) o.haptic_node = proc::FindSibling("haptic_node");
+  o.vr_server_path = proc::FindSibling("vr_server");
+  if (o.vr_server) {
+    o.op_trainer = "force:force=40,ramp=1,start=1.5";
+    o.op_student = "force:force=40,ramp=1,start=1.5";
+  }
+  if (!o.secure_dir.empty()) {
+    std::vector<std::string> ids = {"trainer", "student"};
+    if (o.vr_server) ids.push_back("vr_server");
+    for (const std::string& id : ids) {
+      transport::TransportConfig tc;
+      tc.security_dir = o.secure_dir;
+      tc.security_identity = id;
+      transport::ResolveSecurityFiles(tc);
+    }
+  }
+  if (o.workdir.empty()) {
+    char tmpl[] = "/tmp/latency_bench.XXXXXX";
+    if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temp folder");
+    o.workdir = tmpl;
+  }
+}
+
+std::pair<std::string, std::string> Vendors(const std::string& pair) {
+  const auto us = pair.find('_');
+  return {pair.substr(0, us), pair.substr(us + 1)};
+}
+
+// A secured pair's figures next to the plain pair's.
+json SecureFigures(const json& sp, const json& plain) {
+  json sec;
+  sec["oneway_us"] = {{"p50", sp["oneway_us"]["p50"]},
+                      {"p99", sp["oneway_us"]["p99"]},
+                      {"max", sp["oneway_us"]["max"]},
+                      {"count", sp["oneway_us"]["count"]}};
+  sec["plain_oneway_us"] = {{"p50", plain["oneway_us"]["p50"]}, {"p99", plain["oneway_us"]["p99"]}};
+  sec["overhead_us"] = {
+      {"p50", sp["oneway_us"]["p50"].get<double>() - plain["oneway_us"]["p50"].get<double>()},
+      {"p99", sp["oneway_us"]["p99"].get<double>() - plain["oneway_us"]["p99"].get<double>()}};
+  for (const char* k : {"period_jitter_us", "age_at_use_us"}) sec[k] = sp[k];
+  for (const char* k : {"missed_deadlines", "lost", "stale", "received", "loop_allocations"}) {
+    sec[k] = sp[k];
+  }
+  if (sp.contains("contact_latency_us")) {
+    sec["contact_latency_us"] = sp["contact_latency_us"];
+    sec["contact_latency_us"].erase("histogram");
+  }
+  return sec;
+}
+
+// --secure: the same-vendor pairs again with DDS Security.
+void RunSecure(const Options& o, const Variant& def, int& domain, json& r) {
+  // Same vendor only: secure Fast DDS <-> Cyclone DDS handshakes fail (cyclonedds #701).
+  Variant secure = def;
+  secure.secure_dir = o.secure_dir;
+  for (const std::string& p : o.pairs) {
+    const auto [a, b] = Vendors(p);
+    if (a != b) {
+      r["security"]["skipped"][p] = "mixed-vendor secure handshake fails (cyclonedds #701)";
+      continue;
+    }
+    const json sp = RunPair(o, a, b, domain++, secure);
+    r["security"][a] = SecureFigures(sp, r["pairs"][p]);
+  }
+  std::ifstream gov(o.secure_dir + "/governance.xml");
+  const std::string g((std::istreambuf_iterator<char>(gov)), std::istreambuf_iterator<char>());
+  const auto k = g.find("<data_protection_kind>");
+  r["security"]["protection"] =
+      k == std::string::npos ? "" : g.substr(k + 22, g.find('<', k + 22) - k - 22);
+}
+
+// --compare-deadline, --compare-publish, --rt-modes: each pair again per variant.
+void RunComparisons(const Options& o, const Variant& def, int& domain, json& r) {
+  if (o.compare_deadline) {
+    Variant dl = def;
+    dl.name = "deadline";
+    dl.env = {"HVT_STATE_DEADLINE_MS=5"};
+    for (const std::string& p : o.pairs) {
+      const auto [a, b] = Vendors(p);
+      const json with = RunPair(o, a, b, domain++, dl);
+      r["deadline_liveliness"][p] = {{"without", Summary(r["pairs"][p])},
+                                     {"with_deadline_5ms_liveliness_100ms", Summary(with)}};
+    }
+  }
+  if (o.compare_publish) {
+    Variant th = def;
+    th.name = "thread";
+    th.publish = "thread";
+    for (const std::string& p : o.pairs) {
+      const auto [a, b] = Vendors(p);
+      r["publish_thread"][p] = {{"inline", Summary(r["pairs"][p])},
+                                {"thread", Summary(RunPair(o, a, b, domain++, th))}};
+    }
+  }
+  if (o.rt_modes) {
+    for (const Variant& v : RtModes(o.vr_server)) {
+      for (const std::string& p : o.pairs) {
+        const auto [a, b] = Vendors(p);
+        r["rt_modes"][v.name][p] = Summary(RunPair(o, a, b, domain++, v));
+      }
+    }
+  }
+}
+
+// --vr-server: two users at 1 kHz per pair; the figure of the issue is the worst pair.
+void ContactTargets(const Options& o, json& r) {
+  double worst = -1;
+  for (const std::string& p : o.pairs) {
+    const auto& c = r["pairs"][p]["contact_latency_us"];
+    if (c["p99"].get<double>() > worst) {
+      worst = c["p99"].get<double>();
+      r["contact_latency_us"] = {
+          {"p50", c["p50"]}, {"p99", c["p99"]}, {"max", c["max"]}, {"pair", p}};
+    }
+    r["pairs"][p]["contact_latency_us"].erase("histogram");
+    const json& vs = r["pairs"][p]["vr_server"];
+    if (vs.contains("contact_write_allocations") && !vs["contact_write_allocations"].is_null()) {
+      AddTarget(r, p + " vr_server Contact write allocations (== 0)",
+                vs["contact_write_allocations"].get<double>(), 0);
+    }
+  }
+  AddTarget(r, "contact latency p99 us, 2 users at 1 kHz (<= 300)", worst, 300);
+}
+
+// The ddsperf RTT of the invocation: the mean of one run before and one after the pairs.
+json MeanRtt(const json& before, const json& after) {
+  json rtt;
+  for (const char* k : {"p50", "p99"}) {
+    rtt[k] = 0.5 * (before[k].get<double>() + after[k].get<double>());
+  }
+  rtt["max"] = std::max(before["max"].get<double>(), after["max"].get<double>());
+  rtt["method"] = before["method"].get<std::string>() +
+                  "; the mean of one run before and one after the default pairs";
+  rtt["before"] = before;
+  rtt["after"] = after;
+  return rtt;
+}
+
+bool SameVendor(const std::string& p) {
+  const auto [a, b] = Vendors(p);
+  return a == b;
+}
+
+// --baseline: the pairs against ddsperf's half round trip and cyclictest beside them.
+void BaselineTargets(const Options& o, json& r) {
+  const double half50 = r["baseline"]["ddsperf_rtt_us"]["p50"].get<double>() / 2;
+  const double half99 = r["baseline"]["ddsperf_rtt_us"]["p99"].get<double>() / 2;
+  double worst50 = 0, worst99 = 0, slower_same_p50 = 0;
+  for (const std::string& p : o.pairs) {
+    const auto& f = r["pairs"][p]["oneway_us"];
+    if (SameVendor(p)) {
+      worst50 = std::max(worst50, f["p50"].get<double>());
+      worst99 = std::max(worst99, f["p99"].get<double>());
+      slower_same_p50 = std::max(slower_same_p50, f["p50"].get<double>());
+    }
+  }
+  if (worst50 > 0) {
+    r["ratio_p50"] = worst50 / half50;
+    r["ratio_p99"] = worst99 / half99;
+    AddTarget(r, "ratio_p50 (<= 1.5)", r["ratio_p50"], 1.5);
+    AddTarget(r, "ratio_p99 (<= 2)", r["ratio_p99"], 2.0);
+    AddTarget(r, "same-vendor one-way p50 us (<= 40)", worst50, 40);
+    AddTarget(r, "same-vendor one-way p99 us (<= 150)", worst99, 150);
+  }
+  for (const std::string& p : o.pairs) {
+    const auto& pr = r["pairs"][p];
+    AddTarget(r, p + " jitter p99 us (<= 100)", pr["period_jitter_us"]["p99"].get<double>(), 100);
+    AddTarget(r, p + " one-way p99.9 us (<= 1000)", pr["oneway_us"]["p999"].get<double>(), 1000);
+    // cyclictest beside the pair, one wake-up per tick of one loop: scaled to both loops.
+    const auto& ct = pr["cyclictest_during_us"];
+    const double allowed = ct["over_1ms"].get<double>() * pr["ticks"].get<double>() /
+                           std::max(1.0, ct["samples"].get<double>());
+    AddTarget(r, p + " missed deadlines (<= cyclictest beside it)",
+              pr["missed_deadlines"].get<double>(), allowed);
+    if (!SameVendor(p) && slower_same_p50 > 0) {
+      r["mixed_ratio_p50"] = pr["oneway_us"]["p50"].get<double>() / slower_same_p50;
+      AddTarget(r, p + " p50 / slower same-vendor (<= 1.5)", r["mixed_ratio_p50"], 1.5);
+    }
+    if (!pr["loop_allocations"].is_null()) {
+      AddTarget(r, p + " loop allocations (== 0)", pr["loop_allocations"].get<double>(), 0);
+    }
+  }
+}
+
+json Config(const Options& o) {
+  return {{"duration_s", o.duration_s},
+          {"rate_hz", o.rate_hz},
+          {"payload_bytes", o.payload},
+          {"realtime", o.realtime},
+          {"publish_inline", o.publish_inline},
+          {"rt_default",
+           "loop SCHED_FIFO 80 pinned (trainer cpu 1, student cpu 0), DDS threads SCHED_FIFO 70"},
+          {"qos", "best effort, keep-last 1, volatile"}};
+}
+
+// Every run of the invocation, in order: ddsperf before, the pairs, ddsperf after, secure
+// pairs, comparisons, then cyclictest alone.
+json RunAll(const Options& o) {
+  json r;
+  r["machine"] = Machine();
+  r["config"] = Config(o);
+  int domain = 60 + static_cast<int>(getpid() % 50);
+  Variant def;
+  def.realtime = o.realtime;
+  // ddsperf's floor moves between minutes on a shared VM (57 and 99 µs RTT p50 in two
+  // invocations minutes apart): the baseline brackets the default pairs, one run before and
+  // one after, and the ratios use their mean.
+  json ddsperf_before;
+  if (o.baseline) ddsperf_before = RunDdsperf(o, domain++, "before the pairs");
+  for (const std::string& p : o.pairs) {
+    const auto [a, b] = Vendors(p);
+    r["pairs"][p] = RunPair(o, a, b, domain++, def);
+  }
+  json ddsperf_after;
+  if (o.baseline) ddsperf_after = RunDdsperf(o, domain++, "after the pairs");
+  if (!o.secure_dir.empty()) RunSecure(o, def, domain, r);
+  RunComparisons(o, def, domain, r);
+  if (o.vr_server) ContactTargets(o, r);
+  if (o.baseline) {
+    r["baseline"]["ddsperf_rtt_us"] = MeanRtt(ddsperf_before, ddsperf_after);
+    r["baseline"]["cyclictest_us"] = RunCyclictest(o);
+    BaselineTargets(o, r);
+  }
+  r["workdir"] = o.workdir;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  Args args;
+  CLI::App app{
+      "latency_bench: runs a trainer and a student haptic_node as two processes on loopback and\n"
+      "measures the direct peer exchange (one-way latency, age at use, loop jitter, missed\n"
+      "deadlines, lost and stale samples) per DDS vendor pair; --baseline adds ddsperf\n"
+      "ping/pong and cyclictest in the same invocation and reports the target ratios.",
+      "latency_bench"};
+  AddOptions(app, o, args);
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
-  o.realtime = !no_rt;
+  o.realtime = !args.no_rt;
 
   return cli::Guarded("latency_bench", [&]() -> int {
-    cli::CheckWritable(json_path, "--json");  // fail now, not after minutes of measuring
-    const std::vector<std::string> vendors = {"fastdds", "cyclonedds"};
-    if (pairs_csv.empty()) pairs_csv = "fastdds_fastdds,cyclonedds_cyclonedds,fastdds_cyclonedds";
-    std::stringstream ss(pairs_csv);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      const auto us = item.find('_');
-      const std::string a = item.substr(0, us),
-                        b = us == std::string::npos ? "" : item.substr(us + 1);
-      if (std::find(vendors.begin(), vendors.end(), a) == vendors.end() ||
-          std::find(vendors.begin(), vendors.end(), b) == vendors.end()) {
-        throw core::InputError("--pairs: '" + item +
-                               "' is not VENDOR_VENDOR with vendors fastdds, cyclonedds");
-      }
-      o.pairs.push_back(item);
-    }
-    if (o.haptic_node.empty()) o.haptic_node = proc::FindSibling("haptic_node");
-    o.vr_server_path = proc::FindSibling("vr_server");
-    if (o.vr_server) {
-      o.op_trainer = "force:force=40,ramp=1,start=1.5";
-      o.op_student = "force:force=40,ramp=1,start=1.5";
-    }
-    if (!o.secure_dir.empty()) {  // a bad folder: one line and exit 2, before any pair runs
-      std::vector<std::string> ids = {"trainer", "student"};
-      if (o.vr_server) ids.push_back("vr_server");
-      for (const std::string& id : ids) {
-        transport::TransportConfig tc;
-        tc.security_dir = o.secure_dir;
-        tc.security_identity = id;
-        transport::ResolveSecurityFiles(tc);
-      }
-    }
-    if (o.workdir.empty()) {
-      char tmpl[] = "/tmp/latency_bench.XXXXXX";
-      if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temp folder");
-      o.workdir = tmpl;
-    }
-    json r;
-    r["machine"] = Machine();
-    r["config"] = {
-        {"duration_s", o.duration_s},
-        {"rate_hz", o.rate_hz},
-        {"payload_bytes", o.payload},
-        {"realtime", o.realtime},
-        {"publish_inline", o.publish_inline},
-        {"rt_default",
-         "loop SCHED_FIFO 80 pinned (trainer cpu 1, student cpu 0), DDS threads SCHED_FIFO 70"},
-        {"qos", "best effort, keep-last 1, volatile"}};
-    int domain = 60 + static_cast<int>(getpid() % 50);
-    Variant def;
-    def.realtime = o.realtime;
-    // ddsperf's floor moves between minutes on a shared VM (57 and 99 µs RTT p50 in two
-    // invocations minutes apart): the baseline brackets the default pairs, one run before and
-    // one after, and the ratios use their mean.
-    json ddsperf_before;
-    if (o.baseline) ddsperf_before = RunDdsperf(o, domain++, "before the pairs");
-    for (const std::string& p : o.pairs) {
-      const auto us = p.find('_');
-      r["pairs"][p] = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, def);
-    }
-    json ddsperf_after;
-    if (o.baseline) ddsperf_after = RunDdsperf(o, domain++, "after the pairs");
-    if (!o.secure_dir.empty()) {
-      // Same vendor only: secure Fast DDS <-> Cyclone DDS handshakes fail (cyclonedds #701).
-      Variant secure = def;
-      secure.secure_dir = o.secure_dir;
-      for (const std::string& p : o.pairs) {
-        const std::string a = p.substr(0, p.find('_')), b = p.substr(p.find('_') + 1);
-        if (a != b) {
-          r["security"]["skipped"][p] = "mixed-vendor secure handshake fails (cyclonedds #701)";
-          continue;
-        }
-        json sp = RunPair(o, a, b, domain++, secure);
-        const json& plain = r["pairs"][p];
-        json& sec = r["security"][a];
-        sec["oneway_us"] = {{"p50", sp["oneway_us"]["p50"]},
-                            {"p99", sp["oneway_us"]["p99"]},
-                            {"max", sp["oneway_us"]["max"]},
-                            {"count", sp["oneway_us"]["count"]}};
-        sec["plain_oneway_us"] = {{"p50", plain["oneway_us"]["p50"]},
-                                  {"p99", plain["oneway_us"]["p99"]}};
-        sec["overhead_us"] = {
-            {"p50", sp["oneway_us"]["p50"].get<double>() - plain["oneway_us"]["p50"].get<double>()},
-            {"p99",
-             sp["oneway_us"]["p99"].get<double>() - plain["oneway_us"]["p99"].get<double>()}};
-        for (const char* k : {"period_jitter_us", "age_at_use_us"}) sec[k] = sp[k];
-        for (const char* k :
-             {"missed_deadlines", "lost", "stale", "received", "loop_allocations"}) {
-          sec[k] = sp[k];
-        }
-        if (sp.contains("contact_latency_us")) {
-          sec["contact_latency_us"] = sp["contact_latency_us"];
-          sec["contact_latency_us"].erase("histogram");
-        }
-      }
-      std::ifstream gov(o.secure_dir + "/governance.xml");
-      const std::string g((std::istreambuf_iterator<char>(gov)), std::istreambuf_iterator<char>());
-      const auto k = g.find("<data_protection_kind>");
-      r["security"]["protection"] =
-          k == std::string::npos ? "" : g.substr(k + 22, g.find('<', k + 22) - k - 22);
-    }
-    if (o.compare_deadline) {
-      Variant dl = def;
-      dl.name = "deadline";
-      dl.env = {"HVT_STATE_DEADLINE_MS=5"};
-      for (const std::string& p : o.pairs) {
-        const auto us = p.find('_');
-        const json with = RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, dl);
-        r["deadline_liveliness"][p] = {{"without", Summary(r["pairs"][p])},
-                                       {"with_deadline_5ms_liveliness_100ms", Summary(with)}};
-      }
-    }
-    if (o.compare_publish) {
-      Variant th = def;
-      th.name = "thread";
-      th.publish = "thread";
-      for (const std::string& p : o.pairs) {
-        const auto us = p.find('_');
-        r["publish_thread"][p] = {
-            {"inline", Summary(r["pairs"][p])},
-            {"thread", Summary(RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, th))}};
-      }
-    }
-    if (o.rt_modes) {
-      for (const Variant& v : RtModes(o.vr_server)) {
-        for (const std::string& p : o.pairs) {
-          const auto us = p.find('_');
-          r["rt_modes"][v.name][p] =
-              Summary(RunPair(o, p.substr(0, us), p.substr(us + 1), domain++, v));
-        }
-      }
-    }
-    if (o.vr_server) {
-      // Two users at 1 kHz per pair; the figure of the issue is the worst pair.
-      double worst = -1;
-      for (const std::string& p : o.pairs) {
-        const auto& c = r["pairs"][p]["contact_latency_us"];
-        if (c["p99"].get<double>() > worst) {
-          worst = c["p99"].get<double>();
-          r["contact_latency_us"] = {
-              {"p50", c["p50"]}, {"p99", c["p99"]}, {"max", c["max"]}, {"pair", p}};
-        }
-        r["pairs"][p]["contact_latency_us"].erase("histogram");
-        const json& vs = r["pairs"][p]["vr_server"];
-        if (vs.contains("contact_write_allocations") &&
-            !vs["contact_write_allocations"].is_null()) {
-          AddTarget(r, p + " vr_server Contact write allocations (== 0)",
-                    vs["contact_write_allocations"].get<double>(), 0);
-        }
-      }
-      AddTarget(r, "contact latency p99 us, 2 users at 1 kHz (<= 300)", worst, 300);
-    }
-    if (o.baseline) {
-      json rtt;
-      for (const char* k : {"p50", "p99"}) {
-        rtt[k] = 0.5 * (ddsperf_before[k].get<double>() + ddsperf_after[k].get<double>());
-      }
-      rtt["max"] =
-          std::max(ddsperf_before["max"].get<double>(), ddsperf_after["max"].get<double>());
-      rtt["method"] = ddsperf_before["method"].get<std::string>() +
-                      "; the mean of one run before and one after the default pairs";
-      rtt["before"] = ddsperf_before;
-      rtt["after"] = ddsperf_after;
-      r["baseline"]["ddsperf_rtt_us"] = rtt;
-      r["baseline"]["cyclictest_us"] = RunCyclictest(o);
-      const double half50 = r["baseline"]["ddsperf_rtt_us"]["p50"].get<double>() / 2;
-      const double half99 = r["baseline"]["ddsperf_rtt_us"]["p99"].get<double>() / 2;
-      double worst50 = 0, worst99 = 0, slower_same_p50 = 0;
-      for (const std::string& p : o.pairs) {
-        const auto& f = r["pairs"][p]["oneway_us"];
-        const bool same = p.substr(0, p.find('_')) == p.substr(p.find('_') + 1);
-        if (same) {
-          worst50 = std::max(worst50, f["p50"].get<double>());
-          worst99 = std::max(worst99, f["p99"].get<double>());
-          slower_same_p50 = std::max(slower_same_p50, f["p50"].get<double>());
-        }
-      }
-      if (worst50 > 0) {
-        r["ratio_p50"] = worst50 / half50;
-        r["ratio_p99"] = worst99 / half99;
-        AddTarget(r, "ratio_p50 (<= 1.5)", r["ratio_p50"], 1.5);
-        AddTarget(r, "ratio_p99 (<= 2)", r["ratio_p99"], 2.0);
-        AddTarget(r, "same-vendor one-way p50 us (<= 40)", worst50, 40);
-        AddTarget(r, "same-vendor one-way p99 us (<= 150)", worst99, 150);
-      }
-      for (const std::string& p : o.pairs) {
-        const auto& pr = r["pairs"][p];
-        AddTarget(r, p + " jitter p99 us (<= 100)", pr["period_jitter_us"]["p99"].get<double>(),
-                  100);
-        AddTarget(r, p + " one-way p99.9 us (<= 1000)", pr["oneway_us"]["p999"].get<double>(),
-                  1000);
-        // cyclictest beside the pair, one wake-up per tick of one loop: scaled to both loops.
-        const auto& ct = pr["cyclictest_during_us"];
-        const double allowed = ct["over_1ms"].get<double>() * pr["ticks"].get<double>() /
-                               std::max(1.0, ct["samples"].get<double>());
-        AddTarget(r, p + " missed deadlines (<= cyclictest beside it)",
-                  pr["missed_deadlines"].get<double>(), allowed);
-        const bool same = p.substr(0, p.find('_')) == p.substr(p.find('_') + 1);
-        if (!same && slower_same_p50 > 0) {
-          r["mixed_ratio_p50"] = pr["oneway_us"]["p50"].get<double>() / slower_same_p50;
-          AddTarget(r, p + " p50 / slower same-vendor (<= 1.5)", r["mixed_ratio_p50"], 1.5);
-        }
-        if (!pr["loop_allocations"].is_null()) {
-          AddTarget(r, p + " loop allocations (== 0)", pr["loop_allocations"].get<double>(), 0);
-        }
-      }
-    }
-    r["workdir"] = o.workdir;
-    if (!json_path.empty()) {
-      std::ofstream f(json_path);
-      if (!f) throw core::InputError("--json: cannot write '" + json_path + "'");
+    cli::CheckWritable(args.json_path, "--json");  // fail now, not after minutes of measuring
+    ParsePairs(o, args.pairs_csv);
+    Prepare(o);
+    const json r = RunAll(o);
+    if (!args.json_path.empty()) {
+      std::ofstream f(args.json_path);
+      if (!f) throw core::InputError("--json: cannot write '" + args.json_path + "'");
       f << r.dump(2) << "\n";
     }
     PrintTable(r);
