@@ -106,6 +106,16 @@ Frame MakeFrame(const Plot& plot, int width, int height) {
   f.e = FitData(plot);
   f.xt = NiceTicks(f.e.x0, f.e.x1, 6, f.e.bars ? 1.0 : 0.0);
   f.yt = NiceTicks(f.e.y0, f.e.y1, 5);
+  // A y bound within a quarter step of the next tick moves onto it, so that the axis ends on
+  // a labelled value (L up to 98.6 % ends at 100) without more than a sliver of dead canvas.
+  const double top = std::ceil(f.e.y1 / f.yt.step - 1e-9) * f.yt.step;
+  const double bottom = std::floor(f.e.y0 / f.yt.step + 1e-9) * f.yt.step;
+  const bool up = top - f.e.y1 <= 0.25 * f.yt.step, down = f.e.y0 - bottom <= 0.25 * f.yt.step;
+  if (up || down) {
+    if (up) f.e.y1 = top;
+    if (down) f.e.y0 = bottom;
+    f.yt = NiceTicks(f.e.y0, f.e.y1, 5);
+  }
   std::size_t widest = 1;
   for (const std::string& l : f.yt.labels) widest = std::max(widest, l.size());
   f.ml = 30 + kCharWidth * widest;

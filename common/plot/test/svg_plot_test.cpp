@@ -124,6 +124,7 @@ TEST(RenderSvg, BarsStartAtZeroAndReferenceLinesAreLabelled) {
   const auto labels = YLabels(svg);
   ASSERT_FALSE(labels.empty());
   EXPECT_EQ(labels.front(), "0");
+  EXPECT_EQ(labels.back(), "100");  // 95 % plus air ends on the tick just above
   EXPECT_NE(svg.find(">skillful</text>"), std::string::npos);
   EXPECT_NE(svg.find(">1</text>"), std::string::npos);
   EXPECT_EQ(svg.find(">1.5</text>"), std::string::npos);  // whole trials only
