@@ -231,16 +231,20 @@ TEST(EvalLoggerKill, KillNineMidTrialLosesAtMostTheLastBatch) {
                    "stud:student,trainer:trainer", "--seconds", "120", "--trial-seconds", "10",
                    "--contacts", "--result-wait", "0", "--out", Tmp("kill_sent.json")},
                   Tmp("kill_feed.log"));
-  // Wait until samples are being committed, then 1.5 s more: mid-trial (trials last 10 s).
+  // Wait until more than 1000 samples of each user are committed (about 1 s of a trial; trials
+  // last 10 s), then kill: the count, not a wall-clock interval, decides when.
+  auto committed = [&](const char* user) {
+    const std::string n =
+        Scalar(db, std::string("SELECT COUNT(*) FROM haptic_state WHERE user_name='") + user + "'");
+    return n == "<error>" || n.empty() ? int64_t{0} : std::stoll(n);
+  };
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    if (access(db.c_str(), F_OK) == 0 && Scalar(db, "SELECT COUNT(*) FROM haptic_state") != "0" &&
-        Scalar(db, "SELECT COUNT(*) FROM haptic_state") != "<error>") {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (access(db.c_str(), F_OK) == 0 && committed("stud") > 1000 && committed("trainer") > 1000) {
       break;
     }
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const int64_t kill_ns = core::MonotonicNs();
   ASSERT_EQ(kill(logger.pid, SIGKILL), 0);
   EXPECT_EQ(proc::WaitFor(logger, 10), 128 + SIGKILL);
