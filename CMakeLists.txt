@@ -113,6 +113,14 @@ foreach(lib IN LISTS HVT_LIBRARIES)
     add_subdirectory(common/${lib})
   endif()
 endforeach()
+# The composing libraries (common/apps/<lib>: one process's app that other processes or the
+# tests run too), above the libraries and below the processes.
+set(HVT_APPS haptic_node vr session_runner)
+foreach(lib IN LISTS HVT_APPS)
+  if(NOT lib IN_LIST HVT_SKIP AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/common/apps/${lib}/CMakeLists.txt)
+    add_subdirectory(common/apps/${lib})
+  endif()
+endforeach()
 
 file(GLOB HVT_NODE_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)
 foreach(dir IN LISTS HVT_NODE_DIRS)

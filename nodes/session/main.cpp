@@ -1,4 +1,4 @@
 // session — the headless session runner (a training protocol over DDS).
-#include "session_runner.hpp"
+#include "hvt/session_runner/session_runner.hpp"
 
-int main(int argc, char** argv) { return hvt::session::Main(argc, argv); }
+int main(int argc, char** argv) { return hvt::session_runner::Main(argc, argv); }

@@ -4,7 +4,7 @@ add_library(hvt_console_app STATIC console_commands.cpp console_app.cpp console_
 target_include_directories(hvt_console_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_console_app PRIVATE ${HVT_WARNINGS})
 target_link_libraries(hvt_console_app PUBLIC hvt::transport hvt::training hvt::session
-  hvt::scenes hvt::web hvt_session_runner hvt::cli CLI11::CLI11)
+  hvt::scenes hvt::web hvt::session_runner hvt::cli CLI11::CLI11)
 hvt_embed_asset(hvt_console_app ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard.html kDashboardHtml)
 
 hvt_add_executable(trainer_console SOURCES main.cpp LIBS hvt_console_app)

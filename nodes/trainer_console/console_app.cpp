@@ -1,23 +1,18 @@
 #include "console_app.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
-#include "console_web.hpp"
 #include "hvt/cli/cli.hpp"
 #include "hvt/cli/transport_options.hpp"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
 #include "hvt/scenes/factory.hpp"
+#include "hvt/session_runner/session_runner.hpp"
 #include "hvt/training/strategy.hpp"
-#include "session_runner.hpp"
 
 namespace hvt::console {
 namespace {
@@ -359,7 +354,7 @@ std::string ConsoleApp::StartProtocol(const ConsoleCommand& c) {
     std::lock_guard<std::mutex> lock(mu_);
     out_ << "trial " << trial_.load() << " stopped: the protocol runs its own trials" << std::endl;
   }
-  session::RunnerConfig rc;
+  session_runner::RunnerConfig rc;
   rc.protocol.kind = session::ParseProtocol(c.name);
   if (!c.strategy.empty()) {
     rc.protocol.strategy = c.strategy;
@@ -388,8 +383,8 @@ std::string ConsoleApp::StartProtocol(const ConsoleCommand& c) {
     std::ostringstream runner_out;  // the console prints its own lines, under its lock
     std::string reason;
     try {
-      session::SessionRunner runner(rc, participant_, runner_out);
-      runner.Run([&](const session::TrialOutcome& o) {
+      session_runner::SessionRunner runner(rc, participant_, runner_out);
+      runner.Run([&](const session_runner::TrialOutcome& o) {
         std::lock_guard<std::mutex> lock(mu_);
         progress_.trial = o.plan.trial;
         progress_.L.push_back(o.result.skill_level);
@@ -451,104 +446,6 @@ int ConsoleApp::Run(std::istream& in, bool interactive) {
   // Reliable samples still in flight when the script ends: give them a moment to leave.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   return rc;
-}
-
-namespace {
-volatile std::sig_atomic_t g_stop = 0;
-void OnSignal(int) { g_stop = 1; }
-}  // namespace
-
-int Main(int argc, char** argv) {
-  CLI::App app{
-      "trainer_console: the trainer's console.\n"
-      "  Browser (default): serves the dashboard on --http PORT (127.0.0.1 unless --http-bind):\n"
-      "  users present with one-way latency and loss, live force/depth/velocity plots with the\n"
-      "  force band, strategy and parameters, cue buttons, trial start/stop, the session\n"
-      "  protocol's progress, the TrialResults and eval_logger's feedback pictures. Commands\n"
-      "  need the token printed in the URL at start-up.\n"
-      "  Terminal (--no-http): line commands on stdin (start [N] [USER...], stop, strategy NAME "
-      "[USER],\n"
-      "  param NAME VALUE [USER], cue WHAT [USER], protocol NAME [STRATEGY], end_protocol,\n"
-      "  wait S, wait_event KIND [S [USER]], shutdown [USER], status, quit).\n"
-      "Both send TrainingCommand / Cue (reliable) and show every TrialEvent and TrialResult.",
-      "trainer_console"};
-  cli::TransportOptions net;
-  ConsoleConfig c;
-  WebConfig w;
-  web::ServerConfig sc;
-  sc.port = 8081;
-  bool no_http = false;
-  double duration = 0;
-  std::string url_file;
-  app.add_flag("--no-http", no_http, "terminal mode: line commands on stdin");
-  app.add_option("--http", sc.port, "dashboard port (0 = a free one, printed)")
-      ->check(CLI::Range(0, 65535))
-      ->capture_default_str();
-  app.add_option("--http-bind", sc.bind,
-                 "address to listen on (0.0.0.0 opens it to the network; commands still "
-                 "need the token)")
-      ->check(cli::Ipv4Address())
-      ->capture_default_str();
-  app.add_option("--url-file", url_file, "also write the dashboard's URL (with token) here");
-  app.add_option("--feedback", w.feedback_dir, "eval_logger's --feedback DIR, shown per trial")
-      ->check(CLI::ExistingDirectory);
-  app.add_option("--vr-url", w.vr_url, "vr_server's 3D view, linked from the dashboard");
-  app.add_option("--scene", w.scene, "the session's scene (force band on the plots)")
-      ->capture_default_str();
-  app.add_option("--student", c.student, "the student's user name (target of cues)")
-      ->check(cli::UserName())
-      ->capture_default_str();
-  app.add_option("--settle", c.settle_s, "protocol: pause between trials [s]")
-      ->check(cli::FiniteRange(0.0, 60.0, "s"))
-      ->capture_default_str();
-  app.add_option("--users", c.users,
-                 "the users a `start` naming none waits for (default: any one user)")
-      ->delimiter(',')
-      ->check(cli::UserName());
-  app.add_option("--start-wait", c.start_wait_s,
-                 "a `start` waits this long for its users' HapticState, then is refused [s]")
-      ->check(cli::FiniteRange(0.0, 600.0, "s"))
-      ->capture_default_str();
-  app.add_option("--rest-wait", c.gate.timeout_s,
-                 "then this long for every present user's tool to be out of contact and at "
-                 "rest (|v| < 5 mm/s for 0.2 s), then is refused [s]")
-      ->check(cli::FiniteRange(0.0, 600.0, "s"))
-      ->capture_default_str();
-  app.add_option("--duration", duration, "browser mode: run time [s]; 0 = until SIGINT/SIGTERM")
-      ->check(cli::DurationSeconds(0.01))
-      ->capture_default_str();
-  net.AddTo(app);
-  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
-  return cli::Guarded("trainer_console", [&]() -> int {
-    const transport::TransportConfig tc = net.ToConfig("trainer_console", "console");
-    if (no_http) {
-      auto participant = transport::CreateParticipant(tc);
-      ConsoleApp console(c, *participant, std::cout);
-      return console.Run(std::cin, isatty(0) != 0);
-    }
-    scenes::TraitsOf(w.scene);  // an unknown scene is named before anything starts
-    cli::CheckWritable(url_file, "--url-file");
-    web::CheckCanListen(sc.bind, sc.port);  // a busy port: one line, before DDS prints any
-    auto participant = transport::CreateParticipant(tc);
-    ConsoleApp console(c, *participant, std::cout);
-    web::Server server(sc);
-    ConsoleWeb page(w, console, server);
-    server.Start();
-    std::cout << "trainer_console: dashboard at " << server.Url("/") << std::endl;
-    if (!url_file.empty()) {
-      std::ofstream(url_file) << server.Url("/") << "\n";
-    }
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
-    while (!g_stop && (duration == 0 || std::chrono::steady_clock::now() < end)) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    server.Stop();
-    std::cout << "trainer_console: " << console.sent() << " commands sent, " << server.refused()
-              << " refused without the token, " << page.frames() << " live frames" << std::endl;
-    return 0;
-  });
 }
 
 }  // namespace hvt::console

@@ -64,9 +64,9 @@ class ConsoleApp {
   ~ConsoleApp();
   /// Runs line commands until `quit` or end of input. Returns 0, or 2 when a line was refused
   /// and the input is not a terminal (a script with an error).
-  int Run(std::istream& in, bool interactive);
+  [[nodiscard]] int Run(std::istream& in, bool interactive);
   /// Executes one parsed command (not wait/quit). Returns "" or the reason it was refused.
-  std::string Execute(const ConsoleCommand& c);
+  [[nodiscard]] std::string Execute(const ConsoleCommand& c);
   std::map<std::string, UserSeen> Users() const;
   /// Every TrialResult so far, and the last `n` TrialEvents (oldest first).
   std::vector<core::TrialResultMsg> Results() const;
@@ -83,10 +83,10 @@ class ConsoleApp {
   void Watch();
   bool WaitEvent(core::TrialEventKind k, double seconds, const std::string& user = "");
   void Status();
-  std::string StartProtocol(const ConsoleCommand& c);
+  [[nodiscard]] std::string StartProtocol(const ConsoleCommand& c);
   /// `start`: waits until the users are present and every present user's tool is out of
   /// contact and at rest. Returns "" or the one-line reason the start is refused.
-  std::string AwaitStartState(const ConsoleCommand& c, uint32_t trial);
+  [[nodiscard]] std::string AwaitStartState(const ConsoleCommand& c, uint32_t trial);
   /// Stamps and writes a command (under exec_mu_); false if it could not be written.
   bool Send(core::TrainingCommandMsg& m);
   ConsoleConfig c_;
@@ -119,8 +119,5 @@ class ConsoleApp {
   std::atomic<bool> cancel_protocol_{false};
   std::thread protocol_thread_;
 };
-
-/// main(): flags, then Run() on stdin.
-int Main(int argc, char** argv);
 
 }  // namespace hvt::console

@@ -33,9 +33,9 @@ namespace hvt::console {
 
 /// The dashboard's JSON of what arrived over DDS (any bytes in any string field): the users
 /// present, the results, the events; and one live frame of a sample.
-nlohmann::json UsersJson(const std::map<std::string, UserSeen>& users);
-nlohmann::json ResultsJson(const std::vector<core::TrialResultMsg>& results);
-nlohmann::json EventsJson(const std::vector<core::TrialEventMsg>& events);
+[[nodiscard]] nlohmann::json UsersJson(const std::map<std::string, UserSeen>& users);
+[[nodiscard]] nlohmann::json ResultsJson(const std::vector<core::TrialResultMsg>& results);
+[[nodiscard]] nlohmann::json EventsJson(const std::vector<core::TrialEventMsg>& events);
 /// `{"u":…,"r":…,…}`: the sample's send time on the wall clock by `realtime_minus_monotonic_ns`.
 std::string SampleFrame(const core::HapticStateMsg& m, uint32_t trial,
                         int64_t realtime_minus_monotonic_ns);

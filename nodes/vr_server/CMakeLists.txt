@@ -1,13 +1,6 @@
-# The pose path (pose → contact query → Contact) as its own library, for tests and fuzzers.
-add_library(vr_server_pose STATIC pose_contact.cpp)
-target_include_directories(vr_server_pose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(vr_server_pose PRIVATE ${HVT_WARNINGS})
-target_link_libraries(vr_server_pose PUBLIC hvt::collision hvt::core)
-
-# The server itself (the in-silico study runs it on the in-process transport).
-add_library(hvt_vr_server_app STATIC vr_server_app.cpp)
-
-# The 3D view (--http): its page is compiled in.
+# vr_server: the collision server. The server itself is the library hvt::vr
+# (common/apps/vr; the in-silico study runs it on the in-process transport); this folder holds
+# the process's own 3D view (--http; its page is compiled in) and main.cpp.
 add_library(hvt_vr_web STATIC vr_web.cpp)
 target_include_directories(hvt_vr_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_vr_web PRIVATE ${HVT_WARNINGS})
@@ -15,16 +8,12 @@ target_compile_options(hvt_vr_web PRIVATE ${HVT_WARNINGS})
 find_path(MESHOPTIMIZER_INCLUDE_DIR meshoptimizer.h REQUIRED)
 find_library(MESHOPTIMIZER_LIBRARY meshoptimizer REQUIRED)
 target_include_directories(hvt_vr_web PRIVATE ${MESHOPTIMIZER_INCLUDE_DIR})
-target_link_libraries(hvt_vr_web PUBLIC hvt_vr_server_app hvt::web hvt::scenes hvt::training
+target_link_libraries(hvt_vr_web PUBLIC hvt::vr hvt::web hvt::scenes hvt::training
   PRIVATE ${MESHOPTIMIZER_LIBRARY})
 hvt_embed_asset(hvt_vr_web ${CMAKE_CURRENT_SOURCE_DIR}/web/view.html kVrViewHtml)
-target_include_directories(hvt_vr_server_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(hvt_vr_server_app PRIVATE ${HVT_WARNINGS})
-target_link_libraries(hvt_vr_server_app PUBLIC vr_server_pose hvt::collision hvt::transport
-  hvt::rt nlohmann_json::nlohmann_json)
 
 hvt_add_executable(vr_server SOURCES main.cpp
-  LIBS hvt_vr_server_app hvt_vr_web hvt::alloc_counter hvt::cli)
+  LIBS hvt::vr hvt_vr_web hvt::alloc_counter hvt::cli)
 if(TARGET latency_bench)
   add_dependencies(latency_bench vr_server)  # latency_bench --vr-server runs it
 endif()

@@ -15,7 +15,7 @@
 #include "hvt/core/clock.hpp"
 #include "hvt/rt/realtime.hpp"
 #include "hvt/transport/transport.hpp"
-#include "vr_server_app.hpp"
+#include "hvt/vr/vr_server_app.hpp"
 #include "vr_web.hpp"
 
 namespace {

@@ -19,8 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include "hvt/vr/vr_server_app.hpp"
 #include "hvt/web/server.hpp"
-#include "vr_server_app.hpp"
 
 namespace hvt::vr {
 
@@ -40,7 +40,8 @@ struct ViewConfig {
 /// A mesh reduced to at most `max_triangles` for display: vertices welded, simplified
 /// (meshopt_simplify, and meshopt_simplifySloppy when that cannot reach the target), unused
 /// vertices dropped. The mesh as it is when it already has no more (or max_triangles is 0).
-collision::TriangleMesh DisplayMesh(const collision::TriangleMesh& m, std::size_t max_triangles);
+[[nodiscard]] collision::TriangleMesh DisplayMesh(const collision::TriangleMesh& m,
+                                                  std::size_t max_triangles);
 
 /// One WebSocket frame of every user's tool pose and screen state at `now_ns`. A user name
 /// from DDS may hold any bytes: it is shown escaped (web::ShownName) inside a quoted string.

@@ -6,7 +6,7 @@
 # sub-build of this source tree (fuzzers only, no DDS vendor) and builds hvt_fuzzers once, and
 # fuzz_libfuzzer_<name>, which run each target for a few seconds on a copy of its corpus.
 # Both skip (ctest SKIP, "HVT_SKIP:") when clang++ or its libFuzzer runtime is missing.
-foreach(lib hvt_scenes hvt_identification hvt_collision hvt_haptics vr_server_pose
+foreach(lib hvt_scenes hvt_identification hvt_collision hvt_haptics hvt_vr
     hvt_console_app hvt_vr_web)
   if(NOT TARGET ${lib})
     message(STATUS "fuzz targets: ${lib} is not built (HVT_SKIP); skipped")
@@ -24,7 +24,7 @@ add_library(hvt_fuzz_entries STATIC
 target_include_directories(hvt_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(hvt_fuzz_entries PRIVATE ${HVT_WARNINGS})
 target_link_libraries(hvt_fuzz_entries PUBLIC hvt::scenes hvt::identification hvt::collision
-  hvt::haptics vr_server_pose hvt_console_app hvt_vr_web)
+  hvt::haptics hvt_vr hvt_console_app hvt_vr_web)
 
 hvt_add_test(fuzz_inputs_test SOURCES fuzz_inputs_test.cpp LIBS hvt_fuzz_entries LABELS unit
   TIMEOUT 120)

@@ -14,7 +14,7 @@
 #include "hvt/haptics/haptic_loop.hpp"
 #include "hvt/haptics/peer_validation.hpp"
 #include "hvt/scenes/factory.hpp"
-#include "pose_contact.hpp"
+#include "hvt/vr/pose_contact.hpp"
 #include "scene_run.hpp"
 
 namespace hvt::fuzz {

@@ -55,7 +55,7 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
 /// `source` and the key for an unknown key or a mistyped value.
 void ApplyConfigJson(const nlohmann::json& j, const std::string& source, HapticNodeConfig& c);
 /// The config as JSON (what --config accepts).
-nlohmann::json ToJson(const HapticNodeConfig& c);
+[[nodiscard]] nlohmann::json ToJson(const HapticNodeConfig& c);
 /// The strategy parameters of `c.params` ("NAME=VALUE"). Throws core::InputError naming the
 /// parameter and its accepted range.
 training::StrategyParams ParseParams(const std::vector<std::string>& params);
@@ -97,6 +97,6 @@ class HapticNodeApp {
 };
 
 /// main(): parses argv, runs until --duration or SIGINT/SIGTERM, prints the summary.
-int Main(int argc, char** argv);
+[[nodiscard]] int Main(int argc, char** argv);
 
 }  // namespace hvt::haptic_node

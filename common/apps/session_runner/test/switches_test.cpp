@@ -6,7 +6,7 @@
 
 #include "switch_harness.hpp"
 
-namespace hvt::session::test {
+namespace hvt::session_runner::test {
 namespace {
 
 struct Pair {
@@ -28,9 +28,13 @@ TEST_P(Switch, ThePeopleSurviveIt) {
   // The student's tool is not thrown back along the axis (control → fd1 retracted 9 cm). Not
   // for FD v2: its reference presses him back also when FD v2 runs from the trial start (his
   // haptic channel takes the pressing force for an error; common/device/README.md).
-  if (std::string(p.to) != "fd2") EXPECT_LE(r.student_retract_m, 0.03);
+  if (std::string(p.to) != "fd2") {
+    EXPECT_LE(r.student_retract_m, 0.03);
+  }
   // FD v2's f_s,ref ≥ 0: an impedance output of the student never pulls (−f_d·a ≥ 0).
-  if (std::string(p.to) == "fd2") EXPECT_GE(r.min_pressed_after_N, 0.0);
+  if (std::string(p.to) == "fd2") {
+    EXPECT_GE(r.min_pressed_after_N, 0.0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Pairs, Switch,
@@ -42,4 +46,4 @@ INSTANTIATE_TEST_SUITE_P(Pairs, Switch,
                          });
 
 }  // namespace
-}  // namespace hvt::session::test
+}  // namespace hvt::session_runner::test

@@ -40,9 +40,9 @@ class VrServer {
   ~VrServer();
   void Start();
   void Stop();
-  nlohmann::json StatsJson() const;
+  [[nodiscard]] nlohmann::json StatsJson() const;
   /// Every user's latest pose and screen state (a copy; for the 3D view).
-  std::vector<core::HapticStateMsg> LatestStates() const;
+  [[nodiscard]] std::vector<core::HapticStateMsg> LatestStates() const;
   const collision::CollisionWorld& world() const noexcept { return *world_; }
 
  private:

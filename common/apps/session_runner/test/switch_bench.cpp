@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   nlohmann::json js;
   int domain = 3100;
   for (const auto& [from, to] : pairs) {
-    const auto r = hvt::session::test::RunSwitch(from, to, at, domain++, student);
+    const auto r = hvt::session_runner::test::RunSwitch(from, to, at, domain++, student);
     nlohmann::json& o = js["switch"][from + "_to_" + (to.empty() ? "none" : to)];
     o["switched"] = r.switched;
     o["max_df_before_N"] = r.max_df_before_N;

@@ -1,4 +1,4 @@
-#include "study.hpp"
+#include "hvt/session_runner/study.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -14,23 +14,33 @@
 #include <random>
 #include <thread>
 
-#include "haptic_node_app.hpp"
 #include "hvt/collision/generated_meshes.hpp"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
 #include "hvt/device/simulated_people.hpp"
 #include "hvt/evaluation/distance.hpp"
 #include "hvt/evaluation/features.hpp"
+#include "hvt/haptic_node/haptic_node_app.hpp"
 #include "hvt/identification/model.hpp"
 #include "hvt/plot/svg_plot.hpp"
 #include "hvt/scenes/factory.hpp"
 #include "hvt/scenes/scene.hpp"
 #include "hvt/session/start_gate.hpp"
+#include "hvt/session_runner/virtual_pair.hpp"
 #include "hvt/training/strategy.hpp"
 #include "hvt/training/trainer_model_device.hpp"
-#include "vr_server_app.hpp"
+#include "hvt/vr/vr_server_app.hpp"
 
-namespace hvt::session {
+namespace hvt::session_runner {
+// The protocols (hvt::session) this runner drives.
+using session::Phase;
+using session::PhaseName;
+using session::Protocol;
+using session::ProtocolConfig;
+using session::ProtocolKind;
+using session::StartGate;
+using session::StartGateConfig;
+using session::TrialPlan;
 namespace {
 
 constexpr int64_t kTickNs = 1'000'000;  // 1 kHz
@@ -63,24 +73,7 @@ const std::vector<GroupSpec>& Groups() {
   return g;
 }
 
-std::shared_ptr<const collision::CollisionWorld> World() {
-  static std::mutex mu;
-  static std::shared_ptr<const collision::CollisionWorld> world;
-  std::lock_guard<std::mutex> lock(mu);
-  if (!world) world = vr::MakeDrillingWorld(collision::MakeSkullMesh(), collision::MakeDrillMesh());
-  return world;
-}
-
 std::atomic<int> g_domain{2000};
-
-core::TrainingCommandMsg Command(core::CommandKind kind, uint32_t trial,
-                                 const std::string& strategy) {
-  core::TrainingCommandMsg m;
-  m.kind = kind;
-  m.trial = trial;
-  core::SetText(m.strategy, strategy);
-  return m;
-}
 
 /// One node's record of the current trial, and the trial's marks from its events.
 struct Collected {
@@ -144,46 +137,26 @@ void Drain(haptics::HapticLoop& loop, uint32_t trial, Collected& c) {
 class VirtualPair {
  public:
   VirtualPair(const GroupSpec& g, int index, const StudyConfig& c) {
-    transport::TransportConfig tc;
-    tc.vendor = transport::Vendor::kInProcess;
-    tc.domain_id = g_domain.fetch_add(1);
-    part_ = transport::CreateParticipant(tc);
-    server_ = std::make_unique<vr::VrServer>(vr::VrServerConfig{}, *part_, World());
-    haptic_node::HapticNodeConfig s;
-    s.user = "student";
-    s.peer = "trainer";
-    s.scene = "drilling";
-    s.sound = "off";
-    s.quiet = true;
-    s.publish = "inline";  // the in-process bus delivers on the writing thread: deterministic
-    s.warmup_ticks = 1000000;
-    s.seed = c.seed * 1000 + static_cast<uint64_t>(index);
-    s.strategy = "control";
-    s.session = true;
+    part_ = InProcessParticipant(g_domain.fetch_add(1));
+    server_ = std::make_unique<vr::VrServer>(vr::VrServerConfig{}, *part_, DrillingWorld());
+    PairSpec spec;
+    spec.seed = c.seed;
+    spec.index = index;
+    spec.learner = c.learner;
     // Only the enhancement group sees the force indicator and hears the cues; every other
-    // group gets the between-trial feedback alone and what its strategy gives (DESIGN.md).
-    if (g.strategy != "enhanced") s.scene_config = c.out_dir + "/scene_plain.json";
-    s.op = "population:seed=" + std::to_string(c.seed) + ",index=" + std::to_string(index) +
-           ",learner=" + c.learner;
-    haptic_node::HapticNodeConfig t = s;
-    t.user = "trainer";
-    t.peer = "student";
-    t.role = "trainer";
-    t.seed = s.seed + 500000;
-    if (g.model_trainer) {
-      t.trainer_model = c.trainer_model;
-      t.reference = c.trainer_reference;
-      t.accept_non_passive = c.accept_non_passive;
-      t.op.clear();
-    } else {
-      t.op = "trainer:seed=" + std::to_string(c.seed * 7919 + static_cast<uint64_t>(index));
-    }
+    // group gets the between-trial feedback alone and what its strategy gives (thesis Ch. 5).
+    if (g.strategy != "enhanced") spec.scene_config = c.out_dir + "/scene_plain.json";
+    spec.model_trainer = g.model_trainer;
+    spec.trainer_model = c.trainer_model;
+    spec.trainer_reference = c.trainer_reference;
+    spec.accept_non_passive = c.accept_non_passive;
+    const auto [s, t] = PairConfigs(spec);
     cli::TransportOptions net;
     student_ = std::make_unique<haptic_node::HapticNodeApp>(s, net, part_.get(), nullptr);
     trainer_ = std::make_unique<haptic_node::HapticNodeApp>(t, net, part_.get(), nullptr);
     t_ = core::MonotonicNs();
     for (const auto& [name, value] : g.params) {
-      core::TrainingCommandMsg m = session::Command(core::CommandKind::kSetParameter, 0, "");
+      core::TrainingCommandMsg m = MakeCommand(core::CommandKind::kSetParameter, 0, "");
       core::SetText(m.parameter, name);
       m.value = value;
       Command(m);
@@ -262,8 +235,8 @@ class VirtualPair {
   void Trial(uint32_t n, const std::string& strategy, double limit_s, double settle_s,
              double start_timeout_s, Collected& student, Collected& trainer) {
     student.start_wait_s = WaitForStart(n, start_timeout_s);
-    Command(session::Command(core::CommandKind::kSetStrategy, n, strategy));
-    Command(session::Command(core::CommandKind::kStartTrial, n, strategy));
+    Command(MakeCommand(core::CommandKind::kSetStrategy, n, strategy));
+    Command(MakeCommand(core::CommandKind::kStartTrial, n, strategy));
     const int max_ticks = static_cast<int>((limit_s + 1.0) * 1000);
     for (int k = 0; k < max_ticks && !student.ended; k += 10) {
       Tick(10);
@@ -272,7 +245,7 @@ class VirtualPair {
       Deliver(trainer, *student_);
       Deliver(student, *trainer_);
     }
-    Command(session::Command(core::CommandKind::kStopTrial, n, strategy));
+    Command(MakeCommand(core::CommandKind::kStopTrial, n, strategy));
     Tick(2);
     Drain(student_->loop(), n, student);
     Drain(trainer_->loop(), n, trainer);
@@ -538,12 +511,16 @@ StudentResult RunStudent(const GroupSpec& g, int index, const StudyConfig& c,
   return r;
 }
 
-std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& progress) {
+namespace {
+
+/// Checks every input of the study before anything is created (a refusal changes nothing on
+/// disk), fills in the shipped trainer model, creates the output folder and writes the plain
+/// scene's config. Returns the checked configuration; `groups` gets the parsed groups.
+StudyConfig PrepareStudy(const StudyConfig& config, std::vector<GroupSpec>& groups) {
   StudyConfig c = config;
   if (c.students < 1 || c.students > 1000) throw core::InputError("--students must be 1 to 1000");
   if (c.threads < 1 || c.threads > 64) throw core::InputError("--threads must be 1 to 64");
   device::ParseLearner(c.learner);  // InputError listing two-rate, emken
-  std::vector<GroupSpec> groups;
   for (const auto& n : c.groups) groups.push_back(ParseGroup(n));
   if (c.trainer_model.empty()) {
     c.trainer_model = std::string(HVT_MODELS_DIR) + "/drilling_trainer.json";
@@ -552,7 +529,6 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
     }
   }
   if (c.out_dir.empty()) throw core::InputError("--out DIR is required");
-  // Every input is checked before anything is created: a refusal changes nothing on disk.
   identification::LoadModel(c.trainer_model);  // InputError naming the file
   if (!c.trainer_reference.empty()) training::LoadReference(c.trainer_reference);
   {
@@ -584,17 +560,19 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
     plain["acoustic_cue"] = false;
     std::ofstream(c.out_dir + "/scene_plain.json") << plain.dump(2) << "\n";
   }
-  progress << "study: reference trial of the skilled trainer (p_t of eq. 5.10)" << std::endl;
-  const auto p_t = ReferenceTrainer(c);
+  return c;
+}
 
-  struct Job {
-    GroupSpec g;
-    int index;
-  };
-  std::vector<Job> jobs;
-  for (const auto& g : groups) {
-    for (int i = 0; i < c.students; ++i) jobs.push_back({g, i});
-  }
+struct StudyJob {
+  GroupSpec g;
+  int index;
+};
+
+/// Runs every student of every group on `c.threads` workers; the first student that throws
+/// ends the study (rethrown here). `total_s` gets the wall time.
+std::vector<StudentResult> RunPopulation(const std::vector<StudyJob>& jobs, const StudyConfig& c,
+                                         const std::array<double, 7>& p_t, std::ostream& progress,
+                                         double& total_s) {
   std::vector<StudentResult> results(jobs.size());
   std::atomic<std::size_t> next{0};
   std::mutex out_mu;
@@ -627,96 +605,101 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
   }
   for (auto& th : pool) th.join();
   if (failure) std::rethrow_exception(failure);
-  const double total_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const Checks checks = CheckTrials(results);
+  total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return results;
+}
 
-  // results.csv: one row per trial.
-  {
-    std::ofstream f(c.out_dir + "/results.csv");
-    f << "group,student,trial,phase,strategy,L_percent,D_ts,T_simstart_s,duration_s,"
-         "start_wait_s,cues\n";
-    for (const auto& r : results) {
-      for (std::size_t i = 0; i < r.L.size(); ++i) {
-        f << r.group << "," << r.student << "," << i + 1 << "," << PhaseName(r.phases[i]) << ","
-          << r.strategies[i] << "," << Fmt(r.L[i], 2) << "," << Fmt(r.D_ts[i], 4) << ","
-          << Fmt(r.T_simstart[i], 3) << "," << Fmt(r.duration_s[i], 3) << ","
-          << Fmt(r.start_wait_s[i], 3) << "," << r.cues[i] << "\n";
-      }
+/// results.csv: one row per trial.
+void WriteResultsCsv(const StudyConfig& c, const std::vector<StudentResult>& results) {
+  std::ofstream f(c.out_dir + "/results.csv");
+  f << "group,student,trial,phase,strategy,L_percent,D_ts,T_simstart_s,duration_s,"
+       "start_wait_s,cues\n";
+  for (const auto& r : results) {
+    for (std::size_t i = 0; i < r.L.size(); ++i) {
+      f << r.group << "," << r.student << "," << i + 1 << "," << PhaseName(r.phases[i]) << ","
+        << r.strategies[i] << "," << Fmt(r.L[i], 2) << "," << Fmt(r.D_ts[i], 4) << ","
+        << Fmt(r.T_simstart[i], 3) << "," << Fmt(r.duration_s[i], 3) << ","
+        << Fmt(r.start_wait_s[i], 3) << "," << r.cues[i] << "\n";
     }
   }
-  // Statistics per group (README "The in-silico study"): L and D_ts at every trial index over
-  // the students still in their session, trials to criterion with "never" censored at the
-  // maximum (Kaplan–Meier median), bootstrap 95 % intervals over the students.
-  const std::vector<GroupStats> stats = Summarise(groups, results, c);
+}
+
+/// The groups' statistics with their index by name and the ranking of the intact groups.
+struct StudyTables {
+  std::vector<GroupStats> stats;
   std::map<std::string, const GroupStats*> by_name;
-  for (const auto& g : stats) by_name[g.name] = &g;
   std::vector<std::pair<double, std::string>> ranking;
+};
+
+/// summary.csv and summary.md.
+void WriteSummary(const StudyConfig& c, const StudyTables& t, const Checks& checks,
+                  std::size_t students, double total_s) {
+  const auto& stats = t.stats;
+  const auto& by_name = t.by_name;
+  const auto& ranking = t.ranking;
+  std::ofstream csv(c.out_dir + "/summary.csv");
+  std::ofstream md(c.out_dir + "/summary.md");
+  csv << "group,students,reached_criterion,median_trials_to_criterion,ci95_low,ci95_high,"
+         "median_L_first,median_L_last,median_D_ts_first,median_D_ts_last,"
+         "differs_from_control\n";
+  md << "Learner: " << c.learner << "; " << c.students << " students per group, seed " << c.seed
+     << ", at most " << c.max_trials << " trials (never reached: censored at " << c.max_trials
+     << ").\n\n"
+     << "| group | students | reached | trials to criterion: KM median [95 % CI] | L trial 1 "
+        "→ 6 → 11 [%] (median) | D_ts trial 1 → 11 (median) | L differs from control |\n"
+        "|---|---|---|---|---|---|---|\n";
+  auto at = [](const std::vector<TrialStats>& v, int n) {
+    return n <= static_cast<int>(v.size()) ? v[static_cast<std::size_t>(n - 1)].median
+                                           : std::nan("");
+  };
   for (const auto& g : stats) {
-    if (g.ablation_of.empty()) ranking.emplace_back(g.ttc_median, g.name);
+    csv << g.name << "," << g.students << "," << g.reached << "," << Fmt(g.ttc_median, 1) << ","
+        << Fmt(g.ttc_ci_low, 1) << "," << Fmt(g.ttc_ci_high, 1) << "," << Fmt(g.L_first, 1) << ","
+        << Fmt(g.L_last, 1) << "," << Fmt(g.D_first, 3) << "," << Fmt(g.D_last, 3) << ","
+        << g.differs_from_control << "\n";
+    md << "| " << g.name << " | " << g.students << " | " << g.reached << " | "
+       << TtcText(g.ttc_median, c.max_trials) << " [" << TtcText(g.ttc_ci_low, c.max_trials) << ", "
+       << TtcText(g.ttc_ci_high, c.max_trials) << "] | " << Fmt(at(g.L, 1), 1) << " → "
+       << Fmt(at(g.L, 6), 1) << " → " << Fmt(at(g.L, 11), 1) << " | " << Fmt(at(g.D_ts, 1), 3)
+       << " → " << Fmt(at(g.D_ts, 11), 3) << " | "
+       << (g.differs_from_control < 0
+               ? std::string("–")
+               : std::to_string(g.differs_from_control) + " of " + std::to_string(g.students))
+       << " |\n";
   }
-  std::stable_sort(ranking.begin(), ranking.end());
-  {
-    std::ofstream csv(c.out_dir + "/summary.csv");
-    std::ofstream md(c.out_dir + "/summary.md");
-    csv << "group,students,reached_criterion,median_trials_to_criterion,ci95_low,ci95_high,"
-           "median_L_first,median_L_last,median_D_ts_first,median_D_ts_last,"
-           "differs_from_control\n";
-    md << "Learner: " << c.learner << "; " << c.students << " students per group, seed " << c.seed
-       << ", at most " << c.max_trials << " trials (never reached: censored at " << c.max_trials
-       << ").\n\n"
-       << "| group | students | reached | trials to criterion: KM median [95 % CI] | L trial 1 "
-          "→ 6 → 11 [%] (median) | D_ts trial 1 → 11 (median) | L differs from control |\n"
-          "|---|---|---|---|---|---|---|\n";
-    auto at = [](const std::vector<TrialStats>& v, int n) {
-      return n <= static_cast<int>(v.size()) ? v[static_cast<std::size_t>(n - 1)].median
-                                             : std::nan("");
-    };
-    for (const auto& g : stats) {
-      csv << g.name << "," << g.students << "," << g.reached << "," << Fmt(g.ttc_median, 1) << ","
-          << Fmt(g.ttc_ci_low, 1) << "," << Fmt(g.ttc_ci_high, 1) << "," << Fmt(g.L_first, 1) << ","
-          << Fmt(g.L_last, 1) << "," << Fmt(g.D_first, 3) << "," << Fmt(g.D_last, 3) << ","
-          << g.differs_from_control << "\n";
-      md << "| " << g.name << " | " << g.students << " | " << g.reached << " | "
-         << TtcText(g.ttc_median, c.max_trials) << " [" << TtcText(g.ttc_ci_low, c.max_trials)
-         << ", " << TtcText(g.ttc_ci_high, c.max_trials) << "] | " << Fmt(at(g.L, 1), 1) << " → "
-         << Fmt(at(g.L, 6), 1) << " → " << Fmt(at(g.L, 11), 1) << " | " << Fmt(at(g.D_ts, 1), 3)
-         << " → " << Fmt(at(g.D_ts, 11), 3) << " | "
-         << (g.differs_from_control < 0
-                 ? std::string("–")
-                 : std::to_string(g.differs_from_control) + " of " + std::to_string(g.students))
-         << " |\n";
-    }
-    md << "\nRanking by the median trials to criterion (fewer is better): ";
-    for (std::size_t i = 0; i < ranking.size(); ++i) {
-      md << (i ? " < " : "") << ranking[i].second << " (" << TtcText(ranking[i].first, c.max_trials)
-         << ")";
-    }
-    md << "\n\nAblations (ablated − intact median trials to criterion):";
-    for (const auto& g : stats) {
-      if (g.ablation_of.empty() || !by_name.count(g.ablation_of)) continue;
-      md << " " << g.name << " − " << g.ablation_of << " = "
-         << Fmt(g.ttc_median - by_name[g.ablation_of]->ttc_median, 1) << ";";
-    }
-    md << "\n\nPer trial (median [IQR] over the students still in their session):\n\n"
-          "| group | trial | n | L [%] | D_ts |\n|---|---|---|---|---|\n";
-    for (const auto& g : stats) {
-      for (std::size_t i = 0; i < g.L.size(); ++i) {
-        md << "| " << g.name << " | " << i + 1 << " | " << g.L[i].n << " | "
-           << Fmt(g.L[i].median, 1) << " [" << Fmt(g.L[i].q25, 1) << ", " << Fmt(g.L[i].q75, 1)
-           << "] | " << Fmt(g.D_ts[i].median, 3) << " [" << Fmt(g.D_ts[i].q25, 3) << ", "
-           << Fmt(g.D_ts[i].q75, 3) << "] |\n";
-      }
-    }
-    md << "\nTrials 2 and later: T_simstart ≥ " << Fmt(checks.min_T_simstart_s, 2)
-       << " s (minimum), shortest trial " << Fmt(checks.min_duration_s, 2)
-       << " s, longest wait for "
-       << "the start state " << Fmt(checks.max_start_wait_s, 2) << " s.\n\n"
-       << jobs.size() << " students in " << Fmt(total_s, 1) << " s ("
-       << Fmt(total_s / static_cast<double>(jobs.size()), 2) << " s per student, " << c.threads
-       << " threads).\n";
+  md << "\nRanking by the median trials to criterion (fewer is better): ";
+  for (std::size_t i = 0; i < ranking.size(); ++i) {
+    md << (i ? " < " : "") << ranking[i].second << " (" << TtcText(ranking[i].first, c.max_trials)
+       << ")";
   }
-  // Pictures.
+  md << "\n\nAblations (ablated − intact median trials to criterion):";
+  for (const auto& g : stats) {
+    if (g.ablation_of.empty() || !by_name.count(g.ablation_of)) continue;
+    md << " " << g.name << " − " << g.ablation_of << " = "
+       << Fmt(g.ttc_median - by_name.at(g.ablation_of)->ttc_median, 1) << ";";
+  }
+  md << "\n\nPer trial (median [IQR] over the students still in their session):\n\n"
+        "| group | trial | n | L [%] | D_ts |\n|---|---|---|---|---|\n";
+  for (const auto& g : stats) {
+    for (std::size_t i = 0; i < g.L.size(); ++i) {
+      md << "| " << g.name << " | " << i + 1 << " | " << g.L[i].n << " | " << Fmt(g.L[i].median, 1)
+         << " [" << Fmt(g.L[i].q25, 1) << ", " << Fmt(g.L[i].q75, 1) << "] | "
+         << Fmt(g.D_ts[i].median, 3) << " [" << Fmt(g.D_ts[i].q25, 3) << ", "
+         << Fmt(g.D_ts[i].q75, 3) << "] |\n";
+    }
+  }
+  md << "\nTrials 2 and later: T_simstart ≥ " << Fmt(checks.min_T_simstart_s, 2)
+     << " s (minimum), shortest trial " << Fmt(checks.min_duration_s, 2) << " s, longest wait for "
+     << "the start state " << Fmt(checks.max_start_wait_s, 2) << " s.\n\n"
+     << students << " students in " << Fmt(total_s, 1) << " s ("
+     << Fmt(total_s / static_cast<double>(students), 2) << " s per student, " << c.threads
+     << " threads).\n";
+}
+
+/// The pictures (SVG): D_ts per trial, trials to criterion, first vs last thrust.
+void WritePictures(const StudyConfig& c, const std::vector<GroupSpec>& groups,
+                   const std::vector<StudentResult>& results, const StudyTables& t) {
+  const auto& by_name = t.by_name;
   {
     plot::Plot p;
     p.title = "D_ts per trial (mean over the students of each group; Fig. 5.13–5.14)";
@@ -752,7 +735,7 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
       plot::Series s;
       s.name = g.name;
       s.bars = true;
-      std::vector<double> v = by_name[g.name]->ttc;
+      std::vector<double> v = by_name.at(g.name)->ttc;
       std::sort(v.begin(), v.end());
       for (std::size_t i = 0; i < v.size(); ++i) {
         s.x.push_back(static_cast<double>(i + 1));
@@ -784,55 +767,91 @@ std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& pro
       std::ofstream(c.out_dir + "/force_" + g.name + ".svg") << plot::RenderSvg(p);
     }
   }
-  {
-    // The bench keys of the study (README "Measured figures"), nested objects.
-    nlohmann::json j;
-    j["study"] = {{"seconds_per_student", total_s / static_cast<double>(jobs.size())},
-                  {"students", jobs.size()},
-                  {"students_per_group", c.students},
-                  {"wall_s", total_s},
-                  {"threads", c.threads},
-                  {"seed", c.seed},
-                  {"learner", c.learner},
-                  {"max_trials", c.max_trials}};
-    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-    for (const auto& [m, name] : ranking) j["study"]["median_trials_to_criterion"][name] = m;
-    for (const auto& g : stats) {
-      nlohmann::json& o = j["study"][g.name];
-      o["trials_to_criterion"] = {
-          {"median", num(g.ttc_median)},     {"ci95_low", num(g.ttc_ci_low)},
-          {"ci95_high", num(g.ttc_ci_high)}, {"reached", g.reached},
-          {"students", g.students},          {"censored_at", c.max_trials + 1}};
-      for (std::size_t i = 0; i < g.L.size(); ++i) {
-        const std::string n = std::to_string(i + 1);
-        o["L_at_trial"][n] = {{"median", num(g.L[i].median)},
-                              {"q25", num(g.L[i].q25)},
-                              {"q75", num(g.L[i].q75)},
-                              {"n", g.L[i].n}};
-        o["D_ts_at_trial"][n] = {{"median", num(g.D_ts[i].median)},
-                                 {"q25", num(g.D_ts[i].q25)},
-                                 {"q75", num(g.D_ts[i].q75)},
-                                 {"n", g.D_ts[i].n}};
-      }
-      if (g.differs_from_control >= 0) o["differs_from_control"] = g.differs_from_control;
-      if (!g.ablation_of.empty() && by_name.count(g.ablation_of)) {
-        const GroupStats& intact = *by_name[g.ablation_of];
-        j["study"]["ablation"][g.ablation_of] = {
-            {"group", g.name},
-            {"delta_trials", num(g.ttc_median - intact.ttc_median)},
-            {"ablated_median", num(g.ttc_median)},
-            {"intact_median", num(intact.ttc_median)}};
-      }
+}
+
+/// study.json: the bench keys of the study (README "Measured figures"), nested objects.
+void WriteStudyJson(const StudyConfig& c, const StudyTables& t, const Checks& checks,
+                    std::size_t students, double total_s) {
+  const auto& stats = t.stats;
+  const auto& by_name = t.by_name;
+  const auto& ranking = t.ranking;
+  nlohmann::json j;
+  j["study"] = {{"seconds_per_student", total_s / static_cast<double>(students)},
+                {"students", students},
+                {"students_per_group", c.students},
+                {"wall_s", total_s},
+                {"threads", c.threads},
+                {"seed", c.seed},
+                {"learner", c.learner},
+                {"max_trials", c.max_trials}};
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  for (const auto& [m, name] : ranking) j["study"]["median_trials_to_criterion"][name] = m;
+  for (const auto& g : stats) {
+    nlohmann::json& o = j["study"][g.name];
+    o["trials_to_criterion"] = {
+        {"median", num(g.ttc_median)},     {"ci95_low", num(g.ttc_ci_low)},
+        {"ci95_high", num(g.ttc_ci_high)}, {"reached", g.reached},
+        {"students", g.students},          {"censored_at", c.max_trials + 1}};
+    for (std::size_t i = 0; i < g.L.size(); ++i) {
+      const std::string n = std::to_string(i + 1);
+      o["L_at_trial"][n] = {{"median", num(g.L[i].median)},
+                            {"q25", num(g.L[i].q25)},
+                            {"q75", num(g.L[i].q75)},
+                            {"n", g.L[i].n}};
+      o["D_ts_at_trial"][n] = {{"median", num(g.D_ts[i].median)},
+                               {"q25", num(g.D_ts[i].q25)},
+                               {"q75", num(g.D_ts[i].q75)},
+                               {"n", g.D_ts[i].n}};
     }
-    j["study"]["checks"] = {{"min_T_simstart_s_trial2plus", num(checks.min_T_simstart_s)},
-                            {"min_duration_s_trial2plus", num(checks.min_duration_s)},
-                            {"max_start_wait_s", num(checks.max_start_wait_s)},
-                            {"trials", checks.trials}};
-    std::ofstream(c.out_dir + "/study.json") << j.dump(2) << "\n";
+    if (g.differs_from_control >= 0) o["differs_from_control"] = g.differs_from_control;
+    if (!g.ablation_of.empty() && by_name.count(g.ablation_of)) {
+      const GroupStats& intact = *by_name.at(g.ablation_of);
+      j["study"]["ablation"][g.ablation_of] = {
+          {"group", g.name},
+          {"delta_trials", num(g.ttc_median - intact.ttc_median)},
+          {"ablated_median", num(g.ttc_median)},
+          {"intact_median", num(intact.ttc_median)}};
+    }
   }
+  j["study"]["checks"] = {{"min_T_simstart_s_trial2plus", num(checks.min_T_simstart_s)},
+                          {"min_duration_s_trial2plus", num(checks.min_duration_s)},
+                          {"max_start_wait_s", num(checks.max_start_wait_s)},
+                          {"trials", checks.trials}};
+  std::ofstream(c.out_dir + "/study.json") << j.dump(2) << "\n";
+}
+
+}  // namespace
+
+std::vector<StudentResult> RunStudy(const StudyConfig& config, std::ostream& progress) {
+  std::vector<GroupSpec> groups;
+  const StudyConfig c = PrepareStudy(config, groups);
+  progress << "study: reference trial of the skilled trainer (p_t of eq. 5.10)" << std::endl;
+  const auto p_t = ReferenceTrainer(c);
+
+  std::vector<StudyJob> jobs;
+  for (const auto& g : groups) {
+    for (int i = 0; i < c.students; ++i) jobs.push_back({g, i});
+  }
+  double total_s = 0;
+  const std::vector<StudentResult> results = RunPopulation(jobs, c, p_t, progress, total_s);
+  const Checks checks = CheckTrials(results);
+  WriteResultsCsv(c, results);
+  // Statistics per group (README "The in-silico study"): L and D_ts at every trial index over
+  // the students still in their session, trials to criterion with "never" censored at the
+  // maximum (Kaplan–Meier median), bootstrap 95 % intervals over the students.
+  StudyTables t;
+  t.stats = Summarise(groups, results, c);
+  for (const auto& g : t.stats) t.by_name[g.name] = &g;
+  for (const auto& g : t.stats) {
+    if (g.ablation_of.empty()) t.ranking.emplace_back(g.ttc_median, g.name);
+  }
+  std::stable_sort(t.ranking.begin(), t.ranking.end());
+  WriteSummary(c, t, checks, jobs.size(), total_s);
+  WritePictures(c, groups, results, t);
+  WriteStudyJson(c, t, checks, jobs.size(), total_s);
   progress << "study: " << jobs.size() << " students in " << Fmt(total_s, 1) << " s; " << c.out_dir
            << "/summary.md" << std::endl;
   return results;
 }
 
-}  // namespace hvt::session
+}  // namespace hvt::session_runner

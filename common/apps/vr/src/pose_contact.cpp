@@ -1,4 +1,4 @@
-#include "pose_contact.hpp"
+#include "hvt/vr/pose_contact.hpp"
 
 #include "hvt/core/clock.hpp"
 

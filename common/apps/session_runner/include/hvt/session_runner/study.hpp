@@ -17,14 +17,14 @@
 
 #include "hvt/session/protocol.hpp"
 
-namespace hvt::session {
+namespace hvt::session_runner {
 
 /// One group of the study: its protocol, the strategy of its training trials, its trainer.
 struct GroupSpec {
-  std::string name;       ///< as given (e.g. "fvl-model")
-  ProtocolKind protocol;  ///< multi-user groups, trainer-model groups, control
-  std::string strategy;   ///< training::StrategyNames() entry
-  bool model_trainer;     ///< the identified trainer model drives the trainer's display
+  std::string name;                ///< as given (e.g. "fvl-model")
+  session::ProtocolKind protocol;  ///< multi-user groups, trainer-model groups, control
+  std::string strategy;            ///< training::StrategyNames() entry
+  bool model_trainer;              ///< the identified trainer model drives the trainer's display
   /// Strategy parameters set on both nodes before the first trial (the ablations).
   std::vector<std::pair<std::string, double>> params;
   /// An ablation: the intact group it is compared with ("" for an intact group).
@@ -33,7 +33,7 @@ struct GroupSpec {
 /// control, enhanced, hvo, fd (= fd1), fd2, fvl, hvo-model, fd-model, fvl-model,
 /// hvo-adaptive, fvl-adaptive, and the ablations hvo-nocue, fd-noforce, fvl-gamma0. Throws
 /// core::InputError listing them for another name.
-GroupSpec ParseGroup(const std::string& name);
+[[nodiscard]] GroupSpec ParseGroup(const std::string& name);
 
 struct StudyConfig {
   std::vector<std::string> groups = {"control", "hvo", "fd", "fvl"};
@@ -56,7 +56,7 @@ struct StudentResult {
   std::string group;
   int student = 0;
   std::vector<double> L, D_ts;
-  std::vector<Phase> phases;
+  std::vector<session::Phase> phases;
   std::vector<std::string> strategies;  ///< per trial: the strategy it ran ("control" = alone)
   int trials = 0;
   int trials_to_criterion = -1;      ///< the trial that completed the criterion (-1: never)
@@ -71,11 +71,11 @@ struct StudentResult {
 
 /// Runs one student of one group (virtual clock). `p_t` is the trainer's evaluation vector
 /// (5.13) the distances are measured to.
-StudentResult RunStudent(const GroupSpec& group, int index, const StudyConfig& c,
-                         const std::array<double, 7>& p_t);
+[[nodiscard]] StudentResult RunStudent(const GroupSpec& group, int index, const StudyConfig& c,
+                                       const std::array<double, 7>& p_t);
 
 /// The whole study: writes DIR/results.csv, DIR/summary.csv, DIR/summary.md and the pictures
 /// (SVG), prints progress on `progress`. Returns the results.
 std::vector<StudentResult> RunStudy(const StudyConfig& c, std::ostream& progress);
 
-}  // namespace hvt::session
+}  // namespace hvt::session_runner

@@ -1,11 +1,11 @@
-#include "vr_server_app.hpp"
+#include "hvt/vr/vr_server_app.hpp"
 
 #include <chrono>
 #include <cmath>
 
 #include "hvt/core/clock.hpp"
 #include "hvt/rt/alloc_counter.hpp"
-#include "pose_contact.hpp"
+#include "hvt/vr/pose_contact.hpp"
 
 namespace hvt::vr {
 

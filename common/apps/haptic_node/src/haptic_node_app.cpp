@@ -1,4 +1,4 @@
-#include "haptic_node_app.hpp"
+#include "hvt/haptic_node/haptic_node_app.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -151,7 +151,7 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
                  "flags given on the command line override it");
   app.add_option("--user", c.user, std::string("this user's name (") + core::kUserNameRule + ")")
       ->check(cli::UserName());
-  app.add_option("--role", c.role, "student | trainer (the trainer is user 2, SPEC §6)")
+  app.add_option("--role", c.role, "student | trainer (the trainer is user 2, thesis Ch. 4)")
       ->check(CLI::IsMember({"student", "trainer"}));
   app.add_option("--peer", c.peer, "the other user's name; its state is taken directly from DDS")
       ->check(cli::UserName(true));
@@ -276,9 +276,10 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
   app.add_flag("--quiet", c.quiet, "print nothing but errors");
 }
 
-HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOptions& net,
-                             transport::Participant* participant, std::FILE* log)
-    : c_(c), log_(c.quiet ? nullptr : log) {
+namespace {
+
+/// The flags' cross-checks that need no file: user names, role, strategy vs peer, model.
+void CheckConfig(const HapticNodeConfig& c) {
   if (c.user.empty()) {
     throw core::InputError(std::string("--user is required (") + core::kUserNameRule + ")");
   }
@@ -302,25 +303,12 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
   if (!c.reference.empty() && c.trainer_model.empty()) {
     throw core::InputError("--reference needs --trainer-model");
   }
-  const transport::TransportConfig tc = net.ToConfig("haptic_node_" + c.user, c.user);
-  if (!tc.security_dir.empty() && tc.security_identity != c.user) {
-    // security-setup's permissions let an identity publish state only as its own user.
-    throw core::InputError("--secure-identity '" + core::Printable(tc.security_identity) +
-                           "' may not publish as --user '" + c.user +
-                           "': under --secure a haptic node's identity is its user name");
-  }
-  cli::CheckWritable(c.stats_json, "--stats-json");
-  const training::StrategyParams params = ParseParams(c.params);
+}
 
-  // The scene and its traits (task axis, band): no scene name is spelled here.
-  nlohmann::json scene_cfg = c.scene_config.empty() ? scenes::DefaultSceneConfig(c.scene)
-                                                    : scenes::LoadSceneConfigFile(c.scene_config);
-  const scenes::SceneTraits traits = scenes::TraitsOf(c.scene, scene_cfg);
-  if (traits.two_user && !scene_cfg.contains("user")) {
-    scene_cfg["user"] = c.role == "trainer" ? 2 : 1;  // the student is user 1 (SPEC §6)
-  }
-
-  // The device: a simulated display with its simulated person, or the trainer model.
+/// The device: a simulated display with its simulated person, or the trainer model (a warning
+/// on `log` for an accepted non-passive state).
+std::unique_ptr<device::Device> MakeDevice(const HapticNodeConfig& c,
+                                           const scenes::SceneTraits& traits, std::FILE* log) {
   device::SimulatedDisplayConfig dc;
   dc.period_s = 1.0 / c.rate;
   dc.seed = c.seed;
@@ -338,17 +326,88 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
     mc.accept_non_passive = c.accept_non_passive;
     if (!c.reference.empty()) mc.reference = training::LoadReference(c.reference);
     auto dev = std::make_unique<training::TrainerModelDevice>(model, mc);
-    if (dev->has_non_passive_state() && log_) {
-      std::fprintf(log_,
+    if (dev->has_non_passive_state() && log) {
+      std::fprintf(log,
                    "haptic_node: warning: %s has a non-passive state (accepted with "
                    "--accept-non-passive); the passivity monitor stays on\n",
                    c.trainer_model.c_str());
     }
-    device_ = std::move(dev);
-  } else {
-    dc.human = device::ParseOperator(c.op);
-    device_ = std::make_unique<device::SimulatedDisplay>(dc);
+    return dev;
   }
+  dc.human = device::ParseOperator(c.op);
+  return std::make_unique<device::SimulatedDisplay>(dc);
+}
+
+/// The loop's configuration from the flags (checks the link shaper's: one line, exit 2).
+haptics::HapticLoopConfig MakeLoopConfig(const HapticNodeConfig& c,
+                                         const device::DeviceLimits& scene_device,
+                                         const scenes::SceneTraits& traits, bool coupled,
+                                         const scenes::CoupledProxyConfig& proxy,
+                                         const training::StrategyParams& params) {
+  haptics::HapticLoopConfig lc;
+  lc.user = c.user;
+  lc.peer = c.peer;
+  lc.role = c.role == "trainer" ? core::WireRole::kTrainer : core::WireRole::kStudent;
+  lc.rate_hz = c.rate;
+  lc.duration_s = c.duration;
+  lc.payload_bytes = static_cast<uint16_t>(c.payload);
+  lc.realtime.enable = c.realtime;
+  lc.realtime.priority = c.priority;
+  lc.realtime.cpu = c.cpu;
+  lc.realtime.fifo_other_threads = c.rt_dds == "fifo";
+  lc.warmup_ticks = c.warmup_ticks;
+  using Publish = haptics::HapticLoopConfig::Publish;
+  lc.publish = c.publish == "inline"   ? Publish::kInline
+               : c.publish == "thread" ? Publish::kThread
+                                       : Publish::kAuto;
+  lc.scene_device = scene_device;
+  lc.expects_contact = traits.needs_contact;
+  lc.peer_timeout_ms = c.peer_timeout_ms;
+  lc.contact_timeout_ms = c.contact_timeout_ms;
+  lc.link.delay_ms = c.link_delay_ms;
+  lc.link.jitter_ms = c.link_jitter_ms;
+  lc.link.loss = c.link_loss;
+  lc.link.seed = c.seed;
+  lc.link.sample_rate_hz = c.rate;
+  transport::ValidateLinkShaperConfig(lc.link);  // before any DDS set-up: one line, exit 2
+  // TDPA guards the user-user coupling of two-user scenes; a single-user scene renders its own
+  // law untouched.
+  lc.tdpa.enable = c.tdpa == "on" && traits.two_user;
+  lc.virtual_coupling = coupled;
+  lc.coupled_proxy = proxy;
+  lc.strategy = c.strategy;
+  lc.strategy_params = params;
+  lc.model_trainer = !c.trainer_model.empty();
+  lc.session = c.session;
+  lc.scene_traits = traits;
+  return lc;
+}
+
+}  // namespace
+
+HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOptions& net,
+                             transport::Participant* participant, std::FILE* log)
+    : c_(c), log_(c.quiet ? nullptr : log) {
+  CheckConfig(c);
+  const transport::TransportConfig tc = net.ToConfig("haptic_node_" + c.user, c.user);
+  if (!tc.security_dir.empty() && tc.security_identity != c.user) {
+    // security-setup's permissions let an identity publish state only as its own user.
+    throw core::InputError("--secure-identity '" + core::Printable(tc.security_identity) +
+                           "' may not publish as --user '" + c.user +
+                           "': under --secure a haptic node's identity is its user name");
+  }
+  cli::CheckWritable(c.stats_json, "--stats-json");
+  const training::StrategyParams params = ParseParams(c.params);
+
+  // The scene and its traits (task axis, band): no scene name is spelled here.
+  nlohmann::json scene_cfg = c.scene_config.empty() ? scenes::DefaultSceneConfig(c.scene)
+                                                    : scenes::LoadSceneConfigFile(c.scene_config);
+  const scenes::SceneTraits traits = scenes::TraitsOf(c.scene, scene_cfg);
+  if (traits.two_user && !scene_cfg.contains("user")) {
+    scene_cfg["user"] = c.role == "trainer" ? 2 : 1;  // the student is user 1 (thesis Ch. 4)
+  }
+
+  device_ = MakeDevice(c, traits, log_);
   if (!c.kinematics.empty()) {
     // The loop, the peer and vr_server see the scene's frame (device/kinematics.hpp).
     device_ = std::make_unique<device::MappedDevice>(std::move(device_),
@@ -375,42 +434,8 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
     scene_ = scenes::MakeScene(c.scene, scene_cfg, device_->limits(), c.scene_config);
   }
 
-  haptics::HapticLoopConfig lc;
-  lc.user = c.user;
-  lc.peer = c.peer;
-  lc.role = c.role == "trainer" ? core::WireRole::kTrainer : core::WireRole::kStudent;
-  lc.rate_hz = c.rate;
-  lc.duration_s = c.duration;
-  lc.payload_bytes = static_cast<uint16_t>(c.payload);
-  lc.realtime.enable = c.realtime;
-  lc.realtime.priority = c.priority;
-  lc.realtime.cpu = c.cpu;
-  lc.realtime.fifo_other_threads = c.rt_dds == "fifo";
-  lc.warmup_ticks = c.warmup_ticks;
-  using Publish = haptics::HapticLoopConfig::Publish;
-  lc.publish = c.publish == "inline"   ? Publish::kInline
-               : c.publish == "thread" ? Publish::kThread
-                                       : Publish::kAuto;
-  lc.scene_device = device_->limits();
-  lc.expects_contact = traits.needs_contact;
-  lc.peer_timeout_ms = c.peer_timeout_ms;
-  lc.contact_timeout_ms = c.contact_timeout_ms;
-  lc.link.delay_ms = c.link_delay_ms;
-  lc.link.jitter_ms = c.link_jitter_ms;
-  lc.link.loss = c.link_loss;
-  lc.link.seed = c.seed;
-  lc.link.sample_rate_hz = c.rate;
-  transport::ValidateLinkShaperConfig(lc.link);  // before any DDS set-up: one line, exit 2
-  // TDPA guards the user-user coupling of two-user scenes; a single-user scene renders its own
-  // law untouched.
-  lc.tdpa.enable = c.tdpa == "on" && traits.two_user;
-  lc.virtual_coupling = coupled;
-  lc.coupled_proxy = proxy;
-  lc.strategy = c.strategy;
-  lc.strategy_params = params;
-  lc.model_trainer = !c.trainer_model.empty();
-  lc.session = c.session;
-  lc.scene_traits = traits;
+  const haptics::HapticLoopConfig lc =
+      MakeLoopConfig(c, device_->limits(), traits, coupled, proxy, params);
 
   if (participant) {
     participant_ = participant;

@@ -14,10 +14,10 @@
 #include "hvt/session/start_gate.hpp"
 #include "hvt/transport/typed.hpp"
 
-namespace hvt::session {
+namespace hvt::session_runner {
 
 struct RunnerConfig {
-  ProtocolConfig protocol;
+  session::ProtocolConfig protocol;
   std::string student = "student";
   /// The trainer's user name: when its node is present, its tool must be out of contact and
   /// at rest before a trial starts too. "" = only the student is waited for.
@@ -32,7 +32,7 @@ struct RunnerConfig {
   /// after it the runner waits until every present user's tool is out of contact and at rest
   /// (`start`), and refuses the trial after start.timeout_s with one line naming the user.
   double settle_s = 2.0;
-  StartGateConfig start;
+  session::StartGateConfig start;
   /// After a trial's TrialResult, wait this long for eval_logger's correction of it (an
   /// overshoot just after T_simstop); the last result counts.
   double correction_grace_s = 0.5;
@@ -42,7 +42,7 @@ struct RunnerConfig {
 };
 
 struct TrialOutcome {
-  TrialPlan plan;
+  session::TrialPlan plan;
   bool ended_by_task = false;  ///< T_simstop / overshoot / time limit seen (else our timeout)
   std::string end_event;
   bool has_result = false;
@@ -60,15 +60,24 @@ class SessionRunner {
   /// when a TrialResult does not come (eval_logger missing) or when a user's tool is not out
   /// of contact and at rest within start.timeout_s before a trial.
   int Run(const std::function<void(const TrialOutcome&)>& on_trial = {});
-  const Protocol& protocol() const noexcept { return protocol_; }
+  const session::Protocol& protocol() const noexcept { return protocol_; }
 
  private:
   void Send(core::CommandKind kind, uint32_t trial, const std::string& strategy);
+  [[nodiscard]] bool Cancelled() const;
+  /// Waits for the student's node (core::InputError after start_wait_s). False: cancelled.
+  [[nodiscard]] bool AwaitStudent();
   /// Waits until every present user's tool is out of contact and at rest. False: cancelled.
-  bool AwaitStartState(uint32_t trial);
+  [[nodiscard]] bool AwaitStartState(uint32_t trial);
+  /// Waits for the student's end of task of trial `n` (or the time limit, or a cancel).
+  void AwaitTaskEnd(uint32_t n, TrialOutcome& o);
+  /// Waits for trial `n`'s TrialResult and its corrections (std::runtime_error: none came).
+  void AwaitResult(uint32_t n, TrialOutcome& o);
+  /// Prints the trial and records it in the protocol. False: excluded (started in contact).
+  [[nodiscard]] bool Score(uint32_t n, TrialOutcome& o);
   RunnerConfig c_;
   std::ostream& out_;
-  Protocol protocol_;
+  session::Protocol protocol_;
   std::unique_ptr<transport::Writer<core::TrainingCommandMsg>> commands_;
   std::unique_ptr<transport::QueueReader<core::TrialEventMsg>> events_;
   std::unique_ptr<transport::QueueReader<core::TrialResultMsg>> results_;
@@ -80,6 +89,6 @@ class SessionRunner {
   static constexpr int kMaxExcludedInARow = 3;
 };
 
-int Main(int argc, char** argv);
+[[nodiscard]] int Main(int argc, char** argv);
 
-}  // namespace hvt::session
+}  // namespace hvt::session_runner

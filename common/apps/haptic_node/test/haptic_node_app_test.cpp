@@ -1,6 +1,6 @@
 // The haptic_node app wired in-process: config from JSON and flags, two nodes on the
 // in-process transport, TrainingCommand through the control path, bad input.
-#include "haptic_node_app.hpp"
+#include "hvt/haptic_node/haptic_node_app.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "session_runner.hpp"
+#include "hvt/session_runner/session_runner.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -13,10 +13,15 @@
 #include "hvt/cli/transport_options.hpp"
 #include "hvt/core/clock.hpp"
 #include "hvt/core/error.hpp"
+#include "hvt/session_runner/study.hpp"
 #include "hvt/training/strategy.hpp"
-#include "study.hpp"
 
-namespace hvt::session {
+namespace hvt::session_runner {
+// The protocols (hvt::session) this runner drives.
+using session::ParseProtocol;
+using session::PhaseName;
+using session::StartGate;
+using session::TrialPlan;
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -129,35 +134,107 @@ void SessionRunner::Send(core::CommandKind kind, uint32_t trial, const std::stri
   commands_->Write(m);
 }
 
-int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial) {
-  auto cancelled = [&] { return c_.cancel != nullptr && c_.cancel->load(); };
+bool SessionRunner::Cancelled() const { return c_.cancel != nullptr && c_.cancel->load(); }
+
+bool SessionRunner::AwaitStudent() {
   // The student's node must be there before the first command (its TrainingControl takes
   // commands published before it started as history, never as a trial start).
-  {
-    const auto deadline = After(c_.start_wait_s);
-    core::HapticStateMsg s;
-    int64_t arrival = 0;
-    uint64_t version = 0;
-    while (!student_state_->TryTake(s, arrival, version) || version == 0) {
-      if (cancelled()) return 0;
-      if (Clock::now() > deadline) {
-        throw core::InputError("no HapticState from student '" + c_.student + "' within " +
-                               core::FormatNumber(c_.start_wait_s) +
-                               " s: is its haptic_node running on the same --domain?");
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const auto deadline = After(c_.start_wait_s);
+  core::HapticStateMsg s;
+  int64_t arrival = 0;
+  uint64_t version = 0;
+  while (!student_state_->TryTake(s, arrival, version) || version == 0) {
+    if (Cancelled()) return false;
+    if (Clock::now() > deadline) {
+      throw core::InputError("no HapticState from student '" + c_.student + "' within " +
+                             core::FormatNumber(c_.start_wait_s) +
+                             " s: is its haptic_node running on the same --domain?");
     }
-    // Let the reliable command and event topics match before the first trial.
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    // After trials of its own (a console's manual trial just stopped) the people withdraw
-    // first, as between the protocol's trials: a first trial started with the drill still in
-    // the bone began with sim_start and drill_start at t = 0.
-    if (c_.first_trial > 1) {
-      std::this_thread::sleep_for(std::chrono::duration<double>(c_.settle_s));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // Let the reliable command and event topics match before the first trial.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // After trials of its own (a console's manual trial just stopped) the people withdraw
+  // first, as between the protocol's trials: a first trial started with the drill still in
+  // the bone began with sim_start and drill_start at t = 0.
+  if (c_.first_trial > 1) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(c_.settle_s));
+  }
+  return true;
+}
+
+void SessionRunner::AwaitTaskEnd(uint32_t n, TrialOutcome& o) {
+  // The task ends the trial: end point, overshoot or the time limit (one more second of
+  // grace for the event to travel).
+  const auto deadline = After(c_.protocol.trial_limit_s + 5.0);
+  while (!o.ended_by_task && Clock::now() < deadline && !Cancelled()) {
+    if (auto e = events_->Pop(std::chrono::milliseconds(50))) {
+      if (std::string(core::TextView(e->user_name)) != c_.student || e->trial != n) continue;
+      const char* end = EndName(e->kind);
+      if (*end) {
+        o.ended_by_task = true;
+        o.end_event = end;
+      }
     }
   }
+}
+
+void SessionRunner::AwaitResult(uint32_t n, TrialOutcome& o) {
+  const auto result_deadline = After(c_.result_timeout_s);
+  while (!o.has_result && Clock::now() < result_deadline) {
+    if (auto r = results_->Pop(std::chrono::milliseconds(50))) {
+      if (std::string(core::TextView(r->user_name)) == c_.student && r->trial == n) {
+        o.has_result = true;
+        o.result = *r;
+      }
+    }
+  }
+  // eval_logger scores a trial at T_simstop and corrects it once when the drill goes past the
+  // end point just after (5.3: overshoot ⇒ L = 0): the last result of the trial counts.
+  const auto correction_deadline = After(c_.correction_grace_s);
+  while (o.has_result && Clock::now() < correction_deadline) {
+    if (auto r = results_->Pop(std::chrono::milliseconds(20))) {
+      if (std::string(core::TextView(r->user_name)) == c_.student && r->trial == n) {
+        o.result = *r;
+        ++o.corrections;
+      }
+    }
+  }
+  if (!o.has_result) {
+    throw std::runtime_error("no TrialResult for trial " + std::to_string(n) + " within " +
+                             core::FormatNumber(c_.result_timeout_s) +
+                             " s: is eval_logger running on the same --domain?");
+  }
+}
+
+bool SessionRunner::Score(uint32_t n, TrialOutcome& o) {
+  // A trial eval_logger flags as started in contact (a person who never withdrew) is not a
+  // trial of the protocol: it is stored, shown, and run again under the next number.
+  o.excluded = (o.result.flags & core::kTrialFlagStartedInContact) != 0;
+  char b[200];
+  std::snprintf(b, sizeof b, "trial %2u  %-8s %-12s L = %5.1f %%  D_ts = %.3f  (%s)%s", n,
+                PhaseName(o.plan.phase), o.plan.strategy.c_str(), o.result.skill_level,
+                o.result.distance, o.ended_by_task ? o.end_event.c_str() : "runner timeout",
+                o.excluded ? "  started in contact: not counted, run again" : "");
+  out_ << b << std::endl;
+  if (o.excluded) {
+    ++excluded_;
+    if (++excluded_in_a_row_ >= kMaxExcludedInARow) {
+      throw std::runtime_error(std::to_string(kMaxExcludedInARow) +
+                               " trials in a row started in contact; is the student's tool "
+                               "out of the work piece between trials?");
+    }
+    return false;
+  }
+  excluded_in_a_row_ = 0;
+  protocol_.Record(o.result.skill_level);
+  return true;
+}
+
+int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial) {
+  if (!AwaitStudent()) return 0;
   int run = 0;
-  while ((c_.trials == 0 || run < c_.trials) && !cancelled()) {
+  while ((c_.trials == 0 || run < c_.trials) && !Cancelled()) {
     TrialOutcome o;
     o.plan = protocol_.Next();
     if (o.plan.done) {
@@ -174,73 +251,17 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
     }
     Send(core::CommandKind::kSetStrategy, n, o.plan.strategy);
     Send(core::CommandKind::kStartTrial, n, o.plan.strategy);
-    // The task ends the trial: end point, overshoot or the time limit (one more second of
-    // grace for the event to travel).
-    const auto deadline = After(c_.protocol.trial_limit_s + 5.0);
-    while (!o.ended_by_task && Clock::now() < deadline && !cancelled()) {
-      if (auto e = events_->Pop(std::chrono::milliseconds(50))) {
-        if (std::string(core::TextView(e->user_name)) != c_.student || e->trial != n) continue;
-        const char* end = EndName(e->kind);
-        if (*end) {
-          o.ended_by_task = true;
-          o.end_event = end;
-        }
-      }
-    }
+    AwaitTaskEnd(n, o);
     Send(core::CommandKind::kStopTrial, n, o.plan.strategy);
-    if (cancelled()) {
+    if (Cancelled()) {
       out_ << "session: cancelled in trial " << n << " after " << run << " scored trials"
            << std::endl;
       break;
     }
-    const auto result_deadline = After(c_.result_timeout_s);
-    while (!o.has_result && Clock::now() < result_deadline) {
-      if (auto r = results_->Pop(std::chrono::milliseconds(50))) {
-        if (std::string(core::TextView(r->user_name)) == c_.student && r->trial == n) {
-          o.has_result = true;
-          o.result = *r;
-        }
-      }
-    }
-    // eval_logger scores a trial at T_simstop and corrects it once when the drill goes past the
-    // end point just after (5.3: overshoot ⇒ L = 0): the last result of the trial counts.
-    const auto correction_deadline = After(c_.correction_grace_s);
-    while (o.has_result && Clock::now() < correction_deadline) {
-      if (auto r = results_->Pop(std::chrono::milliseconds(20))) {
-        if (std::string(core::TextView(r->user_name)) == c_.student && r->trial == n) {
-          o.result = *r;
-          ++o.corrections;
-        }
-      }
-    }
-    if (!o.has_result) {
-      throw std::runtime_error("no TrialResult for trial " + std::to_string(n) + " within " +
-                               core::FormatNumber(c_.result_timeout_s) +
-                               " s: is eval_logger running on the same --domain?");
-    }
-    // A trial eval_logger flags as started in contact (a person who never withdrew) is not a
-    // trial of the protocol: it is stored, shown, and run again under the next number.
-    o.excluded = (o.result.flags & core::kTrialFlagStartedInContact) != 0;
-    char b[200];
-    std::snprintf(b, sizeof b, "trial %2u  %-8s %-12s L = %5.1f %%  D_ts = %.3f  (%s)%s", n,
-                  PhaseName(o.plan.phase), o.plan.strategy.c_str(), o.result.skill_level,
-                  o.result.distance, o.ended_by_task ? o.end_event.c_str() : "runner timeout",
-                  o.excluded ? "  started in contact: not counted, run again" : "");
-    out_ << b << std::endl;
-    if (o.excluded) {
-      ++excluded_;
-      if (++excluded_in_a_row_ >= kMaxExcludedInARow) {
-        throw std::runtime_error(std::to_string(kMaxExcludedInARow) +
-                                 " trials in a row started in contact; is the student's tool "
-                                 "out of the work piece between trials?");
-      }
-    } else {
-      excluded_in_a_row_ = 0;
-      protocol_.Record(o.result.skill_level);
-      ++run;
-    }
+    AwaitResult(n, o);
+    if (Score(n, o)) ++run;
     if (on_trial && !o.excluded) on_trial(o);
-    for (double waited = 0; waited < c_.settle_s && !cancelled(); waited += 0.02) {
+    for (double waited = 0; waited < c_.settle_s && !Cancelled(); waited += 0.02) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
@@ -249,7 +270,7 @@ int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial)
 
 int Main(int argc, char** argv) {
   CLI::App app{
-      "session: training protocols (SPEC §7).\n"
+      "session: training protocols (thesis Ch. 5).\n"
       "  session run    drives one student through a protocol over DDS: for every trial it sets\n"
       "                 the strategy, starts the trial, waits for the student's end of task,\n"
       "                 stops it and waits for eval_logger's TrialResult (L, D_ts). Needs the\n"
@@ -360,4 +381,4 @@ int Main(int argc, char** argv) {
   });
 }
 
-}  // namespace hvt::session
+}  // namespace hvt::session_runner

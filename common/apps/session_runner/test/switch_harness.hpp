@@ -10,15 +10,16 @@
 #include <memory>
 #include <string>
 
-#include "haptic_node_app.hpp"
 #include "hvt/collision/generated_meshes.hpp"
 #include "hvt/core/clock.hpp"
 #include "hvt/device/simulated_display.hpp"
+#include "hvt/haptic_node/haptic_node_app.hpp"
 #include "hvt/scenes/scene.hpp"
+#include "hvt/session_runner/virtual_pair.hpp"
 #include "hvt/transport/transport.hpp"
-#include "vr_server_app.hpp"
+#include "hvt/vr/vr_server_app.hpp"
 
-namespace hvt::session::test {
+namespace hvt::session_runner::test {
 
 struct SwitchResult {
   std::string from, to;
@@ -42,48 +43,15 @@ struct SwitchResult {
   double trial_s = 0;  ///< how long the trial ran [s]
 };
 
-inline std::shared_ptr<const collision::CollisionWorld> SwitchWorld() {
-  static std::shared_ptr<const collision::CollisionWorld> w =
-      vr::MakeDrillingWorld(collision::MakeSkullMesh(), collision::MakeDrillMesh());
-  return w;
-}
-
-inline core::TrainingCommandMsg SwitchCommand(core::CommandKind kind, uint32_t trial,
-                                              const std::string& strategy) {
-  core::TrainingCommandMsg m;
-  m.kind = kind;
-  m.trial = trial;
-  core::SetText(m.strategy, strategy);
-  return m;
-}
-
 /// Runs one trial `from` → `to` at trial time `switch_s` (to = "" : no switch). `domain`
 /// separates in-process buses of runs in one process.
 inline SwitchResult RunSwitch(const std::string& from, const std::string& to, double switch_s,
                               int domain, uint32_t student_index = 0, double limit_s = 20.0) {
-  transport::TransportConfig tc;
-  tc.vendor = transport::Vendor::kInProcess;
-  tc.domain_id = domain;
-  auto part = transport::CreateParticipant(tc);
-  auto server = std::make_unique<vr::VrServer>(vr::VrServerConfig{}, *part, SwitchWorld());
-  haptic_node::HapticNodeConfig s;
-  s.user = "student";
-  s.peer = "trainer";
-  s.scene = "drilling";
-  s.sound = "off";
-  s.quiet = true;
-  s.publish = "inline";
-  s.warmup_ticks = 1000000;
-  s.seed = 1000 + student_index;
-  s.strategy = "control";
-  s.session = true;
-  s.op = "population:seed=1,index=" + std::to_string(student_index);
-  haptic_node::HapticNodeConfig t = s;
-  t.user = "trainer";
-  t.peer = "student";
-  t.role = "trainer";
-  t.seed = s.seed + 500000;
-  t.op = "trainer:seed=" + std::to_string(7919 + student_index);
+  auto part = InProcessParticipant(domain);
+  auto server = std::make_unique<vr::VrServer>(vr::VrServerConfig{}, *part, DrillingWorld());
+  PairSpec spec;  // the study's pair (virtual_pair.hpp): population seed 1, the default scene
+  spec.index = static_cast<int>(student_index);
+  const auto [s, t] = PairConfigs(spec);
   cli::TransportOptions net;
   auto student = std::make_unique<haptic_node::HapticNodeApp>(s, net, part.get(), nullptr);
   auto trainer = std::make_unique<haptic_node::HapticNodeApp>(t, net, part.get(), nullptr);
@@ -116,8 +84,8 @@ inline SwitchResult RunSwitch(const std::string& from, const std::string& to, do
   SwitchResult out;
   out.from = from;
   out.to = to;
-  both(SwitchCommand(core::CommandKind::kSetStrategy, 1, from));
-  both(SwitchCommand(core::CommandKind::kStartTrial, 1, from));
+  both(MakeCommand(core::CommandKind::kSetStrategy, 1, from));
+  both(MakeCommand(core::CommandKind::kStartTrial, 1, from));
   const int to_index = to.empty() ? -1 : student->loop().strategy().IndexOf(to);
   bool sent = to.empty(), ended = false, have_prev = false, have_t0 = false, have_tsw = false;
   bool after = false;
@@ -127,7 +95,7 @@ inline SwitchResult RunSwitch(const std::string& from, const std::string& to, do
   haptics::LoopEvent e;
   for (int k = 0; k < static_cast<int>(limit_s * 1000) && !ended; ++k) {
     if (!sent && t_trial >= switch_s) {
-      both(SwitchCommand(core::CommandKind::kSetStrategy, 1, to));
+      both(MakeCommand(core::CommandKind::kSetStrategy, 1, to));
       sent = true;
     }
     tick(1);
@@ -194,7 +162,7 @@ inline SwitchResult RunSwitch(const std::string& from, const std::string& to, do
     while (trainer->loop().events().TryPop(e)) {
     }
   }
-  both(SwitchCommand(core::CommandKind::kStopTrial, 1, to.empty() ? from : to));
+  both(MakeCommand(core::CommandKind::kStopTrial, 1, to.empty() ? from : to));
   tick(2);
   student.reset();
   trainer.reset();
@@ -202,4 +170,4 @@ inline SwitchResult RunSwitch(const std::string& from, const std::string& to, do
   return out;
 }
 
-}  // namespace hvt::session::test
+}  // namespace hvt::session_runner::test
