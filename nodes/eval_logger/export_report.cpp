@@ -252,23 +252,24 @@ std::size_t Export(const ExportOptions& o) {
   return tables[0].second.rows.size();
 }
 
-std::size_t Report(const ReportOptions& o) {
-  if (o.out.empty()) throw core::InputError("--out is required");
-  Store store(o.db_path, Store::Mode::kRead);
-  sqlite3* db = store.db();
-  const QueryResult trials = Query(
-      db, std::string("SELECT *, ") + kTrialLabels + " FROM trial ORDER BY user_name, trial, id");
-  MakeDir(o.out, "--out");
-  WriteText(o.out + "/trials.csv", Csv(trials));
-  std::map<std::string, int> col;
-  for (std::size_t c = 0; c < trials.columns.size(); ++c) col[trials.columns[c]] = c;
-  auto get = [&](const std::vector<std::string>& row, const char* name) {
-    return ToDouble(row[col.at(name)]);
-  };
+namespace {
 
-  // Pictures of the whole session.
+using Columns = std::map<std::string, int>;
+using Rows = std::vector<std::vector<std::string>>;
+
+double Get(const Columns& col, const std::vector<std::string>& row, const char* name) {
+  return ToDouble(row[col.at(name)]);
+}
+
+/// Pictures of the whole session: L and D_ts per trial of every user. Returns the trials of
+/// every user.
+std::map<std::string, Rows> WriteSessionPictures(const ReportOptions& o, const QueryResult& trials,
+                                                 Columns& col) {
+  auto get = [&](const std::vector<std::string>& row, const char* name) {
+    return Get(col, row, name);
+  };
   std::map<std::string, Series> L, D;
-  std::map<std::string, std::vector<std::vector<std::string>>> by_user;
+  std::map<std::string, Rows> by_user;
   for (const auto& row : trials.rows) {
     const std::string& u = row[col["user_name"]];
     by_user[u].push_back(row);
@@ -290,8 +291,13 @@ std::size_t Report(const ReportOptions& o) {
   for (auto& [u, s] : D) pd.series.push_back(s);
   WriteText(o.out + "/distance.svg", RenderSvg(pd));
 
-  // Fig. 5.4: force and drill position of the previous and the last trial of the student with
-  // the most trials (role 0), else of any user.
+  return by_user;
+}
+
+/// Fig. 5.4: force and drill position of the previous and the last trial of the student with
+/// the most trials (role 0), else of any user.
+void WriteLastTrials(sqlite3* db, const ReportOptions& o, std::map<std::string, Rows>& by_user,
+                     Columns& col) {
   std::string who;
   std::size_t most = 0;
   for (const auto& [u, rows] : by_user) {
@@ -328,8 +334,15 @@ std::size_t Report(const ReportOptions& o) {
   }
   WriteText(o.out + "/force_last_trials.svg", RenderSvg(pf));
   WriteText(o.out + "/depth_last_trials.svg", RenderSvg(pp));
+}
 
-  // The table.
+/// report.md: the row counts, one table row per trial, the verdict and flags legend.
+std::string ReportTable(Store& store, const ReportOptions& o, const QueryResult& trials,
+                        Columns& col) {
+  sqlite3* db = store.db();
+  auto get = [&](const std::vector<std::string>& row, const char* name) {
+    return Get(col, row, name);
+  };
   std::ostringstream md;
   md << "# Session report\n\nDatabase: `" << o.db_path << "`\n\n";
   const QueryResult counts =
@@ -377,7 +390,24 @@ std::size_t Report(const ReportOptions& o) {
        << " states; eq. 5.12 per state and the symmetrised HMM distance 5.2 to the last "
           "finished trainer trial): model_distance.csv.\n";
   }
-  WriteText(o.out + "/report.md", md.str());
+  return md.str();
+}
+
+}  // namespace
+
+std::size_t Report(const ReportOptions& o) {
+  if (o.out.empty()) throw core::InputError("--out is required");
+  Store store(o.db_path, Store::Mode::kRead);
+  sqlite3* db = store.db();
+  const QueryResult trials = Query(
+      db, std::string("SELECT *, ") + kTrialLabels + " FROM trial ORDER BY user_name, trial, id");
+  MakeDir(o.out, "--out");
+  WriteText(o.out + "/trials.csv", Csv(trials));
+  Columns col;
+  for (std::size_t c = 0; c < trials.columns.size(); ++c) col[trials.columns[c]] = c;
+  std::map<std::string, Rows> by_user = WriteSessionPictures(o, trials, col);
+  WriteLastTrials(db, o, by_user, col);
+  WriteText(o.out + "/report.md", ReportTable(store, o, trials, col));
   return trials.rows.size();
 }
 
