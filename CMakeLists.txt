@@ -106,9 +106,6 @@ endif()
 set(HVT_LAYERS base io domain protocols loop apps)
 set(HVT_SKIP "" CACHE STRING "Libraries (common/<layer>/<lib>) or nodes to leave out of this build")
 include(cmake/layers.cmake)
-# Links the check lets through until the processes' shared parts are libraries (issue 23).
-set(HVT_LAYER_EXCEPTIONS hvt_session_runner->hvt_haptic_node_app
-    hvt_session_runner->hvt_vr_server_app hvt_console_app->hvt_session_runner)
 foreach(layer IN LISTS HVT_LAYERS)
   file(GLOB lib_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/common/${layer}/*)
   list(SORT lib_dirs)
@@ -120,7 +117,8 @@ foreach(layer IN LISTS HVT_LAYERS)
     add_subdirectory(${dir})
   endforeach()
 endforeach()
-
+# The composing libraries (common/apps/<lib>: one process's app that other processes or the
+# tests run too), above the libraries and below the processes.
 file(GLOB HVT_NODE_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)
 foreach(dir IN LISTS HVT_NODE_DIRS)
   get_filename_component(node ${dir} NAME)

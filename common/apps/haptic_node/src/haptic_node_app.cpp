@@ -1,4 +1,4 @@
-#include "haptic_node_app.hpp"
+#include "hvt/haptic_node/haptic_node_app.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -274,9 +274,10 @@ void AddFlags(CLI::App& app, HapticNodeConfig& c, cli::TransportOptions& net,
   app.add_flag("--quiet", c.quiet, "print nothing but errors");
 }
 
-HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOptions& net,
-                             transport::Participant* participant, std::FILE* log)
-    : c_(c), log_(c.quiet ? nullptr : log) {
+namespace {
+
+/// The flags' cross-checks that need no file: user names, role, strategy vs peer, model.
+void CheckConfig(const HapticNodeConfig& c) {
   if (c.user.empty()) {
     throw core::InputError(std::string("--user is required (") + core::kUserNameRule + ")");
   }
@@ -300,6 +301,92 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
   if (!c.reference.empty() && c.trainer_model.empty()) {
     throw core::InputError("--reference needs --trainer-model");
   }
+}
+
+/// The device: a simulated display with its simulated person, or the trainer model (a warning
+/// on `log` for an accepted non-passive state).
+std::unique_ptr<device::Device> MakeDevice(const HapticNodeConfig& c,
+                                           const scenes::SceneTraits& traits, std::FILE* log) {
+  device::SimulatedDisplayConfig dc;
+  dc.period_s = 1.0 / c.rate;
+  dc.seed = c.seed;
+  // One DeviceLimits for device and scenes; b_md is the inner loop's damping (eq. 2.20).
+  dc.limits.b_md_Nspm = dc.kd_Ns_per_m;
+  dc.limits.haptic_rate_Hz = c.rate;
+  dc.limits.moving_mass_kg = dc.mass_kg;
+  if (!c.trainer_model.empty()) {
+    const identification::Model model = identification::LoadModel(c.trainer_model);
+    training::TrainerModelDeviceConfig mc;
+    mc.task_axis_W = traits.task_axis_W;
+    mc.period_s = dc.period_s;
+    mc.limits = dc.limits;
+    mc.v_ref_mps = c.model_velocity_mps;
+    mc.accept_non_passive = c.accept_non_passive;
+    if (!c.reference.empty()) mc.reference = training::LoadReference(c.reference);
+    auto dev = std::make_unique<training::TrainerModelDevice>(model, mc);
+    if (dev->has_non_passive_state() && log) {
+      std::fprintf(log,
+                   "haptic_node: warning: %s has a non-passive state (accepted with "
+                   "--accept-non-passive); the passivity monitor stays on\n",
+                   c.trainer_model.c_str());
+    }
+    return dev;
+  }
+  dc.human = device::ParseOperator(c.op);
+  return std::make_unique<device::SimulatedDisplay>(dc);
+}
+
+/// The loop's configuration from the flags (checks the link shaper's: one line, exit 2).
+haptics::HapticLoopConfig MakeLoopConfig(const HapticNodeConfig& c,
+                                         const device::DeviceLimits& scene_device,
+                                         const scenes::SceneTraits& traits, bool coupled,
+                                         const scenes::CoupledProxyConfig& proxy,
+                                         const training::StrategyParams& params) {
+  haptics::HapticLoopConfig lc;
+  lc.user = c.user;
+  lc.peer = c.peer;
+  lc.role = c.role == "trainer" ? core::WireRole::kTrainer : core::WireRole::kStudent;
+  lc.rate_hz = c.rate;
+  lc.duration_s = c.duration;
+  lc.payload_bytes = static_cast<uint16_t>(c.payload);
+  lc.realtime.enable = c.realtime;
+  lc.realtime.priority = c.priority;
+  lc.realtime.cpu = c.cpu;
+  lc.realtime.fifo_other_threads = c.rt_dds == "fifo";
+  lc.warmup_ticks = c.warmup_ticks;
+  using Publish = haptics::HapticLoopConfig::Publish;
+  lc.publish = c.publish == "inline"   ? Publish::kInline
+               : c.publish == "thread" ? Publish::kThread
+                                       : Publish::kAuto;
+  lc.scene_device = scene_device;
+  lc.expects_contact = traits.needs_contact;
+  lc.peer_timeout_ms = c.peer_timeout_ms;
+  lc.contact_timeout_ms = c.contact_timeout_ms;
+  lc.link.delay_ms = c.link_delay_ms;
+  lc.link.jitter_ms = c.link_jitter_ms;
+  lc.link.loss = c.link_loss;
+  lc.link.seed = c.seed;
+  lc.link.sample_rate_hz = c.rate;
+  transport::ValidateLinkShaperConfig(lc.link);  // before any DDS set-up: one line, exit 2
+  // TDPA guards the user-user coupling of two-user scenes; a single-user scene renders its own
+  // law untouched.
+  lc.tdpa.enable = c.tdpa == "on" && traits.two_user;
+  lc.virtual_coupling = coupled;
+  lc.coupled_proxy = proxy;
+  lc.strategy = c.strategy;
+  lc.strategy_params = params;
+  lc.model_trainer = !c.trainer_model.empty();
+  lc.session = c.session;
+  lc.scene_traits = traits;
+  return lc;
+}
+
+}  // namespace
+
+HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOptions& net,
+                             transport::Participant* participant, std::FILE* log)
+    : c_(c), log_(c.quiet ? nullptr : log) {
+  CheckConfig(c);
   const transport::TransportConfig tc = net.ToConfig("haptic_node_" + c.user, c.user);
   if (!tc.security_dir.empty() && tc.security_identity != c.user) {
     // security-setup's permissions let an identity publish state only as its own user.
@@ -318,35 +405,7 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
     scene_cfg["user"] = c.role == "trainer" ? 2 : 1;  // the student is user 1 (thesis Ch. 4)
   }
 
-  // The device: a simulated display with its simulated person, or the trainer model.
-  device::SimulatedDisplayConfig dc;
-  dc.period_s = 1.0 / c.rate;
-  dc.seed = c.seed;
-  // One DeviceLimits for device and scenes; b_md is the inner loop's damping (eq. 2.20).
-  dc.limits.b_md_Nspm = dc.kd_Ns_per_m;
-  dc.limits.haptic_rate_Hz = c.rate;
-  dc.limits.moving_mass_kg = dc.mass_kg;
-  if (!c.trainer_model.empty()) {
-    const identification::Model model = identification::LoadModel(c.trainer_model);
-    training::TrainerModelDeviceConfig mc;
-    mc.task_axis_W = traits.task_axis_W;
-    mc.period_s = dc.period_s;
-    mc.limits = dc.limits;
-    mc.v_ref_mps = c.model_velocity_mps;
-    mc.accept_non_passive = c.accept_non_passive;
-    if (!c.reference.empty()) mc.reference = training::LoadReference(c.reference);
-    auto dev = std::make_unique<training::TrainerModelDevice>(model, mc);
-    if (dev->has_non_passive_state() && log_) {
-      std::fprintf(log_,
-                   "haptic_node: warning: %s has a non-passive state (accepted with "
-                   "--accept-non-passive); the passivity monitor stays on\n",
-                   c.trainer_model.c_str());
-    }
-    device_ = std::move(dev);
-  } else {
-    dc.human = device::ParseOperator(c.op);
-    device_ = std::make_unique<device::SimulatedDisplay>(dc);
-  }
+  device_ = MakeDevice(c, traits, log_);
   if (!c.kinematics.empty()) {
     // The loop, the peer and vr_server see the scene's frame (device/kinematics.hpp).
     device_ = std::make_unique<device::MappedDevice>(std::move(device_),
@@ -373,42 +432,8 @@ HapticNodeApp::HapticNodeApp(const HapticNodeConfig& c, const cli::TransportOpti
     scene_ = scenes::MakeScene(c.scene, scene_cfg, device_->limits(), c.scene_config);
   }
 
-  haptics::HapticLoopConfig lc;
-  lc.user = c.user;
-  lc.peer = c.peer;
-  lc.role = c.role == "trainer" ? core::WireRole::kTrainer : core::WireRole::kStudent;
-  lc.rate_hz = c.rate;
-  lc.duration_s = c.duration;
-  lc.payload_bytes = static_cast<uint16_t>(c.payload);
-  lc.realtime.enable = c.realtime;
-  lc.realtime.priority = c.priority;
-  lc.realtime.cpu = c.cpu;
-  lc.realtime.fifo_other_threads = c.rt_dds == "fifo";
-  lc.warmup_ticks = c.warmup_ticks;
-  using Publish = haptics::HapticLoopConfig::Publish;
-  lc.publish = c.publish == "inline"   ? Publish::kInline
-               : c.publish == "thread" ? Publish::kThread
-                                       : Publish::kAuto;
-  lc.scene_device = device_->limits();
-  lc.expects_contact = traits.needs_contact;
-  lc.peer_timeout_ms = c.peer_timeout_ms;
-  lc.contact_timeout_ms = c.contact_timeout_ms;
-  lc.link.delay_ms = c.link_delay_ms;
-  lc.link.jitter_ms = c.link_jitter_ms;
-  lc.link.loss = c.link_loss;
-  lc.link.seed = c.seed;
-  lc.link.sample_rate_hz = c.rate;
-  transport::ValidateLinkShaperConfig(lc.link);  // before any DDS set-up: one line, exit 2
-  // TDPA guards the user-user coupling of two-user scenes; a single-user scene renders its own
-  // law untouched.
-  lc.tdpa.enable = c.tdpa == "on" && traits.two_user;
-  lc.virtual_coupling = coupled;
-  lc.coupled_proxy = proxy;
-  lc.strategy = c.strategy;
-  lc.strategy_params = params;
-  lc.model_trainer = !c.trainer_model.empty();
-  lc.session = c.session;
-  lc.scene_traits = traits;
+  const haptics::HapticLoopConfig lc =
+      MakeLoopConfig(c, device_->limits(), traits, coupled, proxy, params);
 
   if (participant) {
     participant_ = participant;
