@@ -243,6 +243,354 @@ bool ScaledLdltOrRidge(Mat& m, double rcond, double ridge, Eigen::LDLT<Mat>* ldl
   return true;
 }
 
+using RowVec = Eigen::Matrix<double, 1, Eigen::Dynamic>;
+using MapRowMat =
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+using ConstMapRowMat =
+    Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
+// Chunks of kChunk consecutive samples share the incremental neighbour search (below).
+constexpr int kChunk = 128;
+
+// Moment rows of the samples with the columns and y scaled by col_scale and y_scale.
+RowMat MomentRows(const Regression& reg, const MomentLayout& lay, const Eigen::VectorXd& col_scale,
+                  double y_scale) {
+  const int n = static_cast<int>(reg.rows());
+  const int p = static_cast<int>(reg.cols());
+  RowMat moments(n, lay.width);
+  for (int k = 0; k < n; ++k) {
+    double x[kMaxRegressors];
+    for (int j = 0; j < p; ++j) x[j] = reg.X(k, j) * col_scale[j];
+    const double y = reg.y[k] * y_scale;
+    double* m = moments.row(k).data();
+    int t = 0;
+    for (int i = 0; i < p; ++i) {
+      for (int j = i; j < p; ++j) m[t++] = x[i] * x[j];
+    }
+    for (int i = 0; i < p; ++i) m[lay.xy + i] = x[i] * y;
+    for (int i = 0; i < p; ++i) m[lay.x + i] = x[i];
+    m[lay.yy] = y * y;
+  }
+  return moments;
+}
+
+// Neighbour space: non-constant regressors standardised (mean 0, std 1), padded to 4 dims.
+std::vector<double> NeighbourPoints(const Regression& reg, const std::vector<int>& nc) {
+  const int n = static_cast<int>(reg.rows());
+  std::vector<double> pts(static_cast<std::size_t>(n) * kDims, 0.0);
+  for (std::size_t a = 0; a < nc.size(); ++a) {
+    const auto col = reg.X.col(nc[a]);
+    const double mean = col.mean();
+    const double sd = std::sqrt((col.array() - mean).square().mean());
+    const double inv = sd > 0.0 ? 1.0 / sd : 0.0;
+    for (int k = 0; k < n; ++k)
+      pts[static_cast<std::size_t>(k * kDims) + a] = (col[k] - mean) * inv;
+  }
+  return pts;
+}
+
+// One thread's sums of the moment rows over each sample's local dataset: its c nearest
+// neighbours in regressor space (tree), or the time window of c samples (prefix sums).
+// The first sample of a chunk runs a full k-NN search and sums its c moment rows; each next
+// one runs a range search of radius r_prev + |q_j − q_{j−1}| (by the triangle inequality it
+// holds the c nearest neighbours), selects the c nearest, and updates the sums by the rows
+// that entered and left the set (consecutive samples share most neighbours). The chunking
+// does not depend on the thread count, so the sums, and the results, are identical for any
+// number of threads.
+class NeighbourhoodSums {
+ public:
+  NeighbourhoodSums(const KdTree* tree, const std::vector<double>& pts, const RowMat& moments,
+                    const RowMat& prefix, int c)
+      : tree_(tree),
+        pts_(pts),
+        moments_(moments),
+        prefix_(prefix),
+        n_(static_cast<int>(moments.rows())),
+        c_(c),
+        sum_(moments.cols()),
+        generation_(tree ? static_cast<std::size_t>(n_) : 0, -1) {
+    heap_.reserve(static_cast<std::size_t>(c) + 1);
+    previous_.reserve(static_cast<std::size_t>(c));
+  }
+
+  /// The sum of the moment rows of sample j's local dataset (samples in increasing order
+  /// within a chunk).
+  const RowVec& At(int j) {
+    if (tree_) {
+      TreeSum(j);
+    } else {
+      const int lo = std::clamp(j - (c_ - 1) / 2, 0, n_ - c_);
+      sum_ = prefix_.row(lo + c_) - prefix_.row(lo);
+    }
+    return sum_;
+  }
+
+ private:
+  // The range search from the previous sample's radius; false if it found fewer than c.
+  bool RangeFromPrevious(int j, const double* qj) {
+    if (j % kChunk == 0) return false;
+    const double* qp = qj - kDims;
+    double step = 0.0;
+    for (int a = 0; a < kDims; ++a) step += (qj[a] - qp[a]) * (qj[a] - qp[a]);
+    const double radius = (r_prev_ + std::sqrt(step)) * (1.0 + 1e-9) + 1e-300;
+    tree_->Range(qj, radius * radius, &heap_);
+    if (static_cast<int>(heap_.size()) < c_) return false;
+    std::nth_element(heap_.begin(), heap_.begin() + (c_ - 1), heap_.end());
+    heap_.resize(static_cast<std::size_t>(c_));
+    r_prev_ = std::sqrt(heap_[static_cast<std::size_t>(c_ - 1)].first);
+    return true;
+  }
+
+  void TreeSum(int j) {
+    const double* qj = pts_.data() + static_cast<std::size_t>(j) * kDims;
+    const bool incremental = RangeFromPrevious(j, qj);
+    ++gen_;
+    if (incremental) {
+      for (const auto& h : heap_) {
+        int& g = generation_[static_cast<std::size_t>(h.second)];
+        if (g != gen_ - 1) sum_ += moments_.row(h.second);
+        g = gen_;
+      }
+      for (int i : previous_) {
+        if (generation_[static_cast<std::size_t>(i)] != gen_) sum_ -= moments_.row(i);
+      }
+    } else {
+      tree_->Knn(qj, c_, &heap_);
+      r_prev_ = std::sqrt(heap_.front().first);
+      sum_.setZero();
+      for (const auto& h : heap_) {
+        sum_ += moments_.row(h.second);
+        generation_[static_cast<std::size_t>(h.second)] = gen_;
+      }
+    }
+    previous_.clear();
+    for (const auto& h : heap_) previous_.push_back(h.second);
+  }
+
+  const KdTree* tree_;
+  const std::vector<double>& pts_;
+  const RowMat& moments_;
+  const RowMat& prefix_;
+  int n_, c_;
+  RowVec sum_;
+  std::vector<std::pair<double, int>> heap_;
+  std::vector<int> generation_;
+  std::vector<int> previous_;
+  int gen_ = 0;
+  double r_prev_ = 0.0;
+};
+
+// What BuildLocalModels fills per sample j (rows j of each; the local W = R⁻¹ blocks are kept
+// until the features are centred).
+struct LocalOutputs {
+  LocalModels* lm;
+  RowMat* wv;  // V⁻¹ blocks, p x p per row
+  RowMat* wq;  // Q⁻¹ blocks, q x q per row
+  Eigen::VectorXd* logdet;
+  std::vector<LocalFailure>* fail;
+};
+
+// One thread's local fits (3.5–3.12) from a local dataset's moment sums.
+class LocalFitter {
+ public:
+  LocalFitter(const WkmConfig& config, const MomentLayout& lay, const std::vector<int>& nc, int c,
+              const Eigen::VectorXd& col_scale, double y_scale, LocalOutputs out)
+      : config_(config),
+        lay_(lay),
+        nc_(nc),
+        p_(lay.p),
+        q_(static_cast<int>(nc.size())),
+        c_(c),
+        dof_(static_cast<double>(c - lay.p + 1)),  // (3.12)
+        col_scale_(col_scale),
+        y_scale_(y_scale),
+        out_(out),
+        ldlt_s_(lay.p),
+        ldlt_q_(std::max(q_, 1)) {}
+
+  /// Sample j's local model from its sums; a failure is left in out.fail[j].
+  void Fit(int j, const RowVec& sum) {
+    Mat s(p_, p_);
+    Vec theta;
+    double s2 = 0.0, ld_s = 0.0, ld_q = 0.0;
+    bool s_ridged = false;
+    LocalFailure& f = (*out_.fail)[static_cast<std::size_t>(j)];
+    if (!SolveTheta(j, sum, &s, &theta, &s2, &ld_s, &s_ridged, &f)) return;
+    Vec mean(q_);
+    if (!FactorScatter(j, sum, s, s_ridged, &mean, &ld_q, &f)) return;
+    Store(j, s, s2, theta, mean, ld_s, ld_q);
+  }
+
+ private:
+  // θ_j and σ̂_j² of the local LS fit; *s = XᵀX (ridged if needed). False on a singular XᵀX.
+  bool SolveTheta(int j, const RowVec& sum, Mat* s, Vec* theta, double* s2, double* ld_s,
+                  bool* s_ridged, LocalFailure* f) {
+    Vec b(p_);
+    int t = 0;
+    for (int i = 0; i < p_; ++i) {
+      for (int k = i; k < p_; ++k) (*s)(i, k) = (*s)(k, i) = sum[t++];
+      b[i] = sum[lay_.xy + i];
+    }
+    int weakest = -1;
+    bool ridged = false;
+    if (!ScaledLdltOrRidge(*s, config_.rcond, config_.ridge, &ldlt_s_, &dinv_s_, ld_s, &weakest,
+                           &ridged)) {
+      f->row = j;
+      f->column = weakest;
+      return false;
+    }
+    if (ridged) {
+      f->column = weakest;
+      f->ridged = true;
+    }
+    *s_ridged = ridged;
+    *theta = dinv_s_.asDiagonal() * ldlt_s_.solve(dinv_s_.asDiagonal() * b);
+    const double yy = sum[lay_.yy];
+    double tb = 0.0;  // θᵀXᵀy (a plain loop: GCC 12 misreads Eigen's packet dot here)
+    for (int i = 0; i < p_; ++i) tb += (*theta)[i] * b[i];
+    const double sse = std::max(0.0, yy - tb);
+    // A floor keeps V_j invertible for noise-free data (eᵀe = 0).
+    *s2 = std::max(sse / dof_, 1e-14 * yy / c_ + 1e-300);
+    return true;
+  }
+
+  // x̄_j and the factorised scatter Q_j (3.6, 3.10) of the non-constant regressors. False on a
+  // singular Q_j.
+  bool FactorScatter(int j, const RowVec& sum, const Mat& s, bool s_ridged, Vec* mean, double* ld_q,
+                     LocalFailure* f) {
+    Mat qm(q_, q_);
+    for (int a = 0; a < q_; ++a) (*mean)[a] = sum[lay_.x + nc_[static_cast<std::size_t>(a)]] / c_;
+    for (int a = 0; a < q_; ++a) {
+      for (int b2 = 0; b2 < q_; ++b2) {
+        qm(a, b2) = s(nc_[static_cast<std::size_t>(a)], nc_[static_cast<std::size_t>(b2)]) -
+                    c_ * (*mean)[a] * (*mean)[b2];
+      }
+    }
+    int weakest = -1;
+    bool ridged = false;
+    if (q_ > 0 && !ScaledLdltOrRidge(qm, config_.rcond, config_.ridge, &ldlt_q_, &dinv_q_, ld_q,
+                                     &weakest, &ridged)) {
+      f->row = j;
+      f->column = nc_[static_cast<std::size_t>(weakest)];
+      f->scatter = true;
+      f->ridged = false;
+      return false;
+    }
+    if (ridged && !s_ridged) {
+      f->column = nc_[static_cast<std::size_t>(weakest)];
+      f->scatter = true;
+    }
+    f->ridged = f->ridged || ridged;
+    return true;
+  }
+
+  // W = R⁻¹: V⁻¹ = XᵀX / σ² needs no inverse; Q⁻¹ from its factorisation.
+  void Store(int j, const Mat& s, double s2, const Vec& theta, const Vec& mean, double ld_s,
+             double ld_q) {
+    MapRowMat wvj(out_.wv->row(j).data(), p_, p_);
+    wvj = s / s2;
+    if (q_ > 0) {
+      MapRowMat wqj(out_.wq->row(j).data(), q_, q_);
+      const Mat ident = Mat::Identity(q_, q_);
+      wqj = dinv_q_.asDiagonal() * ldlt_q_.solve(Mat(dinv_q_.asDiagonal() * ident));
+    }
+    (*out_.logdet)[j] = p_ * std::log(s2) - ld_s + ld_q;  // log det R_j
+    LocalModels& lm = *out_.lm;
+    lm.sigma2[j] = s2;
+    for (int i = 0; i < p_; ++i) {
+      lm.xi(j, i) = theta[i];
+      lm.theta(j, i) = theta[i] * col_scale_[i] / y_scale_;
+    }
+    for (int a = 0; a < q_; ++a) lm.xi(j, p_ + a) = mean[a];
+  }
+
+  const WkmConfig& config_;
+  const MomentLayout& lay_;
+  const std::vector<int>& nc_;
+  int p_, q_, c_;
+  double dof_;
+  const Eigen::VectorXd& col_scale_;
+  double y_scale_;
+  LocalOutputs out_;
+  Eigen::LDLT<Mat> ldlt_s_, ldlt_q_;
+  Vec dinv_s_, dinv_q_;
+};
+
+// A few near-singular neighbourhoods (a pause) are fitted with the ridge; many mean the data
+// are singular, and the first of them is reported as if there were no ridge. Counts
+// lm->ridged; throws SingularDataError for the first failed local dataset.
+void ThrowIfSingular(const Regression& reg, const WkmConfig& config,
+                     std::vector<LocalFailure>* fail, LocalModels* lm) {
+  const int n = static_cast<int>(fail->size());
+  const int c = config.neighbors;
+  int first_ridged = -1;
+  for (int j = 0; j < n; ++j) {
+    if (!(*fail)[static_cast<std::size_t>(j)].ridged) continue;
+    ++lm->ridged;
+    if (first_ridged < 0) first_ridged = j;
+  }
+  if (first_ridged >= 0 && lm->ridged > config.max_ridged_fraction * n) {
+    (*fail)[static_cast<std::size_t>(first_ridged)].row = first_ridged;
+  }
+  for (int j = 0; j < n; ++j) {
+    const LocalFailure& f = (*fail)[static_cast<std::size_t>(j)];
+    if (f.row < 0) continue;
+    const std::string name = reg.names[static_cast<std::size_t>(f.column)];
+    const std::string kind = config.neighborhood == Neighborhood::kRegressorSpace
+                                 ? std::to_string(c) + " nearest neighbours"
+                                 : "time window of " + std::to_string(c) + " samples";
+    throw SingularDataError(
+        reg.source + ": row " + std::to_string(f.row + 1) + ": the local dataset (" + kind +
+        ") is singular: regressor '" + name + "' " +
+        (f.scatter ? "does not vary within it"
+                   : "is (nearly) constant or collinear with the other regressors in it") +
+        "; use more --neighbors, another --neighborhood, or drop the regressor");
+  }
+}
+
+// Centre the features globally (the cost is shift invariant; this limits cancellation in the
+// expanded quadratic form), then precompute a_j, z_j and the weights w_j.
+void CentreAndPrecompute(const RowMat& wv, const RowMat& wq, const Eigen::VectorXd& logdet,
+                         LocalModels* lm) {
+  const int n = lm->n, p = lm->p, q = lm->q, d = lm->d;
+  const Eigen::RowVectorXd centre = lm->xi.colwise().mean();
+  lm->xi.rowwise() -= centre;
+  const double ld_min = logdet.minCoeff();
+  for (int j = 0; j < n; ++j) {
+    Eigen::VectorXd xi = lm->xi.row(j).transpose();
+    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(d, d);
+    w.topLeftCorner(p, p) = ConstMapRowMat(wv.row(j).data(), p, p);
+    if (q > 0) w.bottomRightCorner(q, q) = ConstMapRowMat(wq.row(j).data(), q, q);
+    const Eigen::VectorXd wxi = w * xi;
+    lm->a[j] = xi.dot(wxi);
+    for (int i = 0; i < d; ++i) lm->z(j, i) = wxi[i];
+    int t = d;
+    for (int i = 0; i < p; ++i) {
+      for (int k = i; k < p; ++k) lm->z(j, t++) = w(i, k);
+    }
+    for (int i = 0; i < q; ++i) {
+      for (int k = i; k < q; ++k) lm->z(j, t++) = w(p + i, p + k);
+    }
+    lm->weight[j] = std::exp(-0.5 * (logdet[j] - ld_min));  // ∝ 1/√((2π)^d det R_j)
+  }
+}
+
+LocalModels EmptyLocalModels(int n, int p, int q) {
+  LocalModels lm;
+  lm.n = n;
+  lm.p = p;
+  lm.q = q;
+  lm.d = p + q;
+  const int packed = p * (p + 1) / 2 + q * (q + 1) / 2;
+  lm.xi.resize(n, lm.d);
+  lm.z.resize(n, lm.d + packed);
+  lm.a.resize(n);
+  lm.weight.resize(n);
+  lm.sigma2.resize(n);
+  lm.theta.resize(n, p);
+  return lm;
+}
+
 }  // namespace
 
 LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
@@ -270,251 +618,34 @@ LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config) {
   }
   const double y_rms = std::sqrt(reg.y.squaredNorm() / n);
   const double y_scale = y_rms > 0.0 ? 1.0 / y_rms : 1.0;
-
   const MomentLayout lay(p);
-  RowMat moments(n, lay.width);
-  for (int k = 0; k < n; ++k) {
-    double x[kMaxRegressors];
-    for (int j = 0; j < p; ++j) x[j] = reg.X(k, j) * col_scale[j];
-    const double y = reg.y[k] * y_scale;
-    double* m = moments.row(k).data();
-    int t = 0;
-    for (int i = 0; i < p; ++i) {
-      for (int j = i; j < p; ++j) m[t++] = x[i] * x[j];
-    }
-    for (int i = 0; i < p; ++i) m[lay.xy + i] = x[i] * y;
-    for (int i = 0; i < p; ++i) m[lay.x + i] = x[i];
-    m[lay.yy] = y * y;
-  }
+  const RowMat moments = MomentRows(reg, lay, col_scale, y_scale);
 
-  // Neighbour space: non-constant regressors standardised (mean 0, std 1), padded to 4 dims.
   std::vector<double> pts;
   std::unique_ptr<KdTree> tree;
   RowMat prefix;
   if (config.neighborhood == Neighborhood::kRegressorSpace) {
-    pts.assign(static_cast<std::size_t>(n) * kDims, 0.0);
-    for (int a = 0; a < q; ++a) {
-      const auto col = reg.X.col(nc[static_cast<std::size_t>(a)]);
-      const double mean = col.mean();
-      const double sd = std::sqrt((col.array() - mean).square().mean());
-      const double inv = sd > 0.0 ? 1.0 / sd : 0.0;
-      for (int k = 0; k < n; ++k)
-        pts[static_cast<std::size_t>(k * kDims + a)] = (col[k] - mean) * inv;
-    }
+    pts = NeighbourPoints(reg, nc);
     tree = std::make_unique<KdTree>(pts);
   } else {
     prefix = RowMat::Zero(n + 1, lay.width);
     for (int k = 0; k < n; ++k) prefix.row(k + 1) = prefix.row(k) + moments.row(k);
   }
 
-  LocalModels lm;
-  lm.n = n;
-  lm.p = p;
-  lm.q = q;
-  lm.d = p + q;
-  const int d = lm.d;
-  const int packed = p * (p + 1) / 2 + q * (q + 1) / 2;
-  lm.xi.resize(n, d);
-  lm.z.resize(n, d + packed);
-  lm.a.resize(n);
-  lm.weight.resize(n);
-  lm.sigma2.resize(n);
-  lm.theta.resize(n, p);
+  LocalModels lm = EmptyLocalModels(n, p, q);
   Eigen::VectorXd logdet(n);
-  // Local W = R⁻¹ blocks kept until the features are centred.
   RowMat wv(n, p * p), wq(n, std::max(1, q * q));
   std::vector<LocalFailure> fail(static_cast<std::size_t>(n));
-  const double dof = static_cast<double>(c - p + 1);  // (3.12)
-
+  const LocalOutputs outputs{&lm, &wv, &wq, &logdet, &fail};
 #pragma omp parallel
   {
-    std::vector<std::pair<double, int>> heap;
-    heap.reserve(static_cast<std::size_t>(c) + 1);
-    Eigen::Matrix<double, 1, Eigen::Dynamic> sum(lay.width);
-    Eigen::LDLT<Mat> ldlt_s(p), ldlt_q(std::max(q, 1));
-    Vec dinv_s, dinv_q;
-    double r_prev = 0.0;
-    // Chunks of kChunk consecutive samples: the first sample of a chunk runs a full k-NN search
-    // and sums its c moment rows; each next one runs a range search of radius
-    // r_prev + |q_j − q_{j−1}| (by the triangle inequality it holds the c nearest neighbours),
-    // selects the c nearest, and updates the sums by the rows that entered and left the set
-    // (consecutive samples share most neighbours). The chunking does not depend on the thread
-    // count, so the sums, and the results, are identical for any number of threads.
-    constexpr int kChunk = 128;
-    std::vector<int> generation(tree ? static_cast<std::size_t>(n) : 0, -1);
-    std::vector<int> previous;
-    previous.reserve(static_cast<std::size_t>(c));
-    int gen = 0;
+    NeighbourhoodSums sums(tree.get(), pts, moments, prefix, c);
+    LocalFitter fitter(config, lay, nc, c, col_scale, y_scale, outputs);
 #pragma omp for schedule(dynamic, kChunk)
-    for (int j = 0; j < n; ++j) {
-      if (tree) {
-        const double* qj = pts.data() + static_cast<std::size_t>(j) * kDims;
-        bool incremental = false;
-        if (j % kChunk != 0) {
-          const double* qp = qj - kDims;
-          double step = 0.0;
-          for (int a = 0; a < kDims; ++a) step += (qj[a] - qp[a]) * (qj[a] - qp[a]);
-          const double radius = (r_prev + std::sqrt(step)) * (1.0 + 1e-9) + 1e-300;
-          tree->Range(qj, radius * radius, &heap);
-          if (static_cast<int>(heap.size()) >= c) {
-            std::nth_element(heap.begin(), heap.begin() + (c - 1), heap.end());
-            heap.resize(static_cast<std::size_t>(c));
-            r_prev = std::sqrt(heap[static_cast<std::size_t>(c - 1)].first);
-            incremental = true;
-          }
-        }
-        ++gen;
-        if (incremental) {
-          for (const auto& h : heap) {
-            int& g = generation[static_cast<std::size_t>(h.second)];
-            if (g != gen - 1) sum += moments.row(h.second);
-            g = gen;
-          }
-          for (int i : previous) {
-            if (generation[static_cast<std::size_t>(i)] != gen) sum -= moments.row(i);
-          }
-        } else {
-          tree->Knn(qj, c, &heap);
-          r_prev = std::sqrt(heap.front().first);
-          sum.setZero();
-          for (const auto& h : heap) {
-            sum += moments.row(h.second);
-            generation[static_cast<std::size_t>(h.second)] = gen;
-          }
-        }
-        previous.clear();
-        for (const auto& h : heap) previous.push_back(h.second);
-      } else {
-        const int lo = std::clamp(j - (c - 1) / 2, 0, n - c);
-        sum = prefix.row(lo + c) - prefix.row(lo);
-      }
-      Mat s(p, p);
-      Vec b(p);
-      int t = 0;
-      for (int i = 0; i < p; ++i) {
-        for (int k = i; k < p; ++k) s(i, k) = s(k, i) = sum[t++];
-        b[i] = sum[lay.xy + i];
-      }
-      double ld_s = 0.0;
-      int weakest = -1;
-      LocalFailure& f = fail[static_cast<std::size_t>(j)];
-      bool ridged = false;
-      if (!ScaledLdltOrRidge(s, config.rcond, config.ridge, &ldlt_s, &dinv_s, &ld_s, &weakest,
-                             &ridged)) {
-        f.row = j;
-        f.column = weakest;
-        continue;
-      }
-      if (ridged) {
-        f.column = weakest;
-        f.ridged = true;
-      }
-      const bool s_ridged = ridged;
-      const Vec theta = dinv_s.asDiagonal() * ldlt_s.solve(dinv_s.asDiagonal() * b);
-      const double yy = sum[lay.yy];
-      double tb = 0.0;  // θᵀXᵀy (a plain loop: GCC 12 misreads Eigen's packet dot here)
-      for (int i = 0; i < p; ++i) tb += theta[i] * b[i];
-      const double sse = std::max(0.0, yy - tb);
-      // A floor keeps V_j invertible for noise-free data (eᵀe = 0).
-      const double s2 = std::max(sse / dof, 1e-14 * yy / c + 1e-300);
-      // x̄_j and the scatter Q_j (3.6, 3.10) of the non-constant regressors.
-      Vec mean(q);
-      Mat qm(q, q);
-      for (int a = 0; a < q; ++a) mean[a] = sum[lay.x + nc[static_cast<std::size_t>(a)]] / c;
-      for (int a = 0; a < q; ++a) {
-        for (int b2 = 0; b2 < q; ++b2) {
-          qm(a, b2) = s(nc[static_cast<std::size_t>(a)], nc[static_cast<std::size_t>(b2)]) -
-                      c * mean[a] * mean[b2];
-        }
-      }
-      double ld_q = 0.0;
-      ridged = false;
-      if (q > 0 && !ScaledLdltOrRidge(qm, config.rcond, config.ridge, &ldlt_q, &dinv_q, &ld_q,
-                                      &weakest, &ridged)) {
-        f.row = j;
-        f.column = nc[static_cast<std::size_t>(weakest)];
-        f.scatter = true;
-        f.ridged = false;
-        continue;
-      }
-      if (ridged && !s_ridged) {
-        f.column = nc[static_cast<std::size_t>(weakest)];
-        f.scatter = true;
-      }
-      f.ridged = f.ridged || ridged;
-      // W = R⁻¹: V⁻¹ = XᵀX / σ² needs no inverse; Q⁻¹ from its factorisation.
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> wvj(
-          wv.row(j).data(), p, p);
-      wvj = s / s2;
-      if (q > 0) {
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> wqj(
-            wq.row(j).data(), q, q);
-        const Mat ident = Mat::Identity(q, q);
-        wqj = dinv_q.asDiagonal() * ldlt_q.solve(Mat(dinv_q.asDiagonal() * ident));
-      }
-      logdet[j] = p * std::log(s2) - ld_s + ld_q;  // log det R_j
-      lm.sigma2[j] = s2;
-      for (int i = 0; i < p; ++i) {
-        lm.xi(j, i) = theta[i];
-        lm.theta(j, i) = theta[i] * col_scale[i] / y_scale;
-      }
-      for (int a = 0; a < q; ++a) lm.xi(j, p + a) = mean[a];
-    }
+    for (int j = 0; j < n; ++j) fitter.Fit(j, sums.At(j));
   }
-  // A few near-singular neighbourhoods (a pause) are fitted with the ridge; many mean the data
-  // are singular, and the first of them is reported as if there were no ridge.
-  int first_ridged = -1;
-  for (int j = 0; j < n; ++j) {
-    if (!fail[static_cast<std::size_t>(j)].ridged) continue;
-    ++lm.ridged;
-    if (first_ridged < 0) first_ridged = j;
-  }
-  if (first_ridged >= 0 && lm.ridged > config.max_ridged_fraction * n) {
-    fail[static_cast<std::size_t>(first_ridged)].row = first_ridged;
-  }
-  for (int j = 0; j < n; ++j) {
-    const LocalFailure& f = fail[static_cast<std::size_t>(j)];
-    if (f.row < 0) continue;
-    const std::string name = reg.names[static_cast<std::size_t>(f.column)];
-    const std::string kind = config.neighborhood == Neighborhood::kRegressorSpace
-                                 ? std::to_string(c) + " nearest neighbours"
-                                 : "time window of " + std::to_string(c) + " samples";
-    throw SingularDataError(
-        reg.source + ": row " + std::to_string(f.row + 1) + ": the local dataset (" + kind +
-        ") is singular: regressor '" + name + "' " +
-        (f.scatter ? "does not vary within it"
-                   : "is (nearly) constant or collinear with the other regressors in it") +
-        "; use more --neighbors, another --neighborhood, or drop the regressor");
-  }
-
-  // Centre the features globally (the cost is shift invariant; this limits cancellation in the
-  // expanded quadratic form), then precompute a_j and z_j.
-  const Eigen::RowVectorXd centre = lm.xi.colwise().mean();
-  lm.xi.rowwise() -= centre;
-  const double ld_min = logdet.minCoeff();
-  for (int j = 0; j < n; ++j) {
-    Eigen::VectorXd xi = lm.xi.row(j).transpose();
-    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(d, d);
-    w.topLeftCorner(p, p) =
-        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-            wv.row(j).data(), p, p);
-    if (q > 0) {
-      w.bottomRightCorner(q, q) =
-          Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-              wq.row(j).data(), q, q);
-    }
-    const Eigen::VectorXd wxi = w * xi;
-    lm.a[j] = xi.dot(wxi);
-    for (int i = 0; i < d; ++i) lm.z(j, i) = wxi[i];
-    int t = d;
-    for (int i = 0; i < p; ++i) {
-      for (int k = i; k < p; ++k) lm.z(j, t++) = w(i, k);
-    }
-    for (int i = 0; i < q; ++i) {
-      for (int k = i; k < q; ++k) lm.z(j, t++) = w(p + i, p + k);
-    }
-    lm.weight[j] = std::exp(-0.5 * (logdet[j] - ld_min));  // ∝ 1/√((2π)^d det R_j)
-  }
+  ThrowIfSingular(reg, config, &fail, &lm);
+  CentreAndPrecompute(wv, wq, logdet, &lm);
   return lm;
 }
 
