@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -147,19 +148,27 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
+// A method option of the registry as skillid parsed it.
+struct MethodOptionArg {
+  id::OptionValue value;
+  CLI::Option* option = nullptr;
+};
+
 struct IdentifyArgs {
   TrialSource trial;
   std::string out, output_column = "f", regressors = "xdd,xd,x,1", method = "wkm";
-  std::string states = "3", topology = "left-right", neighborhood = "knn", switching = "viterbi";
+  std::string states = "3";
   std::string time_column = "t", position_column = "x";
-  int neighbors = -1, window = 0, restarts = -1, iterations = 100, derivative_window = 20;
-  int max_states = 6, min_segment = 0;
-  uint64_t seed = 1;
-  double epsilon = 3.0, epsilon_err = 3.5;
-  bool no_refine = false, quiet = false;
+  int derivative_window = 20;
+  int max_states = 6;
+  double epsilon_err = 3.5;
+  bool quiet = false;
+  std::map<std::string, MethodOptionArg> method_options;  ///< by flag
 };
 
-void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
+// The configuration from the arguments: every registry row's options applied (each method's
+// part of the configuration, whichever method runs).
+id::IdentifyConfig ConfigFromArgs(const IdentifyArgs& a) {
   id::IdentifyConfig c;
   c.method = a.method;
   c.states = ParseStates(a.states);
@@ -168,23 +177,21 @@ void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
   c.regression.time_column = a.time_column;
   c.regression.position_column = a.position_column;
   c.regression.derivative.half_window = a.derivative_window;
-  c.kmeans.seed = c.wkm.seed = c.ssimp.seed = a.seed;
-  c.kmeans.intensity_window = c.wkm.intensity_window = c.ssimp.intensity_window = a.window;
-  if (a.restarts > 0) c.kmeans.restarts = c.wkm.restarts = c.ssimp.restarts = a.restarts;
-  c.wkm.neighbors = a.neighbors > 0 ? a.neighbors : 0;  // 0: chosen from the data
-  c.wkm.neighborhood =
-      a.neighborhood == "time" ? id::Neighborhood::kTimeWindow : id::Neighborhood::kRegressorSpace;
-  c.wkm.refine_boundaries = !a.no_refine;
-  c.wkm.min_segment = c.kmeans.min_segment = a.min_segment;
-  c.ssimp.topology = a.topology == "ergodic" ? id::Topology::kErgodic : id::Topology::kLeftRight;
-  c.ssimp.switching =
-      a.switching == "min-error" ? id::Switching::kMinimumError : id::Switching::kViterbi;
-  c.ssimp.max_iterations = a.iterations;
-  c.ssimp.epsilon = a.epsilon;
-  c.ssimp.stop_on_model_error = a.switching == "min-error";
   c.selection.max_states = a.max_states;
   c.selection.epsilon_err = a.epsilon_err;
+  for (const auto& row : id::Methods()) {
+    for (const auto& o : row.options) {
+      const MethodOptionArg& arg = a.method_options.at(o.flag);
+      id::OptionValue v = arg.value;
+      v.given = arg.option->count() > 0;
+      o.apply(v, &c);
+    }
+  }
+  return c;
+}
 
+void RunIdentify(const IdentifyArgs& a, std::ostream& out, std::ostream& err) {
+  id::IdentifyConfig c = ConfigFromArgs(a);
   bool fixed = false;
   const id::CsvTable table = LoadTrial(a.trial, a.time_column, "--input", &fixed, out);
   if (fixed) {
@@ -233,24 +240,34 @@ void RunSimulate(const std::string& model_path, const TrialSource& source,
   out << "skillid: simulated " << in.t.size() << " samples -> " << out_path << '\n';
 }
 
-void RunReport(const std::string& model_path, const TrialSource& source,
-               const std::string& time_column, const std::string& position_column,
-               std::ostream& out) {
-  const id::Model m = id::LoadModel(model_path);
-  bool fixed = false;
-  const id::CsvTable table = LoadTrial(source, time_column, "--input", &fixed, out);
-  const std::string input_path = fixed ? source.record : source.input;
-  id::RegressionConfig rc;
-  rc.output_column = fixed ? "f" : m.output;
-  rc.regressors = m.regressors;
-  rc.time_column = fixed ? "t" : time_column;
-  rc.position_column = fixed ? "x" : position_column;
-  rc.derivative = m.derivative;
-  const id::Regression reg = id::BuildRegression(table, rc);
+// One state's row of the report: samples, θ, σ², stability and its switching conditions.
+std::string StateRow(const id::StateModel& st, int i) {
+  std::ostringstream row;
+  row << std::left << std::setw(6) << i << std::setw(10) << st.n_samples;
+  for (Eigen::Index c = 0; c < st.theta.size(); ++c) {
+    std::ostringstream v;
+    v << std::setprecision(5) << st.theta[c];
+    row << std::setw(13) << v.str();
+  }
+  std::ostringstream s2;
+  s2 << std::setprecision(4) << st.sigma2;
+  row << std::setw(11) << s2.str() << std::setw(8) << (st.stable ? "yes" : "no") << std::setw(9)
+      << (st.passive ? "yes" : "no");
+  for (const auto& c : st.switch_to) {
+    row << "-> " << c.to_state;
+    if (c.variable == "position" || c.variable == "velocity") {
+      const bool pos = c.variable == "position";
+      row << (pos ? " at x " : " at xd ") << (c.rising ? ">= " : "<= ") << std::setprecision(4)
+          << c.threshold + (c.rising ? c.hysteresis : -c.hysteresis) << (pos ? " m" : " m/s");
+    } else if (c.variable == "time") {
+      row << " after " << std::setprecision(4) << c.threshold << " s in the state";
+    }
+    row << " (v " << std::setprecision(3) << c.velocity << " m/s, f " << c.force << " N) ";
+  }
+  return row.str();
+}
 
-  out << "model " << model_path << ": method " << m.method << ", " << m.num_states()
-      << " states, output " << m.output << ", mean |e| on its trial " << m.mean_abs_error
-      << " N, log-likelihood " << m.loglik << "\n\n";
+void PrintStates(const id::Model& m, std::ostream& out) {
   std::ostringstream head;
   head << std::left << std::setw(6) << "state" << std::setw(10) << "samples";
   for (const auto& r : m.regressors) head << std::setw(13) << ("theta[" + r + "]");
@@ -258,30 +275,7 @@ void RunReport(const std::string& model_path, const TrialSource& source,
        << "switch";
   out << head.str() << '\n';
   for (int i = 0; i < m.num_states(); ++i) {
-    const auto& st = m.states[static_cast<std::size_t>(i)];
-    std::ostringstream row;
-    row << std::left << std::setw(6) << i << std::setw(10) << st.n_samples;
-    for (Eigen::Index c = 0; c < st.theta.size(); ++c) {
-      std::ostringstream v;
-      v << std::setprecision(5) << st.theta[c];
-      row << std::setw(13) << v.str();
-    }
-    std::ostringstream s2;
-    s2 << std::setprecision(4) << st.sigma2;
-    row << std::setw(11) << s2.str() << std::setw(8) << (st.stable ? "yes" : "no") << std::setw(9)
-        << (st.passive ? "yes" : "no");
-    for (const auto& c : st.switch_to) {
-      row << "-> " << c.to_state;
-      if (c.variable == "position" || c.variable == "velocity") {
-        const bool pos = c.variable == "position";
-        row << (pos ? " at x " : " at xd ") << (c.rising ? ">= " : "<= ") << std::setprecision(4)
-            << c.threshold + (c.rising ? c.hysteresis : -c.hysteresis) << (pos ? " m" : " m/s");
-      } else if (c.variable == "time") {
-        row << " after " << std::setprecision(4) << c.threshold << " s in the state";
-      }
-      row << " (v " << std::setprecision(3) << c.velocity << " m/s, f " << c.force << " N) ";
-    }
-    out << row.str() << '\n';
+    out << StateRow(m.states[static_cast<std::size_t>(i)], i) << '\n';
   }
   if (m.transition.size() > 0) {
     out << "\ntransition matrix:\n";
@@ -293,8 +287,34 @@ void RunReport(const std::string& model_path, const TrialSource& source,
       out << '\n';
     }
   }
-  // Model error on the given trial: (a) the model run forward along the trial's measured
-  // trajectory (its own switching), (b) the best state per sample (3.53).
+}
+
+// The model run forward along the trial: twice, along the recorded position (the switching
+// sees where the trainer really was), and integrating the velocity from the first position as
+// the haptic node does — the second is the figure that counts (a model that only replays on
+// the recorded position drifts off its thresholds when it runs as the trainer).
+void PrintForwardErrors(const id::Model& m, const id::Regression& reg, std::ostream& out) {
+  id::SimulationInput in = id::SimulationInputFromRegression(reg, m);
+  auto report = [&](const char* what, const id::Model& model, const id::SimulationInput& input) {
+    const Eigen::ArrayXd e = (id::Simulate(model, input).force - reg.y).array();
+    out << "  run forward " << what << ": mean |e| = " << e.abs().mean()
+        << " N, rms = " << std::sqrt(e.square().mean()) << " N, max |e| = " << e.abs().maxCoeff()
+        << " N";
+    if (m.mean_abs_error > 0.0)
+      out << ", " << e.abs().mean() / m.mean_abs_error << "x the identification's";
+    out << '\n';
+  };
+  report("on the recorded position", m, in);
+  in.position.resize(0);
+  id::Model integrated = m;
+  if (reg.position.size() == reg.rows()) integrated.initial_position = reg.position[0];
+  report("integrating the velocity (as the node does; this one counts)", integrated, in);
+}
+
+// Model error on the given trial: (a) the model run forward along the trial's measured
+// trajectory (its own switching), (b) the best state per sample (3.53).
+void PrintModelError(const id::Model& m, const id::Regression& reg, const std::string& input_path,
+                     std::ostream& out) {
   const Eigen::Index n = reg.rows();
   double best_sum = 0.0, best_max = 0.0;
   Eigen::VectorXd row(reg.cols());
@@ -308,26 +328,7 @@ void RunReport(const std::string& model_path, const TrialSource& source,
   }
   out << "\nmodel error on " << input_path << " (" << n << " samples):\n";
   if (reg.velocity.size() == n && reg.t.size() == n) {
-    // Twice: along the recorded position (the switching sees where the trainer really was),
-    // and integrating the velocity from the first position as the haptic node does — the
-    // second is the figure that counts (a model that only replays on the recorded position
-    // drifts off its thresholds when it runs as the trainer).
-    id::SimulationInput in = id::SimulationInputFromRegression(reg, m);
-    auto report = [&](const char* what, const id::Model& model, const id::SimulationInput& input) {
-      const Eigen::ArrayXd e = (id::Simulate(model, input).force - reg.y).array();
-      out << "  run forward " << what << ": mean |e| = " << e.abs().mean()
-          << " N, rms = " << std::sqrt(e.square().mean()) << " N, max |e| = " << e.abs().maxCoeff()
-          << " N";
-      if (m.mean_abs_error > 0.0) {
-        out << ", " << e.abs().mean() / m.mean_abs_error << "x the identification's";
-      }
-      out << '\n';
-    };
-    report("on the recorded position", m, in);
-    in.position.resize(0);
-    id::Model integrated = m;
-    if (reg.position.size() == n) integrated.initial_position = reg.position[0];
-    report("integrating the velocity (as the node does; this one counts)", integrated, in);
+    PrintForwardErrors(m, reg, out);
   } else {
     out << "  run forward: not possible (the file has no time/velocity)\n";
   }
@@ -335,21 +336,83 @@ void RunReport(const std::string& model_path, const TrialSource& source,
       << " N, max = " << best_max << " N\n";
 }
 
-}  // namespace
+struct ReportArgs {
+  std::string model, time_column = "t", position_column = "x";
+  TrialSource trial;
+};
 
-int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  CLI::App app{
-      "skillid: hybrid identification of trainer skill as switching impedances "
-      "f = m*xdd + d*xd + k*x + f0 (Esen 2007, Ch. 3).\n"
-      "Input CSV: a header row, one sample per row, t in seconds; xd/xdd missing from the file "
-      "are derived from x and t by a local quadratic fit (low-pass differentiator); '1' is the "
-      "constant. A haptic_node record is read as it is with --record FILE [--axis x|y|z] "
-      "[--force measured|rendered] (columns: common/haptics/README.md).\n"
-      "Exit codes: 0 ok, 2 usage or input error (one line on stderr), 1 internal error.",
-      "skillid"};
-  app.require_subcommand(1);
+void RunReport(const ReportArgs& a, std::ostream& out) {
+  const id::Model m = id::LoadModel(a.model);
+  bool fixed = false;
+  const id::CsvTable table = LoadTrial(a.trial, a.time_column, "--input", &fixed, out);
+  const std::string input_path = fixed ? a.trial.record : a.trial.input;
+  id::RegressionConfig rc;
+  rc.output_column = fixed ? "f" : m.output;
+  rc.regressors = m.regressors;
+  rc.time_column = fixed ? "t" : a.time_column;
+  rc.position_column = fixed ? "x" : a.position_column;
+  rc.derivative = m.derivative;
+  const id::Regression reg = id::BuildRegression(table, rc);
 
-  IdentifyArgs ia;
+  out << "model " << a.model << ": method " << m.method << ", " << m.num_states()
+      << " states, output " << m.output << ", mean |e| on its trial " << m.mean_abs_error
+      << " N, log-likelihood " << m.loglik << "\n\n";
+  PrintStates(m, out);
+  PrintModelError(m, reg, input_path, out);
+}
+
+// The registry's method options, one CLI option per flag: a flag in several rows once, with its
+// first row's help and default and the methods that have it.
+void AddMethodOptions(CLI::App* cmd, std::map<std::string, MethodOptionArg>* args) {
+  using Kind = id::MethodOption::Kind;
+  std::vector<id::MethodOption> options;
+  std::map<std::string, std::string> users;  // flag -> "kmeans, wkm"
+  for (const auto& row : id::Methods()) {
+    for (const auto& o : row.options) {
+      std::string& u = users[o.flag];
+      if (u.empty()) options.push_back(o);
+      u += (u.empty() ? "" : ", ") + row.name;
+    }
+  }
+  for (const auto& o : options) {
+    MethodOptionArg& arg = (*args)[o.flag];
+    arg.value = o.default_value;
+    id::OptionValue& v = arg.value;
+    const std::string help = o.help + " (for " + users[o.flag] + ")";
+    CLI::Option* opt = nullptr;
+    switch (o.kind) {
+      case Kind::kFlag:
+        opt = cmd->add_flag(o.flag, v.flag, help);
+        break;
+      case Kind::kPositiveInt:
+        opt = cmd->add_option(o.flag, v.integer, help)->check(CLI::PositiveNumber);
+        break;
+      case Kind::kNonNegativeInt:
+        opt = cmd->add_option(o.flag, v.integer, help)->check(CLI::NonNegativeNumber);
+        break;
+      case Kind::kSeed:
+        opt = cmd->add_option(o.flag, v.seed, help)->check(cli::NonNegativeInteger());
+        break;
+      case Kind::kNumber:
+        opt = cmd->add_option(o.flag, v.number, help);
+        break;
+      case Kind::kChoice:
+        opt = cmd->add_option(o.flag, v.text, help)->check(CLI::IsMember(o.choices));
+        break;
+    }
+    if (o.show_default && o.kind != Kind::kFlag) opt->capture_default_str();
+    arg.option = opt;
+  }
+}
+
+std::string MethodHelp() {
+  std::string help = "identification method:";
+  for (const auto& row : id::Methods()) help += " " + row.name + " = " + row.description + ";";
+  help.pop_back();
+  return help;
+}
+
+CLI::App* AddIdentify(CLI::App& app, IdentifyArgs& ia) {
   CLI::App* identify = app.add_subcommand("identify", "identify a trainer model from a trial");
   AddTrialOptions(identify, ia.trial, "--input", "trial CSV (header row, e.g. t,x,f; t in s)");
   identify->add_option("--output-column", ia.output_column, "measured force column (--input)")
@@ -358,53 +421,15 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
       ->add_option("--regressors", ia.regressors,
                    "comma list of regressors: xdd, xd, x, 1 or CSV column names (max 4)")
       ->capture_default_str();
-  identify
-      ->add_option("--method", ia.method,
-                   "kmeans (baseline), wkm (weighted K-means in "
-                   "parameter space), ssimp (HMM)")
-      ->check(CLI::IsMember({"kmeans", "wkm", "ssimp"}))
+  identify->add_option("--method", ia.method, MethodHelp())
+      ->check(CLI::IsMember(id::MethodNames()))
       ->capture_default_str();
   identify
       ->add_option("--states", ia.states,
                    "number of states N, or auto (error + intensity "
                    "analysis over 1..--max-states)")
       ->capture_default_str();
-  identify
-      ->add_option(
-          "--neighbors", ia.neighbors,
-          "WKM local dataset size c (default: from the data, max(10, n/14), doubled while the "
-          "local datasets are singular)")
-      ->check(CLI::PositiveNumber);
-  identify
-      ->add_option("--neighborhood", ia.neighborhood,
-                   "WKM local datasets: knn (nearest in regressor space) or time (window)")
-      ->check(CLI::IsMember({"knn", "time"}))
-      ->capture_default_str();
-  identify
-      ->add_option("--window", ia.window,
-                   "intensity analysis window h in samples (0: auto n/140, 1: off)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  identify
-      ->add_option("--restarts", ia.restarts,
-                   "random restarts (default kmeans 20, wkm 50, ssimp 10)")
-      ->check(CLI::PositiveNumber);
-  identify->add_option("--seed", ia.seed, "random seed (results are deterministic)")
-      ->check(cli::NonNegativeInteger())
-      ->capture_default_str();
-  identify->add_option("--topology", ia.topology, "SS-Imp topology")
-      ->check(CLI::IsMember({"left-right", "ergodic"}))
-      ->capture_default_str();
-  identify
-      ->add_option("--switching", ia.switching,
-                   "SS-Imp switching: viterbi, or min-error (3.53-3.55, stops at --epsilon)")
-      ->check(CLI::IsMember({"viterbi", "min-error"}))
-      ->capture_default_str();
-  identify->add_option("--iterations", ia.iterations, "SS-Imp Baum-Welch iterations (max)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  identify->add_option("--epsilon", ia.epsilon, "SS-Imp min-error threshold [N]")
-      ->capture_default_str();
+  AddMethodOptions(identify, &ia.method_options);
   identify->add_option("--max-states", ia.max_states, "largest s tried by --states auto")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -421,41 +446,65 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
                    "half window w of the differentiator [samples]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  identify->add_flag("--no-refine", ia.no_refine,
-                     "WKM: plain thesis Step 3 (no boundary refinement)");
-  identify
-      ->add_option("--min-segment", ia.min_segment,
-                   "boundary refinement dissolves a state's visit shorter than this [samples] "
-                   "into its neighbour (0 = from the data: the samples in 2.5 ms, at least 2)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
   identify->add_flag("--quiet", ia.quiet, "no progress line on stderr");
   identify->add_option("--out", ia.out, "model JSON to write")->required();
+  return identify;
+}
 
-  std::string model, sim_out, time_col = "t", vel_col = "xd", pos_col = "x";
-  TrialSource sim_src, rep_src;
+struct SimulateArgs {
+  std::string model, out, time_column = "t", velocity_column = "xd", position_column = "x";
+  TrialSource trial;
+};
+
+CLI::App* AddSimulate(CLI::App& app, SimulateArgs& sa) {
   CLI::App* simulate =
       app.add_subcommand("simulate", "run a model forward along a velocity profile");
-  simulate->add_option("--model", model, "model JSON")->required();
-  AddTrialOptions(simulate, sim_src, "--velocity",
+  simulate->add_option("--model", sa.model, "model JSON")->required();
+  AddTrialOptions(simulate, sa.trial, "--velocity",
                   "CSV with t and xd and/or x (xd missing: derived from x like identify; x "
                   "given: the model follows it, else it integrates xd)");
-  simulate->add_option("--out", sim_out, "CSV to write: t,x,xd,xdd,f,state")->required();
-  simulate->add_option("--time-column", time_col, "time column [s] (--velocity)")
+  simulate->add_option("--out", sa.out, "CSV to write: t,x,xd,xdd,f,state")->required();
+  simulate->add_option("--time-column", sa.time_column, "time column [s] (--velocity)")
       ->capture_default_str();
-  simulate->add_option("--velocity-column", vel_col, "velocity column [m/s] (--velocity)")
+  simulate
+      ->add_option("--velocity-column", sa.velocity_column, "velocity column [m/s] (--velocity)")
       ->capture_default_str();
-  simulate->add_option("--position-column", pos_col, "position column [m] (--velocity)")
+  simulate->add_option("--position-column", sa.position_column, "position column [m] (--velocity)")
       ->capture_default_str();
+  return simulate;
+}
 
+CLI::App* AddReport(CLI::App& app, ReportArgs& ra) {
   CLI::App* report =
       app.add_subcommand("report", "print a model's states and its error on a trial");
-  report->add_option("--model", model, "model JSON")->required();
-  AddTrialOptions(report, rep_src, "--input", "trial CSV");
-  report->add_option("--time-column", time_col, "time column [s] (--input)")->capture_default_str();
-  report->add_option("--position-column", pos_col, "position column [m] (--input)")
+  report->add_option("--model", ra.model, "model JSON")->required();
+  AddTrialOptions(report, ra.trial, "--input", "trial CSV");
+  report->add_option("--time-column", ra.time_column, "time column [s] (--input)")
       ->capture_default_str();
+  report->add_option("--position-column", ra.position_column, "position column [m] (--input)")
+      ->capture_default_str();
+  return report;
+}
 
+}  // namespace
+
+int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  CLI::App app{
+      "skillid: hybrid identification of trainer skill as switching impedances "
+      "f = m*xdd + d*xd + k*x + f0 (Esen 2007, Ch. 3).\n"
+      "Input CSV: a header row, one sample per row, t in seconds; xd/xdd missing from the file "
+      "are derived from x and t by a local quadratic fit (low-pass differentiator); '1' is the "
+      "constant. A haptic_node record is read as it is with --record FILE [--axis x|y|z] "
+      "[--force measured|rendered] (columns: common/haptics/README.md).\n"
+      "Exit codes: 0 ok, 2 usage or input error (one line on stderr), 1 internal error.",
+      "skillid"};
+  app.require_subcommand(1);
+  IdentifyArgs ia;
+  SimulateArgs sa;
+  ReportArgs ra;
+  CLI::App* identify = AddIdentify(app, ia);
+  CLI::App* simulate = AddSimulate(app, sa);
+  CLI::App* report = AddReport(app, ra);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -474,9 +523,10 @@ int RunSkillid(int argc, const char* const* argv, std::ostream& out, std::ostrea
     if (identify->parsed()) {
       RunIdentify(ia, out, err);
     } else if (simulate->parsed()) {
-      RunSimulate(model, sim_src, sim_out, time_col, vel_col, pos_col, out);
+      RunSimulate(sa.model, sa.trial, sa.out, sa.time_column, sa.velocity_column,
+                  sa.position_column, out);
     } else if (report->parsed()) {
-      RunReport(model, rep_src, time_col, pos_col, out);
+      RunReport(ra, out);
     }
   } catch (const core::InputError& e) {
     err << "skillid: " << e.what() << '\n';

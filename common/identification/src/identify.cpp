@@ -36,17 +36,183 @@ Model IdentifyWkmChoosingC(const Regression& r, const IdentifyConfig& config, in
   }
 }
 
-std::map<std::string, MethodFn>& Registry() {
-  static std::map<std::string, MethodFn> methods = {
-      {"kmeans",
-       [](const Regression& r, const IdentifyConfig& c, int s, const ProgressFn& p) {
-         return IdentifyKMeans(r, c.regression, s, c.kmeans, p);
+using Kind = MethodOption::Kind;
+
+OptionValue Integer(int v) {
+  OptionValue o;
+  o.integer = v;
+  return o;
+}
+OptionValue Seed(uint64_t v) {
+  OptionValue o;
+  o.seed = v;
+  return o;
+}
+OptionValue Number(double v) {
+  OptionValue o;
+  o.number = v;
+  return o;
+}
+OptionValue Text(const std::string& v) {
+  OptionValue o;
+  o.text = v;
+  return o;
+}
+
+// The options every method has, each into the method's own part of the configuration
+// (`part` selects it: c.kmeans, c.wkm or c.ssimp).
+template <class Part>
+std::vector<MethodOption> CommonOptions(Part IdentifyConfig::*part) {
+  return {
+      {"--seed",
+       "random seed (results are deterministic)",
+       Kind::kSeed,
+       Seed(1),
+       true,
+       {},
+       [part](const OptionValue& v, IdentifyConfig* c) { (c->*part).seed = v.seed; }},
+      {"--window",
+       "intensity analysis window h in samples (0: auto n/140, 1: off)",
+       Kind::kNonNegativeInt,
+       Integer(0),
+       true,
+       {},
+       [part](const OptionValue& v, IdentifyConfig* c) {
+         (c->*part).intensity_window = v.integer;
        }},
-      {"wkm", [](const Regression& r, const IdentifyConfig& c, int s,
-                 const ProgressFn& p) { return IdentifyWkmChoosingC(r, c, s, p); }},
-      {"ssimp", [](const Regression& r, const IdentifyConfig& c, int s,
-                   const ProgressFn& p) { return IdentifySsImp(r, c.regression, s, c.ssimp, p); }},
+      {"--restarts",
+       "random restarts (default: the method's own, in its --method line)",
+       Kind::kPositiveInt,
+       Integer(0),
+       false,
+       {},
+       [part](const OptionValue& v, IdentifyConfig* c) {
+         if (v.given) (c->*part).restarts = v.integer;
+       }},
   };
+}
+
+template <class Part>
+MethodOption MinSegmentOption(Part IdentifyConfig::*part) {
+  return {"--min-segment",
+          "boundary refinement dissolves a state's visit shorter than this [samples] into its "
+          "neighbour (0 = from the data: the samples in 2.5 ms, at least 2)",
+          Kind::kNonNegativeInt,
+          Integer(0),
+          true,
+          {},
+          [part](const OptionValue& v, IdentifyConfig* c) { (c->*part).min_segment = v.integer; }};
+}
+
+MethodInfo KMeansRow() {
+  MethodInfo m{"kmeans",
+               "K-means on the rows [regressors, force], LS per cluster: the baseline (thesis "
+               "Sec. 3.2.1; " +
+                   std::to_string(KMeansConfig{}.restarts) + " restarts)",
+               CommonOptions(&IdentifyConfig::kmeans),
+               [](const Regression& r, const IdentifyConfig& c, int s, const ProgressFn& p) {
+                 return IdentifyKMeans(r, c.regression, s, c.kmeans, p);
+               }};
+  m.options.push_back(MinSegmentOption(&IdentifyConfig::kmeans));
+  return m;
+}
+
+MethodInfo WkmRow() {
+  MethodInfo m{"wkm",
+               "weighted K-means in parameter space (thesis Sec. 3.2.2, 3.3.3; " +
+                   std::to_string(WkmConfig{}.restarts) + " restarts)",
+               CommonOptions(&IdentifyConfig::wkm),
+               [](const Regression& r, const IdentifyConfig& c, int s, const ProgressFn& p) {
+                 return IdentifyWkmChoosingC(r, c, s, p);
+               }};
+  m.options.push_back(MinSegmentOption(&IdentifyConfig::wkm));
+  m.options.push_back(
+      {"--neighbors",
+       "local dataset size c (default: from the data, max(10, n/14), doubled while the "
+       "local datasets are singular)",
+       Kind::kPositiveInt,
+       Integer(0),
+       false,
+       {},
+       [](const OptionValue& v, IdentifyConfig* c) {
+         c->wkm.neighbors = v.given ? v.integer : 0;  // 0: chosen from the data
+       }});
+  m.options.push_back({"--neighborhood",
+                       "local datasets: knn (nearest in regressor space) or time (window)",
+                       Kind::kChoice,
+                       Text("knn"),
+                       true,
+                       {"knn", "time"},
+                       [](const OptionValue& v, IdentifyConfig* c) {
+                         c->wkm.neighborhood = v.text == "time" ? Neighborhood::kTimeWindow
+                                                                : Neighborhood::kRegressorSpace;
+                       }});
+  m.options.push_back(
+      {"--no-refine",
+       "plain thesis Step 3 (no boundary refinement)",
+       Kind::kFlag,
+       OptionValue{},
+       false,
+       {},
+       [](const OptionValue& v, IdentifyConfig* c) { c->wkm.refine_boundaries = !v.flag; }});
+  return m;
+}
+
+MethodInfo SsImpRow() {
+  MethodInfo m{"ssimp",
+               "stochastically switching impedances, an HMM (thesis Sec. 3.3.4; " +
+                   std::to_string(SsImpConfig{}.restarts) + " restarts)",
+               CommonOptions(&IdentifyConfig::ssimp),
+               [](const Regression& r, const IdentifyConfig& c, int s, const ProgressFn& p) {
+                 return IdentifySsImp(r, c.regression, s, c.ssimp, p);
+               }};
+  m.options.push_back({"--topology",
+                       "HMM topology",
+                       Kind::kChoice,
+                       Text("left-right"),
+                       true,
+                       {"left-right", "ergodic"},
+                       [](const OptionValue& v, IdentifyConfig* c) {
+                         c->ssimp.topology =
+                             v.text == "ergodic" ? Topology::kErgodic : Topology::kLeftRight;
+                       }});
+  m.options.push_back({"--switching",
+                       "switching: viterbi, or min-error (3.53-3.55, stops at --epsilon)",
+                       Kind::kChoice,
+                       Text("viterbi"),
+                       true,
+                       {"viterbi", "min-error"},
+                       [](const OptionValue& v, IdentifyConfig* c) {
+                         c->ssimp.switching =
+                             v.text == "min-error" ? Switching::kMinimumError : Switching::kViterbi;
+                         c->ssimp.stop_on_model_error = v.text == "min-error";
+                       }});
+  m.options.push_back(
+      {"--iterations",
+       "Baum-Welch iterations (max)",
+       Kind::kPositiveInt,
+       Integer(100),
+       true,
+       {},
+       [](const OptionValue& v, IdentifyConfig* c) { c->ssimp.max_iterations = v.integer; }});
+  m.options.push_back(
+      {"--epsilon",
+       "min-error threshold [N]",
+       Kind::kNumber,
+       Number(3.0),
+       true,
+       {},
+       [](const OptionValue& v, IdentifyConfig* c) { c->ssimp.epsilon = v.number; }});
+  return m;
+}
+
+// The registry: one row per method (name, description, options, the method).
+std::map<std::string, MethodInfo>& Registry() {
+  static std::map<std::string, MethodInfo> methods = [] {
+    std::map<std::string, MethodInfo> m;
+    for (MethodInfo row : {KMeansRow(), WkmRow(), SsImpRow()}) m[row.name] = std::move(row);
+    return m;
+  }();
   return methods;
 }
 
@@ -58,13 +224,26 @@ std::string Accepted() {
 
 }  // namespace
 
+std::vector<MethodInfo> Methods() {
+  std::vector<MethodInfo> rows;
+  for (const auto& kv : Registry()) rows.push_back(kv.second);
+  return rows;
+}
+
 std::vector<std::string> MethodNames() {
   std::vector<std::string> names;
   for (const auto& kv : Registry()) names.push_back(kv.first);
   return names;
 }
 
-void RegisterMethod(const std::string& name, MethodFn fn) { Registry()[name] = std::move(fn); }
+void RegisterMethod(MethodInfo info) {
+  std::string name = info.name;
+  Registry()[name] = std::move(info);
+}
+
+void RegisterMethod(const std::string& name, MethodFn fn) {
+  RegisterMethod(MethodInfo{name, "", {}, std::move(fn)});
+}
 
 Model Identify(const Regression& reg, const IdentifyConfig& config, const ProgressFn& progress) {
   const auto it = Registry().find(config.method);
@@ -84,7 +263,7 @@ Model Identify(const Regression& reg, const IdentifyConfig& config, const Progre
                              std::to_string(p) + " regressors x " + std::to_string(config.states) +
                              " states");
     }
-    return it->second(reg, config, config.states, progress);
+    return it->second.fn(reg, config, config.states, progress);
   }
   // Error analysis (3.22–3.23) and intensity analysis (3.24–3.25) over s = 1..max_states.
   std::vector<StateCandidate> candidates;
@@ -93,7 +272,7 @@ Model Identify(const Regression& reg, const IdentifyConfig& config, const Progre
     if (progress) progress("state selection", s - 1, config.selection.max_states);
     Model m;
     try {
-      m = it->second(reg, config, s, {});
+      m = it->second.fn(reg, config, s, {});
     } catch (const core::InputError&) {
       if (s == 1) throw;
       break;  // s states cannot be identified from these data: stop the search here

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "hvt/identification/identify.hpp"
 #include "skillid_app.hpp"
 
 namespace hvt::skillid {
@@ -305,6 +306,57 @@ TEST(SkillidCli, RecordErrorsAreOneLineNamingFileColumnAndFix) {
   ExpectUsageError(
       RunBinary("report --model " + Write("m.json", "{}") + " --velocity " + kWallRecord),
       "--velocity");
+}
+
+// Adding a method is one registry row: skillid offers it, its description and its options,
+// validates them and hands their values to it.
+TEST(SkillidCli, ARegisteredMethodIsAChoiceWithItsDescriptionAndOptions) {
+  namespace id = identification;
+  static int seen_iterations = -1;
+  id::MethodInfo row{
+      "kmeans-test",
+      "k-means with its own iteration limit (a test row)",
+      {},
+      [](const id::Regression& r, const id::IdentifyConfig& c, int s, const id::ProgressFn& p) {
+        seen_iterations = c.kmeans.max_iterations;
+        return id::IdentifyKMeans(r, c.regression, s, c.kmeans, p);
+      }};
+  id::OptionValue def;
+  def.integer = 300;
+  row.options.push_back({"--lloyd-iterations",
+                         "Lloyd iterations per start",
+                         id::MethodOption::Kind::kPositiveInt,
+                         def,
+                         true,
+                         {},
+                         [](const id::OptionValue& v, id::IdentifyConfig* c) {
+                           c->kmeans.max_iterations = v.integer;
+                         }});
+  id::RegisterMethod(row);
+
+  const char* help[] = {"skillid", "identify", "--help"};
+  std::ostringstream out, err;
+  EXPECT_EQ(RunSkillid(3, help, out, err), 0);
+  EXPECT_NE(out.str().find("kmeans-test = k-means with its own iteration limit"), std::string::npos)
+      << out.str();
+  EXPECT_NE(out.str().find("--lloyd-iterations"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("(for kmeans-test)"), std::string::npos) << out.str();
+
+  const std::string in = Write("arx.csv", ArxCsv());
+  const std::string model = Dir() + "/m.json";
+  const char* run[] = {
+      "skillid",  "identify",     "--method",   "kmeans-test", "--lloyd-iterations",
+      "7",        "--regressors", "x,1",        "--quiet",     "--input",
+      in.c_str(), "--out",        model.c_str()};
+  std::ostringstream out2, err2;
+  EXPECT_EQ(RunSkillid(13, run, out2, err2), 0) << err2.str();
+  EXPECT_EQ(seen_iterations, 7);
+  EXPECT_NE(Slurp(model).find("\"format\": \"hvt.skill_model/1\""), std::string::npos);
+
+  run[5] = "0";  // validated as the row says: a positive number
+  std::ostringstream out3, err3;
+  EXPECT_EQ(RunSkillid(13, run, out3, err3), 2);
+  EXPECT_NE(err3.str().find("--lloyd-iterations"), std::string::npos) << err3.str();
 }
 
 TEST(SkillidCli, InProcessRunReturnsUsageCodeForMissingRequiredFlag) {
