@@ -95,6 +95,104 @@ CsvTable SelectTrial(const CsvTable& record, int wanted, int* chosen) {
 
 }  // namespace
 
+namespace {
+
+// The rows up to the first end of the task (end point, overshoot or time limit in 'events').
+void CutAtTaskEnd(CsvTable* record, RecordTrial* out) {
+  const int ie = record->Find("events");
+  if (ie < 0) return;
+  constexpr uint32_t kTaskEnd = 4u | 8u | 16u;  // end point, overshoot, time limit
+  const auto& ev = record->columns[static_cast<std::size_t>(ie)];
+  for (std::size_t r = 0; r < ev.size(); ++r) {
+    if (ev[r] >= 0.0 && (static_cast<uint32_t>(ev[r]) & kTaskEnd) != 0) {
+      out->task_end_row = r + 1;
+      out->rows_after_task_end = ev.size() - (r + 1);
+      for (auto& c : record->columns) c.resize(r + 1);
+      break;
+    }
+  }
+}
+
+// x, y or z: as given, or (auto) the record's task_axis column, else z.
+std::string ChooseAxis(const CsvTable& record, const std::string& given) {
+  if (given != "auto") {
+    if (given != "x" && given != "y" && given != "z") {
+      throw InputError("--axis: '" + given + "' is not an axis (accepted: x, y, z, auto)");
+    }
+    return given;
+  }
+  const int ia = record.Find("task_axis");
+  if (ia < 0 || record.rows() == 0) return "z";
+  const double v = record.columns[static_cast<std::size_t>(ia)][0];
+  if (v != 0.0 && v != 1.0 && v != 2.0) {
+    throw InputError(record.source + ": row 1, column 'task_axis': " + Num(v) +
+                     " is not an axis (accepted: 0 = x, 1 = y, 2 = z)");
+  }
+  return v == 0.0 ? "x" : v == 1.0 ? "y" : "z";
+}
+
+// Time in seconds from the trial start, from t_ns, t_s or t (named in *column).
+std::vector<double> TimeFromTrialStart(const CsvTable& record, std::string* column) {
+  const std::string& src = record.source;
+  double scale = 1.0;
+  for (const char* name : {"t_ns", "t_s", "t"}) {
+    if (record.Find(name) >= 0) {
+      *column = name;
+      scale = *column == "t_ns" ? 1e-9 : 1.0;
+      break;
+    }
+  }
+  if (column->empty()) {
+    throw InputError(src + ": a haptic_node record needs a time column 't_ns' [ns] or 't_s' [s]");
+  }
+  const std::vector<double>& t_raw = record.Column(*column);
+  if (*column != "t_ns") CheckTimeInSeconds(t_raw, src, *column);
+  std::vector<double> t(t_raw.size());
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    // Subtract first (t_ns ~ 1e13 is exact in a double; its difference keeps every ns).
+    t[k] = (t_raw[k] - t_raw[0]) * scale;
+    if (k > 0 && !(t[k] > t[k - 1])) {
+      throw InputError(src + ": row " + std::to_string(k + 1) + ", column '" + *column +
+                       "': time does not increase");
+    }
+  }
+  return t;
+}
+
+// --time ticks: the tick number x the median period (rounded to 1 µs) instead of the clock.
+void TimeFromTicks(const CsvTable& record, std::vector<double>* t) {
+  const std::vector<double>& seq = record.Column("seq");
+  std::vector<double> steps(t->size() - 1);
+  for (std::size_t k = 1; k < t->size(); ++k) steps[k - 1] = (*t)[k] - (*t)[k - 1];
+  const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  const double period = std::max(1e-6, std::round(*mid * 1e6) * 1e-6);
+  for (std::size_t k = 0; k < t->size(); ++k) {
+    (*t)[k] = (seq[k] - seq[0]) * period;
+    if (k > 0 && !((*t)[k] > (*t)[k - 1])) {
+      throw InputError(record.source + ": row " + std::to_string(k + 1) +
+                       ", column 'seq': tick number does not increase");
+    }
+  }
+}
+
+// A rendered force exists only where the scene rendered a force (causality 0), not a velocity.
+void CheckForceRendered(const CsvTable& record, const std::string& axis) {
+  const int ic = record.Find("causality");
+  if (ic < 0) return;
+  const auto& c = record.columns[static_cast<std::size_t>(ic)];
+  const auto it = std::find_if(c.begin(), c.end(), [](double e) { return e != 0.0; });
+  if (it != c.end()) {
+    throw InputError(record.source + ": row " + std::to_string(it - c.begin() + 1) +
+                     ", column 'causality' = " + Num(*it) + ": the scene rendered a velocity (vd" +
+                     axis +
+                     "), not a force, there; "
+                     "identify the measured force (--force measured)");
+  }
+}
+
+}  // namespace
+
 RecordTrial TrialFromRecord(const CsvTable& whole, const RecordOptions& options) {
   const std::string& src = whole.source;
   RecordTrial out;
@@ -102,33 +200,8 @@ RecordTrial TrialFromRecord(const CsvTable& whole, const RecordOptions& options)
     throw InputError("--until: '" + options.until + "' (accepted: task_end, stop)");
   }
   CsvTable record = SelectTrial(whole, options.trial, &out.trial);
-  if (const int ie = record.Find("events"); options.until == "task_end" && ie >= 0) {
-    constexpr uint32_t kTaskEnd = 4u | 8u | 16u;  // end point, overshoot, time limit
-    const auto& ev = record.columns[static_cast<std::size_t>(ie)];
-    for (std::size_t r = 0; r < ev.size(); ++r) {
-      if (ev[r] >= 0.0 && (static_cast<uint32_t>(ev[r]) & kTaskEnd) != 0) {
-        out.task_end_row = r + 1;
-        out.rows_after_task_end = ev.size() - (r + 1);
-        for (auto& c : record.columns) c.resize(r + 1);
-        break;
-      }
-    }
-  }
-  std::string axis = options.axis;
-  if (axis == "auto") {
-    axis = "z";
-    const int ia = record.Find("task_axis");
-    if (ia >= 0 && record.rows() > 0) {
-      const double v = record.columns[static_cast<std::size_t>(ia)][0];
-      if (v != 0.0 && v != 1.0 && v != 2.0) {
-        throw InputError(src + ": row 1, column 'task_axis': " + Num(v) +
-                         " is not an axis (accepted: 0 = x, 1 = y, 2 = z)");
-      }
-      axis = v == 0.0 ? "x" : v == 1.0 ? "y" : "z";
-    }
-  } else if (axis != "x" && axis != "y" && axis != "z") {
-    throw InputError("--axis: '" + axis + "' is not an axis (accepted: x, y, z, auto)");
-  }
+  if (options.until == "task_end") CutAtTaskEnd(&record, &out);
+  const std::string axis = ChooseAxis(record, options.axis);
   if (options.force != "measured" && options.force != "rendered") {
     throw InputError("--force: '" + options.force + "' (accepted: measured, rendered)");
   }
@@ -140,44 +213,9 @@ RecordTrial TrialFromRecord(const CsvTable& whole, const RecordOptions& options)
   out.velocity_column = "v" + axis;
   out.force_column = (options.force == "rendered" ? "fd" : "f") + axis;
 
-  // Time in seconds from the trial start.
-  std::vector<double> t;
-  double scale = 1.0;
-  for (const char* name : {"t_ns", "t_s", "t"}) {
-    if (record.Find(name) >= 0) {
-      out.time_column = name;
-      scale = out.time_column == "t_ns" ? 1e-9 : 1.0;
-      break;
-    }
-  }
-  if (out.time_column.empty()) {
-    throw InputError(src + ": a haptic_node record needs a time column 't_ns' [ns] or 't_s' [s]");
-  }
-  const std::vector<double>& t_raw = record.Column(out.time_column);
-  if (out.time_column != "t_ns") CheckTimeInSeconds(t_raw, src, out.time_column);
-  t.resize(t_raw.size());
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    // Subtract first (t_ns ~ 1e13 is exact in a double; its difference keeps every ns).
-    t[k] = (t_raw[k] - t_raw[0]) * scale;
-    if (k > 0 && !(t[k] > t[k - 1])) {
-      throw InputError(src + ": row " + std::to_string(k + 1) + ", column '" + out.time_column +
-                       "': time does not increase");
-    }
-  }
+  std::vector<double> t = TimeFromTrialStart(record, &out.time_column);
   if (options.time == "ticks" && t.size() >= 2) {
-    const std::vector<double>& seq = record.Column("seq");
-    std::vector<double> steps(t.size() - 1);
-    for (std::size_t k = 1; k < t.size(); ++k) steps[k - 1] = t[k] - t[k - 1];
-    const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
-    std::nth_element(steps.begin(), mid, steps.end());
-    const double period = std::max(1e-6, std::round(*mid * 1e6) * 1e-6);
-    for (std::size_t k = 0; k < t.size(); ++k) {
-      t[k] = (seq[k] - seq[0]) * period;
-      if (k > 0 && !(t[k] > t[k - 1])) {
-        throw InputError(src + ": row " + std::to_string(k + 1) +
-                         ", column 'seq': tick number does not increase");
-      }
-    }
+    TimeFromTicks(record, &t);
     out.time_column = "seq";
   }
   const std::vector<double>& x = record.Column(out.position_column);
@@ -187,20 +225,7 @@ RecordTrial TrialFromRecord(const CsvTable& whole, const RecordOptions& options)
   }
   const std::vector<double>& v = record.Column(out.velocity_column);
   const std::vector<double>& f = record.Column(out.force_column);
-  if (options.force == "rendered") {
-    const int ic = record.Find("causality");
-    if (ic >= 0) {
-      const auto& c = record.columns[static_cast<std::size_t>(ic)];
-      const auto it = std::find_if(c.begin(), c.end(), [](double e) { return e != 0.0; });
-      if (it != c.end()) {
-        throw InputError(src + ": row " + std::to_string(it - c.begin() + 1) +
-                         ", column 'causality' = " + Num(*it) +
-                         ": the scene rendered a velocity (vd" + axis +
-                         "), not a force, there; "
-                         "identify the measured force (--force measured)");
-      }
-    }
-  }
+  if (options.force == "rendered") CheckForceRendered(record, axis);
   out.table.source = src;
   out.table.header = {"t", "x", "xd", "f"};
   out.table.columns = {t, x, v, f};

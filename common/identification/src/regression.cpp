@@ -31,24 +31,93 @@ int Regression::Find(const std::string& name) const {
   return -1;
 }
 
-Regression BuildRegression(const CsvTable& table, const RegressionConfig& config) {
-  const std::string& src = table.source;
-  if (config.regressors.empty()) {
+namespace {
+
+void CheckRegressorNames(const std::string& src, const std::vector<std::string>& regressors) {
+  if (regressors.empty()) {
     throw InputError(src + ": no regressors given (accepted: xdd, xd, x, 1 or column names)");
   }
-  if (static_cast<int>(config.regressors.size()) > kMaxRegressors) {
-    throw InputError(src + ": " + std::to_string(config.regressors.size()) + " regressors given (" +
-                     Join(config.regressors) + "), at most " + std::to_string(kMaxRegressors) +
+  if (static_cast<int>(regressors.size()) > kMaxRegressors) {
+    throw InputError(src + ": " + std::to_string(regressors.size()) + " regressors given (" +
+                     Join(regressors) + "), at most " + std::to_string(kMaxRegressors) +
                      " are supported");
   }
-  for (std::size_t i = 0; i < config.regressors.size(); ++i) {
-    if (config.regressors[i].empty()) throw InputError(src + ": empty regressor name");
+  for (std::size_t i = 0; i < regressors.size(); ++i) {
+    if (regressors[i].empty()) throw InputError(src + ": empty regressor name");
     for (std::size_t j = 0; j < i; ++j) {
-      if (config.regressors[i] == config.regressors[j]) {
-        throw InputError(src + ": regressor '" + config.regressors[i] + "' given twice");
+      if (regressors[i] == regressors[j]) {
+        throw InputError(src + ": regressor '" + regressors[i] + "' given twice");
       }
     }
   }
+}
+
+// What is missing from the file, derived once from x and t (the time and position columns).
+class Derivation {
+ public:
+  Derivation(const Regression& r, const RegressionConfig& config) : r_(r), config_(config) {}
+
+  void NeedTime(const std::string& what) const {
+    if (r_.t.size() == 0) {
+      throw InputError(r_.source + ": missing column '" + config_.time_column +
+                       "' (needed to derive '" + what + "', which is not in the file)");
+    }
+  }
+
+  const Derivatives& FromX(const std::string& what) {
+    if (!have_from_x_) {
+      NeedTime(what);
+      if (r_.position.size() == 0) {
+        throw InputError(r_.source + ": missing column '" + config_.position_column +
+                         "' (needed to derive '" + what + "', which is not in the file)");
+      }
+      from_x_ = DifferentiateLocalQuadratic(r_.t, r_.position, config_.derivative, r_.source);
+      have_from_x_ = true;
+    }
+    return from_x_;
+  }
+
+ private:
+  const Regression& r_;
+  const RegressionConfig& config_;
+  Derivatives from_x_;
+  bool have_from_x_ = false;
+};
+
+// Column c of X: the constant, the file's column, or ẋ / ẍ derived (r->derived[c]).
+void FillColumn(const CsvTable& table, const RegressionConfig& config, std::size_t c,
+                Derivation* derivation, Regression* r) {
+  const std::string& name = r->names[c];
+  const auto col = static_cast<Eigen::Index>(c);
+  if (name == kConstant) {
+    r->X.col(col).setOnes();
+  } else if (table.Find(name) >= 0) {
+    r->X.col(col) = ToVector(table.Column(name));
+  } else if (name == kVelocity) {
+    r->X.col(col) = derivation->FromX(name).velocity;
+    r->derived[c] = true;
+  } else if (name == kAcceleration) {
+    if (r->position.size() > 0) {
+      r->X.col(col) = derivation->FromX(name).acceleration;
+    } else if (table.Find(kVelocity) >= 0) {
+      derivation->NeedTime(name);
+      r->X.col(col) =
+          DifferentiateLocalQuadratic(r->t, r->velocity, config.derivative, table.source).velocity;
+    } else {
+      throw InputError(table.source + ": missing column '" + config.position_column +
+                       "' (needed to derive 'xdd', which is not in the file)");
+    }
+    r->derived[c] = true;
+  } else {
+    table.Column(name);  // throws naming the missing column
+  }
+}
+
+}  // namespace
+
+Regression BuildRegression(const CsvTable& table, const RegressionConfig& config) {
+  const std::string& src = table.source;
+  CheckRegressorNames(src, config.regressors);
   Regression r;
   r.source = src;
   r.names = config.regressors;
@@ -65,60 +134,15 @@ Regression BuildRegression(const CsvTable& table, const RegressionConfig& config
   if (table.Find(kVelocity) >= 0) r.velocity = ToVector(table.Column(kVelocity));
 
   // Derive what is missing, once.
-  Derivatives from_x;
-  bool have_from_x = false;
-  auto need_time = [&](const std::string& what) {
-    if (r.t.size() == 0) {
-      throw InputError(src + ": missing column '" + config.time_column + "' (needed to derive '" +
-                       what + "', which is not in the file)");
-    }
-  };
-  auto derive_from_x = [&](const std::string& what) -> const Derivatives& {
-    if (!have_from_x) {
-      need_time(what);
-      if (r.position.size() == 0) {
-        throw InputError(src + ": missing column '" + config.position_column +
-                         "' (needed to derive '" + what + "', which is not in the file)");
-      }
-      from_x = DifferentiateLocalQuadratic(r.t, r.position, config.derivative, src);
-      have_from_x = true;
-    }
-    return from_x;
-  };
+  Derivation derivation(r, config);
   const bool wants_velocity = std::find(r.names.begin(), r.names.end(), kVelocity) != r.names.end();
   if (r.velocity.size() == 0 && (wants_velocity || r.position.size() > 0) && r.t.size() >= 3 &&
       r.position.size() > 0) {
-    r.velocity = derive_from_x(kVelocity).velocity;
+    r.velocity = derivation.FromX(kVelocity).velocity;
   }
-
   r.X.resize(n, static_cast<Eigen::Index>(r.names.size()));
   r.derived.assign(r.names.size(), false);
-  for (std::size_t c = 0; c < r.names.size(); ++c) {
-    const std::string& name = r.names[c];
-    const auto col = static_cast<Eigen::Index>(c);
-    if (name == kConstant) {
-      r.X.col(col).setOnes();
-    } else if (table.Find(name) >= 0) {
-      r.X.col(col) = ToVector(table.Column(name));
-    } else if (name == kVelocity) {
-      r.X.col(col) = derive_from_x(name).velocity;
-      r.derived[c] = true;
-    } else if (name == kAcceleration) {
-      if (r.position.size() > 0) {
-        r.X.col(col) = derive_from_x(name).acceleration;
-      } else if (table.Find(kVelocity) >= 0) {
-        need_time(name);
-        r.X.col(col) =
-            DifferentiateLocalQuadratic(r.t, r.velocity, config.derivative, src).velocity;
-      } else {
-        throw InputError(src + ": missing column '" + config.position_column +
-                         "' (needed to derive 'xdd', which is not in the file)");
-      }
-      r.derived[c] = true;
-    } else {
-      table.Column(name);  // throws naming the missing column
-    }
-  }
+  for (std::size_t c = 0; c < r.names.size(); ++c) FillColumn(table, config, c, &derivation, &r);
   return r;
 }
 

@@ -49,6 +49,15 @@ SsImpWorkspace::SsImpWorkspace(const Regression& reg, int s)
 }
 
 double SsImpWorkspace::ForwardBackward(const HmmParams& hp) noexcept {
+  Emissions(hp);
+  const double loglik = Forward(hp);
+  Backward(hp);
+  Posteriors(hp);
+  return loglik;
+}
+
+// Emissions (3.28), offset per sample by the largest log b so that none underflows.
+void SsImpWorkspace::Emissions(const HmmParams& hp) noexcept {
   const int n = n_, s = s_;
   const Regression& reg = *reg_;
   double log_norm[16];
@@ -57,7 +66,6 @@ double SsImpWorkspace::ForwardBackward(const HmmParams& hp) noexcept {
     log_norm[i] = -0.5 * (kLog2Pi + std::log(hp.sigma2[i]));
     inv2s2[i] = 0.5 / hp.sigma2[i];
   }
-  // Emissions (3.28), offset per sample by the largest log b so that none underflows.
   for (int k = 0; k < n; ++k) {
     double mx = -std::numeric_limits<double>::infinity();
     double* lb = emis_.row(k).data();
@@ -73,7 +81,11 @@ double SsImpWorkspace::ForwardBackward(const HmmParams& hp) noexcept {
       lb[i] = z < -700.0 ? 0.0 : std::exp(z);  // e^-700 ≈ 1e-304: skip libm's slow underflow path
     }
   }
-  // Forward (3.37–3.41).
+}
+
+// Forward (3.37–3.41).
+double SsImpWorkspace::Forward(const HmmParams& hp) noexcept {
+  const int n = n_, s = s_;
   const double* A = hp.transition.data();  // column-major: a_ij = A[i + j*s]
   // log P = Σ offset_k − Σ log c_k (3.44). Every c_k ≥ 1 (the scaled α sums to 1 and each
   // b̃ ≤ 1), so the c_k are multiplied in runs and their log taken once per run.
@@ -113,7 +125,13 @@ double SsImpWorkspace::ForwardBackward(const HmmParams& hp) noexcept {
     }
   }
   loglik -= std::log(c_run);
-  // Backward with the same scale factors (3.42).
+  return loglik;
+}
+
+// Backward with the same scale factors (3.42).
+void SsImpWorkspace::Backward(const HmmParams& hp) noexcept {
+  const int n = n_, s = s_;
+  const double* A = hp.transition.data();
   for (int i = 0; i < s; ++i) beta_(n - 1, i) = scale_[n - 1];
   for (int k = n - 2; k >= 0; --k) {
     const double* bn = emis_.row(k + 1).data();
@@ -125,7 +143,12 @@ double SsImpWorkspace::ForwardBackward(const HmmParams& hp) noexcept {
       be[i] = acc * scale_[k];
     }
   }
-  // γ(i,k) = α̂β̂ / c(k) (normalised posteriors) and Σ_k ξ_ij(k).
+}
+
+// γ(i,k) = α̂β̂ / c(k) (normalised posteriors) and Σ_k ξ_ij(k).
+void SsImpWorkspace::Posteriors(const HmmParams& hp) noexcept {
+  const int n = n_, s = s_;
+  const double* A = hp.transition.data();
   xi_sum_.setZero();
   for (int k = 0; k < n; ++k) {
     double* g = gamma_.row(k).data();
@@ -146,7 +169,6 @@ double SsImpWorkspace::ForwardBackward(const HmmParams& hp) noexcept {
       }
     }
   }
-  return loglik;
 }
 
 void SsImpWorkspace::Reestimate(HmmParams* hp, double sigma2_floor) noexcept {

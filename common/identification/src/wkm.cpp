@@ -674,93 +674,115 @@ struct RestartResult {
   int iterations = 0;
 };
 
-RestartResult OneRestart(const LocalModels& lm, int s, int max_iter, internal::Rng rng) {
-  const int n = lm.n, d = lm.d;
+// k-means++ seeding under the Mahalanobis cost: the s rows of mu; *best = each sample's cost
+// to its nearest seed but the last.
+void SeedCentres(const LocalModels& lm, int s, internal::Rng* rng, RowMat* mu,
+                 Eigen::VectorXd* best) {
+  const int n = lm.n;
   const Eigen::Index width = lm.z.cols();
-  RowMat mu(s, d), g(s, width);
-  RowMat costs(n, s);
-  Eigen::VectorXd best(n);
-  // k-means++ seeding under the Mahalanobis cost.
-  mu.row(0) = lm.xi.row(static_cast<Eigen::Index>(rng.Below(static_cast<uint64_t>(n))));
-  best.setConstant(std::numeric_limits<double>::infinity());
+  mu->row(0) = lm.xi.row(static_cast<Eigen::Index>(rng->Below(static_cast<uint64_t>(n))));
+  best->setConstant(std::numeric_limits<double>::infinity());
   for (int c = 1; c < s; ++c) {
     RowMat g1(1, width);
-    CentreTerms(mu.middleRows(c - 1, 1), lm.p, lm.q, &g1);
+    CentreTerms(mu->middleRows(c - 1, 1), lm.p, lm.q, &g1);
     double total = 0.0;
     for (int j = 0; j < n; ++j) {
       const double v = std::max(0.0, lm.a[j] + lm.z.row(j).dot(g1.row(0)));
-      best[j] = std::min(best[j], v);
-      total += best[j];
+      (*best)[j] = std::min((*best)[j], v);
+      total += (*best)[j];
     }
     int pick = n - 1;
     if (total > 0.0 && std::isfinite(total)) {
-      double u = rng.Uniform() * total;
+      double u = rng->Uniform() * total;
       for (int j = 0; j < n; ++j) {
-        u -= best[j];
+        u -= (*best)[j];
         if (u < 0.0) {
           pick = j;
           break;
         }
       }
     } else {
-      pick = static_cast<int>(rng.Below(static_cast<uint64_t>(n)));
+      pick = static_cast<int>(rng->Below(static_cast<uint64_t>(n)));
     }
-    mu.row(c) = lm.xi.row(pick);
+    mu->row(c) = lm.xi.row(pick);
   }
+}
+
+// Each sample to its nearest centre under (3.8) (costs: n x s without a_j); *best its cost.
+// Returns true if a label changed.
+bool AssignToCentres(const LocalModels& lm, const RowMat& costs, Eigen::VectorXd* best,
+                     std::vector<int>* labels) {
+  bool changed = false;
+  for (int j = 0; j < lm.n; ++j) {
+    int arg = 0;
+    double bc = costs(j, 0);
+    for (int c = 1; c < costs.cols(); ++c) {
+      if (costs(j, c) < bc) {
+        bc = costs(j, c);
+        arg = c;
+      }
+    }
+    (*best)[j] = lm.a[j] + bc;
+    if ((*labels)[static_cast<std::size_t>(j)] != arg) {
+      (*labels)[static_cast<std::size_t>(j)] = arg;
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+// (3.14): weighted centres; an empty cluster is re-seeded at the worst-fitted feature.
+void UpdateCentres(const LocalModels& lm, const std::vector<int>& labels, RowMat* mu,
+                   Eigen::VectorXd* wsum, Eigen::VectorXd* best) {
+  const int n = lm.n;
+  mu->setZero();
+  wsum->setZero();
+  for (int j = 0; j < n; ++j) {
+    const int l = labels[static_cast<std::size_t>(j)];
+    mu->row(l) += lm.weight[j] * lm.xi.row(j);
+    (*wsum)[l] += lm.weight[j];
+  }
+  for (int c = 0; c < mu->rows(); ++c) {
+    if ((*wsum)[c] > 0.0) {
+      mu->row(c) /= (*wsum)[c];
+      continue;
+    }
+    int members = 0;
+    mu->row(c).setZero();
+    for (int j = 0; j < n; ++j) {
+      if (labels[static_cast<std::size_t>(j)] == c) {
+        mu->row(c) += lm.xi.row(j);
+        ++members;
+      }
+    }
+    if (members > 0) {
+      mu->row(c) /= members;  // all weights underflowed: plain mean
+    } else {
+      Eigen::Index far = 0;
+      best->maxCoeff(&far);
+      mu->row(c) = lm.xi.row(far);
+      (*best)[far] = 0.0;
+    }
+  }
+}
+
+RestartResult OneRestart(const LocalModels& lm, int s, int max_iter, internal::Rng rng) {
+  const int n = lm.n, d = lm.d;
+  const Eigen::Index width = lm.z.cols();
+  RowMat mu(s, d), g(s, width);
+  RowMat costs(n, s);
+  Eigen::VectorXd best(n);
+  SeedCentres(lm, s, &rng, &mu, &best);
   RestartResult r;
   r.labels.assign(static_cast<std::size_t>(n), -1);
   Eigen::VectorXd wsum(s);
   for (int it = 0; it < max_iter; ++it) {
     CentreTerms(mu, lm.p, lm.q, &g);
     costs.noalias() = lm.z * g.transpose();  // (3.8) for all samples and centres at once
-    bool changed = false;
-    for (int j = 0; j < n; ++j) {
-      int arg = 0;
-      double bc = costs(j, 0);
-      for (int c = 1; c < s; ++c) {
-        if (costs(j, c) < bc) {
-          bc = costs(j, c);
-          arg = c;
-        }
-      }
-      best[j] = lm.a[j] + bc;
-      if (r.labels[static_cast<std::size_t>(j)] != arg) {
-        r.labels[static_cast<std::size_t>(j)] = arg;
-        changed = true;
-      }
-    }
+    const bool changed = AssignToCentres(lm, costs, &best, &r.labels);
     r.iterations = it + 1;
     if (!changed) break;
-    // (3.14): weighted centres; an empty cluster is re-seeded at the worst-fitted feature.
-    mu.setZero();
-    wsum.setZero();
-    for (int j = 0; j < n; ++j) {
-      const int l = r.labels[static_cast<std::size_t>(j)];
-      mu.row(l) += lm.weight[j] * lm.xi.row(j);
-      wsum[l] += lm.weight[j];
-    }
-    for (int c = 0; c < s; ++c) {
-      if (wsum[c] > 0.0) {
-        mu.row(c) /= wsum[c];
-      } else {
-        int members = 0;
-        mu.row(c).setZero();
-        for (int j = 0; j < n; ++j) {
-          if (r.labels[static_cast<std::size_t>(j)] == c) {
-            mu.row(c) += lm.xi.row(j);
-            ++members;
-          }
-        }
-        if (members > 0) {
-          mu.row(c) /= members;  // all weights underflowed: plain mean
-        } else {
-          Eigen::Index far = 0;
-          best.maxCoeff(&far);
-          mu.row(c) = lm.xi.row(far);
-          best[far] = 0.0;
-        }
-      }
-    }
+    UpdateCentres(lm, r.labels, &mu, &wsum, &best);
   }
   r.cost = best.sum();
   return r;

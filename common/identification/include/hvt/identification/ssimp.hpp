@@ -53,16 +53,20 @@ class SsImpWorkspace {
   SsImpWorkspace(const Regression& reg, int s);
   /// Scaled forward–backward under `params`; returns log P(O|λ) (3.44) and leaves the
   /// posteriors γ (n × s) in gamma(). Real-time safe in the sense of no allocation.
-  double ForwardBackward(const HmmParams& params) noexcept;
+  [[nodiscard]] double ForwardBackward(const HmmParams& params) noexcept;
   /// One Baum–Welch re-estimation (3.31–3.34) from the last ForwardBackward. States whose
   /// weighted LS is singular keep their θ. No allocation.
   void Reestimate(HmmParams* params, double sigma2_floor) noexcept;
   /// max_k min_i |y_k − ŷ_i(k)| (3.53–3.55) under `params`.
-  double MaxMinimumError(const HmmParams& params) noexcept;
+  [[nodiscard]] double MaxMinimumError(const HmmParams& params) noexcept;
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const RowMat& gamma() const { return gamma_; }
 
  private:
+  void Emissions(const HmmParams& hp) noexcept;   // resid_, emis_ (scaled), offset_
+  double Forward(const HmmParams& hp) noexcept;   // alpha_, scale_; returns log P
+  void Backward(const HmmParams& hp) noexcept;    // beta_
+  void Posteriors(const HmmParams& hp) noexcept;  // gamma_, xi_sum_
   const Regression* reg_;
   int n_, s_, p_, width_;
   RowMat moments_;                              // n × width: packed x xᵀ, x y, y²
