@@ -1,4 +1,4 @@
-# Hybrid identification of trainer skill (thesis Ch. 3, SPEC §5): K-means, WKM, SS-Imp.
+# Hybrid identification of trainer skill (thesis Ch. 3): K-means, WKM, SS-Imp.
 hvt_add_library(identification SOURCES
   src/analysis.cpp
   src/csv.cpp

@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers for the switching ARX reproduction (SPEC §5.3, Tables 3.1–3.3).
+// Shared helpers for the switching ARX reproduction (thesis §3.3.5, Tables 3.1–3.3).
 #include <algorithm>
 #include <vector>
 

@@ -12,7 +12,7 @@ namespace {
 
 std::string ErrorOf(const std::string& text) {
   try {
-    ParseCsv(text, "trial.csv");
+    [[maybe_unused]] const auto unexpected = ParseCsv(text, "trial.csv");
   } catch (const core::InputError& e) {
     return e.what();
   }

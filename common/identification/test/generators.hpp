@@ -1,6 +1,6 @@
 #pragma once
-// Test data generators: the switching ARX example of SPEC §5.3 (thesis §3.3.5) and simulated
-// expert trials on the push-buttons of SPEC §4.2 (thesis §2.5, Table 2.5).
+// Test data generators: the switching ARX example of thesis §3.3.5 and simulated
+// expert trials on the push-buttons of thesis §2.5 (Table 2.5).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -51,7 +51,7 @@ inline ArxData MakeArx(unsigned seed, int n = 50, double sigma = 0.5) {
   return d;
 }
 
-/// Button law of SPEC §4.2: layers with (k, d) starting at x = 0.04 and 0.07 m, free space
+/// Button law of thesis Table 2.5: layers with (k, d) starting at x = 0.04 and 0.07 m, free space
 /// before; each layer's spring force continues from the previous layer's.
 struct Button {
   double k1, d1, k2, d2;

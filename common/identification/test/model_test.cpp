@@ -176,7 +176,7 @@ TEST(IdentModelJson, RoundTripsEveryField) {
 
 std::string LoadError(const Json& j) {
   try {
-    FromJson(j, "m.json");
+    [[maybe_unused]] const auto unexpected = FromJson(j, "m.json");
   } catch (const core::InputError& e) {
     return e.what();
   }

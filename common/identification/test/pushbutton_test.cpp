@@ -1,4 +1,4 @@
-// Push-button reproduction (SPEC §4.2, §5.4; thesis §3.5.2, Tables 3.6–3.7): simulated expert
+// Push-button reproduction (thesis §2.5, §3.5.2, Tables 3.6–3.7): simulated expert
 // trials on button 1 identified with regressors xd, x, 1 and 3 states; the model then predicts
 // button 2 (layers reversed, thesis: "the same model ... in different orders").
 #include <gtest/gtest.h>

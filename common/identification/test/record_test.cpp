@@ -71,7 +71,7 @@ TEST(IdentRecord, EndsAtTheEndOfTheTaskUnlessAskedForEveryRow) {
   // A record whose task never ended (or without events) is read as it is.
   EXPECT_EQ(TrialFromRecord(ParseCsv(kRecordText, "rec.csv"), {}).table.rows(), 4u);
   all.until = "end";
-  EXPECT_EQ(Message([&] { TrialFromRecord(rec, all); }),
+  EXPECT_EQ(Message([&] { return TrialFromRecord(rec, all); }),
             "--until: 'end' (accepted: task_end, stop)");
 }
 
@@ -85,7 +85,7 @@ TEST(IdentRecord, AutoAxisComesFromTheTaskAxisColumn) {
       "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,task_axis\n"
       "0,1,1,2,3,4,5,6,7,8,9,5\n",
       "rec.csv");
-  EXPECT_EQ(Message([&] { TrialFromRecord(bad, {}); }),
+  EXPECT_EQ(Message([&] { return TrialFromRecord(bad, {}); }),
             "rec.csv: row 1, column 'task_axis': 5 is not an axis (accepted: 0 = x, 1 = y, 2 = z)");
 }
 
@@ -93,35 +93,39 @@ TEST(IdentRecord, RejectsBadOptionsMissingColumnsAndAdmittanceRowsForRenderedFor
   const CsvTable rec = ParseCsv(kRecordText, "rec.csv");
   RecordOptions o;
   o.axis = "w";
-  EXPECT_EQ(Message([&] { TrialFromRecord(rec, o); }),
+  EXPECT_EQ(Message([&] { return TrialFromRecord(rec, o); }),
             "--axis: 'w' is not an axis (accepted: x, y, z, auto)");
   o = {};
   o.force = "both";
-  EXPECT_EQ(Message([&] { TrialFromRecord(rec, o); }),
+  EXPECT_EQ(Message([&] { return TrialFromRecord(rec, o); }),
             "--force: 'both' (accepted: measured, rendered)");
   o = {};
   o.time = "wall";
-  EXPECT_EQ(Message([&] { TrialFromRecord(rec, o); }), "--time: 'wall' (accepted: clock, ticks)");
+  EXPECT_EQ(Message([&] { return TrialFromRecord(rec, o); }),
+            "--time: 'wall' (accepted: clock, ticks)");
   const CsvTable no_time = ParseCsv("seq,z,vz,fz\n1,0,0,0\n", "rec.csv");
-  EXPECT_NE(Message([&] { TrialFromRecord(no_time, {}); }).find("needs a time column 't_ns'"),
-            std::string::npos);
+  EXPECT_NE(
+      Message([&] { return TrialFromRecord(no_time, {}); }).find("needs a time column 't_ns'"),
+      std::string::npos);
   const CsvTable no_force = ParseCsv("t_ns,seq,z,vz\n1,1,0,0\n2,2,1,0\n", "rec.csv");
-  EXPECT_EQ(
-      Message([&] { TrialFromRecord(no_force, {}); }).rfind("rec.csv: missing column 'fz'", 0), 0u);
+  EXPECT_EQ(Message([&] {
+              return TrialFromRecord(no_force, {});
+            }).rfind("rec.csv: missing column 'fz'", 0),
+            0u);
   const CsvTable back = ParseCsv("t_ns,seq,z,vz,fz\n2,1,0,0,0\n1,2,0,0,0\n", "rec.csv");
-  EXPECT_EQ(Message([&] { TrialFromRecord(back, {}); }),
+  EXPECT_EQ(Message([&] { return TrialFromRecord(back, {}); }),
             "rec.csv: row 2, column 't_ns': time does not increase");
   const CsvTable adm =
       ParseCsv("t_ns,seq,z,vz,fz,fdz,causality\n0,1,0,0,0,0,0\n1000000,2,1,0,0,0,1\n", "drill.csv");
   o = {};
   o.force = "rendered";
-  EXPECT_EQ(Message([&] { TrialFromRecord(adm, o); }),
+  EXPECT_EQ(Message([&] { return TrialFromRecord(adm, o); }),
             "drill.csv: row 2, column 'causality' = 1: the scene rendered a velocity (vdz), not a "
             "force, there; identify the measured force (--force measured)");
   o.force = "measured";
   EXPECT_NO_THROW(TrialFromRecord(adm, o));
   o.axis = "y";  // the wrong axis: the tool did not move along it
-  EXPECT_EQ(Message([&] { TrialFromRecord(rec, o); }),
+  EXPECT_EQ(Message([&] { return TrialFromRecord(rec, o); }),
             "rec.csv: column 'y' is constant: the tool did not move along y (choose the task axis "
             "with --axis x|y|z)");
 }
@@ -146,13 +150,15 @@ TEST(IdentRecord, NanosecondTimeReadAsSecondsIsAnError) {
   rc.position_column = "z";
   rc.output_column = "fz";
   rc.regressors = {"x", "1"};
-  EXPECT_NE(Message([&] { BuildRegression(rec, rc); }).find("--record FILE"), std::string::npos);
+  EXPECT_NE(Message([&] { return BuildRegression(rec, rc); }).find("--record FILE"),
+            std::string::npos);
   Model m;
   m.regressors = {"1"};
   m.states.resize(1);
   m.states[0].theta = Eigen::VectorXd::Ones(1);
-  EXPECT_NE(Message([&] { SimulationInputFromCsv(rec, m, "t_ns", "vz", "z"); }).find("in ns"),
-            std::string::npos);
+  EXPECT_NE(
+      Message([&] { return SimulationInputFromCsv(rec, m, "t_ns", "vz", "z"); }).find("in ns"),
+      std::string::npos);
 }
 
 }  // namespace

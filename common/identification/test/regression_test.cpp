@@ -76,7 +76,7 @@ TEST(IdentRegression, SingularDataNamesTheCollinearRegressor) {
   X.col(1).setOnes();
   const Eigen::VectorXd y = Eigen::VectorXd::LinSpaced(10, 0, 1);
   try {
-    SolveLeastSquares(X, y, {"x", "1"}, "cluster 0");
+    [[maybe_unused]] const auto unexpected = SolveLeastSquares(X, y, {"x", "1"}, "cluster 0");
     FAIL();
   } catch (const SingularDataError& e) {
     EXPECT_NE(std::string(e.what()).find("cluster 0: regressor '"), std::string::npos);
@@ -102,7 +102,7 @@ TEST(IdentRegression, ReportsMissingColumnsAndBadRegressorLists) {
   EXPECT_THROW(BuildRegression(Table(10, false), rc), core::InputError);
   rc.regressors = {"z", "1"};
   try {
-    BuildRegression(Table(10, false), rc);
+    [[maybe_unused]] const auto unexpected = BuildRegression(Table(10, false), rc);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("missing column 'z'"), std::string::npos);
@@ -112,7 +112,7 @@ TEST(IdentRegression, ReportsMissingColumnsAndBadRegressorLists) {
   t.header[0] = "time";
   rc.regressors = {"xd", "x", "1"};
   try {
-    BuildRegression(t, rc);
+    [[maybe_unused]] const auto unexpected = BuildRegression(t, rc);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("missing column 't' (needed to derive 'xd'"),
@@ -127,7 +127,7 @@ TEST(IdentRegression, RejectsNonIncreasingTimeNamingRowAndColumn) {
   RegressionConfig rc;
   rc.regressors = {"x", "1"};
   try {
-    BuildRegression(t, rc);
+    [[maybe_unused]] const auto unexpected = BuildRegression(t, rc);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("trial.csv: row 6, column 't'"), std::string::npos)

@@ -50,7 +50,7 @@ TEST(IdentDerivatives, RejectsNonIncreasingTimeNamingTheRow) {
   Eigen::VectorXd t(4), x = Eigen::VectorXd::Zero(4);
   t << 0.0, 1.0, 1.0, 2.0;
   try {
-    DifferentiateLocalQuadratic(t, x, {1}, "trial.csv");
+    [[maybe_unused]] const auto unexpected = DifferentiateLocalQuadratic(t, x, {1}, "trial.csv");
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("trial.csv: row 3, column 't'"), std::string::npos)

@@ -217,7 +217,7 @@ TEST(IdentSimulate, ReferenceWithoutVelocityDerivesItFromPosition) {
   for (Eigen::Index k = 0; k < in.velocity.size(); ++k) EXPECT_NEAR(in.velocity[k], 0.02, 1e-9);
   table.header = {"t", "p"};
   try {
-    SimulationInputFromCsv(table, TwoLayerModel());
+    [[maybe_unused]] const auto unexpected = SimulationInputFromCsv(table, TwoLayerModel());
     ADD_FAILURE() << "no error";
   } catch (const core::InputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("ref.csv: missing column 'xd'", 0), 0u) << e.what();
@@ -251,7 +251,7 @@ TEST(IdentSimulate, InputFromRegressionTakesTheSignalsAndTheModelsOwnRegressorsB
 
   m.regressors = {"xd", "w"};
   try {
-    SimulationInputFromRegression(reg, m);
+    [[maybe_unused]] const auto unexpected = SimulationInputFromRegression(reg, m);
     ADD_FAILURE() << "no error";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("rec.csv: the model's regressor 'w'"), std::string::npos)

@@ -164,7 +164,7 @@ TEST(IdentSsImp, RejectsTooFewSamplesForTheStates) {
   const Regression r = testing::ArxRegression(testing::MakeArx(9, 5));
   SsImpConfig c;
   try {
-    FitSsImp(r, 3, c);
+    [[maybe_unused]] const auto unexpected = FitSsImp(r, 3, c);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fewer than 2 regressors x 3 states"), std::string::npos)

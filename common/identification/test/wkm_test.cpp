@@ -137,7 +137,7 @@ TEST(IdentWkm, SingularLocalDatasetNamesRowAndRegressor) {
   WkmConfig c;
   c.neighbors = 10;
   try {
-    BuildLocalModels(r, c);
+    [[maybe_unused]] const auto unexpected = BuildLocalModels(r, c);
     FAIL();
   } catch (const SingularDataError& e) {
     const std::string m = e.what();
@@ -172,7 +172,7 @@ TEST(IdentWkm, AShortPauseIsFittedWithARidgeAndCounted) {
   // Without the ridge the same data are singular, naming a row of the pause.
   c.ridge = 0.0;
   try {
-    BuildLocalModels(r, c);
+    [[maybe_unused]] const auto unexpected = BuildLocalModels(r, c);
     FAIL();
   } catch (const SingularDataError& e) {
     const std::string m = e.what();
@@ -189,7 +189,7 @@ TEST(IdentWkm, RejectsNeighbourCountOutOfRange) {
   EXPECT_THROW(BuildLocalModels(r, c), core::InputError);
   c.neighbors = 51;
   try {
-    BuildLocalModels(r, c);
+    [[maybe_unused]] const auto unexpected = BuildLocalModels(r, c);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--neighbors 51 must be in 3..50"), std::string::npos)

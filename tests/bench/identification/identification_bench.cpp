@@ -112,10 +112,11 @@ int main(int argc, char** argv) {
   const double t_wkm = BestOf(3, [&] { wkm_model = Identify(reg, wkm); });
 
   WkmConfig local_cfg = wkm.wkm;
-  const double t_local = BestOf(3, [&] { BuildLocalModels(reg, local_cfg); });
+  LocalModels local;
+  const double t_local = BestOf(3, [&] { local = BuildLocalModels(reg, local_cfg); });
   WkmConfig time_cfg = wkm.wkm;
   time_cfg.neighborhood = Neighborhood::kTimeWindow;
-  const double t_local_time = BestOf(3, [&] { BuildLocalModels(reg, time_cfg); });
+  const double t_local_time = BestOf(3, [&] { local = BuildLocalModels(reg, time_cfg); });
 
   IdentifyConfig ss;
   ss.method = "ssimp";
@@ -132,7 +133,8 @@ int main(int argc, char** argv) {
   km.states = 4;
   km.regression = rc;
   km.kmeans.restarts = 20;
-  const double t_km = BestOf(3, [&] { Identify(reg, km); });
+  Model km_model;
+  const double t_km = BestOf(3, [&] { km_model = Identify(reg, km); });
 
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);

@@ -1,6 +1,6 @@
 // Prints the thesis-vs-ours tables of common/identification/README.md (markdown):
 //   identification_tables
-// ARX example (SPEC §5.3, Tables 3.1–3.3): medians over seeds 1..21 of the generator in
+// ARX example (thesis §3.3.5, Tables 3.1–3.3): medians over seeds 1..21 of the generator in
 // common/identification/test/generators.hpp; push-button (Tables 3.6–3.7): simulated expert
 // trials on button 1 (seeds 1..3), and the button-1 WKM model predicting button 2.
 #include <algorithm>
@@ -74,7 +74,7 @@ int main() {
       "sw12 | sw23 | mean abs e [N] | button 2 rms [N] |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   std::printf(
-      "| scene law (SPEC 4.2) | 0, 0, 0 | 500, 50, -20 | 1000, 100, -55 | 0.040 | 0.070 | "
+      "| scene law (thesis Table 2.5) | 0, 0, 0 | 500, 50, -20 | 1000, 100, -55 | 0.040 | 0.070 | "
       "noise 0.16 | noise 0.20 |\n");
   std::printf(
       "| thesis WKM (Table 3.6) | -32, 22, 0 | 498, 61, -20 | 1012, 121, -55 | 0.037 | "

@@ -27,10 +27,10 @@ struct CsvTable {
 /// is line 1, data row r is line r+1) and the column for: an empty file, an empty or duplicate
 /// column name, a row with the wrong number of cells, a non-numeric cell, NaN or ±inf, or no
 /// data rows.
-CsvTable ParseCsv(std::string_view text, const std::string& source);
+[[nodiscard]] CsvTable ParseCsv(std::string_view text, const std::string& source);
 
 /// Reads and parses a file. Throws core::InputError if it cannot be opened, or as ParseCsv.
-CsvTable ReadCsvFile(const std::string& path);
+[[nodiscard]] CsvTable ReadCsvFile(const std::string& path);
 
 /// Writes a table (header + rows) with 17 significant digits. Throws core::InputError if the
 /// file cannot be written.

@@ -35,10 +35,11 @@ struct KMeansResult {
 
 /// Clusters the rows into s clusters. Deterministic for a fixed seed. Throws core::InputError if
 /// s < 1 or s > n.
-KMeansResult KMeans(const Eigen::MatrixXd& features, int s, const KMeansConfig& config);
+[[nodiscard]] KMeansResult KMeans(const Eigen::MatrixXd& features, int s,
+                                  const KMeansConfig& config);
 
 /// K-means + LS identification with s states. Throws core::InputError as KMeans and FitStates.
-Model IdentifyKMeans(const Regression& reg, const RegressionConfig& rc, int s,
-                     const KMeansConfig& config, const ProgressFn& progress = {});
+[[nodiscard]] Model IdentifyKMeans(const Regression& reg, const RegressionConfig& rc, int s,
+                                   const KMeansConfig& config, const ProgressFn& progress = {});
 
 }  // namespace hvt::identification

@@ -123,27 +123,28 @@ struct Model {
   double Predict(int state, const double* x) const;
 };
 
-/// Stability / passivity verdict of one state from its θ (SPEC §5.5). m = θ["xdd"], d = θ["xd"],
+/// Stability / passivity verdict of one state from its θ (thesis §3.4). m = θ["xdd"], d = θ["xd"],
 /// k = θ["x"] (0 when absent). Stable: the characteristic polynomial m s² + d s + k has all
 /// coefficients of its degree positive (and is not identically 0). Passive: m, d, k ≥ 0.
 void JudgeStability(const std::vector<std::string>& regressors, StateModel* state);
 
 /// Run lengths of a label sequence.
-std::vector<Segment> ToSegments(const std::vector<int>& labels);
+[[nodiscard]] std::vector<Segment> ToSegments(const std::vector<int>& labels);
 /// Per-sample labels from segments (n samples). Throws core::InputError if segments do not tile
 /// 0…n−1 in order.
-std::vector<int> FromSegments(const std::vector<Segment>& segments, int n);
+[[nodiscard]] std::vector<int> FromSegments(const std::vector<Segment>& segments, int n);
 
 /// Permutation old→new that numbers states in order of first appearance in `labels`; states
 /// that never appear come last in their old order.
-std::vector<int> OrderByFirstAppearance(const std::vector<int>& labels, int s);
+[[nodiscard]] std::vector<int> OrderByFirstAppearance(const std::vector<int>& labels, int s);
 
 /// θ_i by least squares (3.21) on the samples labelled i. Throws core::InputError if a state has
 /// fewer samples than regressors, or SingularDataError naming the state and regressor.
-std::vector<StateModel> FitStates(const Regression& reg, const std::vector<int>& labels, int s);
+[[nodiscard]] std::vector<StateModel> FitStates(const Regression& reg,
+                                                const std::vector<int>& labels, int s);
 
 /// True if every state 0..s−1 labels at least p samples.
-bool EveryStateFittable(const std::vector<int>& labels, int s, int p);
+[[nodiscard]] bool EveryStateFittable(const std::vector<int>& labels, int s, int p);
 
 /// Boundary refinement (project addition, off in the thesis' plain Step 3): alternately fits θ per
 /// state by LS on `labels` and moves every boundary between consecutive segments to the sample
@@ -156,38 +157,43 @@ bool EveryStateFittable(const std::vector<int>& labels, int s, int p);
 /// structure (the states' order in time) is unchanged. Returns the refined labels and the θ
 /// fitted on them in `states`. Stops early (keeping the last good labels) if a state gets too
 /// few samples to fit.
-std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels, int s,
-                                  int max_rounds, std::vector<StateModel>* states,
-                                  int min_length = 1);
+[[nodiscard]] std::vector<int> RefineBoundaries(const Regression& reg, std::vector<int> labels,
+                                                int s, int max_rounds,
+                                                std::vector<StateModel>* states,
+                                                int min_length = 1);
 
 /// RefineBoundaries' min_length for a configured `min_segment`: itself if > 0, else from the
 /// data's sampling: the samples in 2.5 ms at the median interval of reg.t, at least 2 (the
 /// refinement's artifacts are visits of a sample or two; a lever's impact on a rigid wall lasts
 /// 10 ms — 20 samples at 2 kHz, which the old default, the differentiator's half window of 20,
 /// dissolved). Without time: the differentiator's half window.
-int MinSegment(int min_segment, const RegressionConfig& config, const Regression& reg);
+[[nodiscard]] int MinSegment(int min_segment, const RegressionConfig& config,
+                             const Regression& reg);
 
 /// Completes a model: relabels states by first appearance in `segment_labels`, fills segments,
 /// switching conditions, stability, (3.22) ē over `fit_labels`, and the Gaussian log-likelihood
 /// (unless the method set it). States in `states` are in the old numbering; `transition` and
 /// `initial_distribution` (may be empty) are permuted with them.
-Model AssembleModel(const Regression& reg, const std::string& method,
-                    std::vector<StateModel> states, const std::vector<int>& fit_labels,
-                    const std::vector<int>& segment_labels, const RegressionConfig& config,
-                    Eigen::MatrixXd transition = {}, Eigen::VectorXd initial_distribution = {});
+[[nodiscard]] Model AssembleModel(const Regression& reg, const std::string& method,
+                                  std::vector<StateModel> states,
+                                  const std::vector<int>& fit_labels,
+                                  const std::vector<int>& segment_labels,
+                                  const RegressionConfig& config, Eigen::MatrixXd transition = {},
+                                  Eigen::VectorXd initial_distribution = {});
 
 /// (3.22) ē = Σ|y − ŷ_{label}| / n.
-double MeanAbsError(const Model& model, const Regression& reg, const std::vector<int>& labels);
+[[nodiscard]] double MeanAbsError(const Model& model, const Regression& reg,
+                                  const std::vector<int>& labels);
 
-Json ToJson(const Model& model);
+[[nodiscard]] Json ToJson(const Model& model);
 /// Throws core::InputError naming `source` and the field for a missing, mistyped or
 /// inconsistent field, or an unknown top-level key.
-Model FromJson(const Json& j, const std::string& source);
+[[nodiscard]] Model FromJson(const Json& j, const std::string& source);
 /// Throws core::InputError if the file cannot be written.
 void SaveModel(const Model& model, const std::string& path);
 /// Parses the text of a model file. Throws core::InputError prefixed with `source` if it is
 /// not JSON, or as FromJson.
-Model ParseModelText(std::string_view text, const std::string& source);
+[[nodiscard]] Model ParseModelText(std::string_view text, const std::string& source);
 /// Throws core::InputError if the file cannot be read, is not JSON, or as FromJson.
 Model LoadModel(const std::string& path);
 

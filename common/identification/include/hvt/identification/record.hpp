@@ -48,7 +48,7 @@ struct RecordTrial {
 };
 
 /// True if the table has the record's time and sequence columns (t_ns, seq).
-bool LooksLikeRecord(const CsvTable& table);
+[[nodiscard]] bool LooksLikeRecord(const CsvTable& table);
 
 /// Converts a record. Time: `t_ns` [ns] (the recorder's monotonic clock) or `t_s` / `t` [s];
 /// either is shifted to start at 0 (or the tick time, see RecordOptions::time). Throws
@@ -56,7 +56,7 @@ bool LooksLikeRecord(const CsvTable& table);
 /// option, a missing column, a record without a time column, an invalid `task_axis` value, a
 /// non-increasing time (1-based row), and with force "rendered" a row whose causality is admittance
 /// (1).
-RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options);
+[[nodiscard]] RecordTrial TrialFromRecord(const CsvTable& record, const RecordOptions& options);
 
 /// Throws core::InputError naming `source`, `column` and the fix if a time column meant to be
 /// in seconds looks like nanoseconds (or another unit): its name ends in _ns, _us or _ms, or

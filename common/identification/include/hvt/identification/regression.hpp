@@ -1,5 +1,5 @@
 #pragma once
-/// The regression problem of SPEC §5 / thesis §3.3.2: y = X θ with X = [ẍ ẋ x 1] (or any
+/// The regression problem of thesis §3.3.2: y = X θ with X = [ẍ ẋ x 1] (or any
 /// subset / other recorded columns), y = measured force, and numerically sound least squares
 /// (3.21) without an explicit inverse.
 
@@ -64,7 +64,7 @@ struct Regression {
 /// column (or `xdd` from a recorded `xd`) with `t`; "1" is the constant. Throws core::InputError
 /// naming the file and column for: no or duplicate regressors, more than kMaxRegressors, a missing
 /// output/regressor/time/position column, non-increasing time (naming the row).
-Regression BuildRegression(const CsvTable& table, const RegressionConfig& config);
+[[nodiscard]] Regression BuildRegression(const CsvTable& table, const RegressionConfig& config);
 
 /// Sufficient statistics of a (weighted) dataset: XᵀX, Xᵀy, yᵀy and the sample count/weight.
 /// Fixed maximum size: never allocates.
@@ -92,11 +92,13 @@ struct LsSolution {
 /// Solves the normal equations by a pivoted LDLᵀ of the Jacobi-scaled XᵀX (3.21 without an
 /// inverse). Rank deficient when the smallest scaled pivot is below `rcond`; then ok = false.
 /// eᵀe = yᵀy − θᵀXᵀy (clamped at 0). Real-time safe (no allocation).
-LsSolution SolveNormalEquations(const NormalEquations& ne, double rcond = 1e-10) noexcept;
+[[nodiscard]] LsSolution SolveNormalEquations(const NormalEquations& ne,
+                                              double rcond = 1e-10) noexcept;
 
 /// θ = argmin ‖y − Xθ‖ by column-pivoted Householder QR on the column-scaled X. Throws
 /// SingularDataError naming the column (from `names`) and `what` if X is rank deficient.
-Eigen::VectorXd SolveLeastSquares(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
-                                  const std::vector<std::string>& names, const std::string& what);
+[[nodiscard]] Eigen::VectorXd SolveLeastSquares(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
+                                                const std::vector<std::string>& names,
+                                                const std::string& what);
 
 }  // namespace hvt::identification

@@ -1,6 +1,6 @@
 #pragma once
-/// Derived signals: velocity and acceleration from sampled position (SPEC §5: "velocity and
-/// acceleration derived and low-pass filtered").
+/// Derived signals: velocity and acceleration from sampled position (thesis Ch. 3: velocity and
+/// acceleration derived from the position and low-pass filtered).
 ///
 /// The differentiator is a local quadratic least-squares fit (a Savitzky–Golay filter that also
 /// works on non-uniform time stamps): at sample k the samples k−w … k+w (shifted inwards at the
@@ -29,9 +29,10 @@ struct Derivatives {
 /// Computes ẋ and ẍ by the local quadratic fit above. Throws core::InputError if the sizes
 /// differ, there are fewer than 3 samples, half_window < 1, or t is not strictly increasing
 /// (the message names the 1-based row; `what` names the source in messages).
-Derivatives DifferentiateLocalQuadratic(const Eigen::VectorXd& t, const Eigen::VectorXd& x,
-                                        const DerivativeConfig& config,
-                                        const std::string& what = "signal");
+[[nodiscard]] Derivatives DifferentiateLocalQuadratic(const Eigen::VectorXd& t,
+                                                      const Eigen::VectorXd& x,
+                                                      const DerivativeConfig& config,
+                                                      const std::string& what = "signal");
 
 /// Throws core::InputError naming `source`, the 1-based row and `column` unless t is strictly
 /// increasing and finite.

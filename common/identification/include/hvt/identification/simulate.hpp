@@ -1,5 +1,5 @@
 #pragma once
-/// Running a trainer model forward (SPEC §6, thesis §4.3): along a reference velocity profile
+/// Running a trainer model forward (thesis §4.3): along a reference velocity profile
 /// the model integrates the position, switches state when a position threshold is crossed and
 /// outputs the trainer force f_t of the active impedance.
 
@@ -38,12 +38,12 @@ struct SimulationResult {
 /// one side of the threshold is not enough (a contact state is left when the tool comes back out
 /// through the wall, not whenever it is above some level). "time" and "none" conditions never
 /// cross. Real-time safe.
-bool Crosses(const SwitchCondition& c, double before, double after) noexcept;
+[[nodiscard]] bool Crosses(const SwitchCondition& c, double before, double after) noexcept;
 
 /// ŷ of `state` with each regressor clamped into the state's validity region: outside the
 /// region where it was identified a state's impedance is not extrapolated (a 88 kN/m pressing
 /// state run 1 mm past where it was seen commands 88 N more). Real-time safe.
-double PredictInRegion(const Model& model, int state, const double* row) noexcept;
+[[nodiscard]] double PredictInRegion(const Model& model, int state, const double* row) noexcept;
 
 /// The state a forward run is in, sample by sample (Simulate() and TrainerModelRunner share
 /// it). A condition of the current state fires when its variable crosses the threshold (see
@@ -79,10 +79,11 @@ class StateTracker {
 /// The state after a step from x_before to x_after starting in `state`: follows the first
 /// crossed position condition of each state, up to num_states() hops (a chain may pass several
 /// thresholds in one step). No regions, no arming: the bare thresholds. Real-time safe.
-int FollowCrossings(const Model& model, int state, double x_before, double x_after) noexcept;
+[[nodiscard]] int FollowCrossings(const Model& model, int state, double x_before,
+                                  double x_after) noexcept;
 
-/// A trainer model stepped one sample at a time, e.g. inside the 1 kHz haptic loop (SPEC §6,
-/// thesis §4.3: the model runs along v_t,ref and yields f_t). Lifecycle: Configure() may
+/// A trainer model stepped one sample at a time, e.g. inside the 1 kHz haptic loop (thesis
+/// §4.3: the model runs along v_t,ref and yields f_t). Lifecycle: Configure() may
 /// allocate and throw; Reset(), SetForceLimit() and Step()/StepAt() are real-time safe (no
 /// allocation, no locks, never throw).
 class TrainerModelRunner {
@@ -138,21 +139,22 @@ class TrainerModelRunner {
 /// the batch run shows what the model identified). Throws
 /// core::InputError for mismatched lengths, non-increasing time, or a regressor the input does not
 /// provide.
-SimulationResult Simulate(const Model& model, const SimulationInput& input);
+[[nodiscard]] SimulationResult Simulate(const Model& model, const SimulationInput& input);
 
 /// Reads a SimulationInput from a table: time `time_column`, velocity `velocity_column`, and the
 /// optional columns `position_column`, "xdd" and any non-standard regressor of the model.
 /// Throws core::InputError naming the file and column.
-SimulationInput SimulationInputFromCsv(const CsvTable& table, const Model& model,
-                                       const std::string& time_column = "t",
-                                       const std::string& velocity_column = "xd",
-                                       const std::string& position_column = "x");
+[[nodiscard]] SimulationInput SimulationInputFromCsv(const CsvTable& table, const Model& model,
+                                                     const std::string& time_column = "t",
+                                                     const std::string& velocity_column = "xd",
+                                                     const std::string& position_column = "x");
 
 /// The trajectory a Regression was built from, as a SimulationInput (the forward run of
 /// `skillid report`): its time, velocity and position, its "xdd" column if it has one, and every
 /// non-standard regressor of the model by name. Throws core::InputError naming the source if the
 /// regression has no time or velocity, or lacks one of the model's non-standard regressors.
-SimulationInput SimulationInputFromRegression(const Regression& reg, const Model& model);
+[[nodiscard]] SimulationInput SimulationInputFromRegression(const Regression& reg,
+                                                            const Model& model);
 
 /// The same impedances in another order (thesis §3.5.2: the button-1 trainer reused for buttons
 /// whose layers come in another order). `order[m]` is the old state that becomes state m; the
@@ -160,6 +162,6 @@ SimulationInput SimulationInputFromRegression(const Regression& reg, const Model
 /// the old chain's m-th threshold, and its offset f0 is recomputed so that the spring force
 /// k·x + f0 is continuous there. Throws core::InputError if `order` is not a permutation, the
 /// model has no constant "1" and position "x" regressors, or it is not such a chain.
-Model ReorderStates(const Model& model, const std::vector<int>& order);
+[[nodiscard]] Model ReorderStates(const Model& model, const std::vector<int>& order);
 
 }  // namespace hvt::identification

@@ -1,5 +1,5 @@
 #pragma once
-/// Stochastically switching impedances (SS-Imp, thesis §3.3.4, SPEC §5.2): an HMM
+/// Stochastically switching impedances (SS-Imp, thesis §3.3.4): an HMM
 /// λ = (A, θ, σ², π) whose states are impedance models with Gaussian equation-error emissions
 /// (3.28). Scaled forward–backward (3.37–3.42, with a per-sample log offset so that no emission
 /// underflows), log P(O|λ) = −Σ log c(k) (3.44), Baum–Welch re-estimation of π, A (3.31–3.32),
@@ -76,9 +76,9 @@ class SsImpWorkspace {
 };
 
 /// Log-Viterbi best state sequence (3.46–3.52).
-std::vector<int> Viterbi(const Regression& reg, const HmmParams& params);
+[[nodiscard]] std::vector<int> Viterbi(const Regression& reg, const HmmParams& params);
 /// S_k = argmin_i |y_k − ŷ_i(k)| (3.54).
-std::vector<int> MinimumErrorStates(const Regression& reg, const HmmParams& params);
+[[nodiscard]] std::vector<int> MinimumErrorStates(const Regression& reg, const HmmParams& params);
 
 /// Result of the best restart.
 struct SsImpFit {
@@ -93,11 +93,11 @@ struct SsImpFit {
 /// Baum–Welch from random initialisations (random contiguous segments fitted by LS), best by
 /// log-likelihood (restarts meeting (3.55) first when stop_on_model_error). Deterministic for a
 /// fixed seed. Throws core::InputError if s < 1, n < p·s or restarts < 1.
-SsImpFit FitSsImp(const Regression& reg, int s, const SsImpConfig& config,
-                  const ProgressFn& progress = {});
+[[nodiscard]] SsImpFit FitSsImp(const Regression& reg, int s, const SsImpConfig& config,
+                                const ProgressFn& progress = {});
 
 /// FitSsImp plus switching and the model. Throws as FitSsImp.
-Model IdentifySsImp(const Regression& reg, const RegressionConfig& rc, int s,
-                    const SsImpConfig& config, const ProgressFn& progress = {});
+[[nodiscard]] Model IdentifySsImp(const Regression& reg, const RegressionConfig& rc, int s,
+                                  const SsImpConfig& config, const ProgressFn& progress = {});
 
 }  // namespace hvt::identification

@@ -1,6 +1,6 @@
 #pragma once
-/// Weighted K-means clustering in parameter space (WKM, thesis §3.2.2 after Ferrari-Trecate,
-/// SPEC §5.1) followed by least squares per cluster (3.21).
+/// Weighted K-means clustering in parameter space (WKM, thesis §3.2.2 after Ferrari-Trecate)
+/// followed by least squares per cluster (3.21).
 ///
 /// Step 1, local models: for every sample j a local dataset C_j of c samples (j and its c−1
 /// nearest neighbours in regressor space, Euclidean on the non-constant regressors scaled to
@@ -74,7 +74,7 @@ struct LocalModels {
 /// SingularDataError naming the first sample (1-based row) whose local dataset is singular and
 /// the regressor that does not vary or is collinear: a local dataset that stays singular with
 /// the ridge term, or more than max_ridged_fraction of them needing it.
-LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config);
+[[nodiscard]] LocalModels BuildLocalModels(const Regression& reg, const WkmConfig& config);
 
 /// Step 2 result.
 struct WkmClustering {
@@ -88,12 +88,13 @@ struct WkmClustering {
 
 /// Step 2. Deterministic for a fixed seed (also with OpenMP). Throws core::InputError if s is
 /// outside 1..n or restarts < 1.
-WkmClustering ClusterLocalModels(const LocalModels& local, int s, const WkmConfig& config,
-                                 const ProgressFn& progress = {});
+[[nodiscard]] WkmClustering ClusterLocalModels(const LocalModels& local, int s,
+                                               const WkmConfig& config,
+                                               const ProgressFn& progress = {});
 
 /// Steps 1–3 and the model (segments from the intensity-filtered labels, refined if configured).
 /// Throws as above and as FitStates.
-Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s, const WkmConfig& config,
-                  const ProgressFn& progress = {});
+[[nodiscard]] Model IdentifyWkm(const Regression& reg, const RegressionConfig& rc, int s,
+                                const WkmConfig& config, const ProgressFn& progress = {});
 
 }  // namespace hvt::identification
