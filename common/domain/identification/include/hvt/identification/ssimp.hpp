@@ -1,5 +1,5 @@
 #pragma once
-/// Stochastically switching impedances (SS-Imp, thesis §3.3.4, SPEC §5.2): an HMM
+/// Stochastically switching impedances (SS-Imp, thesis §3.3.4): an HMM
 /// λ = (A, θ, σ², π) whose states are impedance models with Gaussian equation-error emissions
 /// (3.28). Scaled forward–backward (3.37–3.42, with a per-sample log offset so that no emission
 /// underflows), log P(O|λ) = −Σ log c(k) (3.44), Baum–Welch re-estimation of π, A (3.31–3.32),
@@ -53,16 +53,20 @@ class SsImpWorkspace {
   SsImpWorkspace(const Regression& reg, int s);
   /// Scaled forward–backward under `params`; returns log P(O|λ) (3.44) and leaves the
   /// posteriors γ (n × s) in gamma(). Real-time safe in the sense of no allocation.
-  double ForwardBackward(const HmmParams& params) noexcept;
+  [[nodiscard]] double ForwardBackward(const HmmParams& params) noexcept;
   /// One Baum–Welch re-estimation (3.31–3.34) from the last ForwardBackward. States whose
   /// weighted LS is singular keep their θ. No allocation.
   void Reestimate(HmmParams* params, double sigma2_floor) noexcept;
   /// max_k min_i |y_k − ŷ_i(k)| (3.53–3.55) under `params`.
-  double MaxMinimumError(const HmmParams& params) noexcept;
+  [[nodiscard]] double MaxMinimumError(const HmmParams& params) noexcept;
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const RowMat& gamma() const { return gamma_; }
 
  private:
+  void Emissions(const HmmParams& hp) noexcept;   // resid_, emis_ (scaled), offset_
+  double Forward(const HmmParams& hp) noexcept;   // alpha_, scale_; returns log P
+  void Backward(const HmmParams& hp) noexcept;    // beta_
+  void Posteriors(const HmmParams& hp) noexcept;  // gamma_, xi_sum_
   const Regression* reg_;
   int n_, s_, p_, width_;
   RowMat moments_;                              // n × width: packed x xᵀ, x y, y²
@@ -72,9 +76,9 @@ class SsImpWorkspace {
 };
 
 /// Log-Viterbi best state sequence (3.46–3.52).
-std::vector<int> Viterbi(const Regression& reg, const HmmParams& params);
+[[nodiscard]] std::vector<int> Viterbi(const Regression& reg, const HmmParams& params);
 /// S_k = argmin_i |y_k − ŷ_i(k)| (3.54).
-std::vector<int> MinimumErrorStates(const Regression& reg, const HmmParams& params);
+[[nodiscard]] std::vector<int> MinimumErrorStates(const Regression& reg, const HmmParams& params);
 
 /// Result of the best restart.
 struct SsImpFit {
@@ -89,11 +93,11 @@ struct SsImpFit {
 /// Baum–Welch from random initialisations (random contiguous segments fitted by LS), best by
 /// log-likelihood (restarts meeting (3.55) first when stop_on_model_error). Deterministic for a
 /// fixed seed. Throws core::InputError if s < 1, n < p·s or restarts < 1.
-SsImpFit FitSsImp(const Regression& reg, int s, const SsImpConfig& config,
-                  const ProgressFn& progress = {});
+[[nodiscard]] SsImpFit FitSsImp(const Regression& reg, int s, const SsImpConfig& config,
+                                const ProgressFn& progress = {});
 
 /// FitSsImp plus switching and the model. Throws as FitSsImp.
-Model IdentifySsImp(const Regression& reg, const RegressionConfig& rc, int s,
-                    const SsImpConfig& config, const ProgressFn& progress = {});
+[[nodiscard]] Model IdentifySsImp(const Regression& reg, const RegressionConfig& rc, int s,
+                                  const SsImpConfig& config, const ProgressFn& progress = {});
 
 }  // namespace hvt::identification
