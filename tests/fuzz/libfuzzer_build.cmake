@@ -22,11 +22,15 @@ set(launcher "")
 if(LAUNCHER)
   set(launcher -DCMAKE_C_COMPILER_LAUNCHER=${LAUNCHER} -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
 endif()
+# -O1 and line tables only (what libFuzzer and ASan document for fuzzing builds): symbolized
+# stack traces with file:line, at a fraction of -O2 -g's compile time (docs/measurements/build-time.md).
+set(FUZZ_FLAGS "-O1 -gline-tables-only -DNDEBUG")
 if(NOT EXISTS "${BINARY_DIR}/CMakeCache.txt")
   execute_process(
     COMMAND ${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${BINARY_DIR}" -G "${GENERATOR}"
       -DCMAKE_C_COMPILER=${CLANG} -DCMAKE_CXX_COMPILER=${CLANGXX} ${launcher}
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHVT_BUILD_FUZZERS=ON -DHVT_BUILD_TESTS=OFF
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_C_FLAGS_RELWITHDEBINFO=${FUZZ_FLAGS}"
+      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${FUZZ_FLAGS}" -DHVT_BUILD_FUZZERS=ON -DHVT_BUILD_TESTS=OFF
       -DHVT_BUILD_BENCHMARKS=OFF -DHVT_WITH_FASTDDS=OFF -DHVT_WITH_CYCLONEDDS=OFF
     RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)

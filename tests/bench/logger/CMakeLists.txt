@@ -11,9 +11,9 @@ add_dependencies(logger_bench eval_logger eval_feed)
 if(HVT_BUILD_TESTS)
   # Smoke run: every key is written (a benchmark never asserts on its figures).
   add_test(NAME logger_bench_smoke
-    COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:logger_bench>
+    COMMAND ${HVT_NETNS_EXEC} ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:logger_bench>
       -DOUT=${CMAKE_CURRENT_BINARY_DIR}/logger_bench_smoke.json
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_keys.cmake)
   set_tests_properties(logger_bench_smoke PROPERTIES LABELS "bench;smoke" TIMEOUT 300
-    RESOURCE_LOCK dds_loopback)
+    ${HVT_DDS_ISOLATION})
 endif()

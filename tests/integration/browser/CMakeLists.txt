@@ -8,7 +8,7 @@ if(NOT HVT_SYSTEM_PYTHON)
   set(HVT_SYSTEM_PYTHON python3)
 endif()
 add_test(NAME Browser.DashboardAndVrViewInHeadlessChromium
-  COMMAND ${HVT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/web_check.py --build ${PROJECT_BINARY_DIR})
+  COMMAND ${HVT_NETNS_EXEC} ${HVT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/web_check.py --build ${PROJECT_BINARY_DIR})
 set_tests_properties(Browser.DashboardAndVrViewInHeadlessChromium PROPERTIES
   LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 
@@ -23,7 +23,7 @@ foreach(vendor fastdds cyclonedds)
     continue()
   endif()
   add_test(NAME Browser.HostileRequests.${vendor}
-    COMMAND ${HVT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_requests.py
+    COMMAND ${HVT_NETNS_EXEC} ${HVT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_requests.py
       --build ${PROJECT_BINARY_DIR} --dds ${vendor} --bad-user)
   set_tests_properties(Browser.HostileRequests.${vendor} PROPERTIES LABELS integration
     TIMEOUT 240)

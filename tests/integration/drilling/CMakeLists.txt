@@ -8,5 +8,6 @@ target_compile_definitions(drilling_e2e_test PRIVATE
 target_link_libraries(drilling_e2e_test PRIVATE hvt::proc hvt::scenes nlohmann_json::nlohmann_json
   GTest::gtest GTest::gtest_main)
 add_dependencies(drilling_e2e_test haptic_node vr_server)
+hvt_isolate(drilling_e2e_test)
 gtest_discover_tests(drilling_e2e_test
-  PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 120 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)

@@ -20,5 +20,6 @@ if(TARGET haptic_node AND TARGET vr_server)
     HVT_HAPTIC_NODE="$<TARGET_FILE:haptic_node>" HVT_VR_SERVER="$<TARGET_FILE:vr_server>")
   add_dependencies(eval_logger_process_test haptic_node vr_server)
 endif()
+hvt_isolate(eval_logger_process_test)
 gtest_discover_tests(eval_logger_process_test
-  PROPERTIES LABELS integration TIMEOUT 180 RESOURCE_LOCK dds_loopback DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 180 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)

@@ -9,6 +9,7 @@ target_compile_definitions(faults_test PRIVATE HVT_FAULT_BENCH="$<TARGET_FILE:fa
 target_link_libraries(faults_test PRIVATE hvt::proc nlohmann_json::nlohmann_json GTest::gtest
   GTest::gtest_main)
 add_dependencies(faults_test fault_bench)
+hvt_isolate(faults_test)
 gtest_discover_tests(faults_test
-  PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK dds_loopback
+  PROPERTIES LABELS integration TIMEOUT 300 ${HVT_DDS_ISOLATION}
   DISCOVERY_TIMEOUT 60)

@@ -8,6 +8,7 @@ target_compile_definitions(haptic_node_test PRIVATE HVT_HAPTIC_NODE="$<TARGET_FI
   HVT_MODELS_DIR="${PROJECT_SOURCE_DIR}/common/training/models")
 target_link_libraries(haptic_node_test PRIVATE hvt::proc nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 add_dependencies(haptic_node_test haptic_node)
+hvt_isolate(haptic_node_test)
 gtest_discover_tests(haptic_node_test
-  PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback
+  PROPERTIES LABELS integration TIMEOUT 120 ${HVT_DDS_ISOLATION}
   DISCOVERY_TIMEOUT 60)

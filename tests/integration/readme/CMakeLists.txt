@@ -9,7 +9,7 @@ if(NOT HVT_SYSTEM_PYTHON)
   set(HVT_SYSTEM_PYTHON python3)
 endif()
 add_test(NAME Readme.EveryCommandBlockRunsAsWritten
-  COMMAND ${HVT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_blocks.py
+  COMMAND ${HVT_NETNS_EXEC} ${HVT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_blocks.py
     --source ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR})
 set_tests_properties(Readme.EveryCommandBlockRunsAsWritten PROPERTIES
-  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK dds_loopback)
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 600 ${HVT_DDS_ISOLATION})

@@ -15,8 +15,9 @@ target_compile_definitions(security_test PRIVATE
 target_link_libraries(security_test PRIVATE hvt::proc nlohmann_json::nlohmann_json GTest::gtest
   GTest::gtest_main)
 add_dependencies(security_test secure_probe haptic_node)
+hvt_isolate(security_test)
 gtest_discover_tests(security_test
-  PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback
+  PROPERTIES LABELS integration TIMEOUT 120 ${HVT_DDS_ISOLATION}
   DISCOVERY_TIMEOUT 60)
 # latency_bench --secure writes security.<vendor>.oneway_us.{p50,p99} (keys made per run).
 if(TARGET latency_bench)
@@ -28,13 +29,13 @@ if(TARGET latency_bench)
       continue()
     endif()
     add_test(NAME integration.latency_bench.secure_${vendor}
-      COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:latency_bench> -DVENDOR=${vendor}
+      COMMAND ${HVT_NETNS_EXEC} ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:latency_bench> -DVENDOR=${vendor}
               -DSETUP=${PROJECT_SOURCE_DIR}/launch-scripts/security-setup
               -DKEYS=${CMAKE_CURRENT_BINARY_DIR}/bench_keys_${vendor}
               -DOUT=${CMAKE_CURRENT_BINARY_DIR}/secure_${vendor}.json
               -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_keys.cmake)
     set_tests_properties(integration.latency_bench.secure_${vendor} PROPERTIES
-      LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback
+      LABELS integration TIMEOUT 120 ${HVT_DDS_ISOLATION}
       SKIP_REGULAR_EXPRESSION "SKIPPED: openssl")
   endforeach()
 endif()

@@ -9,5 +9,6 @@ target_link_libraries(session_process_test PRIVATE hvt::proc nlohmann_json::nloh
   GTest::gtest GTest::gtest_main)
 add_dependencies(session_process_test haptic_node vr_server trainer_console session eval_logger
   skillid fault_bench)
+hvt_isolate(session_process_test)
 gtest_discover_tests(session_process_test
-  PROPERTIES LABELS integration TIMEOUT 240 RESOURCE_LOCK dds_loopback DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 240 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)

@@ -10,5 +10,6 @@ target_compile_definitions(training_process_test PRIVATE
 target_link_libraries(training_process_test PRIVATE hvt::proc hvt::training
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 add_dependencies(training_process_test haptic_node vr_server trainer_console)
+hvt_isolate(training_process_test)
 gtest_discover_tests(training_process_test
-  PROPERTIES LABELS integration TIMEOUT 180 RESOURCE_LOCK dds_loopback DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 180 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)

@@ -16,9 +16,9 @@ foreach(pair IN LISTS pairs)
   list(GET v 0 a)
   list(GET v 1 b)
   add_test(NAME integration.transport.every_type.${a}_${b}
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_pair.sh $<TARGET_FILE:transport_probe> ${a} ${b})
+    COMMAND ${HVT_NETNS_EXEC} ${CMAKE_CURRENT_SOURCE_DIR}/run_pair.sh $<TARGET_FILE:transport_probe> ${a} ${b})
   set_tests_properties(integration.transport.every_type.${a}_${b} PROPERTIES
-    LABELS "integration" TIMEOUT 60 RESOURCE_LOCK dds_loopback)
+    LABELS "integration" TIMEOUT 60 ${HVT_DDS_ISOLATION})
 endforeach()
 
 # The real-time state writer of each vendor (own-user partition, Cyclone serdata ring): a sink
@@ -28,7 +28,8 @@ if(HVT_BUILD_TESTS)
   target_compile_options(realtime_writer_test PRIVATE ${HVT_WARNINGS})
   target_link_libraries(realtime_writer_test PRIVATE hvt::transport hvt::proc hvt::rt
     hvt::alloc_counter GTest::gtest)
+  hvt_isolate(realtime_writer_test)
   gtest_discover_tests(realtime_writer_test
-    PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback
+    PROPERTIES LABELS integration TIMEOUT 120 ${HVT_DDS_ISOLATION}
     DISCOVERY_TIMEOUT 60)
 endif()

@@ -8,5 +8,6 @@ target_compile_definitions(vr_server_test PRIVATE HVT_VR_SERVER="$<TARGET_FILE:v
 target_link_libraries(vr_server_test PRIVATE hvt::proc hvt::transport nlohmann_json::nlohmann_json
   GTest::gtest GTest::gtest_main)
 add_dependencies(vr_server_test vr_server)
+hvt_isolate(vr_server_test)
 gtest_discover_tests(vr_server_test
-  PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK dds_loopback DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 120 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)
