@@ -27,6 +27,10 @@ else()
   set(HVT_NETNS_EXEC "")
   set(HVT_DDS_ISOLATION RESOURCE_LOCK dds_loopback)
 endif()
+# A test that runs a whole session (several processes with 1 kHz loops) and checks what it
+# stored or answered in a fixed run time needs two cores of its own: PROCESSORS 2, so on 2 cores
+# ctest -j runs it alone (beside another session, 2 of 7 such tests lost samples at load 12–16).
+set(HVT_SESSION_TEST PROCESSORS 2)
 function(hvt_isolate target)
   if(HVT_TEST_NETNS)
     set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR ${HVT_NETNS_EXEC})

@@ -10,7 +10,7 @@ endif()
 add_test(NAME Browser.DashboardAndVrViewInHeadlessChromium
   COMMAND ${HVT_NETNS_EXEC} ${HVT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/web_check.py --build ${PROJECT_BINARY_DIR})
 set_tests_properties(Browser.DashboardAndVrViewInHeadlessChromium PROPERTIES
-  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300 ${HVT_SESSION_TEST})
 
 # Both web servers as processes against hostile requests (invalid UTF-8, huge headers, bad
 # methods, no token, foreign Origin, truncated requests, garbage), on each DDS vendor; then the

@@ -10,4 +10,4 @@ target_link_libraries(drilling_e2e_test PRIVATE hvt::proc hvt::scenes nlohmann_j
 add_dependencies(drilling_e2e_test haptic_node vr_server)
 hvt_isolate(drilling_e2e_test)
 gtest_discover_tests(drilling_e2e_test
-  PROPERTIES LABELS integration TIMEOUT 120 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 120 ${HVT_DDS_ISOLATION} ${HVT_SESSION_TEST} DISCOVERY_TIMEOUT 60)

@@ -22,4 +22,4 @@ if(TARGET haptic_node AND TARGET vr_server)
 endif()
 hvt_isolate(eval_logger_process_test)
 gtest_discover_tests(eval_logger_process_test
-  PROPERTIES LABELS integration TIMEOUT 180 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 180 ${HVT_DDS_ISOLATION} ${HVT_SESSION_TEST} DISCOVERY_TIMEOUT 60)

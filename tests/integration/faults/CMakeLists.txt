@@ -11,5 +11,5 @@ target_link_libraries(faults_test PRIVATE hvt::proc nlohmann_json::nlohmann_json
 add_dependencies(faults_test fault_bench)
 hvt_isolate(faults_test)
 gtest_discover_tests(faults_test
-  PROPERTIES LABELS integration TIMEOUT 300 ${HVT_DDS_ISOLATION}
+  PROPERTIES LABELS integration TIMEOUT 300 ${HVT_DDS_ISOLATION} ${HVT_SESSION_TEST}
   DISCOVERY_TIMEOUT 60)

@@ -12,4 +12,5 @@ add_test(NAME Readme.EveryCommandBlockRunsAsWritten
   COMMAND ${HVT_NETNS_EXEC} ${HVT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_blocks.py
     --source ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR})
 set_tests_properties(Readme.EveryCommandBlockRunsAsWritten PROPERTIES
-  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 600 ${HVT_DDS_ISOLATION})
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 600 ${HVT_DDS_ISOLATION}
+  ${HVT_SESSION_TEST})

@@ -11,4 +11,4 @@ add_dependencies(session_process_test haptic_node vr_server trainer_console sess
   skillid fault_bench)
 hvt_isolate(session_process_test)
 gtest_discover_tests(session_process_test
-  PROPERTIES LABELS integration TIMEOUT 240 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 240 ${HVT_DDS_ISOLATION} ${HVT_SESSION_TEST} DISCOVERY_TIMEOUT 60)

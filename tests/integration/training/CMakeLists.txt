@@ -12,4 +12,4 @@ target_link_libraries(training_process_test PRIVATE hvt::proc hvt::training
 add_dependencies(training_process_test haptic_node vr_server trainer_console)
 hvt_isolate(training_process_test)
 gtest_discover_tests(training_process_test
-  PROPERTIES LABELS integration TIMEOUT 180 ${HVT_DDS_ISOLATION} DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS integration TIMEOUT 180 ${HVT_DDS_ISOLATION} ${HVT_SESSION_TEST} DISCOVERY_TIMEOUT 60)
