@@ -71,7 +71,8 @@ if(NOT HVT_BUILD_FUZZERS)
       "-DGENERATOR=${CMAKE_GENERATOR}" "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/libfuzzer_build.cmake)
   set_tests_properties(fuzz_libfuzzer_build PROPERTIES LABELS "unit;fuzz" TIMEOUT 3600
-    FIXTURES_SETUP hvt_libfuzzer SKIP_REGULAR_EXPRESSION "HVT_SKIP:")
+    FIXTURES_SETUP hvt_libfuzzer SKIP_REGULAR_EXPRESSION "HVT_SKIP:"
+    COST 10000)  # the longest unit test: ctest -j starts it first, even without a history
 endif()
 foreach(f IN LISTS HVT_FUZZERS)
   string(REPLACE "|" ";" f "${f}")
