@@ -22,8 +22,8 @@ set(launcher "")
 if(LAUNCHER)
   set(launcher -DCMAKE_C_COMPILER_LAUNCHER=${LAUNCHER} -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
 endif()
-# -O1 and line tables only (what libFuzzer and ASan document for fuzzing builds): symbolized
-# stack traces with file:line, at a fraction of -O2 -g's compile time (docs/measurements/build-time.md).
+# -O1 (as libFuzzer's documentation builds its targets) and line tables only: symbolized stack
+# traces with file:line at 0.74 of -O2 -g's compile time (docs/measurements/build-time.md).
 set(FUZZ_FLAGS "-O1 -gline-tables-only -DNDEBUG")
 if(NOT EXISTS "${BINARY_DIR}/CMakeCache.txt")
   execute_process(
