@@ -1,5 +1,5 @@
 #pragma once
-// eval_logger (SPEC §7, DESIGN "A training session"): records every topic into one SQLite
+// eval_logger (thesis Ch. 5; nodes/eval_logger/README.md): records every topic into one SQLite
 // database and evaluates every trial from what it stored, publishing a TrialResult.
 //
 // Threads: the DDS receive threads only copy each sample into a bounded queue (a mutex held
@@ -33,7 +33,7 @@ struct LoggerConfig {
   std::size_t state_queue_capacity = 1 << 16;  ///< HapticState and Contact samples per queue
   std::size_t other_queue_capacity = 4096;     ///< per queue of the other topics
   evaluation::EvaluationConfig evaluation;
-  core::Vec3 drill_axis{0.0, 0.0, 1.0};  ///< thrust = measured force · axis (SPEC §4.1)
+  core::Vec3 drill_axis{0.0, 0.0, 1.0};  ///< thrust = measured force · axis (thesis §2.4)
   /// A trial still open this long after its time limit is closed by the logger [s].
   double time_limit_grace_s = 2.0;
   /// Weights of D_ts: "table52" (thesis Table 5.2) or "first-trials" (eq. 5.9 from the first
