@@ -319,7 +319,7 @@ TEST(Faults, StaleContactIsNotFreshAndVrServerLossIsReported) {
   int64_t t = core::MonotonicNs();
   for (int i = 0; i < 200; ++i) {
     contact.send_time_ns = core::MonotonicNs();
-    vr.Write(contact);
+    ASSERT_TRUE(vr.Write(contact));
     n.loop->Tick(t += kTick);
   }
   for (int i = 0; i < 100; ++i) n.loop->Tick(t += kTick);  // vr_server died
@@ -328,7 +328,7 @@ TEST(Faults, StaleContactIsNotFreshAndVrServerLossIsReported) {
   EXPECT_EQ(n.records[150].contact_fresh, 1);
   EXPECT_EQ(n.records.back().contact_fresh, 0);
   for (int i = 0; i < 50; ++i) {  // vr_server restarted
-    vr.Write(contact);
+    ASSERT_TRUE(vr.Write(contact));
     n.loop->Tick(t += kTick);
   }
   n.Collect();

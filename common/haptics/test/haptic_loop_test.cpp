@@ -160,16 +160,16 @@ TEST(HapticLoop, InvalidPeerSamplesAreRejectedCountedAndNeverRendered) {
   bad.incarnation = p.loop_a->incarnation();  // corrupted samples of the real peer
   bad.sequence_number = 1'000'000;
   bad.position = {std::numeric_limits<double>::quiet_NaN(), 0, 0};
-  impostor.Write(bad);
+  ASSERT_TRUE(impostor.Write(bad));
   bad.position = {0, 0, 0};
   bad.measured_force = {0, 0, 1e4};
-  impostor.Write(bad);
+  ASSERT_TRUE(impostor.Write(bad));
   bad.measured_force = {0, 0, 0};
   bad.position = {5, 0, 0};
-  impostor.Write(bad);
+  ASSERT_TRUE(impostor.Write(bad));
   bad.position = {0, 0, 0};
   bad.sequence_number = 1;  // backwards
-  impostor.Write(bad);
+  ASSERT_TRUE(impostor.Write(bad));
   const auto& st = p.loop_b->stats();
   EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kNonFinite)].load(), 1u);
   EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kForceLimit)].load(), 1u);
@@ -178,7 +178,7 @@ TEST(HapticLoop, InvalidPeerSamplesAreRejectedCountedAndNeverRendered) {
   // A second node under the trainer's name (another incarnation) is a duplicate user.
   bad.incarnation = p.loop_a->incarnation() + 1;
   bad.sequence_number = 2'000'000;
-  impostor.Write(bad);
+  ASSERT_TRUE(impostor.Write(bad));
   EXPECT_EQ(st.rejected[static_cast<std::size_t>(Rejection::kDuplicateUser)].load(), 1u);
   // Tick b alone: no poisoned value reaches its scene or its device.
   int64_t t = core::MonotonicNs();

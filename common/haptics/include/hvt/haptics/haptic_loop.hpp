@@ -19,6 +19,7 @@
 #include "hvt/core/messages.hpp"
 #include "hvt/coupling/tdpa.hpp"
 #include "hvt/device/device.hpp"
+#include "hvt/haptics/loop_frame.hpp"
 #include "hvt/haptics/loop_stats.hpp"
 #include "hvt/haptics/peer_tracker.hpp"
 #include "hvt/haptics/peer_validation.hpp"
@@ -55,7 +56,7 @@ struct HapticLoopConfig {
   ///  * kInline: always inline, even when write() allocates (benchmarks only).
   enum class Publish : uint8_t { kAuto, kThread, kInline };
   Publish publish = Publish::kAuto;
-  scenes::VrControlConfig vr_control;  ///< minimum admittance Y (SPEC §3)
+  scenes::VrControlConfig vr_control;  ///< minimum admittance Y (thesis §2.2)
   scenes::DeviceLimits scene_device;   ///< the display as the scene sees it
   // ---- Faults (safety issue) ----
   /// No fresh valid peer sample for this long ⇒ the peer is lost [ms].
@@ -96,7 +97,7 @@ struct HapticLoopConfig {
   /// scene touches the display's measured state, as before.
   bool virtual_coupling = false;
   scenes::CoupledProxyConfig coupled_proxy;
-  // ---- Training (SPEC §6, common/training) ----
+  // ---- Training (thesis Ch. 4, common/training) ----
   /// The strategy active at start-up (training::StrategyNames()); TrainingCommand changes it.
   std::string strategy = "control";
   training::StrategyParams strategy_params;
@@ -154,38 +155,96 @@ struct LoopEvent {
   uint64_t sequence = 0;
 };
 
-/// One sample of the trial record (drained off the loop by the recorder).
-struct TickRecord {
-  int64_t t_ns;
-  uint64_t sequence;
-  double p[3], v[3], f_meas[3], f_d[3], v_d[3];
-  double peer_p[3], peer_f[3];
-  uint32_t scene_state;
-  uint32_t events;
-  uint8_t causality;
-  uint8_t peer_fresh;
-  double contact_depth;
-  uint8_t in_contact;
-  uint8_t cue;  ///< scenes::AcousticCue
-  double passivity_J;
-  uint8_t peer_valid;     ///< a fresh valid peer sample within peer_timeout
-  double peer_gain;       ///< weight of peer-dependent forces [0, 1]
-  double f_peer[3];       ///< the peer-dependent force the scene applied [N]
-  uint8_t contact_fresh;  ///< the latest Contact is within contact_timeout
-  double t_trial_s;       ///< since the trial started [s]
-  uint32_t trial;         ///< trial number (0 = before the first trial)
-  uint8_t trial_running;  ///< between start and stop of the trial
-  uint8_t strategy;       ///< index into training::StrategyNames()
-  uint8_t paused;         ///< the strategy holds the trainer model (FVL-model)
-  uint8_t cue_heard;      ///< training::CueCode of the last cue this node heard
-  uint8_t cue_sent;       ///< cue sent to the peer in this tick (0 = none)
-  double correction[3];   ///< T_c the strategy applied (force [N] or velocity [m/s])
-  double force_error_N;   ///< f_t − f_s as the strategy saw it
-  double progress;        ///< the scene's task coordinate [m] (drilling depth, HapticState)
-  uint8_t task_axis;      ///< the scene's task axis: 0 x, 1 y, 2 z (scenes::SceneTraits)
-  double kp_estimate;     ///< adaptive trainer: the student's K_p estimate (eq. 4.4; 0 none)
-  double gain_scale;      ///< FVL-adaptive: γ̄/γ = K_p,ref/K_p as applied (eq. 4.5; 1 otherwise)
-  double f_render[3];     ///< the force commanded to the display (DeviceCommand::f_render_W) [N]
+/// What the loop derives from its HapticLoopConfig once, at construction (const afterwards).
+struct LoopSetup {
+  uint32_t user_id = 0;
+  uint32_t peer_id = 0;  ///< 0 = single user
+  int64_t period_ns = 0;
+  uint64_t max_ticks = 0;  ///< 0 = until RequestStop()
+  uint64_t incarnation = 0;
+  // Watchdogs. Times are tick times, so a virtual clock works as well.
+  int64_t peer_timeout_ns = 0, contact_timeout_ns = 0, absent_warning_ns = 0, twin_hold_ns = 0;
+  // Ramps are in loop time (per elapsed ns, not per tick), so a late tick never stretches them.
+  double peer_up_per_ns = 0, peer_down_per_ns = 0, contact_up_per_ns = 0, contact_down_per_ns = 0;
+  Eigen::Index task_axis = 2;  ///< index of the scene's task axis
+
+  /// Validates the names, the rate and the fault times of `config` (core::InputError naming
+  /// the flag and its accepted range) and derives the figures above.
+  static LoopSetup From(const HapticLoopConfig& config);
+};
+
+/// All run-time state of one loop, in one place: written by the loop thread unless marked
+/// (docs/realtime-loop.md lists the stages that write it).
+struct LoopData {
+  explicit LoopData(const HapticLoopConfig& config);
+
+  // ---- Receive threads (peer filter, twin watch) ----
+  PeerTracker tracker;
+  std::atomic<uint64_t> name_clashes{0};  ///< samples of another incarnation under our name
+
+  // ---- This tick's values, and the messages in and out ----
+  TickFrame frame;                  ///< what the stages computed (loop_frame.hpp)
+  core::HapticStateMsg out{};       ///< this user's state as published
+  core::HapticStateMsg peer_msg{};  ///< the peer's as released by the link shaper
+  core::HapticStateMsg peer_rx{};   ///< as taken from DDS, before the link shaper
+  core::ContactMsg contact_msg{};
+  scenes::SceneInput proxy_in{};  ///< the scene's input with the proxy as "self"
+  LoopControl control_msg{};
+
+  // ---- Loop objects ----
+  std::unique_ptr<transport::LinkShaper<core::HapticStateMsg>> link;
+  coupling::CouplingTdpa tdpa;
+  scenes::VrIndependentControl vr_control;
+  scenes::PassivityMonitor passivity;
+  scenes::CoupledProxy proxy;
+  training::StrategyRunner strategy;
+  training::StrategyInput strategy_in{};
+
+  // ---- Clock and allocation guard ----
+  uint64_t ticks = 0;
+  int64_t prev_tick_ns = 0;
+  int64_t start_ns = 0;
+  uint64_t alloc_at_arm = 0;
+  bool armed = false;
+  // Writes right after a new DDS match (Cyclone allocates in them): counted apart.
+  uint64_t match_events_seen = 0;
+  uint64_t match_window_end_tick = 0;
+  uint64_t last_write_allocations = 0;
+  bool last_write_excused = false;
+  bool publisher_started = false;  ///< (the thread that starts it, before the loop)
+
+  // ---- Peer and contact watchdogs ----
+  uint64_t last_peer_version = 0, last_contact_version = 0;
+  int64_t last_peer_watch_ns = 0, last_contact_watch_ns = 0;
+  int64_t last_peer_fresh_ns = 0;     ///< tick of the last fresh valid peer sample (0 = never)
+  int64_t last_contact_fresh_ns = 0;  ///< tick of the last fresh Contact (0 = never)
+  int64_t first_peer_ns = 0, first_contact_ns = 0;  ///< first fresh sample (arming, 0 = never)
+  bool warned_no_peer = false, warned_no_contact = false;
+  double peer_gain = 0.0, contact_gain = 0.0;
+  uint64_t seen_restarts = 0, seen_duplicates = 0, seen_clashes = 0;
+  int64_t last_twin_ns = 0;  ///< tick at which the clash count last grew (0 = never)
+  bool twin = false;         ///< a twin was heard within twin_hold_ms
+  uint64_t peer_losses = 0, contact_losses = 0;
+  uint64_t self_stalls = 0;   ///< times this node itself stood still > peer timeout
+  int64_t ease_start_ns = 0;  ///< 0: no easing of the peer's position after a self stall
+  Eigen::Vector3d ease_from_W = Eigen::Vector3d::Zero();
+
+  // ---- Coupling (passivity budget, virtual coupling) ----
+  bool tdpa_started = false;
+  bool recouple = false;             ///< re-base the budget at the next fresh sample
+  uint64_t coupled_incarnation = 0;  ///< the peer incarnation of the budget's window
+  uint64_t offered_incarnation = 0;  ///< of the last sample offered to the link shaper
+  uint64_t recouplings = 0;          ///< budget re-bases (returns and new incarnations)
+  bool proxy_started = false;
+
+  // ---- Training ----
+  Eigen::Vector3d felt_extra_W = Eigen::Vector3d::Zero();  ///< admittance correction, felt
+  int64_t trial_start_ns = 0;
+  bool end_point_reached = false;  ///< this trial's scene reported its end point (T_simstop)
+  double correction_fade = 1.0;    ///< 1 → 0 over 100 ms after a student's end point
+  bool paused = false;
+  uint64_t paused_ticks = 0, pause_started_tick = 0;
+  uint64_t strategy_switches = 0, trials_started = 0, clamped_ticks = 0;
 };
 
 class HapticLoop {
@@ -210,7 +269,7 @@ class HapticLoop {
 
   const LoopStats& stats() const noexcept { return *stats_; }
   /// The coupling's passivity controller; read it on the loop's thread or after Join().
-  const coupling::CouplingTdpa& tdpa() const noexcept { return tdpa_; }
+  const coupling::CouplingTdpa& tdpa() const noexcept { return d_.tdpa; }
   std::string realtime_summary() const { return rt_summary_; }
   /// Samples of the trial record; pop on a non-real-time thread.
   rt::SpscRing<TickRecord>& record() noexcept { return record_; }
@@ -219,134 +278,81 @@ class HapticLoop {
   /// Validated commands for the loop; push from one non-real-time thread (TrainingControl).
   rt::SpscRing<LoopControl>& control() noexcept { return control_; }
   /// The strategies (read after Join() or on the loop thread).
-  const training::StrategyRunner& strategy() const noexcept { return strategy_; }
+  const training::StrategyRunner& strategy() const noexcept { return d_.strategy; }
   /// Ticks the trainer model was held in the current (or last) trial.
-  uint64_t paused_ticks() const noexcept { return paused_ticks_; }
+  uint64_t paused_ticks() const noexcept { return d_.paused_ticks; }
   /// True while another live node publishes under this node's name (the coupling is off).
-  bool twin_detected() const noexcept { return twin_; }
+  bool twin_detected() const noexcept { return d_.twin; }
   /// Every figure of the run as JSON (see LoopStats::ToJson).
   nlohmann::json StatsJson() const;
-  uint64_t incarnation() const noexcept { return incarnation_; }
+  uint64_t incarnation() const noexcept { return setup_.incarnation; }
   const HapticLoopConfig& config() const noexcept { return config_; }
 
  private:
+  // ---- Set-up (constructor helpers) ----
+  void InitData(transport::Participant& participant);
+  void CreateStateWriter(transport::Participant& participant);
+  void CreatePeerReader(transport::Participant& participant);
+  void CreatePresence(transport::Participant& participant);
+  void CreateContactReader(transport::Participant& participant);
+  bool AcceptPeerSample(const core::HapticStateMsg& m, int64_t arrival_ns) noexcept;
+  void Run();
+  void RunPresence();
+
+  // ---- The stages of one tick, in order (Tick) ----
+  void ArmAllocationGuard(int64_t now) noexcept;
+  void MeasurePeriod(int64_t now) noexcept;
+  void ReadDevice(int64_t now) noexcept;
+  void PublishState() noexcept;
+  void TakePeer(int64_t now) noexcept;
+  void TakeContact(int64_t now) noexcept;
+  void Render(int64_t now) noexcept;
+  void Present() noexcept;
+  void RecordTick() noexcept;
+  bool EndTick(int64_t now) noexcept;
+
+  // ---- Parts of the stages ----
   /// Splits the allocations counted in one state write into write/match allocations.
   void CountWriteAllocations(uint64_t n) noexcept;
-  void Run();
-  void OnPeerSample(const core::HapticStateMsg& m, int64_t arrival_ns) noexcept;
+  void DetectSelfStall(int64_t now) noexcept;
+  void EasePeer(int64_t now) noexcept;
+  void WatchPeer(int64_t now, bool fresh) noexcept;
+  void WatchTwin(int64_t now) noexcept;
+  void WatchContact(int64_t now, bool fresh) noexcept;
+  void ApplyControl(const LoopControl& c, int64_t now) noexcept;
+  void RunScene() noexcept;
+  void ApplyStrategy(int64_t now) noexcept;
+  void ReportPause(int64_t now) noexcept;
+  void ApplyPassivity() noexcept;
+  void ClampToLimits() noexcept;
+  void EmitSceneEvents(int64_t now) noexcept;
+  void Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept;
+  static double Ramp(double gain, bool up, double up_rate, double down_rate,
+                     int64_t elapsed_ns) noexcept;
 
-  HapticLoopConfig config_;
+  // ---- Configuration: fixed at construction ----
+  const HapticLoopConfig config_;
   device::Device& device_;
   scenes::Scene& scene_;
-  uint32_t user_id_;
-  uint32_t peer_id_;
-  int64_t period_ns_;
-  uint64_t max_ticks_;
-
-  std::unique_ptr<LoopStats> stats_;
+  const std::unique_ptr<LoopStats> stats_;
   rt::SpscRing<TickRecord> record_;
   rt::SpscRing<LoopEvent> events_;
   rt::SpscRing<LoopControl> control_;
-  uint64_t incarnation_;
+  LoopData d_;  ///< all run-time state
+  const LoopSetup setup_;
 
-  // Receive-thread state of the peer filter.
-  PeerTracker tracker_;
-  std::atomic<uint64_t> name_clashes_{0};  ///< samples of another incarnation under our name
+  // ---- Endpoints and threads ----
+  std::unique_ptr<transport::Writer<core::HapticStateMsg>> state_writer_;      // inline
+  std::unique_ptr<transport::AsyncWriter<core::HapticStateMsg>> state_async_;  // default
+  std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> peer_reader_;
+  std::unique_ptr<transport::LatestReader<core::ContactMsg>> contact_reader_;
   // Twin watch (see HapticLoopConfig::presence_period_ms): its own writer and reader, in a
   // partition that neither the state writer nor any state reader is in.
-  void RunPresence();
   std::unique_ptr<transport::Writer<core::HapticStateMsg>> presence_writer_;
   std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> presence_reader_;
   std::thread presence_thread_;
   std::mutex presence_mu_;
   std::condition_variable presence_cv_;
-
-  std::unique_ptr<transport::Writer<core::HapticStateMsg>> state_writer_;      // inline
-  std::unique_ptr<transport::AsyncWriter<core::HapticStateMsg>> state_async_;  // default
-  std::unique_ptr<transport::LatestReader<core::HapticStateMsg>> peer_reader_;
-  std::unique_ptr<transport::LatestReader<core::ContactMsg>> contact_reader_;
-
-  // Loop-thread state, preallocated.
-  core::HapticStateMsg out_{};
-  core::HapticStateMsg peer_msg_{};
-  core::HapticStateMsg peer_rx_{};  // as taken from DDS, before the link shaper
-  std::unique_ptr<transport::LinkShaper<core::HapticStateMsg>> link_;
-  coupling::CouplingTdpa tdpa_;
-  bool tdpa_started_ = false;
-  bool recouple_ = false;             ///< re-base the budget at the next fresh sample
-  uint64_t coupled_incarnation_ = 0;  ///< the peer incarnation of the budget's window
-  uint64_t offered_incarnation_ = 0;  ///< of the last sample offered to the link shaper
-  uint64_t recouplings_ = 0;          ///< budget re-bases (returns and new incarnations)
-  core::ContactMsg contact_msg_{};
-  scenes::SceneInput in_{};
-  scenes::SceneOutput scene_out_{};
-  device::DeviceCommand cmd_{};
-  scenes::VrIndependentControl vr_control_;
-  scenes::PassivityMonitor passivity_;
-  scenes::CoupledProxy proxy_;
-  bool proxy_started_ = false;
-  core::ToolState device_state_;  ///< the display's state while the scene sees the proxy's
-  Eigen::Vector3d x_d_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_d_ = Eigen::Vector3d::Zero();
-  uint64_t last_peer_version_ = 0;
-  uint64_t last_contact_version_ = 0;
-  uint64_t ticks_ = 0;
-  int64_t prev_tick_ns_ = 0;
-  int64_t start_ns_ = 0;
-  uint64_t alloc_at_arm_ = 0;
-  bool armed_ = false;
-  // Writes right after a new DDS match (Cyclone allocates in them): counted apart.
-  uint64_t match_events_seen_ = 0;
-  uint64_t match_window_end_tick_ = 0;
-  uint64_t last_write_allocations_ = 0;
-  bool last_write_excused_ = false;
-  bool publisher_started_ = false;
-  void Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept;
-  void WatchPeer(int64_t now, bool fresh) noexcept;
-  void WatchContact(int64_t now, bool fresh) noexcept;
-  static double Ramp(double gain, bool up, double up_rate, double down_rate,
-                     int64_t elapsed_ns) noexcept;
-  // Watchdogs (loop thread). Times are tick times, so a virtual clock works as well.
-  int64_t peer_timeout_ns_, contact_timeout_ns_, absent_warning_ns_;
-  double peer_up_per_ns_, peer_down_per_ns_, contact_up_per_ns_, contact_down_per_ns_;
-  int64_t last_peer_watch_ns_ = 0, last_contact_watch_ns_ = 0;
-  int64_t last_peer_fresh_ns_ = 0;     ///< tick of the last fresh valid peer sample (0 = never)
-  int64_t last_contact_fresh_ns_ = 0;  ///< tick of the last fresh Contact (0 = never)
-  int64_t first_peer_ns_ = 0, first_contact_ns_ = 0;  ///< first fresh sample (arming, 0 = never)
-  bool peer_alive_ = false, contact_alive_ = false;
-  bool warned_no_peer_ = false, warned_no_contact_ = false;
-  double peer_gain_ = 0.0, contact_gain_ = 0.0;
-  uint64_t seen_restarts_ = 0, seen_duplicates_ = 0, seen_clashes_ = 0;
-  int64_t twin_hold_ns_ = 0;
-  int64_t last_twin_ns_ = 0;  ///< tick at which the clash count last grew (0 = never)
-  bool twin_ = false;         ///< a twin was heard within twin_hold_ms
-  uint64_t peer_losses_ = 0, contact_losses_ = 0;
-  uint64_t self_stalls_ = 0;  ///< times this node itself stood still > peer timeout
-  /// After such a stall the peer's position is eased in from where it was (Tick, step 3).
-  static constexpr double kSelfStallEaseNs = 100e6;
-  int64_t ease_start_ns_ = 0;  ///< 0: no easing
-  Eigen::Vector3d ease_from_W_ = Eigen::Vector3d::Zero();
-  // Training (loop thread).
-  void ApplyControl(const LoopControl& c, int64_t now) noexcept;
-  void ApplyStrategy(int64_t now) noexcept;
-  void ClampToLimits() noexcept;
-  training::StrategyRunner strategy_;
-  training::StrategyInput strategy_in_{};
-  training::StrategyEffects fx_{};
-  LoopControl control_msg_{};
-  Eigen::Index task_axis_index_ = 2;
-  Eigen::Vector3d felt_extra_W_ = Eigen::Vector3d::Zero();  ///< admittance correction, felt
-  uint32_t trial_ = 0;
-  bool trial_running_ = false;
-  bool end_point_reached_ = false;  // this trial's scene reported its end point (T_simstop)
-  double correction_fade_ = 1.0;    // 1 → 0 over 100 ms after a student's end point
-  int64_t trial_start_ns_ = 0;
-  bool paused_ = false;
-  uint64_t paused_ticks_ = 0, pause_started_tick_ = 0;
-  uint32_t cue_heard_ = 0;
-  uint64_t cue_heard_seq_ = 0;
-  uint64_t strategy_switches_ = 0, trials_started_ = 0, clamped_ticks_ = 0;
-
   std::atomic<bool> stop_{false};
   std::atomic<bool> running_{false};
   std::string rt_summary_;

@@ -21,7 +21,8 @@ struct LoopStats {
   std::array<std::atomic<uint64_t>, static_cast<std::size_t>(Rejection::kCount)> rejected{};
   rt::Histogram contact_latency;      ///< own pose sent → its Contact back from vr_server
   std::atomic<uint64_t> contacts{0};  ///< Contact samples received for this user
-  std::atomic<uint64_t> contacts_rejected{0};  ///< of those, dropped by IsValidContact
+  std::atomic<uint64_t> contacts_rejected{0};        ///< of those, dropped by IsValidContact
+  std::atomic<uint64_t> presence_write_failures{0};  ///< twin watch writes refused (its thread)
 
   // Written by the loop thread.
   rt::Histogram age_at_use;  ///< send time → the tick that first used the sample
@@ -29,10 +30,13 @@ struct LoopStats {
   rt::Histogram jitter;      ///< |period − nominal|
   rt::Histogram tick_work;   ///< compute time of one tick
   uint64_t ticks = 0;
-  uint64_t missed_deadlines = 0;  ///< periods over 2× nominal
-  uint64_t stale = 0;             ///< ticks with no new peer sample since the last tick
-  uint64_t fresh = 0;             ///< ticks that used a new peer sample
-  uint64_t loop_allocations = 0;  ///< heap allocations on the loop thread after warm-up
+  uint64_t missed_deadlines = 0;      ///< periods over 2× nominal
+  uint64_t stale = 0;                 ///< ticks with no new peer sample since the last tick
+  uint64_t fresh = 0;                 ///< ticks that used a new peer sample
+  uint64_t records_dropped = 0;       ///< trial records the full ring refused (record_dropped)
+  uint64_t events_dropped = 0;        ///< loop events the full ring refused
+  uint64_t state_write_failures = 0;  ///< inline state writes the vendor refused
+  uint64_t loop_allocations = 0;      ///< heap allocations on the loop thread after warm-up
   /// Allocations inside the vendor's state write (Cyclone's message pool, README "The 1 kHz
   /// thread"), not in loop_allocations; match_allocations are those right after a new match.
   uint64_t write_allocations = 0;

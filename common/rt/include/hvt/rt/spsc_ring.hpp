@@ -17,7 +17,8 @@ class SpscRing {
  public:
   explicit SpscRing(std::size_t capacity_pow2)
       : mask_(capacity_pow2 - 1), buf_(std::make_unique<T[]>(capacity_pow2)) {}
-  bool TryPush(const T& v) noexcept {
+  /// false: the ring was full, the value is dropped and counted (dropped()).
+  [[nodiscard]] bool TryPush(const T& v) noexcept {
     const uint64_t h = head_.load(std::memory_order_relaxed);
     if (h - tail_.load(std::memory_order_acquire) > mask_) {
       dropped_.fetch_add(1, std::memory_order_relaxed);

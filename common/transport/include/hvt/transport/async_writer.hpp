@@ -59,6 +59,8 @@ class AsyncWriter {
   }
   uint64_t written() const noexcept { return written_.load(std::memory_order_relaxed); }
   uint64_t coalesced() const noexcept { return coalesced_.load(std::memory_order_relaxed); }
+  /// Of the written samples, those the vendor refused (Writer::Write returned false).
+  uint64_t failed() const noexcept { return failed_.load(std::memory_order_relaxed); }
   int MatchedReaders() const { return writer_.MatchedReaders(); }
 
  private:
@@ -75,7 +77,7 @@ class AsyncWriter {
       if (version > last + 1 && last != 0)
         coalesced_.fetch_add(version - last - 1, std::memory_order_relaxed);
       last = version;
-      writer_.Write(sample);
+      if (!writer_.Write(sample)) failed_.fetch_add(1, std::memory_order_relaxed);
       written_.fetch_add(1, std::memory_order_relaxed);
     }
   }
@@ -86,6 +88,7 @@ class AsyncWriter {
   std::atomic<bool> stop_{false};
   std::atomic<uint64_t> written_{0};
   std::atomic<uint64_t> coalesced_{0};
+  std::atomic<uint64_t> failed_{0};
   std::thread thread_;
 };
 

@@ -44,7 +44,7 @@ class Writer {
     raw_ = p.CreateWriter(topic, options);
   }
   /// Real-time safe when RealtimeSafe() is (see RawWriter::Write).
-  bool Write(const T& sample) noexcept { return raw_->Write(&sample); }
+  [[nodiscard]] bool Write(const T& sample) noexcept { return raw_->Write(&sample); }
   /// See RawWriter::RealtimeSafe (call at start-up).
   bool RealtimeSafe() const noexcept { return raw_->RealtimeSafe(); }
   std::string RealtimeNote() const { return raw_->RealtimeNote(); }
