@@ -1,12 +1,14 @@
 #pragma once
 /// The 1 kHz haptic loop of one user (thesis Computer II/III).
 ///
-/// Each tick, on absolute deadlines: read the device, publish this user's HapticState, take
-/// the peer's latest HapticState directly from DDS (no relay), take the latest Contact, run the
-/// scene, turn its output into the device's desired position (VR-independent control), command
-/// the device. Nothing on the loop thread allocates, locks a contended mutex, logs or does
-/// I/O after start-up: inputs come through latest-value slots, outputs through a
-/// best-effort write and a wait-free ring drained by a recorder thread.
+/// Each tick, on absolute deadlines, seven named stages in order (Tick): read the device,
+/// publish this user's HapticState, take the peer's latest HapticState directly from DDS (no
+/// relay), take the latest Contact, render (scene → strategy → passivity → clamp →
+/// VR-independent control), present (command the device), record. The configuration is fixed
+/// at construction (HapticLoopConfig, LoopSetup), all run-time state is one LoopData. Nothing on
+/// the loop thread allocates, locks a contended mutex, logs or does I/O after start-up: inputs come
+/// through latest-value slots, outputs through a best-effort write and a wait-free ring drained by
+/// a recorder thread.
 
 #include <atomic>
 #include <condition_variable>
