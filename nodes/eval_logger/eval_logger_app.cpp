@@ -619,7 +619,10 @@ void Logger::Evaluate(OpenTrial t, const std::string& closed_by, uint32_t extra_
   r.t_sim_stop = row.metrics.features.T_simstop;
   r.flags = row.flags;
   r.send_time_ns = core::MonotonicNs();
-  result_writer_->Write(r);
+  if (!result_writer_->Write(r)) {
+    std::fprintf(stderr, "eval_logger: the DDS writer refused the TrialResult of %s trial %u\n",
+                 t.user.c_str(), t.trial);
+  }
   evaluate_ms_.push_back(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_eval).count());
   row.result_send_ns = r.send_time_ns;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <sstream>
@@ -126,7 +127,10 @@ void SessionRunner::Send(core::CommandKind kind, uint32_t trial, const std::stri
   m.kind = kind;
   m.trial = trial;
   core::SetText(m.strategy, strategy);
-  commands_->Write(m);
+  if (!commands_->Write(m)) {
+    std::fprintf(stderr, "session: the DDS writer refused TrainingCommand %u (trial %u)\n",
+                 static_cast<unsigned>(kind), trial);
+  }
 }
 
 int SessionRunner::Run(const std::function<void(const TrialOutcome&)>& on_trial) {

@@ -146,7 +146,7 @@ void VrServer::OnPose(const core::HapticStateMsg& m, int64_t arrival_ns) {
   const bool counted = u->contacts_written++ >= kWriteWarmup;
   const uint64_t before = counted ? rt::AllocCounter::ArmedAllocations() : 0;
   if (counted) rt::AllocCounter::ArmThisThread();
-  contact_writer_->Write(out);
+  if (!contact_writer_->Write(out)) write_failures_.fetch_add(1, std::memory_order_relaxed);
   if (counted) {
     rt::AllocCounter::DisarmThisThread();
     contact_write_allocations_.fetch_add(rt::AllocCounter::ArmedAllocations() - before,
@@ -166,7 +166,7 @@ void VrServer::PublishScene() {
   }
   ++scene_.sequence_number;
   scene_.send_time_ns = core::MonotonicNs();
-  scene_writer_->Write(scene_);
+  if (!scene_writer_->Write(scene_)) write_failures_.fetch_add(1, std::memory_order_relaxed);
 }
 
 std::vector<core::HapticStateMsg> VrServer::LatestStates() const {
@@ -188,6 +188,7 @@ nlohmann::json VrServer::StatsJson() const {
                    {"count", query_time_.count()}};
   j["scene_states"] = scene_.sequence_number;
   j["contact_writes"] = contact_writes_.load();
+  j["write_failures"] = write_failures_.load();  // Contact and SceneState writes refused
   j["contact_write_allocations"] = rt::AllocCounter::Available()
                                        ? nlohmann::json(contact_write_allocations_.load())
                                        : nlohmann::json();

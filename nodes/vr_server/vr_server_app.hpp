@@ -70,6 +70,7 @@ class VrServer {
   static constexpr uint64_t kWriteWarmup = 200;
   std::atomic<uint64_t> contact_writes_{0};
   std::atomic<uint64_t> contact_write_allocations_{0};
+  std::atomic<uint64_t> write_failures_{0};  ///< Contact/SceneState writes the vendor refused
   std::unique_ptr<transport::Writer<core::ContactMsg>> contact_writer_;
   std::unique_ptr<transport::Writer<core::SceneStateMsg>> scene_writer_;
   std::unique_ptr<transport::RawReader> pose_reader_;

@@ -60,10 +60,12 @@ bool RoundTrips(Participant& from, Participant& to, const TopicSpec& topic) {
   Writer<T> writer(from, topic);
   QueueReader<T> reader(to, topic);
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  int refused = 0;  // a write the vendor refuses is retried, and reported if none came back
   while (std::chrono::steady_clock::now() < until) {
-    writer.Write(T{});
+    if (!writer.Write(T{})) ++refused;
     if (reader.Pop(std::chrono::milliseconds(20))) return true;
   }
+  ADD_FAILURE() << topic.name << ": no sample came back; " << refused << " writes refused";
   return false;
 }
 

@@ -88,7 +88,7 @@ class Session {
     e.kind = kind;
     e.trial_time = t_s;
     e.send_time_ns = base_ns_ + static_cast<int64_t>(std::llround(t_s * 1e9));
-    events_->Write(e);
+    EXPECT_TRUE(events_->Write(e));
   }
   // The constructed trial of features_test (drilling force `drill_N` from 3 to 13 s), samples
   // 0…`until_s`, sequence numbers from `seq`; `skip` leaves out sequence numbers in [a, b).
@@ -98,7 +98,7 @@ class Session {
     for (int k = 0; k < static_cast<int>(until_s * 1000); ++k) {
       const uint64_t seq = ++seq_[user];
       if (static_cast<int>(seq) >= skip.first && static_cast<int>(seq) < skip.second) continue;
-      w.Write(ConstructedSample(user, role, k, seq, base_ns_, drill_N));
+      EXPECT_TRUE(w.Write(ConstructedSample(user, role, k, seq, base_ns_, drill_N)));
     }
   }
   // Samples k in [from_k, to_k) with sequence numbers from `first_seq` (k = from_k).
@@ -106,7 +106,7 @@ class Session {
                    uint64_t first_seq) {
     auto& w = StateWriter(user);
     for (int k = from_k; k < to_k; ++k) {
-      w.Write(ConstructedSample(user, role, k, first_seq + (k - from_k), base_ns_));
+      EXPECT_TRUE(w.Write(ConstructedSample(user, role, k, first_seq + (k - from_k), base_ns_)));
     }
   }
   void SetEventSeq(uint64_t n) { event_seq_ = n; }
@@ -249,7 +249,7 @@ TEST(EvalLoggerApp, ATrialThatStartsInContactIsFlaggedAndNotJudged) {
   for (int k = 0; k < 3001; ++k) {
     core::HapticStateMsg m = ConstructedSample("stud", core::WireRole::kStudent, k + 3000,
                                                15002 + k, s.base() - 3'000'000'000LL);
-    w.Write(m);
+    EXPECT_TRUE(w.Write(m));
   }
   s.Event("stud", 2, Kind::kSimStop, 3.0, 18002);
   const auto r2 = s.Result();
@@ -429,7 +429,7 @@ TEST(EvalLoggerApp, NonFiniteSamplesAreStoredFlaggedAndNeverCrashAMetric) {
   m.sequence_number = 20000;
   m.send_time_ns = core::MonotonicNs();
   m.measured_force = {NAN, INFINITY, NAN};
-  s.StateWriter("stud").Write(m);
+  EXPECT_TRUE(s.StateWriter("stud").Write(m));
   s.Event("stud", 1, Kind::kSimStop, 15.0);
   const auto r = s.Result();
   ASSERT_TRUE(r);
@@ -641,10 +641,10 @@ TEST(EvalLoggerRestart, ANodeRestartedDuringTheDowntimeIsANewIncarnationNotAGap)
     Session s(db);
     core::HapticStateMsg m = ConstructedSample("stud", core::WireRole::kStudent, 2000, 1, base);
     m.incarnation = 6;  // counts from 1 again
-    s.StateWriter("stud").Write(m);
+    EXPECT_TRUE(s.StateWriter("stud").Write(m));
     m.sequence_number = 2;
     m.send_time_ns += 1'000'000;
-    s.StateWriter("stud").Write(m);
+    EXPECT_TRUE(s.StateWriter("stud").Write(m));
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     s.logger().Stop();
     EXPECT_EQ(s.logger().StatsJson()["users"]["stud"]["missing_samples"], 0);

@@ -50,7 +50,7 @@ class FakeNode {
         m.send_time_ns = core::MonotonicNs();
         m.scene_state = scene_state.load();
         m.linear_velocity = {0.0, 0.0, speed_mps.load()};
-        states_->Write(m);
+        EXPECT_TRUE(states_->Write(m));
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
     });

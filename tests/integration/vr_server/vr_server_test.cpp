@@ -56,6 +56,7 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
   m.user_name = core::MakeName("fuzz");
   uint64_t seq = 1000;
   uint64_t valid_sent = 0;
+  uint64_t refused = 0;  // writes the vendor refused: like best-effort loss below
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while ((w.MatchedReaders() < 1 || r.MatchedWriters() < 1) &&
          std::chrono::steady_clock::now() < until) {
@@ -92,7 +93,7 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
         ++valid_sent;
         break;  // a valid pose
     }
-    w.Write(m);
+    if (!w.Write(m)) ++refused;
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // last contacts in flight
@@ -107,7 +108,7 @@ TEST(VrServer, SurvivesMalformedStatesAndAnswersOnlyValidPoses) {
   const auto& u = j["users"]["fuzz"];
   // 5 of 8 poses are invalid and 1 of 8 goes backwards; matched before the first, so only
   // best-effort loss on loopback (well under half) can reduce the counts.
-  EXPECT_GT(u["invalid_poses"].get<uint64_t>(), kPoses * 5 / 8 / 2);
+  EXPECT_GT(u["invalid_poses"].get<uint64_t>(), kPoses * 5 / 8 / 2) << refused << " refused";
   EXPECT_GT(u["out_of_order"].get<uint64_t>(), kPoses / 8 / 2);
   // Each Contact is written inline from the receive thread and its allocations are counted.
   // Not asserted: Cyclone's serdata pool misses at a rate that depends on the load (measured
