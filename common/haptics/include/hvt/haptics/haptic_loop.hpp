@@ -143,7 +143,7 @@ enum class LoopEventKind : uint8_t {
   kModelPlay,         ///< …back within tolerance (detail = ticks paused)
   kCueSent,           ///< the strategy sends a cue to the peer (detail = training::CueCode)
 };
-const char* LoopEventName(LoopEventKind k) noexcept;
+[[nodiscard]] const char* LoopEventName(LoopEventKind k) noexcept;
 
 struct LoopEvent {
   LoopEventKind kind = LoopEventKind::kPeerLost;
@@ -172,7 +172,7 @@ struct LoopSetup {
 
   /// Validates the names, the rate and the fault times of `config` (core::InputError naming
   /// the flag and its accepted range) and derives the figures above.
-  static LoopSetup From(const HapticLoopConfig& config);
+  [[nodiscard]] static LoopSetup From(const HapticLoopConfig& config);
 };
 
 /// All run-time state of one loop, in one place: written by the loop thread unless marked
@@ -286,7 +286,7 @@ class HapticLoop {
   /// True while another live node publishes under this node's name (the coupling is off).
   bool twin_detected() const noexcept { return d_.twin; }
   /// Every figure of the run as JSON (see LoopStats::ToJson).
-  nlohmann::json StatsJson() const;
+  [[nodiscard]] nlohmann::json StatsJson() const;
   uint64_t incarnation() const noexcept { return setup_.incarnation; }
   const HapticLoopConfig& config() const noexcept { return config_; }
 
@@ -329,8 +329,8 @@ class HapticLoop {
   void ClampToLimits() noexcept;
   void EmitSceneEvents(int64_t now) noexcept;
   void Emit(LoopEventKind kind, int64_t now, uint64_t detail) noexcept;
-  static double Ramp(double gain, bool up, double up_rate, double down_rate,
-                     int64_t elapsed_ns) noexcept;
+  [[nodiscard]] static double Ramp(double gain, bool up, double up_rate, double down_rate,
+                                   int64_t elapsed_ns) noexcept;
 
   // ---- Configuration: fixed at construction ----
   const HapticLoopConfig config_;

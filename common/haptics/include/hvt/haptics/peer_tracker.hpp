@@ -32,8 +32,8 @@ class PeerTracker {
 
   /// Validates one sample of the peer's name that arrived at `arrival_ns` (receive thread).
   /// Returns kAccepted, a validation rejection, or kDuplicateUser. Real-time safe.
-  Rejection Check(const core::HapticStateMsg& m, const device::DeviceLimits& limits,
-                  int64_t arrival_ns) noexcept;
+  [[nodiscard]] Rejection Check(const core::HapticStateMsg& m, const device::DeviceLimits& limits,
+                                int64_t arrival_ns) noexcept;
 
   /// Incarnation of the last accepted sample (0 before the first). Any thread.
   uint64_t current() const noexcept { return current_.load(std::memory_order_relaxed); }

@@ -21,18 +21,19 @@ enum class Rejection : uint8_t {
   kCount
 };
 
-const char* RejectionName(Rejection r) noexcept;
+[[nodiscard]] const char* RejectionName(Rejection r) noexcept;
 
 /// Checks one sample against the limits of the receiving device. `last_sequence` is the
 /// sequence number of the last accepted sample from the same sender (0 = none yet).
 /// Real-time safe.
-Rejection ValidateHapticState(const core::HapticStateMsg& m, const device::DeviceLimits& limits,
-                              uint64_t last_sequence) noexcept;
+[[nodiscard]] Rejection ValidateHapticState(const core::HapticStateMsg& m,
+                                            const device::DeviceLimits& limits,
+                                            uint64_t last_sequence) noexcept;
 
 /// Checks a received Contact before the scene sees it: every number finite, normal and axis
 /// unit vectors (|‖v‖ − 1| ≤ 1e-3, as vr_server sends them), depth in [0, 1] m, entry point
 /// within ±100 m (vr_server's pose limit) and in_contact set exactly when object_id is not 0.
 /// A rejected Contact is counted and dropped: the scene keeps the previous one. Real-time safe.
-bool IsValidContact(const core::ContactMsg& c) noexcept;
+[[nodiscard]] bool IsValidContact(const core::ContactMsg& c) noexcept;
 
 }  // namespace hvt::haptics

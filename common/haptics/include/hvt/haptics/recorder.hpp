@@ -41,6 +41,6 @@ class TrialRecorder {
 };
 
 /// Human-readable multi-line summary of LoopStats JSON (what haptic_node prints on exit).
-std::string FormatSummary(const nlohmann::json& stats);
+[[nodiscard]] std::string FormatSummary(const nlohmann::json& stats);
 
 }  // namespace hvt::haptics
