@@ -171,6 +171,7 @@ class Feed {
     j["contacts_sent"] = contacts_sent_;
     j["held_samples"] = held_samples_;
     j["events_sent"] = events_sent_;
+    j["writes_refused"] = refused_;  // a sample the writer refused (never sent)
     j["trials"] = trials_;
     j["publish_seconds"] = publish_s;
     j["ticks"] = k_;
@@ -216,7 +217,7 @@ class Feed {
       std::lock_guard<std::mutex> lock(mu_);
       sim_stop_ns_[{u.name, trial}] = now;
     }
-    event_w_.Write(e);
+    refused_ += !event_w_.Write(e);
     ++events_sent_;
   }
 
@@ -267,7 +268,7 @@ class Feed {
   }
 
   void Release(User& u) {
-    for (const auto& h : u.held) u.writer->Write(h);
+    for (const auto& h : u.held) refused_ += !u.writer->Write(h);
     held_samples_ += u.held.size();
     u.held.clear();
   }
@@ -280,7 +281,7 @@ class Feed {
     c.pose_sequence = m.sequence_number;
     c.pose_send_time_ns = now;
     c.send_time_ns = core::MonotonicNs();
-    contact_w_.Write(c);
+    refused_ += !contact_w_.Write(c);
     ++contacts_sent_;
   }
 
@@ -304,7 +305,7 @@ class Feed {
         u.held.push_back(m);
       } else {
         Release(u);
-        u.writer->Write(m);
+        refused_ += !u.writer->Write(m);
       }
       if (o_.contacts) SendContact(m, now);
     }
@@ -325,6 +326,7 @@ class Feed {
   const uint64_t incarnation_ = static_cast<uint64_t>(core::MonotonicNs()) | 1u;
   int64_t ticks_ = 0, trial_ticks_ = 10, k_ = 0;
   std::chrono::steady_clock::time_point t0_;
+  uint64_t refused_ = 0;
   uint64_t event_seq_ = 0, contacts_sent_ = 0, events_sent_ = 0, held_samples_ = 0;
   uint32_t trials_ = 0;
   int64_t trial_start_ns_ = 0;  // send time of the current trial's TRIAL_START

@@ -68,20 +68,22 @@ int main(int argc, char** argv) {
     m.user_name = core::MakeName(as);
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
     int matched = 0;
+    int64_t writes_failed = 0;  // samples the writer did not take
     while (std::chrono::steady_clock::now() < end) {
       ++m.sequence_number;
       m.send_time_ns = core::MonotonicNs();
       if (writer) {
-        writer->Write(m);
+        writes_failed += !writer->Write(m);
         matched = std::max(matched, writer->MatchedReaders());
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    std::string out =
-        "{\"name\":\"" + name + "\",\"as\":\"" + as + "\",\"vendor\":\"" + net.dds +
-        "\",\"secure\":" + (net.secure_dir.empty() ? "false" : "true") + ",\"writer\":\"" +
-        (writer ? "ok" : "refused") + "\",\"matched_readers\":" + std::to_string(matched) +
-        ",\"refused_samples\":" + std::to_string(reader->RefusedSamples()) + ",\"received\":{";
+    std::string out = "{\"name\":\"" + name + "\",\"as\":\"" + as + "\",\"vendor\":\"" + net.dds +
+                      "\",\"secure\":" + (net.secure_dir.empty() ? "false" : "true") +
+                      ",\"writer\":\"" + (writer ? "ok" : "refused") +
+                      "\",\"matched_readers\":" + std::to_string(matched) +
+                      ",\"refused_samples\":" + std::to_string(reader->RefusedSamples()) +
+                      ",\"writes_failed\":" + std::to_string(writes_failed) + ",\"received\":{";
     {
       std::lock_guard<std::mutex> lock(mu);
       bool first = true;

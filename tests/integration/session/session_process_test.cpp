@@ -379,7 +379,9 @@ TEST(Study, WritesTheTablesPicturesAndBenchKeysOfEveryGroupWithRealTrials) {
     ASSERT_FALSE(r.at("T_simstart_s").empty()) << where;
     EXPECT_GT(std::stod(r.at("T_simstart_s")), 0.2) << where;
     EXPECT_GT(std::stod(r.at("duration_s")), std::stod(r.at("T_simstart_s")) + 1.0) << where;
-    if (trial >= 2) EXPECT_GE(std::stod(r.at("start_wait_s")), 0.2) << where;  // rest ≥ 0.2 s
+    if (trial >= 2) {
+      EXPECT_GE(std::stod(r.at("start_wait_s")), 0.2) << where;  // rest ≥ 0.2 s
+    }
     // HVO's trainer speaks through the cue path in its training trial; without cues he
     // does not; nobody else does.
     const int cues = std::stoi(r.at("cues"));

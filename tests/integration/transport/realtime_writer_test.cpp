@@ -80,16 +80,16 @@ int RunSink(const std::string& vendor, int domain, uint64_t count) {
   echo.user_id = core::UserId("rt_sink");
   echo.user_name = core::MakeName("rt_sink");
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(40);
-  uint64_t seq = 0;
+  uint64_t seq = 0, failed = 0;
   while (std::chrono::steady_clock::now() < end && last.load() < count) {
     Fill(echo, ++seq);
-    w.Write(echo);
+    failed += !w.Write(echo);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  std::printf("{\"good\": %llu, \"bad\": %llu, \"last\": %llu}\n",
-              static_cast<unsigned long long>(good.load()),
-              static_cast<unsigned long long>(bad.load()),
-              static_cast<unsigned long long>(last.load()));
+  std::printf(
+      "{\"good\": %llu, \"bad\": %llu, \"last\": %llu, \"echo_writes_failed\": %llu}\n",
+      static_cast<unsigned long long>(good.load()), static_cast<unsigned long long>(bad.load()),
+      static_cast<unsigned long long>(last.load()), static_cast<unsigned long long>(failed));
   // Best effort promises no delivery ratio (on a loaded machine the sink's history of one is
   // overwritten before it is read: 732 of 2200 beside three CPU hogs), so the check is what
   // the wire promises: whatever arrives decodes field by field, and samples do arrive.
@@ -157,7 +157,7 @@ TEST_P(RealtimeWriter, DecodesRemotelyAllocatesNothingAndNeverMatchesItsOwnProce
   EXPECT_GT(echoes.load(), 0u) << "no sample came back from the sink";
   EXPECT_TRUE(w.RealtimeSafe()) << w.RealtimeNote();
 
-  uint64_t armed_at = 0;
+  uint64_t armed_at = 0, failed = 0;  // writes the writer did not take (counted, printed)
   for (uint64_t seq = 1; seq <= total; ++seq) {
     if (seq == kWarmup + 1) {
       armed_at = rt::AllocCounter::ArmedAllocations();
@@ -165,18 +165,19 @@ TEST_P(RealtimeWriter, DecodesRemotelyAllocatesNothingAndNeverMatchesItsOwnProce
     }
     Fill(m, seq);
     m.send_time_ns = core::MonotonicNs();
-    w.Write(m);
+    failed += !w.Write(m);
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
   rt::AllocCounter::DisarmThisThread();
   const uint64_t allocations = rt::AllocCounter::ArmedAllocations() - armed_at;
   // The last sample again for a while, so a sink that lost it still sees the end.
   for (int i = 0; i < 100; ++i) {
-    w.Write(m);
+    failed += !w.Write(m);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  std::printf("%s -> %s: %llu allocations in %d writes (counter %s); %s\n", p.writer.c_str(),
-              p.sink.c_str(), static_cast<unsigned long long>(allocations), kMeasured,
+  std::printf("%s -> %s: %llu allocations in %d writes, %llu not taken (counter %s); %s\n",
+              p.writer.c_str(), p.sink.c_str(), static_cast<unsigned long long>(allocations),
+              kMeasured, static_cast<unsigned long long>(failed),
               rt::AllocCounter::Available() ? "linked" : "absent", w.RealtimeNote().c_str());
   const int rc = proc::WaitFor(sink, 60);
   EXPECT_EQ(rc, 0) << proc::ReadFile(log);

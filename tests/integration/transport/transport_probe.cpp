@@ -197,12 +197,13 @@ struct Probes {
   HVT_MESSAGE_TYPES(HVT_PROBE_MEMBER)
 #undef HVT_PROBE_MEMBER
   std::string peer_name;
+  uint64_t writes_failed = 0;  // writes a writer did not take (printed with the summary)
 
   void WriteAll(std::string_view name, bool done) {
-    HapticState.writer.Write(MakeHapticState(name, done));
+    writes_failed += !HapticState.writer.Write(MakeHapticState(name, done));
 #define HVT_PROBE_WRITE(N, T_, Q_)                                          \
   if (transport::MessageType::k##N != transport::MessageType::kHapticState) \
-    N.writer.Write(Make##N(name));
+    writes_failed += !N.writer.Write(Make##N(name));
     HVT_MESSAGE_TYPES(HVT_PROBE_WRITE)
 #undef HVT_PROBE_WRITE
   }
@@ -267,8 +268,9 @@ int main(int argc, char** argv) {
       if (std::chrono::steady_clock::now() > linger_until) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::printf("%s(%s): %speer_done=%d\n", name.c_str(), dds.c_str(), probes.Summary().c_str(),
-                peer_done.load());
+    std::printf("%s(%s): %speer_done=%d writes_failed=%llu\n", name.c_str(), dds.c_str(),
+                probes.Summary().c_str(), peer_done.load(),
+                static_cast<unsigned long long>(probes.writes_failed));
     return self_done && peer_done ? 0 : 1;
   } catch (const InputError& e) {
     std::fprintf(stderr, "transport_probe: %s\n", e.what());

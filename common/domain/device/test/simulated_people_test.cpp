@@ -290,8 +290,10 @@ TEST(TwoRateLearner, ConvergesTowardsTheBandAndShowsFastAndSlowProcesses) {
   for (int n = 1; n <= 60; ++n) {
     l.Update(correct - (plan + l.x()));
     if (first_in_band < 0 && std::abs(correct - (plan + l.x())) < 3.5) first_in_band = n;
-    if (n == 3) EXPECT_GT(l.x_fast(), 3.0 * l.x_slow());  // early: the fast process leads
-    EXPECT_GT(l.x_slow(), slow_prev);                     // the slow one keeps growing
+    if (n == 3) {
+      EXPECT_GT(l.x_fast(), 3.0 * l.x_slow());  // early: the fast process leads
+    }
+    EXPECT_GT(l.x_slow(), slow_prev);  // the slow one keeps growing
     slow_prev = l.x_slow();
     fast_max = std::max(fast_max, l.x_fast());
   }
