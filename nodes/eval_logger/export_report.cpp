@@ -415,23 +415,7 @@ std::string MarkdownReport(const TrialTable& t, const std::string& counts, const
   return md.str();
 }
 
-std::string Html(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') {
-      o += "&lt;";
-    } else if (c == '>') {
-      o += "&gt;";
-    } else if (c == '&') {
-      o += "&amp;";
-    } else if (c == '"') {
-      o += "&quot;";
-    } else {
-      o += c;
-    }
-  }
-  return o;
-}
+std::string Html(const std::string& s) { return plot::EscapeMarkup(s); }
 
 /// report.html: the same table and notes as report.md, and every picture (linked, beside it).
 std::string HtmlReport(const TrialTable& t, const std::string& counts,

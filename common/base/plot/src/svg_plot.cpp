@@ -12,23 +12,7 @@ namespace {
 const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"};
 constexpr double kCharWidth = 7.0;  // px per character at font-size 12 (sans-serif, rough)
 
-std::string Esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') {
-      o += "&lt;";
-    } else if (c == '>') {
-      o += "&gt;";
-    } else if (c == '&') {
-      o += "&amp;";
-    } else if (c == '"') {
-      o += "&quot;";
-    } else {
-      o += c;
-    }
-  }
-  return o;
-}
+std::string Esc(const std::string& s) { return EscapeMarkup(s); }
 
 /// 1, 2 or 5 × 10^k nearest (in the log sense) to `raw` > 0.
 double NiceStep(double raw) {
@@ -265,6 +249,24 @@ std::string RenderSvg(const Plot& plot, int width, int height) {
   WriteLegend(o, plot, f);
   o << "</svg>\n";
   return o.str();
+}
+
+std::string EscapeMarkup(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') {
+      o += "&lt;";
+    } else if (c == '>') {
+      o += "&gt;";
+    } else if (c == '&') {
+      o += "&amp;";
+    } else if (c == '"') {
+      o += "&quot;";
+    } else {
+      o += c;
+    }
+  }
+  return o;
 }
 
 }  // namespace hvt::plot

@@ -41,4 +41,7 @@ struct Ticks {
 /// The plot as a standalone SVG document (lines decimated to ≤ 2000 points per series).
 [[nodiscard]] std::string RenderSvg(const Plot& plot, int width = 800, int height = 450);
 
+/// `s` with < > & " written as entities, for SVG and HTML text and attribute values.
+[[nodiscard]] std::string EscapeMarkup(const std::string& s);
+
 }  // namespace hvt::plot
