@@ -69,6 +69,10 @@ CsvTable SelectTrial(const CsvTable& record, int wanted, int* chosen) {
   if (pick == 0) {
     for (std::size_t r = 0; r < trial.size(); ++r) {
       if (running[r] == 1.0) {
+        if (!(trial[r] >= 0.0 && trial[r] <= 2147483647.0) || trial[r] != std::floor(trial[r])) {
+          throw InputError(record.source + ": row " + std::to_string(r + 1) + ", column 'trial': " +
+                           Num(trial[r]) + " is not a trial number (a whole number 0..2147483647)");
+        }
         pick = static_cast<int>(trial[r]);
         break;
       }
@@ -104,7 +108,13 @@ void CutAtTaskEnd(CsvTable* record, RecordTrial* out) {
   constexpr uint32_t kTaskEnd = 4u | 8u | 16u;  // end point, overshoot, time limit
   const auto& ev = record->columns[static_cast<std::size_t>(ie)];
   for (std::size_t r = 0; r < ev.size(); ++r) {
-    if (ev[r] >= 0.0 && (static_cast<uint32_t>(ev[r]) & kTaskEnd) != 0) {
+    if (std::isnan(ev[r])) continue;  // no events in this row
+    if (!(ev[r] >= 0.0 && ev[r] <= 4294967295.0) || ev[r] != std::floor(ev[r])) {
+      throw InputError(record->source + ": row " + std::to_string(r + 1) +
+                       " of the trial, column 'events': " + Num(ev[r]) +
+                       " is not an event bit mask (a whole number 0..4294967295)");
+    }
+    if ((static_cast<uint32_t>(ev[r]) & kTaskEnd) != 0) {
       out->task_end_row = r + 1;
       out->rows_after_task_end = ev.size() - (r + 1);
       for (auto& c : record->columns) c.resize(r + 1);

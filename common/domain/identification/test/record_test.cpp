@@ -75,6 +75,31 @@ TEST(IdentRecord, EndsAtTheEndOfTheTaskUnlessAskedForEveryRow) {
             "--until: 'end' (accepted: task_end, stop)");
 }
 
+TEST(IdentRecord, AnEventsCellThatIsNoBitMaskIsRefusedWithItsRow) {
+  // Found by the csv fuzzer: 3.3e124 in 'events' was cast to uint32_t (undefined behaviour).
+  for (const char* bad : {"3.3e124", "4294967296", "2.5", "-4"}) {
+    const CsvTable rec = ParseCsv(std::string("t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,events\n"
+                                              "0,1,0,0,0.10,0,0,1,0,0,40,0\n"
+                                              "1000000,2,0,0,0.11,0,0,1,0,0,40,") +
+                                      bad + "\n",
+                                  "rec.csv");
+    const std::string m = Message([&] { return TrialFromRecord(rec, {}); });
+    EXPECT_NE(m.find("rec.csv: row 2 of the trial, column 'events': "), std::string::npos) << m;
+    EXPECT_NE(m.find("is not an event bit mask (a whole number 0..4294967295)"), std::string::npos)
+        << m;
+  }
+}
+
+TEST(IdentRecord, ATrialCellThatIsNoTrialNumberIsRefusedWithItsRow) {
+  const CsvTable rec = ParseCsv(
+      "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,trial,trial_running\n"
+      "0,1,0,0,0.10,0,0,1,0,0,40,0,0\n1000000,2,0,0,0.11,0,0,1,0,0,40,1e30,1\n",
+      "rec.csv");
+  EXPECT_EQ(Message([&] { return TrialFromRecord(rec, {}); }),
+            "rec.csv: row 2, column 'trial': 1e+30 is not a trial number (a whole number "
+            "0..2147483647)");
+}
+
 TEST(IdentRecord, AutoAxisComesFromTheTaskAxisColumn) {
   const CsvTable rec = ParseCsv(
       "t_ns,seq,x,y,z,vx,vy,vz,fx,fy,fz,task_axis\n"
